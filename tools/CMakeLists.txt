@@ -1,0 +1,14 @@
+# The gausshand program: one executable dispatching subcommands to RunX() functions, each
+# in its own file. Subcommands are thin: parse flags, fill options, call the library.
+find_package(CLI11 REQUIRED)
+add_executable(gausshand_cli
+  gausshand/main.cc
+  gausshand/cli_common.cc
+)
+set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)
+target_include_directories(gausshand_cli PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gausshand_cli PRIVATE gausshand::gausshand CLI11::CLI11 gausshand_warnings)
+target_compile_definitions(gausshand_cli PRIVATE
+    GAUSSHAND_SOURCE_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}"
+    GAUSSHAND_INSTALL_MODELS_DIR="${GAUSSHAND_INSTALL_MODELS_DIR}")
+install(TARGETS gausshand_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

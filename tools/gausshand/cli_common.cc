@@ -1,0 +1,41 @@
+#include "cli_common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+namespace gausshand::cli {
+
+std::string ModelsDir() {
+  if (const char* env = std::getenv("GAUSSHAND_MODELS_DIR"); env && *env) return env;
+  std::error_code ec;
+  if (std::filesystem::is_directory(GAUSSHAND_SOURCE_MODELS_DIR, ec)) return GAUSSHAND_SOURCE_MODELS_DIR;
+  return GAUSSHAND_INSTALL_MODELS_DIR;
+}
+
+std::string DefaultModelPath(const std::string& file) { return ModelsDir() + "/" + file; }
+
+int Fail(const std::string& command, const Status& status) {
+  std::fprintf(stderr, "gausshand %s: %s\n", command.c_str(), status.message().c_str());
+  return 1;
+}
+
+Progress::Progress(const std::string& label, int total, bool quiet)
+    : label_(label), total_(total), enabled_(!quiet && total > 0 && ::isatty(2)) {}
+
+Progress::~Progress() {
+  if (enabled_) std::fprintf(stderr, "\n");
+}
+
+void Progress::Update(int done) {
+  if (!enabled_) return;
+  const int width = 40;
+  const int filled = total_ > 0 ? width * done / total_ : width;
+  std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d", label_.c_str(), filled,
+               "########################################", width - filled, "", done, total_);
+  std::fflush(stderr);
+}
+
+}  // namespace gausshand::cli

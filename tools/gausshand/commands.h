@@ -1,0 +1,12 @@
+// Subcommands of the gausshand program. Each Add*Command registers one subcommand on `app`;
+// its callback stores the exit code in `*exit_code`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace gausshand::cli {
+
+// (one line per subcommand; keep in the order they appear in --help)
+
+
+}  // namespace gausshand::cli

@@ -1,0 +1,19 @@
+// gausshand: real-time articulated hand tracking from depth. One program, many subcommands.
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gausshand: real-time model-based articulated hand tracking on a CPU"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "gausshand 0.1.0");
+  int exit_code = 0;
+  // Subcommands, in --help order.
+  // (each helper adds one line here)
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return exit_code;
+}
