@@ -1,0 +1,29 @@
+#include "gausshand/image/image.h"
+
+#include <cmath>
+
+namespace gausshand {
+
+Status Frame::Validate() const {
+  std::string error;
+  if (!depth_camera.IsValid(&error)) return Status::Error("frame " + std::to_string(index) + ": " + error);
+  if (depth.width != depth_camera.width || depth.height != depth_camera.height ||
+      depth.data.size() != static_cast<size_t>(depth.width) * depth.height)
+    return Status::Error("frame " + std::to_string(index) + ": depth image is " +
+                         std::to_string(depth.width) + "x" + std::to_string(depth.height) +
+                         " but camera '" + depth_camera.name + "' is " +
+                         std::to_string(depth_camera.width) + "x" + std::to_string(depth_camera.height));
+  for (float d : depth.data)
+    if (!std::isfinite(d) || d < 0)
+      return Status::Error("frame " + std::to_string(index) + ": depth has NaN, Inf or negative values");
+  for (const ColorView& v : color_views) {
+    if (!v.camera.IsValid(&error)) return Status::Error("frame " + std::to_string(index) + ": " + error);
+    if (v.image.width != v.camera.width || v.image.height != v.camera.height ||
+        v.image.data.size() != static_cast<size_t>(v.image.width) * v.image.height)
+      return Status::Error("frame " + std::to_string(index) + ": colour image of camera '" +
+                           v.camera.name + "' does not match its size");
+  }
+  return Status::Ok();
+}
+
+}  // namespace gausshand
