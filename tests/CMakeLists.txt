@@ -27,3 +27,8 @@ endforeach()
 if(GAUSSHAND_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
   add_subdirectory(benchmarks)
 endif()
+
+# Install the package into a temporary prefix and build a downstream project against it.
+add_test(NAME install_and_consume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
