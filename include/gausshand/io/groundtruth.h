@@ -1,0 +1,48 @@
+// Ground truth of a sequence: `groundtruth.jsonl`, one JSON object per frame, line i for
+// frame i (FORMATS.md). Each frame lists the hands in view with their 26 OpenXR joints
+// (metres, frame of the sequence's first camera), optionally the 26 skeleton DOFs that
+// generated them, and optionally the static gesture held in the frame.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gausshand/core/status.h"
+#include "gausshand/skeleton/joints.h"
+#include "gausshand/skeleton/skeleton.h"
+
+namespace gausshand {
+
+struct GroundTruthHand {
+  std::string handedness = "right";  // "right" | "left"
+  std::array<Eigen::Vector3d, kNumJoints> joints;  // metres, first camera's frame
+  bool has_dofs = false;
+  Dofs dofs = Dofs::Zero();  // valid when has_dofs
+
+  GroundTruthHand() { joints.fill(Eigen::Vector3d::Zero()); }
+};
+
+struct GroundTruthFrame {
+  int frame = 0;
+  std::vector<GroundTruthHand> hands;
+  // Gesture label: nullopt = the frame carries no label (key absent); "" = labelled as
+  // "no gesture" (JSON null); otherwise the gesture's name, e.g. "open".
+  std::optional<std::string> gesture;
+};
+
+// Reads a groundtruth.jsonl file. Line i must hold frame i. Errors name the file, the line
+// and the field ("groundtruth.jsonl:3: hands[0].joints: must have 26 entries").
+Status ReadGroundTruthJsonl(const std::string& path, std::vector<GroundTruthFrame>* frames);
+
+// One frame as a single JSON line (no trailing newline). Error on non-finite values.
+Status FormatGroundTruthLine(const GroundTruthFrame& frame, std::string* line);
+
+// Writes all frames atomically, one line each. Precondition-free: frames[i].frame must be
+// i (else an error).
+Status WriteGroundTruthJsonl(const std::string& path, const std::vector<GroundTruthFrame>& frames);
+
+}  // namespace gausshand

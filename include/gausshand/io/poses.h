@@ -1,0 +1,112 @@
+// Tracker output: `poses.jsonl` (FORMATS.md "Tracker output"), one JSON object per input
+// frame in frame order, and `summary.json` of `gausshand track`. A frame with no hand
+// tracked has "hands": [] or "tracked": false; it is never missing.
+//
+// PosesWriter streams records to `path.tmp` and renames it to `path` on Close(), so a
+// crashed or interrupted run never leaves a truncated poses.jsonl in place of a good one.
+// ReadPosesJsonl reports errors with the file, the line and the field
+// ("poses.jsonl:17: hands[0].joints: must have 26 entries").
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "gausshand/core/status.h"
+#include "gausshand/skeleton/joints.h"
+#include "gausshand/skeleton/skeleton.h"
+
+namespace gausshand {
+
+struct GestureScore {
+  std::string name;
+  double score = 0.0;  // 0..1
+  bool active = false;
+};
+
+struct TrackedHand {
+  int id = 0;
+  std::string handedness = "right";  // "right" | "left"
+  bool tracked = true;
+  double confidence = 0.0;  // 0..1
+  Dofs dofs = Dofs::Zero();
+  std::array<Eigen::Vector3d, kNumJoints> joints;               // metres, camera frame
+  std::array<Eigen::Quaterniond, kNumJoints> joint_rotations;   // OpenXR axes, unit
+  std::array<double, kNumJoints> joint_radii{};                 // metres
+  std::vector<GestureScore> gestures;
+
+  TrackedHand() {
+    joints.fill(Eigen::Vector3d::Zero());
+    joint_rotations.fill(Eigen::Quaterniond::Identity());
+  }
+};
+
+struct GestureEvent {
+  std::string type;  // e.g. "gesture_start", "gesture_end"
+  std::string name;  // gesture name
+  int hand = 0;      // TrackedHand::id
+};
+
+struct PoseRecord {
+  int frame = 0;
+  double time_s = 0.0;
+  std::vector<TrackedHand> hands;
+  std::vector<GestureEvent> events;
+  std::map<std::string, double> timing_ms;  // e.g. {"total": 2.1}
+};
+
+// One record as a single JSON line (no newline). Error on non-finite numbers.
+Status FormatPoseRecord(const PoseRecord& record, std::string* line);
+// Parses one line. `where` prefixes errors ("poses.jsonl:17").
+// Required: "frame", "hands" and each hand's "joints"; other fields are optional
+// (defaults as in the structs above; a missing "tracked" means true) but checked when
+// present (entry counts, finite numbers, unit quaternions).
+Status ParsePoseRecord(const std::string& line, const std::string& where, PoseRecord* record);
+
+// Reads a whole poses.jsonl. Frames must be strictly increasing (gaps are allowed: they are
+// missing frames, which evaluation counts as failures). Empty lines are skipped.
+Status ReadPosesJsonl(const std::string& path, std::vector<PoseRecord>* records);
+// Writes all records atomically.
+Status WritePosesJsonl(const std::string& path, const std::vector<PoseRecord>& records);
+
+class PosesWriter {
+ public:
+  PosesWriter() = default;
+  PosesWriter(const PosesWriter&) = delete;
+  PosesWriter& operator=(const PosesWriter&) = delete;
+  ~PosesWriter();  // an unclosed writer removes its temporary file
+
+  // Starts writing `path` (to `path.tmp`; `path` itself is untouched until Close()).
+  Status Open(const std::string& path);
+  // Appends one record (one line, flushed).
+  Status Append(const PoseRecord& record);
+  // Flushes, fsyncs and renames `path.tmp` to `path`.
+  Status Close();
+  bool is_open() const { return file_ != nullptr; }
+
+ private:
+  std::string path_;
+  std::string tmp_path_;
+  std::FILE* file_ = nullptr;
+  int last_frame_ = -1;
+};
+
+// summary.json of `gausshand track`.
+struct TrackSummary {
+  int frames = 0;
+  double fps = 0.0;  // frames processed per second of wall time
+  double mean_ms_per_frame = 0.0;
+  double median_ms_per_frame = 0.0;
+};
+// Fills a summary from per-frame times (milliseconds): frames = size, fps = 1000 / mean.
+TrackSummary SummarizeFrameTimes(const std::vector<double>& frame_ms);
+// Writes {"frames", "fps", "mean_ms_per_frame", "median_ms_per_frame"} atomically.
+Status WriteTrackSummary(const std::string& path, const TrackSummary& summary);
+Status ReadTrackSummary(const std::string& path, TrackSummary* summary);
+
+}  // namespace gausshand
