@@ -53,6 +53,29 @@ Status ParseHandModel(const std::string& json_text, const std::string& source, H
 Status SaveHandModel(const std::string& path, const HandModel& model);
 std::string SerializeHandModel(const HandModel& model);
 
+// A model Gaussian placed in the world by a pose: what projection and the energy consume.
+struct WorldGaussian {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // metres, world (camera) frame
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // metres^2, world frame
+  double sigma = 0.0;  // isotropic models: the standard deviation (metres); else 0
+  int part = 2;        // hand-part id (core/parts.h)
+  int bone = 0;        // skeleton bone it rides on
+};
+
+// World-space means and covariances of all Gaussians of `model` in the pose `kinematics`
+// (from Skeleton::Compute with the model's skeleton): mean = world_from_bone * offset,
+// covariance = R_wb C_bone R_wb^T. `out` is resized to model.gaussians.size() and keeps its
+// capacity across calls (no allocation once sized). O(number of Gaussians).
+void PoseGaussians(const HandModel& model, const PoseKinematics& kinematics,
+                   std::vector<WorldGaussian>* out);
+
+// Rest-pose distance from the wrist joint to the middle fingertip (metres), the usual
+// "hand length" of anthropometry.
+double WristToMiddleTipLength(const SkeletonDefinition& skeleton);
+
+// Name of a Gaussian kind in model files: "sog" (isotropic) or "sag" (anisotropic).
+const char* GaussianKindName(GaussianKind kind);
+
 // Mirror image (right <-> left): skeleton mirrored, offsets x -> -x, rotations conjugated.
 HandModel MirrorModel(const HandModel& model);
 // Uniform scale of skeleton and Gaussians.

@@ -1,0 +1,7 @@
+gausshand_add_module(io
+  SOURCES
+    hand_mesh.cc
+    tinygltf_impl.cc
+  DEPS gausshand::skeleton gausshand::image gausshand::model
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)
+target_include_directories(gausshand_io PRIVATE ${TINYGLTF_INCLUDE_DIR})

@@ -1,0 +1,373 @@
+#include "gausshand/io/hand_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <map>
+
+#include "gausshand/core/file_util.h"
+#include "gausshand/skeleton/joints.h"
+#include "io/tinygltf_config.h"
+
+namespace gausshand {
+namespace {
+
+constexpr int kNumWebXrJoints = 25;
+
+// gausshand bone of WebXR joint i (tips fold into their distal bones).
+int BoneOfWebXrJoint(int i) {
+  if (i <= 3) return i;  // wrist, thumb metacarpal, proximal, distal
+  if (i == 4) return 3;  // thumb tip
+  const int finger = (i - 5) / 5;  // 0 index .. 3 little
+  const int k = std::min((i - 5) % 5, 3);
+  return 4 + 4 * finger + k;
+}
+
+// WebXR joint whose node gives bone b's frame.
+int WebXrJointOfBone(int b) {
+  if (b <= 3) return b;
+  return 5 + ((b - 4) / 4) * 5 + (b - 4) % 4;
+}
+
+Eigen::Isometry3d NodeLocal(const tinygltf::Node& n, bool* has_scale) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  if (n.matrix.size() == 16) {
+    Eigen::Matrix4d M;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) M(r, c) = n.matrix[4 * c + r];  // column-major
+    // Keep the rotation part only (orthonormalised); scale is reported.
+    Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
+    for (int c = 0; c < 3; ++c) {
+      const double s = A.col(c).norm();
+      if (!(std::abs(s - 1.0) <= 1e-3)) *has_scale = true;
+      if (s > 0) A.col(c) /= s;
+    }
+    T.linear() = Eigen::Quaterniond(A).normalized().toRotationMatrix();
+    T.translation() = M.topRightCorner<3, 1>();
+    return T;
+  }
+  if (n.rotation.size() == 4)
+    T.linear() = Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2])
+                     .normalized()
+                     .toRotationMatrix();
+  if (n.translation.size() == 3)
+    T.translation() = Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]);
+  if (n.scale.size() == 3)
+    for (double s : n.scale)
+      if (std::abs(s - 1.0) > 1e-3) *has_scale = true;
+  return T;
+}
+
+// Reads accessor `index` as `count` x `components` floats (normalised integers become
+// [0, 1]; plain integers keep their value). Checks every bound against the buffer.
+bool ReadAccessor(const tinygltf::Model& model, int index, int components,
+                  std::vector<float>* out, size_t* count, std::string* error) {
+  if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
+    *error = "accessor " + std::to_string(index) + " does not exist";
+    return false;
+  }
+  const tinygltf::Accessor& a = model.accessors[index];
+  const std::string name = "accessor " + std::to_string(index);
+  if (a.sparse.isSparse) {
+    *error = name + ": sparse accessors are not supported";
+    return false;
+  }
+  if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)) != components) {
+    *error = name + ": expected " + std::to_string(components) + " components";
+    return false;
+  }
+  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model.bufferViews.size())) {
+    *error = name + ": missing buffer view";
+    return false;
+  }
+  const tinygltf::BufferView& view = model.bufferViews[a.bufferView];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) {
+    *error = name + ": missing buffer";
+    return false;
+  }
+  const std::vector<unsigned char>& data = model.buffers[view.buffer].data;
+  const int comp_size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+  const int stride = a.ByteStride(view);
+  if (comp_size <= 0 || stride <= 0) {
+    *error = name + ": bad component type or stride";
+    return false;
+  }
+  const size_t begin = view.byteOffset + a.byteOffset;
+  const size_t elem = static_cast<size_t>(comp_size) * components;
+  if (a.count == 0 || a.count > (1u << 24) || a.byteOffset + (a.count - 1) * stride + elem > view.byteLength ||
+      view.byteOffset + view.byteLength > data.size()) {
+    *error = name + ": data runs past the end of its buffer";
+    return false;
+  }
+  out->resize(a.count * components);
+  for (size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = data.data() + begin + i * stride;
+    for (int c = 0; c < components; ++c) {
+      const unsigned char* q = p + c * comp_size;
+      float v = 0.0f;
+      switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, q, 4); break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+          v = a.normalized ? *q / 255.0f : static_cast<float>(*q);
+          break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+          uint16_t s;
+          std::memcpy(&s, q, 2);
+          v = a.normalized ? s / 65535.0f : static_cast<float>(s);
+          break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+          uint32_t s;
+          std::memcpy(&s, q, 4);
+          v = static_cast<float>(s);
+          break;
+        }
+        default:
+          *error = name + ": unsupported component type " + std::to_string(a.componentType);
+          return false;
+      }
+      (*out)[i * components + c] = v;
+    }
+  }
+  *count = a.count;
+  return true;
+}
+
+bool ImageLoaderStub(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                     const unsigned char*, int, void*) {
+  return true;  // textures are not needed
+}
+
+}  // namespace
+
+std::string DefaultHandMeshPath(const std::string& models_dir, Handedness handedness) {
+  return models_dir + "/webxr-generic-hand/" + HandednessName(handedness) + ".glb";
+}
+
+Status LoadHandMesh(const std::string& path, HandMesh* mesh) {
+  GH_CHECK(mesh != nullptr, "mesh output is null");
+  std::string bytes;
+  GH_RETURN_IF_ERROR(ReadFile(path, &bytes));
+  auto fail = [&](const std::string& what) { return Status::Error(path + ": " + what); };
+
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(&ImageLoaderStub, nullptr);
+  tinygltf::Model model;
+  std::string err, warn;
+  bool ok = false;
+  const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
+  if (binary) {
+    if (bytes.size() < 20) return fail("truncated glb header");
+    uint32_t total = 0;
+    std::memcpy(&total, bytes.data() + 8, 4);
+    if (total > bytes.size()) return fail("truncated glb (header says " + std::to_string(total) +
+                                          " bytes, file has " + std::to_string(bytes.size()) + ")");
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                     reinterpret_cast<const unsigned char*>(bytes.data()),
+                                     static_cast<unsigned int>(bytes.size()), "");
+  } else if (!bytes.empty() && bytes.find('{') != std::string::npos &&
+             bytes.find_first_not_of(" \t\r\n") == bytes.find('{')) {
+    const size_t slash = path.find_last_of('/');
+    const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(),
+                                    static_cast<unsigned int>(bytes.size()), base);
+  } else {
+    return fail("not a glTF file (no glb magic and not JSON)");
+  }
+  if (!ok) {
+    std::string e = err.empty() ? "glTF parse error" : err;
+    std::replace(e.begin(), e.end(), '\n', ' ');
+    return fail("cannot read glTF: " + e);
+  }
+  if (model.skins.empty()) return fail("no skin (a rigged hand mesh is needed)");
+  const tinygltf::Skin& skin = model.skins[0];
+
+  // Skin joints by WebXR name.
+  std::array<int, kNumWebXrJoints> node_of_joint;
+  node_of_joint.fill(-1);
+  std::vector<int> webxr_of_skin_joint(skin.joints.size(), -1);
+  for (size_t s = 0; s < skin.joints.size(); ++s) {
+    const int node = skin.joints[s];
+    if (node < 0 || node >= static_cast<int>(model.nodes.size()))
+      return fail("skin joint " + std::to_string(s) + " names a missing node");
+    const std::string& name = model.nodes[node].name;
+    for (int i = 0; i < kNumWebXrJoints; ++i) {
+      if (WebXrJointNames()[i] == name) {
+        node_of_joint[i] = node;
+        webxr_of_skin_joint[s] = i;
+      }
+    }
+  }
+  for (int i = 0; i < kNumWebXrJoints; ++i)
+    if (node_of_joint[i] < 0) return fail("skin has no joint named \"" + WebXrJointNames()[i] + "\"");
+
+  // Global node transforms through the node hierarchy.
+  const int num_nodes = static_cast<int>(model.nodes.size());
+  std::vector<int> parent(num_nodes, -1);
+  for (int n = 0; n < num_nodes; ++n)
+    for (int c : model.nodes[n].children) {
+      if (c < 0 || c >= num_nodes || parent[c] >= 0) return fail("bad node hierarchy");
+      parent[c] = n;
+    }
+  bool has_scale = false;
+  std::vector<Eigen::Isometry3d> global(num_nodes);
+  std::vector<int> state(num_nodes, 0);  // 0 todo, 1 in progress, 2 done
+  std::function<bool(int)> resolve = [&](int n) {
+    if (state[n] == 2) return true;
+    if (state[n] == 1) return false;  // cycle
+    state[n] = 1;
+    Eigen::Isometry3d parent_T = Eigen::Isometry3d::Identity();
+    if (parent[n] >= 0) {
+      if (!resolve(parent[n])) return false;
+      parent_T = global[parent[n]];
+    }
+    global[n] = parent_T * NodeLocal(model.nodes[n], &has_scale);
+    state[n] = 2;
+    return true;
+  };
+  for (int n = 0; n < num_nodes; ++n)
+    if (!resolve(n)) return fail("node hierarchy has a cycle");
+  if (has_scale) return fail("scaled nodes are not supported (hand mesh joints must be rigid)");
+
+  // The skinned mesh node.
+  int mesh_node = -1;
+  for (int n = 0; n < num_nodes; ++n)
+    if (model.nodes[n].skin == 0 && model.nodes[n].mesh >= 0) mesh_node = n;
+  if (mesh_node < 0) return fail("no node uses the skin with a mesh");
+  const tinygltf::Mesh& gmesh = model.meshes.at(model.nodes[mesh_node].mesh);
+
+  // Inverse bind matrices (identity when absent, as the spec says).
+  std::vector<Eigen::Matrix4d> inverse_bind(skin.joints.size(), Eigen::Matrix4d::Identity());
+  if (skin.inverseBindMatrices >= 0) {
+    std::vector<float> ibm;
+    size_t count = 0;
+    if (!ReadAccessor(model, skin.inverseBindMatrices, 16, &ibm, &count, &err))
+      return fail("inverse bind matrices: " + err);
+    if (count != skin.joints.size()) return fail("inverse bind matrices: count differs from joints");
+    for (size_t s = 0; s < count; ++s)
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) inverse_bind[s](r, c) = ibm[16 * s + 4 * c + r];
+  }
+  // Skinning matrix of each skin joint at the file's pose: global(joint) * inverse_bind.
+  std::vector<Eigen::Matrix4d> skinning(skin.joints.size());
+  for (size_t s = 0; s < skin.joints.size(); ++s)
+    skinning[s] = global[skin.joints[s]].matrix() * inverse_bind[s];
+
+  const Eigen::Isometry3d wrist_from_world = global[node_of_joint[0]].inverse();
+  HandMesh out;
+  for (int b = 0; b < kNumBones; ++b) {
+    Eigen::Isometry3d T = wrist_from_world * global[node_of_joint[WebXrJointOfBone(b)]];
+    out.rest_world_from_bone[b] = T;
+  }
+  for (int f = 0; f < kNumFingers; ++f) {
+    const int tip = f == 0 ? 4 : 4 + 5 * f;
+    out.rest_fingertips[f] = wrist_from_world * global[node_of_joint[tip]].translation();
+  }
+  // Handedness from the geometry: in the wrist frame (OpenXR axes, +Y out of the back of
+  // the hand, +Z towards the wrist) a right thumb lies at -X of the little finger.
+  const double thumb_x = out.rest_world_from_bone[2].translation().x();
+  const double little_x = out.rest_world_from_bone[17].translation().x();
+  out.handedness = thumb_x < little_x ? Handedness::kRight : Handedness::kLeft;
+
+  for (size_t pi = 0; pi < gmesh.primitives.size(); ++pi) {
+    const tinygltf::Primitive& prim = gmesh.primitives[pi];
+    const std::string pname = "mesh primitive " + std::to_string(pi);
+    if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES)
+      return fail(pname + ": only triangle lists are supported");
+    auto attr = [&](const char* key) {
+      auto it = prim.attributes.find(key);
+      return it == prim.attributes.end() ? -1 : it->second;
+    };
+    if (attr("POSITION") < 0) return fail(pname + ": no POSITION");
+    if (attr("JOINTS_0") < 0 || attr("WEIGHTS_0") < 0)
+      return fail(pname + ": no JOINTS_0/WEIGHTS_0 (mesh is not skinned)");
+    std::vector<float> pos, nrm, uv, joints, weights;
+    size_t n = 0, n2 = 0;
+    if (!ReadAccessor(model, attr("POSITION"), 3, &pos, &n, &err)) return fail(pname + ": POSITION: " + err);
+    if (!ReadAccessor(model, attr("JOINTS_0"), 4, &joints, &n2, &err) || n2 != n)
+      return fail(pname + ": JOINTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
+    if (!ReadAccessor(model, attr("WEIGHTS_0"), 4, &weights, &n2, &err) || n2 != n)
+      return fail(pname + ": WEIGHTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
+    const bool have_normals = attr("NORMAL") >= 0;
+    if (have_normals && (!ReadAccessor(model, attr("NORMAL"), 3, &nrm, &n2, &err) || n2 != n))
+      return fail(pname + ": NORMAL: " + (n2 != n ? std::string("count differs from POSITION") : err));
+    const bool have_uv = attr("TEXCOORD_0") >= 0;
+    if (have_uv && (!ReadAccessor(model, attr("TEXCOORD_0"), 2, &uv, &n2, &err) || n2 != n))
+      return fail(pname + ": TEXCOORD_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
+
+    const int base = static_cast<int>(out.positions.size());
+    for (size_t v = 0; v < n; ++v) {
+      const Eigen::Vector4d p(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2], 1.0);
+      if (!p.allFinite()) return fail(pname + ": POSITION " + std::to_string(v) + " is not finite");
+      Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+      std::map<int, double> per_bone;
+      double wsum = 0.0;
+      for (int k = 0; k < 4; ++k) {
+        const double w = weights[4 * v + k];
+        if (!std::isfinite(w) || w < 0.0) return fail(pname + ": WEIGHTS_0 " + std::to_string(v) + " is negative or not finite");
+        if (w == 0.0) continue;
+        const int s = static_cast<int>(joints[4 * v + k]);
+        if (s < 0 || s >= static_cast<int>(skin.joints.size()))
+          return fail(pname + ": JOINTS_0 " + std::to_string(v) + " names a missing joint");
+        M += w * skinning[s];
+        wsum += w;
+        if (webxr_of_skin_joint[s] < 0)
+          return fail(pname + ": vertex " + std::to_string(v) + " is weighted to a non-WebXR joint");
+        per_bone[BoneOfWebXrJoint(webxr_of_skin_joint[s])] += w;
+      }
+      if (wsum <= 1e-6) return fail(pname + ": vertex " + std::to_string(v) + " has no skin weight");
+      M /= wsum;
+      const Eigen::Vector3d x = wrist_from_world * (M * p).head<3>();
+      out.positions.push_back(x.cast<float>());
+      if (have_normals) {
+        Eigen::Vector3d nv = wrist_from_world.linear() * M.topLeftCorner<3, 3>() *
+                             Eigen::Vector3d(nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]);
+        if (nv.norm() > 1e-12) nv.normalize();
+        out.normals.push_back(nv.cast<float>());
+      } else {
+        out.normals.push_back(Eigen::Vector3f::Zero());
+      }
+      out.uvs.push_back(have_uv ? Eigen::Vector2f(uv[2 * v], uv[2 * v + 1]) : Eigen::Vector2f::Zero());
+      // Up to four gausshand bones, heaviest first, renormalised.
+      std::vector<std::pair<double, int>> bw;
+      for (const auto& [bone, w] : per_bone) bw.push_back({w, bone});
+      std::sort(bw.begin(), bw.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+      });
+      std::array<int, 4> bones{0, 0, 0, 0};
+      std::array<float, 4> ws{0, 0, 0, 0};
+      double total = 0.0;
+      for (size_t k = 0; k < bw.size() && k < 4; ++k) total += bw[k].first;
+      for (size_t k = 0; k < bw.size() && k < 4; ++k) {
+        bones[k] = bw[k].second;
+        ws[k] = static_cast<float>(bw[k].first / total);
+      }
+      out.bones.push_back(bones);
+      out.weights.push_back(ws);
+    }
+
+    std::vector<float> idx;
+    if (prim.indices >= 0) {
+      if (!ReadAccessor(model, prim.indices, 1, &idx, &n2, &err)) return fail(pname + ": indices: " + err);
+    } else {
+      idx.resize(n);
+      for (size_t v = 0; v < n; ++v) idx[v] = static_cast<float>(v);
+    }
+    if (idx.size() % 3 != 0) return fail(pname + ": index count is not a multiple of 3");
+    for (size_t t = 0; t < idx.size(); t += 3) {
+      std::array<int, 3> tri;
+      for (int k = 0; k < 3; ++k) {
+        const double i = idx[t + k];
+        if (i < 0 || i >= static_cast<double>(n)) return fail(pname + ": index out of range");
+        tri[k] = base + static_cast<int>(i);
+      }
+      out.triangles.push_back(tri);
+    }
+  }
+  if (out.positions.empty() || out.triangles.empty()) return fail("mesh has no triangles");
+  *mesh = std::move(out);
+  return Status::Ok();
+}
+
+}  // namespace gausshand

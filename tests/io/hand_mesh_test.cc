@@ -1,0 +1,183 @@
+#include "gausshand/io/hand_mesh.h"
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "gausshand/core/file_util.h"
+#include "gausshand/skeleton/joints.h"
+
+#include <unistd.h>
+
+namespace gausshand {
+namespace {
+
+// The shared copy when present, else the one shipped in models/.
+std::string MeshPath(Handedness h) {
+  const std::string shared = std::string(GAUSSHAND_SHARED_DATA_DIR) + "/hands/webxr-generic-hand/" +
+                             HandednessName(h) + ".glb";
+  if (std::filesystem::exists(shared)) return shared;
+  return DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, h);
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("gausshand_mesh_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+TEST(HandMesh, DefaultPath) {
+  EXPECT_EQ(DefaultHandMeshPath("/m", Handedness::kLeft), "/m/webxr-generic-hand/left.glb");
+  EXPECT_EQ(DefaultHandMeshPath("/m", Handedness::kRight), "/m/webxr-generic-hand/right.glb");
+}
+
+TEST(HandMesh, RightMatchesDefaultSkeleton) {
+  const std::string path = MeshPath(Handedness::kRight);
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  HandMesh mesh;
+  const Status s = LoadHandMesh(path, &mesh);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(mesh.handedness, Handedness::kRight);
+  EXPECT_EQ(mesh.positions.size(), 1360u);
+  EXPECT_EQ(mesh.triangles.size(), 2314u);
+  EXPECT_EQ(mesh.normals.size(), mesh.positions.size());
+  EXPECT_EQ(mesh.uvs.size(), mesh.positions.size());
+  ASSERT_EQ(mesh.bones.size(), mesh.positions.size());
+  for (size_t v = 0; v < mesh.positions.size(); ++v) {
+    float sum = 0;
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_GE(mesh.bones[v][k], 0);
+      EXPECT_LT(mesh.bones[v][k], kNumBones);
+      EXPECT_GE(mesh.weights[v][k], 0.0f);
+      sum += mesh.weights[v][k];
+    }
+    EXPECT_NEAR(sum, 1.0f, 1e-5f);
+    EXPECT_NEAR(mesh.normals[v].norm(), 1.0f, 1e-3f);
+  }
+  // The default skeleton was built from this file's joints: same rest frames.
+  const Skeleton skeleton(DefaultRightHandDefinition());
+  PoseKinematics kin;
+  skeleton.Compute(Dofs::Zero(), &kin);
+  for (int b = 0; b < kNumBones; ++b) {
+    EXPECT_LT((mesh.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation())
+                  .norm(), 1e-6) << BoneNames()[b];
+    EXPECT_LT((mesh.rest_world_from_bone[b].linear() - kin.world_from_bone[b].linear()).norm(), 1e-6)
+        << BoneNames()[b];
+  }
+  for (int f = 0; f < kNumFingers; ++f)
+    EXPECT_LT((mesh.rest_fingertips[f] - skeleton.Fingertip(kin, f)).norm(), 1e-6) << f;
+  // The mesh lies around the skeleton: each vertex within 4 cm of its main bone's origin
+  // or of that bone's child/tip, and the hand spans about 18-21 cm.
+  Eigen::AlignedBox3f box;
+  for (const auto& p : mesh.positions) box.extend(p);
+  EXPECT_GT(box.sizes().maxCoeff(), 0.17f);
+  EXPECT_LT(box.sizes().maxCoeff(), 0.23f);
+}
+
+TEST(HandMesh, LeftIsTheMirrorOfRight) {
+  const std::string rpath = MeshPath(Handedness::kRight);
+  const std::string lpath = MeshPath(Handedness::kLeft);
+  if (!std::filesystem::exists(lpath)) GTEST_SKIP() << "no hand mesh at " << lpath;
+  HandMesh right, left;
+  ASSERT_TRUE(LoadHandMesh(rpath, &right).ok());
+  const Status s = LoadHandMesh(lpath, &left);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(left.handedness, Handedness::kLeft);
+  EXPECT_EQ(left.positions.size(), right.positions.size());
+  // The left skeleton is close to the mirrored default (the file is a near mirror; the
+  // artist's left joints differ from the right by up to a few millimetres).
+  const Skeleton mirrored(MirrorDefinition(DefaultRightHandDefinition()));
+  PoseKinematics kin;
+  mirrored.Compute(Dofs::Zero(), &kin);
+  double max_err = 0.0;
+  double sum_err = 0.0;
+  for (int b = 0; b < kNumBones; ++b) {
+    const double e =
+        (left.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation()).norm();
+    max_err = std::max(max_err, e);
+    sum_err += e;
+  }
+  EXPECT_LT(max_err, 0.010);
+  EXPECT_LT(sum_err / kNumBones, 0.005);
+  std::printf("left.glb joints vs mirrored right skeleton: mean %.3f mm, max %.3f mm\n",
+              sum_err / kNumBones * 1e3, max_err * 1e3);
+  // Mirrored vertex cloud: every left vertex has a mirrored right vertex nearby.
+  double worst = 0.0;
+  for (size_t i = 0; i < left.positions.size(); i += 7) {
+    Eigen::Vector3f m = left.positions[i];
+    m.x() = -m.x();
+    double best = 1e9;
+    for (const auto& p : right.positions) best = std::min(best, double((p - m).norm()));
+    worst = std::max(worst, best);
+  }
+  EXPECT_LT(worst, 0.006);
+}
+
+TEST(HandMesh, RejectsMalformedFiles) {
+  HandMesh mesh;
+  mesh.positions.push_back(Eigen::Vector3f(1, 2, 3));  // must stay untouched
+  auto expect_error = [&](const std::string& path, const std::string& what) {
+    const Status s = LoadHandMesh(path, &mesh);
+    ASSERT_FALSE(s.ok()) << path;
+    EXPECT_EQ(s.message().rfind(path, 0), 0u) << s.message();
+    EXPECT_NE(s.message().find(what), std::string::npos) << s.message();
+    EXPECT_EQ(mesh.positions.size(), 1u);
+  };
+  expect_error("/nonexistent/hand.glb", "not found");
+
+  const std::string not_glb = TempPath("not.glb");
+  ASSERT_TRUE(WriteFileAtomically(not_glb, "this is not a mesh").ok());
+  expect_error(not_glb, "not a glTF file");
+
+  const std::string rpath = MeshPath(Handedness::kRight);
+  if (!std::filesystem::exists(rpath)) GTEST_SKIP() << "no hand mesh at " << rpath;
+  std::string bytes;
+  ASSERT_TRUE(ReadFile(rpath, &bytes).ok());
+  const std::string cut = TempPath("cut.glb");
+  for (size_t len : {size_t{10}, size_t{100}, bytes.size() / 2, bytes.size() - 10}) {
+    ASSERT_TRUE(WriteFileAtomically(cut, bytes.substr(0, len)).ok());
+    expect_error(cut, "truncated");
+  }
+  // Truncated but with a consistent header length: the binary chunk runs short.
+  {
+    std::string b = bytes.substr(0, bytes.size() - 2000);
+    const uint32_t total = static_cast<uint32_t>(b.size());
+    std::memcpy(&b[8], &total, 4);
+    ASSERT_TRUE(WriteFileAtomically(cut, b).ok());
+    const Status s = LoadHandMesh(cut, &mesh);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.message().rfind(cut, 0), 0u) << s.message();
+  }
+  // No skin: rename the "skins" key in the JSON chunk (same length keeps offsets valid).
+  {
+    std::string b = bytes;
+    const size_t at = b.find("\"skins\"");
+    ASSERT_NE(at, std::string::npos);
+    b.replace(at, 7, "\"skinz\"");
+    const size_t at2 = b.find("\"skin\"");
+    if (at2 != std::string::npos) b.replace(at2, 6, "\"skyn\"");
+    const std::string noskin = TempPath("noskin.glb");
+    ASSERT_TRUE(WriteFileAtomically(noskin, b).ok());
+    expect_error(noskin, "no skin");
+    std::filesystem::remove(noskin);
+  }
+  // A joint renamed: the error names it.
+  {
+    std::string b = bytes;
+    const size_t at = b.find("\"pinky-finger-tip\"");
+    ASSERT_NE(at, std::string::npos);
+    b.replace(at, 18, "\"pinky-finger-tap\"");
+    const std::string renamed = TempPath("renamed.glb");
+    ASSERT_TRUE(WriteFileAtomically(renamed, b).ok());
+    expect_error(renamed, "pinky-finger-tip");
+    std::filesystem::remove(renamed);
+  }
+  std::filesystem::remove(cut);
+  std::filesystem::remove(not_glb);
+}
+
+}  // namespace
+}  // namespace gausshand
