@@ -2,4 +2,6 @@ gausshand_add_module(image
   SOURCES
     camera.cc
     image.cc
+    quadtree.cc
+    segmentation.cc
   DEPS gausshand::core)

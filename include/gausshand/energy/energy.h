@@ -1,0 +1,106 @@
+// The tracking energy of Sridhar et al. (CVPR 2015, Sec. 5; DESIGN.md "Energy"), maximized
+// over the 26 DOFs:
+//
+//   E(theta) = w_sim E_sim - w_lim E_lim - w_col E_col - w_smo E_smo - w_emp E_emp
+//
+// - E_sim = sum_j min(sum_i w_ij D_ij, D_jj) / sum_j D_jj over image Gaussians j and the
+//   projected model Gaussians i (projection/projection.h), with the 2D overlap
+//   D_ij = 2 pi sqrt(|S_i| |S_j| / |S_i + S_j|) exp(-1/2 d^T (S_i + S_j)^-1 d)
+//   (isotropic: 2 pi s_i^2 s_j^2 / (s_i^2 + s_j^2) exp(-|d|^2 / (2 (s_i^2 + s_j^2)))) and
+//   the depth weight w_ij = phi(|d_i - d_j| / r), phi(x) = (1 - x)^4 (4x + 1) for x < 1
+//   (C2 Wendland), times (1 - lambda) + lambda p_j(part_i) when the image Gaussians carry
+//   part probabilities (a detection/classifier cue, issue 5). In [0, 1]. Pairs further than
+//   `prune_sigmas` combined standard deviations apart are skipped.
+// - E_lim = sum of squared DOF-limit violations (radians^2; Skeleton::LimitViolation).
+// - E_col = sum over pairs of Gaussians on different fingers (metacarpals and the wrist
+//   excluded) of exp(-|m_p - m_q|^2 / (2 (s_p^2 + s_q^2))) (3D; anisotropic Gaussians use
+//   s = sqrt(trace(S) / 3)).
+// - E_smo = |t - t_pred|^2 / s_t^2 + |R - R_pred|_F^2 / s_r^2 + sum_fingers (theta - theta_pred)^2 / s_f^2
+//   against a predicted pose (off when none is given).
+// - E_emp (keeps the model off empty space) = mean over visible model Gaussians of
+//   (min(D(mu_i), cap) / sigma_i)^2, D the distance in pixels from the projected mean to the
+//   nearest hand pixel of the segmentation (a bilinearly interpolated distance transform).
+//
+// All terms have analytic gradients with respect to the DOFs (rotation DOFs 3-5: the
+// left-multiplied increment of ApplyStep), by the chain rule through the projection and
+// Skeleton::PointJacobian; tests check each against central finite differences.
+//
+// An Energy keeps preallocated work buffers: it is not thread-safe, use one per thread.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gausshand/image/camera.h"
+#include "gausshand/image/quadtree.h"
+#include "gausshand/image/segmentation.h"
+#include "gausshand/model/hand_model.h"
+#include "gausshand/skeleton/skeleton.h"
+
+namespace gausshand {
+
+struct EnergyOptions {
+  double similarity_weight = 1.0;    // w_sim
+  double depth_radius_m = 0.04;      // r of the Wendland depth weight
+  double prune_sigmas = 3.5;         // skip pairs further apart than this
+  double part_label_weight = 0.5;    // lambda (only with part probabilities)
+  double limit_weight = 1.0;         // w_lim, per radian^2
+  double collision_weight = 0.05;    // w_col
+  double smoothness_weight = 0.002;  // w_smo
+  double smoothness_translation_m = 0.01;  // s_t
+  double smoothness_rotation = 0.1;        // s_r (Frobenius, ~radians)
+  double smoothness_finger_rad = 0.2;      // s_f
+  double empty_space_weight = 0.02;  // w_emp
+  double empty_space_cap_px = 40.0;  // cap of the distance in E_emp
+  bool IsValid(std::string* error) const;
+};
+
+// Values of the terms (unweighted) and the weighted total.
+struct EnergyTerms {
+  double total = 0.0;
+  double similarity = 0.0;
+  double limits = 0.0;
+  double collision = 0.0;
+  double smoothness = 0.0;
+  double empty_space = 0.0;
+  int pairs = 0;  // model/image pairs within the pruning radius
+};
+
+class Energy {
+ public:
+  // `model` is copied. Precondition: model.IsValid().
+  Energy(const HandModel& model, const EnergyOptions& options);
+  ~Energy();
+  Energy(const Energy&) = delete;
+  Energy& operator=(const Energy&) = delete;
+
+  const HandModel& model() const;
+  const Skeleton& skeleton() const;
+  const EnergyOptions& options() const;
+  void set_options(const EnergyOptions& options);  // precondition: options.IsValid()
+
+  // Sets the frame's data: the camera, the image Gaussians (referenced, must outlive the
+  // Evaluate calls), the segmentation (its mask gives E_emp's distance transform, computed
+  // here) and the predicted pose for E_smo (null: no smoothness term).
+  void SetFrame(const Camera& camera, const ImageGaussians& image,
+                const HandSegmentation& segmentation, const Dofs* predicted);
+
+  // E(dofs); with `gradient`, dE/d(dofs) (rotation: left increment). `terms` may be null.
+  // Precondition: SetFrame was called. No allocation once buffers have grown.
+  double Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms);
+
+  // The posed and projected model Gaussians of the last Evaluate (for overlays).
+  void LastProjection(std::vector<Eigen::Vector2d>* means_px, std::vector<double>* sigmas_px,
+                      std::vector<double>* depths_m) const;
+
+  // Distance (pixels) from (x, y) to the nearest hand pixel of the frame's segmentation,
+  // bilinear; the gradient when `gradient` is non-null. Exposed for tests.
+  double SilhouetteDistance(double x, double y, Eigen::Vector2d* gradient) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gausshand

@@ -1,0 +1,3 @@
+gausshand_add_module(energy
+  SOURCES energy.cc
+  DEPS gausshand::projection gausshand::model gausshand::image gausshand::skeleton)

@@ -1,0 +1,480 @@
+#include "gausshand/energy/energy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "gausshand/core/parts.h"
+#include "gausshand/core/rotation.h"
+#include "gausshand/core/status.h"
+#include "gausshand/projection/projection.h"
+
+namespace gausshand {
+namespace {
+
+// Finger of a bone for collisions: -1 for the wrist and the rigid metacarpals.
+int CollisionFingerOfBone(int bone) {
+  if (bone == 0) return -1;
+  if (bone <= 3) return 0;
+  if ((bone - 4) % 4 == 0) return -1;
+  return (bone - 4) / 4 + 1;
+}
+
+// Wendland phi(x) = (1 - x)^4 (4x + 1) and its derivative -20 x (1 - x)^3, for x >= 0.
+inline double Wendland(double x, double* derivative) {
+  if (x >= 1.0) {
+    *derivative = 0.0;
+    return 0.0;
+  }
+  const double a = 1.0 - x, a3 = a * a * a;
+  *derivative = -20.0 * x * a3;
+  return a3 * a * (4.0 * x + 1.0);
+}
+
+// 1D squared Euclidean distance transform (Felzenszwalb & Huttenlocher 2012) of f[0..n).
+void DistanceTransform1D(const double* f, int n, double* d, int* v, double* z) {
+  const double inf = std::numeric_limits<double>::infinity();
+  int k = 0;
+  v[0] = 0;
+  z[0] = -inf;
+  z[1] = inf;
+  for (int q = 1; q < n; ++q) {
+    double s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * (q - v[k]));
+    while (s <= z[k]) {
+      --k;
+      s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * (q - v[k]));
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = inf;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    const double dq = q - v[k];
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
+// Pair of a model Gaussian i and an image Gaussian j within the pruning radius, with the
+// partial derivatives of w_ij D_ij.
+struct Pair {
+  int i = 0, j = 0;
+  double wd = 0.0;
+  Eigen::Vector2d d_mean = Eigen::Vector2d::Zero();  // d(wD)/d(mu_i)
+  Eigen::Matrix2d d_cov = Eigen::Matrix2d::Zero();   // d(wD)/d(S_i), symmetric gradient
+  double d_depth = 0.0;       // d(wD)/d(depth_i)
+};
+
+}  // namespace
+
+bool EnergyOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = std::string("energy options: ") + m;
+    return false;
+  };
+  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
+  if (!nonneg(similarity_weight) || !nonneg(limit_weight) || !nonneg(collision_weight) ||
+      !nonneg(smoothness_weight) || !nonneg(empty_space_weight))
+    return fail("weights must be finite and >= 0");
+  if (!(depth_radius_m > 0 && depth_radius_m < 1)) return fail("depth_radius_m must be in (0, 1) m");
+  if (!(prune_sigmas >= 1 && prune_sigmas <= 10)) return fail("prune_sigmas must be in [1, 10]");
+  if (!(part_label_weight >= 0 && part_label_weight <= 1)) return fail("part_label_weight must be in [0, 1]");
+  if (!(smoothness_translation_m > 0 && smoothness_rotation > 0 && smoothness_finger_rad > 0))
+    return fail("smoothness scales must be positive");
+  if (!(empty_space_cap_px > 0)) return fail("empty_space_cap_px must be positive");
+  return true;
+}
+
+struct Energy::Impl {
+  HandModel model;
+  Skeleton skeleton;
+  EnergyOptions options;
+  bool isotropic = true;
+  // Rotational DOFs (>= 3) that move each bone.
+  std::array<std::vector<int>, kNumBones> chain_dofs;
+  std::vector<int> collision_finger;  // per model Gaussian
+  std::vector<std::pair<int, int>> collision_pairs;
+
+  // Frame.
+  const Camera* camera = nullptr;
+  const ImageGaussians* image = nullptr;
+  bool has_prediction = false;
+  Dofs predicted = Dofs::Zero();
+  Eigen::Matrix3d predicted_rotation = Eigen::Matrix3d::Identity();
+  // Distance transform window.
+  int wx0 = 0, wy0 = 0, ww = 0, wh = 0;
+  bool has_silhouette = false;
+  std::vector<float> dt;
+  std::vector<double> dt_f, dt_d, dt_z;
+  std::vector<int> dt_v;
+
+  // Buffers.
+  PoseKinematics kin;
+  std::vector<WorldGaussian> world;
+  std::vector<ProjectedGaussian> projected;
+  std::vector<Pair> pairs;
+  std::vector<double> image_sum;
+  std::vector<Eigen::Vector3d> d_mean;
+  std::vector<Eigen::Matrix3d> d_cov;
+  std::vector<ProjectionGradient> d_proj;
+
+  Impl(const HandModel& m, const EnergyOptions& o) : model(m), skeleton(m.skeleton), options(o) {
+    isotropic = model.kind == GaussianKind::kIsotropic;
+    for (int b = 0; b < kNumBones; ++b) {
+      chain_dofs[b] = {3, 4, 5};
+      for (int k = 6; k < kNumDofs; ++k) {
+        for (int a = b; a > 0; a = BoneParent(a))
+          if (BoneOfDof(k) == a) chain_dofs[b].push_back(k);
+      }
+    }
+    const int n = static_cast<int>(model.gaussians.size());
+    collision_finger.resize(n);
+    for (int i = 0; i < n; ++i) collision_finger[i] = CollisionFingerOfBone(model.gaussians[i].bone);
+    for (int p = 0; p < n; ++p)
+      for (int q = p + 1; q < n; ++q)
+        if (collision_finger[p] >= 0 && collision_finger[q] >= 0 && collision_finger[p] != collision_finger[q])
+          collision_pairs.emplace_back(p, q);
+    world.reserve(n);
+    projected.resize(n);
+    d_mean.resize(n);
+    d_cov.resize(n);
+    d_proj.resize(n);
+  }
+
+  void BuildDistanceTransform(const HandSegmentation& seg) {
+    has_silhouette = seg.found;
+    if (!seg.found) return;
+    const int margin = static_cast<int>(std::ceil(options.empty_space_cap_px)) + 2;
+    wx0 = std::max(0, seg.x_begin - margin);
+    wy0 = std::max(0, seg.y_begin - margin);
+    const int wx1 = std::min(seg.mask.width, seg.x_end + margin);
+    const int wy1 = std::min(seg.mask.height, seg.y_end + margin);
+    ww = wx1 - wx0;
+    wh = wy1 - wy0;
+    const float inf = 1e10f;
+    dt.resize(static_cast<size_t>(ww) * wh);
+    for (int y = 0; y < wh; ++y)
+      for (int x = 0; x < ww; ++x)
+        dt[static_cast<size_t>(y) * ww + x] = seg.mask.at(wx0 + x, wy0 + y) ? 0.0f : inf;
+    const int nmax = std::max(ww, wh);
+    dt_f.resize(nmax);
+    dt_d.resize(nmax);
+    dt_z.resize(nmax + 1);
+    dt_v.resize(nmax);
+    double* f = dt_f.data();
+    double* d = dt_d.data();
+    for (int x = 0; x < ww; ++x) {
+      for (int y = 0; y < wh; ++y) f[y] = dt[static_cast<size_t>(y) * ww + x];
+      DistanceTransform1D(f, wh, d, dt_v.data(), dt_z.data());
+      for (int y = 0; y < wh; ++y) dt[static_cast<size_t>(y) * ww + x] = d[y];
+    }
+    for (int y = 0; y < wh; ++y) {
+      float* row = &dt[static_cast<size_t>(y) * ww];
+      std::copy(row, row + ww, f);
+      DistanceTransform1D(f, ww, d, dt_v.data(), dt_z.data());
+      for (int x = 0; x < ww; ++x) row[x] = static_cast<float>(std::sqrt(d[x]));
+    }
+  }
+
+  double Distance(double x, double y, Eigen::Vector2d* grad) const {
+    const double cap = options.empty_space_cap_px;
+    if (!has_silhouette) {
+      if (grad) grad->setZero();
+      return cap;
+    }
+    double lx = x - wx0, ly = y - wy0;
+    // Outside the window the distance exceeds the cap: report cap + distance to the window.
+    const double cx = std::clamp(lx, 0.0, static_cast<double>(ww - 1));
+    const double cy = std::clamp(ly, 0.0, static_cast<double>(wh - 1));
+    if (cx != lx || cy != ly) {
+      const Eigen::Vector2d off(lx - cx, ly - cy);
+      const double n = off.norm();
+      if (grad) *grad = off / n;
+      return cap + n;
+    }
+    const int x0 = std::min(static_cast<int>(lx), ww - 2 < 0 ? 0 : ww - 2);
+    const int y0 = std::min(static_cast<int>(ly), wh - 2 < 0 ? 0 : wh - 2);
+    const int x1 = std::min(x0 + 1, ww - 1), y1 = std::min(y0 + 1, wh - 1);
+    const double fx = lx - x0, fy = ly - y0;
+    auto at = [&](int xx, int yy) { return static_cast<double>(dt[static_cast<size_t>(yy) * ww + xx]); };
+    const double v00 = at(x0, y0), v10 = at(x1, y0), v01 = at(x0, y1), v11 = at(x1, y1);
+    if (grad) {
+      (*grad)(0) = (1 - fy) * (v10 - v00) + fy * (v11 - v01);
+      (*grad)(1) = (1 - fx) * (v01 - v00) + fx * (v11 - v10);
+    }
+    return (1 - fy) * ((1 - fx) * v00 + fx * v10) + fy * ((1 - fx) * v01 + fx * v11);
+  }
+
+  double Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms);
+};
+
+Energy::Energy(const HandModel& model, const EnergyOptions& options) {
+  std::string error;
+  GH_CHECK(model.IsValid(&error), error);
+  GH_CHECK(options.IsValid(&error), error);
+  impl_ = std::make_unique<Impl>(model, options);
+}
+Energy::~Energy() = default;
+
+const HandModel& Energy::model() const { return impl_->model; }
+const Skeleton& Energy::skeleton() const { return impl_->skeleton; }
+const EnergyOptions& Energy::options() const { return impl_->options; }
+void Energy::set_options(const EnergyOptions& options) {
+  std::string error;
+  GH_CHECK(options.IsValid(&error), error);
+  impl_->options = options;
+}
+
+void Energy::SetFrame(const Camera& camera, const ImageGaussians& image,
+                      const HandSegmentation& segmentation, const Dofs* predicted) {
+  impl_->camera = &camera;
+  impl_->image = &image;
+  impl_->has_prediction = predicted != nullptr;
+  if (predicted) {
+    impl_->predicted = *predicted;
+    impl_->predicted_rotation = ExpSO3(predicted->segment<3>(3));
+  }
+  impl_->BuildDistanceTransform(segmentation);
+}
+
+double Energy::SilhouetteDistance(double x, double y, Eigen::Vector2d* gradient) const {
+  return impl_->Distance(x, y, gradient);
+}
+
+void Energy::LastProjection(std::vector<Eigen::Vector2d>* means_px, std::vector<double>* sigmas_px,
+                            std::vector<double>* depths_m) const {
+  means_px->clear();
+  sigmas_px->clear();
+  depths_m->clear();
+  for (const ProjectedGaussian& p : impl_->projected) {
+    if (!p.visible) continue;
+    means_px->push_back(p.mean_px);
+    sigmas_px->push_back(p.sigma_px);
+    depths_m->push_back(p.depth_m);
+  }
+}
+
+double Energy::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms) {
+  return impl_->Evaluate(dofs, gradient, terms);
+}
+
+double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms) {
+  GH_CHECK(camera != nullptr && image != nullptr, "Energy::SetFrame was not called");
+  const EnergyOptions& o = options;
+  const bool want_grad = gradient != nullptr;
+  skeleton.Compute(dofs, &kin);
+  PoseGaussians(model, kin, &world);
+  const int n = static_cast<int>(world.size());
+  const GaussianKind kind = model.kind;
+  for (int i = 0; i < n; ++i) {
+    projected[i] = ProjectGaussian(*camera, world[i], kind);
+    d_proj[i] = ProjectionGradient();
+    d_mean[i].setZero();
+  }
+  EnergyTerms t;
+
+  // --- E_sim -----------------------------------------------------------------------------
+  const std::vector<ImageGaussian>& img = image->gaussians;
+  const int m = static_cast<int>(img.size());
+  const bool use_parts = !image->part_probabilities.empty() && o.part_label_weight > 0;
+  GH_CHECK(image->part_probabilities.empty() || static_cast<int>(image->part_probabilities.size()) == m,
+           "part probabilities do not match the image Gaussians");
+  image_sum.assign(m, 0.0);
+  pairs.clear();
+  const double k2 = o.prune_sigmas * o.prune_sigmas;
+  const double inv_r = 1.0 / o.depth_radius_m;
+  if (o.similarity_weight > 0 && m > 0 && image->self_overlap > 0) {
+    for (int i = 0; i < n; ++i) {
+      const ProjectedGaussian& p = projected[i];
+      if (!p.visible) continue;
+      const Eigen::Matrix2d& S = p.covariance_px2;
+      const double a = S(0, 0), b = S(0, 1), c = S(1, 1);
+      const double lmax = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+      const double det_s = a * c - b * b;
+      if (!(det_s > 0)) continue;
+      const int part_i = model.gaussians[i].part;
+      for (int j = 0; j < m; ++j) {
+        const ImageGaussian& q = img[j];
+        const double vj = q.sigma_px * q.sigma_px;
+        const Eigen::Vector2d d = p.mean_px - q.mean_px;
+        const double r2 = d.squaredNorm();
+        if (r2 > k2 * (lmax + vj)) continue;
+        const double xd = (p.depth_m - q.depth_m) * inv_r;
+        const double ax = std::abs(xd);
+        if (ax >= 1.0) continue;
+        double dphi;
+        double w = Wendland(ax, &dphi);
+        double part_factor = 1.0;
+        if (use_parts)
+          part_factor = (1.0 - o.part_label_weight) + o.part_label_weight * image->part_probabilities[j][part_i];
+        // A = S + vj I
+        const double A00 = a + vj, A11 = c + vj, A01 = b;
+        const double det_a = A00 * A11 - A01 * A01;
+        const double inv_det = 1.0 / det_a;
+        Eigen::Matrix2d Ainv;
+        Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
+        const Eigen::Vector2d Ad = Ainv * d;
+        const double qf = d.dot(Ad);
+        if (qf > k2) continue;
+        const double D = 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
+        Pair pr;
+        pr.i = i;
+        pr.j = j;
+        pr.wd = w * part_factor * D;
+        if (pr.wd <= 0) continue;
+        if (want_grad) {
+          pr.d_mean = -pr.wd * Ad;
+          Eigen::Matrix2d Sinv;
+          Sinv << c / det_s, -b / det_s, -b / det_s, a / det_s;
+          pr.d_cov = pr.wd * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
+          pr.d_depth = part_factor * D * dphi * (xd >= 0 ? 1.0 : -1.0) * inv_r;
+        }
+        image_sum[j] += pr.wd;
+        pairs.push_back(pr);
+      }
+    }
+    double sim = 0.0;
+    for (int j = 0; j < m; ++j) {
+      const double djj = M_PI * img[j].sigma_px * img[j].sigma_px;
+      sim += std::min(image_sum[j], djj);
+    }
+    const double norm = 1.0 / image->self_overlap;
+    t.similarity = sim * norm;
+    t.pairs = static_cast<int>(pairs.size());
+    if (want_grad) {
+      const double scale = o.similarity_weight * norm;
+      for (const Pair& pr : pairs) {
+        const double djj = M_PI * img[pr.j].sigma_px * img[pr.j].sigma_px;
+        if (image_sum[pr.j] >= djj) continue;  // clamped: no gradient
+        ProjectionGradient& g = d_proj[pr.i];
+        g.mean += scale * pr.d_mean;
+        g.covariance += scale * pr.d_cov;
+        g.depth += scale * pr.d_depth;
+      }
+    }
+  }
+
+  // --- E_emp -----------------------------------------------------------------------------
+  if (o.empty_space_weight > 0) {
+    int visible = 0;
+    for (int i = 0; i < n; ++i) visible += projected[i].visible;
+    double sum = 0.0;
+    const double inv_n = visible > 0 ? 1.0 / visible : 0.0;
+    for (int i = 0; i < n; ++i) {
+      const ProjectedGaussian& p = projected[i];
+      if (!p.visible) continue;
+      Eigen::Vector2d dgrad = Eigen::Vector2d::Zero();
+      double dist = Distance(p.mean_px.x(), p.mean_px.y(), want_grad ? &dgrad : nullptr);
+      bool capped = false;
+      if (dist >= o.empty_space_cap_px) {
+        dist = o.empty_space_cap_px;
+        capped = true;
+      }
+      if (dist <= 0) continue;
+      const double x = dist / p.sigma_px;
+      sum += x * x;
+      if (want_grad) {
+        const double s = -o.empty_space_weight * inv_n;
+        ProjectionGradient& g = d_proj[i];
+        if (!capped) g.mean += s * (2.0 * x / p.sigma_px) * dgrad;
+        // sigma = sqrt(trace(S) / 2): d sigma / dS = I / (4 sigma).
+        const double d_sigma = s * (-2.0 * x * x / p.sigma_px);
+        g.covariance += d_sigma / (4.0 * p.sigma_px) * Eigen::Matrix2d::Identity();
+      }
+    }
+    t.empty_space = sum * inv_n;
+  }
+
+  // Back through the projection.
+  if (want_grad) {
+    for (int i = 0; i < n; ++i) {
+      d_cov[i].setZero();
+      if (!projected[i].visible) continue;
+      const ProjectionGradient& g = d_proj[i];
+      if (g.mean.isZero(0) && g.covariance.isZero(0) && g.depth == 0) continue;
+      BackpropagateProjection(*camera, world[i], kind, g, &d_mean[i], &d_cov[i]);
+    }
+  }
+
+  // --- E_col -----------------------------------------------------------------------------
+  if (o.collision_weight > 0) {
+    double sum = 0.0;
+    for (const auto& [p, q] : collision_pairs) {
+      const double sp2 = isotropic ? world[p].sigma * world[p].sigma : world[p].covariance.trace() / 3.0;
+      const double sq2 = isotropic ? world[q].sigma * world[q].sigma : world[q].covariance.trace() / 3.0;
+      const double v = sp2 + sq2;
+      const Eigen::Vector3d d = world[p].mean - world[q].mean;
+      const double r2 = d.squaredNorm();
+      if (r2 > 16.0 * v) continue;
+      const double c = std::exp(-0.5 * r2 / v);
+      sum += c;
+      if (want_grad) {
+        const Eigen::Vector3d g = -o.collision_weight * (-c / v) * d;  // d(-w_col C)/d m_p
+        d_mean[p] += g;
+        d_mean[q] -= g;
+      }
+    }
+    t.collision = sum;
+  }
+
+  // Means and covariances -> DOFs.
+  if (want_grad) {
+    gradient->setZero();
+    Eigen::Matrix<double, 3, kNumDofs> J;
+    for (int i = 0; i < n; ++i) {
+      const bool has_mean = !d_mean[i].isZero(0);
+      const bool has_cov = !isotropic && !d_cov[i].isZero(0);
+      if (!has_mean && !has_cov) continue;
+      const int bone = model.gaussians[i].bone;
+      if (has_mean) {
+        skeleton.PointJacobian(kin, bone, world[i].mean, &J);
+        *gradient += J.transpose() * d_mean[i];
+      }
+      if (has_cov) {
+        // d Sigma / d theta_k = [w_k] Sigma - Sigma [w_k]; trace(H (.)) = w_k . vee(Sigma H - H Sigma).
+        const Eigen::Matrix3d M = world[i].covariance * d_cov[i] - d_cov[i] * world[i].covariance;
+        const Eigen::Vector3d v(M(1, 2) - M(2, 1), M(2, 0) - M(0, 2), M(0, 1) - M(1, 0));
+        for (int k : chain_dofs[bone]) (*gradient)[k] += kin.axis_world[k].dot(v);
+      }
+    }
+  }
+
+  // --- E_lim -----------------------------------------------------------------------------
+  if (o.limit_weight > 0) {
+    Dofs g;
+    t.limits = skeleton.LimitViolation(dofs, want_grad ? &g : nullptr);
+    if (want_grad) *gradient -= o.limit_weight * g;
+  }
+
+  // --- E_smo -----------------------------------------------------------------------------
+  if (o.smoothness_weight > 0 && has_prediction) {
+    const double it2 = 1.0 / (o.smoothness_translation_m * o.smoothness_translation_m);
+    const double ir2 = 1.0 / (o.smoothness_rotation * o.smoothness_rotation);
+    const double if2 = 1.0 / (o.smoothness_finger_rad * o.smoothness_finger_rad);
+    const Eigen::Vector3d dt3 = dofs.head<3>() - predicted.head<3>();
+    const Eigen::Matrix3d R = ExpSO3(dofs.segment<3>(3));
+    const double rot = (R - predicted_rotation).squaredNorm();
+    double fing = 0.0;
+    for (int k = 6; k < kNumDofs; ++k) fing += (dofs[k] - predicted[k]) * (dofs[k] - predicted[k]);
+    t.smoothness = dt3.squaredNorm() * it2 + rot * ir2 + fing * if2;
+    if (want_grad) {
+      const double w = o.smoothness_weight;
+      gradient->head<3>() -= w * 2.0 * it2 * dt3;
+      // d/d delta |exp(delta) R - Rp|^2 = -2 vee-part of M = R Rp^T (see docs/tracking.md).
+      const Eigen::Matrix3d M = R * predicted_rotation.transpose();
+      const Eigen::Vector3d v(M(1, 2) - M(2, 1), M(2, 0) - M(0, 2), M(0, 1) - M(1, 0));
+      gradient->segment<3>(3) -= w * ir2 * (-2.0) * v;
+      for (int k = 6; k < kNumDofs; ++k) (*gradient)[k] -= w * 2.0 * if2 * (dofs[k] - predicted[k]);
+    }
+  }
+
+  t.total = o.similarity_weight * t.similarity - o.limit_weight * t.limits -
+            o.collision_weight * t.collision - o.smoothness_weight * t.smoothness -
+            o.empty_space_weight * t.empty_space;
+  if (terms) *terms = t;
+  return t.total;
+}
+
+}  // namespace gausshand

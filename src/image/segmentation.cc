@@ -1,0 +1,214 @@
+#include "gausshand/image/segmentation.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+namespace gausshand {
+
+bool SegmentationOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = std::string("segmentation options: ") + m;
+    return false;
+  };
+  if (!(min_depth_m > 0 && max_depth_m > min_depth_m)) return fail("need 0 < min_depth_m < max_depth_m");
+  if (!(band_m > 0 && band_m < 1.0)) return fail("band_m must be in (0, 1) m");
+  if (!(jump_m > 0)) return fail("jump_m must be positive");
+  if (min_blob_pixels < 1) return fail("min_blob_pixels must be >= 1");
+  if (!(near_quantile >= 0 && near_quantile < 0.5)) return fail("near_quantile must be in [0, 0.5)");
+  if (!(wrist_margin_m >= 0 && wrist_margin_m < 0.2)) return fail("wrist_margin_m must be in [0, 0.2) m");
+  if (!(max_hand_extent_m > 0.05 && max_hand_extent_m < 1.0))
+    return fail("max_hand_extent_m must be in (0.05, 1) m");
+  return true;
+}
+
+Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
+                              const SegmentationOptions& options, const WristHint* wrist_hint,
+                              HandSegmentation* out) {
+  GH_CHECK(out != nullptr, "segmentation output is null");
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  if (depth.width != camera.width || depth.height != camera.height ||
+      depth.data.size() != static_cast<size_t>(depth.width) * depth.height || depth.empty())
+    return Status::Error("segmentation: depth image " + std::to_string(depth.width) + "x" +
+                         std::to_string(depth.height) + " does not match camera '" + camera.name + "'");
+  const int w = depth.width, h = depth.height, n = w * h;
+  out->found = false;
+  out->message.clear();
+  out->forearm_cut = false;
+  if (out->mask.width != w || out->mask.height != h) out->mask = Image<uint8_t>(w, h, 0);
+  else std::fill(out->mask.data.begin(), out->mask.data.end(), 0);
+  out->pixel_count = 0;
+
+  const float zlo = static_cast<float>(options.min_depth_m), zhi = static_cast<float>(options.max_depth_m);
+  const float jump = static_cast<float>(options.jump_m);
+  labels_.assign(n, -1);
+  component_size_.clear();
+  component_min_.clear();
+  stack_.reserve(n);
+  // Connected components of valid depth (4-neighbours, depth jump below jump_m).
+  for (int start = 0; start < n; ++start) {
+    const float z0 = depth.data[start];
+    if (labels_[start] != -1 || !(z0 >= zlo && z0 <= zhi)) continue;
+    const int label = static_cast<int>(component_size_.size());
+    int size = 0;
+    float zmin = z0;
+    stack_.clear();
+    stack_.push_back(start);
+    labels_[start] = label;
+    while (!stack_.empty()) {
+      const int p = stack_.back();
+      stack_.pop_back();
+      ++size;
+      const float zp = depth.data[p];
+      zmin = std::min(zmin, zp);
+      const int x = p % w, y = p / w;
+      const int nbr[4] = {x > 0 ? p - 1 : -1, x + 1 < w ? p + 1 : -1, y > 0 ? p - w : -1,
+                          y + 1 < h ? p + w : -1};
+      for (int q : nbr) {
+        if (q < 0 || labels_[q] != -1) continue;
+        const float zq = depth.data[q];
+        if (!(zq >= zlo && zq <= zhi) || std::abs(zq - zp) > jump) continue;
+        labels_[q] = label;
+        stack_.push_back(q);
+      }
+    }
+    component_size_.push_back(size);
+    component_min_.push_back(zmin);
+  }
+  // Among sizeable components, the one with the nearest robust minimum depth.
+  int best = -1;
+  float best_near = 0;
+  for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
+    if (component_size_[c] < options.min_blob_pixels) continue;
+    if (best >= 0 && component_min_[c] >= best_near) continue;  // robust min >= plain min
+    scratch_.clear();
+    for (int p = 0; p < n; ++p)
+      if (labels_[p] == c) scratch_.push_back(depth.data[p]);
+    const size_t k = static_cast<size_t>(options.near_quantile * (scratch_.size() - 1));
+    std::nth_element(scratch_.begin(), scratch_.begin() + k, scratch_.end());
+    const float near = scratch_[k];
+    if (best < 0 || near < best_near) {
+      best = c;
+      best_near = near;
+    }
+  }
+  if (best < 0) {
+    out->message = "no blob of at least " + std::to_string(options.min_blob_pixels) +
+                   " valid pixels within [" + std::to_string(options.min_depth_m) + ", " +
+                   std::to_string(options.max_depth_m) + "] m";
+    return Status::Ok();
+  }
+  out->near_depth_m = best_near;
+  const float zfar = best_near + static_cast<float>(options.band_m);
+  for (int p = 0; p < n; ++p)
+    if (labels_[p] == best && depth.data[p] <= zfar) out->mask.data[p] = 1;
+
+  auto point = [&](int p) {
+    return camera.Unproject(p % w, p / w, depth.data[p]);
+  };
+  if (options.cut_forearm) {
+    if (wrist_hint != nullptr) {
+      const Eigen::Vector3d dir = wrist_hint->direction.normalized();
+      for (int p = 0; p < n; ++p) {
+        if (!out->mask.data[p]) continue;
+        if ((point(p) - wrist_hint->wrist_m).dot(dir) < -options.wrist_margin_m) out->mask.data[p] = 0;
+      }
+      out->forearm_cut = true;
+    } else {
+      // Principal axis of the blob (every other pixel is enough).
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+      int count = 0;
+      for (int p = 0; p < n; p += 2) {
+        if (!out->mask.data[p]) continue;
+        const Eigen::Vector3d x = point(p);
+        mean += x;
+        second += x * x.transpose();
+        ++count;
+      }
+      if (count > 10) {
+        mean /= count;
+        const Eigen::Matrix3d cov = second / count - mean * mean.transpose();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+        const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+        double tmin = 1e9, tmax = -1e9;
+        for (int p = 0; p < n; ++p) {
+          if (!out->mask.data[p]) continue;
+          const double t = (point(p) - mean).dot(axis);
+          tmin = std::min(tmin, t);
+          tmax = std::max(tmax, t);
+        }
+        if (tmax - tmin > options.max_hand_extent_m) {
+          // The forearm end is the one touching the image border (else the farther one).
+          int border_lo = 0, border_hi = 0;
+          double z_lo = 0, z_hi = 0;
+          int n_lo = 0, n_hi = 0;
+          const double end_band = 0.03;
+          for (int p = 0; p < n; ++p) {
+            if (!out->mask.data[p]) continue;
+            const int x = p % w, y = p / w;
+            const bool border = x < 2 || y < 2 || x >= w - 2 || y >= h - 2;
+            const double t = (point(p) - mean).dot(axis);
+            if (t < tmin + end_band) {
+              border_lo += border;
+              z_lo += depth.data[p];
+              ++n_lo;
+            } else if (t > tmax - end_band) {
+              border_hi += border;
+              z_hi += depth.data[p];
+              ++n_hi;
+            }
+          }
+          bool hand_at_lo;
+          if (border_lo != border_hi) hand_at_lo = border_lo < border_hi;
+          else hand_at_lo = z_lo / std::max(1, n_lo) < z_hi / std::max(1, n_hi);
+          for (int p = 0; p < n; ++p) {
+            if (!out->mask.data[p]) continue;
+            const double t = (point(p) - mean).dot(axis);
+            const bool keep = hand_at_lo ? t <= tmin + options.max_hand_extent_m
+                                         : t >= tmax - options.max_hand_extent_m;
+            if (!keep) out->mask.data[p] = 0;
+          }
+          out->forearm_cut = true;
+        }
+      }
+    }
+  }
+  // Bounding box, count and centroid of what is left.
+  int x0 = w, y0 = h, x1 = -1, y1 = -1, count = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int p = y * w + x;
+      if (!out->mask.data[p]) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+      sum += point(p);
+      ++count;
+    }
+  }
+  out->pixel_count = count;
+  if (count < std::max(1, options.min_blob_pixels / 4)) {
+    out->message = "hand blob has only " + std::to_string(count) + " pixels after the forearm cut";
+    return Status::Ok();
+  }
+  out->x_begin = x0;
+  out->y_begin = y0;
+  out->x_end = x1 + 1;
+  out->y_end = y1 + 1;
+  out->centroid_m = sum / count;
+  out->found = true;
+  return Status::Ok();
+}
+
+Status SegmentHand(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                   const WristHint* wrist_hint, HandSegmentation* out) {
+  HandSegmenter segmenter;
+  return segmenter.Segment(depth, camera, options, wrist_hint, out);
+}
+
+}  // namespace gausshand

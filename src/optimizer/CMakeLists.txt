@@ -1,0 +1,3 @@
+gausshand_add_module(optimizer
+  SOURCES optimizer.cc
+  DEPS gausshand::energy)

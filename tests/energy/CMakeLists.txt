@@ -1,0 +1,1 @@
+gausshand_add_test(energy_test SOURCES energy_test.cc DEPS gausshand::energy)

@@ -1,0 +1,186 @@
+#include "gausshand/energy/energy.h"
+
+#include <gtest/gtest.h>
+
+#include "tracker/testing.h"
+
+namespace gausshand {
+namespace {
+
+struct Scene {
+  Camera camera;
+  HandModel model;
+  Dofs truth;
+  DepthImage depth;
+  HandSegmentation segmentation;
+  ImageGaussians image;
+};
+
+Scene MakeScene(bool iso) {
+  Scene s;
+  s.model = iso ? testing::MakeTestSogModel() : testing::MakeTestSagModel();
+  s.truth = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  s.depth = testing::RenderModelDepth(s.model, s.truth, s.camera);
+  EXPECT_TRUE(SegmentHand(s.depth, s.camera, SegmentationOptions(), nullptr, &s.segmentation).ok());
+  EXPECT_TRUE(s.segmentation.found);
+  DecomposeDepth(s.depth, s.segmentation, QuadtreeOptions(), &s.image);
+  return s;
+}
+
+Dofs Perturbed(const Dofs& d) {
+  Dofs p = d;
+  p[0] += 0.006;
+  p[1] -= 0.004;
+  p[2] += 0.01;
+  p.segment<3>(3) = LeftIncrement(d.segment<3>(3), Eigen::Vector3d(0.05, -0.04, 0.08));
+  for (int k = 6; k < kNumDofs; ++k) p[k] += 0.12 * std::sin(1.7 * k);
+  return p;
+}
+
+EnergyOptions Only(const std::string& term) {
+  EnergyOptions o;
+  if (term == "all") return o;
+  o.similarity_weight = term == "similarity" ? 1.0 : 0.0;
+  o.limit_weight = term == "limits" ? 1.0 : 0.0;
+  o.collision_weight = term == "collision" ? 1.0 : 0.0;
+  o.smoothness_weight = term == "smoothness" ? 1.0 : 0.0;
+  o.empty_space_weight = term == "empty" ? 1.0 : 0.0;
+  return o;
+}
+
+void CheckGradient(bool iso, const std::string& term, Dofs at) {
+  Scene s = MakeScene(iso);
+  Energy energy(s.model, Only(term));
+  energy.SetFrame(s.camera, s.image, s.segmentation, &s.truth);
+  Dofs g;
+  EnergyTerms terms;
+  const double e = energy.Evaluate(at, &g, &terms);
+  EXPECT_NE(e, 0.0) << term << " is inactive at the test pose";
+  const double h = 1e-6;
+  double scale = g.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0) << term;
+  for (int k = 0; k < kNumDofs; ++k) {
+    Dofs step = Dofs::Zero();
+    step[k] = h;
+    const double ep = energy.Evaluate(ApplyStep(at, step), nullptr, nullptr);
+    const double em = energy.Evaluate(ApplyStep(at, -step), nullptr, nullptr);
+    const double fd = (ep - em) / (2 * h);
+    EXPECT_NEAR(g[k], fd, 2e-4 * scale + 1e-3 * std::abs(fd)) << term << " dof " << DofNames()[k];
+  }
+}
+
+TEST(Energy, SimilarityGradientSog) {
+  Scene s = MakeScene(true);
+  CheckGradient(true, "similarity", Perturbed(s.truth));
+}
+TEST(Energy, SimilarityGradientSag) {
+  Scene s = MakeScene(false);
+  CheckGradient(false, "similarity", Perturbed(s.truth));
+}
+TEST(Energy, EmptySpaceGradientSog) {
+  Scene s = MakeScene(true);
+  Dofs at = Perturbed(s.truth);
+  at[0] += 0.03;  // push the model partly off the silhouette
+  CheckGradient(true, "empty", at);
+}
+TEST(Energy, EmptySpaceGradientSag) {
+  Scene s = MakeScene(false);
+  Dofs at = Perturbed(s.truth);
+  at[0] += 0.03;
+  CheckGradient(false, "empty", at);
+}
+TEST(Energy, CollisionGradient) {
+  Scene s = MakeScene(true);
+  Dofs at = s.truth;
+  at[11] = 0.2;   // index abducted towards the middle finger
+  at[15] = -0.2;  // middle towards the index
+  CheckGradient(true, "collision", at);
+  CheckGradient(false, "collision", at);
+}
+TEST(Energy, LimitGradient) {
+  Scene s = MakeScene(true);
+  Dofs at = s.truth;
+  at[12] = -0.3;  // index PIP hyperextended
+  at[22] = 2.0;   // little MCP over-flexed
+  CheckGradient(true, "limits", at);
+}
+TEST(Energy, SmoothnessGradient) {
+  Scene s = MakeScene(true);
+  CheckGradient(true, "smoothness", Perturbed(s.truth));
+}
+TEST(Energy, TotalGradient) {
+  Scene s = MakeScene(true);
+  CheckGradient(true, "all", Perturbed(s.truth));
+}
+
+TEST(Energy, TruthScoresHigherThanPerturbed) {
+  for (bool iso : {true, false}) {
+    Scene s = MakeScene(iso);
+    Energy energy(s.model, EnergyOptions());
+    energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+    EnergyTerms t_true, t_pert;
+    const double e_true = energy.Evaluate(s.truth, nullptr, &t_true);
+    const double e_pert = energy.Evaluate(Perturbed(s.truth), nullptr, &t_pert);
+    EXPECT_GT(e_true, e_pert) << (iso ? "sog" : "sag");
+    EXPECT_GT(t_true.similarity, 0.4);
+    EXPECT_LT(t_true.similarity, 1.0 + 1e-12);
+    EXPECT_LT(t_true.empty_space, t_pert.empty_space + 1e-12);
+  }
+}
+
+TEST(Energy, OverlapMatchesDesignFormulaForOnePair) {
+  // One model Gaussian straight in front of one image Gaussian of the same depth.
+  HandModel m = testing::MakeTestSogModel();
+  m.gaussians.resize(1);
+  m.gaussians[0].bone = 0;
+  m.gaussians[0].offset.setZero();
+  m.gaussians[0].sigma = 0.01;
+  Camera c;
+  Dofs d = Dofs::Zero();
+  d[2] = 0.5;
+  ImageGaussians img;
+  ImageGaussian q;
+  q.mean_px = Eigen::Vector2d(c.cx + 3.0, c.cy - 2.0);
+  q.sigma_px = 2.0;
+  q.depth_m = 0.5 - 0.01;
+  img.gaussians.push_back(q);
+  img.self_overlap = M_PI * 4.0;
+  HandSegmentation seg;  // not found: E_emp constant
+  EnergyOptions o = Only("similarity");
+  Energy energy(m, o);
+  energy.SetFrame(c, img, seg, nullptr);
+  EnergyTerms t;
+  energy.Evaluate(d, nullptr, &t);
+  const double si = std::sqrt(c.fx * c.fy) * 0.01 / 0.5, sj = 2.0;
+  const double vi = si * si, vj = sj * sj;
+  const double D = 2 * M_PI * vi * vj / (vi + vj) * std::exp(-13.0 / (2 * (vi + vj)));
+  EXPECT_NEAR(t.similarity, std::min(D, M_PI * vj) / (M_PI * vj), 1e-12);
+}
+
+TEST(Energy, SilhouetteDistanceIsEuclidean) {
+  Scene s = MakeScene(true);
+  Energy energy(s.model, EnergyOptions());
+  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  // Brute force at a few pixels.
+  for (int y = s.segmentation.y_begin - 10; y < s.segmentation.y_end + 10; y += 7) {
+    for (int x = s.segmentation.x_begin - 10; x < s.segmentation.x_end + 10; x += 11) {
+      double best = 1e9;
+      for (int v = 0; v < s.camera.height; ++v)
+        for (int u = 0; u < s.camera.width; ++u)
+          if (s.segmentation.mask.at(u, v)) best = std::min(best, std::hypot(u - x, v - y));
+      EXPECT_NEAR(energy.SilhouetteDistance(x, y, nullptr), best, 1e-4);
+    }
+  }
+}
+
+TEST(Energy, OptionsValidation) {
+  EnergyOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error));
+  o.depth_radius_m = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("depth_radius_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gausshand

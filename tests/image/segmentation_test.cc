@@ -1,0 +1,85 @@
+#include "gausshand/image/segmentation.h"
+
+#include <gtest/gtest.h>
+
+namespace gausshand {
+namespace {
+
+// A scene: background wall at 1.2 m, a "hand" disc at 0.45 m and an "arm" strip from the
+// disc to the bottom border at 0.47-0.55 m (continuous in depth with the hand).
+DepthImage Scene(const Camera& c) {
+  DepthImage d(c.width, c.height, 1.2f);
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      const double dx = x - 160, dy = y - 90;
+      if (dx * dx + dy * dy < 30 * 30) d.at(x, y) = 0.45f;
+      else if (std::abs(dx) < 14 && y > 90) d.at(x, y) = static_cast<float>(0.45 + 0.0008 * (y - 90));
+    }
+  }
+  return d;
+}
+
+TEST(Segmentation, FindsNearestBlobAndCutsForearmWithHint) {
+  Camera c;
+  DepthImage d = Scene(c);
+  HandSegmentation seg;
+  SegmentationOptions o;
+  WristHint hint;
+  hint.wrist_m = c.Unproject(160, 120, 0.45);
+  hint.direction = Eigen::Vector3d(0, -1, 0);
+  ASSERT_TRUE(SegmentHand(d, c, o, &hint, &seg).ok());
+  ASSERT_TRUE(seg.found) << seg.message;
+  EXPECT_TRUE(seg.forearm_cut);
+  EXPECT_EQ(seg.mask.at(160, 90), 1);
+  EXPECT_EQ(seg.mask.at(5, 5), 0);     // wall
+  EXPECT_EQ(seg.mask.at(160, 200), 0); // forearm beyond the wrist
+  EXPECT_GE(seg.y_begin, 59);
+  EXPECT_LE(seg.y_end, 126);
+  EXPECT_NEAR(seg.near_depth_m, 0.45, 1e-6);
+}
+
+TEST(Segmentation, CutsForearmWithoutHintAtTheBorderEnd) {
+  Camera c;
+  DepthImage d = Scene(c);
+  HandSegmentation seg;
+  SegmentationOptions o;
+  o.max_hand_extent_m = 0.1;
+  ASSERT_TRUE(SegmentHand(d, c, o, nullptr, &seg).ok());
+  ASSERT_TRUE(seg.found);
+  EXPECT_TRUE(seg.forearm_cut);
+  EXPECT_EQ(seg.mask.at(160, 80), 1);
+  EXPECT_EQ(seg.mask.at(160, 235), 0);
+}
+
+TEST(Segmentation, IgnoresSmallNearSpecks) {
+  Camera c;
+  DepthImage d = Scene(c);
+  for (int y = 10; y < 14; ++y)
+    for (int x = 10; x < 14; ++x) d.at(x, y) = 0.2f;  // 16 px, nearer than the hand
+  HandSegmentation seg;
+  ASSERT_TRUE(SegmentHand(d, c, SegmentationOptions(), nullptr, &seg).ok());
+  ASSERT_TRUE(seg.found);
+  EXPECT_EQ(seg.mask.at(11, 11), 0);
+  EXPECT_NEAR(seg.near_depth_m, 0.45, 1e-6);
+}
+
+TEST(Segmentation, NoHandAndBadInput) {
+  Camera c;
+  DepthImage empty(c.width, c.height, 0.0f);
+  HandSegmentation seg;
+  ASSERT_TRUE(SegmentHand(empty, c, SegmentationOptions(), nullptr, &seg).ok());
+  EXPECT_FALSE(seg.found);
+  EXPECT_FALSE(seg.message.empty());
+  DepthImage wrong(10, 10, 0.5f);
+  const Status s = SegmentHand(wrong, c, SegmentationOptions(), nullptr, &seg);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("does not match"), std::string::npos);
+  SegmentationOptions bad;
+  bad.band_m = -1;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("band_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gausshand

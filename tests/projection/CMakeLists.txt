@@ -1,0 +1,1 @@
+gausshand_add_test(projection_test SOURCES projection_test.cc DEPS gausshand::projection)

@@ -1,0 +1,165 @@
+// Test helpers for the tracking modules (energy, optimizer, tracker): small hand models
+// built in code (Gaussians on the bones of the default skeleton), a canonical visible pose,
+// and a ray-caster that renders a model's own Gaussians as a depth image, so tests have a
+// known answer (render at a pose, perturb, recover).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "gausshand/core/parts.h"
+#include "gausshand/core/rotation.h"
+#include "gausshand/image/camera.h"
+#include "gausshand/image/image.h"
+#include "gausshand/model/hand_model.h"
+#include "gausshand/skeleton/skeleton.h"
+
+namespace gausshand::testing {
+
+// Part of a bone (wrist/metacarpals: palm; proximal: base; intermediate/distal: tip).
+inline int PartOfBone(int bone) {
+  if (bone == 0) return kPartPalm;
+  if (bone <= 3) return bone == 3 ? kPartThumbTip : kPartThumbBase;
+  const int finger = (bone - 4) / 4 + 1, seg = (bone - 4) % 4;
+  if (seg == 0) return kPartPalm;
+  return seg == 1 ? BasePart(finger) : TipPart(finger);
+}
+
+// Length of bone b (distance to its child joint or the fingertip).
+inline double BoneLength(const SkeletonDefinition& d, int b) {
+  for (int c = 0; c < kNumBones; ++c)
+    if (BoneParent(c) == b && b != 0) return d.bones[c].parent_from_bone_translation.norm();
+  for (int f = 0; f < kNumFingers; ++f)
+    if (DistalBone(f) == b) return d.tip_offsets[f].norm();
+  return 0.0;
+}
+
+// Isotropic model: two Gaussians per finger bone along the bone (-Z), three per metacarpal.
+inline HandModel MakeTestSogModel() {
+  HandModel m;
+  m.name = "test_sog";
+  m.kind = GaussianKind::kIsotropic;
+  m.skeleton = DefaultRightHandDefinition();
+  for (int b = 1; b < kNumBones; ++b) {
+    const double len = BoneLength(m.skeleton, b);
+    const bool metacarpal = b >= 4 && (b - 4) % 4 == 0;
+    const int finger = b <= 3 ? 0 : (b - 4) / 4 + 1;
+    const double sigma = metacarpal ? 0.011 : (finger == 0 ? 0.0095 : 0.0085 - 0.0004 * ((b - 4) % 4));
+    const std::vector<double> ts = metacarpal ? std::vector<double>{0.3, 0.75} : std::vector<double>{0.3, 0.8};
+    for (double t : ts) {
+      ModelGaussian g;
+      g.bone = b;
+      g.offset = Eigen::Vector3d(0, 0, -t * len);
+      g.sigma = sigma;
+      g.part = PartOfBone(b);
+      m.gaussians.push_back(g);
+    }
+  }
+  return m;
+}
+
+// Anisotropic model: one elongated Gaussian per bone (metacarpals flattened into a palm).
+inline HandModel MakeTestSagModel() {
+  HandModel m;
+  m.name = "test_sag";
+  m.kind = GaussianKind::kAnisotropic;
+  m.skeleton = DefaultRightHandDefinition();
+  for (int b = 1; b < kNumBones; ++b) {
+    const double len = BoneLength(m.skeleton, b);
+    const bool metacarpal = b >= 4 && (b - 4) % 4 == 0;
+    ModelGaussian g;
+    g.bone = b;
+    g.offset = Eigen::Vector3d(0, 0, -0.55 * len);
+    g.axes = metacarpal ? Eigen::Vector3d(0.012, 0.009, 0.4 * len) : Eigen::Vector3d(0.008, 0.008, 0.45 * len);
+    g.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * (b % 3), Eigen::Vector3d::UnitZ()));
+    g.part = PartOfBone(b);
+    m.gaussians.push_back(g);
+  }
+  return m;
+}
+
+// A pose with the palm facing the camera, fingers up (-y), wrist at `wrist_m`, fingers
+// slightly flexed.
+inline Dofs FacingPose(const SkeletonDefinition& definition, const Eigen::Vector3d& wrist_m) {
+  const Skeleton sk(definition);
+  PoseKinematics kin;
+  sk.Compute(Dofs::Zero(), &kin);
+  const Eigen::Vector3d tip = sk.Fingertip(kin, 2);
+  const Eigen::Vector3d fingers = tip.normalized();                 // wrist at origin
+  Eigen::Vector3d back = kin.world_from_bone[8].linear().col(1);   // +Y of middle metacarpal
+  back = (back - back.dot(fingers) * fingers).normalized();
+  Eigen::Matrix3d from, to;
+  from.col(0) = fingers;
+  from.col(1) = back;
+  from.col(2) = fingers.cross(back);
+  to.col(0) = Eigen::Vector3d(0, -1, 0);
+  to.col(1) = Eigen::Vector3d(0, 0, 1);
+  to.col(2) = to.col(0).cross(to.col(1));
+  const Eigen::Matrix3d R = to * from.transpose();
+  Dofs d = Dofs::Zero();
+  d.head<3>() = wrist_m;
+  d.segment<3>(3) = LogSO3(R);
+  for (int f = 1; f < kNumFingers; ++f) {
+    d[6 + 4 * f] = 0.2;
+    d[6 + 4 * f + 2] = 0.25;
+    d[6 + 4 * f + 3] = 0.15;
+  }
+  d[6] = 0.2;
+  d[8] = 0.2;
+  return d;
+}
+
+// Ray-casts the model's Gaussians at `dofs` as ellipsoids of `radius_sigmas` standard
+// deviations: depth (metres, 0 = background). Optional forearm: a cylinder from the wrist
+// backwards (away from the fingers), radius 3 cm, 25 cm long.
+inline DepthImage RenderModelDepth(const HandModel& model, const Dofs& dofs, const Camera& camera,
+                                   double radius_sigmas = 1.3, bool forearm = false) {
+  const Skeleton sk(model.skeleton);
+  PoseKinematics kin;
+  sk.Compute(dofs, &kin);
+  std::vector<WorldGaussian> world;
+  PoseGaussians(model, kin, &world);
+  std::vector<Eigen::Matrix3d> inv;
+  for (const WorldGaussian& g : world)
+    inv.push_back((g.covariance * radius_sigmas * radius_sigmas).inverse());
+  const Eigen::Vector3d wrist = kin.world_from_bone[0].translation();
+  const Eigen::Vector3d axis = (wrist - sk.Fingertip(kin, 2)).normalized();
+  DepthImage depth(camera.width, camera.height, 0.0f);
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const Eigen::Vector3d ray = camera.Unproject(x, y, 1.0);  // z = 1
+      double best = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < world.size(); ++i) {
+        // (t r - m)^T A (t r - m) = 1
+        const Eigen::Vector3d& m = world[i].mean;
+        const double a = ray.dot(inv[i] * ray), b = -2 * ray.dot(inv[i] * m), c = m.dot(inv[i] * m) - 1;
+        const double disc = b * b - 4 * a * c;
+        if (disc < 0) continue;
+        const double t = (-b - std::sqrt(disc)) / (2 * a);
+        if (t > 0) best = std::min(best, t);
+      }
+      if (forearm) {
+        // Cylinder p = wrist + s axis + r, |r| = 0.03, s in [0.02, 0.27].
+        const double radius = 0.03;
+        const Eigen::Vector3d o = -wrist;
+        const Eigen::Vector3d rp = ray - ray.dot(axis) * axis, op = o - o.dot(axis) * axis;
+        const double a = rp.squaredNorm(), b = 2 * rp.dot(op), c = op.squaredNorm() - radius * radius;
+        const double disc = b * b - 4 * a * c;
+        if (disc >= 0) {
+          const double t = (-b - std::sqrt(disc)) / (2 * a);
+          const double s = (t * ray - wrist).dot(axis);
+          if (t > 0 && s > 0.02 && s < 0.27) best = std::min(best, t);
+        }
+      }
+      if (std::isfinite(best)) depth.at(x, y) = static_cast<float>(best);  // ray z = 1
+    }
+  }
+  return depth;
+}
+
+}  // namespace gausshand::testing
