@@ -1,0 +1,270 @@
+#include "gausshand/detection/pose_fit.h"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+#include "gausshand/core/rotation.h"
+
+namespace gausshand {
+
+bool PoseFitOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = "pose fit options: " + m;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(prior_weight >= 0)) return fail("prior_weight must be >= 0");
+  if (!AllFinite(prior)) return fail("prior must be finite");
+  if (!(initial_lambda > 0)) return fail("initial_lambda must be > 0");
+  if (!(function_tolerance >= 0)) return fail("function_tolerance must be >= 0");
+  return true;
+}
+
+bool DetectionFitOptions::IsValid(std::string* error) const {
+  if (!fit.IsValid(error)) return false;
+  if (!(palm_weight >= 0 && fingertip_weight >= 0 && base_weight >= 0 && forearm_weight >= 0)) {
+    if (error) *error = "detection fit options: weights must be >= 0";
+    return false;
+  }
+  if (min_points < 1) {
+    if (error) *error = "detection fit options: min_points must be >= 1";
+    return false;
+  }
+  return true;
+}
+
+PointTarget JointTarget(const Skeleton& skeleton, int joint, const Eigen::Vector3d& target_m, double weight) {
+  PoseKinematics rest;
+  skeleton.Compute(Dofs::Zero(), &rest);
+  const HandJoints joints = ComputeJoints(skeleton, rest, DefaultJointRadii());
+  PointTarget t;
+  t.bone = BoneOfJoint(joint);
+  t.point_in_bone = rest.world_from_bone[t.bone].inverse() * joints.positions[joint];
+  t.target_m = target_m;
+  t.weight = weight;
+  return t;
+}
+
+namespace {
+
+double Cost(const Skeleton& skeleton, const std::vector<PointTarget>& targets, const PoseFitOptions& o,
+            const Dofs& dofs, PoseKinematics* kin, double* sum_sq_m2) {
+  skeleton.Compute(dofs, kin);
+  double c = 0, sq = 0;
+  for (const PointTarget& t : targets) {
+    const double e2 = (kin->world_from_bone[t.bone] * t.point_in_bone - t.target_m).squaredNorm();
+    c += t.weight * e2;
+    sq += e2;
+  }
+  for (int i = 6; i < kNumDofs; ++i) c += o.prior_weight * (dofs[i] - o.prior[i]) * (dofs[i] - o.prior[i]);
+  if (sum_sq_m2) *sum_sq_m2 = sq;
+  return c;
+}
+
+}  // namespace
+
+Status FitPoseToPoints(const Skeleton& skeleton, const std::vector<PointTarget>& targets,
+                       const PoseFitOptions& options, Dofs* pose, PoseFitSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  if (targets.empty()) return Status::Error("pose fit: no targets");
+  if (!AllFinite(*pose)) return Status::Error("pose fit: the start pose is not finite");
+  for (const PointTarget& t : targets) {
+    if (t.bone < 0 || t.bone >= kNumBones) return Status::Error("pose fit: target bone out of range");
+    if (!t.point_in_bone.allFinite() || !t.target_m.allFinite() || !(t.weight >= 0))
+      return Status::Error("pose fit: target is not finite or has a negative weight");
+  }
+  PoseFitSummary s;
+  Dofs x = options.respect_limits ? skeleton.Clamp(*pose) : *pose;
+  PoseKinematics kin;
+  double cost = Cost(skeleton, targets, options, x, &kin, nullptr);
+  s.initial_cost = cost;
+  double lambda = options.initial_lambda;
+  Eigen::Matrix<double, 3, kNumDofs> Jp;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    s.iterations = it + 1;
+    Eigen::Matrix<double, kNumDofs, kNumDofs> H = Eigen::Matrix<double, kNumDofs, kNumDofs>::Zero();
+    Dofs g = Dofs::Zero();
+    for (const PointTarget& t : targets) {
+      const Eigen::Vector3d p = kin.world_from_bone[t.bone] * t.point_in_bone;
+      skeleton.PointJacobian(kin, t.bone, p, &Jp);
+      H.noalias() += t.weight * Jp.transpose() * Jp;
+      g.noalias() += t.weight * Jp.transpose() * (p - t.target_m);
+    }
+    for (int i = 6; i < kNumDofs; ++i) {
+      H(i, i) += options.prior_weight;
+      g[i] += options.prior_weight * (x[i] - options.prior[i]);
+    }
+    bool accepted = false;
+    for (int attempt = 0; attempt < 10 && !accepted; ++attempt) {
+      Eigen::Matrix<double, kNumDofs, kNumDofs> A = H;
+      for (int i = 0; i < kNumDofs; ++i) A(i, i) += lambda * (H(i, i) + 1e-9);
+      const Dofs step = A.ldlt().solve(-g);
+      if (!AllFinite(step)) {
+        lambda *= 10;
+        continue;
+      }
+      Dofs candidate = ApplyStep(x, step);
+      if (options.respect_limits) candidate = skeleton.Clamp(candidate);
+      PoseKinematics cand_kin;
+      const double c = Cost(skeleton, targets, options, candidate, &cand_kin, nullptr);
+      if (c < cost) {
+        const double decrease = (cost - c) / std::max(cost, 1e-300);
+        x = candidate;
+        kin = cand_kin;
+        cost = c;
+        lambda = std::max(lambda / 3, 1e-12);
+        accepted = true;
+        if (decrease < options.function_tolerance) s.converged = true;
+      } else {
+        lambda *= 4;
+      }
+    }
+    if (!accepted) {
+      s.converged = true;  // no step decreases the cost: a (local) minimum
+      break;
+    }
+    if (s.converged) break;
+  }
+  double sq = 0;
+  s.final_cost = Cost(skeleton, targets, options, x, &kin, &sq);
+  s.rms_error_m = std::sqrt(sq / targets.size());
+  s.message = s.converged ? "converged" : "iteration limit reached";
+  *pose = x;
+  if (summary) *summary = s;
+  return Status::Ok();
+}
+
+namespace {
+
+// Weighted rigid alignment (Kabsch/Umeyama without scale): R, t minimizing
+// sum w |R a + t - b|^2.
+void WeightedKabsch(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
+                    const std::vector<double>& w, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  double ws = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ca += w[i] * a[i];
+    cb += w[i] * b[i];
+    ws += w[i];
+  }
+  ca /= ws;
+  cb /= ws;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < a.size(); ++i) S += w[i] * (a[i] - ca) * (b[i] - cb).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
+  *R = svd.matrixV() * D * svd.matrixU().transpose();
+  *t = cb - *R * ca;
+}
+
+// Finger configurations tried as starts: open, half curled, fist (radians).
+Dofs FingerConfiguration(int which) {
+  Dofs d = Dofs::Zero();
+  const double mcp[3] = {0.0, 0.6, 1.2}, pip[3] = {0.0, 0.8, 1.5}, dip[3] = {0.0, 0.5, 0.9};
+  for (int f = 1; f < kNumFingers; ++f) {
+    const int k = 10 + 4 * (f - 1);
+    d[k] = mcp[which];
+    d[k + 2] = pip[which];
+    d[k + 3] = dip[which];
+  }
+  d[8] = 0.4 * which;
+  d[9] = 0.4 * which;
+  return d;
+}
+
+}  // namespace
+
+Status FitPoseToDetections(const Skeleton& skeleton, const HandDetections& detections,
+                           const DetectionFitOptions& options, Dofs* pose, PoseFitSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  if (!detections.palm.found) return Status::Error("detection fit: no palm detected");
+
+  std::vector<PointTarget> targets;
+  targets.push_back(JointTarget(skeleton, kPalm, detections.palm.position_m,
+                                options.palm_weight * std::max(0.2, detections.palm.confidence)));
+  int num_points = 1;
+  PoseKinematics rest;
+  skeleton.Compute(Dofs::Zero(), &rest);
+  const HandJoints rest_joints = ComputeJoints(skeleton, rest, DefaultJointRadii());
+  auto bone_point = [&](int bone, const Eigen::Vector3d& world_rest, const Eigen::Vector3d& target, double w) {
+    PointTarget t;
+    t.bone = bone;
+    t.point_in_bone = rest.world_from_bone[bone].inverse() * world_rest;
+    t.target_m = target;
+    t.weight = w;
+    return t;
+  };
+  for (int f = 0; f < kNumFingers; ++f) {
+    const PartDetection& tip = detections.fingertips[f];
+    if (tip.found) {
+      targets.push_back(JointTarget(skeleton, FingertipJoints()[f], tip.position_m,
+                                    options.fingertip_weight * tip.confidence));
+      ++num_points;
+    }
+    const PartDetection& base = detections.finger_bases[f];
+    if (base.found) {
+      const int proximal = f == 0 ? kThumbProximal : kIndexProximal + 5 * (f - 1);
+      const Eigen::Vector3d at = f == 0 ? rest_joints.positions[proximal]
+                                        : 0.5 * (rest_joints.positions[proximal] + rest_joints.positions[proximal + 1]);
+      targets.push_back(bone_point(BoneOfJoint(proximal), at, base.position_m, options.base_weight * base.confidence));
+      ++num_points;
+    }
+    const PartDetection& centre = detections.tip_centres[f];
+    if (centre.found) {
+      // The tip part's centre: the DIP joint (thumb: middle of the distal phalanx).
+      const Eigen::Vector3d at =
+          f == 0 ? 0.5 * (rest_joints.positions[kThumbDistal] + rest_joints.positions[kThumbTip])
+                 : rest_joints.positions[kIndexDistal + 5 * (f - 1)];
+      const int bone = f == 0 ? BoneOfJoint(kThumbDistal) : BoneOfJoint(kIndexDistal + 5 * (f - 1));
+      targets.push_back(bone_point(bone, at, centre.position_m, options.base_weight * centre.confidence));
+    }
+  }
+  if (detections.forearm.found && options.forearm_weight > 0) {
+    const Eigen::Vector3d at = rest.world_from_bone[0] * Eigen::Vector3d(0, 0, options.forearm_distance_m);
+    targets.push_back(bone_point(0, at, detections.forearm.position_m,
+                                 options.forearm_weight * detections.forearm.confidence));
+  }
+  if (num_points < options.min_points)
+    return Status::Error("detection fit: only " + std::to_string(num_points) + " points detected, need " +
+                         std::to_string(options.min_points));
+
+  double best_cost = std::numeric_limits<double>::infinity();
+  Dofs best = Dofs::Zero();
+  PoseFitSummary best_summary;
+  for (int config = 0; config < 3; ++config) {
+    Dofs start = FingerConfiguration(config);
+    PoseKinematics kin;
+    skeleton.Compute(start, &kin);
+    std::vector<Eigen::Vector3d> a, b;
+    std::vector<double> w;
+    for (const PointTarget& t : targets) {
+      a.push_back(kin.world_from_bone[t.bone] * t.point_in_bone);
+      b.push_back(t.target_m);
+      w.push_back(std::max(t.weight, 1e-6));
+    }
+    Eigen::Matrix3d R;
+    Eigen::Vector3d tr;
+    WeightedKabsch(a, b, w, &R, &tr);
+    // At zero global DOFs the wrist frame is the camera frame, so x = R x0 + t.
+    start.segment<3>(0) = tr;
+    start.segment<3>(3) = LogSO3(R);
+    PoseFitSummary s;
+    GH_RETURN_IF_ERROR(FitPoseToPoints(skeleton, targets, options.fit, &start, &s));
+    if (s.final_cost < best_cost) {
+      best_cost = s.final_cost;
+      best = start;
+      best_summary = s;
+    }
+  }
+  *pose = best;
+  if (summary) *summary = best_summary;
+  return Status::Ok();
+}
+
+}  // namespace gausshand
