@@ -1,6 +1,7 @@
 #include "gausshand/forest/hand_region.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <vector>
 
@@ -16,6 +17,7 @@ bool HandRegionOptions::IsValid(std::string* error) const {
   if (!(band_m > 0 && band_m < 10)) return fail("band_m must be in (0, 10)");
   if (nearest_min_pixels < 1) return fail("nearest_min_pixels must be >= 1");
   if (!(max_radius_m > 0)) return fail("max_radius_m must be > 0");
+  if (!(jump_m > 0)) return fail("jump_m must be > 0");
   if (min_region_pixels < 1) return fail("min_region_pixels must be >= 1");
   return true;
 }
@@ -45,6 +47,43 @@ void FinishRegion(HandRegion* region) {
     region->x1 = x1;
     region->y1 = y1;
   }
+}
+
+// Keeps the 4-connected component of the mask (depth jumps below jump_m) with the most
+// pixels in the nearest-surface band [near_lo, near_hi].
+void KeepNearestComponent(const DepthImage& depth, float near_lo, float near_hi, float jump_m,
+                          HandRegion* region) {
+  const int w = depth.width, h = depth.height;
+  std::vector<int32_t> component(static_cast<size_t>(w) * h, -1);
+  std::vector<int32_t> stack;
+  int best = -1, best_near = 0, num = 0;
+  for (int start = 0; start < w * h; ++start) {
+    if (!region->mask.data[start] || component[start] >= 0) continue;
+    int near_count = 0;
+    stack.assign(1, start);
+    component[start] = num;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const float d = depth.data[i];
+      if (d >= near_lo && d <= near_hi) ++near_count;
+      const int x = i % w, y = i / w;
+      const int nb[4] = {x > 0 ? i - 1 : -1, x + 1 < w ? i + 1 : -1, y > 0 ? i - w : -1, y + 1 < h ? i + w : -1};
+      for (int j : nb) {
+        if (j < 0 || !region->mask.data[j] || component[j] >= 0) continue;
+        if (std::fabs(depth.data[j] - d) >= jump_m) continue;
+        component[j] = num;
+        stack.push_back(j);
+      }
+    }
+    if (near_count > best_near) {
+      best_near = near_count;
+      best = num;
+    }
+    ++num;
+  }
+  for (int i = 0; i < w * h; ++i)
+    if (region->mask.data[i] && component[i] != best) region->mask.data[i] = 0;
 }
 
 }  // namespace
@@ -116,6 +155,7 @@ Status FindHandRegion(const DepthImage& depth, const Camera& camera,
       if (px * px + py * py + pz * pz <= r2) mrow[x] = 1;
     }
   }
+  if (options.connected) KeepNearestComponent(depth, near_lo, near_hi, static_cast<float>(options.jump_m), region);
   FinishRegion(region);
   if (region->num_pixels < options.min_region_pixels) {
     std::fill(region->mask.data.begin(), region->mask.data.end(), 0);

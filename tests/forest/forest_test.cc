@@ -117,6 +117,29 @@ TEST(HandRegionTest, KeepsNearestObjectAndDropsWall) {
   EXPECT_LE(region.x0, region.x1);
 }
 
+TEST(HandRegionTest, DropsDisconnectedClutterAtTheSameDepth) {
+  ToyScene s = RenderToy(3);
+  HandRegion region;
+  ASSERT_TRUE(FindHandRegion(s.depth, s.camera, HandRegionOptions(), &region).ok());
+  const float z = static_cast<float>(region.nearest_depth_m + 0.02);
+  // A box in the bottom-left corner, at the hand's depth, surrounded by the far wall.
+  int box = 0;
+  for (int y = 100; y < 118; ++y)
+    for (int x = 2; x < 14; ++x)
+      if (s.labels.at(x, y) == kPartBackground) {
+        s.depth.at(x, y) = z;
+        ++box;
+      }
+  ASSERT_GT(box, 50);
+  HandRegion with_box;
+  ASSERT_TRUE(FindHandRegion(s.depth, s.camera, HandRegionOptions(), &with_box).ok());
+  EXPECT_EQ(with_box.num_pixels, region.num_pixels);
+  HandRegionOptions unconnected;
+  unconnected.connected = false;
+  ASSERT_TRUE(FindHandRegion(s.depth, s.camera, unconnected, &with_box).ok());
+  EXPECT_GT(with_box.num_pixels, region.num_pixels);  // (part of) the box is kept
+}
+
 TEST(HandRegionTest, EmptyFrameIsNoHand) {
   Camera camera;
   DepthImage depth(camera.width, camera.height, 0.0f);

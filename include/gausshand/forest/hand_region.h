@@ -1,7 +1,9 @@
 // The hand region of a depth frame: the pixels the part classifier looks at. A simple,
 // fast segmentation by a depth band behind the nearest surface (the hand is assumed to be
-// the object nearest to the camera), limited to a ball around that nearest surface so
-// clutter at the same depth far away in the image is dropped. The forest's features read
+// the object nearest to the camera), limited to a ball around that nearest surface, and
+// to the depth-connected component (neighbours closer in depth than jump_m) that holds
+// most of the nearest surface, so a wall behind the hand or an object beside it drops out.
+// The forearm is kept (the forest labels it). The forest's features read
 // pixels outside the region as background (a large constant depth), exactly as in
 // training, so the same function must be used to prepare training and test frames.
 #pragma once
@@ -26,6 +28,10 @@ struct HandRegionOptions {
   // Pixels farther than this (3D distance, metres) from the nearest surface's point are
   // dropped (clutter at the same depth elsewhere in the image).
   double max_radius_m = 0.30;
+  // Keep only the depth-connected component holding the nearest surface (4-neighbours
+  // whose depths differ by less than jump_m are connected).
+  bool connected = true;
+  double jump_m = 0.03;
   // Fewer region pixels than this means "no hand".
   int min_region_pixels = 40;
 
