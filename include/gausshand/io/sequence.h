@@ -117,4 +117,24 @@ class SequenceWriter {
   bool created_ = false;
 };
 
+// Wrapping a recording: a folder of 16-bit depth PNGs in some depth unit (e.g. the Intel
+// RealSense SR305's 0.125 mm) becomes a sequence folder without re-encoding.
+struct WrapDepthOptions {
+  // Intrinsics, size and depth_unit_m of the recording (kind must be depth).
+  Camera camera;
+  double fps = 30.0;
+  std::string handedness = "unknown";  // "right" | "left" | "unknown"
+  bool symlink = false;  // link the frames (absolute paths) instead of copying them
+  bool IsValid(std::string* error) const;
+};
+
+// Takes every *.png in `input_folder`, orders them by the number in their file names
+// (natural order: 30.png before 110.png), checks that each is a 16-bit grey PNG of the
+// camera's size, and writes `out_folder` as a sequence: depth/000000.png ... (copies or
+// links of the original bytes, so values keep their unit) and sequence.json with
+// depth_unit_m = options.camera.depth_unit_m. `*frame_count` (optional) receives the
+// number of frames. Errors name the offending file.
+Status WrapDepthFolder(const std::string& input_folder, const WrapDepthOptions& options,
+                       const std::string& out_folder, int* frame_count = nullptr);
+
 }  // namespace gausshand

@@ -1,0 +1,132 @@
+// Private helpers of the io module for reading JSON with errors that name the file (or
+// file:line) and the field, e.g. "SEQ/sequence.json: cameras[0].fx: must be a number".
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "gausshand/core/status.h"
+
+namespace gausshand::io_internal {
+
+// ordered_json keeps the order of FORMATS.md in written files.
+using Json = nlohmann::ordered_json;
+
+inline Status FieldError(const std::string& where, const std::string& field,
+                         const std::string& problem) {
+  return Status::Error(where + ": " + (field.empty() ? "" : field + ": ") + problem);
+}
+
+// Parses `text`; errors name `where` and the parser's position.
+inline Status ParseJson(const std::string& text, const std::string& where, Json* out) {
+  try {
+    *out = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    std::string what = e.what();
+    const auto pos = what.find("parse error");
+    if (pos != std::string::npos) what = what.substr(pos);
+    return Status::Error(where + ": invalid JSON (" + what + ")");
+  } catch (const nlohmann::json::exception& e) {  // e.g. number overflow ("1e999")
+    return Status::Error(where + ": invalid JSON (" + std::string(e.what()) + ")");
+  }
+  return Status::Ok();
+}
+
+inline std::string Sub(const std::string& field, const std::string& key) {
+  return field.empty() ? key : field + "." + key;
+}
+inline std::string Sub(const std::string& field, size_t index) {
+  return field + "[" + std::to_string(index) + "]";
+}
+
+// The member `key` of object `obj`, or nullptr when absent.
+inline const Json* Find(const Json& obj, const std::string& key) {
+  if (!obj.is_object()) return nullptr;
+  const auto it = obj.find(key);
+  return it == obj.end() ? nullptr : &*it;
+}
+
+inline Status RequireMember(const Json& obj, const std::string& key, const std::string& where,
+                            const std::string& field, const Json** value) {
+  *value = Find(obj, key);
+  if (*value == nullptr) return FieldError(where, Sub(field, key), "missing");
+  return Status::Ok();
+}
+
+inline Status ToDouble(const Json& v, const std::string& where, const std::string& field,
+                       double* out) {
+  if (!v.is_number()) return FieldError(where, field, "must be a number");
+  *out = v.get<double>();
+  if (!std::isfinite(*out)) return FieldError(where, field, "must be finite");
+  return Status::Ok();
+}
+
+inline Status ToInt(const Json& v, const std::string& where, const std::string& field, int* out) {
+  if (v.is_number_integer()) {
+    const auto value = v.get<long long>();
+    if (value < -2147483647LL || value > 2147483647LL)
+      return FieldError(where, field, "integer out of range");
+    *out = static_cast<int>(value);
+    return Status::Ok();
+  }
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (std::isfinite(d) && d == std::floor(d) && std::abs(d) < 2147483647.0) {
+      *out = static_cast<int>(d);
+      return Status::Ok();
+    }
+  }
+  return FieldError(where, field, "must be an integer");
+}
+
+inline Status ToString(const Json& v, const std::string& where, const std::string& field,
+                       std::string* out) {
+  if (!v.is_string()) return FieldError(where, field, "must be a string");
+  *out = v.get<std::string>();
+  return Status::Ok();
+}
+
+inline Status ToBool(const Json& v, const std::string& where, const std::string& field, bool* out) {
+  if (!v.is_boolean()) return FieldError(where, field, "must be true or false");
+  *out = v.get<bool>();
+  return Status::Ok();
+}
+
+// An array of exactly `n` finite numbers.
+inline Status ToDoubles(const Json& v, const std::string& where, const std::string& field,
+                        size_t n, double* out) {
+  if (!v.is_array()) return FieldError(where, field, "must be an array");
+  if (v.size() != n)
+    return FieldError(where, field, "must have " + std::to_string(n) + " entries, has " +
+                                        std::to_string(v.size()));
+  for (size_t i = 0; i < n; ++i) GH_RETURN_IF_ERROR(ToDouble(v[i], where, Sub(field, i), &out[i]));
+  return Status::Ok();
+}
+
+// An array of `N` arrays of 3 finite numbers.
+template <size_t N>
+Status ToVec3Array(const Json& v, const std::string& where, const std::string& field,
+                   std::array<Eigen::Vector3d, N>* out) {
+  if (!v.is_array()) return FieldError(where, field, "must be an array");
+  if (v.size() != N)
+    return FieldError(where, field, "must have " + std::to_string(N) + " entries, has " +
+                                        std::to_string(v.size()));
+  for (size_t i = 0; i < N; ++i) {
+    double xyz[3];
+    GH_RETURN_IF_ERROR(ToDoubles(v[i], where, Sub(field, i), 3, xyz));
+    (*out)[i] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+  }
+  return Status::Ok();
+}
+
+// Shortest text that reads back as the same double (JSON number).
+inline Json Number(double v) { return Json(v); }
+
+inline bool AllFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+}  // namespace gausshand::io_internal

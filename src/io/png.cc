@@ -1,0 +1,191 @@
+#include "gausshand/io/png.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "gausshand/core/file_util.h"
+
+namespace gausshand {
+namespace {
+
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+std::string DepthName(int cv_depth) {
+  switch (cv_depth) {
+    case CV_8U: return "8-bit";
+    case CV_16U: return "16-bit";
+    default: return "unsupported bit depth";
+  }
+}
+
+// Reads and decodes `path` unchanged (bit depth and channels as stored).
+Status DecodePngFile(const std::string& path, cv::Mat* mat) {
+  std::string bytes;
+  GH_RETURN_IF_ERROR(ReadFile(path, &bytes));
+  if (bytes.size() < sizeof(kPngSignature) ||
+      std::memcmp(bytes.data(), kPngSignature, sizeof(kPngSignature)) != 0)
+    return Status::Error(path + ": not a PNG file");
+  // PNG ends with an IEND chunk; a missing one means the file was cut short. OpenCV's
+  // decoder may otherwise return a partly decoded image without complaint.
+  static const char kIend[] = {'I', 'E', 'N', 'D'};
+  if (bytes.size() < 20 || std::memcmp(bytes.data() + bytes.size() - 8, kIend, 4) != 0)
+    return Status::Error(path + ": truncated PNG (no IEND chunk at the end)");
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
+                       const_cast<char*>(bytes.data()));
+  try {
+    *mat = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": cannot decode PNG: " + e.what());
+  }
+  if (mat->empty()) return Status::Error(path + ": cannot decode PNG (corrupt or truncated)");
+  return Status::Ok();
+}
+
+Status CheckSize(const std::string& path, const cv::Mat& mat, int expected_width,
+                 int expected_height) {
+  if ((expected_width > 0 && mat.cols != expected_width) ||
+      (expected_height > 0 && mat.rows != expected_height))
+    return Status::Error(path + ": size is " + std::to_string(mat.cols) + "x" +
+                         std::to_string(mat.rows) + ", expected " +
+                         std::to_string(expected_width) + "x" + std::to_string(expected_height));
+  return Status::Ok();
+}
+
+Status EncodeAndWrite(const std::string& path, const cv::Mat& mat) {
+  std::vector<uchar> buffer;
+  try {
+    if (!cv::imencode(".png", mat, buffer, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+      return Status::Error(path + ": PNG encoding failed");
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": PNG encoding failed: " + e.what());
+  }
+  return WriteFileAtomically(path, std::string(buffer.begin(), buffer.end()));
+}
+
+}  // namespace
+
+Status ReadDepthPng(const std::string& path, double depth_unit_m, DepthImage* depth,
+                    int expected_width, int expected_height) {
+  GH_CHECK(depth_unit_m > 0 && std::isfinite(depth_unit_m), "depth_unit_m must be positive");
+  cv::Mat mat;
+  GH_RETURN_IF_ERROR(DecodePngFile(path, &mat));
+  if (mat.channels() != 1)
+    return Status::Error(path + ": depth PNG has " + std::to_string(mat.channels()) +
+                         " channels, expected 1 (16-bit grey)");
+  if (mat.depth() != CV_16U)
+    return Status::Error(path + ": depth PNG is " + DepthName(mat.depth()) +
+                         ", expected 16-bit");
+  GH_RETURN_IF_ERROR(CheckSize(path, mat, expected_width, expected_height));
+  *depth = DepthImage(mat.cols, mat.rows, 0.0f);
+  for (int y = 0; y < mat.rows; ++y) {
+    const uint16_t* row = mat.ptr<uint16_t>(y);
+    float* out = depth->data.data() + static_cast<size_t>(y) * mat.cols;
+    for (int x = 0; x < mat.cols; ++x)
+      out[x] = static_cast<float>(static_cast<double>(row[x]) * depth_unit_m);
+  }
+  return Status::Ok();
+}
+
+Status EncodeDepthPng(const DepthImage& depth, double depth_unit_m, std::string* png_bytes) {
+  if (!(depth_unit_m > 0 && std::isfinite(depth_unit_m)))
+    return Status::Error("depth_unit_m must be positive and finite");
+  if (depth.empty() || depth.data.size() != static_cast<size_t>(depth.width) * depth.height)
+    return Status::Error("depth image is empty or its data does not match its size");
+  cv::Mat mat(depth.height, depth.width, CV_16UC1);
+  for (int y = 0; y < depth.height; ++y) {
+    uint16_t* row = mat.ptr<uint16_t>(y);
+    const float* in = depth.data.data() + static_cast<size_t>(y) * depth.width;
+    for (int x = 0; x < depth.width; ++x) {
+      const double v = static_cast<double>(in[x]) / depth_unit_m;
+      row[x] = (std::isfinite(v) && v > 0) ? static_cast<uint16_t>(std::min(65535.0, std::round(v)))
+                                           : uint16_t{0};
+    }
+  }
+  std::vector<uchar> buffer;
+  if (!cv::imencode(".png", mat, buffer, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+    return Status::Error("PNG encoding failed");
+  png_bytes->assign(buffer.begin(), buffer.end());
+  return Status::Ok();
+}
+
+Status WriteDepthPng(const std::string& path, const DepthImage& depth, double depth_unit_m) {
+  std::string bytes;
+  Status s = EncodeDepthPng(depth, depth_unit_m, &bytes);
+  if (!s.ok()) return s.WithContext(path);
+  return WriteFileAtomically(path, bytes);
+}
+
+Status ReadLabelPng(const std::string& path, LabelImage* labels, int expected_width,
+                    int expected_height) {
+  cv::Mat mat;
+  GH_RETURN_IF_ERROR(DecodePngFile(path, &mat));
+  if (mat.channels() != 1)
+    return Status::Error(path + ": label PNG has " + std::to_string(mat.channels()) +
+                         " channels, expected 1 (8-bit grey)");
+  if (mat.depth() != CV_8U)
+    return Status::Error(path + ": label PNG is " + DepthName(mat.depth()) +
+                         ", expected 8-bit");
+  GH_RETURN_IF_ERROR(CheckSize(path, mat, expected_width, expected_height));
+  *labels = LabelImage(mat.cols, mat.rows, 0);
+  for (int y = 0; y < mat.rows; ++y)
+    std::memcpy(labels->data.data() + static_cast<size_t>(y) * mat.cols, mat.ptr<uint8_t>(y),
+                static_cast<size_t>(mat.cols));
+  return Status::Ok();
+}
+
+Status WriteLabelPng(const std::string& path, const LabelImage& labels) {
+  if (labels.empty() || labels.data.size() != static_cast<size_t>(labels.width) * labels.height)
+    return Status::Error(path + ": label image is empty or its data does not match its size");
+  cv::Mat mat(labels.height, labels.width, CV_8UC1, const_cast<uint8_t*>(labels.data.data()));
+  return EncodeAndWrite(path, mat);
+}
+
+Status ReadColorPng(const std::string& path, ColorImage* image, int expected_width,
+                    int expected_height) {
+  cv::Mat mat;
+  GH_RETURN_IF_ERROR(DecodePngFile(path, &mat));
+  if (mat.depth() != CV_8U)
+    return Status::Error(path + ": colour PNG is " + DepthName(mat.depth()) +
+                         ", expected 8-bit");
+  GH_RETURN_IF_ERROR(CheckSize(path, mat, expected_width, expected_height));
+  cv::Mat rgb;
+  switch (mat.channels()) {
+    case 1: cv::cvtColor(mat, rgb, cv::COLOR_GRAY2RGB); break;
+    case 3: cv::cvtColor(mat, rgb, cv::COLOR_BGR2RGB); break;
+    case 4: cv::cvtColor(mat, rgb, cv::COLOR_BGRA2RGB); break;
+    default:
+      return Status::Error(path + ": colour PNG has " + std::to_string(mat.channels()) +
+                           " channels, expected 3 (RGB)");
+  }
+  *image = ColorImage(rgb.cols, rgb.rows);
+  for (int y = 0; y < rgb.rows; ++y) {
+    const uint8_t* row = rgb.ptr<uint8_t>(y);
+    Rgb* out = image->data.data() + static_cast<size_t>(y) * rgb.cols;
+    for (int x = 0; x < rgb.cols; ++x) out[x] = Rgb{row[3 * x], row[3 * x + 1], row[3 * x + 2]};
+  }
+  return Status::Ok();
+}
+
+Status WriteColorPng(const std::string& path, const ColorImage& image) {
+  if (image.empty() || image.data.size() != static_cast<size_t>(image.width) * image.height)
+    return Status::Error(path + ": colour image is empty or its data does not match its size");
+  cv::Mat bgr(image.height, image.width, CV_8UC3);
+  for (int y = 0; y < image.height; ++y) {
+    uint8_t* row = bgr.ptr<uint8_t>(y);
+    const Rgb* in = image.data.data() + static_cast<size_t>(y) * image.width;
+    for (int x = 0; x < image.width; ++x) {
+      row[3 * x] = in[x].b;
+      row[3 * x + 1] = in[x].g;
+      row[3 * x + 2] = in[x].r;
+    }
+  }
+  return EncodeAndWrite(path, bgr);
+}
+
+}  // namespace gausshand

@@ -1,0 +1,333 @@
+#include "gausshand/io/poses.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "gausshand/core/file_util.h"
+#include "io/json_util.h"
+
+namespace gausshand {
+namespace {
+
+using io_internal::FieldError;
+using io_internal::Json;
+using io_internal::Sub;
+
+Status ParseHand(const Json& hj, const std::string& where, const std::string& field, TrackedHand* hand) {
+  if (!hj.is_object()) return FieldError(where, field, "must be an object");
+  const Json* v = io_internal::Find(hj, "id");
+  if (v != nullptr) GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, Sub(field, "id"), &hand->id));
+  v = io_internal::Find(hj, "handedness");
+  if (v != nullptr) {
+    GH_RETURN_IF_ERROR(io_internal::ToString(*v, where, Sub(field, "handedness"), &hand->handedness));
+    if (hand->handedness != "right" && hand->handedness != "left")
+      return FieldError(where, Sub(field, "handedness"), "must be \"right\" or \"left\"");
+  }
+  v = io_internal::Find(hj, "tracked");
+  if (v != nullptr) GH_RETURN_IF_ERROR(io_internal::ToBool(*v, where, Sub(field, "tracked"), &hand->tracked));
+  v = io_internal::Find(hj, "confidence");
+  if (v != nullptr)
+    GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, where, Sub(field, "confidence"), &hand->confidence));
+  v = io_internal::Find(hj, "dofs");
+  if (v != nullptr)
+    GH_RETURN_IF_ERROR(io_internal::ToDoubles(*v, where, Sub(field, "dofs"), kNumDofs, hand->dofs.data()));
+  GH_RETURN_IF_ERROR(io_internal::RequireMember(hj, "joints", where, field, &v));
+  GH_RETURN_IF_ERROR(io_internal::ToVec3Array(*v, where, Sub(field, "joints"), &hand->joints));
+  v = io_internal::Find(hj, "joint_rotations");
+  if (v != nullptr) {
+    const std::string f = Sub(field, "joint_rotations");
+    if (!v->is_array() || v->size() != static_cast<size_t>(kNumJoints))
+      return FieldError(where, f, "must have " + std::to_string(kNumJoints) + " entries");
+    for (int k = 0; k < kNumJoints; ++k) {
+      double q[4];
+      GH_RETURN_IF_ERROR(io_internal::ToDoubles((*v)[k], where, Sub(f, k), 4, q));
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      if (std::abs(norm - 1.0) > 1e-3)
+        return FieldError(where, Sub(f, k), "quaternion [x, y, z, w] must have unit length");
+      hand->joint_rotations[k] = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
+    }
+  }
+  v = io_internal::Find(hj, "joint_radii");
+  if (v != nullptr)
+    GH_RETURN_IF_ERROR(io_internal::ToDoubles(*v, where, Sub(field, "joint_radii"), kNumJoints,
+                                              hand->joint_radii.data()));
+  v = io_internal::Find(hj, "gestures");
+  if (v != nullptr) {
+    const std::string f = Sub(field, "gestures");
+    if (!v->is_array()) return FieldError(where, f, "must be an array");
+    for (size_t g = 0; g < v->size(); ++g) {
+      const Json& gj = (*v)[g];
+      const std::string gf = Sub(f, g);
+      if (!gj.is_object()) return FieldError(where, gf, "must be an object");
+      GestureScore score;
+      const Json* m = nullptr;
+      GH_RETURN_IF_ERROR(io_internal::RequireMember(gj, "name", where, gf, &m));
+      GH_RETURN_IF_ERROR(io_internal::ToString(*m, where, Sub(gf, "name"), &score.name));
+      m = io_internal::Find(gj, "score");
+      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToDouble(*m, where, Sub(gf, "score"), &score.score));
+      m = io_internal::Find(gj, "active");
+      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToBool(*m, where, Sub(gf, "active"), &score.active));
+      hand->gestures.push_back(score);
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckFinite(double v, int frame, const std::string& field) {
+  if (!std::isfinite(v))
+    return Status::Error("frame " + std::to_string(frame) + ": " + field + ": not finite");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status FormatPoseRecord(const PoseRecord& record, std::string* line) {
+  Json j;
+  j["frame"] = record.frame;
+  GH_RETURN_IF_ERROR(CheckFinite(record.time_s, record.frame, "time_s"));
+  j["time_s"] = record.time_s;
+  Json hands = Json::array();
+  for (size_t h = 0; h < record.hands.size(); ++h) {
+    const TrackedHand& hand = record.hands[h];
+    const std::string f = "hands[" + std::to_string(h) + "]";
+    if (hand.handedness != "right" && hand.handedness != "left")
+      return Status::Error("frame " + std::to_string(record.frame) + ": " + f +
+                           ".handedness: must be right or left");
+    Json hj;
+    hj["id"] = hand.id;
+    hj["handedness"] = hand.handedness;
+    hj["tracked"] = hand.tracked;
+    GH_RETURN_IF_ERROR(CheckFinite(hand.confidence, record.frame, f + ".confidence"));
+    hj["confidence"] = hand.confidence;
+    if (!hand.dofs.allFinite())
+      return Status::Error("frame " + std::to_string(record.frame) + ": " + f + ".dofs: not finite");
+    hj["dofs"] = std::vector<double>(hand.dofs.data(), hand.dofs.data() + kNumDofs);
+    Json joints = Json::array(), rotations = Json::array();
+    for (int k = 0; k < kNumJoints; ++k) {
+      const Eigen::Vector3d& p = hand.joints[k];
+      const Eigen::Quaterniond& q = hand.joint_rotations[k];
+      if (!p.allFinite() || !q.coeffs().allFinite())
+        return Status::Error("frame " + std::to_string(record.frame) + ": " + f + ".joints[" +
+                             std::to_string(k) + "]: not finite");
+      joints.push_back({p.x(), p.y(), p.z()});
+      rotations.push_back({q.x(), q.y(), q.z(), q.w()});
+      GH_RETURN_IF_ERROR(CheckFinite(hand.joint_radii[k], record.frame, f + ".joint_radii"));
+    }
+    hj["joints"] = std::move(joints);
+    hj["joint_rotations"] = std::move(rotations);
+    hj["joint_radii"] = std::vector<double>(hand.joint_radii.begin(), hand.joint_radii.end());
+    Json gestures = Json::array();
+    for (const GestureScore& g : hand.gestures) {
+      GH_RETURN_IF_ERROR(CheckFinite(g.score, record.frame, f + ".gestures.score"));
+      gestures.push_back({{"name", g.name}, {"score", g.score}, {"active", g.active}});
+    }
+    hj["gestures"] = std::move(gestures);
+    hands.push_back(std::move(hj));
+  }
+  j["hands"] = std::move(hands);
+  Json events = Json::array();
+  for (const GestureEvent& e : record.events)
+    events.push_back({{"type", e.type}, {"name", e.name}, {"hand", e.hand}});
+  j["events"] = std::move(events);
+  Json timing = Json::object();
+  for (const auto& [key, ms] : record.timing_ms) {
+    GH_RETURN_IF_ERROR(CheckFinite(ms, record.frame, "timing_ms." + key));
+    timing[key] = ms;
+  }
+  j["timing_ms"] = std::move(timing);
+  *line = j.dump();
+  return Status::Ok();
+}
+
+Status ParsePoseRecord(const std::string& line, const std::string& where, PoseRecord* record) {
+  Json j;
+  GH_RETURN_IF_ERROR(io_internal::ParseJson(line, where, &j));
+  if (!j.is_object()) return FieldError(where, "", "must be a JSON object");
+  PoseRecord out;
+  const Json* v = nullptr;
+  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "frame", where, "", &v));
+  GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, "frame", &out.frame));
+  if (out.frame < 0) return FieldError(where, "frame", "must be >= 0");
+  v = io_internal::Find(j, "time_s");
+  if (v != nullptr) GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, where, "time_s", &out.time_s));
+  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "hands", where, "", &v));
+  if (!v->is_array()) return FieldError(where, "hands", "must be an array");
+  for (size_t h = 0; h < v->size(); ++h) {
+    TrackedHand hand;
+    GH_RETURN_IF_ERROR(ParseHand((*v)[h], where, Sub("hands", h), &hand));
+    out.hands.push_back(std::move(hand));
+  }
+  v = io_internal::Find(j, "events");
+  if (v != nullptr) {
+    if (!v->is_array()) return FieldError(where, "events", "must be an array");
+    for (size_t e = 0; e < v->size(); ++e) {
+      const Json& ej = (*v)[e];
+      const std::string f = Sub("events", e);
+      if (!ej.is_object()) return FieldError(where, f, "must be an object");
+      GestureEvent event;
+      const Json* m = nullptr;
+      GH_RETURN_IF_ERROR(io_internal::RequireMember(ej, "type", where, f, &m));
+      GH_RETURN_IF_ERROR(io_internal::ToString(*m, where, Sub(f, "type"), &event.type));
+      m = io_internal::Find(ej, "name");
+      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToString(*m, where, Sub(f, "name"), &event.name));
+      m = io_internal::Find(ej, "hand");
+      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToInt(*m, where, Sub(f, "hand"), &event.hand));
+      out.events.push_back(event);
+    }
+  }
+  v = io_internal::Find(j, "timing_ms");
+  if (v != nullptr) {
+    if (!v->is_object()) return FieldError(where, "timing_ms", "must be an object");
+    for (auto it = v->begin(); it != v->end(); ++it) {
+      double ms = 0;
+      GH_RETURN_IF_ERROR(io_internal::ToDouble(it.value(), where, Sub("timing_ms", it.key()), &ms));
+      out.timing_ms[it.key()] = ms;
+    }
+  }
+  *record = std::move(out);
+  return Status::Ok();
+}
+
+Status ReadPosesJsonl(const std::string& path, std::vector<PoseRecord>* records) {
+  std::string text;
+  GH_RETURN_IF_ERROR(ReadFile(path, &text));
+  records->clear();
+  std::istringstream in(text);
+  std::string line;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path + ":" + std::to_string(line_number);
+    PoseRecord record;
+    GH_RETURN_IF_ERROR(ParsePoseRecord(line, where, &record));
+    if (!records->empty() && record.frame <= records->back().frame)
+      return FieldError(where, "frame", "is " + std::to_string(record.frame) +
+                                            ", must be greater than the previous line's " +
+                                            std::to_string(records->back().frame));
+    records->push_back(std::move(record));
+  }
+  return Status::Ok();
+}
+
+Status WritePosesJsonl(const std::string& path, const std::vector<PoseRecord>& records) {
+  std::string text;
+  for (const PoseRecord& r : records) {
+    std::string line;
+    Status s = FormatPoseRecord(r, &line);
+    if (!s.ok()) return s.WithContext(path);
+    text += line;
+    text += '\n';
+  }
+  return WriteFileAtomically(path, text);
+}
+
+// --- PosesWriter ---
+
+PosesWriter::~PosesWriter() {
+  if (file_ != nullptr) {
+    std::fclose(file_);
+    ::unlink(tmp_path_.c_str());
+  }
+}
+
+Status PosesWriter::Open(const std::string& path) {
+  if (file_ != nullptr) return Status::Error(path + ": PosesWriter is already open for " + path_);
+  path_ = path;
+  tmp_path_ = path + ".tmp";
+  file_ = std::fopen(tmp_path_.c_str(), "wb");
+  if (file_ == nullptr)
+    return Status::Error(path + ": cannot create " + tmp_path_ + ": " + std::strerror(errno));
+  last_frame_ = -1;
+  return Status::Ok();
+}
+
+Status PosesWriter::Append(const PoseRecord& record) {
+  if (file_ == nullptr) return Status::Error("PosesWriter: not open");
+  if (record.frame <= last_frame_)
+    return Status::Error(path_ + ": frame " + std::to_string(record.frame) +
+                         " appended after frame " + std::to_string(last_frame_) +
+                         " (frames must increase)");
+  std::string line;
+  Status s = FormatPoseRecord(record, &line);
+  if (!s.ok()) return s.WithContext(path_);
+  line += '\n';
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+    return Status::Error(tmp_path_ + ": write failed: " + std::strerror(errno));
+  last_frame_ = record.frame;
+  return Status::Ok();
+}
+
+Status PosesWriter::Close() {
+  if (file_ == nullptr) return Status::Error("PosesWriter: not open");
+  const bool flushed = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!flushed || !closed) {
+    ::unlink(tmp_path_.c_str());
+    return Status::Error(tmp_path_ + ": cannot flush to disk");
+  }
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp_path_.c_str());
+    return Status::Error(path_ + ": cannot rename into place: " + why);
+  }
+  return Status::Ok();
+}
+
+// --- summary.json ---
+
+TrackSummary SummarizeFrameTimes(const std::vector<double>& frame_ms) {
+  TrackSummary s;
+  s.frames = static_cast<int>(frame_ms.size());
+  if (frame_ms.empty()) return s;
+  double sum = 0;
+  for (double t : frame_ms) sum += t;
+  s.mean_ms_per_frame = sum / frame_ms.size();
+  std::vector<double> sorted = frame_ms;
+  std::sort(sorted.begin(), sorted.end());
+  const size_t n = sorted.size();
+  s.median_ms_per_frame = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  s.fps = s.mean_ms_per_frame > 0 ? 1000.0 / s.mean_ms_per_frame : 0.0;
+  return s;
+}
+
+Status WriteTrackSummary(const std::string& path, const TrackSummary& summary) {
+  for (double v : {summary.fps, summary.mean_ms_per_frame, summary.median_ms_per_frame})
+    if (!std::isfinite(v)) return Status::Error(path + ": summary has a non-finite number");
+  Json j;
+  j["frames"] = summary.frames;
+  j["fps"] = summary.fps;
+  j["mean_ms_per_frame"] = summary.mean_ms_per_frame;
+  j["median_ms_per_frame"] = summary.median_ms_per_frame;
+  return WriteFileAtomically(path, j.dump(2) + "\n");
+}
+
+Status ReadTrackSummary(const std::string& path, TrackSummary* summary) {
+  std::string text;
+  GH_RETURN_IF_ERROR(ReadFile(path, &text));
+  Json j;
+  GH_RETURN_IF_ERROR(io_internal::ParseJson(text, path, &j));
+  if (!j.is_object()) return FieldError(path, "", "must be a JSON object");
+  TrackSummary out;
+  const Json* v = nullptr;
+  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "frames", path, "", &v));
+  GH_RETURN_IF_ERROR(io_internal::ToInt(*v, path, "frames", &out.frames));
+  const std::pair<const char*, double*> fields[] = {{"fps", &out.fps},
+                                                    {"mean_ms_per_frame", &out.mean_ms_per_frame},
+                                                    {"median_ms_per_frame", &out.median_ms_per_frame}};
+  for (const auto& [key, dst] : fields) {
+    GH_RETURN_IF_ERROR(io_internal::RequireMember(j, key, path, "", &v));
+    GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, path, key, dst));
+  }
+  *summary = out;
+  return Status::Ok();
+}
+
+}  // namespace gausshand
