@@ -57,14 +57,15 @@ void DistanceTransform1D(const double* f, int n, double* d, int* v, double* z) {
   }
 }
 
-// Pair of a model Gaussian i and an image Gaussian j within the pruning radius, with the
-// partial derivatives of w_ij D_ij.
+// Pair of a model Gaussian i and an image Gaussian j within the pruning radius: the 2D
+// overlap D_ij with its derivatives, and the two depth weights (times the part factor).
 struct Pair {
   int i = 0, j = 0;
-  double wd = 0.0;
-  Eigen::Vector2d d_mean = Eigen::Vector2d::Zero();  // d(wD)/d(mu_i)
-  Eigen::Matrix2d d_cov = Eigen::Matrix2d::Zero();   // d(wD)/d(S_i), symmetric gradient
-  double d_depth = 0.0;       // d(wD)/d(depth_i)
+  double d = 0.0;                                      // D_ij
+  Eigen::Vector2d d_mean = Eigen::Vector2d::Zero();   // dD/d(mu_i)
+  Eigen::Matrix2d d_cov = Eigen::Matrix2d::Zero();    // dD/d(S_i), symmetric gradient
+  double w = 0.0, dw = 0.0;    // two-sided weight (E_sim) and d w / d depth_i
+  double wc = 0.0, dwc = 0.0;  // one-sided weight (E_cov) and its derivative
 };
 
 }  // namespace
@@ -75,7 +76,7 @@ bool EnergyOptions::IsValid(std::string* error) const {
     return false;
   };
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
-  if (!nonneg(similarity_weight) || !nonneg(limit_weight) || !nonneg(collision_weight) ||
+  if (!nonneg(similarity_weight) || !nonneg(coverage_weight) || !nonneg(limit_weight) || !nonneg(collision_weight) ||
       !nonneg(smoothness_weight) || !nonneg(empty_space_weight))
     return fail("weights must be finite and >= 0");
   if (!(depth_radius_m > 0 && depth_radius_m < 1)) return fail("depth_radius_m must be in (0, 1) m");
@@ -84,6 +85,7 @@ bool EnergyOptions::IsValid(std::string* error) const {
   if (!(smoothness_translation_m > 0 && smoothness_rotation > 0 && smoothness_finger_rad > 0))
     return fail("smoothness scales must be positive");
   if (!(empty_space_cap_px > 0)) return fail("empty_space_cap_px must be positive");
+  if (!(collision_sigmas > 0 && collision_sigmas < 10)) return fail("collision_sigmas must be in (0, 10)");
   return true;
 }
 
@@ -116,6 +118,7 @@ struct Energy::Impl {
   std::vector<ProjectedGaussian> projected;
   std::vector<Pair> pairs;
   std::vector<double> image_sum;
+  std::vector<double> model_sum, model_ratio, model_self, model_slope, image_slope;
   std::vector<Eigen::Vector3d> d_mean;
   std::vector<Eigen::Matrix3d> d_cov;
   std::vector<ProjectionGradient> d_proj;
@@ -141,6 +144,10 @@ struct Energy::Impl {
     d_mean.resize(n);
     d_cov.resize(n);
     d_proj.resize(n);
+    model_sum.resize(n);
+    model_ratio.resize(n);
+    model_self.resize(n);
+    model_slope.resize(n);
   }
 
   void BuildDistanceTransform(const HandSegmentation& seg) {
@@ -275,17 +282,20 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
   }
   EnergyTerms t;
 
-  // --- E_sim -----------------------------------------------------------------------------
+  // --- E_sim and E_cov ------------------------------------------------------------------
   const std::vector<ImageGaussian>& img = image->gaussians;
   const int m = static_cast<int>(img.size());
   const bool use_parts = !image->part_probabilities.empty() && o.part_label_weight > 0;
   GH_CHECK(image->part_probabilities.empty() || static_cast<int>(image->part_probabilities.size()) == m,
            "part probabilities do not match the image Gaussians");
   image_sum.assign(m, 0.0);
+  model_sum.assign(n, 0.0);
   pairs.clear();
   const double k2 = o.prune_sigmas * o.prune_sigmas;
   const double inv_r = 1.0 / o.depth_radius_m;
-  if (o.similarity_weight > 0 && m > 0 && image->self_overlap > 0) {
+  const bool do_sim = o.similarity_weight > 0 && m > 0 && image->self_overlap > 0;
+  const bool do_cov = o.coverage_weight > 0;
+  if ((do_sim || do_cov) && m > 0) {
     for (int i = 0; i < n; ++i) {
       const ProjectedGaussian& p = projected[i];
       if (!p.visible) continue;
@@ -301,57 +311,113 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
         const Eigen::Vector2d d = p.mean_px - q.mean_px;
         const double r2 = d.squaredNorm();
         if (r2 > k2 * (lmax + vj)) continue;
+        // Two-sided depth weight phi(|d_i - d_j| / r); one-sided phi(max(0, d_j - d_i) / r)
+        // (a model Gaussian behind the observed surface may be occluded).
         const double xd = (p.depth_m - q.depth_m) * inv_r;
-        const double ax = std::abs(xd);
-        if (ax >= 1.0) continue;
-        double dphi;
-        double w = Wendland(ax, &dphi);
+        double dphi = 0, dphic = 0;
+        const double w = do_sim ? Wendland(std::abs(xd), &dphi) : 0.0;
+        const double wc = do_cov ? (xd >= 0 ? 1.0 : Wendland(-xd, &dphic)) : 0.0;
+        if (w <= 0 && wc <= 0) continue;
         double part_factor = 1.0;
         if (use_parts)
           part_factor = (1.0 - o.part_label_weight) + o.part_label_weight * image->part_probabilities[j][part_i];
-        // A = S + vj I
         const double A00 = a + vj, A11 = c + vj, A01 = b;
-        const double det_a = A00 * A11 - A01 * A01;
-        const double inv_det = 1.0 / det_a;
+        const double inv_det = 1.0 / (A00 * A11 - A01 * A01);
         Eigen::Matrix2d Ainv;
         Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
         const Eigen::Vector2d Ad = Ainv * d;
         const double qf = d.dot(Ad);
         if (qf > k2) continue;
-        const double D = 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
         Pair pr;
         pr.i = i;
         pr.j = j;
-        pr.wd = w * part_factor * D;
-        if (pr.wd <= 0) continue;
+        pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
+        pr.w = w;
+        pr.wc = wc;
         if (want_grad) {
-          pr.d_mean = -pr.wd * Ad;
+          pr.d_mean = -pr.d * Ad;
           Eigen::Matrix2d Sinv;
           Sinv << c / det_s, -b / det_s, -b / det_s, a / det_s;
-          pr.d_cov = pr.wd * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
-          pr.d_depth = part_factor * D * dphi * (xd >= 0 ? 1.0 : -1.0) * inv_r;
+          pr.d_cov = pr.d * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
+          pr.dw = dphi * (xd >= 0 ? 1.0 : -1.0) * inv_r;
+          pr.dwc = xd >= 0 ? 0.0 : -dphic * inv_r;
         }
-        image_sum[j] += pr.wd;
+        image_sum[j] += pr.w * pr.d;
+        model_sum[i] += pr.wc * pr.d;
         pairs.push_back(pr);
       }
     }
+    t.pairs = static_cast<int>(pairs.size());
+  }
+  if (do_sim) {
+    // Clamp min(x, D_jj), or the soft clamp D_jj (1 - exp(-x / D_jj)); image_slope[j] is
+    // its derivative with respect to x.
     double sim = 0.0;
+    image_slope.resize(m);
     for (int j = 0; j < m; ++j) {
       const double djj = M_PI * img[j].sigma_px * img[j].sigma_px;
-      sim += std::min(image_sum[j], djj);
+      if (o.soft_clamp) {
+        const double e = std::exp(-image_sum[j] / djj);
+        sim += djj * (1.0 - e);
+        image_slope[j] = e;
+      } else {
+        sim += std::min(image_sum[j], djj);
+        image_slope[j] = image_sum[j] < djj ? 1.0 : 0.0;
+      }
     }
     const double norm = 1.0 / image->self_overlap;
     t.similarity = sim * norm;
-    t.pairs = static_cast<int>(pairs.size());
     if (want_grad) {
       const double scale = o.similarity_weight * norm;
       for (const Pair& pr : pairs) {
-        const double djj = M_PI * img[pr.j].sigma_px * img[pr.j].sigma_px;
-        if (image_sum[pr.j] >= djj) continue;  // clamped: no gradient
+        if (pr.w <= 0 || image_slope[pr.j] == 0.0) continue;
+        const double s2 = scale * image_slope[pr.j];
         ProjectionGradient& g = d_proj[pr.i];
-        g.mean += scale * pr.d_mean;
-        g.covariance += scale * pr.d_cov;
-        g.depth += scale * pr.d_depth;
+        g.mean += s2 * pr.w * pr.d_mean;
+        g.covariance += s2 * pr.w * pr.d_cov;
+        g.depth += s2 * pr.d * pr.dw;
+      }
+    }
+  }
+  if (do_cov) {
+    // E_cov = mean over visible model Gaussians of min(sum_j w'_ij D_ij / D_ii, 1),
+    // D_ii = pi sqrt(|S_i|) (self-overlap of the projected model Gaussian).
+    int visible = 0;
+    for (int i = 0; i < n; ++i) visible += projected[i].visible;
+    double cov = 0.0;
+    for (int i = 0; i < n; ++i) {
+      model_ratio[i] = 0.0;
+      model_slope[i] = 0.0;
+      if (!projected[i].visible) continue;
+      const double dii = M_PI * std::sqrt(projected[i].covariance_px2.determinant());
+      model_self[i] = dii;
+      model_ratio[i] = model_sum[i] / dii;
+      if (o.soft_clamp) {
+        const double e = std::exp(-model_ratio[i]);
+        cov += 1.0 - e;
+        model_slope[i] = e;
+      } else {
+        cov += std::min(model_ratio[i], 1.0);
+        model_slope[i] = model_ratio[i] < 1.0 ? 1.0 : 0.0;
+      }
+    }
+    const double inv_vis = visible > 0 ? 1.0 / visible : 0.0;
+    t.coverage = cov * inv_vis;
+    if (want_grad && visible > 0) {
+      const double scale = o.coverage_weight * inv_vis;
+      for (const Pair& pr : pairs) {
+        if (pr.wc <= 0 || model_slope[pr.i] == 0.0) continue;
+        const double s2 = scale * model_slope[pr.i] / model_self[pr.i];
+        ProjectionGradient& g = d_proj[pr.i];
+        g.mean += s2 * pr.wc * pr.d_mean;
+        g.covariance += s2 * pr.wc * pr.d_cov;
+        g.depth += s2 * pr.d * pr.dwc;
+      }
+      for (int i = 0; i < n; ++i) {
+        if (!projected[i].visible || model_slope[i] == 0.0 || model_ratio[i] <= 0.0) continue;
+        // d(A / D_ii) / dS from D_ii: -(A / D_ii^2) * 0.5 D_ii S^-1 = -(ratio / 2) S^-1.
+        d_proj[i].covariance -=
+            scale * model_slope[i] * 0.5 * model_ratio[i] * projected[i].covariance_px2.inverse();
       }
     }
   }
@@ -402,16 +468,18 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
   if (o.collision_weight > 0) {
     double sum = 0.0;
     for (const auto& [p, q] : collision_pairs) {
-      const double sp2 = isotropic ? world[p].sigma * world[p].sigma : world[p].covariance.trace() / 3.0;
-      const double sq2 = isotropic ? world[q].sigma * world[q].sigma : world[q].covariance.trace() / 3.0;
-      const double v = sp2 + sq2;
+      const double sp = isotropic ? world[p].sigma : std::sqrt(world[p].covariance.trace() / 3.0);
+      const double sq = isotropic ? world[q].sigma : std::sqrt(world[q].covariance.trace() / 3.0);
+      const double reach = o.collision_sigmas * (sp + sq);
       const Eigen::Vector3d d = world[p].mean - world[q].mean;
       const double r2 = d.squaredNorm();
-      if (r2 > 16.0 * v) continue;
-      const double c = std::exp(-0.5 * r2 / v);
-      sum += c;
-      if (want_grad) {
-        const Eigen::Vector3d g = -o.collision_weight * (-c / v) * d;  // d(-w_col C)/d m_p
+      if (r2 >= reach * reach) continue;
+      const double r = std::sqrt(r2);
+      const double pen = (reach - r) / reach;  // penetration as a fraction of the reach
+      sum += pen * pen;
+      if (want_grad && r > 1e-12) {
+        // d(-w_col pen^2)/d m_p = -w_col 2 pen (-1 / reach) d / r
+        const Eigen::Vector3d g = o.collision_weight * 2.0 * pen / reach * d / r;
         d_mean[p] += g;
         d_mean[q] -= g;
       }
@@ -470,7 +538,7 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
     }
   }
 
-  t.total = o.similarity_weight * t.similarity - o.limit_weight * t.limits -
+  t.total = o.similarity_weight * t.similarity + o.coverage_weight * t.coverage - o.limit_weight * t.limits -
             o.collision_weight * t.collision - o.smoothness_weight * t.smoothness -
             o.empty_space_weight * t.empty_space;
   if (terms) *terms = t;

@@ -46,6 +46,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   labels_.assign(n, -1);
   component_size_.clear();
   component_min_.clear();
+  component_centroid_.clear();
   stack_.reserve(n);
   // Connected components of valid depth (4-neighbours, depth jump below jump_m).
   for (int start = 0; start < n; ++start) {
@@ -54,6 +55,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     const int label = static_cast<int>(component_size_.size());
     int size = 0;
     float zmin = z0;
+    double sx = 0, sy = 0, sz = 0;
     stack_.clear();
     stack_.push_back(start);
     labels_[start] = label;
@@ -64,6 +66,9 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
       const float zp = depth.data[p];
       zmin = std::min(zmin, zp);
       const int x = p % w, y = p / w;
+      sx += x;
+      sy += y;
+      sz += zp;
       const int nbr[4] = {x > 0 ? p - 1 : -1, x + 1 < w ? p + 1 : -1, y > 0 ? p - w : -1,
                           y + 1 < h ? p + w : -1};
       for (int q : nbr) {
@@ -76,6 +81,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     }
     component_size_.push_back(size);
     component_min_.push_back(zmin);
+    component_centroid_.push_back(camera.Unproject(sx / size, sy / size, sz / size));
   }
   // Among sizeable components, the one with the nearest robust minimum depth.
   int best = -1;
@@ -102,8 +108,18 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   }
   out->near_depth_m = best_near;
   const float zfar = best_near + static_cast<float>(options.band_m);
+  // Fragments of the hand separated by depth jumps or missing data (e.g. a finger in
+  // front of the palm): components within the band and a hand length of the main blob.
+  keep_.assign(component_size_.size(), 0);
+  keep_[best] = 1;
+  for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
+    if (c == best || component_size_[c] < options.min_fragment_pixels) continue;
+    if (component_min_[c] > zfar || component_min_[c] < best_near - options.jump_m) continue;
+    if ((component_centroid_[c] - component_centroid_[best]).norm() > options.max_hand_extent_m) continue;
+    keep_[c] = 1;
+  }
   for (int p = 0; p < n; ++p)
-    if (labels_[p] == best && depth.data[p] <= zfar) out->mask.data[p] = 1;
+    if (labels_[p] >= 0 && keep_[labels_[p]] && depth.data[p] <= zfar) out->mask.data[p] = 1;
 
   auto point = [&](int p) {
     return camera.Unproject(p % w, p / w, depth.data[p]);

@@ -41,6 +41,7 @@ EnergyOptions Only(const std::string& term) {
   EnergyOptions o;
   if (term == "all") return o;
   o.similarity_weight = term == "similarity" ? 1.0 : 0.0;
+  o.coverage_weight = term == "coverage" ? 1.0 : 0.0;
   o.limit_weight = term == "limits" ? 1.0 : 0.0;
   o.collision_weight = term == "collision" ? 1.0 : 0.0;
   o.smoothness_weight = term == "smoothness" ? 1.0 : 0.0;
@@ -77,6 +78,18 @@ TEST(Energy, SimilarityGradientSag) {
   Scene s = MakeScene(false);
   CheckGradient(false, "similarity", Perturbed(s.truth));
 }
+TEST(Energy, CoverageGradientSog) {
+  Scene s = MakeScene(true);
+  Dofs at = Perturbed(s.truth);
+  at[2] -= 0.02;  // partly in front of the observed surface
+  CheckGradient(true, "coverage", at);
+}
+TEST(Energy, CoverageGradientSag) {
+  Scene s = MakeScene(false);
+  Dofs at = Perturbed(s.truth);
+  at[2] -= 0.02;
+  CheckGradient(false, "coverage", at);
+}
 TEST(Energy, EmptySpaceGradientSog) {
   Scene s = MakeScene(true);
   Dofs at = Perturbed(s.truth);
@@ -92,8 +105,8 @@ TEST(Energy, EmptySpaceGradientSag) {
 TEST(Energy, CollisionGradient) {
   Scene s = MakeScene(true);
   Dofs at = s.truth;
-  at[11] = 0.2;   // index abducted towards the middle finger
-  at[15] = -0.2;  // middle towards the index
+  at[11] = -0.35;  // index and middle abducted into each other
+  at[15] = 0.35;
   CheckGradient(true, "collision", at);
   CheckGradient(false, "collision", at);
 }
@@ -147,6 +160,7 @@ TEST(Energy, OverlapMatchesDesignFormulaForOnePair) {
   img.self_overlap = M_PI * 4.0;
   HandSegmentation seg;  // not found: E_emp constant
   EnergyOptions o = Only("similarity");
+  o.soft_clamp = false;
   Energy energy(m, o);
   energy.SetFrame(c, img, seg, nullptr);
   EnergyTerms t;

@@ -1,7 +1,7 @@
 // The tracking energy of Sridhar et al. (CVPR 2015, Sec. 5; DESIGN.md "Energy"), maximized
 // over the 26 DOFs:
 //
-//   E(theta) = w_sim E_sim - w_lim E_lim - w_col E_col - w_smo E_smo - w_emp E_emp
+//   E(theta) = w_sim E_sim + w_cov E_cov - w_lim E_lim - w_col E_col - w_smo E_smo - w_emp E_emp
 //
 // - E_sim = sum_j min(sum_i w_ij D_ij, D_jj) / sum_j D_jj over image Gaussians j and the
 //   projected model Gaussians i (projection/projection.h), with the 2D overlap
@@ -11,10 +11,17 @@
 //   (C2 Wendland), times (1 - lambda) + lambda p_j(part_i) when the image Gaussians carry
 //   part probabilities (a detection/classifier cue, issue 5). In [0, 1]. Pairs further than
 //   `prune_sigmas` combined standard deviations apart are skipped.
+// - E_cov (model-to-image similarity; it keeps the model off empty space and off depths
+//   in front of the observed surface) = mean over visible model Gaussians i of
+//   min(sum_j w'_ij D_ij / D_ii, 1), D_ii = pi sqrt(|S_i|), with the one-sided depth weight
+//   w'_ij = phi(max(0, d_j - d_i) / r): a model Gaussian behind the observed surface may be
+//   occluded and is not penalized. Without it, E_sim saturates (its clamp) as soon as
+//   every image Gaussian is covered, wherever the remaining model Gaussians are.
+//   With `soft_clamp` (default) both clamps min(x, D) become D (1 - exp(-x / D)).
 // - E_lim = sum of squared DOF-limit violations (radians^2; Skeleton::LimitViolation).
 // - E_col = sum over pairs of Gaussians on different fingers (metacarpals and the wrist
-//   excluded) of exp(-|m_p - m_q|^2 / (2 (s_p^2 + s_q^2))) (3D; anisotropic Gaussians use
-//   s = sqrt(trace(S) / 3)).
+//   excluded) of (max(0, c - |m_p - m_q|) / c)^2 with c = k (s_p + s_q) (3D spheres of k
+//   sigmas that interpenetrate; anisotropic Gaussians use s = sqrt(trace(S) / 3)).
 // - E_smo = |t - t_pred|^2 / s_t^2 + |R - R_pred|_F^2 / s_r^2 + sum_fingers (theta - theta_pred)^2 / s_f^2
 //   against a predicted pose (off when none is given).
 // - E_emp (keeps the model off empty space) = mean over visible model Gaussians of
@@ -42,11 +49,16 @@ namespace gausshand {
 
 struct EnergyOptions {
   double similarity_weight = 1.0;    // w_sim
+  double coverage_weight = 0.5;      // w_cov
+  // Replace the hard clamps min(x, D) of E_sim and E_cov by D (1 - exp(-x / D)): smooth,
+  // and still rewarding more overlap where the hard clamp is flat (sharper optimum).
+  bool soft_clamp = true;
   double depth_radius_m = 0.04;      // r of the Wendland depth weight
   double prune_sigmas = 3.5;         // skip pairs further apart than this
   double part_label_weight = 0.5;    // lambda (only with part probabilities)
   double limit_weight = 1.0;         // w_lim, per radian^2
   double collision_weight = 0.05;    // w_col
+  double collision_sigmas = 1.0;     // k: collision spheres of k sigmas
   double smoothness_weight = 0.002;  // w_smo
   double smoothness_translation_m = 0.01;  // s_t
   double smoothness_rotation = 0.1;        // s_r (Frobenius, ~radians)
@@ -60,6 +72,7 @@ struct EnergyOptions {
 struct EnergyTerms {
   double total = 0.0;
   double similarity = 0.0;
+  double coverage = 0.0;
   double limits = 0.0;
   double collision = 0.0;
   double smoothness = 0.0;

@@ -2,7 +2,8 @@
 // The hand is taken to be the nearest sizeable connected blob of valid depth: pixels are
 // connected when neighbouring depths differ by less than a jump threshold; the blob with
 // the nearest robust minimum depth among those with enough pixels wins, and it is cut to a
-// depth band [z_near, z_near + band] behind its nearest point. The forearm is then cut at
+// depth band [z_near, z_near + band] behind its nearest point; smaller fragments within the
+// band and a hand length of it (fingers separated by depth jumps) join it. The forearm is then cut at
 // the wrist: with a wrist hint (the previous pose's wrist and hand direction) every pixel
 // more than a margin behind the wrist plane is dropped; without one, the blob's 3D
 // principal axis is used and only the part within a hand length of the end away from the
@@ -30,6 +31,9 @@ struct SegmentationOptions {
   double band_m = 0.18;       // depth band kept behind the blob's nearest point
   double jump_m = 0.03;       // neighbours closer in depth than this are connected
   int min_blob_pixels = 120;  // a "sizeable" blob (at 320x240; scale for other sizes)
+  // Smaller components (at least this many pixels) within the band and within
+  // max_hand_extent_m of the blob's centroid join it (fingers cut off by depth jumps).
+  int min_fragment_pixels = 8;
   // Robust nearest depth: this fraction of the blob's pixels may lie in front of it.
   double near_quantile = 0.01;
   bool cut_forearm = true;
@@ -76,6 +80,8 @@ class HandSegmenter {
   std::vector<float> scratch_;
   std::vector<int> component_size_;
   std::vector<float> component_min_;
+  std::vector<Eigen::Vector3d> component_centroid_;
+  std::vector<uint8_t> keep_;
 };
 
 // Convenience: one-shot segmentation with a temporary HandSegmenter.

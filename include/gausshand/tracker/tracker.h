@@ -1,0 +1,148 @@
+// gausshand::Tracker: real-time articulated hand tracking from single depth frames, after
+// Sridhar et al., "Fast and Robust Hand Tracking Using Detection-Guided Optimization"
+// (CVPR 2015). One call per frame:
+//
+//   depth -> hand segmentation (image/segmentation.h)
+//         -> quadtree of 2D depth Gaussians (image/quadtree.h)
+//         -> hypotheses: previous pose, constant-velocity prediction, caller-supplied poses
+//            (e.g. a detection-fitted pose), or, with no pose yet, a pose placed on the blob
+//         -> per hypothesis, maximize E(theta) (energy/energy.h) with a bounded budget
+//            (optimizer/optimizer.h); keep the best by energy (late fusion)
+//         -> TrackResult: 26 DOFs, 26 OpenXR joints (rotations, radii), fingertips,
+//            a confidence from the final energy, per-stage timing.
+//
+// Detection guidance (issue 5) enters through TrackingGuidance: per-pixel part
+// probabilities weight the similarity's pairs by part agreement (options.detection), and
+// extra hypotheses join the late fusion. With no guidance the tracker runs purely
+// model-based; that is never silently different from what options say: a guidance field
+// that options disable is reported in TrackResult::message.
+//
+// A Tracker holds per-sequence state (last poses) and work buffers: not thread-safe, but
+// separate instances share nothing and can run in separate threads. Deterministic: the
+// same frames in the same order give the same results.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gausshand/core/status.h"
+#include "gausshand/energy/energy.h"
+#include "gausshand/image/image.h"
+#include "gausshand/image/quadtree.h"
+#include "gausshand/image/segmentation.h"
+#include "gausshand/model/hand_model.h"
+#include "gausshand/optimizer/optimizer.h"
+#include "gausshand/skeleton/joints.h"
+#include "gausshand/skeleton/skeleton.h"
+
+namespace gausshand {
+
+// How detection guidance (TrackingGuidance) is used.
+struct DetectionGuidanceOptions {
+  // Weight part agreement into w_ij when guidance carries part probabilities
+  // (EnergyOptions::part_label_weight is then the mixing weight lambda).
+  bool use_part_probabilities = true;
+  // Optimize the guidance's hypotheses alongside the temporal ones.
+  bool use_hypotheses = true;
+  bool IsValid(std::string* error) const;
+};
+
+struct TrackerOptions {
+  SegmentationOptions segmentation;
+  QuadtreeOptions quadtree;
+  EnergyOptions energy;
+  OptimizerOptions optimizer;
+  DetectionGuidanceOptions detection;
+  // Add the constant-velocity prediction (last pose + last motion) as a hypothesis, and use
+  // it as E_smo's predicted pose (else the last pose).
+  bool constant_velocity_hypothesis = true;
+  // Cut the forearm at the predicted wrist (when a pose exists; else the blob's axis).
+  bool wrist_hint_from_pose = true;
+  // Confidence = clamp((E_sim - low) / (high - low), 0, 1) of the final pose.
+  double confidence_low = 0.25;
+  double confidence_high = 0.7;
+  // Below this confidence the frame is reported as not tracked and, after
+  // `max_lost_frames` such frames in a row, the state is reset (the next frame starts over).
+  double lost_confidence = 0.1;
+  int max_lost_frames = 5;
+  bool IsValid(std::string* error) const;
+};
+
+// Optional per-frame guidance from detection (issue 5: part classifier, fingertip/palm
+// detection and an IK fit). Everything is optional.
+struct TrackingGuidance {
+  // Full-image per-pixel part probabilities (image/quadtree.h), or null.
+  const PartProbabilityImage* part_probabilities = nullptr;
+  // Extra starting poses, e.g. one fitted to detected fingertips and palm.
+  std::vector<Hypothesis> hypotheses;
+};
+
+struct StageTimingMs {
+  double segmentation = 0.0;
+  double quadtree = 0.0;
+  double optimization = 0.0;
+  double total = 0.0;
+};
+
+struct TrackResult {
+  Status status;              // error only for bad input (invalid frame)
+  bool tracked = false;       // a pose was found with confidence >= lost_confidence
+  bool hand_found = false;    // the segmentation found a hand blob
+  std::string message;        // why not tracked, or notes (never empty when !tracked)
+  double confidence = 0.0;    // 0..1, from the final energy
+  Dofs dofs = Dofs::Zero();
+  HandJoints joints;          // 26 OpenXR joints, camera frame
+  std::array<Eigen::Vector3d, kNumFingers> fingertips;  // thumb first, camera frame
+  EnergyTerms energy;         // terms at the final pose
+  int num_image_gaussians = 0;
+  int best_hypothesis = -1;
+  std::string best_hypothesis_source;
+  int evaluations = 0;        // energy evaluations over all hypotheses
+  StageTimingMs timing_ms;
+};
+
+class Tracker {
+ public:
+  // Validates the model and options; on success *tracker holds a ready tracker.
+  static Status Create(const HandModel& model, const TrackerOptions& options,
+                       std::unique_ptr<Tracker>* tracker);
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  // Tracks one frame (no guidance). Frames should come in time order.
+  TrackResult Track(const Frame& frame);
+  // Same, with detection guidance (see TrackingGuidance and options.detection).
+  TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
+  // DESIGN.md's spelling of Track(frame).
+  TrackResult track(const Frame& frame) { return Track(frame); }
+
+  // Forgets the pose history: the next frame starts from the blob (or the guidance).
+  void Reset();
+  // Sets the current pose (e.g. from ground truth or a detection fit); the next frame
+  // starts from it. Error when the pose is not finite.
+  Status Initialize(const Dofs& dofs);
+  bool has_pose() const;
+
+  const HandModel& model() const;
+  const TrackerOptions& options() const;
+  // Data of the last frame, for overlays and debugging.
+  const HandSegmentation& last_segmentation() const;
+  const ImageGaussians& last_image_gaussians() const;
+  // Projected model Gaussians (means, sigmas in pixels) at the last result's pose.
+  void LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
+                           std::vector<double>* sigmas_px) const;
+
+ private:
+  Tracker();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A starting pose for a hand with no history: palm facing the camera, fingers up (image
+// -y), slightly flexed, with the middle of the palm at `palm_center_m`.
+Dofs CanonicalFacingPose(const Skeleton& skeleton, const Eigen::Vector3d& palm_center_m);
+
+}  // namespace gausshand

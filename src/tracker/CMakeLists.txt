@@ -1,0 +1,3 @@
+gausshand_add_module(tracker
+  SOURCES tracker.cc
+  DEPS gausshand::optimizer gausshand::energy gausshand::image gausshand::model gausshand::skeleton)

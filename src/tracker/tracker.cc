@@ -1,0 +1,258 @@
+#include "gausshand/tracker/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "gausshand/core/rotation.h"
+
+namespace gausshand {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// last + (last - previous); rotation R_last R_prev^T R_last.
+Dofs ConstantVelocity(const Dofs& last, const Dofs& previous) {
+  Dofs p = last + (last - previous);
+  const Eigen::Matrix3d Rl = ExpSO3(last.segment<3>(3)), Rp = ExpSO3(previous.segment<3>(3));
+  p.segment<3>(3) = LogSO3(Rl * Rp.transpose() * Rl);
+  return p;
+}
+
+}  // namespace
+
+bool DetectionGuidanceOptions::IsValid(std::string* /*error*/) const { return true; }
+
+bool TrackerOptions::IsValid(std::string* error) const {
+  if (!segmentation.IsValid(error) || !quadtree.IsValid(error) || !energy.IsValid(error) ||
+      !optimizer.IsValid(error) || !detection.IsValid(error))
+    return false;
+  auto fail = [&](const char* m) {
+    if (error) *error = std::string("tracker options: ") + m;
+    return false;
+  };
+  if (!(confidence_low >= 0 && confidence_high > confidence_low && confidence_high <= 1))
+    return fail("need 0 <= confidence_low < confidence_high <= 1");
+  if (!(lost_confidence >= 0 && lost_confidence <= 1)) return fail("lost_confidence must be in [0, 1]");
+  if (max_lost_frames < 0) return fail("max_lost_frames must be >= 0");
+  return true;
+}
+
+Dofs CanonicalFacingPose(const Skeleton& skeleton, const Eigen::Vector3d& palm_center_m) {
+  PoseKinematics kin;
+  skeleton.Compute(Dofs::Zero(), &kin);
+  const Eigen::Vector3d fingers = skeleton.Fingertip(kin, 2).normalized();  // wrist at origin
+  Eigen::Vector3d back = kin.world_from_bone[8].linear().col(1);            // OpenXR +Y: back of hand
+  back = (back - back.dot(fingers) * fingers).normalized();
+  Eigen::Matrix3d from, to;
+  from << fingers, back, fingers.cross(back);
+  to.col(0) = Eigen::Vector3d(0, -1, 0);
+  to.col(1) = Eigen::Vector3d(0, 0, 1);
+  to.col(2) = to.col(0).cross(to.col(1));
+  const Eigen::Matrix3d R = to * from.transpose();
+  Dofs d = Dofs::Zero();
+  for (int f = 1; f < kNumFingers; ++f) {
+    d[6 + 4 * f] = 0.15;
+    d[6 + 4 * f + 2] = 0.2;
+    d[6 + 4 * f + 3] = 0.1;
+  }
+  d.segment<3>(3) = LogSO3(R);
+  // Palm joint: middle of the middle metacarpal.
+  const Eigen::Vector3d palm_rest =
+      0.5 * (kin.world_from_bone[8].translation() + kin.world_from_bone[9].translation());
+  d.head<3>() = palm_center_m - R * palm_rest;
+  return d;
+}
+
+struct Tracker::Impl {
+  HandModel model;
+  TrackerOptions options;
+  Skeleton skeleton;
+  Energy energy;
+  HandSegmenter segmenter;
+  HandSegmentation segmentation;
+  ImageGaussians image;
+  bool has_pose = false;
+  bool has_previous = false;
+  Dofs last = Dofs::Zero();
+  Dofs previous = Dofs::Zero();
+  int lost_frames = 0;
+  Dofs result_dofs = Dofs::Zero();
+  bool has_result = false;
+  std::vector<Hypothesis> hypotheses;
+
+  Impl(const HandModel& m, const TrackerOptions& o)
+      : model(m), options(o), skeleton(m.skeleton), energy(m, o.energy) {}
+
+  void ResetState() {
+    has_pose = false;
+    has_previous = false;
+    lost_frames = 0;
+  }
+
+  TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
+};
+
+Tracker::Tracker() = default;
+Tracker::~Tracker() = default;
+
+Status Tracker::Create(const HandModel& model, const TrackerOptions& options,
+                       std::unique_ptr<Tracker>* tracker) {
+  GH_CHECK(tracker != nullptr, "tracker output is null");
+  std::string error;
+  if (!model.IsValid(&error)) return Status::Error("hand model '" + model.name + "': " + error);
+  if (model.gaussians.empty()) return Status::Error("hand model '" + model.name + "': has no Gaussians");
+  if (!options.IsValid(&error)) return Status::Error(error);
+  std::unique_ptr<Tracker> t(new Tracker());
+  t->impl_ = std::make_unique<Impl>(model, options);
+  *tracker = std::move(t);
+  return Status::Ok();
+}
+
+TrackResult Tracker::Track(const Frame& frame) { return impl_->Track(frame, TrackingGuidance()); }
+TrackResult Tracker::Track(const Frame& frame, const TrackingGuidance& guidance) {
+  return impl_->Track(frame, guidance);
+}
+void Tracker::Reset() { impl_->ResetState(); }
+Status Tracker::Initialize(const Dofs& dofs) {
+  if (!AllFinite(dofs)) return Status::Error("Tracker::Initialize: pose has non-finite DOFs");
+  impl_->ResetState();
+  impl_->has_pose = true;
+  impl_->last = dofs;
+  return Status::Ok();
+}
+bool Tracker::has_pose() const { return impl_->has_pose; }
+const HandModel& Tracker::model() const { return impl_->model; }
+const TrackerOptions& Tracker::options() const { return impl_->options; }
+const HandSegmentation& Tracker::last_segmentation() const { return impl_->segmentation; }
+const ImageGaussians& Tracker::last_image_gaussians() const { return impl_->image; }
+
+void Tracker::LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
+                                  std::vector<double>* sigmas_px) const {
+  means_px->clear();
+  sigmas_px->clear();
+  if (!impl_->has_result) return;
+  std::vector<double> depths;
+  impl_->energy.Evaluate(impl_->result_dofs, nullptr, nullptr);
+  impl_->energy.LastProjection(means_px, sigmas_px, &depths);
+}
+
+TrackResult Tracker::Impl::Track(const Frame& frame, const TrackingGuidance& guidance) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TrackResult r;
+  r.fingertips.fill(Eigen::Vector3d::Zero());
+  r.status = frame.Validate();
+  if (!r.status.ok()) {
+    r.message = r.status.message();
+    return r;
+  }
+  // Prediction for the wrist cut and E_smo.
+  Dofs predicted = last;
+  if (has_pose && has_previous && options.constant_velocity_hypothesis)
+    predicted = ConstantVelocity(last, previous);
+
+  // 1. Segmentation.
+  auto t = std::chrono::steady_clock::now();
+  WristHint hint;
+  const bool use_hint = has_pose && options.wrist_hint_from_pose;
+  if (use_hint) {
+    PoseKinematics kin;
+    skeleton.Compute(predicted, &kin);
+    hint.wrist_m = kin.world_from_bone[0].translation();
+    hint.direction = (kin.world_from_bone[9].translation() - hint.wrist_m).normalized();
+  }
+  r.status = segmenter.Segment(frame.depth, frame.depth_camera, options.segmentation,
+                               use_hint ? &hint : nullptr, &segmentation);
+  r.timing_ms.segmentation = MsSince(t);
+  if (!r.status.ok()) {
+    r.message = r.status.message();
+    return r;
+  }
+  r.hand_found = segmentation.found;
+  if (!segmentation.found) {
+    r.message = "no hand: " + segmentation.message;
+    image.gaussians.clear();
+    has_result = false;
+    if (++lost_frames > options.max_lost_frames) ResetState();
+    r.timing_ms.total = MsSince(t0);
+    return r;
+  }
+
+  // 2. Quadtree.
+  t = std::chrono::steady_clock::now();
+  DecomposeDepth(frame.depth, segmentation, options.quadtree, &image);
+  std::string notes;
+  if (guidance.part_probabilities != nullptr) {
+    if (options.detection.use_part_probabilities) {
+      r.status = AttachPartProbabilities(*guidance.part_probabilities, segmentation, &image);
+      if (!r.status.ok()) {
+        r.message = r.status.message();
+        return r;
+      }
+    } else {
+      notes += "part probabilities ignored (detection.use_part_probabilities = false); ";
+    }
+  }
+  r.timing_ms.quadtree = MsSince(t);
+  r.num_image_gaussians = static_cast<int>(image.gaussians.size());
+
+  // 3. Hypotheses and optimization.
+  t = std::chrono::steady_clock::now();
+  hypotheses.clear();
+  if (has_pose) {
+    hypotheses.push_back({last, "previous"});
+    if (has_previous && options.constant_velocity_hypothesis)
+      hypotheses.push_back({predicted, "constant_velocity"});
+  }
+  if (!guidance.hypotheses.empty()) {
+    if (options.detection.use_hypotheses) {
+      for (const Hypothesis& h : guidance.hypotheses)
+        if (AllFinite(h.dofs)) hypotheses.push_back(h);
+    } else {
+      notes += "guidance hypotheses ignored (detection.use_hypotheses = false); ";
+    }
+  }
+  if (hypotheses.empty()) {
+    const Eigen::Vector3d palm = segmentation.centroid_m + Eigen::Vector3d(0, 0, 0.01);
+    hypotheses.push_back({CanonicalFacingPose(skeleton, palm), "blob"});
+  }
+  energy.SetFrame(frame.depth_camera, image, segmentation, has_pose ? &predicted : nullptr);
+  const FusionSummary fusion = OptimizeHypotheses(options.optimizer, hypotheses, &energy);
+  r.timing_ms.optimization = MsSince(t);
+  const OptimizationSummary& best = fusion.results[fusion.best];
+  r.best_hypothesis = fusion.best;
+  r.best_hypothesis_source = hypotheses[fusion.best].source;
+  for (const OptimizationSummary& s : fusion.results) r.evaluations += s.evaluations;
+  r.dofs = best.dofs;
+  r.energy = best.terms;
+  r.confidence = std::clamp((best.terms.similarity - options.confidence_low) /
+                                (options.confidence_high - options.confidence_low),
+                            0.0, 1.0);
+  PoseKinematics kin;
+  skeleton.Compute(r.dofs, &kin);
+  r.joints = ComputeJoints(skeleton, kin, model.joint_radii);
+  for (int f = 0; f < kNumFingers; ++f) r.fingertips[f] = r.joints.positions[FingertipJoints()[f]];
+  result_dofs = r.dofs;
+  has_result = true;
+
+  // 4. State.
+  previous = last;
+  has_previous = has_pose;
+  last = r.dofs;
+  has_pose = true;
+  r.tracked = r.confidence >= options.lost_confidence;
+  if (r.tracked) {
+    lost_frames = 0;
+  } else {
+    notes += "low confidence " + std::to_string(r.confidence) + "; ";
+    if (++lost_frames > options.max_lost_frames) ResetState();
+  }
+  r.message = notes;
+  if (!r.tracked && r.message.empty()) r.message = "not tracked";
+  r.timing_ms.total = MsSince(t0);
+  return r;
+}
+
+}  // namespace gausshand

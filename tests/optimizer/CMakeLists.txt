@@ -1,0 +1,1 @@
+gausshand_add_test(optimizer_test SOURCES optimizer_test.cc DEPS gausshand::optimizer)

@@ -1,0 +1,107 @@
+#include "gausshand/optimizer/optimizer.h"
+
+#include <gtest/gtest.h>
+
+#include "tracker/testing.h"
+
+namespace gausshand {
+namespace {
+
+struct Scene {
+  Camera camera;
+  HandModel model;
+  Dofs truth;
+  DepthImage depth;
+  HandSegmentation segmentation;
+  ImageGaussians image;
+};
+
+Scene MakeScene(bool iso) {
+  Scene s;
+  s.model = iso ? testing::MakeTestSogModel() : testing::MakeTestSagModel();
+  s.truth = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  s.depth = testing::RenderModelDepth(s.model, s.truth, s.camera);
+  EXPECT_TRUE(SegmentHand(s.depth, s.camera, SegmentationOptions(), nullptr, &s.segmentation).ok());
+  DecomposeDepth(s.depth, s.segmentation, QuadtreeOptions(), &s.image);
+  return s;
+}
+
+double MeanTipErrorM(const HandModel& model, const Dofs& a, const Dofs& b) {
+  const Skeleton sk(model.skeleton);
+  PoseKinematics ka, kb;
+  sk.Compute(a, &ka);
+  sk.Compute(b, &kb);
+  double e = 0;
+  for (int f = 0; f < kNumFingers; ++f) e += (sk.Fingertip(ka, f) - sk.Fingertip(kb, f)).norm();
+  return e / kNumFingers;
+}
+
+Dofs Perturbed(const Dofs& d) {
+  Dofs p = d;
+  p[0] += 0.01;
+  p[1] -= 0.008;
+  p[2] += 0.012;
+  p.segment<3>(3) = LeftIncrement(d.segment<3>(3), Eigen::Vector3d(0.06, -0.05, 0.1));
+  for (int k = 6; k < kNumDofs; ++k) p[k] += 0.15 * std::sin(1.7 * k);
+  return p;
+}
+
+void CheckRecovers(bool iso) {
+  Scene s = MakeScene(iso);
+  Energy energy(s.model, EnergyOptions());
+  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  const Dofs start = Perturbed(s.truth);
+  OptimizerOptions o;
+  o.max_evaluations = 200;
+  const OptimizationSummary r = MaximizeEnergy(o, start, &energy);
+  const double before = MeanTipErrorM(s.model, start, s.truth);
+  const double after = MeanTipErrorM(s.model, r.dofs, s.truth);
+  EXPECT_GT(r.energy, r.initial_energy);
+  EXPECT_LE(r.evaluations, o.max_evaluations);
+  EXPECT_GT(before, 0.02);
+  // The SAG test model's energy optimum sits a few mm off its ray-cast ellipsoids.
+  EXPECT_LT(after, iso ? 0.005 : 0.011) << (iso ? "sog" : "sag") << " before " << before;
+}
+
+TEST(Optimizer, RecoversPerturbedPoseSog) { CheckRecovers(true); }
+TEST(Optimizer, RecoversPerturbedPoseSag) { CheckRecovers(false); }
+
+TEST(Optimizer, DeterministicAndBudgeted) {
+  Scene s = MakeScene(true);
+  Energy energy(s.model, EnergyOptions());
+  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  OptimizerOptions o;
+  o.max_evaluations = 17;
+  const OptimizationSummary a = MaximizeEnergy(o, Perturbed(s.truth), &energy);
+  const OptimizationSummary b = MaximizeEnergy(o, Perturbed(s.truth), &energy);
+  EXPECT_EQ(a.dofs, b.dofs);
+  EXPECT_EQ(a.energy, b.energy);
+  EXPECT_LE(a.evaluations, 17);
+}
+
+TEST(Optimizer, LateFusionKeepsTheBest) {
+  Scene s = MakeScene(true);
+  Energy energy(s.model, EnergyOptions());
+  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  Dofs far = s.truth;
+  far[0] += 0.08;  // far off the hand
+  std::vector<Hypothesis> hyps = {{far, "far"}, {Perturbed(s.truth), "near"}};
+  OptimizerOptions o;
+  o.max_evaluations = 30;
+  const FusionSummary f = OptimizeHypotheses(o, hyps, &energy);
+  ASSERT_EQ(f.results.size(), 2u);
+  EXPECT_EQ(f.best, 1);
+  EXPECT_GE(f.results[1].energy, f.results[0].energy);
+}
+
+TEST(Optimizer, OptionsValidation) {
+  OptimizerOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error));
+  o.max_evaluations = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("max_evaluations"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gausshand

@@ -1,0 +1,1 @@
+gausshand_add_test(tracker_test SOURCES tracker_test.cc DEPS gausshand::tracker)

@@ -1,0 +1,187 @@
+#include "gausshand/tracker/tracker.h"
+
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "tracker/testing.h"
+
+namespace gausshand {
+namespace {
+
+// A short synthetic sequence: the test model rendered (with a forearm) along a smooth
+// motion of the wrist, the global rotation and the finger flexions.
+struct Sequence {
+  HandModel model;
+  std::vector<Dofs> truth;
+  std::vector<Frame> frames;
+};
+
+Sequence MakeSequence(bool iso, int n) {
+  Sequence s;
+  s.model = iso ? testing::MakeTestSogModel() : testing::MakeTestSagModel();
+  const Dofs base = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  for (int f = 0; f < n; ++f) {
+    const double t = f / 30.0;
+    Dofs d = base;
+    d[0] += 0.03 * std::sin(2.0 * t);
+    d[2] += 0.02 * std::sin(1.3 * t);
+    d.segment<3>(3) = LeftIncrement(base.segment<3>(3), Eigen::Vector3d(0.0, 0.25 * std::sin(1.5 * t), 0.1 * t));
+    for (int k = 1; k < kNumFingers; ++k) {
+      d[6 + 4 * k] += 0.5 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
+      d[8 + 4 * k] += 0.4 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
+    }
+    s.truth.push_back(d);
+    Frame frame;
+    frame.index = f;
+    frame.time_s = t;
+    frame.depth = testing::RenderModelDepth(s.model, d, frame.depth_camera, 1.3, /*forearm=*/true);
+    s.frames.push_back(frame);
+  }
+  return s;
+}
+
+double TipErrorMm(const TrackResult& r, const HandModel& model, const Dofs& truth) {
+  const Skeleton sk(model.skeleton);
+  PoseKinematics kin;
+  sk.Compute(truth, &kin);
+  double e = 0;
+  for (int f = 0; f < kNumFingers; ++f) e += (r.fingertips[f] - sk.Fingertip(kin, f)).norm();
+  return 1000.0 * e / kNumFingers;
+}
+
+void CheckTracksSequence(bool iso) {
+  const Sequence s = MakeSequence(iso, 24);
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  double worst = 0, sum = 0;
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    const TrackResult r = tracker->Track(s.frames[f]);
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    EXPECT_TRUE(r.tracked) << "frame " << f << ": " << r.message;
+    EXPECT_GT(r.num_image_gaussians, 50);
+    const double e = TipErrorMm(r, s.model, s.truth[f]);
+    worst = std::max(worst, e);
+    sum += e;
+    EXPECT_GT(r.timing_ms.total, 0.0);
+    EXPECT_GE(r.timing_ms.total, r.timing_ms.optimization);
+  }
+  EXPECT_LT(sum / s.frames.size(), iso ? 6.0 : 12.0) << (iso ? "sog" : "sag");
+  EXPECT_LT(worst, iso ? 15.0 : 25.0) << (iso ? "sog" : "sag");
+}
+
+TEST(Tracker, TracksSyntheticSequenceSog) { CheckTracksSequence(true); }
+TEST(Tracker, TracksSyntheticSequenceSag) { CheckTracksSequence(false); }
+
+TEST(Tracker, ResultCarriesJointsAndConfidence) {
+  const Sequence s = MakeSequence(true, 1);
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  const TrackResult r = tracker->Track(s.frames[0]);
+  ASSERT_TRUE(r.tracked);
+  EXPECT_GT(r.confidence, 0.5);
+  EXPECT_EQ(r.best_hypothesis_source, "previous");
+  const HandJoints expected = ComputeJoints(Skeleton(s.model.skeleton), r.dofs);
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_LT((r.joints.positions[j] - expected.positions[j]).norm(), 1e-12);
+    EXPECT_NEAR(r.joints.orientations[j].norm(), 1.0, 1e-9);
+    EXPECT_GT(r.joints.radii[j], 0.0);
+  }
+  EXPECT_LT((r.fingertips[1] - r.joints.positions[kIndexTip]).norm(), 1e-12);
+}
+
+TEST(Tracker, EmptyFrameIsNotTrackedAndBadFrameIsAnError) {
+  const HandModel model = testing::MakeTestSogModel();
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(model, TrackerOptions(), &tracker).ok());
+  Frame empty;
+  empty.depth = DepthImage(empty.depth_camera.width, empty.depth_camera.height, 0.0f);
+  TrackResult r = tracker->Track(empty);
+  EXPECT_TRUE(r.status.ok());
+  EXPECT_FALSE(r.tracked);
+  EXPECT_FALSE(r.message.empty());
+  Frame bad = empty;
+  bad.depth.data[5] = std::nanf("");
+  r = tracker->Track(bad);
+  EXPECT_FALSE(r.status.ok());
+  EXPECT_FALSE(r.tracked);
+  Frame wrong;
+  wrong.depth = DepthImage(10, 10, 0.5f);
+  EXPECT_FALSE(tracker->Track(wrong).status.ok());
+}
+
+TEST(Tracker, InvalidOptionsAndModelAreRejected) {
+  std::unique_ptr<Tracker> tracker;
+  TrackerOptions o;
+  o.optimizer.max_evaluations = 0;
+  Status s = Tracker::Create(testing::MakeTestSogModel(), o, &tracker);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("max_evaluations"), std::string::npos);
+  HandModel empty = testing::MakeTestSogModel();
+  empty.gaussians.clear();
+  EXPECT_FALSE(Tracker::Create(empty, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(testing::MakeTestSogModel(), TrackerOptions(), &tracker).ok());
+  Dofs nan = Dofs::Zero();
+  nan[3] = std::nan("");
+  EXPECT_FALSE(tracker->Initialize(nan).ok());
+}
+
+TEST(Tracker, StartsFromTheBlobWithoutAPose) {
+  const Sequence s = MakeSequence(true, 1);
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  EXPECT_FALSE(tracker->has_pose());
+  const TrackResult r = tracker->Track(s.frames[0]);
+  EXPECT_TRUE(r.hand_found);
+  EXPECT_EQ(r.best_hypothesis_source, "blob");
+  EXPECT_TRUE(tracker->has_pose());
+  // The wrist lands near the truth's (the canonical pose matches the rendered one roughly).
+  EXPECT_LT((r.dofs.head<3>() - s.truth[0].head<3>()).norm(), 0.05);
+}
+
+TEST(Tracker, GuidanceHypothesisJoinsLateFusion) {
+  const Sequence s = MakeSequence(true, 1);
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  Dofs wrong = s.truth[0];
+  wrong[0] += 0.07;
+  ASSERT_TRUE(tracker->Initialize(wrong).ok());
+  TrackingGuidance g;
+  g.hypotheses.push_back({s.truth[0], "detection"});
+  const TrackResult r = tracker->Track(s.frames[0], g);
+  EXPECT_EQ(r.best_hypothesis_source, "detection");
+  EXPECT_LT(TipErrorMm(r, s.model, s.truth[0]), 5.0);
+  // Disabled by options: reported, not silently ignored.
+  TrackerOptions o;
+  o.detection.use_hypotheses = false;
+  ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
+  ASSERT_TRUE(tracker->Initialize(wrong).ok());
+  const TrackResult r2 = tracker->Track(s.frames[0], g);
+  EXPECT_NE(r2.best_hypothesis_source, "detection");
+  EXPECT_NE(r2.message.find("ignored"), std::string::npos);
+}
+
+TEST(Tracker, DeterministicAndIndependentAcrossThreads) {
+  const Sequence s = MakeSequence(true, 6);
+  auto run = [&](std::vector<Dofs>* out) {
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+    ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+    for (const Frame& f : s.frames) out->push_back(tracker->Track(f).dofs);
+  };
+  std::vector<Dofs> a, b, c;
+  run(&a);
+  std::thread t1(run, &b), t2(run, &c);
+  t1.join();
+  t2.join();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i], b[i]);
+    EXPECT_EQ(a[i], c[i]);
+  }
+}
+
+}  // namespace
+}  // namespace gausshand
