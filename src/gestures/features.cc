@@ -20,6 +20,7 @@ std::vector<std::string> MakeFeatureNames() {
   std::vector<std::string> n;
   const auto& fingers = FingerNames();
   for (const auto& f : fingers) n.push_back("curl_rad." + f);
+  for (const auto& f : fingers) n.push_back("bend_rad." + f);
   for (const auto& f : fingers) n.push_back("extension." + f);
   for (const auto& f : fingers) n.push_back("extended." + f);
   for (const auto& f : fingers) {
@@ -77,8 +78,10 @@ bool FeatureOptions::IsValid(std::string* error) const {
     return fail("thumb_extended_threshold must be in (0, 1)");
   if (!std::isfinite(thumb_lateral_threshold))
     return fail("thumb_lateral_threshold must be finite");
-  if (!(thumb_max_curl_rad > 0 && thumb_max_curl_rad < 2 * kPi))
-    return fail("thumb_max_curl_rad must be in (0, 2 pi)");
+  if (!(thumb_max_bend_rad > 0 && thumb_max_bend_rad <= kPi))
+    return fail("thumb_max_bend_rad must be in (0, pi]");
+  if (!(finger_max_bend_rad > 0 && finger_max_bend_rad <= kPi))
+    return fail("finger_max_bend_rad must be in (0, pi]");
   return true;
 }
 
@@ -149,8 +152,12 @@ Status ComputePoseFeatures(const HandJoints& joints, Handedness handedness,
     for (int i = 1; i + 1 < n; ++i)
       curl += AngleBetween(p[s + i] - p[s + i - 1], p[s + i + 1] - p[s + i]);
     f.curl_rad[k] = curl;
-    const double max_curl = k == 0 ? options.thumb_max_curl_rad : kPi;
-    f.extension[k] = std::clamp(1.0 - curl / max_curl, 0.0, 1.0);
+    // Extension uses one angle over long baselines (the first bone's direction against
+    // the direction from the second joint to the tip), which joint noise barely moves.
+    const double bend = AngleBetween(p[s + 1] - p[s], p[s + n - 1] - p[s + 1]);
+    f.bend_rad[k] = bend;
+    const double max_bend = k == 0 ? options.thumb_max_bend_rad : options.finger_max_bend_rad;
+    f.extension[k] = std::clamp(1.0 - bend / max_bend, 0.0, 1.0);
     if (k == 0) {
       f.extended[k] = f.extension[k] > options.thumb_extended_threshold &&
                       thumb_tip.x() > options.thumb_lateral_threshold;
@@ -172,6 +179,7 @@ Status ComputePoseFeatures(const HandJoints& joints, Handedness handedness,
   v.clear();
   v.reserve(FeatureNames().size());
   for (int k = 0; k < kNumFingers; ++k) v.push_back(f.curl_rad[k]);
+  for (int k = 0; k < kNumFingers; ++k) v.push_back(f.bend_rad[k]);
   for (int k = 0; k < kNumFingers; ++k) v.push_back(f.extension[k]);
   for (int k = 0; k < kNumFingers; ++k) v.push_back(f.extended[k] ? 1.0 : 0.0);
   for (int k = 0; k < kNumFingers; ++k)

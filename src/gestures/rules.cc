@@ -98,7 +98,9 @@ Status ParseRules(const std::string& text, const std::string& source, RuleSet* r
         target = &out.feature_options.thumb_extended_threshold;
       else if (it.key() == "thumb_lateral_threshold")
         target = &out.feature_options.thumb_lateral_threshold;
-      else if (it.key() == "thumb_max_curl_rad") target = &out.feature_options.thumb_max_curl_rad;
+      else if (it.key() == "thumb_max_bend_rad") target = &out.feature_options.thumb_max_bend_rad;
+      else if (it.key() == "finger_max_bend_rad")
+        target = &out.feature_options.finger_max_bend_rad;
       else return FieldError(source, field, "unknown option");
       GH_RETURN_IF_ERROR(ReadNumber(it.value(), source, field, target));
     }
@@ -171,7 +173,8 @@ std::string SerializeRules(const RuleSet& rules) {
       {"extended_threshold", rules.feature_options.extended_threshold},
       {"thumb_extended_threshold", rules.feature_options.thumb_extended_threshold},
       {"thumb_lateral_threshold", rules.feature_options.thumb_lateral_threshold},
-      {"thumb_max_curl_rad", rules.feature_options.thumb_max_curl_rad}};
+      {"thumb_max_bend_rad", rules.feature_options.thumb_max_bend_rad},
+      {"finger_max_bend_rad", rules.feature_options.finger_max_bend_rad}};
   json gestures = json::array();
   for (const GestureRule& r : rules.gestures) {
     json jg;

@@ -58,7 +58,11 @@ TEST(FeaturesTest, KnownAnswerOnAHandMadeHand) {
   EXPECT_NEAR(f.curl_rad[2], 0.0, 1e-12);
   EXPECT_NEAR(f.extension[2], 1.0, 1e-12);
   EXPECT_NEAR(f.curl_rad[1], kPi / 2, 1e-12);
-  EXPECT_NEAR(f.extension[1], 0.5, 1e-12);
+  // Bend: metacarpal (+y) against knuckle -> tip = (0, 0.03, -0.06).
+  EXPECT_NEAR(f.bend_rad[1], std::atan2(0.06, 0.03), 1e-12);
+  EXPECT_NEAR(f.extension[1], 1.0 - std::atan2(0.06, 0.03) / FeatureOptions().finger_max_bend_rad,
+              1e-12);
+  EXPECT_NEAR(f.bend_rad[2], 0.0, 1e-12);
   EXPECT_NEAR(f.palm.palm_length_m, 0.09, 1e-12);
   // Palm frame: forward +y, lateral towards the index (+x), normal = lateral x forward = +z.
   EXPECT_NEAR((f.palm.camera_from_palm.col(1) - Eigen::Vector3d(0, 1, 0)).norm(), 0, 1e-12);

@@ -12,9 +12,13 @@
 // Per finger f (thumb, index, middle, ring, little):
 //   curl_rad.f      sum of the angles between successive bone segments of the finger
 //                   (fingers: metacarpal, proximal, intermediate, distal; thumb:
-//                   metacarpal, proximal, distal), i.e. the total flexion in radians.
-//   extension.f     1 - curl / max_curl clamped to [0, 1] (max_curl: pi for fingers,
-//                   FeatureOptions::thumb_max_curl_rad for the thumb): 1 straight, 0 curled.
+//                   metacarpal, proximal, distal), i.e. the total flexion in radians. Exact
+//                   on clean poses but sensitive to joint noise (short segments).
+//   bend_rad.f      angle between the finger's first bone (metacarpal) and the direction
+//                   from its second joint (MCP knuckle; thumb: MCP) to the tip, radians: 0
+//                   for a straight finger, about 2.5 in a fist. Long baselines make it robust.
+//   extension.f     1 - bend / max_bend clamped to [0, 1] (max_bend: finger_max_bend_rad,
+//                   thumb_max_bend_rad): 1 straight, 0 curled.
 //   extended.f      1 when the finger counts as extended, else 0 (fingers: extension >
 //                   extended_threshold; thumb: extension > thumb_extended_threshold and
 //                   thumb_tip.lateral > thumb_lateral_threshold, i.e. straight and not
@@ -48,9 +52,10 @@ namespace gausshand {
 
 struct FeatureOptions {
   double extended_threshold = 0.6;        // extension above which a finger is extended
-  double thumb_extended_threshold = 0.6;  // the same for the thumb
+  double thumb_extended_threshold = 0.65;  // the same for the thumb
   double thumb_lateral_threshold = 0.35;  // thumb_tip.lateral above which the thumb is "out"
-  double thumb_max_curl_rad = 2.0;        // thumb curl mapped to extension 0 (~115 deg)
+  double finger_max_bend_rad = 2.5;       // finger bend mapped to extension 0 (~143 deg)
+  double thumb_max_bend_rad = 1.6;        // thumb bend mapped to extension 0 (~92 deg)
 
   bool IsValid(std::string* error) const;
 };
@@ -65,6 +70,7 @@ struct PalmFrame {
 struct PoseFeatures {
   PalmFrame palm;
   std::array<double, kNumFingers> curl_rad{};
+  std::array<double, kNumFingers> bend_rad{};
   std::array<double, kNumFingers> extension{};
   std::array<bool, kNumFingers> extended{};
   std::array<Eigen::Vector3d, kNumFingers> direction_palm;    // unit, palm frame

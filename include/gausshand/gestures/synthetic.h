@@ -44,8 +44,10 @@ struct PerformanceOptions {
   double fps = 30.0;
   double speed = 1.0;              // tempo multiplier (2 = twice as fast)
   double hand_scale = 1.0;         // ScaleDefinition factor
-  double joint_jitter_m = 0.002;   // i.i.d. Gaussian noise on each joint position
-  double dof_jitter_rad = 0.03;    // i.i.d. Gaussian noise on each finger DOF per frame
+  // Noise model: a model-based tracker's output is a skeleton pose, so most of its error is
+  // in DOF space; a little i.i.d. joint noise is added on top.
+  double joint_jitter_m = 0.001;   // i.i.d. Gaussian noise on each joint position
+  double dof_jitter_rad = 0.05;    // i.i.d. Gaussian noise on each finger DOF per frame
   double move_distance_m = 0.15;   // path length of the motion (randomized +/-30 %)
   Handedness handedness = Handedness::kRight;
 
