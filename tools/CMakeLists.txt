@@ -4,11 +4,23 @@ find_package(CLI11 REQUIRED)
 add_executable(gausshand_cli
   gausshand/main.cc
   gausshand/cli_common.cc
+  gausshand/cmd_info.cc
+  gausshand/model_picture.cc
 )
 set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)
 target_include_directories(gausshand_cli PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gausshand_cli PRIVATE gausshand::gausshand CLI11::CLI11 gausshand_warnings)
+target_link_libraries(gausshand_cli PRIVATE gausshand::gausshand CLI11::CLI11 gausshand_warnings
+                      opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(gausshand_cli PRIVATE
     GAUSSHAND_SOURCE_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}"
     GAUSSHAND_INSTALL_MODELS_DIR="${GAUSSHAND_INSTALL_MODELS_DIR}")
 install(TARGETS gausshand_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Regenerates models/hand_sog.json and models/hand_sag.json from the WebXR hand mesh
+# (docs/model_format.md). Not installed: a developer tool.
+add_executable(gausshand_make_models make_models.cc gausshand/model_picture.cc)
+target_include_directories(gausshand_make_models PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gausshand)
+target_link_libraries(gausshand_make_models PRIVATE gausshand::io gausshand::model gausshand_warnings
+                      opencv_core opencv_imgproc opencv_imgcodecs)
+target_compile_definitions(gausshand_make_models PRIVATE
+    GAUSSHAND_SOURCE_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}")

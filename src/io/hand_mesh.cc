@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 
 #include "gausshand/core/file_util.h"
@@ -368,6 +369,91 @@ Status LoadHandMesh(const std::string& path, HandMesh* mesh) {
   if (out.positions.empty() || out.triangles.empty()) return fail("mesh has no triangles");
   *mesh = std::move(out);
   return Status::Ok();
+}
+
+void SkinMesh(const HandMesh& mesh, const PoseKinematics& kinematics,
+              std::vector<Eigen::Vector3f>* positions, std::vector<Eigen::Vector3f>* normals) {
+  GH_CHECK(positions != nullptr, "positions output is null");
+  std::array<Eigen::Matrix<float, 3, 4>, kNumBones> skin;
+  for (int b = 0; b < kNumBones; ++b)
+    skin[b] = (kinematics.world_from_bone[b] * mesh.rest_world_from_bone[b].inverse())
+                  .matrix()
+                  .topRows<3>()
+                  .cast<float>();
+  const size_t n = mesh.positions.size();
+  positions->resize(n);
+  if (normals) normals->resize(n);
+  for (size_t v = 0; v < n; ++v) {
+    Eigen::Matrix<float, 3, 4> M = Eigen::Matrix<float, 3, 4>::Zero();
+    for (int k = 0; k < 4; ++k)
+      if (mesh.weights[v][k] > 0.0f) M += mesh.weights[v][k] * skin[mesh.bones[v][k]];
+    (*positions)[v] = M.leftCols<3>() * mesh.positions[v] + M.col(3);
+    if (normals && v < mesh.normals.size()) {
+      Eigen::Vector3f nv = M.leftCols<3>() * mesh.normals[v];
+      if (nv.norm() > 1e-12f) nv.normalize();
+      (*normals)[v] = nv;
+    }
+  }
+}
+
+std::array<Eigen::Vector3d, kNumJoints> MeshRestJoints(const HandMesh& mesh) {
+  std::array<Eigen::Vector3d, kNumJoints> j;
+  j[kWrist] = mesh.rest_world_from_bone[0].translation();
+  for (int i = 0; i < 3; ++i) j[kThumbMetacarpal + i] = mesh.rest_world_from_bone[1 + i].translation();
+  j[kThumbTip] = mesh.rest_fingertips[0];
+  for (int f = 1; f < kNumFingers; ++f) {
+    const int j0 = kIndexMetacarpal + 5 * (f - 1);
+    for (int i = 0; i < 4; ++i) j[j0 + i] = mesh.rest_world_from_bone[4 * f + i].translation();
+    j[j0 + 4] = mesh.rest_fingertips[f];
+  }
+  j[kPalm] = 0.5 * (j[kMiddleMetacarpal] + j[kMiddleProximal]);
+  return j;
+}
+
+ModelMeshFit CompareModelToMesh(const HandModel& model, const HandMesh& mesh, const Dofs& dofs) {
+  ModelMeshFit fit;
+  const Skeleton skeleton(model.skeleton);
+  const HandJoints rest = ComputeJoints(skeleton, Dofs::Zero());
+  const std::array<Eigen::Vector3d, kNumJoints> mesh_joints = MeshRestJoints(mesh);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double d = (rest.positions[j] - mesh_joints[j]).norm();
+    fit.mean_joint_distance_m += d / kNumJoints;
+    fit.max_joint_distance_m = std::max(fit.max_joint_distance_m, d);
+  }
+
+  PoseKinematics kin;
+  skeleton.Compute(dofs, &kin);
+  std::vector<Eigen::Vector3f> verts;
+  SkinMesh(mesh, kin, &verts, nullptr);
+  std::vector<WorldGaussian> gaussians;
+  PoseGaussians(model, kin, &gaussians);
+  std::vector<Eigen::Matrix3d> inv(gaussians.size());
+  for (size_t i = 0; i < gaussians.size(); ++i) inv[i] = gaussians[i].covariance.inverse();
+  size_t within = 0;
+  double outside_sum = 0.0, surface_sum = 0.0;
+  for (const Eigen::Vector3f& vf : verts) {
+    const Eigen::Vector3d x = vf.cast<double>();
+    double best_m = std::numeric_limits<double>::infinity();
+    double best_outside = std::numeric_limits<double>::infinity();
+    double best_surface = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < gaussians.size(); ++i) {
+      const Eigen::Vector3d d = x - gaussians[i].mean;
+      const double m = std::sqrt(std::max(0.0, d.dot(inv[i] * d)));
+      best_m = std::min(best_m, m);
+      const double r = d.norm();
+      const double surface = m > 1e-12 ? r * std::abs(1.0 - 1.0 / m) : 0.0;
+      best_surface = std::min(best_surface, surface);
+      best_outside = std::min(best_outside, m <= 1.0 ? 0.0 : surface);
+    }
+    if (best_m <= 1.5) ++within;
+    outside_sum += best_outside;
+    surface_sum += best_surface;
+  }
+  const double n = std::max<size_t>(1, verts.size());
+  fit.fraction_within_1_5_sigma = within / n;
+  fit.mean_distance_outside_m = outside_sum / n;
+  fit.mean_surface_distance_m = surface_sum / n;
+  return fit;
 }
 
 }  // namespace gausshand

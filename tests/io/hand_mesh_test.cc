@@ -116,6 +116,80 @@ TEST(HandMesh, LeftIsTheMirrorOfRight) {
   EXPECT_LT(worst, 0.006);
 }
 
+TEST(HandMesh, SkinningFollowsTheSkeleton) {
+  const std::string path = MeshPath(Handedness::kRight);
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  const Skeleton skeleton(DefaultRightHandDefinition());
+  PoseKinematics kin;
+  skeleton.Compute(Dofs::Zero(), &kin);
+  std::vector<Eigen::Vector3f> pos, nrm;
+  SkinMesh(mesh, kin, &pos, &nrm);
+  ASSERT_EQ(pos.size(), mesh.positions.size());
+  for (size_t v = 0; v < pos.size(); ++v) EXPECT_LT((pos[v] - mesh.positions[v]).norm(), 1e-5f);
+  // A pose: vertices fully weighted to one bone move rigidly with it.
+  Dofs dofs = Dofs::Zero();
+  dofs.head<3>() = Eigen::Vector3d(0.02, -0.01, 0.4);
+  dofs.segment<3>(3) = Eigen::Vector3d(0.4, 0.2, -0.3);
+  dofs[14] = 1.2;  // middle MCP
+  dofs[16] = 1.0;  // middle PIP
+  skeleton.Compute(dofs, &kin);
+  SkinMesh(mesh, kin, &pos, &nrm);
+  int rigid = 0;
+  for (size_t v = 0; v < pos.size(); ++v) {
+    if (mesh.weights[v][0] < 0.9999f) continue;
+    const int b = mesh.bones[v][0];
+    const Eigen::Vector3d expected =
+        kin.world_from_bone[b] * (mesh.rest_world_from_bone[b].inverse() * mesh.positions[v].cast<double>());
+    EXPECT_LT((pos[v].cast<double>() - expected).norm(), 1e-5);
+    EXPECT_NEAR(nrm[v].norm(), 1.0f, 1e-4f);
+    ++rigid;
+  }
+  EXPECT_GT(rigid, 100);
+}
+
+TEST(HandMesh, ShippedModelsMatchTheMesh) {
+  const std::string path = MeshPath(Handedness::kRight);
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  // Palm joint: midpoint of the middle metacarpal and proximal joints.
+  const auto joints = MeshRestJoints(mesh);
+  EXPECT_LT((joints[kPalm] - 0.5 * (joints[kMiddleMetacarpal] + joints[kMiddleProximal])).norm(), 1e-12);
+  for (const char* file : {"hand_sog.json", "hand_sag.json"}) {
+    const std::string model_path = std::string(GAUSSHAND_MODELS_DIR) + "/" + file;
+    HandModel model;
+    const Status s = LoadHandModel(model_path, &model);
+    ASSERT_TRUE(s.ok()) << s.message();
+    const ModelMeshFit fit = CompareModelToMesh(model, mesh, Dofs::Zero());
+    std::printf("%s: joints mean %.4f mm max %.4f mm; within 1.5 sigma %.1f %%; outside %.2f mm\n",
+                file, fit.mean_joint_distance_m * 1e3, fit.max_joint_distance_m * 1e3,
+                100 * fit.fraction_within_1_5_sigma, fit.mean_distance_outside_m * 1e3);
+    EXPECT_LT(fit.mean_joint_distance_m, 0.005);  // issue target: <= 5 mm
+    EXPECT_LT(fit.max_joint_distance_m, 1e-5);    // same joints by construction
+    EXPECT_GT(fit.fraction_within_1_5_sigma,
+              model.kind == GaussianKind::kIsotropic ? 0.8 : 0.95);
+    EXPECT_LT(fit.mean_distance_outside_m, 0.004);
+  }
+}
+
+// Coverage is measured, not assumed: a model shrunk around its centres covers less.
+TEST(HandMesh, CoverageDropsForAShrunkModel) {
+  const std::string path = MeshPath(Handedness::kRight);
+  const std::string model_path = std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json";
+  if (!std::filesystem::exists(path) || !std::filesystem::exists(model_path)) GTEST_SKIP();
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  HandModel model;
+  ASSERT_TRUE(LoadHandModel(model_path, &model).ok());
+  const ModelMeshFit full = CompareModelToMesh(model, mesh, Dofs::Zero());
+  for (ModelGaussian& g : model.gaussians) g.sigma *= 0.5;
+  const ModelMeshFit half = CompareModelToMesh(model, mesh, Dofs::Zero());
+  EXPECT_LT(half.fraction_within_1_5_sigma, 0.6 * full.fraction_within_1_5_sigma);
+  EXPECT_GT(half.mean_distance_outside_m, full.mean_distance_outside_m + 0.002);
+}
+
 TEST(HandMesh, RejectsMalformedFiles) {
   HandMesh mesh;
   mesh.positions.push_back(Eigen::Vector3f(1, 2, 3));  // must stay untouched

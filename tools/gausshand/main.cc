@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   // Subcommands, in --help order.
   // (each helper adds one line here)
+  gausshand::cli::AddInfoCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,6 +13,8 @@
 #include <Eigen/Geometry>
 
 #include "gausshand/core/status.h"
+#include "gausshand/model/hand_model.h"
+#include "gausshand/skeleton/joints.h"
 #include "gausshand/skeleton/skeleton.h"
 
 namespace gausshand {
@@ -35,7 +37,43 @@ struct HandMesh {
 
 // Loads a skinned hand mesh whose skin names the 25 WebXR joints ("wrist",
 // "thumb-metacarpal", ..., "pinky-finger-tip"). Errors name the file and the problem.
+// Vertices are the skinned positions at the file's own pose, moved into the wrist joint's
+// frame; the 25 skin joints map onto the 20 bones (tips fold into their distal bones) and
+// weights are renormalised. Handedness comes from the joint geometry (in the wrist frame a
+// right thumb lies at -X of the little finger), not from the file name.
 Status LoadHandMesh(const std::string& path, HandMesh* mesh);
+
+// Linear blend skinning: vertex positions (and normals, when `normals` is not null) of the
+// mesh in the pose `kinematics` of a skeleton whose rest pose is the mesh's:
+// x = sum_k w_k world_from_bone[b_k] * rest_world_from_bone[b_k]^-1 * x_rest (metres).
+// With the default skeleton and all-zero DOFs this returns the rest vertices (to ~1e-6 m).
+void SkinMesh(const HandMesh& mesh, const PoseKinematics& kinematics,
+              std::vector<Eigen::Vector3f>* positions, std::vector<Eigen::Vector3f>* normals);
+
+// The mesh's own 26 OpenXR joints at rest (wrist frame, metres): joint origins of its skin,
+// fingertips, and the palm at the midpoint of the middle metacarpal and proximal joints.
+std::array<Eigen::Vector3d, kNumJoints> MeshRestJoints(const HandMesh& mesh);
+
+// How well a hand model matches a mesh (docs/models.md).
+struct ModelMeshFit {
+  // Rest pose: distance between the model's 26 joints and the mesh's (metres).
+  double mean_joint_distance_m = 0.0;
+  double max_joint_distance_m = 0.0;
+  // In the compared pose, over all mesh vertices (skinned by the model's skeleton):
+  // fraction with Mahalanobis distance <= 1.5 to at least one model Gaussian,
+  double fraction_within_1_5_sigma = 0.0;
+  // mean distance (metres) outside the nearest 1-sigma ellipsoid (0 inside one), and
+  double mean_distance_outside_m = 0.0;
+  // mean unsigned distance (metres) to the nearest 1-sigma ellipsoid surface. Distances to
+  // an ellipsoid are measured along the ray from its centre: |x - mu| * |1 - 1/m| with m
+  // the Mahalanobis distance (exact for isotropic Gaussians).
+  double mean_surface_distance_m = 0.0;
+};
+
+// Compares `model` with `mesh`: joints at rest, coverage of the vertices skinned by
+// `dofs` (26; use Dofs::Zero() for the rest pose). Preconditions: model.IsValid(), the
+// mesh and model have the same handedness.
+ModelMeshFit CompareModelToMesh(const HandModel& model, const HandMesh& mesh, const Dofs& dofs);
 
 // The shipped WebXR generic hand ("models/webxr-generic-hand/{right,left}.glb").
 std::string DefaultHandMeshPath(const std::string& models_dir, Handedness handedness);
