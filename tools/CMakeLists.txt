@@ -5,6 +5,7 @@ add_executable(gausshand_cli
   gausshand/main.cc
   gausshand/cli_common.cc
   gausshand/cmd_info.cc
+  gausshand/cmd_synth.cc
   gausshand/model_picture.cc
 )
 set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)

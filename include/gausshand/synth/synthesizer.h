@@ -1,0 +1,87 @@
+// Rendering whole synthetic sequences (`gausshand synth`): a motion drives the skinned
+// hand scene, each frame is rasterized for the depth camera (and optional colour cameras),
+// sensor noise is applied, and the frames, part labels and ground truth (26 OpenXR joints,
+// 26 DOFs, the gesture for `gestures`) are written as a sequence folder (FORMATS.md) with
+// io/sequence.h's SequenceWriter.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gausshand/core/status.h"
+#include "gausshand/image/camera.h"
+#include "gausshand/image/image.h"
+#include "gausshand/synth/hand_scene.h"
+#include "gausshand/synth/motion.h"
+#include "gausshand/synth/sensor_noise.h"
+
+namespace gausshand {
+
+struct SynthOptions {
+  std::string out_folder;             // sequence folder to write
+  std::string mesh_path;              // right-hand mesh (DefaultHandMeshPath(models, kRight))
+  std::string motion = "random";      // MotionNames()
+  int frames = 100;
+  uint64_t seed = 0;
+  double fps = 30.0;
+  Camera depth_camera;                // defaults: 320x240, Dexter 1 intrinsics
+  SensorNoiseOptions noise;
+  HandSceneOptions scene;             // handedness, scales, forearm, clutter
+  int color_cameras = 0;              // colour cameras on a ring around the hand
+  bool write_labels = true;
+  // Folder with animbank.pose and model_hand.json for `poses`; empty or missing = the
+  // joint-coupled prior (SynthSummary::pose_source says which).
+  std::string pose_bank_dir;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct SynthSummary {
+  int frames = 0;
+  double seconds = 0.0;         // wall time of the whole run
+  double render_seconds = 0.0;  // posing + rasterizing + noise (no file writing)
+  std::string pose_source;      // for `poses`: "animbank (N poses)" or "prior (reason)"
+  double mean_hand_pixels = 0.0;  // mean count of depth pixels labelled hand (2..12)
+};
+
+// Colour cameras on a ring of radius `radius_m` around `centre_m`, in front of the hand:
+// azimuths spread over +-75 degrees about the depth camera's view direction, elevations
+// alternating +15 / -10 degrees, each looking at the centre with image "down" close to the
+// world +y. Intrinsics copied from `like`; names "cam1", "cam2", ...
+std::vector<Camera> ColorCameraRing(const Camera& like, int count, const Eigen::Vector3d& centre_m,
+                                    double radius_m);
+
+// One rendered frame, as handed to the observer of SynthesizeSequence (valid during the call).
+struct SynthFrame {
+  int index = 0;
+  const Camera* depth_camera = nullptr;
+  const DepthImage* depth = nullptr;    // after noise, metres
+  const LabelImage* labels = nullptr;   // 0 where depth is invalid
+  const std::vector<Camera>* color_cameras = nullptr;
+  const std::vector<ColorImage>* colors = nullptr;
+  const HandJoints* joints = nullptr;   // ground truth, world (= depth camera) frame
+  const MotionSample* sample = nullptr; // DOFs and gesture label
+};
+
+// Renders and writes the sequence. `on_frame` (may be empty) is called after each frame is
+// written. Error names the file or option at fault; the folder is unfinished (no
+// sequence.json) if writing fails midway.
+Status SynthesizeSequence(const SynthOptions& options,
+                          const std::function<void(const SynthFrame&)>& on_frame,
+                          SynthSummary* summary);
+
+// Preview helpers (docs and --preview): depth colourised between near_m and far_m (0 =
+// black), labels in a fixed palette, and the ground-truth joints drawn as a skeleton.
+ColorImage ColorizeDepth(const DepthImage& depth, double near_m, double far_m);
+ColorImage ColorizeLabels(const LabelImage& labels);
+// Draws the 26 joints (projected with `camera`, joints in the world frame) as bones and
+// dots onto `image` (the camera's size).
+void DrawJoints(const Camera& camera, const HandJoints& joints, ColorImage* image);
+// Writes text at pixel (x, y) in white with a dark outline.
+void DrawLabel(const std::string& text, int x, int y, ColorImage* image);
+// Places images left to right (heights may differ; padded with black).
+ColorImage TileHorizontally(const std::vector<ColorImage>& images);
+
+}  // namespace gausshand

@@ -1,0 +1,466 @@
+#include "gausshand/synth/hand_scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "gausshand/core/parts.h"
+#include "gausshand/synth/sensor_noise.h"
+
+namespace gausshand {
+namespace {
+
+enum Material : uint8_t { kSkin = 0, kWall = 1, kTable = 2, kBox = 3, kSphere = 4 };
+
+// Whether bone b is a phalanx (its length follows the finger factor).
+bool IsPhalanx(int bone) {
+  if (bone >= 1 && bone <= 3) return bone >= 2;  // thumb proximal, distal
+  return bone >= 4 && (bone - 4) % 4 != 0;        // proximal, intermediate, distal
+}
+int FingerOfBone(int bone) { return bone == 0 ? -1 : (bone <= 3 ? 0 : 1 + (bone - 4) / 4); }
+
+void AddQuad(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
+             const Eigen::Vector3f& d, std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3f>* n,
+             std::vector<std::array<int, 3>>* tris, int vertex_base) {
+  const int i = vertex_base + static_cast<int>(v->size());
+  const Eigen::Vector3f normal = (b - a).cross(d - a).normalized();
+  for (const auto& p : {a, b, c, d}) {
+    v->push_back(p);
+    n->push_back(normal);
+  }
+  tris->push_back({i, i + 1, i + 2});
+  tris->push_back({i, i + 2, i + 3});
+}
+
+// A subdivided quad (grid) so that clipping and interpolation stay well conditioned.
+void AddGrid(const Eigen::Vector3f& origin, const Eigen::Vector3f& du, const Eigen::Vector3f& dv,
+             int nu, int nv, std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3f>* n,
+             std::vector<std::array<int, 3>>* tris, int vertex_base) {
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const Eigen::Vector3f p = origin + du * (static_cast<float>(i) / nu) + dv * (static_cast<float>(j) / nv);
+      AddQuad(p, p + du / nu, p + du / nu + dv / nv, p + dv / nv, v, n, tris, vertex_base);
+    }
+}
+
+void AddBox(const Eigen::Vector3f& centre, float half, const Eigen::Matrix3f& R,
+            std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3f>* n,
+            std::vector<std::array<int, 3>>* tris, int vertex_base) {
+  for (int axis = 0; axis < 3; ++axis)
+    for (float sign : {-1.0f, 1.0f}) {
+      Eigen::Vector3f nn = Eigen::Vector3f::Zero();
+      nn[axis] = sign;
+      Eigen::Vector3f a = Eigen::Vector3f::Zero(), b = Eigen::Vector3f::Zero();
+      a[(axis + 1) % 3] = 1.0f;
+      b[(axis + 2) % 3] = 1.0f;
+      const Eigen::Vector3f c = centre + R * (nn * half);
+      const Eigen::Vector3f ra = R * a * half, rb = R * b * half;
+      AddQuad(c - ra - rb, c + ra - rb, c + ra + rb, c - ra + rb, v, n, tris, vertex_base);
+    }
+}
+
+void AddSphere(const Eigen::Vector3f& centre, float radius, int rings, int segments,
+               std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3f>* n,
+               std::vector<std::array<int, 3>>* tris, int vertex_base) {
+  const int first = vertex_base + static_cast<int>(v->size());
+  for (int r = 0; r <= rings; ++r) {
+    const double theta = M_PI * r / rings;
+    for (int s = 0; s < segments; ++s) {
+      const double phi = 2.0 * M_PI * s / segments;
+      const Eigen::Vector3f dir(static_cast<float>(std::sin(theta) * std::cos(phi)),
+                                static_cast<float>(std::cos(theta)),
+                                static_cast<float>(std::sin(theta) * std::sin(phi)));
+      v->push_back(centre + radius * dir);
+      n->push_back(dir);
+    }
+  }
+  for (int r = 0; r < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const int a = first + r * segments + s;
+      const int b = first + r * segments + (s + 1) % segments;
+      tris->push_back({a, a + segments, b});
+      tris->push_back({b, a + segments, b + segments});
+    }
+}
+
+// Tapered elliptic tube along +z of the wrist frame, closed at the far end.
+void MakeForearm(double length_m, double scale, bool mirror, std::vector<Eigen::Vector3f>* v,
+                 std::vector<Eigen::Vector3f>* n, std::vector<std::array<int, 3>>* tris,
+                 int vertex_base) {
+  constexpr int kSegments = 20;
+  constexpr int kRings = 6;
+  const double z0 = 0.0, z1 = length_m;
+  for (int r = 0; r < kRings; ++r) {
+    const double t = static_cast<double>(r) / (kRings - 1);
+    const double z = z0 + t * (z1 - z0);
+    // Semi-axes grow from the wrist (5 x 3.6 cm) to the forearm (6.6 x 5.2 cm).
+    const double ax = scale * (0.0245 + 0.008 * t), ay = scale * (0.0178 + 0.008 * t);
+    const double cx = scale * 0.001, cy = scale * -0.0005;
+    for (int s = 0; s < kSegments; ++s) {
+      const double phi = 2.0 * M_PI * s / kSegments;
+      const double x = cx + ax * std::cos(phi), y = cy + ay * std::sin(phi);
+      v->emplace_back(static_cast<float>(mirror ? -x : x), static_cast<float>(y), static_cast<float>(z));
+      Eigen::Vector3f nn(static_cast<float>(std::cos(phi) / ax), static_cast<float>(std::sin(phi) / ay), 0.0f);
+      if (mirror) nn.x() = -nn.x();
+      n->push_back(nn.normalized());
+    }
+  }
+  for (int r = 0; r + 1 < kRings; ++r)
+    for (int s = 0; s < kSegments; ++s) {
+      const int a = vertex_base + r * kSegments + s;
+      const int b = vertex_base + r * kSegments + (s + 1) % kSegments;
+      tris->push_back({a, b, a + kSegments});
+      tris->push_back({b, b + kSegments, a + kSegments});
+    }
+  const int centre = vertex_base + static_cast<int>(v->size());
+  v->emplace_back(static_cast<float>(mirror ? -0.001 * scale : 0.001 * scale), static_cast<float>(-0.0005 * scale),
+                  static_cast<float>(z1));
+  n->emplace_back(0.0f, 0.0f, 1.0f);
+  const int last = vertex_base + (kRings - 1) * kSegments;
+  for (int s = 0; s < kSegments; ++s) tris->push_back({centre, last + s, last + (s + 1) % kSegments});
+}
+
+// Smooth pseudo-random texture in [0, 1] over a 2D point: a sum of seeded sinusoids.
+struct TextureField {
+  float fx[4], fy[4], phase[4];
+  TextureField(uint64_t seed, float scale) {
+    SynthRandom rng(seed);
+    for (int k = 0; k < 4; ++k) {
+      fx[k] = static_cast<float>(rng.Uniform(-1.0, 1.0)) * scale * (k + 1);
+      fy[k] = static_cast<float>(rng.Uniform(-1.0, 1.0)) * scale * (k + 1);
+      phase[k] = static_cast<float>(rng.Uniform(0.0, 6.283));
+    }
+  }
+  float operator()(float x, float y) const {
+    float sum = 0.0f;
+    for (int k = 0; k < 4; ++k) sum += std::sin(fx[k] * x + fy[k] * y + phase[k]) / (k + 1);
+    return 0.5f + 0.25f * sum;
+  }
+};
+
+uint8_t ToByte(float v) { return static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f)); }
+
+}  // namespace
+
+Status ParseClutter(const std::string& text, ClutterOptions* clutter) {
+  ClutterOptions c;
+  if (text == "none") {
+    *clutter = c;
+    return Status::Ok();
+  }
+  if (text == "all") {
+    c.wall = c.table = c.object = true;
+    *clutter = c;
+    return Status::Ok();
+  }
+  std::stringstream ss(text);
+  std::string item;
+  bool any = false;
+  while (std::getline(ss, item, ',')) {
+    if (item == "wall") c.wall = true;
+    else if (item == "table") c.table = true;
+    else if (item == "object") c.object = true;
+    else
+      return Status::Error("unknown clutter '" + item + "' (valid: none, wall, table, object, all)");
+    any = true;
+  }
+  if (!any) return Status::Error("empty clutter (valid: none, wall, table, object, all)");
+  *clutter = c;
+  return Status::Ok();
+}
+
+bool HandSceneOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(hand_scale >= 0.3 && hand_scale <= 3.0)) return fail("hand_scale must be in [0.3, 3]");
+  for (int f = 0; f < kNumFingers; ++f)
+    if (!(finger_scales[f] >= 0.5 && finger_scales[f] <= 2.0))
+      return fail("finger_scales[" + std::to_string(f) + "] must be in [0.5, 2]");
+  if (!(forearm_length_m >= 0.02 && forearm_length_m <= 0.6))
+    return fail("forearm_length_m must be in [0.02, 0.6]");
+  if (!anchor_m.allFinite() || !(anchor_m.z() > 0.1)) return fail("anchor_m must be finite with z > 0.1 m");
+  return true;
+}
+
+SkeletonDefinition RetargetDefinition(const SkeletonDefinition& base, double hand_scale,
+                                      const std::array<double, kNumFingers>& finger_scales) {
+  SkeletonDefinition out = ScaleDefinition(base, hand_scale);
+  for (int b = 1; b < kNumBones; ++b) {
+    const int parent = BoneParent(b);
+    if (IsPhalanx(parent)) out.bones[b].parent_from_bone_translation *= finger_scales[FingerOfBone(b)];
+  }
+  for (int f = 0; f < kNumFingers; ++f) out.tip_offsets[f] *= finger_scales[f];
+  return out;
+}
+
+int PartOfBone(int bone) {
+  GH_CHECK(bone >= 0 && bone < kNumBones, "bone out of range");
+  if (bone == 0) return kPartPalm;
+  const int finger = FingerOfBone(bone);
+  if (finger == 0) return bone <= 2 ? kPartThumbBase : kPartThumbTip;
+  const int k = (bone - 4) % 4;  // 0 metacarpal, 1 proximal, 2 intermediate, 3 distal
+  if (k == 0) return kPartPalm;
+  return k == 1 ? BasePart(finger) : TipPart(finger);
+}
+
+Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, HandScene* scene) {
+  GH_CHECK(scene != nullptr, "scene output is null");
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("hand scene options: " + error);
+  const size_t nv = mesh.positions.size();
+  if (nv == 0 || mesh.triangles.empty()) return Status::Error("hand mesh has no geometry");
+  if (mesh.bones.size() != nv || mesh.weights.size() != nv)
+    return Status::Error("hand mesh: skin bones/weights do not match the vertex count");
+  if (!mesh.normals.empty() && mesh.normals.size() != nv)
+    return Status::Error("hand mesh: normal count does not match the vertex count");
+  if (mesh.handedness != Handedness::kRight)
+    return Status::Error("hand scene needs the right-hand mesh (left hands are mirrored from it)");
+
+  HandScene s;
+  s.options_ = options;
+  const SkeletonDefinition right =
+      RetargetDefinition(DefaultRightHandDefinition(), options.hand_scale, options.finger_scales);
+  const bool mirror = options.handedness == Handedness::kLeft;
+  s.skeleton_ = Skeleton(mirror ? MirrorDefinition(right) : right);
+  const Eigen::Vector3f S = mirror ? Eigen::Vector3f(-1, 1, 1) : Eigen::Vector3f(1, 1, 1);
+
+  // Influences: vertex in each bone's rest frame (of the mesh), scaled by the bone's factor,
+  // then mirrored (S o for the mirrored rest frames).
+  s.num_hand_vertices_ = static_cast<int>(nv);
+  s.influence_begin_.assign(nv + 1, 0);
+  for (size_t i = 0; i < nv; ++i) {
+    s.influence_begin_[i] = static_cast<int>(s.influences_.size());
+    const Eigen::Vector3d p = mesh.positions[i].cast<double>();
+    const Eigen::Vector3d nn =
+        mesh.normals.empty() ? Eigen::Vector3d(Eigen::Vector3d::UnitZ()) : Eigen::Vector3d(mesh.normals[i].cast<double>());
+    float total = 0.0f;
+    for (int k = 0; k < 4; ++k) {
+      const float w = mesh.weights[i][k];
+      if (!(w > 1e-6f)) continue;
+      const int b = mesh.bones[i][k];
+      if (b < 0 || b >= kNumBones) return Status::Error("hand mesh: vertex " + std::to_string(i) + " has bone out of range");
+      const double factor = options.hand_scale * (IsPhalanx(b) ? options.finger_scales[FingerOfBone(b)] : 1.0);
+      const Eigen::Isometry3d bone_from_mesh = mesh.rest_world_from_bone[b].inverse();
+      Influence inf;
+      inf.bone = b;
+      inf.weight = w;
+      inf.offset = (bone_from_mesh * p * factor).cast<float>().cwiseProduct(S);
+      inf.normal = (bone_from_mesh.linear() * nn).cast<float>().cwiseProduct(S);
+      s.influences_.push_back(inf);
+      total += w;
+    }
+    if (!(total > 0.0f)) return Status::Error("hand mesh: vertex " + std::to_string(i) + " has no skin weight");
+    for (int j = s.influence_begin_[i]; j < static_cast<int>(s.influences_.size()); ++j)
+      s.influences_[j].weight /= total;
+  }
+  s.influence_begin_[nv] = static_cast<int>(s.influences_.size());
+
+  // Hand triangles and their labels (dominant bone of the three vertices). Triangles of
+  // the wrist bone beyond the wrist joint (rest z > 0, towards the elbow) are forearm.
+  s.num_hand_triangles_ = static_cast<int>(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    std::array<float, kNumBones> sum{};
+    for (int k = 0; k < 3; ++k) {
+      if (t[k] < 0 || t[k] >= static_cast<int>(nv)) return Status::Error("hand mesh: triangle index out of range");
+      for (int j = 0; j < 4; ++j) sum[mesh.bones[t[k]][j]] += mesh.weights[t[k]][j];
+    }
+    const int bone = static_cast<int>(std::max_element(sum.begin(), sum.end()) - sum.begin());
+    int label = PartOfBone(bone);
+    const float centroid_z = (mesh.positions[t[0]].z() + mesh.positions[t[1]].z() + mesh.positions[t[2]].z()) / 3.0f;
+    if (bone == 0 && centroid_z > 0.0f) label = kPartForearm;
+    s.triangles_.push_back(mirror ? std::array<int, 3>{t[0], t[2], t[1]} : t);
+    s.triangle_labels_.push_back(static_cast<uint8_t>(label));
+    s.triangle_materials_.push_back(kSkin);
+  }
+
+  const int forearm_base = static_cast<int>(nv);
+  if (options.forearm) {
+    std::vector<std::array<int, 3>> tris;
+    MakeForearm(options.forearm_length_m, options.hand_scale, mirror, &s.forearm_vertices_,
+                &s.forearm_normals_, &tris, forearm_base);
+    for (const auto& t : tris) {
+      s.triangles_.push_back(mirror ? std::array<int, 3>{t[0], t[2], t[1]} : t);
+      s.triangle_labels_.push_back(kPartForearm);
+      s.triangle_materials_.push_back(kSkin);
+    }
+  }
+
+  const int clutter_base = forearm_base + static_cast<int>(s.forearm_vertices_.size());
+  const Eigen::Vector3f a = options.anchor_m.cast<float>();
+  SynthRandom rng(SynthRandom::Mix(options.seed, 0x636c7574ull));
+  auto add = [&](Material m, auto&& build) {
+    std::vector<std::array<int, 3>> tris;
+    build(&tris);
+    for (const auto& t : tris) {
+      s.triangles_.push_back(t);
+      s.triangle_labels_.push_back(kPartBackground);
+      s.triangle_materials_.push_back(m);
+    }
+  };
+  if (options.clutter.wall) {
+    const float z = a.z() + 0.25f + static_cast<float>(rng.Uniform(0.0, 0.1));
+    add(kWall, [&](std::vector<std::array<int, 3>>* tris) {
+      AddGrid(Eigen::Vector3f(-2.5f, -2.5f, z), Eigen::Vector3f(5.0f, 0, 0), Eigen::Vector3f(0, 5.0f, 0), 4, 4,
+              &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+    });
+  }
+  if (options.clutter.table) {
+    const float y = a.y() + 0.14f + static_cast<float>(rng.Uniform(0.0, 0.04));
+    add(kTable, [&](std::vector<std::array<int, 3>>* tris) {
+      AddGrid(Eigen::Vector3f(-2.0f, y, 0.1f), Eigen::Vector3f(4.0f, 0, 0), Eigen::Vector3f(0, 0, 2.5f), 8, 8,
+              &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+    });
+  }
+  if (options.clutter.object) {
+    const float side = rng.Uniform() < 0.5 ? -1.0f : 1.0f;
+    const Eigen::Vector3f box_centre = a + Eigen::Vector3f(side * 0.15f, 0.07f, 0.06f + static_cast<float>(rng.Uniform(0, 0.05)));
+    const Eigen::Matrix3f R =
+        Eigen::AngleAxisf(static_cast<float>(rng.Uniform(0.0, 1.5)), Eigen::Vector3f::UnitY()).toRotationMatrix() *
+        Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitX()).toRotationMatrix();
+    add(kBox, [&](std::vector<std::array<int, 3>>* tris) {
+      AddBox(box_centre, 0.035f, R, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+    });
+    const Eigen::Vector3f sphere_centre = a + Eigen::Vector3f(-side * 0.16f, -0.03f, 0.1f);
+    add(kSphere, [&](std::vector<std::array<int, 3>>* tris) {
+      AddSphere(sphere_centre, 0.04f, 12, 20, &s.clutter_vertices_, &s.clutter_normals_, tris,
+                clutter_base);
+    });
+  }
+  *scene = std::move(s);
+  return Status::Ok();
+}
+
+void HandScene::Pose(const Dofs& dofs, bool with_normals, PosedScene* posed) const {
+  GH_CHECK(posed != nullptr, "posed output is null");
+  PoseKinematics kin;
+  skeleton_.Compute(dofs, &kin);
+  std::array<Eigen::Matrix3f, kNumBones> R;
+  std::array<Eigen::Vector3f, kNumBones> t;
+  for (int b = 0; b < kNumBones; ++b) {
+    R[b] = kin.world_from_bone[b].linear().cast<float>();
+    t[b] = kin.world_from_bone[b].translation().cast<float>();
+  }
+  const size_t total = static_cast<size_t>(num_hand_vertices_) + forearm_vertices_.size() + clutter_vertices_.size();
+  posed->vertices.resize(total);
+  posed->normals.resize(with_normals ? total : 0);
+  for (int i = 0; i < num_hand_vertices_; ++i) {
+    Eigen::Vector3f p = Eigen::Vector3f::Zero();
+    Eigen::Vector3f n = Eigen::Vector3f::Zero();
+    for (int j = influence_begin_[i]; j < influence_begin_[i + 1]; ++j) {
+      const Influence& inf = influences_[j];
+      p += inf.weight * (R[inf.bone] * inf.offset + t[inf.bone]);
+      if (with_normals) n += inf.weight * (R[inf.bone] * inf.normal);
+    }
+    posed->vertices[i] = p;
+    if (with_normals) posed->normals[i] = n.normalized();
+  }
+  size_t k = num_hand_vertices_;
+  for (size_t i = 0; i < forearm_vertices_.size(); ++i, ++k) {
+    posed->vertices[k] = R[0] * forearm_vertices_[i] + t[0];
+    if (with_normals) posed->normals[k] = R[0] * forearm_normals_[i];
+  }
+  for (size_t i = 0; i < clutter_vertices_.size(); ++i, ++k) {
+    posed->vertices[k] = clutter_vertices_[i];
+    if (with_normals) posed->normals[k] = clutter_normals_[i];
+  }
+  posed->joints = ComputeJoints(skeleton_, kin, DefaultJointRadii());
+}
+
+void HandScene::Render(const Camera& camera, const PosedScene& posed, const Eigen::Vector3f* light,
+                       RenderBuffers* buffers) const {
+  GH_CHECK(buffers != nullptr, "buffers output is null");
+  const bool shade = light != nullptr;
+  if (shade) GH_CHECK(posed.normals.size() == posed.vertices.size(), "shading needs posed normals");
+  buffers->raster.Reset(camera.width, camera.height, shade, shade);
+  const bool identity = camera.world_from_camera.matrix().isIdentity(1e-12);
+  std::vector<Eigen::Vector3f> local;
+  const std::vector<Eigen::Vector3f>* vertices = &posed.vertices;
+  if (!identity) {
+    const Eigen::Isometry3f camera_from_world = camera.world_from_camera.inverse().cast<float>();
+    local.resize(posed.vertices.size());
+    for (size_t i = 0; i < local.size(); ++i) local[i] = camera_from_world * posed.vertices[i];
+    vertices = &local;
+  }
+  std::vector<float> intensity;
+  if (shade) {
+    intensity.resize(posed.vertices.size());
+    for (size_t i = 0; i < intensity.size(); ++i)
+      intensity[i] = 0.3f + 0.7f * std::abs(posed.normals[i].dot(*light));
+  }
+  RasterMesh mesh;
+  mesh.vertices_in_camera = vertices;
+  mesh.triangles = &triangles_;
+  mesh.triangle_labels = &triangle_labels_;
+  mesh.vertex_attribute = shade ? &intensity : nullptr;
+  RasterizeMesh(camera, RasterOptions(), mesh, &buffers->raster);
+}
+
+void HandScene::RenderColor(const Camera& camera, const PosedScene& posed, ColorImage* image) const {
+  GH_CHECK(image != nullptr, "image output is null");
+  // Light from above and slightly left of the camera, towards the scene.
+  const Eigen::Vector3f light =
+      (camera.world_from_camera.linear().cast<float>() * Eigen::Vector3f(-0.3f, -0.6f, -1.0f)).normalized();
+  RenderBuffers buffers;
+  Render(camera, posed, &light, &buffers);
+  const RasterTarget& r = buffers.raster;
+  *image = ColorImage(camera.width, camera.height);
+  const uint64_t seed = options_.seed;
+  SynthRandom tone(SynthRandom::Mix(seed, 0x736b696eull));
+  const float skin_r = static_cast<float>(tone.Uniform(205, 235));
+  const float skin_g = static_cast<float>(tone.Uniform(150, 180));
+  const float skin_b = static_cast<float>(tone.Uniform(120, 150));
+  const Eigen::Isometry3f world_from_camera = camera.world_from_camera.cast<float>();
+  const TextureField background1(seed + 11, 0.05f), background2(seed + 12, 0.03f);
+  const TextureField wall_texture(seed + 21, 20.0f), table_texture(seed + 31, 8.0f);
+  const TextureField skin_texture(seed + 41, 300.0f);
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * camera.width + x;
+      Rgb& out = image->data[i];
+      const float z = r.depth.data[i];
+      if (z <= 0.0f) {
+        // Background: a smooth coloured texture in image space.
+        const float t1 = background1(static_cast<float>(x), static_cast<float>(y));
+        const float t2 = background2(static_cast<float>(x), static_cast<float>(y));
+        out = {ToByte(60 + 120 * t1), ToByte(70 + 90 * t2), ToByte(90 + 100 * (1 - t1))};
+        continue;
+      }
+      const float shade = r.attribute.data[i];
+      const int tri = r.triangle.data[i];
+      const uint8_t material = tri >= 0 ? triangle_materials_[tri] : static_cast<uint8_t>(kSkin);
+      const Eigen::Vector3f pw =
+          world_from_camera * Eigen::Vector3f(static_cast<float>((x - camera.cx) * z / camera.fx),
+                                              static_cast<float>((y - camera.cy) * z / camera.fy), z);
+      float cr, cg, cb;
+      switch (material) {
+        case kWall: {
+          const bool check = (static_cast<int>(std::floor(pw.x() / 0.08f)) + static_cast<int>(std::floor(pw.y() / 0.08f))) & 1;
+          const float t = wall_texture(pw.x(), pw.y());
+          cr = (check ? 200 : 150) * (0.8f + 0.4f * t);
+          cg = (check ? 195 : 160) * (0.8f + 0.4f * t);
+          cb = (check ? 170 : 175) * (0.8f + 0.4f * t);
+          break;
+        }
+        case kTable: {
+          const float grain = 0.5f + 0.5f * std::sin(pw.x() * 90.0f + 4.0f * table_texture(pw.x(), pw.z()));
+          cr = 150 + 50 * grain;
+          cg = 100 + 35 * grain;
+          cb = 60 + 20 * grain;
+          break;
+        }
+        case kBox: cr = 60; cg = 110; cb = 200; break;
+        case kSphere: cr = 210; cg = 70; cb = 60; break;
+        default: {
+          const float t = skin_texture(pw.x(), pw.y() + pw.z());
+          cr = skin_r * (0.93f + 0.14f * t);
+          cg = skin_g * (0.93f + 0.14f * t);
+          cb = skin_b * (0.93f + 0.14f * t);
+        }
+      }
+      out = {ToByte(cr * shade), ToByte(cg * shade), ToByte(cb * shade)};
+    }
+}
+
+}  // namespace gausshand

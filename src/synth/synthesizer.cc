@@ -1,0 +1,262 @@
+#include "gausshand/synth/synthesizer.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "gausshand/core/parts.h"
+#include "gausshand/io/groundtruth.h"
+#include "gausshand/io/hand_mesh.h"
+#include "gausshand/io/sequence.h"
+
+namespace gausshand {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+constexpr uint8_t kPalette[kNumParts][3] = {
+    {0, 0, 0},       {120, 120, 120}, {230, 200, 60},  {220, 60, 60},  {255, 150, 150},
+    {60, 180, 60},   {150, 240, 150}, {60, 90, 220},   {150, 180, 255}, {200, 80, 200},
+    {240, 170, 240}, {40, 190, 200},  {160, 240, 240}};
+
+}  // namespace
+
+bool SynthOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (out_folder.empty()) return fail("no output folder");
+  if (mesh_path.empty()) return fail("no hand mesh path");
+  if (frames < 1 || frames > 10000000) return fail("frames must be in 1..10000000");
+  if (!(fps > 0.0 && fps <= 1000.0)) return fail("fps must be in (0, 1000]");
+  if (color_cameras < 0 || color_cameras > 16) return fail("cameras must be in 0..16");
+  std::string e;
+  if (!depth_camera.IsValid(&e)) return fail("depth camera: " + e);
+  if (!noise.IsValid(&e)) return fail("noise: " + e);
+  if (!scene.IsValid(&e)) return fail("scene: " + e);
+  MotionOptions m;
+  m.motion = motion;
+  if (!m.IsValid(&e)) return fail(e);
+  return true;
+}
+
+std::vector<Camera> ColorCameraRing(const Camera& like, int count, const Eigen::Vector3d& centre,
+                                    double radius_m) {
+  std::vector<Camera> cameras;
+  for (int i = 0; i < count; ++i) {
+    const double azimuth =
+        (count == 1 ? 40.0 : -75.0 + 150.0 * i / (count - 1)) * M_PI / 180.0;
+    const double elevation = (i % 2 == 0 ? 15.0 : -10.0) * M_PI / 180.0;
+    const Eigen::Vector3d position =
+        centre + radius_m * Eigen::Vector3d(std::sin(azimuth) * std::cos(elevation), -std::sin(elevation),
+                                            -std::cos(azimuth) * std::cos(elevation));
+    const Eigen::Vector3d z = (centre - position).normalized();
+    const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
+    const Eigen::Vector3d y = z.cross(x);
+    Camera c = like;
+    c.name = "cam" + std::to_string(i + 1);
+    c.kind = CameraKind::kColor;
+    c.world_from_camera = Eigen::Isometry3d::Identity();
+    c.world_from_camera.linear() << x, y, z;
+    c.world_from_camera.translation() = position;
+    cameras.push_back(c);
+  }
+  return cameras;
+}
+
+Status SynthesizeSequence(const SynthOptions& options,
+                          const std::function<void(const SynthFrame&)>& on_frame,
+                          SynthSummary* summary) {
+  GH_CHECK(summary != nullptr, "summary output is null");
+  const auto start = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("synth options: " + error);
+  HandMesh mesh;
+  GH_RETURN_IF_ERROR(LoadHandMesh(options.mesh_path, &mesh));
+  HandSceneOptions scene_options = options.scene;
+  MotionOptions motion_options;
+  motion_options.motion = options.motion;
+  motion_options.seed = options.seed;
+  motion_options.fps = options.fps;
+  scene_options.anchor_m = motion_options.centre_m + Eigen::Vector3d(0, -0.03, 0);
+  scene_options.seed = options.seed;
+  HandScene scene;
+  GH_RETURN_IF_ERROR(HandScene::Create(mesh, scene_options, &scene));
+
+  SynthSummary s;
+  if (options.motion == "poses") {
+    const std::string dir = options.pose_bank_dir;
+    std::error_code ec;
+    if (dir.empty() || !std::filesystem::exists(dir + "/animbank.pose", ec)) {
+      s.pose_source = "prior (no animbank.pose" + (dir.empty() ? std::string() : " in " + dir) + ")";
+    } else {
+      GH_RETURN_IF_ERROR(
+          LoadAnimbankPoses(dir + "/animbank.pose", dir + "/model_hand.json", &motion_options.pose_bank));
+      s.pose_source = "animbank (" + std::to_string(motion_options.pose_bank.size()) + " poses)";
+    }
+  }
+  MotionGenerator motion;
+  GH_RETURN_IF_ERROR(MotionGenerator::Create(scene.skeleton(), motion_options, &motion));
+
+  SequenceInfo info;
+  info.fps = options.fps;
+  Camera depth_camera = options.depth_camera;
+  depth_camera.name = "depth";
+  depth_camera.kind = CameraKind::kDepth;
+  depth_camera.world_from_camera = Eigen::Isometry3d::Identity();
+  info.cameras = {depth_camera};
+  info.frame_patterns = {DefaultFramePattern(depth_camera)};
+  const std::vector<Camera> color =
+      ColorCameraRing(depth_camera, options.color_cameras, scene_options.anchor_m, 0.5);
+  for (const Camera& c : color) {
+    info.cameras.push_back(c);
+    info.frame_patterns.push_back(DefaultFramePattern(c));
+  }
+  info.handedness = HandednessName(options.scene.handedness);
+  SequenceWriter writer;
+  GH_RETURN_IF_ERROR(writer.Create(options.out_folder, info));
+
+  std::vector<GroundTruthFrame> gt(options.frames);
+  PosedScene posed;
+  RenderBuffers buffers;
+  std::vector<ColorImage> color_images(color.size());
+  double hand_pixels = 0.0;
+  for (int i = 0; i < options.frames; ++i) {
+    const auto frame_start = std::chrono::steady_clock::now();
+    const MotionSample sample = motion.Sample(i);
+    scene.Pose(sample.dofs, !color.empty(), &posed);
+    scene.Render(depth_camera, posed, nullptr, &buffers);
+    DepthImage& depth = buffers.raster.depth;
+    LabelImage& labels = buffers.raster.labels;
+    ApplySensorNoise(options.noise, depth_camera, options.seed, i, &depth);
+    int n_hand = 0;
+    for (size_t p = 0; p < depth.data.size(); ++p) {
+      if (depth.data[p] <= 0.0f) labels.data[p] = kPartBackground;
+      if (labels.data[p] >= kPartPalm) ++n_hand;
+    }
+    hand_pixels += n_hand;
+    for (size_t c = 0; c < color.size(); ++c) scene.RenderColor(color[c], posed, &color_images[c]);
+    s.render_seconds += Seconds(frame_start);
+    GH_RETURN_IF_ERROR(writer.WriteFrame(i, depth, options.write_labels ? &labels : nullptr, color_images));
+
+    GroundTruthFrame& g = gt[i];
+    g.frame = i;
+    GroundTruthHand hand;
+    hand.handedness = HandednessName(options.scene.handedness);
+    hand.joints = posed.joints.positions;
+    hand.has_dofs = true;
+    hand.dofs = sample.dofs;
+    g.hands.push_back(hand);
+    g.gesture = sample.gesture;
+    if (on_frame) {
+      SynthFrame f;
+      f.index = i;
+      f.depth_camera = &depth_camera;
+      f.depth = &depth;
+      f.labels = &labels;
+      f.color_cameras = &color;
+      f.colors = &color_images;
+      f.joints = &posed.joints;
+      f.sample = &sample;
+      on_frame(f);
+    }
+  }
+  GH_RETURN_IF_ERROR(writer.Finish(gt));
+  s.frames = options.frames;
+  s.mean_hand_pixels = hand_pixels / options.frames;
+  s.seconds = Seconds(start);
+  *summary = s;
+  return Status::Ok();
+}
+
+ColorImage ColorizeDepth(const DepthImage& depth, double near_m, double far_m) {
+  ColorImage out(depth.width, depth.height);
+  cv::Mat grey(depth.height, depth.width, CV_8UC1);
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const float z = depth.at(x, y);
+      const double t = (z - near_m) / (far_m - near_m);
+      grey.at<uint8_t>(y, x) = z > 0 ? static_cast<uint8_t>(std::clamp(255.0 * (1.0 - t), 1.0, 255.0)) : 0;
+    }
+  cv::Mat colour;
+  cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const cv::Vec3b bgr = colour.at<cv::Vec3b>(y, x);
+      out.at(x, y) = grey.at<uint8_t>(y, x) == 0 ? Rgb{0, 0, 0} : Rgb{bgr[2], bgr[1], bgr[0]};
+    }
+  return out;
+}
+
+ColorImage ColorizeLabels(const LabelImage& labels) {
+  ColorImage out(labels.width, labels.height);
+  for (size_t i = 0; i < labels.data.size(); ++i) {
+    const int l = labels.data[i] < kNumParts ? labels.data[i] : 0;
+    out.data[i] = {kPalette[l][0], kPalette[l][1], kPalette[l][2]};
+  }
+  return out;
+}
+
+namespace {
+cv::Mat Wrap(ColorImage* image) {
+  return cv::Mat(image->height, image->width, CV_8UC3, image->data.data());
+}
+}  // namespace
+
+void DrawJoints(const Camera& camera, const HandJoints& joints, ColorImage* image) {
+  GH_CHECK(image != nullptr && image->width == camera.width && image->height == camera.height,
+           "image must have the camera's size");
+  cv::Mat m = Wrap(image);  // RGB order in memory; colours below are (R, G, B)
+  const Eigen::Isometry3d camera_from_world = camera.world_from_camera.inverse();
+  std::array<cv::Point, kNumJoints> px;
+  std::array<bool, kNumJoints> ok{};
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Eigen::Vector3d p = camera_from_world * joints.positions[j];
+    ok[j] = p.z() > 0.01;
+    if (!ok[j]) continue;
+    const Eigen::Vector2d uv = camera.Project(p);
+    px[j] = cv::Point(static_cast<int>(std::lround(uv.x() * 4)), static_cast<int>(std::lround(uv.y() * 4)));
+  }
+  const cv::Scalar finger_colours[5] = {{255, 60, 60}, {60, 230, 60}, {70, 110, 255}, {230, 60, 230}, {40, 220, 230}};
+  auto line = [&](int a, int b, const cv::Scalar& c) {
+    if (ok[a] && ok[b]) cv::line(m, px[a], px[b], c, 1, cv::LINE_AA, 2);
+  };
+  for (int f = 0; f < kNumFingers; ++f) {
+    const int first = f == 0 ? kThumbMetacarpal : kIndexMetacarpal + 5 * (f - 1);
+    const int tip = FingertipJoints()[f];
+    line(kWrist, first, finger_colours[f]);
+    for (int j = first; j < tip; ++j) line(j, j + 1, finger_colours[f]);
+  }
+  for (int j = 0; j < kNumJoints; ++j)
+    if (ok[j]) cv::circle(m, px[j], 2 * 4, j <= kWrist ? cv::Scalar(255, 255, 255) : cv::Scalar(255, 255, 0), -1, cv::LINE_AA, 2);
+}
+
+void DrawLabel(const std::string& text, int x, int y, ColorImage* image) {
+  cv::Mat m = Wrap(image);
+  cv::putText(m, text, cv::Point(x, y), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(m, text, cv::Point(x, y), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+ColorImage TileHorizontally(const std::vector<ColorImage>& images) {
+  int width = 0, height = 0;
+  for (const auto& im : images) {
+    width += im.width;
+    height = std::max(height, im.height);
+  }
+  ColorImage out(width, height);
+  int x0 = 0;
+  for (const auto& im : images) {
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x) out.at(x0 + x, y) = im.at(x, y);
+    x0 += im.width;
+  }
+  return out;
+}
+
+}  // namespace gausshand

@@ -1,0 +1,125 @@
+// Speed of synthetic rendering (docs/synth.md): posing the skinned WebXR hand (LBS) and
+// rasterizing depth + part labels at 320x240 on one core, with and without forearm and
+// clutter; sensor noise; a shaded colour view. items_per_second = frames per second.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+
+#include "gausshand/synth/hand_scene.h"
+#include "gausshand/synth/motion.h"
+#include "gausshand/synth/sensor_noise.h"
+
+namespace gausshand {
+namespace {
+
+struct Fixture {
+  HandScene scene;
+  MotionGenerator motion;
+  bool ok = false;
+
+  Fixture(bool forearm, bool clutter, const std::string& motion_name) {
+    HandMesh mesh;
+    const Status s = LoadHandMesh(DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight), &mesh);
+    if (!s.ok()) {
+      std::fprintf(stderr, "%s\n", s.message().c_str());
+      return;
+    }
+    HandSceneOptions o;
+    o.forearm = forearm;
+    o.clutter.wall = o.clutter.table = o.clutter.object = clutter;
+    MotionOptions mo;
+    mo.motion = motion_name;
+    ok = HandScene::Create(mesh, o, &scene).ok() && MotionGenerator::Create(scene.skeleton(), mo, &motion).ok();
+  }
+};
+
+void RenderDepthLabels(benchmark::State& state, bool forearm, bool clutter) {
+  Fixture f(forearm, clutter, "random");
+  if (!f.ok) {
+    state.SkipWithError("cannot load the hand mesh");
+    return;
+  }
+  const Camera camera;  // 320 x 240, Dexter 1 intrinsics
+  PosedScene posed;
+  RenderBuffers buffers;
+  int frame = 0;
+  for (auto _ : state) {
+    f.scene.Pose(f.motion.Sample(frame++ % 300).dofs, false, &posed);
+    f.scene.Render(camera, posed, nullptr, &buffers);
+    benchmark::DoNotOptimize(buffers.raster.depth.data.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_DepthLabels_Hand(benchmark::State& state) { RenderDepthLabels(state, false, false); }
+void BM_DepthLabels_HandForearm(benchmark::State& state) { RenderDepthLabels(state, true, false); }
+void BM_DepthLabels_HandForearmClutter(benchmark::State& state) { RenderDepthLabels(state, true, true); }
+BENCHMARK(BM_DepthLabels_Hand);
+BENCHMARK(BM_DepthLabels_HandForearm);
+BENCHMARK(BM_DepthLabels_HandForearmClutter);
+
+void BM_PoseOnly(benchmark::State& state) {
+  Fixture f(true, false, "random");
+  if (!f.ok) {
+    state.SkipWithError("cannot load the hand mesh");
+    return;
+  }
+  PosedScene posed;
+  int frame = 0;
+  for (auto _ : state) {
+    f.scene.Pose(f.motion.Sample(frame++ % 300).dofs, false, &posed);
+    benchmark::DoNotOptimize(posed.vertices.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PoseOnly);
+
+void Noise(benchmark::State& state, NoiseModel model) {
+  Fixture f(true, true, "random");
+  if (!f.ok) {
+    state.SkipWithError("cannot load the hand mesh");
+    return;
+  }
+  const Camera camera;
+  PosedScene posed;
+  RenderBuffers buffers;
+  f.scene.Pose(f.motion.Sample(0).dofs, false, &posed);
+  f.scene.Render(camera, posed, nullptr, &buffers);
+  SensorNoiseOptions o;
+  o.model = model;
+  int frame = 0;
+  for (auto _ : state) {
+    DepthImage d = buffers.raster.depth;
+    ApplySensorNoise(o, camera, 1, frame++, &d);
+    benchmark::DoNotOptimize(d.data.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+void BM_NoiseKinect1(benchmark::State& state) { Noise(state, NoiseModel::kKinect1); }
+void BM_NoiseTof(benchmark::State& state) { Noise(state, NoiseModel::kTof); }
+BENCHMARK(BM_NoiseKinect1);
+BENCHMARK(BM_NoiseTof);
+
+void BM_ColorView(benchmark::State& state) {
+  Fixture f(true, true, "random");
+  if (!f.ok) {
+    state.SkipWithError("cannot load the hand mesh");
+    return;
+  }
+  const Camera camera;
+  PosedScene posed;
+  ColorImage image;
+  int frame = 0;
+  for (auto _ : state) {
+    f.scene.Pose(f.motion.Sample(frame++ % 300).dofs, true, &posed);
+    f.scene.RenderColor(camera, posed, &image);
+    benchmark::DoNotOptimize(image.data.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ColorView);
+
+}  // namespace
+}  // namespace gausshand
+
+BENCHMARK_MAIN();

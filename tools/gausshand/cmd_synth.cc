@@ -1,0 +1,210 @@
+// gausshand synth --out SEQ --motion NAME --frames N --seed S [...]: renders a synthetic
+// sequence (skinned WebXR hand mesh, z-buffer rasterizer, sensor noise) with ground truth.
+// See docs/synth.md.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "gausshand/core/file_util.h"
+#include "gausshand/io/hand_mesh.h"
+#include "gausshand/io/png.h"
+#include "gausshand/synth/synthesizer.h"
+
+namespace gausshand::cli {
+namespace {
+
+struct SynthCliOptions {
+  std::string out;
+  std::string motion = "random";
+  int frames = 100;
+  uint64_t seed = 0;
+  int width = 320, height = 240;
+  double fx = 0, fy = 0, cx = -1, cy = -1;  // 0 / -1: Dexter 1 intrinsics scaled to the size
+  double depth_unit_m = 0.0001;
+  std::string noise = "none";
+  double hand_scale = 1.0;
+  std::string finger_scale = "1,1,1,1,1";
+  std::string hand = "right";
+  std::string forearm = "on";
+  std::string clutter = "none";
+  int cameras = 0;
+  bool no_labels = false;
+  std::string mesh;
+  std::string pose_bank;
+  std::string preview;
+  int preview_every = 30;
+  std::string preview_real;
+  double preview_real_unit_m = 0.000125;
+  bool quiet = false;
+};
+
+Status ParseFingerScales(const std::string& text, std::array<double, kNumFingers>* out) {
+  std::stringstream ss(text);
+  std::string item;
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n >= kNumFingers) break;
+    try {
+      size_t used = 0;
+      (*out)[n] = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return Status::Error("--finger-scale: '" + item + "' is not a number");
+    }
+    ++n;
+  }
+  if (n != kNumFingers || std::getline(ss, item))
+    return Status::Error("--finger-scale: need 5 comma-separated factors (thumb,index,middle,ring,little)");
+  return Status::Ok();
+}
+
+Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
+  s->out_folder = o.out;
+  s->motion = o.motion;
+  s->frames = o.frames;
+  s->seed = o.seed;
+  Camera& c = s->depth_camera;
+  c.width = o.width;
+  c.height = o.height;
+  c.fx = o.fx > 0 ? o.fx : 224.502 * o.width / 320.0;
+  c.fy = o.fy > 0 ? o.fy : 230.494 * o.height / 240.0;
+  c.cx = o.cx >= 0 ? o.cx : o.width / 2.0;
+  c.cy = o.cy >= 0 ? o.cy : o.height / 2.0;
+  c.depth_unit_m = o.depth_unit_m;
+  GH_RETURN_IF_ERROR(ParseNoiseModel(o.noise, &s->noise.model).WithContext("--noise"));
+  s->scene.hand_scale = o.hand_scale;
+  GH_RETURN_IF_ERROR(ParseFingerScales(o.finger_scale, &s->scene.finger_scales));
+  if (o.hand != "right" && o.hand != "left") return Status::Error("--hand: must be left or right");
+  s->scene.handedness = o.hand == "left" ? Handedness::kLeft : Handedness::kRight;
+  if (o.forearm != "on" && o.forearm != "off") return Status::Error("--forearm: must be on or off");
+  s->scene.forearm = o.forearm == "on";
+  GH_RETURN_IF_ERROR(ParseClutter(o.clutter, &s->scene.clutter).WithContext("--clutter"));
+  s->color_cameras = o.cameras;
+  s->write_labels = !o.no_labels;
+  s->mesh_path = o.mesh.empty() ? DefaultHandMeshPath(ModelsDir(), Handedness::kRight) : o.mesh;
+  s->pose_bank_dir = o.pose_bank.empty()
+                         ? (std::filesystem::path(ModelsDir()) / ".." / ".." / "shared" / "data" / "poses" /
+                            "intel-animbank")
+                               .lexically_normal()
+                               .string()
+                         : o.pose_bank;
+  std::string error;
+  if (!s->IsValid(&error)) return Status::Error(error);
+  return Status::Ok();
+}
+
+// depth | labels | depth with ground-truth joints | colour views.
+ColorImage PreviewTile(const SynthFrame& f, const ColorImage* real) {
+  std::vector<ColorImage> tiles;
+  if (real) tiles.push_back(*real);
+  ColorImage depth = ColorizeDepth(*f.depth, 0.25, 0.85);
+  tiles.push_back(depth);
+  tiles.push_back(ColorizeLabels(*f.labels));
+  ColorImage joints = depth;
+  for (Rgb& p : joints.data) p = {static_cast<uint8_t>(p.r / 3), static_cast<uint8_t>(p.g / 3), static_cast<uint8_t>(p.b / 3)};
+  DrawJoints(*f.depth_camera, *f.joints, &joints);
+  tiles.push_back(joints);
+  for (size_t c = 0; c < f.colors->size(); ++c) {
+    ColorImage view = (*f.colors)[c];
+    DrawLabel((*f.color_cameras)[c].name, 4, 14, &view);
+    tiles.push_back(view);
+  }
+  ColorImage out = TileHorizontally(tiles);
+  std::string caption = "frame " + std::to_string(f.index);
+  if (f.sample->gesture) caption += "  gesture: " + (f.sample->gesture->empty() ? std::string("null") : *f.sample->gesture);
+  DrawLabel(caption, 4 + (real ? real->width : 0), 14, &out);
+  return out;
+}
+
+int RunSynth(const SynthCliOptions& o) {
+  SynthOptions options;
+  Status s = MakeOptions(o, &options);
+  if (!s.ok()) return Fail("synth", s);
+  ColorImage real_tile;
+  bool have_real = false;
+  if (!o.preview.empty()) {
+    s = CreateDirectories(o.preview);
+    if (!s.ok()) return Fail("synth", s);
+    if (!o.preview_real.empty()) {
+      DepthImage real;
+      s = ReadDepthPng(o.preview_real, o.preview_real_unit_m, &real);
+      if (!s.ok()) return Fail("synth", s);
+      // Nearest-neighbour resample to the synthetic size, then colourise the same way.
+      DepthImage resized(options.depth_camera.width, options.depth_camera.height);
+      for (int y = 0; y < resized.height; ++y)
+        for (int x = 0; x < resized.width; ++x)
+          resized.at(x, y) = real.at(x * real.width / resized.width, y * real.height / resized.height);
+      real_tile = ColorizeDepth(resized, 0.25, 0.85);
+      DrawLabel("real " + std::filesystem::path(o.preview_real).filename().string(), 4, resized.height - 6, &real_tile);
+      have_real = true;
+    }
+  }
+  Progress progress("synth", o.frames, o.quiet);
+  Status preview_status;
+  auto on_frame = [&](const SynthFrame& f) {
+    progress.Update(f.index + 1);
+    if (o.preview.empty() || o.preview_every <= 0 || f.index % o.preview_every != 0) return;
+    const ColorImage tile = PreviewTile(f, have_real ? &real_tile : nullptr);
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06d.png", f.index);
+    const Status w = WriteColorPng((std::filesystem::path(o.preview) / name).string(), tile);
+    if (!w.ok() && preview_status.ok()) preview_status = w;
+  };
+  SynthSummary summary;
+  s = SynthesizeSequence(options, on_frame, &summary);
+  if (!s.ok()) return Fail("synth", s);
+  if (!preview_status.ok()) return Fail("synth", preview_status);
+  if (!o.quiet) {
+    std::printf("wrote %s: %d frames (%s, %s noise, %s hand), %.1f s total, render %.2f ms/frame, "
+                "%.0f hand pixels/frame\n",
+                o.out.c_str(), summary.frames, o.motion.c_str(), o.noise.c_str(), o.hand.c_str(),
+                summary.seconds, 1000.0 * summary.render_seconds / summary.frames, summary.mean_hand_pixels);
+    if (!summary.pose_source.empty()) std::printf("poses from %s\n", summary.pose_source.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddSynthCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<SynthCliOptions>();
+  CLI::App* sub = app->add_subcommand("synth", "Render a synthetic depth sequence with ground truth");
+  sub->add_option("--out", o->out, "Output sequence folder")->required();
+  std::string motions;
+  for (const auto& m : MotionNames()) motions += (motions.empty() ? "" : ", ") + m;
+  sub->add_option("--motion", o->motion, "Motion: " + motions)->capture_default_str();
+  sub->add_option("--frames", o->frames, "Number of frames")->capture_default_str();
+  sub->add_option("--seed", o->seed, "Random seed (same seed, same bytes)")->capture_default_str();
+  sub->add_option("--width", o->width, "Depth image width")->capture_default_str();
+  sub->add_option("--height", o->height, "Depth image height")->capture_default_str();
+  sub->add_option("--fx", o->fx, "Focal length x (px); default Dexter 1's 224.502 scaled to the width");
+  sub->add_option("--fy", o->fy, "Focal length y (px); default 230.494 scaled to the height");
+  sub->add_option("--cx", o->cx, "Principal point x (px); default width / 2");
+  sub->add_option("--cy", o->cy, "Principal point y (px); default height / 2");
+  sub->add_option("--depth-unit", o->depth_unit_m, "Metres per depth PNG unit")->capture_default_str();
+  sub->add_option("--noise", o->noise, "Sensor noise: none, kinect1, tof")->capture_default_str();
+  sub->add_option("--hand-scale", o->hand_scale, "Uniform hand scale")->capture_default_str();
+  sub->add_option("--finger-scale", o->finger_scale, "Phalanx length factors thumb,index,middle,ring,little")
+      ->capture_default_str();
+  sub->add_option("--hand", o->hand, "left or right")->capture_default_str();
+  sub->add_option("--forearm", o->forearm, "on or off")->capture_default_str();
+  sub->add_option("--clutter", o->clutter, "none, wall, table, object, all, or a comma list")
+      ->capture_default_str();
+  sub->add_option("--cameras", o->cameras, "Colour cameras on a ring around the hand")->capture_default_str();
+  sub->add_flag("--no-labels", o->no_labels, "Do not write labels/");
+  sub->add_option("--mesh", o->mesh, "Right-hand skinned mesh (.glb); default the shipped WebXR hand");
+  sub->add_option("--pose-bank", o->pose_bank, "Folder with animbank.pose and model_hand.json (motion poses)");
+  sub->add_option("--preview", o->preview, "Write preview PNGs (depth, labels, joints, colour) to this folder");
+  sub->add_option("--preview-every", o->preview_every, "Preview every k-th frame")->capture_default_str();
+  sub->add_option("--preview-real", o->preview_real, "A real 16-bit depth PNG shown beside the previews");
+  sub->add_option("--preview-real-unit", o->preview_real_unit_m, "Metres per unit of --preview-real")
+      ->capture_default_str();
+  sub->add_flag("--quiet", o->quiet, "No progress bar or summary");
+  sub->callback([o, exit_code]() { *exit_code = RunSynth(*o); });
+}
+
+}  // namespace gausshand::cli
