@@ -92,7 +92,12 @@ install(FILES ${PROJECT_BINARY_DIR}/gausshandConfig.cmake
 # relative paths: build tree first, install tree as fallback.
 set(GAUSSHAND_SOURCE_MODELS_DIR ${PROJECT_SOURCE_DIR}/models)
 set(GAUSSHAND_INSTALL_MODELS_DIR ${CMAKE_INSTALL_FULL_DATADIR}/gausshand/models)
-set(GAUSSHAND_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data)
+# Real data kept outside the repository (../shared/data); tests that need it skip when absent.
+if(DEFINED ENV{GAUSSHAND_SHARED_DATA_DIR})
+  set(GAUSSHAND_SHARED_DATA_DIR $ENV{GAUSSHAND_SHARED_DATA_DIR})
+else()
+  get_filename_component(GAUSSHAND_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+endif()
 
 if(GAUSSHAND_BUILD_TOOLS)
   add_subdirectory(tools)
