@@ -1,0 +1,144 @@
+// glTF 2.0 export of tracked hand poses, and a reader for what it writes.
+//
+// ExportGltf writes one animated hand: a node per OpenXR XR_EXT_hand_tracking joint (26,
+// named by their XrHandJointEXT enumerants, "XR_HAND_JOINT_PALM_EXT" ...), arranged as a
+// tree under the wrist (GltfJointParent), a skin on those nodes with inverse bind matrices
+// of the model's rest pose, a skinned surface (the WebXR hand mesh re-bound to the model's
+// proportions, or the model's Gaussians as ellipsoids, or none for a skeleton-only file)
+// and one animation with a LINEAR translation and a rotation sampler per joint node and one
+// key per frame at the frame's time (seconds). Frames where the hand is not tracked hold
+// the last tracked pose (before the first tracked frame: the first tracked pose).
+//
+// Axes. Joint data are in the depth camera's frame (OpenCV: +x right, +y down, +z
+// forward). glTF is right-handed with +y up and +z towards the viewer, so the joint tree
+// hangs under one root node, "gausshand_camera", whose rotation is 180 degrees about x
+// (quaternion [1, 0, 0, 0]): scene = (x, -y, -z) of camera. Inside that node every
+// transform is in camera coordinates, so the wrist node's local transform is the wrist's
+// camera-frame pose. See docs/gltf_export.md.
+//
+// Containers: ".glb" (binary, one BIN chunk) or ".gltf" (JSON with the buffer embedded as
+// a base64 data URI), chosen by the file extension. Output passes the Khronos
+// glTF-Validator with no errors and no warnings (tests/tools/).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "gausshand/core/status.h"
+#include "gausshand/image/image.h"
+#include "gausshand/io/hand_mesh.h"
+#include "gausshand/io/poses.h"
+#include "gausshand/model/hand_model.h"
+#include "gausshand/skeleton/joints.h"
+
+namespace gausshand {
+
+// One frame to export: the 26 joints (positions and OpenXR orientations, camera frame) at
+// a time. Untracked frames need no joints.
+struct GltfPoseFrame {
+  double time_s = 0.0;
+  bool tracked = false;
+  HandJoints joints;
+};
+
+enum class GltfSurface {
+  kMesh,          // a skinned triangle mesh (HandMesh), re-bound to the model's rest pose
+  kGaussians,     // each model Gaussian as an ellipsoid, rigidly skinned to its bone
+  kSkeletonOnly,  // joint nodes and animation only
+};
+
+struct GltfExportOptions {
+  GltfSurface surface = GltfSurface::kMesh;
+  // kGaussians: ellipsoid semi-axes in standard deviations of the Gaussian.
+  double gaussian_radius_sigmas = 1.0;
+  // kGaussians: ellipsoid tessellation (longitude segments; latitude gets half, >= 6).
+  int ellipsoid_segments = 16;
+  std::string animation_name = "tracked_poses";
+  // Base colour of the mesh material (linear RGB in [0, 1]).
+  Eigen::Vector3d mesh_color = Eigen::Vector3d(0.80, 0.60, 0.50);
+
+  bool IsValid(std::string* error) const;
+};
+
+struct GltfExportSummary {
+  int frames = 0;          // animation keys written
+  int tracked_frames = 0;  // frames with a tracked hand
+  int held_frames = 0;     // untracked frames that hold a tracked pose
+  int vertices = 0;        // surface vertices (0 for skeleton-only)
+  int triangles = 0;
+  double duration_s = 0.0;  // last key time - first key time
+  size_t bytes = 0;         // file size
+};
+
+// glTF node names of the 26 joints, OpenXR order: the XrHandJointEXT enumerant names
+// ("XR_HAND_JOINT_PALM_EXT", "XR_HAND_JOINT_WRIST_EXT", ..., "XR_HAND_JOINT_LITTLE_TIP_EXT").
+const std::array<std::string, kNumJoints>& GltfJointNodeNames();
+// Parent joint of joint j in the exported tree: -1 for the wrist; palm and metacarpals hang
+// from the wrist; every other joint from the previous joint of its finger.
+int GltfJointParent(int joint);
+// The fixed rotation from camera (OpenCV) axes to glTF axes: 180 degrees about x.
+Eigen::Isometry3d GltfFromCamera();
+
+// Joint frames of the tracked hand `hand_id` in poses.jsonl records (FORMATS.md): a frame
+// is tracked when it holds that hand with "tracked": true. Errors when no frame is tracked.
+Status GltfFramesFromPoses(const std::vector<PoseRecord>& records, int hand_id,
+                           std::vector<GltfPoseFrame>* frames);
+
+// Builds the glTF file bytes (binary GLB when `binary`, else JSON with an embedded buffer).
+// `model` gives the rest (bind) pose, joint radii and, for kGaussians, the ellipsoids;
+// `mesh` is required for kMesh (same handedness as the model) and ignored otherwise.
+// Preconditions checked with an error: options valid, frames non-empty with strictly
+// increasing, finite, non-negative times, at least one tracked frame, finite joints.
+Status BuildGltf(const HandModel& model, const HandMesh* mesh,
+                 const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
+                 bool binary, std::string* bytes, GltfExportSummary* summary);
+
+// BuildGltf + atomic write to `path` (".glb" or ".gltf"). Errors name the file.
+Status ExportGltf(const std::string& path, const HandModel& model, const HandMesh* mesh,
+                  const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
+                  GltfExportSummary* summary);
+
+// What ReadGltfHandAnimation recovers from a file written by ExportGltf (or any glTF whose
+// joint nodes carry the names above and whose scene root holds the axis change).
+struct GltfHandAnimation {
+  std::vector<double> times_s;  // animation key times
+  // Per key, per OpenXR joint: the joint's pose in the camera frame (scene transform with
+  // the axis change undone: camera_from_joint = GltfFromCamera()^-1 * scene_from_joint).
+  std::vector<std::array<Eigen::Isometry3d, kNumJoints>> camera_from_joint;
+  std::array<double, kNumJoints> joint_radii{};  // from node extras, 0 when absent
+  // Skinned surface (empty for skeleton-only files): bind-space vertices, skin joints as
+  // OpenXR joint indices, inverse bind matrices per OpenXR joint.
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<Eigen::Vector3f> normals;
+  std::vector<Eigen::Vector3f> colors;  // per vertex, linear RGB (material colour if none)
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<std::array<int, 4>> skin_joints;
+  std::vector<std::array<float, 4>> skin_weights;
+  std::array<Eigen::Matrix4d, kNumJoints> inverse_bind;
+
+  bool has_surface() const { return !triangles.empty(); }
+  // Joint positions (camera frame, metres) at key k.
+  std::array<Eigen::Vector3d, kNumJoints> JointPositions(int key) const;
+  // Linear-blend-skinned vertices and normals at key k, camera frame.
+  void SkinnedSurface(int key, std::vector<Eigen::Vector3f>* positions,
+                      std::vector<Eigen::Vector3f>* normals) const;
+};
+
+// Reads a .glb or .gltf (embedded data URIs only), finds the 26 joint nodes by name,
+// evaluates the animation at each of its key times (LINEAR/STEP samplers on translation,
+// rotation and scale) and composes node transforms from the scene root. Errors name the
+// file and the field ("hand.glb: accessors[4].count: exceeds its buffer view").
+Status ReadGltfHandAnimation(const std::string& path, GltfHandAnimation* animation);
+
+// Renders key `key` of an animation as seen from the depth camera's position but zoomed to
+// frame the hand (a pinhole with the image size of `*image`, which must be non-empty):
+// z-buffered Lambert-shaded triangles, plus the joint tree drawn as lines and dots (always
+// for skeleton-only files, when `draw_skeleton` otherwise). For pictures and checks.
+void RenderGltfHandFrame(const GltfHandAnimation& animation, int key, bool draw_skeleton,
+                         ColorImage* image);
+
+}  // namespace gausshand
