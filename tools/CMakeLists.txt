@@ -4,6 +4,7 @@ find_package(CLI11 REQUIRED)
 add_executable(gausshand_cli
   gausshand/main.cc
   gausshand/cli_common.cc
+  gausshand/cmd_export_gltf.cc
   gausshand/cmd_info.cc
   gausshand/cmd_synth.cc
   gausshand/model_picture.cc

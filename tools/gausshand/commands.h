@@ -8,6 +8,7 @@ namespace gausshand::cli {
 
 // (one line per subcommand; keep in the order they appear in --help)
 void AddInfoCommand(CLI::App* app, int* exit_code);
+void AddExportGltfCommand(CLI::App* app, int* exit_code);
 void AddSynthCommand(CLI::App* app, int* exit_code);
 
 

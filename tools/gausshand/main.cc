@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   // Subcommands, in --help order.
   // (each helper adds one line here)
   gausshand::cli::AddInfoCommand(&app, &exit_code);
+  gausshand::cli::AddExportGltfCommand(&app, &exit_code);
   gausshand::cli::AddSynthCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,6 @@
+# End-to-end tests of the gausshand program and the scripts in tools/.
+gausshand_add_test(gltf_validator_test SOURCES gltf_validator_test.cc
+                   DEPS gausshand::io gausshand::model gausshand::skeleton)
+target_compile_definitions(gltf_validator_test PRIVATE GAUSSHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
+add_dependencies(gltf_validator_test gausshand_cli)
