@@ -216,14 +216,9 @@ const char* GaussianKindName(GaussianKind kind) {
   return kind == GaussianKind::kIsotropic ? "sog" : "sag";
 }
 
-Status ParseHandModel(const std::string& json_text, const std::string& source, HandModel* model) {
-  GH_CHECK(model != nullptr, "model output is null");
-  Json doc;
-  try {
-    doc = Json::parse(json_text);
-  } catch (const Json::exception& e) {
-    return Status::Error(source + ": not valid JSON: " + e.what());
-  }
+namespace {
+
+Status ParseDocument(const Json& doc, const std::string& source, HandModel* model) {
   Reader r;
   HandModel m;
   m.gaussians.clear();
@@ -327,6 +322,24 @@ Status ParseHandModel(const std::string& json_text, const std::string& source, H
   if (!ValidateModel(m, &e)) return Status::Error(source + ": " + e.path + ": " + e.what);
   *model = std::move(m);
   return Status::Ok();
+}
+
+}  // namespace
+
+Status ParseHandModel(const std::string& json_text, const std::string& source, HandModel* model) {
+  GH_CHECK(model != nullptr, "model output is null");
+  Json doc;
+  try {
+    doc = Json::parse(json_text);
+  } catch (const Json::exception& e) {
+    return Status::Error(source + ": not valid JSON: " + e.what());
+  }
+  // The reader checks types before every access; this is a net for anything it missed.
+  try {
+    return ParseDocument(doc, source, model);
+  } catch (const Json::exception& e) {
+    return Status::Error(source + ": malformed model: " + e.what());
+  }
 }
 
 Status LoadHandModel(const std::string& path, HandModel* model) {

@@ -319,6 +319,32 @@ TEST(HandModel, RejectsOutOfRangeValues) {
   }
 }
 
+// Random byte edits never crash the parser; every failure names the source.
+TEST(HandModel, SurvivesRandomCorruption) {
+  const std::string good = SerializeHandModel(MakeModel(GaussianKind::kAnisotropic, 13));
+  std::mt19937 rng(42);
+  const std::string alphabet = "{}[],:\"0123456789.-eE ntrufalsx";
+  int rejected = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string text = good;
+    const int edits = 1 + trial % 4;
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % text.size();
+      text[at] = alphabet[rng() % alphabet.size()];
+    }
+    HandModel m;
+    const Status s = ParseHandModel(text, "fuzz.json", &m);
+    if (!s.ok()) {
+      ++rejected;
+      EXPECT_EQ(s.message().rfind("fuzz.json: ", 0), 0u) << s.message();
+    } else {
+      std::string error;
+      EXPECT_TRUE(m.IsValid(&error)) << error;
+    }
+  }
+  EXPECT_GT(rejected, 200);
+}
+
 // The shipped defaults load, have the documented sizes and cover an adult hand.
 TEST(HandModel, ShippedModelsLoad) {
   for (const char* file : {"hand_sog.json", "hand_sag.json"}) {
