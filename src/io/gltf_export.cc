@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -412,7 +413,13 @@ Eigen::Isometry3d GltfFromCamera() {
 }
 
 Status GltfFramesFromPoses(const std::vector<PoseRecord>& records, int hand_id,
-                           std::vector<GltfPoseFrame>* frames) {
+                           const HandModel* model, std::vector<GltfPoseFrame>* frames) {
+  std::unique_ptr<Skeleton> skeleton;
+  if (model != nullptr) {
+    std::string error;
+    if (!model->skeleton.IsValid(&error)) return Status::Error("hand model: " + error);
+    skeleton = std::make_unique<Skeleton>(model->skeleton);
+  }
   frames->clear();
   frames->reserve(records.size());
   int tracked = 0;
@@ -422,10 +429,20 @@ Status GltfFramesFromPoses(const std::vector<PoseRecord>& records, int hand_id,
     for (const TrackedHand& h : r.hands) {
       if (h.id != hand_id || !h.tracked) continue;
       f.tracked = true;
+      bool has_rotations = false;
       for (int j = 0; j < kNumJoints; ++j) {
         f.joints.positions[j] = h.joints[j];
         f.joints.orientations[j] = h.joint_rotations[j];
         f.joints.radii[j] = h.joint_radii[j];
+        if (h.joint_rotations[j].coeffs() != Eigen::Vector4d(0, 0, 0, 1))
+          has_rotations = true;
+      }
+      if (!has_rotations && skeleton && !h.dofs.isZero(0.0)) {
+        if (!AllFinite(h.dofs))
+          return Status::Error("frame " + std::to_string(r.frame) + ": dofs are not finite");
+        const std::array<double, kNumJoints> radii = f.joints.radii;
+        f.joints = ComputeJoints(*skeleton, h.dofs);
+        f.joints.radii = radii;
       }
       break;
     }

@@ -228,6 +228,39 @@ TEST(GltfExport, WebXrMeshSkinsLikeSkinMesh) {
   std::filesystem::remove(path);
 }
 
+TEST(GltfExport, FramesFromPoses) {
+  const HandModel model = TestModel(GaussianKind::kIsotropic);
+  const Sequence seq = MakeSequence(model, 3, {});
+  std::vector<PoseRecord> records(3);
+  for (int i = 0; i < 3; ++i) {
+    records[i].frame = i;
+    records[i].time_s = seq.frames[i].time_s;
+    TrackedHand h;
+    h.id = 1;
+    h.dofs = seq.dofs[i];
+    for (int j = 0; j < kNumJoints; ++j) {
+      h.joints[j] = seq.frames[i].joints.positions[j];
+      h.joint_rotations[j] = seq.frames[i].joints.orientations[j];
+    }
+    if (i == 1) h.tracked = false;
+    if (i == 2) h.joint_rotations.fill(Eigen::Quaterniond::Identity());  // no rotations written
+    records[i].hands.push_back(h);
+  }
+  std::vector<GltfPoseFrame> frames;
+  EXPECT_FALSE(GltfFramesFromPoses(records, 0, &model, &frames).ok());  // no hand 0
+  ASSERT_TRUE(GltfFramesFromPoses(records, 1, &model, &frames).ok());
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_TRUE(frames[0].tracked);
+  EXPECT_FALSE(frames[1].tracked);
+  EXPECT_DOUBLE_EQ(frames[2].time_s, seq.frames[2].time_s);
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_EQ(frames[0].joints.orientations[j].coeffs(), seq.frames[0].joints.orientations[j].coeffs());
+    // Frame 2 had no rotations: recovered from its DOFs by forward kinematics.
+    EXPECT_LT(frames[2].joints.orientations[j].angularDistance(seq.frames[2].joints.orientations[j]), 1e-9);
+    EXPECT_LT((frames[2].joints.positions[j] - seq.frames[2].joints.positions[j]).norm(), 1e-12);
+  }
+}
+
 TEST(GltfExport, RejectsBadInput) {
   const HandModel model = TestModel(GaussianKind::kIsotropic);
   Sequence seq = MakeSequence(model, 4, {});

@@ -43,14 +43,14 @@ int RunExportGltf(const ExportGltfFlags& f) {
   std::vector<PoseRecord> records;
   Status s = ReadPosesJsonl(f.poses_path, &records);
   if (!s.ok()) return Fail(cmd, s);
-  std::vector<GltfPoseFrame> frames;
-  s = GltfFramesFromPoses(records, f.hand_id, &frames);
-  if (!s.ok()) return Fail(cmd, s.WithContext(f.poses_path));
-
   const std::string model_path = f.model_path.empty() ? DefaultModelPath("hand_sog.json") : f.model_path;
   HandModel model;
   s = LoadHandModel(model_path, &model);
   if (!s.ok()) return Fail(cmd, s);
+
+  std::vector<GltfPoseFrame> frames;
+  s = GltfFramesFromPoses(records, f.hand_id, &model, &frames);
+  if (!s.ok()) return Fail(cmd, s.WithContext(f.poses_path));
 
   HandMesh mesh;
   if (options.surface == GltfSurface::kMesh) {

@@ -84,9 +84,12 @@ int GltfJointParent(int joint);
 Eigen::Isometry3d GltfFromCamera();
 
 // Joint frames of the tracked hand `hand_id` in poses.jsonl records (FORMATS.md): a frame
-// is tracked when it holds that hand with "tracked": true. Errors when no frame is tracked.
+// is tracked when it holds that hand with "tracked": true. Joint positions and rotations
+// are taken as written; a record without "joint_rotations" (all 26 identity) but with
+// "dofs" gets its joints from the DOFs by forward kinematics of `model`'s skeleton (when
+// `model` is not null). Errors when no frame is tracked.
 Status GltfFramesFromPoses(const std::vector<PoseRecord>& records, int hand_id,
-                           std::vector<GltfPoseFrame>* frames);
+                           const HandModel* model, std::vector<GltfPoseFrame>* frames);
 
 // Builds the glTF file bytes (binary GLB when `binary`, else JSON with an embedded buffer).
 // `model` gives the rest (bind) pose, joint radii and, for kGaussians, the ellipsoids;
