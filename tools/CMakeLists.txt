@@ -4,9 +4,11 @@ find_package(CLI11 REQUIRED)
 add_executable(gausshand_cli
   gausshand/main.cc
   gausshand/cli_common.cc
+  gausshand/cmd_eval.cc
   gausshand/cmd_export_gltf.cc
   gausshand/cmd_info.cc
   gausshand/cmd_synth.cc
+  gausshand/cmd_wrap_depth.cc
   gausshand/model_picture.cc
 )
 set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)

@@ -325,12 +325,20 @@ Status WriteErrorCurvePng(const std::string& path, const EvalReport& report, con
     cv::putText(image, title, {width / 2 - ts.width / 2, 25}, font, 0.55, black, 1, cv::LINE_AA);
   }
 
-  // The curve (starting at 0 mm, 0 frames).
-  std::vector<cv::Point> points = {{px(0), py(0)}};
-  for (size_t i = 0; i < report.thresholds_mm.size(); ++i)
-    points.push_back({px(report.thresholds_mm[i]), py(report.fraction_below[i])});
+  // The curve: the exact fraction of frames within x, one sample per pixel column (from the
+  // per-frame errors), with markers at the report's thresholds.
+  std::vector<cv::Point> points;
+  const double denominator = std::max<size_t>(1, report.frame_fingertip_error_mm.size());
+  for (int column = 0; column <= plot_w; ++column) {
+    const double mm = x_max * column / plot_w;
+    int within = 0;
+    for (double e : report.frame_fingertip_error_mm) within += e <= mm ? 1 : 0;
+    points.push_back({left + column, py(within / denominator)});
+  }
   cv::polylines(image, points, false, curve, 2, cv::LINE_AA);
-  for (size_t i = 1; i < points.size(); ++i) cv::circle(image, points[i], 3, curve, cv::FILLED, cv::LINE_AA);
+  for (size_t i = 0; i < report.thresholds_mm.size(); ++i)
+    cv::circle(image, {px(report.thresholds_mm[i]), py(report.fraction_below[i])}, 3, curve, cv::FILLED,
+               cv::LINE_AA);
 
   // Legend, bottom right inside the plot.
   char legend[200];

@@ -276,16 +276,24 @@ Status FormatSequenceInfo(const SequenceInfo& info, std::string* json_text) {
     cj["cx"] = c.cx;
     cj["cy"] = c.cy;
     if (c.kind == CameraKind::kDepth) cj["depth_unit_m"] = c.depth_unit_m;
-    Json m = Json::array();
-    for (int r = 0; r < 4; ++r)
-      for (int col = 0; col < 4; ++col) m.push_back(c.world_from_camera.matrix()(r, col));
-    cj["world_from_camera"] = std::move(m);
+    // Placeholder, replaced below by the matrix written four numbers per row.
+    cj["world_from_camera"] = "@world_from_camera_" + std::to_string(i) + "@";
     cj["frames"] = info.frame_patterns[i];
     cameras.push_back(std::move(cj));
   }
   j["cameras"] = std::move(cameras);
   j["handedness"] = info.handedness;
-  *json_text = j.dump(2) + "\n";
+  std::string text = j.dump(2) + "\n";
+  for (size_t i = 0; i < info.cameras.size(); ++i) {
+    const Eigen::Matrix4d& m = info.cameras[i].world_from_camera.matrix();
+    std::string rows = "[";
+    for (int r = 0; r < 4; ++r)
+      for (int col = 0; col < 4; ++col)
+        rows += Json(m(r, col)).dump() + (col < 3 ? ", " : (r < 3 ? ",  " : "]"));
+    const std::string key = "\"@world_from_camera_" + std::to_string(i) + "@\"";
+    text.replace(text.find(key), key.size(), rows);
+  }
+  *json_text = text;
   return Status::Ok();
 }
 

@@ -9,6 +9,8 @@ namespace gausshand::cli {
 // (one line per subcommand; keep in the order they appear in --help)
 void AddInfoCommand(CLI::App* app, int* exit_code);
 void AddExportGltfCommand(CLI::App* app, int* exit_code);
+void AddEvalCommand(CLI::App* app, int* exit_code);
+void AddWrapDepthCommand(CLI::App* app, int* exit_code);
 void AddSynthCommand(CLI::App* app, int* exit_code);
 
 

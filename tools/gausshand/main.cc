@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   // (each helper adds one line here)
   gausshand::cli::AddInfoCommand(&app, &exit_code);
   gausshand::cli::AddExportGltfCommand(&app, &exit_code);
+  gausshand::cli::AddEvalCommand(&app, &exit_code);
+  gausshand::cli::AddWrapDepthCommand(&app, &exit_code);
   gausshand::cli::AddSynthCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
