@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <vector>
 
@@ -24,6 +25,31 @@ std::string DepthName(int cv_depth) {
   }
 }
 
+// At most 4096 x 4096 pixels (a 4K colour camera fits).
+constexpr uint64_t kMaxPixels = 4096ull * 4096ull;
+
+struct PngHeader {
+  uint32_t width = 0, height = 0;
+  int bit_depth = 0, colour_type = 0;
+};
+
+uint32_t BigEndian32(const std::string& bytes, size_t at) {
+  return (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at])) << 24) |
+         (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 1])) << 16) |
+         (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 2])) << 8) |
+         static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 3]));
+}
+
+Status ParseHeader(const std::string& path, const std::string& bytes, PngHeader* header) {
+  if (bytes.size() < 33 || bytes.compare(12, 4, "IHDR") != 0)
+    return Status::Error(path + ": truncated PNG (no IHDR header)");
+  header->width = BigEndian32(bytes, 16);
+  header->height = BigEndian32(bytes, 20);
+  header->bit_depth = static_cast<uint8_t>(bytes[24]);
+  header->colour_type = static_cast<uint8_t>(bytes[25]);
+  return Status::Ok();
+}
+
 // Reads and decodes `path` unchanged (bit depth and channels as stored).
 Status DecodePngFile(const std::string& path, cv::Mat* mat) {
   std::string bytes;
@@ -31,10 +57,19 @@ Status DecodePngFile(const std::string& path, cv::Mat* mat) {
   if (bytes.size() < sizeof(kPngSignature) ||
       std::memcmp(bytes.data(), kPngSignature, sizeof(kPngSignature)) != 0)
     return Status::Error(path + ": not a PNG file");
+  // The IHDR chunk comes first: check the size before decoding, so that a corrupt or
+  // hostile header cannot make the decoder allocate gigabytes.
+  PngHeader header;
+  GH_RETURN_IF_ERROR(ParseHeader(path, bytes, &header));
+  if (header.width == 0 || header.height == 0 ||
+      static_cast<uint64_t>(header.width) * header.height > kMaxPixels)
+    return Status::Error(path + ": PNG size " + std::to_string(header.width) + "x" +
+                         std::to_string(header.height) + " is empty or too large");
   // PNG ends with an IEND chunk; a missing one means the file was cut short. OpenCV's
   // decoder may otherwise return a partly decoded image without complaint.
-  static const char kIend[] = {'I', 'E', 'N', 'D'};
-  if (bytes.size() < 20 || std::memcmp(bytes.data() + bytes.size() - 8, kIend, 4) != 0)
+  static const std::string kIend = "IEND";
+  if (bytes.size() < 45 || bytes.rfind(kIend) == std::string::npos ||
+      bytes.rfind(kIend) < 33)
     return Status::Error(path + ": truncated PNG (no IEND chunk at the end)");
   const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,
                        const_cast<char*>(bytes.data()));

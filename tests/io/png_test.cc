@@ -90,6 +90,21 @@ TEST(DepthPng, RejectsEightBitRgbWrongSizeTruncatedAndMissing) {
   EXPECT_NE(s.message().find(tmp / "none.png"), std::string::npos) << s.message();
 }
 
+TEST(DepthPng, HugeHeaderIsRejectedBeforeDecoding) {
+  TempFolder tmp;
+  ASSERT_TRUE(WriteDepthPng(tmp / "d.png", MakeDepth(8, 8, 0.001), 0.001).ok());
+  std::string bytes = ReadText(tmp / "d.png");
+  bytes[16] = 0x00;  // width = 0x00ffffff
+  bytes[17] = static_cast<char>(0xff);
+  bytes[18] = static_cast<char>(0xff);
+  bytes[19] = static_cast<char>(0xff);
+  WriteText(tmp / "huge.png", bytes);
+  DepthImage depth;
+  const Status s = ReadDepthPng(tmp / "huge.png", 0.001, &depth);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("too large"), std::string::npos) << s.message();
+}
+
 TEST(DepthPng, CorruptDataIsAnError) {
   TempFolder tmp;
   ASSERT_TRUE(WriteDepthPng(tmp / "d.png", MakeDepth(32, 32, 0.001), 0.001).ok());

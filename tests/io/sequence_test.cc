@@ -1,5 +1,6 @@
 #include "gausshand/io/sequence.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -340,19 +341,23 @@ TEST(Sr305, WrapAndReadInMetres) {
     Frame frame;
     s = reader.ReadFrame(i, &frame);
     ASSERT_TRUE(s.ok()) << s.message();
-    // The nearest valid surface (the hand) is within 0.2..0.7 m; most valid pixels are
-    // closer than the 1.5 m maximum range.
+    // Measured on these frames: the hand (nearest 1 % of valid pixels) is at 0.48-0.59 m,
+    // the median valid pixel at 0.66-0.80 m, nothing beyond the SR305's 1.5 m range. With a
+    // wrong unit (e.g. 1 mm) every figure would be 8 times larger.
     std::vector<float> valid;
     for (float d : frame.depth.data)
       if (d > 0) valid.push_back(d);
-    ASSERT_GT(valid.size(), 1000u);
+    ASSERT_GT(valid.size(), 50000u) << "frame " << i;
     std::sort(valid.begin(), valid.end());
-    const float p5 = valid[valid.size() / 20];
+    const float p1 = valid[valid.size() / 100];
     const float median = valid[valid.size() / 2];
-    EXPECT_GT(p5, 0.2f) << "frame " << i;
-    EXPECT_LT(p5, 0.7f) << "frame " << i;
-    EXPECT_LT(median, 1.5f) << "frame " << i;
-    EXPECT_LE(valid.back(), 65535 * 0.000125 + 1e-4);
+    EXPECT_GT(p1, 0.3f) << "frame " << i;
+    EXPECT_LT(p1, 0.65f) << "frame " << i;
+    EXPECT_GT(median, 0.5f) << "frame " << i;
+    EXPECT_LT(median, 0.9f) << "frame " << i;
+    EXPECT_LT(valid.back(), 1.5f) << "frame " << i;
+    // Values lie on the 0.125 mm grid.
+    EXPECT_NEAR(std::fmod(median / 0.000125 + 0.5, 1.0), 0.5, 1e-2);
   }
   // Wrong intrinsics size is caught with the file named.
   options.camera.width = 320;
