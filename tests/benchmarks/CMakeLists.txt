@@ -12,3 +12,4 @@ function(gausshand_add_benchmark name)
 endfunction()
 gausshand_add_benchmark(bench_synth SOURCES bench_synth.cc DEPS gausshand::synth)
 
+gausshand_add_benchmark(bench_io SOURCES bench_io.cc DEPS gausshand::io)
