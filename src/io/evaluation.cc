@@ -134,7 +134,11 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
           }
       }
       ++out.gesture_frames;
-      if (PredictedGesture(hand) == *gt.gesture) ++out.gesture_correct;
+      const bool correct = PredictedGesture(hand) == *gt.gesture;
+      if (correct) ++out.gesture_correct;
+      EvalReport::LabelCount& count = out.gesture_by_label[gt.gesture->empty() ? "none" : *gt.gesture];
+      ++count.frames;
+      if (correct) ++count.correct;
     }
     if (gt.hands.empty()) {
       ++out.frames_without_hand;
@@ -219,6 +223,10 @@ std::string EvalReportToJson(const EvalReport& report) {
   j["frames_without_hand"] = report.frames_without_hand;
   j["gesture_frames"] = report.gesture_frames;
   j["gesture_accuracy"] = report.gesture_accuracy ? Json(*report.gesture_accuracy) : Json(nullptr);
+  Json by_label = Json::object();
+  for (const auto& [label, count] : report.gesture_by_label)
+    by_label[label] = {{"frames", count.frames}, {"correct", count.correct}};
+  j["gesture_by_label"] = std::move(by_label);
   Json joints = Json::object();
   for (int k = 0; k < kNumJoints; ++k) joints[JointNames()[k]] = NumberOrNull(report.per_joint_error_mm[k]);
   j["per_joint_error_mm"] = std::move(joints);
@@ -263,6 +271,11 @@ std::string FormatEvalTable(const EvalReport& report) {
     std::snprintf(line, sizeof(line), "gesture accuracy     %.1f %% (%d of %d labelled frames)\n",
                   100.0 * *report.gesture_accuracy, report.gesture_correct, report.gesture_frames);
     s << line;
+    for (const auto& [label, count] : report.gesture_by_label) {
+      std::snprintf(line, sizeof(line), "  %-18s %5.1f %% (%d of %d)\n", label.c_str(),
+                    100.0 * count.correct / std::max(1, count.frames), count.correct, count.frames);
+      s << line;
+    }
   } else {
     s << "gesture accuracy     n/a (no gesture labels)\n";
   }

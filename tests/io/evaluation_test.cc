@@ -141,6 +141,14 @@ TEST(Evaluate, GestureAccuracyWhereLabelsExist) {
   EXPECT_EQ(report.gesture_correct, 2);
   ASSERT_TRUE(report.gesture_accuracy.has_value());
   EXPECT_NEAR(*report.gesture_accuracy, 2.0 / 3.0, 1e-12);
+  ASSERT_EQ(report.gesture_by_label.size(), 3u);
+  EXPECT_EQ(report.gesture_by_label["open"].correct, 1);
+  EXPECT_EQ(report.gesture_by_label["fist"].correct, 0);
+  EXPECT_EQ(report.gesture_by_label["none"].frames, 1);
+  EXPECT_EQ(report.gesture_by_label["none"].correct, 1);
+  const auto j = nlohmann::json::parse(EvalReportToJson(report));
+  EXPECT_NEAR(j["gesture_accuracy"].get<double>(), 2.0 / 3.0, 1e-12);
+  EXPECT_EQ(j["gesture_by_label"]["open"]["frames"].get<int>(), 1);
 }
 
 TEST(Evaluate, ReportJsonHasFormatsKeysAndPlotIsWritten) {

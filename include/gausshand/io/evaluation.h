@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +59,13 @@ struct EvalReport {
   int gesture_frames = 0;
   int gesture_correct = 0;
   std::optional<double> gesture_accuracy;  // nullopt when no frame carries a label
+  // Per ground-truth label ("none" for a frame labelled "no gesture"): labelled frames and
+  // how many of them were predicted right.
+  struct LabelCount {
+    int frames = 0;
+    int correct = 0;
+  };
+  std::map<std::string, LabelCount> gesture_by_label;
 };
 
 // Scores `predictions` against `ground_truth`. The predicted gesture of a hand is its
@@ -71,7 +79,8 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
 // mean_joint_error_mm, per_finger_error_mm {thumb, index, middle, ring, little},
 // per_joint_error_mm {palm, ...}, fraction_below_mm {"10": f, "15": f, ...}, frames,
 // evaluated_frames, failed_frames, missing_frames, untracked_frames,
-// frames_without_hand, gesture_frames, gesture_accuracy (null when no labels). Undefined
+// frames_without_hand, gesture_frames, gesture_accuracy (null when no labels),
+// gesture_by_label {label: {frames, correct}}. Undefined
 // means (no evaluated frame) are null.
 std::string EvalReportToJson(const EvalReport& report);
 Status WriteEvalReport(const std::string& path, const EvalReport& report);
