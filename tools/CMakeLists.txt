@@ -4,6 +4,11 @@ find_package(CLI11 REQUIRED)
 add_executable(gausshand_cli
   gausshand/main.cc
   gausshand/cli_common.cc
+  gausshand/cmd_gestures.cc
+  gausshand/cmd_gesture_eval.cc
+  gausshand/cmd_dollar_eval.cc
+  gausshand/cmd_train_gestures.cc
+  gausshand/gesture_cli_util.cc
   gausshand/cmd_eval.cc
   gausshand/cmd_export_gltf.cc
   gausshand/cmd_info.cc
@@ -12,6 +17,8 @@ add_executable(gausshand_cli
   gausshand/model_picture.cc
 )
 set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)
+# The gesture subcommands draw their plots with OpenCV.
+target_link_libraries(gausshand_cli PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(gausshand_cli PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gausshand_cli PRIVATE gausshand::gausshand CLI11::CLI11 gausshand_warnings
                       opencv_core opencv_imgproc opencv_imgcodecs)

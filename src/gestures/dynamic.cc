@@ -298,7 +298,7 @@ DynamicRecognition ClassifyDynamicSegment(const DynamicGestureModelSet& set,
 }
 
 int ShapeIndex(const DynamicSymbolOptions& options, const RuleSet& rules,
-               const std::vector<GestureScore>& scores) {
+               const std::vector<RuleScore>& scores) {
   for (size_t i = 0; i < options.shapes.size(); ++i) {
     const int g = rules.Find(options.shapes[i]);
     if (g >= 0 && g < static_cast<int>(scores.size()) && scores[g].active)

@@ -212,8 +212,8 @@ Status ResolveRules(RuleSet* rules) {
   return Status::Ok();
 }
 
-GestureScore EvaluateRule(const GestureRule& rule, const PoseFeatures& features) {
-  GestureScore s;
+RuleScore EvaluateRule(const GestureRule& rule, const PoseFeatures& features) {
+  RuleScore s;
   s.active = !rule.all.empty();
   s.score = rule.all.empty() ? 0.0 : 1.0;
   for (const FeaturePredicate& p : rule.all) {
@@ -246,8 +246,8 @@ GestureScore EvaluateRule(const GestureRule& rule, const PoseFeatures& features)
   return s;
 }
 
-std::vector<GestureScore> EvaluateRules(const RuleSet& rules, const PoseFeatures& features) {
-  std::vector<GestureScore> out;
+std::vector<RuleScore> EvaluateRules(const RuleSet& rules, const PoseFeatures& features) {
+  std::vector<RuleScore> out;
   out.reserve(rules.gestures.size());
   for (const GestureRule& r : rules.gestures) out.push_back(EvaluateRule(r, features));
   return out;

@@ -165,7 +165,7 @@ TEST(RulesTest, ScoreIsMinimumOfPredicateScores) {
   f.values[FeatureIndex("extended_count")] = 3;
   GestureRule r;
   r.all.push_back({"openness", FeatureIndex("openness"), CompareOp::kGreater, 0.6, 0.1});
-  GestureScore s = EvaluateRule(r, f);
+  RuleScore s = EvaluateRule(r, f);
   EXPECT_TRUE(s.active);
   EXPECT_NEAR(s.score, 1.0, 1e-12);  // margin 0.1 = softness -> 0.5 + 0.5
   r.all.push_back({"openness", FeatureIndex("openness"), CompareOp::kLess, 0.72, 0.1});

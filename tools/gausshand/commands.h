@@ -7,6 +7,10 @@
 namespace gausshand::cli {
 
 // (one line per subcommand; keep in the order they appear in --help)
+void AddGesturesCommand(CLI::App* app, int* exit_code);
+void AddGestureEvalCommand(CLI::App* app, int* exit_code);
+void AddDollarEvalCommand(CLI::App* app, int* exit_code);
+void AddTrainGesturesCommand(CLI::App* app, int* exit_code);
 void AddInfoCommand(CLI::App* app, int* exit_code);
 void AddExportGltfCommand(CLI::App* app, int* exit_code);
 void AddEvalCommand(CLI::App* app, int* exit_code);

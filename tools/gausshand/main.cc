@@ -10,6 +10,10 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   // Subcommands, in --help order.
   // (each helper adds one line here)
+  gausshand::cli::AddGesturesCommand(&app, &exit_code);
+  gausshand::cli::AddGestureEvalCommand(&app, &exit_code);
+  gausshand::cli::AddDollarEvalCommand(&app, &exit_code);
+  gausshand::cli::AddTrainGesturesCommand(&app, &exit_code);
   gausshand::cli::AddInfoCommand(&app, &exit_code);
   gausshand::cli::AddExportGltfCommand(&app, &exit_code);
   gausshand::cli::AddEvalCommand(&app, &exit_code);

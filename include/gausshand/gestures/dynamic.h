@@ -143,7 +143,7 @@ DynamicRecognition ClassifyDynamicSegment(const DynamicGestureModelSet& set,
 // EvaluateRules output of `rules`), else shapes.size(). Shapes missing from the rules never
 // match.
 int ShapeIndex(const DynamicSymbolOptions& options, const RuleSet& rules,
-               const std::vector<GestureScore>& scores);
+               const std::vector<RuleScore>& scores);
 
 Status ParseDynamicModels(const std::string& text, const std::string& source,
                           DynamicGestureModelSet* set);

@@ -63,13 +63,13 @@ Status SaveRules(const std::string& path, const RuleSet& rules);
 // unknown feature or an invalid value.
 Status ResolveRules(RuleSet* rules);
 
-struct GestureScore {
+struct RuleScore {
   double score = 0.0;  // in [0, 1]; > 0.5 iff active
   bool active = false;
 };
 
 // Evaluates every rule on one frame's features. Precondition: rules are resolved.
-std::vector<GestureScore> EvaluateRules(const RuleSet& rules, const PoseFeatures& features);
-GestureScore EvaluateRule(const GestureRule& rule, const PoseFeatures& features);
+std::vector<RuleScore> EvaluateRules(const RuleSet& rules, const PoseFeatures& features);
+RuleScore EvaluateRule(const GestureRule& rule, const PoseFeatures& features);
 
 }  // namespace gausshand

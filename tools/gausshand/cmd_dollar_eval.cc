@@ -1,0 +1,160 @@
+// gausshand dollar-eval [--data DIR] [--repetitions R] [--templates 1,3] [--seed S]
+//   [--out table.md] [--plot FILE]: evaluates the $1 recognizer on the logs of its paper
+// (Wobbrock, Wilson, Li, UIST 2007), user-dependent as in the paper: per subject and speed,
+// E random templates per gesture, one further random sample of each gesture recognized.
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "gausshand/core/file_util.h"
+#include "gausshand/gestures/dollar_eval.h"
+
+namespace gausshand::cli {
+namespace {
+
+struct DollarEvalCliOptions {
+  std::string data = std::string(GAUSSHAND_SOURCE_MODELS_DIR) + "/../../shared/data/gestures/dollar1";
+  int repetitions = 20;
+  std::string templates = "1,3";
+  uint32_t seed = 1;
+  std::string out;
+  std::string plot;
+  std::string plot_sample = "s02/medium/pigtail03.xml";
+  bool quiet = false;
+};
+
+// Draws a candidate (raw, left) and, normalized, the candidate over its matched template.
+Status PlotMatch(const std::string& path, const Stroke& raw, const Stroke& candidate,
+                 const Stroke& matched, const std::string& caption) {
+  const int w = 600, h = 320;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto draw = [&](const Stroke& s, cv::Rect box, cv::Scalar colour, double lo_x, double lo_y,
+                  double scale) {
+    for (size_t i = 0; i < s.size(); ++i) {
+      const cv::Point p(box.x + static_cast<int>((s[i].x() - lo_x) * scale),
+                        box.y + static_cast<int>((s[i].y() - lo_y) * scale));
+      cv::circle(img, p, 2, colour, cv::FILLED, cv::LINE_AA);
+      if (i == 0) cv::circle(img, p, 6, colour, 2, cv::LINE_AA);
+    }
+  };
+  auto bounds = [](const Stroke& s, double* lo_x, double* lo_y, double* span) {
+    Eigen::Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
+    for (const auto& p : s) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    *lo_x = lo.x();
+    *lo_y = lo.y();
+    *span = std::max(1e-9, (hi - lo).maxCoeff());
+  };
+  double lx, ly, span;
+  bounds(raw, &lx, &ly, &span);
+  draw(raw, cv::Rect(20, 50, 250, 250), cv::Scalar(40, 40, 40), lx, ly, 250 / span);
+  Stroke both = candidate;
+  both.insert(both.end(), matched.begin(), matched.end());
+  bounds(both, &lx, &ly, &span);
+  draw(matched, cv::Rect(320, 50, 250, 250), cv::Scalar(0, 160, 0), lx, ly, 250 / span);
+  draw(candidate, cv::Rect(320, 50, 250, 250), cv::Scalar(200, 60, 0), lx, ly, 250 / span);
+  cv::putText(img, "raw stroke (pixels)", cv::Point(20, 30), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, caption, cv::Point(320, 30), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", img, png)) return Status::Error(path + ": cannot encode PNG");
+  return WriteFileAtomically(path, std::string(png.begin(), png.end()));
+}
+
+int RunDollarEval(const DollarEvalCliOptions& o) {
+  DollarEvalOptions options;
+  options.repetitions = o.repetitions;
+  options.seed = o.seed;
+  options.templates_per_gesture.clear();
+  std::stringstream ss(o.templates);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 1)
+      return Fail("dollar-eval", Status::Error("--templates: '" + item + "' is not a positive integer"));
+    options.templates_per_gesture.push_back(static_cast<int>(v));
+  }
+  std::string error;
+  if (!options.IsValid(&error)) return Fail("dollar-eval", Status::Error(error));
+  std::vector<DollarLogSample> samples;
+  Status s = LoadDollarLogs(o.data, &samples);
+  if (!s.ok()) return Fail("dollar-eval", s);
+  const DollarEvalReport report = EvaluateDollarUserDependent(samples, options);
+  std::ostringstream t;
+  t << "$1 unistroke recognizer (Wobbrock, Wilson, Li, UIST 2007), user-dependent: " << samples.size()
+    << " logs from " << o.data << ", " << o.repetitions
+    << " random draws per subject, speed and template count; one test per gesture per draw\n\n"
+    << report.Table();
+  if (!o.quiet) std::fputs(t.str().c_str(), stdout);
+  if (!o.out.empty()) {
+    s = WriteFileAtomically(o.out, t.str());
+    if (!s.ok()) return Fail("dollar-eval", s);
+  }
+  if (!o.plot.empty()) {
+    // One template per gesture (first repetition of each, same subject and speed as the
+    // plotted sample), then the plotted sample recognized against them.
+    const DollarLogSample* target = nullptr;
+    for (const auto& x : samples)
+      if (x.path.size() >= o.plot_sample.size() &&
+          x.path.compare(x.path.size() - o.plot_sample.size(), o.plot_sample.size(), o.plot_sample) == 0)
+        target = &x;
+    if (!target) return Fail("dollar-eval", Status::Error("--plot: sample " + o.plot_sample + " not found"));
+    DollarRecognizer recognizer;
+    std::map<std::string, bool> have;
+    for (const auto& x : samples) {
+      if (x.subject != target->subject || x.speed != target->speed || &x == target || have[x.gesture])
+        continue;
+      have[x.gesture] = true;
+      (void)recognizer.AddTemplate(x.gesture, x.points);
+    }
+    const DollarResult r = recognizer.Recognize(target->points);
+    Stroke candidate = DollarNormalize(target->points, DollarOptions());
+    const Stroke& matched = recognizer.templates()[r.template_index].points;
+    // Show the candidate at the best angle against the match.
+    double best_angle = 0, best = 1e18;
+    for (double a = -0.785; a <= 0.785; a += 0.01) {
+      const double d = DollarPathDistance(DollarRotateBy(candidate, a), matched);
+      if (d < best) best = d, best_angle = a;
+    }
+    candidate = DollarRotateBy(candidate, best_angle);
+    char caption[160];
+    std::snprintf(caption, sizeof(caption), "normalized: %s (blue) vs template '%s' (green) %.3f",
+                  target->gesture.c_str(), r.name.c_str(), r.score);
+    s = PlotMatch(o.plot, target->points, candidate, matched, caption);
+    if (!s.ok()) return Fail("dollar-eval", s);
+    if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddDollarEvalCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<DollarEvalCliOptions>();
+  CLI::App* sub = app->add_subcommand(
+      "dollar-eval", "Accuracy of the $1 unistroke recognizer on the $1 paper's logs "
+                     "(user-dependent, per subject; Wobbrock et al. UIST 2007)");
+  sub->add_option("--data", o->data, "Folder of the $1 XML logs (sXX/speed/*.xml)")->capture_default_str();
+  sub->add_option("--repetitions", o->repetitions, "Random draws per subject, speed and E")
+      ->capture_default_str();
+  sub->add_option("--templates", o->templates, "Comma-separated templates per gesture (E)")
+      ->capture_default_str();
+  sub->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  sub->add_option("--out", o->out, "Write the table (Markdown)");
+  sub->add_option("--plot", o->plot, "Write a PNG of one stroke and its matched template");
+  sub->add_option("--plot-sample", o->plot_sample, "Log file (path suffix) to plot")->capture_default_str();
+  sub->add_flag("--quiet", o->quiet, "Print only errors");
+  sub->callback([o, exit_code]() { *exit_code = RunDollarEval(*o); });
+}
+
+}  // namespace gausshand::cli

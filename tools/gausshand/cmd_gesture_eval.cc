@@ -1,0 +1,271 @@
+// gausshand gesture-eval --gt SEQ [--pred poses.jsonl] [--orders 24,42,100] [--rules FILE]
+//   [--on T] [--off T] [--plot FILE --plot-gesture NAME] [--out table.md]: per static
+// gesture, the frames the ground truth labels it held, the frames the spotted (FIR-filtered)
+// state is on during them ("positive detections") and their ratio, for each filter order,
+// in the form of the source system's table. Poses: tracked (--pred) or, without --pred, the
+// ground-truth joints.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "gausshand/core/file_util.h"
+#include "gesture_cli_util.h"
+
+namespace gausshand::cli {
+namespace {
+
+struct GestureEvalCliOptions {
+  std::string gt;
+  std::string pred;
+  std::string orders = "24,42,100";
+  GestureModelFiles files;
+  double on = SpottingFilterOptions().on_threshold;
+  double off = SpottingFilterOptions().off_threshold;
+  std::string plot;
+  std::string plot_gesture = "open";
+  std::string out;
+  bool quiet = false;
+};
+
+struct Counts {
+  int held = 0, positive = 0, raw = 0, false_positive = 0, instances = 0, instances_hit = 0;
+};
+
+bool IsCount(const std::string& name) { return name.rfind("count_", 0) == 0; }
+
+// Plots, for one gesture, the label (green band), raw detections (grey ticks), and the
+// filtered signal y_t for each order, with the thresholds.
+Status Plot(const std::string& path, const std::string& gesture, const std::vector<std::string>& labels,
+            const std::vector<bool>& raw, const std::vector<std::vector<double>>& filtered,
+            const std::vector<int>& orders, double on, double off) {
+  const int frames = static_cast<int>(labels.size());
+  const int w = 900, h = 300, left = 50, right = 10, top = 30, bottom = 40;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto X = [&](int f) { return left + (w - left - right) * f / std::max(1, frames - 1); };
+  auto Y = [&](double v) { return static_cast<int>(h - bottom - (h - top - bottom) * v); };
+  for (int f = 0; f < frames; ++f) {
+    if (labels[f] == gesture)
+      cv::rectangle(img, cv::Point(X(f), Y(1.0)), cv::Point(X(f + 1 < frames ? f + 1 : f), Y(0.0)),
+                    cv::Scalar(200, 240, 200), cv::FILLED);
+    if (raw[f]) cv::line(img, cv::Point(X(f), Y(-0.02)), cv::Point(X(f), Y(-0.1)), cv::Scalar(90, 90, 90));
+  }
+  for (double t : {on, off}) {
+    for (int x = left; x < w - right; x += 10)
+      cv::line(img, cv::Point(x, Y(t)), cv::Point(x + 5, Y(t)), cv::Scalar(150, 150, 150));
+  }
+  const cv::Scalar colours[] = {cv::Scalar(200, 80, 0), cv::Scalar(0, 130, 230), cv::Scalar(60, 0, 180)};
+  for (size_t k = 0; k < filtered.size(); ++k) {
+    for (int f = 1; f < frames; ++f)
+      cv::line(img, cv::Point(X(f - 1), Y(filtered[k][f - 1])), cv::Point(X(f), Y(filtered[k][f])),
+               colours[k % 3], 2, cv::LINE_AA);
+    cv::putText(img, "N=" + std::to_string(orders[k]), cv::Point(w - 330 + 90 * static_cast<int>(k), 20),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5, colours[k % 3], 1, cv::LINE_AA);
+  }
+  cv::line(img, cv::Point(left, Y(0)), cv::Point(w - right, Y(0)), cv::Scalar(0, 0, 0));
+  cv::line(img, cv::Point(left, Y(0)), cv::Point(left, Y(1)), cv::Scalar(0, 0, 0));
+  cv::putText(img, "'" + gesture + "': label (green), raw rule (ticks), FIR output y_t", cv::Point(left, 20),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "frame", cv::Point(w / 2, h - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
+  cv::putText(img, "1", cv::Point(30, Y(1) + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
+  cv::putText(img, "0", cv::Point(30, Y(0) + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", img, png)) return Status::Error(path + ": cannot encode PNG");
+  return WriteFileAtomically(path, std::string(png.begin(), png.end()));
+}
+
+int RunGestureEval(const GestureEvalCliOptions& o) {
+  std::vector<GroundTruthFrame> gt;
+  std::string gt_path = o.gt;
+  std::error_code ec;
+  if (std::filesystem::is_directory(gt_path, ec))
+    gt_path = (std::filesystem::path(gt_path) / "groundtruth.jsonl").string();
+  Status s = ReadGroundTruthJsonl(gt_path, &gt);
+  if (!s.ok()) return Fail("gesture-eval", s);
+  std::vector<PoseRecord> pred;
+  std::string pred_path = o.pred;
+  if (!pred_path.empty()) {
+    if (std::filesystem::is_directory(pred_path, ec))
+      pred_path = (std::filesystem::path(pred_path) / "poses.jsonl").string();
+    s = ReadPosesJsonl(pred_path, &pred);
+    if (!s.ok()) return Fail("gesture-eval", s);
+  }
+  std::vector<int> orders;
+  {
+    std::stringstream ss(o.orders);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const long v = std::strtol(item.c_str(), &end, 10);
+      if (item.empty() || *end != '\0' || v < 1)
+        return Fail("gesture-eval", Status::Error("--orders: '" + item + "' is not a positive integer"));
+      orders.push_back(static_cast<int>(v));
+    }
+  }
+  std::vector<std::string> labels(gt.size());
+  bool any_label = false;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    if (gt[i].gesture) {
+      labels[i] = *gt[i].gesture;
+      any_label = any_label || !labels[i].empty();
+    }
+  }
+  if (!any_label)
+    return Fail("gesture-eval", Status::Error(gt_path + ": no frame has a \"gesture\" label"));
+  std::map<int, const PoseRecord*> by_frame;
+  for (const auto& r : pred) by_frame[r.frame] = &r;
+
+  std::vector<std::map<std::string, Counts>> results(orders.size());
+  std::vector<std::vector<double>> plot_filtered(orders.size());
+  std::vector<bool> plot_raw(gt.size(), false);
+  std::vector<std::string> gesture_order;
+  for (size_t k = 0; k < orders.size(); ++k) {
+    GestureEngineOptions eo;
+    eo.filter.order = orders[k];
+    eo.filter.on_threshold = o.on;
+    eo.filter.off_threshold = o.off;
+    GestureModelFiles files = o.files;
+    files.templates = "none";
+    files.hmms = "none";
+    std::unique_ptr<GestureEngine> engine;
+    s = MakeGestureEngine(files, eo, &engine);
+    if (!s.ok()) return Fail("gesture-eval", s);
+    if (gesture_order.empty())
+      for (const auto& g : engine->rules().gestures) gesture_order.push_back(g.name);
+    auto& counts = results[k];
+    std::string previous_label;
+    std::set<std::string> hit_in_instance;
+    for (size_t i = 0; i < gt.size(); ++i) {
+      std::vector<HandFrameInput> inputs;
+      if (pred_path.empty()) {
+        inputs = InputsFromGroundTruth(gt[i]);
+      } else {
+        auto it = by_frame.find(static_cast<int>(i));
+        if (it != by_frame.end()) inputs = InputsFromRecord(*it->second);
+      }
+      if (inputs.size() > 1) inputs.resize(1);  // the first hand is the labelled one
+      const GestureFrameOutput out = engine->ProcessFrame(static_cast<int>(i), i / 30.0, inputs);
+      const std::string& label = labels[i];
+      if (label != previous_label) {
+        hit_in_instance.clear();
+        if (!label.empty()) ++counts[label].instances;
+      }
+      const GestureState* plot_state = nullptr;
+      if (!out.hands.empty()) {
+        for (const GestureState& g : out.hands[0].gestures) {
+          Counts& c = counts[g.name];
+          if (g.name == label) {
+            ++c.held;
+            c.positive += g.active ? 1 : 0;
+            c.raw += g.detected ? 1 : 0;
+            if (g.active && !hit_in_instance.count(label)) {
+              ++c.instances_hit;
+              hit_in_instance.insert(label);
+            }
+          } else if (g.active && !label.empty() && IsCount(g.name) == IsCount(label)) {
+            ++c.false_positive;
+          }
+          if (g.name == o.plot_gesture) plot_state = &g;
+        }
+      } else if (!label.empty()) {
+        ++counts[label].held;
+      }
+      plot_filtered[k].push_back(plot_state ? plot_state->filtered : 0.0);
+      if (plot_state) plot_raw[i] = plot_state->detected;
+      previous_label = label;
+    }
+  }
+  // Table.
+  std::ostringstream t;
+  t << "poses: " << (pred_path.empty() ? "ground truth joints (" + gt_path + ")" : "tracked (" + pred_path + ")")
+    << ", filter on " << o.on << " off " << o.off << "\n\n";
+  t << "| gesture | frames held | raw rule |";
+  for (int n : orders) t << " N=" << n << " positive | N=" << n << " accuracy |";
+  t << "\n|---|---|---|";
+  for (size_t k = 0; k < orders.size(); ++k) t << "---|---|";
+  t << "\n";
+  std::vector<double> acc_sum(orders.size(), 0.0);
+  double raw_sum = 0.0;
+  int rows = 0;
+  char buf[128];
+  for (const std::string& g : gesture_order) {
+    const Counts& c0 = results[0][g];
+    if (c0.held == 0) continue;
+    ++rows;
+    std::snprintf(buf, sizeof(buf), "| %s | %d | %.1f %% |", g.c_str(), c0.held, 100.0 * c0.raw / c0.held);
+    t << buf;
+    raw_sum += static_cast<double>(c0.raw) / c0.held;
+    for (size_t k = 0; k < orders.size(); ++k) {
+      const Counts& c = results[k][g];
+      const double acc = c.held > 0 ? static_cast<double>(c.positive) / c.held : 0.0;
+      acc_sum[k] += acc;
+      std::snprintf(buf, sizeof(buf), " %d | %.1f %% |", c.positive, 100.0 * acc);
+      t << buf;
+    }
+    t << "\n";
+  }
+  std::snprintf(buf, sizeof(buf), "| **average** | | %.1f %% |", rows ? 100.0 * raw_sum / rows : 0.0);
+  t << buf;
+  for (size_t k = 0; k < orders.size(); ++k) {
+    std::snprintf(buf, sizeof(buf), " | **%.1f %%** |", rows ? 100.0 * acc_sum[k] / rows : 0.0);
+    t << buf;
+  }
+  t << "\n\nHeld instances detected (a start during the hold) and false-positive frames (the "
+       "gesture on while another gesture of the same family - named or count - is labelled):\n\n";
+  t << "| gesture | instances |";
+  for (int n : orders) t << " N=" << n << " detected | N=" << n << " false-positive frames |";
+  t << "\n|---|---|";
+  for (size_t k = 0; k < orders.size(); ++k) t << "---|---|";
+  t << "\n";
+  for (const std::string& g : gesture_order) {
+    const Counts& c0 = results[0][g];
+    if (c0.held == 0) continue;
+    t << "| " << g << " | " << c0.instances << " |";
+    for (size_t k = 0; k < orders.size(); ++k)
+      t << " " << results[k][g].instances_hit << " | " << results[k][g].false_positive << " |";
+    t << "\n";
+  }
+  if (!o.quiet) std::fputs(t.str().c_str(), stdout);
+  if (!o.out.empty()) {
+    s = WriteFileAtomically(o.out, t.str());
+    if (!s.ok()) return Fail("gesture-eval", s);
+  }
+  if (!o.plot.empty()) {
+    s = Plot(o.plot, o.plot_gesture, labels, plot_raw, plot_filtered, orders, o.on, o.off);
+    if (!s.ok()) return Fail("gesture-eval", s);
+    if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddGestureEvalCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<GestureEvalCliOptions>();
+  CLI::App* sub = app->add_subcommand(
+      "gesture-eval", "Static gesture table against ground-truth labels: frames held, positive "
+                      "detections and accuracy per FIR order (tracked or ground-truth poses)");
+  sub->add_option("--gt", o->gt, "Sequence folder with a labelled groundtruth.jsonl (or the file)")
+      ->required();
+  sub->add_option("--pred", o->pred, "poses.jsonl of `gausshand track` (default: use GT joints)");
+  sub->add_option("--orders", o->orders, "Comma-separated FIR orders")->capture_default_str();
+  sub->add_option("--rules", o->files.rules, "Gesture rules (default: models/gestures/rules.json)");
+  sub->add_option("--on", o->on, "Start threshold")->capture_default_str();
+  sub->add_option("--off", o->off, "End threshold")->capture_default_str();
+  sub->add_option("--plot", o->plot, "Write a PNG of one gesture's raw and filtered signal");
+  sub->add_option("--plot-gesture", o->plot_gesture, "Gesture to plot")->capture_default_str();
+  sub->add_option("--out", o->out, "Write the tables (Markdown)");
+  sub->add_flag("--quiet", o->quiet, "Print only errors");
+  sub->callback([o, exit_code]() { *exit_code = RunGestureEval(*o); });
+}
+
+}  // namespace gausshand::cli

@@ -1,0 +1,106 @@
+// gausshand gestures POSES.jsonl [--out annotated.jsonl] [--rules FILE] [--templates FILE]
+//   [--hmms FILE] [--order N] [--on T] [--off T] [--osc host:port]: runs the gesture layer
+// (gestures/engine.h) over tracked poses and writes poses.jsonl with per-hand "gestures"
+// and per-frame "events" (FORMATS.md); optionally streams OSC (docs/osc.md).
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "gausshand/gestures/osc.h"
+#include "gesture_cli_util.h"
+
+namespace gausshand::cli {
+namespace {
+
+struct GesturesCliOptions {
+  std::string poses;
+  std::string out;
+  GestureModelFiles files;
+  GestureEngineOptions engine;
+  std::string osc;
+  double osc_rate = 0.0;  // frames per second when streaming (0: as fast as possible)
+  bool quiet = false;
+};
+
+int RunGestures(const GesturesCliOptions& o) {
+  std::vector<PoseRecord> records;
+  Status s = ReadPosesJsonl(o.poses, &records);
+  if (!s.ok()) return Fail("gestures", s);
+  std::unique_ptr<GestureEngine> engine;
+  s = MakeGestureEngine(o.files, o.engine, &engine);
+  if (!s.ok()) return Fail("gestures", s);
+  OscSender osc;
+  if (!o.osc.empty()) {
+    std::string host;
+    int port = 0;
+    s = ParseHostPort(o.osc, &host, &port);
+    if (s.ok()) s = osc.Open(host, port);
+    if (!s.ok()) return Fail("gestures", s);
+  }
+  std::map<std::string, int> counts;
+  Progress progress("gestures", static_cast<int>(records.size()), o.quiet);
+  for (size_t i = 0; i < records.size(); ++i) {
+    PoseRecord& r = records[i];
+    const std::vector<HandFrameInput> inputs = InputsFromRecord(r);
+    GestureFrameOutput out = engine->ProcessFrame(r.frame, r.time_s, inputs);
+    if (i + 1 == records.size()) {
+      const auto tail = engine->Finish(r.frame, r.time_s);
+      out.events.insert(out.events.end(), tail.begin(), tail.end());
+    }
+    AnnotateRecord(out, &r);
+    for (const auto& e : out.events) ++counts[std::string(GestureEventTypeName(e.type)) + " " + e.name];
+    if (osc.is_open()) {
+      s = osc.SendFrame(out, inputs);
+      if (!s.ok()) return Fail("gestures", s);
+      if (o.osc_rate > 0)
+        std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(1e6 / o.osc_rate)));
+    }
+    progress.Update(static_cast<int>(i + 1));
+  }
+  if (!o.out.empty()) {
+    s = WritePosesJsonl(o.out, records);
+    if (!s.ok()) return Fail("gestures", s);
+  }
+  if (!o.quiet) {
+    std::printf("%zu frames, filter order %d (on %.2f, off %.2f)\n", records.size(),
+                o.engine.filter.order, o.engine.filter.on_threshold, o.engine.filter.off_threshold);
+    for (const auto& [k, v] : counts) std::printf("  %-40s %d\n", k.c_str(), v);
+    if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddGesturesCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<GesturesCliOptions>();
+  CLI::App* sub = app->add_subcommand(
+      "gestures", "Static, trajectory ($1) and dynamic (HMM) gestures and start/end events "
+                  "from tracked poses; writes annotated poses.jsonl, optionally streams OSC");
+  sub->add_option("poses", o->poses, "poses.jsonl written by `gausshand track`")->required();
+  sub->add_option("--out", o->out, "Write poses.jsonl with \"gestures\" and \"events\"");
+  sub->add_option("--rules", o->files.rules, "Gesture rules (default: models/gestures/rules.json)");
+  sub->add_option("--templates", o->files.templates,
+                  "$1 templates (default: models/gestures/dollar_templates.json; 'none' = off)");
+  sub->add_option("--hmms", o->files.hmms,
+                  "Dynamic gesture HMMs (default: models/gestures/robot_hmms.json; 'none' = off)");
+  sub->add_option("--order", o->engine.filter.order, "FIR integrator order N (frames)")
+      ->capture_default_str();
+  sub->add_option("--on", o->engine.filter.on_threshold, "Start when the filtered signal > this")
+      ->capture_default_str();
+  sub->add_option("--off", o->engine.filter.off_threshold, "End when the filtered signal < this")
+      ->capture_default_str();
+  sub->add_option("--trajectory-gesture", o->engine.trajectory_gesture,
+                  "Static gesture held while tracing a $1 stroke")->capture_default_str();
+  sub->add_option("--osc", o->osc, "Send Open Sound Control to host:port over UDP");
+  sub->add_option("--osc-rate", o->osc_rate, "Frames per second when streaming OSC (0: no pacing)");
+  sub->add_flag("--quiet", o->quiet, "Print only errors");
+  sub->callback([o, exit_code]() { *exit_code = RunGestures(*o); });
+}
+
+}  // namespace gausshand::cli

@@ -1,0 +1,83 @@
+#include "gesture_cli_util.h"
+
+#include "cli_common.h"
+
+namespace gausshand::cli {
+
+Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
+                         std::unique_ptr<GestureEngine>* engine) {
+  RuleSet rules;
+  const std::string rules_path =
+      files.rules.empty() ? DefaultModelPath("gestures/rules.json") : files.rules;
+  GH_RETURN_IF_ERROR(LoadRules(rules_path, &rules));
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("gesture options: " + error);
+  auto e = std::make_unique<GestureEngine>(rules, options);
+  if (files.templates != "none") {
+    const std::string path = files.templates.empty()
+                                 ? DefaultModelPath("gestures/dollar_templates.json")
+                                 : files.templates;
+    std::vector<NamedStroke> templates;
+    GH_RETURN_IF_ERROR(LoadDollarTemplates(path, &templates));
+    if (rules.Find(options.trajectory_gesture) >= 0)
+      GH_RETURN_IF_ERROR(e->SetTrajectoryTemplates(templates).WithContext(path));
+  }
+  if (files.hmms != "none") {
+    const std::string path =
+        files.hmms.empty() ? DefaultModelPath("gestures/robot_hmms.json") : files.hmms;
+    DynamicGestureModelSet models;
+    GH_RETURN_IF_ERROR(LoadDynamicModels(path, &models));
+    GH_RETURN_IF_ERROR(e->SetDynamicModels(models).WithContext(path));
+  }
+  *engine = std::move(e);
+  return Status::Ok();
+}
+
+std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record) {
+  std::vector<HandFrameInput> out;
+  for (const TrackedHand& h : record.hands) {
+    HandFrameInput in;
+    in.id = h.id;
+    in.handedness = h.handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+    in.tracked = h.tracked;
+    in.joints.positions = h.joints;
+    in.joints.orientations = h.joint_rotations;
+    in.joints.radii = h.joint_radii;
+    out.push_back(in);
+  }
+  return out;
+}
+
+std::vector<HandFrameInput> InputsFromGroundTruth(const GroundTruthFrame& frame) {
+  std::vector<HandFrameInput> out;
+  for (size_t i = 0; i < frame.hands.size(); ++i) {
+    HandFrameInput in;
+    in.id = static_cast<int>(i);
+    in.handedness = frame.hands[i].handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+    in.joints.positions = frame.hands[i].joints;
+    in.joints.orientations.fill(Eigen::Quaterniond::Identity());
+    out.push_back(in);
+  }
+  return out;
+}
+
+void AnnotateRecord(const GestureFrameOutput& output, PoseRecord* record) {
+  for (TrackedHand& h : record->hands) {
+    h.gestures.clear();
+    for (const HandGestureOutput& ho : output.hands) {
+      if (ho.id != h.id) continue;
+      for (const GestureState& g : ho.gestures) {
+        GestureScore s;
+        s.name = g.name;
+        s.score = g.filtered;
+        s.active = g.active;
+        h.gestures.push_back(s);
+      }
+    }
+  }
+  record->events.clear();
+  for (const GestureEngineEvent& e : output.events)
+    record->events.push_back({GestureEventTypeName(e.type), e.name, e.hand});
+}
+
+}  // namespace gausshand::cli
