@@ -13,6 +13,7 @@ add_executable(gausshand_cli
   gausshand/cmd_export_gltf.cc
   gausshand/cmd_info.cc
   gausshand/cmd_synth.cc
+  gausshand/cmd_track.cc
   gausshand/cmd_wrap_depth.cc
   gausshand/model_picture.cc
 )

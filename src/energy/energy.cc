@@ -112,6 +112,49 @@ struct Energy::Impl {
   std::vector<double> dt_f, dt_d, dt_z;
   std::vector<int> dt_v;
 
+  // Uniform grid over the image Gaussians' means (CSR: items of cell c are
+  // grid_items[grid_start[c] .. grid_start[c + 1])).
+  static constexpr double kGridCellPx = 8.0;
+  double grid_x0 = 0, grid_y0 = 0, grid_max_variance = 0;
+  int grid_w = 0, grid_h = 0;
+  std::vector<int> grid_start, grid_items, grid_cell;
+
+  void BuildGrid() {
+    const std::vector<ImageGaussian>& img = image->gaussians;
+    const int m = static_cast<int>(img.size());
+    grid_w = grid_h = 0;
+    grid_start.assign(1, 0);
+    grid_items.clear();
+    if (m == 0) return;
+    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+    grid_max_variance = 0;
+    for (const ImageGaussian& q : img) {
+      x0 = std::min(x0, q.mean_px.x());
+      y0 = std::min(y0, q.mean_px.y());
+      x1 = std::max(x1, q.mean_px.x());
+      y1 = std::max(y1, q.mean_px.y());
+      grid_max_variance = std::max(grid_max_variance, q.sigma_px * q.sigma_px);
+    }
+    grid_x0 = x0;
+    grid_y0 = y0;
+    grid_w = static_cast<int>((x1 - x0) / kGridCellPx) + 1;
+    grid_h = static_cast<int>((y1 - y0) / kGridCellPx) + 1;
+    grid_start.assign(static_cast<size_t>(grid_w) * grid_h + 1, 0);
+    grid_cell.resize(m);
+    for (int j = 0; j < m; ++j) {
+      const int cx = std::min(grid_w - 1, static_cast<int>((img[j].mean_px.x() - x0) / kGridCellPx));
+      const int cy = std::min(grid_h - 1, static_cast<int>((img[j].mean_px.y() - y0) / kGridCellPx));
+      grid_cell[j] = cy * grid_w + cx;
+      ++grid_start[grid_cell[j] + 1];
+    }
+    for (size_t c = 1; c < grid_start.size(); ++c) grid_start[c] += grid_start[c - 1];
+    grid_items.resize(m);
+    std::vector<int>& fill = grid_fill;
+    fill.assign(grid_start.begin(), grid_start.end() - 1);
+    for (int j = 0; j < m; ++j) grid_items[fill[grid_cell[j]]++] = j;
+  }
+  std::vector<int> grid_fill;
+
   // Buffers.
   PoseKinematics kin;
   std::vector<WorldGaussian> world;
@@ -244,6 +287,7 @@ void Energy::SetFrame(const Camera& camera, const ImageGaussians& image,
     impl_->predicted_rotation = ExpSO3(predicted->segment<3>(3));
   }
   impl_->BuildDistanceTransform(segmentation);
+  impl_->BuildGrid();
 }
 
 double Energy::SilhouetteDistance(double x, double y, Eigen::Vector2d* gradient) const {
@@ -305,7 +349,16 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
       const double det_s = a * c - b * b;
       if (!(det_s > 0)) continue;
       const int part_i = model.gaussians[i].part;
-      for (int j = 0; j < m; ++j) {
+      // Candidate image Gaussians from the grid cells within the pruning radius.
+      const double reach = std::sqrt(k2 * (lmax + grid_max_variance));
+      const int cx0 = std::max(0, static_cast<int>(std::floor((p.mean_px.x() - reach - grid_x0) / kGridCellPx)));
+      const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - grid_y0) / kGridCellPx)));
+      const int cx1 = std::min(grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - grid_x0) / kGridCellPx)));
+      const int cy1 = std::min(grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - grid_y0) / kGridCellPx)));
+      for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx)
+      for (int idx = grid_start[cy * grid_w + cx]; idx < grid_start[cy * grid_w + cx + 1]; ++idx) {
+        const int j = grid_items[idx];
         const ImageGaussian& q = img[j];
         const double vj = q.sigma_px * q.sigma_px;
         const Eigen::Vector2d d = p.mean_px - q.mean_px;
@@ -321,24 +374,37 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
         double part_factor = 1.0;
         if (use_parts)
           part_factor = (1.0 - o.part_label_weight) + o.part_label_weight * image->part_probabilities[j][part_i];
-        const double A00 = a + vj, A11 = c + vj, A01 = b;
-        const double inv_det = 1.0 / (A00 * A11 - A01 * A01);
-        Eigen::Matrix2d Ainv;
-        Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
-        const Eigen::Vector2d Ad = Ainv * d;
-        const double qf = d.dot(Ad);
-        if (qf > k2) continue;
         Pair pr;
         pr.i = i;
         pr.j = j;
-        pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
+        if (isotropic) {
+          // S = v_i I: D = 2 pi v_i v_j / V exp(-r2 / (2 V)), V = v_i + v_j.
+          const double vi = a, V = vi + vj, iV = 1.0 / V;
+          pr.d = part_factor * 2.0 * M_PI * vi * vj * iV * std::exp(-0.5 * r2 * iV);
+          if (want_grad) {
+            pr.d_mean = -pr.d * iV * d;
+            const double g = pr.d * 0.5 * (1.0 / vi - iV + 0.5 * r2 * iV * iV);
+            pr.d_cov << g, 0.0, 0.0, g;
+          }
+        } else {
+          const double A00 = a + vj, A11 = c + vj, A01 = b;
+          const double inv_det = 1.0 / (A00 * A11 - A01 * A01);
+          Eigen::Matrix2d Ainv;
+          Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
+          const Eigen::Vector2d Ad = Ainv * d;
+          const double qf = d.dot(Ad);
+          if (qf > k2) continue;
+          pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
+          if (want_grad) {
+            pr.d_mean = -pr.d * Ad;
+            Eigen::Matrix2d Sinv;
+            Sinv << c / det_s, -b / det_s, -b / det_s, a / det_s;
+            pr.d_cov = pr.d * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
+          }
+        }
         pr.w = w;
         pr.wc = wc;
         if (want_grad) {
-          pr.d_mean = -pr.d * Ad;
-          Eigen::Matrix2d Sinv;
-          Sinv << c / det_s, -b / det_s, -b / det_s, a / det_s;
-          pr.d_cov = pr.d * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
           pr.dw = dphi * (xd >= 0 ? 1.0 : -1.0) * inv_r;
           pr.dwc = xd >= 0 ? 0.0 : -dphic * inv_r;
         }

@@ -3,11 +3,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <numeric>
 
 #include "gausshand/core/rotation.h"
 
 namespace gausshand {
 namespace {
+
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -37,6 +45,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
     return fail("need 0 <= confidence_low < confidence_high <= 1");
   if (!(lost_confidence >= 0 && lost_confidence <= 1)) return fail("lost_confidence must be in [0, 1]");
   if (max_lost_frames < 0) return fail("max_lost_frames must be >= 0");
+  if (max_optimized_hypotheses < 1) return fail("max_optimized_hypotheses must be >= 1");
   return true;
 }
 
@@ -141,6 +150,7 @@ void Tracker::LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
 
 TrackResult Tracker::Impl::Track(const Frame& frame, const TrackingGuidance& guidance) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = ThreadCpuMs();
   TrackResult r;
   r.fingertips.fill(Eigen::Vector3d::Zero());
   r.status = frame.Validate();
@@ -177,6 +187,7 @@ TrackResult Tracker::Impl::Track(const Frame& frame, const TrackingGuidance& gui
     has_result = false;
     if (++lost_frames > options.max_lost_frames) ResetState();
     r.timing_ms.total = MsSince(t0);
+    r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
     return r;
   }
 
@@ -219,6 +230,17 @@ TrackResult Tracker::Impl::Track(const Frame& frame, const TrackingGuidance& gui
     hypotheses.push_back({CanonicalFacingPose(skeleton, palm), "blob"});
   }
   energy.SetFrame(frame.depth_camera, image, segmentation, has_pose ? &predicted : nullptr);
+  if (static_cast<int>(hypotheses.size()) > options.max_optimized_hypotheses) {
+    // Keep the best starting energies (stable order on ties).
+    std::vector<double> start(hypotheses.size());
+    for (size_t k = 0; k < hypotheses.size(); ++k) start[k] = energy.Evaluate(hypotheses[k].dofs, nullptr, nullptr);
+    std::vector<int> order(hypotheses.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return start[a] > start[b]; });
+    std::vector<Hypothesis> kept;
+    for (int k = 0; k < options.max_optimized_hypotheses; ++k) kept.push_back(hypotheses[order[k]]);
+    hypotheses.swap(kept);
+  }
   const FusionSummary fusion = OptimizeHypotheses(options.optimizer, hypotheses, &energy);
   r.timing_ms.optimization = MsSince(t);
   const OptimizationSummary& best = fusion.results[fusion.best];
@@ -252,6 +274,7 @@ TrackResult Tracker::Impl::Track(const Frame& frame, const TrackingGuidance& gui
   r.message = notes;
   if (!r.tracked && r.message.empty()) r.message = "not tracked";
   r.timing_ms.total = MsSince(t0);
+  r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
   return r;
 }
 

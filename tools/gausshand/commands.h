@@ -16,6 +16,7 @@ void AddExportGltfCommand(CLI::App* app, int* exit_code);
 void AddEvalCommand(CLI::App* app, int* exit_code);
 void AddWrapDepthCommand(CLI::App* app, int* exit_code);
 void AddSynthCommand(CLI::App* app, int* exit_code);
+void AddTrackCommand(CLI::App* app, int* exit_code);
 
 
 }  // namespace gausshand::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   gausshand::cli::AddEvalCommand(&app, &exit_code);
   gausshand::cli::AddWrapDepthCommand(&app, &exit_code);
   gausshand::cli::AddSynthCommand(&app, &exit_code);
+  gausshand::cli::AddTrackCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -94,7 +94,8 @@ class Energy {
   void set_options(const EnergyOptions& options);  // precondition: options.IsValid()
 
   // Sets the frame's data: the camera, the image Gaussians (referenced, must outlive the
-  // Evaluate calls), the segmentation (its mask gives E_emp's distance transform, computed
+  // Evaluate calls and not change before the next SetFrame; a spatial grid over them is
+  // built here), the segmentation (its mask gives E_emp's distance transform, computed
   // here) and the predicted pose for E_smo (null: no smoothness term).
   void SetFrame(const Camera& camera, const ImageGaussians& image,
                 const HandSegmentation& segmentation, const Dofs* predicted);

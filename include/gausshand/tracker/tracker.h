@@ -60,6 +60,10 @@ struct TrackerOptions {
   bool constant_velocity_hypothesis = true;
   // Cut the forearm at the predicted wrist (when a pose exists; else the blob's axis).
   bool wrist_hint_from_pose = true;
+  // Late fusion: all hypotheses are scored at their start; the best
+  // `max_optimized_hypotheses` by starting energy are optimized (each with
+  // optimizer.max_evaluations), the best final energy wins.
+  int max_optimized_hypotheses = 2;
   // Confidence = clamp((E_sim - low) / (high - low), 0, 1) of the final pose.
   double confidence_low = 0.25;
   double confidence_high = 0.7;
@@ -79,11 +83,14 @@ struct TrackingGuidance {
   std::vector<Hypothesis> hypotheses;
 };
 
+// Wall-clock milliseconds per stage, and the thread's CPU time of the whole call (equal to
+// `total` on an idle core; smaller when other processes share the core).
 struct StageTimingMs {
   double segmentation = 0.0;
   double quadtree = 0.0;
   double optimization = 0.0;
   double total = 0.0;
+  double cpu_total = 0.0;
 };
 
 struct TrackResult {

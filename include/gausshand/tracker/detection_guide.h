@@ -1,0 +1,91 @@
+// Detection guidance for the Tracker (Sridhar et al., CVPR 2015, Sec. 4-5): per frame, the
+// hand-part random forest (forest/forest.h) classifies the hand region, fingertips and
+// palm are detected from the part probabilities (detection/fingertips.h), and a pose is
+// fitted to them by inverse kinematics (detection/pose_fit.h). The result is a
+// TrackingGuidance: the part probabilities (which weight the similarity by part
+// agreement) and the detection-fitted pose as an extra hypothesis that competes with the
+// temporal ones by energy (late fusion). With no previous pose (first frame, after loss)
+// the detection hypothesis is what starts the tracker.
+//
+// GuidedTrack(tracker, guide, frame) is the whole guided step; a DetectionGuide keeps its
+// buffers between frames (one per Tracker; not thread-safe).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "gausshand/core/status.h"
+#include "gausshand/detection/fingertips.h"
+#include "gausshand/detection/pose_fit.h"
+#include "gausshand/forest/forest.h"
+#include "gausshand/forest/hand_region.h"
+#include "gausshand/image/image.h"
+#include "gausshand/image/quadtree.h"
+#include "gausshand/skeleton/skeleton.h"
+#include "gausshand/tracker/tracker.h"
+
+namespace gausshand {
+
+struct DetectionGuideOptions {
+  HandRegionOptions region;
+  ClassifyOptions classify;
+  FingertipDetectionOptions detection;
+  DetectionFitOptions fit;
+  bool part_probabilities = true;  // pass the part probabilities to the tracker
+  bool hypothesis = true;          // pass the detection-fitted pose as a hypothesis
+  // No hypothesis when fewer fingertips than this are detected (the palm is required).
+  int min_fingertips = 2;
+  // No hypothesis when the IK fit leaves an RMS point error above this (metres).
+  double max_fit_rms_m = 0.03;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct DetectionGuideSummary {
+  bool region_found = false;
+  int num_fingertips = 0;
+  bool palm_found = false;
+  bool hypothesis = false;
+  double fit_rms_m = 0.0;
+  double classify_ms = 0.0;  // region + forest
+  double detect_ms = 0.0;    // fingertips and palm
+  double fit_ms = 0.0;       // IK
+  double total_ms = 0.0;
+  std::string message;       // why no hypothesis, if none
+};
+
+class DetectionGuide {
+ public:
+  // `skeleton` must be the tracked model's (handedness and proportions).
+  static Status Create(std::shared_ptr<const RandomForest> forest, const Skeleton& skeleton,
+                       const DetectionGuideOptions& options, std::unique_ptr<DetectionGuide>* guide);
+
+  // Computes guidance for `frame`. The returned guidance points into this object (valid
+  // until the next call). "No hand" is not an error: the guidance is then empty.
+  Status Compute(const Frame& frame, TrackingGuidance* guidance, DetectionGuideSummary* summary);
+
+  const PartMap& last_part_map() const { return part_map_; }
+  const HandDetections& last_detections() const { return detections_; }
+  const DetectionGuideOptions& options() const { return options_; }
+
+ private:
+  DetectionGuide(std::shared_ptr<const RandomForest> forest, const Skeleton& skeleton,
+                 const DetectionGuideOptions& options)
+      : forest_(std::move(forest)), skeleton_(skeleton), options_(options) {}
+
+  std::shared_ptr<const RandomForest> forest_;
+  Skeleton skeleton_;
+  DetectionGuideOptions options_;
+  HandRegion region_;
+  PartMap part_map_;
+  HandDetections detections_;
+  PartProbabilityImage probabilities_;  // full image; zero outside the last box
+  int box_x0_ = 0, box_y0_ = 0, box_x1_ = 0, box_y1_ = 0;
+};
+
+// One guided frame: guide->Compute, then tracker->Track with the guidance. A guidance
+// error (bad input) is returned in the result's status.
+TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& frame,
+                        DetectionGuideSummary* summary);
+
+}  // namespace gausshand

@@ -1,0 +1,133 @@
+#include "gausshand/tracker/detection_guide.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace gausshand {
+namespace {
+
+double MsBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+}  // namespace
+
+bool DetectionGuideOptions::IsValid(std::string* error) const {
+  if (!region.IsValid(error) || !classify.IsValid(error) || !detection.IsValid(error) || !fit.IsValid(error))
+    return false;
+  if (min_fingertips < 0 || min_fingertips > kNumFingers) {
+    if (error) *error = "detection guide options: min_fingertips must be in 0..5";
+    return false;
+  }
+  if (!(max_fit_rms_m > 0)) {
+    if (error) *error = "detection guide options: max_fit_rms_m must be > 0";
+    return false;
+  }
+  return true;
+}
+
+Status DetectionGuide::Create(std::shared_ptr<const RandomForest> forest, const Skeleton& skeleton,
+                              const DetectionGuideOptions& options, std::unique_ptr<DetectionGuide>* guide) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  if (!forest || forest->empty()) return Status::Error("detection guide: no forest");
+  guide->reset(new DetectionGuide(std::move(forest), skeleton, options));
+  return Status::Ok();
+}
+
+Status DetectionGuide::Compute(const Frame& frame, TrackingGuidance* guidance, DetectionGuideSummary* summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  *guidance = TrackingGuidance();
+  DetectionGuideSummary s;
+  const DepthImage& depth = frame.depth;
+  const Camera& camera = frame.depth_camera;
+
+  // Clear the probabilities written last frame (only their box).
+  const size_t n = static_cast<size_t>(depth.width) * depth.height * kNumParts;
+  if (probabilities_.width != depth.width || probabilities_.height != depth.height || probabilities_.data.size() != n) {
+    probabilities_.width = depth.width;
+    probabilities_.height = depth.height;
+    probabilities_.data.assign(n, 0.0f);
+  } else {
+    for (int y = box_y0_; y < box_y1_; ++y)
+      std::fill(probabilities_.data.begin() + (static_cast<size_t>(y) * depth.width + box_x0_) * kNumParts,
+                probabilities_.data.begin() + (static_cast<size_t>(y) * depth.width + box_x1_) * kNumParts, 0.0f);
+  }
+  box_x0_ = box_y0_ = box_x1_ = box_y1_ = 0;
+
+  const Status region_status = FindHandRegion(depth, camera, options_.region, &region_);
+  if (!region_status.ok()) {
+    s.message = region_status.message();
+    s.total_ms = MsBetween(t0, std::chrono::steady_clock::now());
+    if (summary) *summary = s;
+    // "No hand" is not an error; a size mismatch is.
+    if (depth.width != camera.width || depth.height != camera.height) return region_status;
+    return Status::Ok();
+  }
+  s.region_found = true;
+  GH_RETURN_IF_ERROR(forest_->Classify(depth, camera, region_, options_.classify, &part_map_));
+  const auto t1 = std::chrono::steady_clock::now();
+  s.classify_ms = MsBetween(t0, t1);
+
+  if (options_.part_probabilities) {
+    box_x0_ = part_map_.roi_x;
+    box_y0_ = part_map_.roi_y;
+    box_x1_ = part_map_.roi_x + part_map_.roi_width;
+    box_y1_ = part_map_.roi_y + part_map_.roi_height;
+    for (int y = box_y0_; y < box_y1_; ++y)
+      std::copy(part_map_.probabilities.begin() + static_cast<size_t>(y - box_y0_) * part_map_.roi_width * kNumParts,
+                part_map_.probabilities.begin() + static_cast<size_t>(y - box_y0_ + 1) * part_map_.roi_width * kNumParts,
+                probabilities_.data.begin() + (static_cast<size_t>(y) * depth.width + box_x0_) * kNumParts);
+    guidance->part_probabilities = &probabilities_;
+  }
+
+  GH_RETURN_IF_ERROR(DetectHandParts(depth, camera, part_map_, options_.detection, &detections_));
+  const auto t2 = std::chrono::steady_clock::now();
+  s.detect_ms = MsBetween(t1, t2);
+  s.num_fingertips = detections_.NumFingertips();
+  s.palm_found = detections_.palm.found;
+
+  if (options_.hypothesis) {
+    if (!detections_.palm.found) {
+      s.message = "no palm detected";
+    } else if (s.num_fingertips < options_.min_fingertips) {
+      s.message = "only " + std::to_string(s.num_fingertips) + " fingertips detected";
+    } else {
+      Dofs pose;
+      PoseFitSummary fit;
+      const Status st = FitPoseToDetections(skeleton_, detections_, options_.fit, &pose, &fit);
+      s.fit_rms_m = fit.rms_error_m;
+      if (!st.ok()) {
+        s.message = st.message();
+      } else if (fit.rms_error_m > options_.max_fit_rms_m) {
+        s.message = "detection fit rejected (rms " + std::to_string(fit.rms_error_m * 1e3) + " mm)";
+      } else {
+        guidance->hypotheses.push_back({pose, "detection"});
+        s.hypothesis = true;
+      }
+    }
+  }
+  const auto t3 = std::chrono::steady_clock::now();
+  s.fit_ms = MsBetween(t2, t3);
+  s.total_ms = MsBetween(t0, t3);
+  if (summary) *summary = s;
+  return Status::Ok();
+}
+
+TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& frame, DetectionGuideSummary* summary) {
+  TrackingGuidance guidance;
+  DetectionGuideSummary s;
+  const Status st = guide->Compute(frame, &guidance, &s);
+  if (summary) *summary = s;
+  if (!st.ok()) {
+    TrackResult r;
+    r.status = st;
+    r.message = st.message();
+    return r;
+  }
+  TrackResult r = tracker->Track(frame, guidance);
+  r.timing_ms.total += s.total_ms;
+  return r;
+}
+
+}  // namespace gausshand

@@ -1,0 +1,256 @@
+// gausshand track SEQ --out DIR [--model FILE] [--overlay] [--init-pose-from-gt]: tracks a
+// sequence folder with gausshand::Tracker and writes DIR/poses.jsonl and DIR/summary.json
+// (FORMATS.md), optionally DIR/overlay/NNNNNN.png pictures of the projected model over the
+// depth image.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "gausshand/core/file_util.h"
+#include "gausshand/core/rotation.h"
+#include "gausshand/detection/pose_fit.h"
+#include "gausshand/io/groundtruth.h"
+#include "gausshand/io/poses.h"
+#include "gausshand/io/sequence.h"
+#include "gausshand/model/hand_model.h"
+#include "gausshand/projection/projection.h"
+#include "gausshand/tracker/tracker.h"
+
+namespace gausshand::cli {
+namespace {
+
+struct TrackCliOptions {
+  std::string sequence;
+  std::string out;
+  std::string model;
+  bool overlay = false;
+  bool init_from_gt = false;
+  int max_frames = -1;
+  int max_evaluations = -1;
+  bool quiet = false;
+};
+
+// A pose for ground-truth joints without DOFs (sequences from other generators): rigid
+// alignment of the rest pose's palm joints (Kabsch), then IK on all 26 joints.
+Status PoseFromJoints(const Skeleton& skeleton, const std::array<Eigen::Vector3d, kNumJoints>& joints,
+                      Dofs* dofs) {
+  const HandJoints rest = ComputeJoints(skeleton, Dofs::Zero());
+  const int palm_joints[] = {kWrist, kPalm, kIndexMetacarpal, kMiddleMetacarpal, kRingMetacarpal,
+                             kLittleMetacarpal, kIndexProximal, kMiddleProximal, kRingProximal,
+                             kLittleProximal};
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (int j : palm_joints) {
+    ca += rest.positions[j];
+    cb += joints[j];
+  }
+  ca /= 10.0;
+  cb /= 10.0;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (int j : palm_joints) H += (rest.positions[j] - ca) * (joints[j] - cb).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixV() * svd.matrixU().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d V = svd.matrixV();
+    V.col(2) *= -1;
+    R = V * svd.matrixU().transpose();
+  }
+  Dofs d = Dofs::Zero();
+  d.segment<3>(3) = LogSO3(R);
+  d.head<3>() = cb - R * ca;  // the rest wrist is at the origin
+  std::vector<PointTarget> targets;
+  for (int j = 0; j < kNumJoints; ++j) targets.push_back(JointTarget(skeleton, j, joints[j]));
+  PoseFitOptions fit;
+  fit.max_iterations = 100;
+  PoseFitSummary summary;
+  GH_RETURN_IF_ERROR(FitPoseToPoints(skeleton, targets, fit, &d, &summary));
+  *dofs = d;
+  return Status::Ok();
+}
+
+// Depth in grey (near bright), image Gaussians in green, model Gaussians in red (1 sigma),
+// the skeleton in yellow; 2x upscaled.
+Status WriteOverlay(const std::string& path, const Frame& frame, const Tracker& tracker,
+                    const TrackResult& result) {
+  const int w = frame.depth.width, h = frame.depth.height, k = 2;
+  const HandSegmentation& seg = tracker.last_segmentation();
+  const double znear = seg.found ? seg.near_depth_m : 0.3;
+  cv::Mat img(h, w, CV_8UC3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float z = frame.depth.at(x, y);
+      int v = z > 0 ? static_cast<int>(230 - (z - znear) * 600) : 0;
+      v = std::clamp(v, 30, 230);
+      if (z <= 0) v = 0;
+      const bool hand = seg.found && seg.mask.at(x, y);
+      img.at<cv::Vec3b>(y, x) = hand ? cv::Vec3b(v, v, v) : cv::Vec3b(v / 3, v / 3, v / 2);
+    }
+  }
+  cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
+  for (const ImageGaussian& g : tracker.last_image_gaussians().gaussians)
+    cv::circle(img, cv::Point2d(k * (g.mean_px.x() + 0.5), k * (g.mean_px.y() + 0.5)),
+               std::max(1, static_cast<int>(k * g.sigma_px)), cv::Scalar(60, 200, 60), 1, cv::LINE_AA);
+  if (!result.dofs.isZero(0)) {
+    std::vector<Eigen::Vector2d> means;
+    std::vector<double> sigmas;
+    tracker.LastModelProjection(&means, &sigmas);
+    for (size_t i = 0; i < means.size(); ++i)
+      cv::circle(img, cv::Point2d(k * (means[i].x() + 0.5), k * (means[i].y() + 0.5)),
+                 std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 1, cv::LINE_AA);
+    const Camera& c = frame.depth_camera;
+    auto px = [&](int j) {
+      const Eigen::Vector3d p = c.world_from_camera.inverse() * result.joints.positions[j];
+      const Eigen::Vector2d u = c.Project(p);
+      return cv::Point2d(k * (u.x() + 0.5), k * (u.y() + 0.5));
+    };
+    for (int j = 2; j < kNumJoints; ++j) {
+      const bool first = j == 2 || j == 6 || j == 11 || j == 16 || j == 21;
+      cv::line(img, px(first ? kWrist : j - 1), px(j), cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
+    }
+  }
+  char text[160];
+  std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %s  %.2f ms", frame.index, result.confidence,
+                result.tracked ? "tracked" : "lost", result.timing_ms.total);
+  cv::putText(img, text, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", img, bytes)) return Status::Error(path + ": PNG encoding failed");
+  return WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+}
+
+int RunTrack(const TrackCliOptions& o) {
+  SequenceReader reader;
+  Status s = reader.Open(o.sequence);
+  if (!s.ok()) return Fail("track", s);
+  const std::string model_path = o.model.empty() ? DefaultModelPath("hand_sog.json") : o.model;
+  HandModel model;
+  s = LoadHandModel(model_path, &model);
+  if (!s.ok()) return Fail("track", s);
+  const std::string& handedness = reader.info().handedness;
+  const Handedness wanted = handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+  if (model.skeleton.handedness != wanted) model = MirrorModel(model);
+
+  TrackerOptions options;
+  if (o.max_evaluations > 0) options.optimizer.max_evaluations = o.max_evaluations;
+  std::unique_ptr<Tracker> tracker;
+  s = Tracker::Create(model, options, &tracker);
+  if (!s.ok()) return Fail("track", s.WithContext(model_path));
+
+  const int frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
+  if (o.init_from_gt) {
+    std::vector<GroundTruthFrame> gt;
+    s = reader.ReadGroundTruth(&gt);
+    if (!s.ok()) return Fail("track", s);
+    if (gt.empty() || gt[0].hands.empty())
+      return Fail("track", Status::Error(reader.folder() + "/groundtruth.jsonl: frame 0 has no hand"));
+    const GroundTruthHand& hand = gt[0].hands[0];
+    Dofs init;
+    if (hand.has_dofs) {
+      init = hand.dofs;
+    } else {
+      s = PoseFromJoints(Skeleton(model.skeleton), hand.joints, &init);
+      if (!s.ok()) return Fail("track", s.WithContext(reader.folder() + "/groundtruth.jsonl: frame 0"));
+    }
+    s = tracker->Initialize(init);
+    if (!s.ok()) return Fail("track", s);
+  }
+
+  s = CreateDirectories(o.out);
+  if (!s.ok()) return Fail("track", s);
+  const std::filesystem::path out_dir(o.out);
+  if (o.overlay) {
+    s = CreateDirectories((out_dir / "overlay").string());
+    if (!s.ok()) return Fail("track", s);
+  }
+  PosesWriter writer;
+  s = writer.Open((out_dir / "poses.jsonl").string());
+  if (!s.ok()) return Fail("track", s);
+
+  Progress progress("track", frames, o.quiet);
+  std::vector<double> frame_ms;
+  frame_ms.reserve(frames);
+  int tracked = 0;
+  Frame frame;
+  for (int i = 0; i < frames; ++i) {
+    s = reader.ReadFrame(i, &frame);
+    if (!s.ok()) return Fail("track", s);
+    const TrackResult r = tracker->Track(frame);
+    if (!r.status.ok()) return Fail("track", r.status.WithContext(reader.FramePath(0, i)));
+    frame_ms.push_back(r.timing_ms.total);
+    PoseRecord record;
+    record.frame = i;
+    record.time_s = frame.time_s;
+    if (r.hand_found) {
+      TrackedHand hand;
+      hand.id = 0;
+      hand.handedness = HandednessName(model.skeleton.handedness);
+      hand.tracked = r.tracked;
+      hand.confidence = r.confidence;
+      hand.dofs = r.dofs;
+      for (int j = 0; j < kNumJoints; ++j) {
+        hand.joints[j] = frame.depth_camera.world_from_camera * r.joints.positions[j];
+        hand.joint_rotations[j] =
+            Eigen::Quaterniond(frame.depth_camera.world_from_camera.linear()) * r.joints.orientations[j];
+        hand.joint_rotations[j].normalize();
+        hand.joint_radii[j] = r.joints.radii[j];
+      }
+      record.hands.push_back(hand);
+      tracked += r.tracked;
+    }
+    record.timing_ms = {{"total", r.timing_ms.total},
+                        {"cpu", r.timing_ms.cpu_total},
+                        {"segmentation", r.timing_ms.segmentation},
+                        {"quadtree", r.timing_ms.quadtree},
+                        {"optimization", r.timing_ms.optimization}};
+    s = writer.Append(record);
+    if (!s.ok()) return Fail("track", s);
+    if (o.overlay) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", i);
+      s = WriteOverlay((out_dir / "overlay" / name).string(), frame, *tracker, r);
+      if (!s.ok()) return Fail("track", s);
+    }
+    progress.Update(i + 1);
+  }
+  s = writer.Close();
+  if (!s.ok()) return Fail("track", s);
+  const TrackSummary summary = SummarizeFrameTimes(frame_ms);
+  s = WriteTrackSummary((out_dir / "summary.json").string(), summary);
+  if (!s.ok()) return Fail("track", s);
+  if (!o.quiet)
+    std::printf("tracked %d/%d frames, %.2f ms/frame mean, %.2f ms median (%.0f fps) -> %s\n", tracked,
+                frames, summary.mean_ms_per_frame, summary.median_ms_per_frame, summary.fps, o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddTrackCommand(CLI::App* app, int* exit_code) {
+  auto opts = std::make_shared<TrackCliOptions>();
+  CLI::App* sub = app->add_subcommand(
+      "track", "Track the hand through a sequence folder: writes DIR/poses.jsonl and DIR/summary.json");
+  sub->add_option("SEQ", opts->sequence, "Sequence folder (sequence.json, depth/...)")->required();
+  sub->add_option("--out", opts->out, "Output folder")->required();
+  sub->add_option("--model", opts->model, "Hand model file (default: the shipped models/hand_sog.json)");
+  sub->add_flag("--overlay", opts->overlay,
+                "Also write DIR/overlay/NNNNNN.png: model (red) and image (green) Gaussians over the depth");
+  sub->add_flag("--init-pose-from-gt", opts->init_from_gt,
+                "Initialize frame 0 (only) from groundtruth.jsonl, to evaluate tracking alone");
+  sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
+  sub->add_option("--evaluations", opts->max_evaluations,
+                  "Energy evaluations per hypothesis and frame (default: TrackerOptions)");
+  sub->add_flag("--quiet", opts->quiet, "Print only errors");
+  sub->callback([opts, exit_code]() { *exit_code = RunTrack(*opts); });
+}
+
+}  // namespace gausshand::cli
