@@ -180,6 +180,19 @@ TEST(Evaluate, ReportJsonHasFormatsKeysAndPlotIsWritten) {
   EXPECT_FALSE(FormatEvalTable(report).empty());
 }
 
+TEST(Evaluate, DegenerateReportsStillPlot) {
+  TempFolder tmp;
+  EvalReport report;
+  ASSERT_TRUE(Evaluate({}, {}, EvalOptions(), &report).ok());  // no frames at all
+  EXPECT_EQ(report.frames, 0);
+  EXPECT_TRUE(WriteErrorCurvePng(tmp / "empty.png", report, "empty").ok());
+  ASSERT_TRUE(Evaluate(MakeGroundTruth(3), {}, EvalOptions(), &report).ok());  // all failed
+  EXPECT_TRUE(WriteErrorCurvePng(tmp / "failed.png", report, "failed").ok());
+  EXPECT_FALSE(FormatEvalTable(report).empty());
+  EXPECT_FALSE(WriteErrorCurvePng(tmp / "no_such_folder/x.png", report, "x").ok());
+  EXPECT_FALSE(WriteErrorCurvePng(tmp / "tiny.png", report, "x", 10, 10).ok());
+}
+
 TEST(Evaluate, DuplicateFramesAreAnError) {
   const auto gt = MakeGroundTruth(2);
   auto pred = PredictionsFrom(gt, Eigen::Vector3d::Zero());
