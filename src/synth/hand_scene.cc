@@ -454,9 +454,9 @@ void HandScene::RenderColor(const Camera& camera, const PosedScene& posed, Color
         case kSphere: cr = 210; cg = 70; cb = 60; break;
         default: {
           const float t = skin_texture(pw.x(), pw.y() + pw.z());
-          cr = skin_r * (0.93f + 0.14f * t);
-          cg = skin_g * (0.93f + 0.14f * t);
-          cb = skin_b * (0.93f + 0.14f * t);
+          cr = skin_r * (0.96f + 0.08f * t);
+          cg = skin_g * (0.96f + 0.08f * t);
+          cb = skin_b * (0.96f + 0.08f * t);
         }
       }
       out = {ToByte(cr * shade), ToByte(cg * shade), ToByte(cb * shade)};

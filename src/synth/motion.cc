@@ -310,10 +310,12 @@ Status LoadAnimbankPoses(const std::string& pose_path, const std::string& model_
     }
     Dofs d = Dofs::Zero();
     double f, a;
-    // Thumb: joints 1 (CMC), 2 (MCP, about y), 3 (IP, about y).
+    // Thumb: joints 1 (CMC), 2 (MCP, about y), 3 (IP, about y). The animbank's CMC axes
+    // are swapped relative to ours; this assignment (chosen among all sign/axis choices)
+    // best matches the bank's thumb segment directions (mean 19 degrees, see docs/synth.md).
     angles(q, 1, &f, &a);
-    d[6] = f - rest_flex[1];
-    d[7] = a - rest_abd[1];
+    d[6] = -(a - rest_abd[1]);
+    d[7] = f - rest_flex[1];
     angles(q, 2, &f, &a);
     d[8] = -(a - rest_abd[2]);
     angles(q, 3, &f, &a);

@@ -67,13 +67,13 @@ void ApplyKinect1(const SensorNoiseOptions& o, const Camera& camera, SynthRandom
     for (int x = 0; x < w; ++x) {
       const size_t i = static_cast<size_t>(y) * w + x;
       const float z = clean.data[i];
-      // Draw the same number of variates for every pixel: the stream stays aligned.
-      const double u = rng->Uniform();
-      const double g = rng->Gaussian();
+      // Variates are drawn only for valid pixels: the stream depends on the clean image alone.
       if (z <= 0.0f) {
         depth->data[i] = 0.0f;
         continue;
       }
+      const double u = rng->Uniform();
+      const double g = rng->Gaussian();
       float other = 0.0f;
       if (hole[i] || (u < o.kinect_edge_dropout && IsEdge(clean, x, y, o.edge_jump_m, &other))) {
         depth->data[i] = 0.0f;
@@ -96,12 +96,14 @@ void ApplyTof(const SensorNoiseOptions& o, SynthRandom* rng, DepthImage* depth) 
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const size_t i = static_cast<size_t>(y) * w + x;
+      float z = clean.data[i];
+      float other = 0.0f;
+      const bool edge = IsEdge(clean, x, y, o.edge_jump_m, &other);
+      if (z <= 0.0f && !edge) continue;  // nothing seen, nothing mixed in (stays 0)
       const double u = rng->Uniform();
       const double alpha = rng->Uniform();
       const double g = rng->Gaussian();
-      float z = clean.data[i];
-      float other = 0.0f;
-      if (u < o.tof_flying_probability && IsEdge(clean, x, y, o.edge_jump_m, &other)) {
+      if (u < o.tof_flying_probability && edge) {
         // Mixed return of this pixel's surface and its neighbour's.
         const float a = z > 0.0f ? z : other + kNoReturnExtraM;
         const float b = other > 0.0f ? other : z + kNoReturnExtraM;
@@ -200,13 +202,17 @@ double SynthRandom::Gaussian() {
     has_spare_ = false;
     return spare_;
   }
-  double u1 = Uniform();
-  while (u1 <= 0.0) u1 = Uniform();
-  const double u2 = Uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(2.0 * M_PI * u2);
+  // Marsaglia's polar method: two normals per accepted pair, no trigonometry.
+  double u, v, r2;
+  do {
+    u = 2.0 * Uniform() - 1.0;
+    v = 2.0 * Uniform() - 1.0;
+    r2 = u * u + v * v;
+  } while (r2 >= 1.0 || r2 == 0.0);
+  const double k = std::sqrt(-2.0 * std::log(r2) / r2);
+  spare_ = v * k;
   has_spare_ = true;
-  return r * std::cos(2.0 * M_PI * u2);
+  return u * k;
 }
 
 }  // namespace gausshand

@@ -37,6 +37,7 @@ struct SynthCliOptions {
   std::string pose_bank;
   std::string preview;
   int preview_every = 30;
+  double preview_near_m = 0.25, preview_far_m = 0.85;
   std::string preview_real;
   double preview_real_unit_m = 0.000125;
   bool quiet = false;
@@ -98,10 +99,10 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
 }
 
 // depth | labels | depth with ground-truth joints | colour views.
-ColorImage PreviewTile(const SynthFrame& f, const ColorImage* real) {
+ColorImage PreviewTile(const SynthFrame& f, const ColorImage* real, double near_m, double far_m) {
   std::vector<ColorImage> tiles;
   if (real) tiles.push_back(*real);
-  ColorImage depth = ColorizeDepth(*f.depth, 0.25, 0.85);
+  ColorImage depth = ColorizeDepth(*f.depth, near_m, far_m);
   tiles.push_back(depth);
   tiles.push_back(ColorizeLabels(*f.labels));
   ColorImage joints = depth;
@@ -127,6 +128,8 @@ int RunSynth(const SynthCliOptions& o) {
   ColorImage real_tile;
   bool have_real = false;
   if (!o.preview.empty()) {
+    if (!(o.preview_far_m > o.preview_near_m))
+      return Fail("synth", Status::Error("--preview-far must be larger than --preview-near"));
     s = CreateDirectories(o.preview);
     if (!s.ok()) return Fail("synth", s);
     if (!o.preview_real.empty()) {
@@ -138,7 +141,7 @@ int RunSynth(const SynthCliOptions& o) {
       for (int y = 0; y < resized.height; ++y)
         for (int x = 0; x < resized.width; ++x)
           resized.at(x, y) = real.at(x * real.width / resized.width, y * real.height / resized.height);
-      real_tile = ColorizeDepth(resized, 0.25, 0.85);
+      real_tile = ColorizeDepth(resized, o.preview_near_m, o.preview_far_m);
       DrawLabel("real " + std::filesystem::path(o.preview_real).filename().string(), 4, resized.height - 6, &real_tile);
       have_real = true;
     }
@@ -148,7 +151,8 @@ int RunSynth(const SynthCliOptions& o) {
   auto on_frame = [&](const SynthFrame& f) {
     progress.Update(f.index + 1);
     if (o.preview.empty() || o.preview_every <= 0 || f.index % o.preview_every != 0) return;
-    const ColorImage tile = PreviewTile(f, have_real ? &real_tile : nullptr);
+    const ColorImage tile =
+        PreviewTile(f, have_real ? &real_tile : nullptr, o.preview_near_m, o.preview_far_m);
     char name[32];
     std::snprintf(name, sizeof(name), "%06d.png", f.index);
     const Status w = WriteColorPng((std::filesystem::path(o.preview) / name).string(), tile);
@@ -200,6 +204,8 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--pose-bank", o->pose_bank, "Folder with animbank.pose and model_hand.json (motion poses)");
   sub->add_option("--preview", o->preview, "Write preview PNGs (depth, labels, joints, colour) to this folder");
   sub->add_option("--preview-every", o->preview_every, "Preview every k-th frame")->capture_default_str();
+  sub->add_option("--preview-near", o->preview_near_m, "Depth colour map: nearest depth (m)")->capture_default_str();
+  sub->add_option("--preview-far", o->preview_far_m, "Depth colour map: farthest depth (m)")->capture_default_str();
   sub->add_option("--preview-real", o->preview_real, "A real 16-bit depth PNG shown beside the previews");
   sub->add_option("--preview-real-unit", o->preview_real_unit_m, "Metres per unit of --preview-real")
       ->capture_default_str();

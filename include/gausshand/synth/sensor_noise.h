@@ -67,7 +67,7 @@ class SynthRandom {
   uint64_t Next();
   double Uniform();                       // [0, 1)
   double Uniform(double lo, double hi);   // [lo, hi)
-  double Gaussian();                      // standard normal (Box-Muller)
+  double Gaussian();                      // standard normal (Marsaglia polar method)
 
  private:
   uint64_t state_;
