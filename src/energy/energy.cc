@@ -77,7 +77,7 @@ bool EnergyOptions::IsValid(std::string* error) const {
   };
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
   if (!nonneg(similarity_weight) || !nonneg(coverage_weight) || !nonneg(limit_weight) || !nonneg(collision_weight) ||
-      !nonneg(smoothness_weight) || !nonneg(empty_space_weight))
+      !nonneg(smoothness_weight) || !nonneg(empty_space_weight) || !nonneg(coupling_weight))
     return fail("weights must be finite and >= 0");
   if (!(depth_radius_m > 0 && depth_radius_m < 1)) return fail("depth_radius_m must be in (0, 1) m");
   if (!(prune_sigmas >= 1 && prune_sigmas <= 10)) return fail("prune_sigmas must be in [1, 10]");
@@ -85,6 +85,7 @@ bool EnergyOptions::IsValid(std::string* error) const {
   if (!(smoothness_translation_m > 0 && smoothness_rotation > 0 && smoothness_finger_rad > 0))
     return fail("smoothness scales must be positive");
   if (!(empty_space_cap_px > 0)) return fail("empty_space_cap_px must be positive");
+  if (!(dip_pip_ratio >= 0 && dip_pip_ratio <= 2)) return fail("dip_pip_ratio must be in [0, 2]");
   if (!(collision_sigmas > 0 && collision_sigmas < 10)) return fail("collision_sigmas must be in (0, 10)");
   return true;
 }
@@ -582,6 +583,21 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
     if (want_grad) *gradient -= o.limit_weight * g;
   }
 
+  // --- E_cpl: DIP ~ kappa PIP ------------------------------------------------------------
+  if (o.coupling_weight > 0) {
+    double sum = 0.0;
+    for (int f = 1; f < kNumFingers; ++f) {
+      const int pip = 6 + 4 * f + 2, dip = pip + 1;
+      const double r = dofs[dip] - o.dip_pip_ratio * dofs[pip];
+      sum += r * r;
+      if (want_grad) {
+        (*gradient)[dip] -= o.coupling_weight * 2.0 * r;
+        (*gradient)[pip] += o.coupling_weight * 2.0 * r * o.dip_pip_ratio;
+      }
+    }
+    t.coupling = sum;
+  }
+
   // --- E_smo -----------------------------------------------------------------------------
   if (o.smoothness_weight > 0 && has_prediction) {
     const double it2 = 1.0 / (o.smoothness_translation_m * o.smoothness_translation_m);
@@ -606,7 +622,7 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
 
   t.total = o.similarity_weight * t.similarity + o.coverage_weight * t.coverage - o.limit_weight * t.limits -
             o.collision_weight * t.collision - o.smoothness_weight * t.smoothness -
-            o.empty_space_weight * t.empty_space;
+            o.empty_space_weight * t.empty_space - o.coupling_weight * t.coupling;
   if (terms) *terms = t;
   return t.total;
 }

@@ -46,6 +46,10 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(lost_confidence >= 0 && lost_confidence <= 1)) return fail("lost_confidence must be in [0, 1]");
   if (max_lost_frames < 0) return fail("max_lost_frames must be >= 0");
   if (max_optimized_hypotheses < 1) return fail("max_optimized_hypotheses must be >= 1");
+  if (finger_reset_evaluations < 1) return fail("finger_reset_evaluations must be >= 1");
+  for (const auto& p : finger_proposals)
+    for (double v : p)
+      if (!std::isfinite(v)) return fail("finger_proposals must be finite");
   return true;
 }
 
@@ -243,10 +247,43 @@ TrackResult Tracker::Impl::Track(const Frame& frame, const TrackingGuidance& gui
   }
   const FusionSummary fusion = OptimizeHypotheses(options.optimizer, hypotheses, &energy);
   r.timing_ms.optimization = MsSince(t);
-  const OptimizationSummary& best = fusion.results[fusion.best];
+  OptimizationSummary best = fusion.results[fusion.best];
   r.best_hypothesis = fusion.best;
   r.best_hypothesis_source = hypotheses[fusion.best].source;
   for (const OptimizationSummary& s : fusion.results) r.evaluations += s.evaluations;
+  if (options.finger_resets) {
+    // A finger caught in a wrong local optimum (typically curled into the palm while the
+    // image shows it extended) is not pulled out by the gradient: try each finger reset to
+    // the proposals and keep what raises the energy, then refine.
+    Dofs candidate_best = best.dofs;
+    double e_best = best.energy;
+    for (int f = 0; f < kNumFingers; ++f) {
+      for (const std::array<double, 4>& proposal : options.finger_proposals) {
+        Dofs c = candidate_best;
+        for (int q = 0; q < 4; ++q) {
+          const int k = 6 + 4 * f + q;
+          const bool abduction = (f == 0 && q == 1) || (f > 0 && q == 1);
+          if (!abduction) c[k] = proposal[q];
+        }
+        const double e = energy.Evaluate(c, nullptr, nullptr);
+        ++r.evaluations;
+        if (e > e_best) {
+          e_best = e;
+          candidate_best = c;
+        }
+      }
+    }
+    if (candidate_best != best.dofs) {
+      OptimizerOptions refine = options.optimizer;
+      refine.max_evaluations = options.finger_reset_evaluations;
+      const OptimizationSummary refined = MaximizeEnergy(refine, candidate_best, &energy);
+      r.evaluations += refined.evaluations;
+      if (refined.energy > best.energy) {
+        best = refined;
+        r.best_hypothesis_source += "+finger_reset";
+      }
+    }
+  }
   r.dofs = best.dofs;
   r.energy = best.terms;
   r.confidence = std::clamp((best.terms.similarity - options.confidence_low) /

@@ -46,6 +46,7 @@ EnergyOptions Only(const std::string& term) {
   o.collision_weight = term == "collision" ? 1.0 : 0.0;
   o.smoothness_weight = term == "smoothness" ? 1.0 : 0.0;
   o.empty_space_weight = term == "empty" ? 1.0 : 0.0;
+  o.coupling_weight = term == "coupling" ? 1.0 : 0.0;
   return o;
 }
 
@@ -116,6 +117,10 @@ TEST(Energy, LimitGradient) {
   at[12] = -0.3;  // index PIP hyperextended
   at[22] = 2.0;   // little MCP over-flexed
   CheckGradient(true, "limits", at);
+}
+TEST(Energy, CouplingGradient) {
+  Scene s = MakeScene(true);
+  CheckGradient(true, "coupling", Perturbed(s.truth));
 }
 TEST(Energy, SmoothnessGradient) {
   Scene s = MakeScene(true);

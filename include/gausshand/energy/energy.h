@@ -2,6 +2,7 @@
 // over the 26 DOFs:
 //
 //   E(theta) = w_sim E_sim + w_cov E_cov - w_lim E_lim - w_col E_col - w_smo E_smo - w_emp E_emp
+//              - w_cpl E_cpl
 //
 // - E_sim = sum_j min(sum_i w_ij D_ij, D_jj) / sum_j D_jj over image Gaussians j and the
 //   projected model Gaussians i (projection/projection.h), with the 2D overlap
@@ -24,6 +25,8 @@
 //   sigmas that interpenetrate; anisotropic Gaussians use s = sqrt(trace(S) / 3)).
 // - E_smo = |t - t_pred|^2 / s_t^2 + |R - R_pred|_F^2 / s_r^2 + sum_fingers (theta - theta_pred)^2 / s_f^2
 //   against a predicted pose (off when none is given).
+// - E_cpl (soft DIP-PIP coupling; Rijpkema & Girard 1991: DIP ~ 2/3 PIP) =
+//   sum over the four fingers of (theta_DIP - kappa theta_PIP)^2.
 // - E_emp (keeps the model off empty space) = mean over visible model Gaussians of
 //   (min(D(mu_i), cap) / sigma_i)^2, D the distance in pixels from the projected mean to the
 //   nearest hand pixel of the segmentation (a bilinearly interpolated distance transform).
@@ -63,6 +66,8 @@ struct EnergyOptions {
   double smoothness_translation_m = 0.01;  // s_t
   double smoothness_rotation = 0.1;        // s_r (Frobenius, ~radians)
   double smoothness_finger_rad = 0.2;      // s_f
+  double coupling_weight = 0.02;     // w_cpl, per radian^2
+  double dip_pip_ratio = 0.67;       // kappa
   double empty_space_weight = 0.02;  // w_emp
   double empty_space_cap_px = 40.0;  // cap of the distance in E_emp
   bool IsValid(std::string* error) const;
@@ -77,6 +82,7 @@ struct EnergyTerms {
   double collision = 0.0;
   double smoothness = 0.0;
   double empty_space = 0.0;
+  double coupling = 0.0;
   int pairs = 0;  // model/image pairs within the pruning radius
 };
 

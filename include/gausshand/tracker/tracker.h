@@ -64,6 +64,12 @@ struct TrackerOptions {
   // `max_optimized_hypotheses` by starting energy are optimized (each with
   // optimizer.max_evaluations), the best final energy wins.
   int max_optimized_hypotheses = 2;
+  // After the fusion, try each finger's flexion DOFs (abduction kept) set to each proposal
+  // (MCP/CMC flexion, -, PIP/MCP, DIP/IP, radians); keep any that raise the energy and
+  // refine with `finger_reset_evaluations` evaluations. Recovers fingers stuck curled.
+  bool finger_resets = true;
+  std::vector<std::array<double, 4>> finger_proposals = {{0.1, 0.0, 0.1, 0.05}, {0.7, 0.0, 0.9, 0.5}};
+  int finger_reset_evaluations = 12;
   // Confidence = clamp((E_sim - low) / (high - low), 0, 1) of the final pose.
   double confidence_low = 0.25;
   double confidence_high = 0.7;
