@@ -12,6 +12,8 @@ add_executable(gausshand_cli
   gausshand/cmd_eval.cc
   gausshand/cmd_export_gltf.cc
   gausshand/cmd_info.cc
+  gausshand/cmd_train_forest.cc
+  gausshand/cmd_classify.cc
   gausshand/cmd_synth.cc
   gausshand/cmd_track.cc
   gausshand/cmd_wrap_depth.cc

@@ -15,6 +15,8 @@ void AddInfoCommand(CLI::App* app, int* exit_code);
 void AddExportGltfCommand(CLI::App* app, int* exit_code);
 void AddEvalCommand(CLI::App* app, int* exit_code);
 void AddWrapDepthCommand(CLI::App* app, int* exit_code);
+void AddTrainForestCommand(CLI::App* app, int* exit_code);
+void AddClassifyCommand(CLI::App* app, int* exit_code);
 void AddSynthCommand(CLI::App* app, int* exit_code);
 void AddTrackCommand(CLI::App* app, int* exit_code);
 

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   gausshand::cli::AddExportGltfCommand(&app, &exit_code);
   gausshand::cli::AddEvalCommand(&app, &exit_code);
   gausshand::cli::AddWrapDepthCommand(&app, &exit_code);
+  gausshand::cli::AddTrainForestCommand(&app, &exit_code);
+  gausshand::cli::AddClassifyCommand(&app, &exit_code);
   gausshand::cli::AddSynthCommand(&app, &exit_code);
   gausshand::cli::AddTrackCommand(&app, &exit_code);
   try {

@@ -1,0 +1,252 @@
+// gausshand classify INPUT... --out PNG [--forest FILE] [--frame I] [--with-truth]
+//   [--depth-unit U --fx F --fy F --cx C --cy C] [--downsample N] [--columns N]
+//
+// Runs the hand-part forest and the fingertip detection on depth frames and writes a
+// picture: per input, the part map (parts coloured, shaded by depth) with the detected
+// fingertips (circles in the finger's colour) and palm (cross); with --with-truth and a
+// labelled sequence also the ground-truth labels beside it. INPUT is a sequence folder
+// (frame --frame) or a 16-bit depth PNG, whose intrinsics are given by the flags.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "gausshand/core/file_util.h"
+#include "gausshand/core/parts.h"
+#include "gausshand/detection/fingertips.h"
+#include "gausshand/forest/forest.h"
+#include "gausshand/forest/hand_region.h"
+#include "gausshand/io/png.h"
+#include "gausshand/io/sequence.h"
+
+namespace gausshand::cli {
+namespace {
+
+struct ClassifyArgs {
+  std::vector<std::string> inputs;
+  std::string out;
+  std::string forest;
+  int frame = 0;
+  bool with_truth = false;
+  double depth_unit_m = 0.001;
+  double fx = 0, fy = 0, cx = -1, cy = -1;
+  int downsample = 1;
+  int columns = 4;
+  bool quiet = false;
+};
+
+// BGR colours of the 13 parts (background, forearm, palm, then base/tip per finger with
+// the tip a lighter shade of the finger's colour).
+const cv::Vec3b kPalette[kNumParts] = {
+    {60, 60, 60},    {140, 110, 90},  {200, 200, 200}, {0, 0, 200},   {120, 120, 255},
+    {0, 160, 0},     {120, 255, 120}, {200, 0, 0},     {255, 160, 100}, {0, 170, 200},
+    {120, 240, 255}, {170, 0, 170},   {255, 130, 255}};
+
+cv::Vec3b FingerColour(int finger) { return kPalette[TipPart(finger)]; }
+
+DepthImage Downsample(const DepthImage& d, int n) {
+  DepthImage out(d.width / n, d.height / n, 0.0f);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      double sum = 0;
+      int count = 0;
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const float v = d.at(x * n + i, y * n + j);
+          if (v > 0) {
+            sum += v;
+            ++count;
+          }
+        }
+      // Keep a pixel only when most of its block is valid (avoid mixing edges with holes).
+      if (count * 2 > n * n) out.at(x, y) = static_cast<float>(sum / count);
+    }
+  return out;
+}
+
+cv::Mat RenderLabels(const DepthImage& depth, const LabelImage& labels, const Image<uint8_t>* classified,
+                     double near_m, double band_m) {
+  cv::Mat img(depth.height, depth.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const float d = depth.at(x, y);
+      if (!(d > 0)) continue;
+      const bool in = classified ? classified->at(x, y) != 0 : labels.at(x, y) != kPartBackground;
+      const double t = std::clamp((d - near_m) / band_m, 0.0, 1.0);
+      if (in) {
+        const double shade = 1.0 - 0.5 * t;
+        const cv::Vec3b c = kPalette[labels.at(x, y) < kNumParts ? labels.at(x, y) : 0];
+        img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uint8_t>(c[0] * shade), static_cast<uint8_t>(c[1] * shade),
+                                            static_cast<uint8_t>(c[2] * shade));
+      } else {
+        const uint8_t g = static_cast<uint8_t>(25 + 35 * (1.0 - std::clamp((d - near_m) / 1.0, 0.0, 1.0)));
+        img.at<cv::Vec3b>(y, x) = cv::Vec3b(g, g, g);
+      }
+    }
+  return img;
+}
+
+void DrawDetections(const HandDetections& det, cv::Mat* img) {
+  if (det.palm.found) {
+    const cv::Point p(static_cast<int>(det.palm.pixel.x()), static_cast<int>(det.palm.pixel.y()));
+    cv::drawMarker(*img, p, cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 12, 2);
+  }
+  for (int f = 0; f < kNumFingers; ++f) {
+    const PartDetection& t = det.fingertips[f];
+    if (!t.found) continue;
+    const cv::Point p(static_cast<int>(t.pixel.x()), static_cast<int>(t.pixel.y()));
+    const cv::Vec3b c = FingerColour(f);
+    cv::circle(*img, p, 6, cv::Scalar(255, 255, 255), 3);
+    cv::circle(*img, p, 6, cv::Scalar(c[0], c[1], c[2]), 2);
+  }
+}
+
+void Caption(const std::string& text, cv::Mat* img) {
+  cv::putText(*img, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 3);
+  cv::putText(*img, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1);
+}
+
+Status LoadInput(const ClassifyArgs& a, const std::string& input, DepthImage* depth, Camera* camera,
+                 LabelImage* labels, std::string* name) {
+  std::error_code ec;
+  *name = std::filesystem::path(input).filename().string();
+  if (std::filesystem::is_directory(input, ec)) {
+    SequenceReader r;
+    GH_RETURN_IF_ERROR(r.Open(input));
+    if (a.frame < 0 || a.frame >= r.frame_count())
+      return Status::Error(input + ": --frame " + std::to_string(a.frame) + " out of range");
+    GH_RETURN_IF_ERROR(r.ReadDepth(a.frame, depth));
+    *camera = r.info().depth_camera();
+    if (r.HasLabels()) GH_RETURN_IF_ERROR(r.ReadLabels(a.frame, labels));
+    *name += " #" + std::to_string(a.frame);
+  } else {
+    if (!(a.fx > 0)) return Status::Error(input + ": a depth PNG needs --fx (and --fy, --cx, --cy, --depth-unit)");
+    GH_RETURN_IF_ERROR(ReadDepthPng(input, a.depth_unit_m, depth));
+    camera->width = depth->width;
+    camera->height = depth->height;
+    camera->fx = a.fx;
+    camera->fy = a.fy > 0 ? a.fy : a.fx;
+    camera->cx = a.cx >= 0 ? a.cx : depth->width / 2.0;
+    camera->cy = a.cy >= 0 ? a.cy : depth->height / 2.0;
+    camera->depth_unit_m = a.depth_unit_m;
+  }
+  if (a.downsample > 1) {
+    *depth = Downsample(*depth, a.downsample);
+    const double n = a.downsample;
+    camera->width = depth->width;
+    camera->height = depth->height;
+    camera->fx /= n;
+    camera->fy /= n;
+    camera->cx = (camera->cx + 0.5) / n - 0.5;
+    camera->cy = (camera->cy + 0.5) / n - 0.5;
+    labels->data.clear();
+    labels->width = labels->height = 0;
+  }
+  return Status::Ok();
+}
+
+int RunClassify(const ClassifyArgs& a) {
+  const char* cmd = "classify";
+  if (a.inputs.empty()) return Fail(cmd, Status::Error("no input given"));
+  if (a.out.empty()) return Fail(cmd, Status::Error("--out PNG is required"));
+  if (a.downsample < 1 || a.downsample > 8) return Fail(cmd, Status::Error("--downsample must be in 1..8"));
+  if (a.columns < 1) return Fail(cmd, Status::Error("--columns must be >= 1"));
+  const std::string path = a.forest.empty() ? DefaultModelPath("forest.bin") : a.forest;
+  RandomForest forest;
+  Status st = RandomForest::Load(path, &forest);
+  if (!st.ok()) return Fail(cmd, st);
+
+  std::vector<cv::Mat> cells;
+  for (const std::string& input : a.inputs) {
+    DepthImage depth;
+    Camera camera;
+    LabelImage labels;
+    std::string name;
+    st = LoadInput(a, input, &depth, &camera, &labels, &name);
+    if (!st.ok()) return Fail(cmd, st);
+    HandRegion region;
+    const auto t0 = std::chrono::steady_clock::now();
+    st = FindHandRegion(depth, camera, HandRegionOptions(), &region);
+    if (!st.ok()) return Fail(cmd, st.WithContext(input));
+    PartMap map;
+    st = forest.Classify(depth, camera, region, ClassifyOptions(), &map);
+    if (!st.ok()) return Fail(cmd, st.WithContext(input));
+    const auto t1 = std::chrono::steady_clock::now();
+    HandDetections det;
+    st = DetectHandParts(depth, camera, map, FingertipDetectionOptions(), &det);
+    if (!st.ok()) return Fail(cmd, st.WithContext(input));
+    const auto t2 = std::chrono::steady_clock::now();
+    if (!a.quiet) {
+      std::array<int, kNumParts> count{};
+      for (size_t i = 0; i < map.labels.data.size(); ++i)
+        if (map.classified.data[i]) ++count[map.labels.data[i]];
+      std::printf("%s: %dx%d, %d region pixels, classify %.2f ms, detect %.2f ms, %d fingertips, palm %s\n",
+                  input.c_str(), depth.width, depth.height, region.num_pixels,
+                  std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                  std::chrono::duration<double, std::milli>(t2 - t1).count(), det.NumFingertips(),
+                  det.palm.found ? "found" : "not found");
+      std::printf("  parts:");
+      for (int p = 0; p < kNumParts; ++p)
+        if (count[p]) std::printf(" %s %.0f%%", PartNames()[p].c_str(), 100.0 * count[p] / std::max(1, region.num_pixels));
+      std::printf("\n");
+    }
+    cv::Mat predicted = RenderLabels(depth, map.labels, &map.classified, region.nearest_depth_m, 0.2);
+    DrawDetections(det, &predicted);
+    Caption(name + " forest", &predicted);
+    if (a.with_truth && !labels.empty()) {
+      cv::Mat truth = RenderLabels(depth, labels, &region.mask, region.nearest_depth_m, 0.2);
+      Caption(name + " truth", &truth);
+      cells.push_back(truth);
+    }
+    cells.push_back(predicted);
+  }
+  // Grid of cells, each resized to the first cell's size.
+  const cv::Size size = cells.front().size();
+  const int cols = std::min<int>(a.columns, static_cast<int>(cells.size()));
+  const int rows = (static_cast<int>(cells.size()) + cols - 1) / cols;
+  cv::Mat grid(rows * size.height, cols * size.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (size_t i = 0; i < cells.size(); ++i) {
+    cv::Mat c = cells[i];
+    if (c.size() != size) cv::resize(c, c, size, 0, 0, cv::INTER_NEAREST);
+    c.copyTo(grid(cv::Rect(static_cast<int>(i % cols) * size.width, static_cast<int>(i / cols) * size.height,
+                           size.width, size.height)));
+  }
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", grid, png)) return Fail(cmd, Status::Error(a.out + ": PNG encoding failed"));
+  st = WriteFileAtomically(a.out, std::string(png.begin(), png.end()));
+  if (!st.ok()) return Fail(cmd, st);
+  if (!a.quiet) std::printf("wrote %s\n", a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddClassifyCommand(CLI::App* app, int* exit_code) {
+  auto args = std::make_shared<ClassifyArgs>();
+  CLI::App* sub = app->add_subcommand("classify", "Hand-part map and fingertips of depth frames, as a picture");
+  sub->add_option("inputs", args->inputs, "Sequence folders or 16-bit depth PNGs")->required();
+  sub->add_option("--out", args->out, "PNG to write")->required();
+  sub->add_option("--forest", args->forest, "Forest file (default: models/forest.bin)");
+  sub->add_option("--frame", args->frame, "Frame of a sequence input")->capture_default_str();
+  sub->add_flag("--with-truth", args->with_truth, "Also draw the ground-truth labels of labelled sequences");
+  sub->add_option("--depth-unit", args->depth_unit_m, "Metres per depth unit of PNG inputs")->capture_default_str();
+  sub->add_option("--fx", args->fx, "Focal length (pixels) of PNG inputs");
+  sub->add_option("--fy", args->fy, "Focal length y (default fx)");
+  sub->add_option("--cx", args->cx, "Principal point x (default width/2)");
+  sub->add_option("--cy", args->cy, "Principal point y (default height/2)");
+  sub->add_option("--downsample", args->downsample, "Average NxN blocks first (e.g. 2: 640x480 -> 320x240)")
+      ->capture_default_str();
+  sub->add_option("--columns", args->columns, "Cells per row of the picture")->capture_default_str();
+  sub->add_flag("--quiet", args->quiet, "No output except errors");
+  sub->callback([args, exit_code]() { *exit_code = RunClassify(*args); });
+}
+
+}  // namespace gausshand::cli
