@@ -284,17 +284,31 @@ std::string FormatEvalTable(const EvalReport& report) {
 
 Status WriteErrorCurvePng(const std::string& path, const EvalReport& report, const std::string& label,
                           int width, int height) {
+  return WriteErrorCurvesPng(path, {&report}, {label}, width, height);
+}
+
+Status WriteErrorCurvesPng(const std::string& path, const std::vector<const EvalReport*>& reports,
+                           const std::vector<std::string>& labels, int width, int height) {
   if (width < 200 || height < 150 || width > 8192 || height > 8192)
     return Status::Error(path + ": plot size must be between 200x150 and 8192x8192");
-  if (report.thresholds_mm.empty()) return Status::Error(path + ": report has no thresholds");
+  if (reports.empty() || reports.size() != labels.size())
+    return Status::Error(path + ": need one label per report and at least one report");
+  double x_max = 0;
+  for (const EvalReport* report : reports) {
+    if (report == nullptr || report->thresholds_mm.empty())
+      return Status::Error(path + ": a report has no thresholds");
+    x_max = std::max(x_max, report->thresholds_mm.back());
+  }
   cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const int left = 70, right = 20, top = 40, bottom = 60;
   const int plot_w = width - left - right, plot_h = height - top - bottom;
-  const double x_max = report.thresholds_mm.back();
   auto px = [&](double mm) { return left + static_cast<int>(std::lround(mm / x_max * plot_w)); };
   auto py = [&](double fraction) { return top + static_cast<int>(std::lround((1.0 - fraction) * plot_h)); };
   const int font = cv::FONT_HERSHEY_SIMPLEX;
-  const cv::Scalar black(0, 0, 0), grid(225, 225, 225), curve(180, 90, 20);
+  const cv::Scalar black(0, 0, 0), grid(225, 225, 225);
+  // BGR: blue, orange, green, red, purple, brown (cycled).
+  const cv::Scalar palette[] = {{180, 90, 20}, {14, 127, 255}, {44, 160, 44},
+                                {40, 39, 214}, {189, 103, 148}, {75, 86, 140}};
 
   // Grid and ticks: x every 10 mm (or a tenth of the range), y every 0.1.
   const double x_step = x_max >= 50 ? 10.0 : x_max / 10.0;
@@ -338,38 +352,53 @@ Status WriteErrorCurvePng(const std::string& path, const EvalReport& report, con
     cv::putText(image, title, {width / 2 - ts.width / 2, 25}, font, 0.55, black, 1, cv::LINE_AA);
   }
 
-  // The curve: the exact fraction of frames within x, one sample per pixel column (from the
-  // per-frame errors), with markers at the report's thresholds.
-  std::vector<cv::Point> points;
-  const double denominator = std::max<size_t>(1, report.frame_fingertip_error_mm.size());
-  for (int column = 0; column <= plot_w; ++column) {
-    const double mm = x_max * column / plot_w;
-    int within = 0;
-    for (double e : report.frame_fingertip_error_mm) within += e <= mm ? 1 : 0;
-    points.push_back({left + column, py(within / denominator)});
+  // The curves: the exact fraction of frames within x, one sample per pixel column (from the
+  // per-frame errors), with markers at each report's thresholds.
+  std::vector<std::string> legends;
+  for (size_t r = 0; r < reports.size(); ++r) {
+    const EvalReport& report = *reports[r];
+    const cv::Scalar colour = palette[r % (sizeof(palette) / sizeof(palette[0]))];
+    std::vector<cv::Point> points;
+    const double denominator = std::max<size_t>(1, report.frame_fingertip_error_mm.size());
+    for (int column = 0; column <= plot_w; ++column) {
+      const double mm = x_max * column / plot_w;
+      int within = 0;
+      for (double e : report.frame_fingertip_error_mm) within += e <= mm ? 1 : 0;
+      points.push_back({left + column, py(within / denominator)});
+    }
+    cv::polylines(image, points, false, colour, 2, cv::LINE_AA);
+    for (size_t i = 0; i < report.thresholds_mm.size(); ++i)
+      cv::circle(image, {px(report.thresholds_mm[i]), py(report.fraction_below[i])}, 3, colour, cv::FILLED,
+                 cv::LINE_AA);
+    char legend[240];
+    if (std::isfinite(report.mean_fingertip_error_mm))
+      std::snprintf(legend, sizeof(legend), "%s (mean %.1f mm, %d/%d failed)", labels[r].c_str(),
+                    report.mean_fingertip_error_mm, report.failed_frames, report.frames);
+    else
+      std::snprintf(legend, sizeof(legend), "%s (%d/%d failed)", labels[r].c_str(), report.failed_frames,
+                    report.frames);
+    legends.push_back(legend);
   }
-  cv::polylines(image, points, false, curve, 2, cv::LINE_AA);
-  for (size_t i = 0; i < report.thresholds_mm.size(); ++i)
-    cv::circle(image, {px(report.thresholds_mm[i]), py(report.fraction_below[i])}, 3, curve, cv::FILLED,
-               cv::LINE_AA);
 
   // Legend, bottom right inside the plot.
-  char legend[200];
-  if (std::isfinite(report.mean_fingertip_error_mm))
-    std::snprintf(legend, sizeof(legend), "%s (mean %.1f mm, %d/%d failed)", label.c_str(),
-                  report.mean_fingertip_error_mm, report.failed_frames, report.frames);
-  else
-    std::snprintf(legend, sizeof(legend), "%s (%d/%d failed)", label.c_str(), report.failed_frames, report.frames);
-  int baseline = 0;
-  const cv::Size ls = cv::getTextSize(legend, font, 0.45, 1, &baseline);
-  const int box_w = ls.width + 45, box_h = ls.height + 16;
+  int baseline = 0, text_w = 0, text_h = 0;
+  for (const std::string& legend : legends) {
+    const cv::Size ls = cv::getTextSize(legend, font, 0.45, 1, &baseline);
+    text_w = std::max(text_w, ls.width);
+    text_h = std::max(text_h, ls.height);
+  }
+  const int row_h = text_h + 10;
+  const int box_w = std::min(plot_w - 20, text_w + 45), box_h = row_h * static_cast<int>(legends.size()) + 6;
   const cv::Point box0(left + plot_w - box_w - 10, top + plot_h - box_h - 10);
   cv::rectangle(image, box0, box0 + cv::Point(box_w, box_h), cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(image, box0, box0 + cv::Point(box_w, box_h), black, 1);
-  const int ly = box0.y + box_h / 2;
-  cv::line(image, {box0.x + 8, ly}, {box0.x + 33, ly}, curve, 2, cv::LINE_AA);
-  cv::circle(image, {box0.x + 20, ly}, 3, curve, cv::FILLED, cv::LINE_AA);
-  cv::putText(image, legend, {box0.x + 40, ly + ls.height / 2}, font, 0.45, black, 1, cv::LINE_AA);
+  for (size_t r = 0; r < legends.size(); ++r) {
+    const cv::Scalar colour = palette[r % (sizeof(palette) / sizeof(palette[0]))];
+    const int ly = box0.y + 3 + row_h * static_cast<int>(r) + row_h / 2;
+    cv::line(image, {box0.x + 8, ly}, {box0.x + 33, ly}, colour, 2, cv::LINE_AA);
+    cv::circle(image, {box0.x + 20, ly}, 3, colour, cv::FILLED, cv::LINE_AA);
+    cv::putText(image, legends[r], {box0.x + 40, ly + text_h / 2}, font, 0.45, black, 1, cv::LINE_AA);
+  }
 
   std::vector<uchar> buffer;
   if (!cv::imencode(".png", image, buffer)) return Status::Error(path + ": PNG encoding failed");

@@ -191,6 +191,11 @@ TEST(Evaluate, DegenerateReportsStillPlot) {
   EXPECT_FALSE(FormatEvalTable(report).empty());
   EXPECT_FALSE(WriteErrorCurvePng(tmp / "no_such_folder/x.png", report, "x").ok());
   EXPECT_FALSE(WriteErrorCurvePng(tmp / "tiny.png", report, "x", 10, 10).ok());
+  EvalReport perfect;
+  const auto gt = MakeGroundTruth(3);
+  ASSERT_TRUE(Evaluate(gt, PredictionsFrom(gt, Eigen::Vector3d::Zero()), EvalOptions(), &perfect).ok());
+  EXPECT_TRUE(WriteErrorCurvesPng(tmp / "two.png", {&report, &perfect}, {"failed", "perfect"}).ok());
+  EXPECT_FALSE(WriteErrorCurvesPng(tmp / "bad.png", {&report, &perfect}, {"one label"}).ok());
 }
 
 TEST(Evaluate, DuplicateFramesAreAnError) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -20,6 +21,8 @@ struct EvalCliOptions {
   std::string out;
   std::string plot;
   std::string label;
+  std::vector<std::string> compare;         // more poses.jsonl, extra curves in the plot
+  std::vector<std::string> compare_labels;  // their legend names
   bool any_handedness = false;
   bool quiet = false;
 };
@@ -41,14 +44,25 @@ Status LoadGroundTruth(const std::string& gt, std::vector<GroundTruthFrame>* fra
   return ReadGroundTruthJsonl(gt, frames);
 }
 
+std::string PosesPath(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return (std::filesystem::path(path) / "poses.jsonl").string();
+  return path;
+}
+
+std::string DefaultLabel(const std::string& poses_path) {
+  const std::string label = std::filesystem::path(poses_path).parent_path().filename().string();
+  return label.empty() || label == "." ? "gausshand" : label;
+}
+
 int RunEval(const EvalCliOptions& o) {
   std::vector<GroundTruthFrame> gt;
   Status s = LoadGroundTruth(o.gt, &gt);
   if (!s.ok()) return Fail("eval", s);
-  std::string pred_path = o.pred;
-  std::error_code ec;
-  if (std::filesystem::is_directory(pred_path, ec))
-    pred_path = (std::filesystem::path(pred_path) / "poses.jsonl").string();
+  const std::string pred_path = PosesPath(o.pred);
+  if (!o.compare_labels.empty() && o.compare_labels.size() != o.compare.size())
+    return Fail("eval", Status::Error("--compare-label: give one per --compare (" +
+                                      std::to_string(o.compare.size()) + ")"));
   std::vector<PoseRecord> predictions;
   s = ReadPosesJsonl(pred_path, &predictions);
   if (!s.ok()) return Fail("eval", s);
@@ -71,13 +85,25 @@ int RunEval(const EvalCliOptions& o) {
     if (!s.ok()) return Fail("eval", s);
     if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
   }
+  // Extra curves: the same ground truth against other predictions.
+  std::vector<EvalReport> others(o.compare.size());
+  std::vector<const EvalReport*> curves = {&report};
+  std::vector<std::string> labels = {o.label.empty() ? DefaultLabel(pred_path) : o.label};
+  for (size_t c = 0; c < o.compare.size(); ++c) {
+    const std::string path = PosesPath(o.compare[c]);
+    std::vector<PoseRecord> records;
+    s = ReadPosesJsonl(path, &records);
+    if (s.ok()) s = Evaluate(gt, records, options, &others[c]).WithContext(path);
+    if (!s.ok()) return Fail("eval", s);
+    curves.push_back(&others[c]);
+    labels.push_back(o.compare_labels.empty() ? DefaultLabel(path) : o.compare_labels[c]);
+    if (!o.quiet)
+      std::printf("compare %-20s fingertip mean %.2f mm, median %.2f mm, %d/%d failed  (%s)\n",
+                  labels.back().c_str(), others[c].mean_fingertip_error_mm,
+                  others[c].median_fingertip_error_mm, others[c].failed_frames, others[c].frames, path.c_str());
+  }
   if (!o.plot.empty()) {
-    std::string label = o.label;
-    if (label.empty()) {
-      label = std::filesystem::path(pred_path).parent_path().filename().string();
-      if (label.empty() || label == ".") label = "gausshand";
-    }
-    s = WriteErrorCurvePng(o.plot, report, label);
+    s = WriteErrorCurvesPng(o.plot, curves, labels);
     if (!s.ok()) return Fail("eval", s);
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
@@ -99,6 +125,10 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--plot", opts->plot, "Write the fraction-of-frames curve as a PNG");
   sub->add_option("--label", opts->label, "Name of the curve in the plot's legend (default: the "
                                           "predictions' folder name)");
+  sub->add_option("--compare", opts->compare,
+                  "More poses.jsonl to score against the same ground truth, drawn as extra curves "
+                  "(repeatable)");
+  sub->add_option("--compare-label", opts->compare_labels, "Legend name per --compare (repeatable)");
   sub->add_flag("--any-handedness", opts->any_handedness,
                 "Match predicted hands to ground-truth hands regardless of handedness");
   sub->add_flag("--quiet", opts->quiet, "Print only errors");

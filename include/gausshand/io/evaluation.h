@@ -92,5 +92,10 @@ std::string FormatEvalTable(const EvalReport& report);
 // `label` names the curve in the legend.
 Status WriteErrorCurvePng(const std::string& path, const EvalReport& report,
                           const std::string& label, int width = 640, int height = 480);
+// Several curves in one plot (e.g. two tracker configurations on the same sequence), one
+// label per report, in a fixed colour cycle.
+Status WriteErrorCurvesPng(const std::string& path, const std::vector<const EvalReport*>& reports,
+                           const std::vector<std::string>& labels, int width = 640,
+                           int height = 480);
 
 }  // namespace gausshand
