@@ -350,6 +350,8 @@ bool MotionOptions::IsValid(std::string* error) const {
     return fail("unknown motion '" + motion + "' (valid: " + list + ")");
   }
   if (!(fps > 0.0 && fps <= 1000.0)) return fail("fps must be in (0, 1000]");
+  if (!(gesture_hold_min_s > 0.0 && gesture_hold_max_s >= gesture_hold_min_s && gesture_hold_max_s <= 600.0))
+    return fail("gesture holds need 0 < min <= max <= 600 s");
   if (!centre_m.allFinite() || !(centre_m.z() > 0.15)) return fail("centre_m must be finite with z > 0.15 m");
   for (const Dofs& d : pose_bank)
     if (!d.allFinite()) return fail("pose bank holds a non-finite pose");
@@ -439,7 +441,8 @@ Status MotionGenerator::Create(const Skeleton& skeleton, const MotionOptions& op
       for (const std::string& name : StaticGestureNames()) {
         Dofs d;
         GH_RETURN_IF_ERROR(GestureDofs(skeleton, name, &d));
-        Key* k = add_key(d, rng.Uniform(1.0, 2.0), rng.Uniform(0.4, 0.6), name);
+        Key* k = add_key(d, rng.Uniform(options.gesture_hold_min_s, options.gesture_hold_max_s),
+                         rng.Uniform(0.4, 0.6), name);
         if (name == "thumbs_up")  // turn the hand so the thumb points up in the image
           k->rotation = Eigen::Vector3d(0, 0, skeleton.handedness() == Handedness::kRight ? -1.3 : 1.3);
       }

@@ -42,6 +42,9 @@ bool SynthOptions::IsValid(std::string* error) const {
   if (!scene.IsValid(&e)) return fail("scene: " + e);
   MotionOptions m;
   m.motion = motion;
+  m.fps = fps;
+  m.gesture_hold_min_s = gesture_hold_min_s;
+  m.gesture_hold_max_s = gesture_hold_max_s;
   if (!m.IsValid(&e)) return fail(e);
   return true;
 }
@@ -84,6 +87,8 @@ Status SynthesizeSequence(const SynthOptions& options,
   motion_options.motion = options.motion;
   motion_options.seed = options.seed;
   motion_options.fps = options.fps;
+  motion_options.gesture_hold_min_s = options.gesture_hold_min_s;
+  motion_options.gesture_hold_max_s = options.gesture_hold_max_s;
   scene_options.anchor_m = motion_options.centre_m + Eigen::Vector3d(0, -0.03, 0);
   scene_options.seed = options.seed;
   HandScene scene;

@@ -82,6 +82,36 @@ TEST(MotionTest, GesturesAreHeldInTurnWithNullTransitions) {
   EXPECT_GT(nulls, 100);
 }
 
+TEST(MotionTest, GestureHoldsFollowTheOptions) {
+  const Skeleton skeleton(DefaultRightHandDefinition());
+  MotionOptions o;
+  o.motion = "gestures";
+  o.gesture_hold_min_s = 3.0;
+  o.gesture_hold_max_s = 3.5;
+  MotionGenerator g;
+  ASSERT_TRUE(MotionGenerator::Create(skeleton, o, &g).ok());
+  std::string current;
+  int run = 0;
+  std::vector<int> runs;
+  for (int f = 0; f < 30 * 30; ++f) {
+    const std::string label = *g.Sample(f).gesture;
+    if (label == current) {
+      ++run;
+      continue;
+    }
+    if (!current.empty()) runs.push_back(run);
+    current = label;
+    run = 1;
+  }
+  ASSERT_GE(runs.size(), 5u);
+  for (int r : runs) {
+    EXPECT_GE(r, 89);
+    EXPECT_LE(r, 106);
+  }
+  o.gesture_hold_max_s = 1.0;
+  EXPECT_FALSE(MotionGenerator::Create(skeleton, o, &g).ok());
+}
+
 TEST(MotionTest, GesturePosesHaveTheirContacts) {
   for (double scale : {0.85, 1.0, 1.2}) {
     const Skeleton skeleton(ScaleDefinition(DefaultRightHandDefinition(), scale));

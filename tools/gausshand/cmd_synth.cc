@@ -32,6 +32,8 @@ struct SynthCliOptions {
   std::string forearm = "on";
   std::string clutter = "none";
   int cameras = 0;
+  double fps = 30.0;
+  std::string gesture_hold = "1,2";
   bool no_labels = false;
   std::string mesh;
   std::string pose_bank;
@@ -85,6 +87,17 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
   s->scene.forearm = o.forearm == "on";
   GH_RETURN_IF_ERROR(ParseClutter(o.clutter, &s->scene.clutter).WithContext("--clutter"));
   s->color_cameras = o.cameras;
+  s->fps = o.fps;
+  {
+    const size_t comma = o.gesture_hold.find(',');
+    try {
+      if (comma == std::string::npos) throw std::invalid_argument(o.gesture_hold);
+      s->gesture_hold_min_s = std::stod(o.gesture_hold.substr(0, comma));
+      s->gesture_hold_max_s = std::stod(o.gesture_hold.substr(comma + 1));
+    } catch (const std::exception&) {
+      return Status::Error("--gesture-hold: need MIN,MAX seconds, got '" + o.gesture_hold + "'");
+    }
+  }
   s->write_labels = !o.no_labels;
   s->mesh_path = o.mesh.empty() ? DefaultHandMeshPath(ModelsDir(), Handedness::kRight) : o.mesh;
   s->pose_bank_dir = o.pose_bank.empty()
@@ -199,6 +212,9 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--clutter", o->clutter, "none, wall, table, object, all, or a comma list")
       ->capture_default_str();
   sub->add_option("--cameras", o->cameras, "Colour cameras on a ring around the hand")->capture_default_str();
+  sub->add_option("--fps", o->fps, "Frames per second of the motion and sequence.json")->capture_default_str();
+  sub->add_option("--gesture-hold", o->gesture_hold, "gestures: hold duration range MIN,MAX seconds")
+      ->capture_default_str();
   sub->add_flag("--no-labels", o->no_labels, "Do not write labels/");
   sub->add_option("--mesh", o->mesh, "Right-hand skinned mesh (.glb); default the shipped WebXR hand");
   sub->add_option("--pose-bank", o->pose_bank, "Folder with animbank.pose and model_hand.json (motion poses)");

@@ -67,6 +67,9 @@ struct MotionOptions {
   // Middle of the palm (OpenXR palm joint); 3 cm below the image centre at 0.45 m, so that
   // palm and fingers are centred.
   Eigen::Vector3d centre_m = Eigen::Vector3d(0.0, 0.03, 0.45);
+  // `gestures`: each hold lasts uniformly between these (seconds).
+  double gesture_hold_min_s = 1.0;
+  double gesture_hold_max_s = 2.0;
   // Finger poses for `poses` (e.g. LoadAnimbankPoses); empty = the joint-coupled prior.
   std::vector<Dofs> pose_bank;
 

@@ -30,6 +30,8 @@ struct SynthOptions {
   SensorNoiseOptions noise;
   HandSceneOptions scene;             // handedness, scales, forearm, clutter
   int color_cameras = 0;              // colour cameras on a ring around the hand
+  double gesture_hold_min_s = 1.0;    // `gestures`: hold durations (seconds)
+  double gesture_hold_max_s = 2.0;
   bool write_labels = true;
   // Folder with animbank.pose and model_hand.json for `poses`; empty or missing = the
   // joint-coupled prior (SynthSummary::pose_source says which).
