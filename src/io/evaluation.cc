@@ -230,7 +230,7 @@ std::string EvalReportToJson(const EvalReport& report) {
   Json joints = Json::object();
   for (int k = 0; k < kNumJoints; ++k) joints[JointNames()[k]] = NumberOrNull(report.per_joint_error_mm[k]);
   j["per_joint_error_mm"] = std::move(joints);
-  return j.dump(2) + "\n";
+  return io_internal::Dump(j, 2) + "\n";
 }
 
 Status WriteEvalReport(const std::string& path, const EvalReport& report) {

@@ -119,7 +119,7 @@ Status FormatGroundTruthLine(const GroundTruthFrame& frame, std::string* line) {
     else
       j["gesture"] = *frame.gesture;
   }
-  *line = j.dump();
+  *line = io_internal::Dump(j);
   return Status::Ok();
 }
 

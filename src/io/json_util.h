@@ -124,6 +124,12 @@ Status ToVec3Array(const Json& v, const std::string& where, const std::string& f
   return Status::Ok();
 }
 
+// Serializes `j` (indent < 0: one line). Invalid UTF-8 in strings (e.g. a gesture name
+// from a caller) is replaced by U+FFFD instead of throwing.
+inline std::string Dump(const Json& j, int indent = -1) {
+  return j.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
+
 // Shortest text that reads back as the same double (JSON number).
 inline Json Number(double v) { return Json(v); }
 

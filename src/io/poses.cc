@@ -141,7 +141,7 @@ Status FormatPoseRecord(const PoseRecord& record, std::string* line) {
     timing[key] = ms;
   }
   j["timing_ms"] = std::move(timing);
-  *line = j.dump();
+  *line = io_internal::Dump(j);
   return Status::Ok();
 }
 
@@ -306,7 +306,7 @@ Status WriteTrackSummary(const std::string& path, const TrackSummary& summary) {
   j["fps"] = summary.fps;
   j["mean_ms_per_frame"] = summary.mean_ms_per_frame;
   j["median_ms_per_frame"] = summary.median_ms_per_frame;
-  return WriteFileAtomically(path, j.dump(2) + "\n");
+  return WriteFileAtomically(path, io_internal::Dump(j, 2) + "\n");
 }
 
 Status ReadTrackSummary(const std::string& path, TrackSummary* summary) {

@@ -283,13 +283,13 @@ Status FormatSequenceInfo(const SequenceInfo& info, std::string* json_text) {
   }
   j["cameras"] = std::move(cameras);
   j["handedness"] = info.handedness;
-  std::string text = j.dump(2) + "\n";
+  std::string text = io_internal::Dump(j, 2) + "\n";
   for (size_t i = 0; i < info.cameras.size(); ++i) {
     const Eigen::Matrix4d& m = info.cameras[i].world_from_camera.matrix();
     std::string rows = "[";
     for (int r = 0; r < 4; ++r)
       for (int col = 0; col < 4; ++col)
-        rows += Json(m(r, col)).dump() + (col < 3 ? ", " : (r < 3 ? ",  " : "]"));
+        rows += io_internal::Dump(Json(m(r, col))) + (col < 3 ? ", " : (r < 3 ? ",  " : "]"));
     const std::string key = "\"@world_from_camera_" + std::to_string(i) + "@\"";
     text.replace(text.find(key), key.size(), rows);
   }
