@@ -312,6 +312,44 @@ TEST(GroundTruth, WriterRejectsNonFinite) {
   EXPECT_FALSE(std::filesystem::exists(tmp / "gt.jsonl"));
 }
 
+TEST(WrapDepth, NaturalOrderCopyAndSymlink) {
+  TempFolder tmp;
+  std::filesystem::create_directories(tmp / "rec");
+  // Values 1000, 2000, 3000 units of 0.1 mm, named so that text order differs.
+  const std::pair<const char*, float> files[] = {{"10.png", 0.3f}, {"2.png", 0.2f}, {"1.png", 0.1f}};
+  for (const auto& [name, metres] : files)
+    ASSERT_TRUE(WriteDepthPng(tmp / (std::string("rec/") + name), DepthImage(8, 6, metres), 0.0001).ok());
+  WriteText(tmp / "rec/notes.txt", "ignored");
+  WrapDepthOptions options;
+  options.camera.width = 8;
+  options.camera.height = 6;
+  options.camera.depth_unit_m = 0.0001;
+  options.fps = 15;
+  for (bool symlink : {false, true}) {
+    options.symlink = symlink;
+    const std::string out = tmp / (symlink ? "linked" : "copied");
+    int n = 0;
+    Status s = WrapDepthFolder(tmp / "rec", options, out, &n);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(n, 3);
+    EXPECT_EQ(std::filesystem::is_symlink(out + "/depth/000000.png"), symlink);
+    SequenceReader reader;
+    s = reader.Open(out);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(reader.info().fps, 15.0);
+    EXPECT_EQ(reader.info().handedness, "unknown");
+    for (int i = 0; i < 3; ++i) {
+      DepthImage depth;
+      ASSERT_TRUE(reader.ReadDepth(i, &depth).ok());
+      EXPECT_NEAR(depth.at(4, 3), 0.1 * (i + 1), 1e-6) << i;
+    }
+  }
+  // An 8-bit PNG among the frames is named in the error.
+  ASSERT_TRUE(WriteLabelPng(tmp / "rec/5.png", LabelImage(8, 6, 1)).ok());
+  ExpectErrorMentions(WrapDepthFolder(tmp / "rec", options, tmp / "bad"), {"5.png", "8-bit"});
+  ExpectErrorMentions(WrapDepthFolder(tmp / "none", options, tmp / "bad"), {"none", "not found"});
+}
+
 // The SR305 recording in ../shared/data: 0.125 mm depth units, wrapped as a sequence.
 TEST(Sr305, WrapAndReadInMetres) {
   const std::string input = std::string(GAUSSHAND_SHARED_DATA_DIR) + "/depth/sr305-open-palm";
