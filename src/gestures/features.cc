@@ -35,6 +35,7 @@ std::vector<std::string> MakeFeatureNames() {
   }
   for (int f = 1; f < kNumFingers; ++f) n.push_back("tip_distance." + fingers[f]);
   for (int f = 1; f < kNumFingers; ++f) n.push_back("tip_distance_norm." + fingers[f]);
+  for (const auto& f : fingers) n.push_back("tip_to_palm_norm." + f);
   n.push_back("spread.thumb_index");
   n.push_back("spread.index_middle");
   n.push_back("spread.middle_ring");
@@ -188,6 +189,8 @@ Status ComputePoseFeatures(const HandJoints& joints, Handedness handedness,
     for (int a = 0; a < 3; ++a) v.push_back(f.direction_camera[k][a]);
   for (int k = 1; k < kNumFingers; ++k) v.push_back(f.tip_distance_m[k]);
   for (int k = 1; k < kNumFingers; ++k) v.push_back(f.tip_distance_m[k] / palm_length);
+  for (int k = 0; k < kNumFingers; ++k)
+    v.push_back((p[FingertipJoints()[k]] - p[kPalm]).norm() / palm_length);
   for (int k = 0; k + 1 < kNumFingers; ++k)
     v.push_back(AngleBetween(f.direction_palm[k], f.direction_palm[k + 1]));
   v.push_back(thumb_out);

@@ -50,10 +50,10 @@ TEST(EngineTest, StaticGestureEventsThroughCallbacks) {
   EXPECT_EQ(count(GestureEventType::kStart, "fist"), 1);
   EXPECT_EQ(count(GestureEventType::kEnd, "fist"), 1);
   EXPECT_EQ(count(GestureEventType::kStart, "point"), 0);
-  // The first start of "open" comes when 6 of 10 frames held it (y > 0.5): frame 5.
+  // The first start of "open" comes when 3 of 10 frames held it (y > 0.25): frame 2.
   for (const auto& e : events) {
     if (e.type == GestureEventType::kStart && e.name == "open") {
-      EXPECT_EQ(e.frame, 5);
+      EXPECT_EQ(e.frame, 2);
       break;
     }
   }

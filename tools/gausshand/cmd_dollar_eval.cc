@@ -63,8 +63,12 @@ Status PlotMatch(const std::string& path, const Stroke& raw, const Stroke& candi
   draw(candidate, cv::Rect(320, 50, 250, 250), cv::Scalar(200, 60, 0), lx, ly, 250 / span);
   cv::putText(img, "raw stroke (pixels)", cv::Point(20, 30), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, caption, cv::Point(320, 30), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  const size_t nl = caption.find('\n');
+  cv::putText(img, caption.substr(0, nl), cv::Point(320, 22), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (nl != std::string::npos)
+    cv::putText(img, caption.substr(nl + 1), cv::Point(320, 40), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   std::vector<uchar> png;
   if (!cv::imencode(".png", img, png)) return Status::Error(path + ": cannot encode PNG");
   return WriteFileAtomically(path, std::string(png.begin(), png.end()));
@@ -128,7 +132,8 @@ int RunDollarEval(const DollarEvalCliOptions& o) {
     }
     candidate = DollarRotateBy(candidate, best_angle);
     char caption[160];
-    std::snprintf(caption, sizeof(caption), "normalized: %s (blue) vs template '%s' (green) %.3f",
+    std::snprintf(caption, sizeof(caption),
+                  "normalized candidate (blue), matched template (green)\n%s -> '%s', score %.3f",
                   target->gesture.c_str(), r.name.c_str(), r.score);
     s = PlotMatch(o.plot, target->points, candidate, matched, caption);
     if (!s.ok()) return Fail("dollar-eval", s);

@@ -5,6 +5,7 @@
 // in the form of the source system's table. Poses: tracked (--pred) or, without --pred, the
 // ground-truth joints.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -39,6 +40,9 @@ struct GestureEvalCliOptions {
 
 struct Counts {
   int held = 0, positive = 0, raw = 0, false_positive = 0, instances = 0, instances_hit = 0;
+  // Frames of a hold after the integrator's start latency (the first floor(on * N) + 1
+  // frames of each hold, in which a causal filter of order N cannot be on yet).
+  int settled_held = 0, settled_positive = 0;
 };
 
 bool IsCount(const std::string& name) { return name.rfind("count_", 0) == 0; }
@@ -144,6 +148,8 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
     auto& counts = results[k];
     std::string previous_label;
     std::set<std::string> hit_in_instance;
+    int frames_in_hold = 0;
+    const int latency = static_cast<int>(std::floor(o.on * orders[k])) + 1;
     for (size_t i = 0; i < gt.size(); ++i) {
       std::vector<HandFrameInput> inputs;
       if (pred_path.empty()) {
@@ -155,6 +161,7 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
       if (inputs.size() > 1) inputs.resize(1);  // the first hand is the labelled one
       const GestureFrameOutput out = engine->ProcessFrame(static_cast<int>(i), i / 30.0, inputs);
       const std::string& label = labels[i];
+      frames_in_hold = label == previous_label ? frames_in_hold + 1 : 0;
       if (label != previous_label) {
         hit_in_instance.clear();
         if (!label.empty()) ++counts[label].instances;
@@ -167,6 +174,10 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
             ++c.held;
             c.positive += g.active ? 1 : 0;
             c.raw += g.detected ? 1 : 0;
+            if (frames_in_hold >= latency) {
+              ++c.settled_held;
+              c.settled_positive += g.active ? 1 : 0;
+            }
             if (g.active && !hit_in_instance.count(label)) {
               ++c.instances_hit;
               hit_in_instance.insert(label);
@@ -189,11 +200,13 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
   t << "poses: " << (pred_path.empty() ? "ground truth joints (" + gt_path + ")" : "tracked (" + pred_path + ")")
     << ", filter on " << o.on << " off " << o.off << "\n\n";
   t << "| gesture | frames held | raw rule |";
-  for (int n : orders) t << " N=" << n << " positive | N=" << n << " accuracy |";
+  for (int n : orders)
+    t << " N=" << n << " positive | N=" << n << " accuracy | N=" << n << " after latency |";
   t << "\n|---|---|---|";
-  for (size_t k = 0; k < orders.size(); ++k) t << "---|---|";
+  for (size_t k = 0; k < orders.size(); ++k) t << "---|---|---|";
   t << "\n";
-  std::vector<double> acc_sum(orders.size(), 0.0);
+  std::vector<double> acc_sum(orders.size(), 0.0), settled_sum(orders.size(), 0.0);
+  std::vector<int> settled_rows(orders.size(), 0);
   double raw_sum = 0.0;
   int rows = 0;
   char buf[128];
@@ -210,6 +223,15 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
       acc_sum[k] += acc;
       std::snprintf(buf, sizeof(buf), " %d | %.1f %% |", c.positive, 100.0 * acc);
       t << buf;
+      if (c.settled_held > 0) {
+        const double settled = static_cast<double>(c.settled_positive) / c.settled_held;
+        settled_sum[k] += settled;
+        ++settled_rows[k];
+        std::snprintf(buf, sizeof(buf), " %.1f %% (%d) |", 100.0 * settled, c.settled_held);
+        t << buf;
+      } else {
+        t << " n/a |";
+      }
     }
     t << "\n";
   }
@@ -218,6 +240,13 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
   for (size_t k = 0; k < orders.size(); ++k) {
     std::snprintf(buf, sizeof(buf), " | **%.1f %%** |", rows ? 100.0 * acc_sum[k] / rows : 0.0);
     t << buf;
+    if (settled_rows[k] > 0) {
+      std::snprintf(buf, sizeof(buf), " %.1f %% (%d rows) |", 100.0 * settled_sum[k] / settled_rows[k],
+                    settled_rows[k]);
+      t << buf;
+    } else {
+      t << " n/a |";
+    }
   }
   t << "\n\nHeld instances detected (a start during the hold) and false-positive frames (the "
        "gesture on while another gesture of the same family - named or count - is labelled):\n\n";

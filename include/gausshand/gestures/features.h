@@ -28,6 +28,8 @@
 //   direction_camera.f.{x,y,z}  the same unit vector in the camera frame (y < 0: up).
 // Thumb to fingertip distances (pinches), f in index..little:
 //   tip_distance.f (metres), tip_distance_norm.f (divided by the palm length).
+// Fingertip to palm joint distance / palm length, f in thumb..little: tip_to_palm_norm.f
+//   (small when the tip is buried in the palm, as in a fist).
 // Spread angles between adjacent finger directions (radians): spread.thumb_index,
 //   spread.index_middle, spread.middle_ring, spread.ring_little.
 // Thumb position: thumb.out_norm (thumb tip to index proximal joint / palm length),

@@ -17,8 +17,10 @@ namespace gausshand {
 
 struct SpottingFilterOptions {
   int order = 24;              // N, frames (>= 1)
-  double on_threshold = 0.5;   // start when y_t > on_threshold
-  double off_threshold = 0.3;  // end when y_t < off_threshold; 0 < off <= on < 1
+  // Defaults favour a short start latency (about on * N frames) over rejecting long
+  // spurious detections; docs/gestures.md measures both 0.5 / 0.3 and these.
+  double on_threshold = 0.25;   // start when y_t > on_threshold
+  double off_threshold = 0.15;  // end when y_t < off_threshold; 0 < off <= on < 1
 
   bool IsValid(std::string* error) const;
 };
