@@ -35,7 +35,8 @@ class NegativeEnergy : public ceres::FirstOrderFunction {
     *cost = -energy_->Evaluate(x, gradient ? &g : nullptr, nullptr);
     if (gradient) {
       g.segment<3>(3) = LeftJacobian(x.segment<3>(3)).transpose() * g.segment<3>(3);
-      Eigen::Map<Dofs>(gradient) = -g;
+      Eigen::Map<Dofs> out(gradient);
+      out = -g;
     }
     return true;
   }

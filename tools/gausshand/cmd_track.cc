@@ -78,49 +78,56 @@ Status PoseFromJoints(const Skeleton& skeleton, const std::array<Eigen::Vector3d
   return Status::Ok();
 }
 
-// Depth in grey (near bright), image Gaussians in green, model Gaussians in red (1 sigma),
-// the skeleton in yellow; 2x upscaled.
+// Depth in grey (near bright, hand pixels full, the rest dimmed), image Gaussians in
+// green, model Gaussians in red (1 sigma), the skeleton in yellow; cropped around the hand
+// (the whole frame when there is none) and upscaled 3x.
 Status WriteOverlay(const std::string& path, const Frame& frame, const Tracker& tracker,
-                    const TrackResult& result) {
-  const int w = frame.depth.width, h = frame.depth.height, k = 2;
+                    const TrackResult& result, bool draw_model = true) {
+  const int w = frame.depth.width, h = frame.depth.height, k = 3;
   const HandSegmentation& seg = tracker.last_segmentation();
+  int x0 = 0, y0 = 0, x1 = w, y1 = h;
+  if (seg.found) {
+    const int m = 30;
+    x0 = std::max(0, seg.x_begin - m);
+    y0 = std::max(0, seg.y_begin - m);
+    x1 = std::min(w, seg.x_end + m);
+    y1 = std::min(h, seg.y_end + m);
+  }
   const double znear = seg.found ? seg.near_depth_m : 0.3;
-  cv::Mat img(h, w, CV_8UC3);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
+  cv::Mat img(y1 - y0, x1 - x0, CV_8UC3);
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
       const float z = frame.depth.at(x, y);
       int v = z > 0 ? static_cast<int>(230 - (z - znear) * 600) : 0;
       v = std::clamp(v, 30, 230);
       if (z <= 0) v = 0;
       const bool hand = seg.found && seg.mask.at(x, y);
-      img.at<cv::Vec3b>(y, x) = hand ? cv::Vec3b(v, v, v) : cv::Vec3b(v / 3, v / 3, v / 2);
+      img.at<cv::Vec3b>(y - y0, x - x0) = hand ? cv::Vec3b(v, v, v) : cv::Vec3b(v / 3, v / 3, v / 2);
     }
   }
   cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
+  auto pt = [&](const Eigen::Vector2d& u) { return cv::Point2d(k * (u.x() + 0.5 - x0), k * (u.y() + 0.5 - y0)); };
   for (const ImageGaussian& g : tracker.last_image_gaussians().gaussians)
-    cv::circle(img, cv::Point2d(k * (g.mean_px.x() + 0.5), k * (g.mean_px.y() + 0.5)),
-               std::max(1, static_cast<int>(k * g.sigma_px)), cv::Scalar(60, 200, 60), 1, cv::LINE_AA);
-  if (!result.dofs.isZero(0)) {
+    cv::circle(img, pt(g.mean_px), std::max(1, static_cast<int>(k * g.sigma_px)), cv::Scalar(60, 200, 60), 1,
+               cv::LINE_AA);
+  if (draw_model && result.hand_found) {
     std::vector<Eigen::Vector2d> means;
     std::vector<double> sigmas;
     tracker.LastModelProjection(&means, &sigmas);
     for (size_t i = 0; i < means.size(); ++i)
-      cv::circle(img, cv::Point2d(k * (means[i].x() + 0.5), k * (means[i].y() + 0.5)),
-                 std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 1, cv::LINE_AA);
+      cv::circle(img, pt(means[i]), std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 2,
+                 cv::LINE_AA);
     const Camera& c = frame.depth_camera;
-    auto px = [&](int j) {
-      const Eigen::Vector3d p = c.world_from_camera.inverse() * result.joints.positions[j];
-      const Eigen::Vector2d u = c.Project(p);
-      return cv::Point2d(k * (u.x() + 0.5), k * (u.y() + 0.5));
-    };
+    auto px = [&](int j) { return pt(c.Project(c.world_from_camera.inverse() * result.joints.positions[j])); };
     for (int j = 2; j < kNumJoints; ++j) {
       const bool first = j == 2 || j == 6 || j == 11 || j == 16 || j == 21;
-      cv::line(img, px(first ? kWrist : j - 1), px(j), cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
+      cv::line(img, px(first ? kWrist : j - 1), px(j), cv::Scalar(0, 220, 255), 2, cv::LINE_AA);
     }
   }
   char text[160];
-  std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %s  %.2f ms", frame.index, result.confidence,
-                result.tracked ? "tracked" : "lost", result.timing_ms.total);
+  std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %s  %.2f ms  %d image Gaussians", frame.index,
+                result.confidence, result.tracked ? "tracked" : "lost", result.timing_ms.total,
+                result.num_image_gaussians);
   cv::putText(img, text, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
               cv::LINE_AA);
   std::vector<uchar> bytes;

@@ -56,8 +56,8 @@ struct EnergyOptions {
   // Replace the hard clamps min(x, D) of E_sim and E_cov by D (1 - exp(-x / D)): smooth,
   // and still rewarding more overlap where the hard clamp is flat (sharper optimum).
   bool soft_clamp = true;
-  double depth_radius_m = 0.04;      // r of the Wendland depth weight
-  double prune_sigmas = 3.5;         // skip pairs further apart than this
+  double depth_radius_m = 0.025;     // r of the Wendland depth weight
+  double prune_sigmas = 3.0;         // skip pairs further apart than this
   double part_label_weight = 0.5;    // lambda (only with part probabilities)
   double limit_weight = 1.0;         // w_lim, per radian^2
   double collision_weight = 0.05;    // w_col

@@ -23,7 +23,7 @@
 namespace gausshand {
 
 struct OptimizerOptions {
-  int max_evaluations = 40;         // energy+gradient evaluations per hypothesis
+  int max_evaluations = 30;         // energy+gradient evaluations per hypothesis
   double initial_motion_m = 0.004;  // RMS motion of the model means of the first step
   double max_motion_m = 0.02;       // largest RMS motion of one step
   double min_motion_m = 2e-5;       // stop when steps shrink below this

@@ -67,7 +67,7 @@ struct TrackerOptions {
   // After the fusion, try each finger's flexion DOFs (abduction kept) set to each proposal
   // (MCP/CMC flexion, -, PIP/MCP, DIP/IP, radians); keep any that raise the energy and
   // refine with `finger_reset_evaluations` evaluations. Recovers fingers stuck curled.
-  bool finger_resets = true;
+  bool finger_resets = false;  // off: on the synthetic benchmark it never fired (docs/tracking.md)
   std::vector<std::array<double, 4>> finger_proposals = {{0.1, 0.0, 0.1, 0.05}, {0.7, 0.0, 0.9, 0.5}};
   int finger_reset_evaluations = 12;
   // Confidence = clamp((E_sim - low) / (high - low), 0, 1) of the final pose.
