@@ -61,7 +61,7 @@ endfunction()
 
 # Modules, lowest first (DESIGN.md's table).
 set(GAUSSHAND_MODULE_DIRS core skeleton model image projection energy optimizer forest detection
-    tracker gestures synth io)
+    tracker fitting gestures synth io)
 foreach(m IN LISTS GAUSSHAND_MODULE_DIRS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})

@@ -17,7 +17,7 @@ function(gausshand_add_test name)
 endfunction()
 
 set(GAUSSHAND_TEST_DIRS core skeleton model image projection energy optimizer forest detection
-    tracker gestures synth io tools)
+    tracker fitting gestures synth io tools)
 foreach(m IN LISTS GAUSSHAND_TEST_DIRS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
     add_subdirectory(${m})

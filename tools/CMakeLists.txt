@@ -11,6 +11,7 @@ add_executable(gausshand_cli
   gausshand/gesture_cli_util.cc
   gausshand/cmd_eval.cc
   gausshand/cmd_export_gltf.cc
+  gausshand/cmd_fit_model.cc
   gausshand/cmd_info.cc
   gausshand/cmd_train_forest.cc
   gausshand/cmd_classify.cc

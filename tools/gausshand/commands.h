@@ -13,6 +13,7 @@ void AddDollarEvalCommand(CLI::App* app, int* exit_code);
 void AddTrainGesturesCommand(CLI::App* app, int* exit_code);
 void AddInfoCommand(CLI::App* app, int* exit_code);
 void AddExportGltfCommand(CLI::App* app, int* exit_code);
+void AddFitModelCommand(CLI::App* app, int* exit_code);
 void AddEvalCommand(CLI::App* app, int* exit_code);
 void AddWrapDepthCommand(CLI::App* app, int* exit_code);
 void AddTrainForestCommand(CLI::App* app, int* exit_code);

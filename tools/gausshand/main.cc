@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   gausshand::cli::AddTrainGesturesCommand(&app, &exit_code);
   gausshand::cli::AddInfoCommand(&app, &exit_code);
   gausshand::cli::AddExportGltfCommand(&app, &exit_code);
+  gausshand::cli::AddFitModelCommand(&app, &exit_code);
   gausshand::cli::AddEvalCommand(&app, &exit_code);
   gausshand::cli::AddWrapDepthCommand(&app, &exit_code);
   gausshand::cli::AddTrainForestCommand(&app, &exit_code);

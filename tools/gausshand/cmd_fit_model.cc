@@ -1,0 +1,184 @@
+// gausshand fit-model SEQ --out model.json [--model BASE] [--frames N] [--stride K]
+//   [--iterations K] [--init-pose-from-gt] [--compare TRUTH.json]
+// gausshand fit-model --proportions S,T,I,M,R,L --out model.json [--model BASE]
+// Fits a user-specific hand model (global scale, bone lengths, Gaussian sizes) to a short
+// depth sequence (docs/model_fitting.md), or writes the base model with given proportions.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "gausshand/fitting/model_fitting.h"
+#include "gausshand/io/sequence.h"
+#include "gausshand/model/hand_model.h"
+
+namespace gausshand::cli {
+namespace {
+
+struct FitModelFlags {
+  std::string sequence;
+  std::string out_path;
+  std::string model_path;
+  int max_frames = 16;
+  int stride = 2;
+  int iterations = 12;
+  bool init_from_gt = false;
+  std::string compare_path;
+  std::string proportions;
+  bool no_sizes = false;
+  bool quiet = false;
+};
+
+// "S,T,I,M,R,L" (scale and phalanx factors thumb..little, as gausshand synth's
+// --hand-scale / --finger-scale) -> a shape.
+Status ParseProportions(const std::string& text, HandShape* shape) {
+  std::stringstream ss(text);
+  std::string item;
+  std::vector<double> v;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(x))
+      return Status::Error("--proportions: \"" + item + "\" is not a number");
+    v.push_back(x);
+  }
+  if (v.size() != 1 && v.size() != 6)
+    return Status::Error("--proportions: need SCALE or SCALE,THUMB,INDEX,MIDDLE,RING,LITTLE");
+  HandShape s;
+  s.scale = v[0];
+  if (v.size() == 6) {
+    for (int i = 0; i < kNumLengthBones; ++i) {
+      const int bone = LengthBone(i);
+      const int group = SizeGroupOfBone(bone);
+      if (group > 0) s.length_factors[i] = v[group];  // phalanges of finger group-1
+    }
+    for (int g = 1; g < kNumSizeGroups; ++g) s.size_factors[g] = v[g];
+  }
+  std::string error;
+  if (!s.IsValid(&error)) return Status::Error("--proportions: " + error);
+  *shape = s;
+  return Status::Ok();
+}
+
+void PrintBones(const HandModel& initial, const HandModel& fitted, const HandModel* truth) {
+  std::printf("\nbone                  initial   fitted%s\n", truth ? "    truth  |error|" : "");
+  double worst = 0, sum = 0;
+  for (int i = 0; i < kNumLengthBones; ++i) {
+    const int b = LengthBone(i);
+    const double a = BoneLength(initial.skeleton, b) * 1e3, f = BoneLength(fitted.skeleton, b) * 1e3;
+    std::printf("%-20s %7.1f mm %6.1f mm", BoneNames()[b].c_str(), a, f);
+    if (truth) {
+      const double t = BoneLength(truth->skeleton, b) * 1e3;
+      std::printf(" %6.1f mm %5.2f mm", t, std::abs(f - t));
+      worst = std::max(worst, std::abs(f - t));
+      sum += std::abs(f - t);
+    }
+    std::printf("\n");
+  }
+  if (truth)
+    std::printf("bone length error: mean %.2f mm, max %.2f mm (%d bones)\n", sum / kNumLengthBones, worst,
+                kNumLengthBones);
+}
+
+int RunFitModel(const FitModelFlags& f) {
+  const char* cmd = "fit-model";
+  const std::string base_path = f.model_path.empty() ? DefaultModelPath("hand_sog.json") : f.model_path;
+  HandModel base;
+  Status s = LoadHandModel(base_path, &base);
+  if (!s.ok()) return Fail(cmd, s);
+
+  if (!f.proportions.empty()) {
+    HandShape shape;
+    s = ParseProportions(f.proportions, &shape);
+    if (!s.ok()) return Fail(cmd, s);
+    HandModel model = ApplyHandShape(base, shape);
+    model.name = base.name + "_proportions_" + f.proportions;
+    s = SaveHandModel(f.out_path, model);
+    if (!s.ok()) return Fail(cmd, s);
+    if (!f.quiet) std::printf("wrote %s: %s with proportions %s\n", f.out_path.c_str(), base_path.c_str(),
+                              f.proportions.c_str());
+    return 0;
+  }
+  if (f.sequence.empty()) return Fail(cmd, Status::Error("SEQ is required (or --proportions)"));
+  if (f.max_frames < 2 || f.stride < 1)
+    return Fail(cmd, Status::Error("--frames must be >= 2 and --stride >= 1"));
+
+  SequenceReader reader;
+  s = reader.Open(f.sequence);
+  if (!s.ok()) return Fail(cmd, s);
+  std::vector<Frame> frames;
+  for (int i = 0; i < reader.frame_count() && static_cast<int>(frames.size()) < f.max_frames; i += f.stride) {
+    Frame frame;
+    s = reader.ReadFrame(i, &frame);
+    if (!s.ok()) return Fail(cmd, s);
+    frames.push_back(std::move(frame));
+  }
+  Dofs initial_pose;
+  bool have_pose = false;
+  if (f.init_from_gt) {
+    std::vector<GroundTruthFrame> gt;
+    s = reader.ReadGroundTruth(&gt);
+    if (!s.ok()) return Fail(cmd, s);
+    if (gt.empty() || gt[0].hands.empty() || !gt[0].hands[0].has_dofs)
+      return Fail(cmd, Status::Error(f.sequence + "/groundtruth.jsonl: frame 0 has no hand with dofs"));
+    initial_pose = gt[0].hands[0].dofs;
+    have_pose = true;
+  }
+  HandModel truth;
+  if (!f.compare_path.empty()) {
+    s = LoadHandModel(f.compare_path, &truth);
+    if (!s.ok()) return Fail(cmd, s);
+  }
+  FitOptions options;
+  options.iterations = f.iterations;
+  options.fit_sizes = !f.no_sizes;
+  FitSummary summary;
+  s = FitHandModel(frames, base, have_pose ? &initial_pose : nullptr, options, &summary);
+  if (!s.ok()) return Fail(cmd, s.WithContext(f.sequence));
+  s = SaveHandModel(f.out_path, summary.model);
+  if (!s.ok()) return Fail(cmd, s);
+  if (!f.quiet) {
+    std::printf("fitted %s to %zu frames of %s in %.1f s (%d energy evaluations): %s\n", base_path.c_str(),
+                frames.size(), f.sequence.c_str(), summary.seconds, summary.energy_evaluations,
+                summary.message.c_str());
+    std::printf("objective %.6g -> %.6g; scale %.4f\n", summary.initial_objective, summary.final_objective,
+                summary.shape.scale);
+    for (size_t i = 0; i < summary.iterations.size(); ++i)
+      std::printf("  iteration %zu: objective %.6g, step %.4f, scale %.4f\n", i + 1,
+                  summary.iterations[i].objective, summary.iterations[i].step, summary.iterations[i].scale);
+    std::printf("size factors (palm, thumb..little):");
+    for (double g : summary.shape.size_factors) std::printf(" %.3f", g);
+    std::printf("\n");
+    PrintBones(base, summary.model, f.compare_path.empty() ? nullptr : &truth);
+    std::printf("wrote %s\n", f.out_path.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddFitModelCommand(CLI::App* app, int* exit_code) {
+  auto flags = std::make_shared<FitModelFlags>();
+  CLI::App* sub = app->add_subcommand(
+      "fit-model", "Fit a user-specific hand model (scale, bone lengths, Gaussian sizes) to a depth sequence");
+  sub->add_option("sequence", flags->sequence, "sequence folder of one user's hand (open hand and a few poses)");
+  sub->add_option("--out", flags->out_path, "fitted model JSON")->required();
+  sub->add_option("--model", flags->model_path, "starting model (default: models/hand_sog.json)");
+  sub->add_option("--frames", flags->max_frames, "use at most N frames (default 16)");
+  sub->add_option("--stride", flags->stride, "use every K-th frame (default 2)");
+  sub->add_option("--iterations", flags->iterations, "shape steps (default 12)");
+  sub->add_flag("--init-pose-from-gt", flags->init_from_gt,
+                "start the tracker at frame 0 from groundtruth.jsonl (else it starts by itself)");
+  sub->add_flag("--no-sizes", flags->no_sizes, "keep the Gaussian sizes (fit scale and lengths only)");
+  sub->add_option("--compare", flags->compare_path, "a model with the true proportions: print bone errors");
+  sub->add_option("--proportions", flags->proportions,
+                  "no fitting: write the model with SCALE[,THUMB,INDEX,MIDDLE,RING,LITTLE] proportions "
+                  "(as gausshand synth --hand-scale/--finger-scale)");
+  sub->add_flag("--quiet", flags->quiet, "print nothing on success");
+  sub->callback([flags, exit_code] { *exit_code = RunFitModel(*flags); });
+}
+
+}  // namespace gausshand::cli
