@@ -278,6 +278,28 @@ Status DetectHandParts(const DepthImage& depth, const Camera& camera, const Part
     tip.found = true;
     Finish(camera, &tip);
   }
+
+  // Move the palm estimate from the palm part's mode towards the fingers, in the palm plane.
+  if (detections->palm.found && options.palm_towards_fingers_m > 0) {
+    Eigen::Vector3d towards = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (const PartDetection& b : detections->finger_bases)
+      if (b.found) {
+        towards += b.position_m;
+        ++count;
+      }
+    Eigen::Vector3d dir = Eigen::Vector3d::Zero();
+    if (count > 0)
+      dir = towards / count - detections->palm.position_m;
+    else if (detections->forearm.found)
+      dir = detections->palm.position_m - detections->forearm.position_m;
+    const Eigen::Vector3d& n = detections->palm_normal;
+    dir -= dir.dot(n) * n;
+    if (dir.norm() > 1e-3) {
+      detections->palm.position_m += options.palm_towards_fingers_m * dir.normalized();
+      Finish(camera, &detections->palm);
+    }
+  }
   return Status::Ok();
 }
 

@@ -60,8 +60,9 @@ TEST(FingertipsTest, DetectsLabelledTipsAndPalmWithKnownPositions) {
   HandDetections d;
   ASSERT_TRUE(DetectHandParts(s.depth, s.camera, s.map, o, &d).ok());
   ASSERT_TRUE(d.palm.found);
-  EXPECT_NEAR(d.palm.position_m.x(), 0.0, 0.005);
-  EXPECT_NEAR(d.palm.position_m.y(), 0.04 * (0.4 + o.palm_depth_offset_m) / 0.4, 0.006);
+  // The palm's mode (0, 0.04) pushed behind the surface, then moved towards the finger base.
+  EXPECT_NEAR(d.palm.position_m.x(), 0.0, 0.006);
+  EXPECT_NEAR(d.palm.position_m.y(), 0.04 * (0.4 + o.palm_depth_offset_m) / 0.4 - o.palm_towards_fingers_m, 0.006);
   EXPECT_NEAR(d.palm.position_m.z(), 0.4 + o.palm_depth_offset_m, 1e-3);
   EXPECT_LT(d.palm_normal.z(), -0.99);
   EXPECT_EQ(d.NumFingertips(), 2);

@@ -28,11 +28,11 @@ struct FingertipDetectionOptions {
   double tip_bandwidth_m = 0.012;
   double palm_bandwidth_m = 0.03;
   int max_iterations = 20;
-  int max_seeds = 24;  // mean-shift starting points per part
+  int max_seeds = 12;  // mean-shift starting points per part
   // Pixels whose probability of the part is below this do not vote for it.
   double min_probability = 0.25;
-  // Use every pixel_stride-th pixel in x and y.
-  int pixel_stride = 1;
+  // Use every pixel_stride-th pixel in x and y (2: a quarter of the cost, same modes).
+  int pixel_stride = 2;
   // Probability mass (m^2 of surface) that gives confidence 1, for tips and the palm.
   double full_tip_mass_m2 = 3.0e-4;
   double full_palm_mass_m2 = 3.0e-3;
@@ -43,7 +43,11 @@ struct FingertipDetectionOptions {
   // Distances from the visible surface to the joint inside, along the viewing ray.
   double tip_depth_offset_m = 0.007;
   double base_depth_offset_m = 0.008;
-  double palm_depth_offset_m = 0.012;
+  double palm_depth_offset_m = 0.02;
+  // The palm part's mode lies towards the wrist from the OpenXR palm joint (the part also
+  // covers the heel of the hand): the estimate is moved this far towards the fingers
+  // (direction: palm mode -> mean of the detected finger bases, else forearm -> palm).
+  double palm_towards_fingers_m = 0.02;
 
   bool IsValid(std::string* error) const;
 };
