@@ -17,12 +17,16 @@ function(gausshand_add_test name)
 endfunction()
 
 set(GAUSSHAND_TEST_DIRS core skeleton model image projection energy optimizer forest detection
-    tracker fitting gestures synth io tools)
+    tracker fitting gestures synth io tools reliability)
 foreach(m IN LISTS GAUSSHAND_TEST_DIRS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
     add_subdirectory(${m})
   endif()
 endforeach()
+
+if(GAUSSHAND_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 if(GAUSSHAND_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
   add_subdirectory(benchmarks)

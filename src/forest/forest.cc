@@ -68,7 +68,7 @@ Status RandomForest::Validate() const {
                                std::to_string(num_leaves) + ")");
         continue;
       }
-      if (n.left <= i || n.left + 1 >= num_nodes)
+      if (n.left <= i || n.left >= num_nodes - 1)
         return Status::Error(node + ": child index " + std::to_string(n.left) + " out of range (" +
                              std::to_string(i) + ", " + std::to_string(num_nodes - 1) + ")");
       if (!std::isfinite(n.threshold_m)) return Status::Error(node + ": threshold is not finite");

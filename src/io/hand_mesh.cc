@@ -140,6 +140,28 @@ bool ImageLoaderStub(tinygltf::Image*, const int, std::string*, std::string*, in
   return true;  // textures are not needed
 }
 
+// tinygltf converts the JSON to its own Value type recursively, so a hostile file nested a
+// hundred thousand levels deep overflows the stack; glTF itself needs fewer than 20 levels.
+bool JsonNestingWithin(const char* data, size_t size, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < size; ++i) {
+    const char c = data[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return false;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return true;
+}
+constexpr int kMaxJsonNesting = 64;
+
 }  // namespace
 
 std::string DefaultHandMeshPath(const std::string& models_dir, Handedness handedness) {
@@ -164,11 +186,18 @@ Status LoadHandMesh(const std::string& path, HandMesh* mesh) {
     std::memcpy(&total, bytes.data() + 8, 4);
     if (total > bytes.size()) return fail("truncated glb (header says " + std::to_string(total) +
                                           " bytes, file has " + std::to_string(bytes.size()) + ")");
+    uint32_t json_bytes = 0;
+    std::memcpy(&json_bytes, bytes.data() + 12, 4);
+    if (!JsonNestingWithin(bytes.data() + 20, std::min<size_t>(json_bytes, bytes.size() - 20),
+                           kMaxJsonNesting))
+      return fail("JSON nested deeper than " + std::to_string(kMaxJsonNesting) + " levels");
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(bytes.data()),
                                      static_cast<unsigned int>(bytes.size()), "");
   } else if (!bytes.empty() && bytes.find('{') != std::string::npos &&
              bytes.find_first_not_of(" \t\r\n") == bytes.find('{')) {
+    if (!JsonNestingWithin(bytes.data(), bytes.size(), kMaxJsonNesting))
+      return fail("JSON nested deeper than " + std::to_string(kMaxJsonNesting) + " levels");
     const size_t slash = path.find_last_of('/');
     const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
     ok = loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(),
