@@ -15,6 +15,7 @@ add_executable(gausshand_cli
   gausshand/cmd_info.cc
   gausshand/cmd_train_forest.cc
   gausshand/cmd_classify.cc
+  gausshand/cmd_eval_guidance.cc
   gausshand/cmd_synth.cc
   gausshand/cmd_track.cc
   gausshand/cmd_wrap_depth.cc

@@ -18,6 +18,7 @@ void AddEvalCommand(CLI::App* app, int* exit_code);
 void AddWrapDepthCommand(CLI::App* app, int* exit_code);
 void AddTrainForestCommand(CLI::App* app, int* exit_code);
 void AddClassifyCommand(CLI::App* app, int* exit_code);
+void AddEvalGuidanceCommand(CLI::App* app, int* exit_code);
 void AddSynthCommand(CLI::App* app, int* exit_code);
 void AddTrackCommand(CLI::App* app, int* exit_code);
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   gausshand::cli::AddWrapDepthCommand(&app, &exit_code);
   gausshand::cli::AddTrainForestCommand(&app, &exit_code);
   gausshand::cli::AddClassifyCommand(&app, &exit_code);
+  gausshand::cli::AddEvalGuidanceCommand(&app, &exit_code);
   gausshand::cli::AddSynthCommand(&app, &exit_code);
   gausshand::cli::AddTrackCommand(&app, &exit_code);
   try {
