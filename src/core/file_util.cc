@@ -25,7 +25,8 @@ Status ReadFile(const std::string& path, std::string* content) {
   return Status::Ok();
 }
 
-Status WriteFileAtomically(const std::string& path, const std::string& content) {
+Status WriteFileAtomically(const std::string& path, const std::string& content,
+                           Durability durability) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return Status::Error(path + ": cannot create: " + std::strerror(errno));
@@ -41,7 +42,7 @@ Status WriteFileAtomically(const std::string& path, const std::string& content) 
     }
     written += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if ((durability == Durability::kFsync && ::fsync(fd) != 0) || ::close(fd) != 0) {
     ::unlink(tmp.c_str());
     return Status::Error(path + ": cannot flush to disk");
   }

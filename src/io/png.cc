@@ -100,7 +100,7 @@ Status EncodeAndWrite(const std::string& path, const cv::Mat& mat) {
   } catch (const cv::Exception& e) {
     return Status::Error(path + ": PNG encoding failed: " + e.what());
   }
-  return WriteFileAtomically(path, std::string(buffer.begin(), buffer.end()));
+  return WriteFileAtomically(path, std::string(buffer.begin(), buffer.end()), Durability::kNoFsync);
 }
 
 }  // namespace
@@ -153,7 +153,7 @@ Status WriteDepthPng(const std::string& path, const DepthImage& depth, double de
   std::string bytes;
   Status s = EncodeDepthPng(depth, depth_unit_m, &bytes);
   if (!s.ok()) return s.WithContext(path);
-  return WriteFileAtomically(path, bytes);
+  return WriteFileAtomically(path, bytes, Durability::kNoFsync);
 }
 
 Status ReadLabelPng(const std::string& path, LabelImage* labels, int expected_width,

@@ -12,9 +12,16 @@ namespace gausshand {
 // Reads the whole file at `path` into `*content` (binary). Error names the file.
 Status ReadFile(const std::string& path, std::string* content);
 
-// Writes `content` to `path` atomically: to `path.tmp.<pid>` first, fsync, then rename.
-// On failure the temporary is removed and any existing `path` is untouched.
-Status WriteFileAtomically(const std::string& path, const std::string& content);
+// Whether an atomic write also waits for the data to reach the disk (fsync). Without it the
+// write is still atomic for readers and against a crash of the process (rename), but not
+// against power loss; per-frame images of a sequence use it, since fsync per file
+// dominates the cost of writing tens of thousands of frames.
+enum class Durability { kFsync, kNoFsync };
+
+// Writes `content` to `path` atomically: to `path.tmp.<pid>` first, fsync (by default),
+// then rename. On failure the temporary is removed and any existing `path` is untouched.
+Status WriteFileAtomically(const std::string& path, const std::string& content,
+                           Durability durability = Durability::kFsync);
 
 // Creates `path` and its parents if missing; error when it exists and is not a folder.
 Status CreateDirectories(const std::string& path);
