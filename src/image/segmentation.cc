@@ -25,7 +25,7 @@ bool SegmentationOptions::IsValid(std::string* error) const {
 
 Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
                               const SegmentationOptions& options, const WristHint* wrist_hint,
-                              HandSegmentation* out) {
+                              HandSegmentation* out, const PixelWindow* window) {
   GH_CHECK(out != nullptr, "segmentation output is null");
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
@@ -48,8 +48,17 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   component_min_.clear();
   component_centroid_.clear();
   stack_.reserve(n);
-  // Connected components of valid depth (4-neighbours, depth jump below jump_m).
-  for (int start = 0; start < n; ++start) {
+  // Connected components of valid depth (4-neighbours, depth jump below jump_m), inside
+  // the search window.
+  int wx0 = 0, wy0 = 0, wx1 = w, wy1 = h;
+  if (window != nullptr) {
+    wx0 = std::clamp(window->x_begin, 0, w);
+    wy0 = std::clamp(window->y_begin, 0, h);
+    wx1 = std::clamp(window->x_end, wx0, w);
+    wy1 = std::clamp(window->y_end, wy0, h);
+  }
+  for (int start_y = wy0; start_y < wy1; ++start_y)
+  for (int start = start_y * w + wx0; start < start_y * w + wx1; ++start) {
     const float z0 = depth.data[start];
     if (labels_[start] != -1 || !(z0 >= zlo && z0 <= zhi)) continue;
     const int label = static_cast<int>(component_size_.size());
@@ -69,8 +78,8 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
       sx += x;
       sy += y;
       sz += zp;
-      const int nbr[4] = {x > 0 ? p - 1 : -1, x + 1 < w ? p + 1 : -1, y > 0 ? p - w : -1,
-                          y + 1 < h ? p + w : -1};
+      const int nbr[4] = {x > wx0 ? p - 1 : -1, x + 1 < wx1 ? p + 1 : -1, y > wy0 ? p - w : -1,
+                          y + 1 < wy1 ? p + w : -1};
       for (int q : nbr) {
         if (q < 0 || labels_[q] != -1) continue;
         const float zq = depth.data[q];
@@ -99,6 +108,9 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
       best = c;
       best_near = near;
     }
+  }
+  if (best < 0 && window != nullptr) {
+    return Segment(depth, camera, options, wrist_hint, out, nullptr);  // retry on the whole frame
   }
   if (best < 0) {
     out->message = "no blob of at least " + std::to_string(options.min_blob_pixels) +

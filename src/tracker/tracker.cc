@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "gausshand/core/rotation.h"
+#include "gausshand/projection/projection.h"
 
 namespace gausshand {
 namespace {
@@ -46,6 +47,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(lost_confidence >= 0 && lost_confidence <= 1)) return fail("lost_confidence must be in [0, 1]");
   if (max_lost_frames < 0) return fail("max_lost_frames must be >= 0");
   if (max_optimized_hypotheses < 1) return fail("max_optimized_hypotheses must be >= 1");
+  if (!(search_window_margin_px >= 0)) return fail("search_window_margin_px must be >= 0");
   if (finger_reset_evaluations < 1) return fail("finger_reset_evaluations must be >= 1");
   for (const auto& p : finger_proposals)
     for (double v : p)
@@ -172,15 +174,46 @@ TrackResult Tracker::Impl::Track(const Frame& frame, const TrackingGuidance& gui
   // 1. Segmentation.
   auto t = std::chrono::steady_clock::now();
   WristHint hint;
+  PixelWindow window;
+  bool use_window = false;
   const bool use_hint = has_pose && options.wrist_hint_from_pose;
-  if (use_hint) {
+  if (has_pose) {
     PoseKinematics kin;
     skeleton.Compute(predicted, &kin);
     hint.wrist_m = kin.world_from_bone[0].translation();
     hint.direction = (kin.world_from_bone[9].translation() - hint.wrist_m).normalized();
+    if (options.search_window_margin_px > 0) {
+      // The predicted joints' image box, widened by the margin.
+      const HandJoints joints = ComputeJoints(skeleton, kin, model.joint_radii);
+      const Camera& c = frame.depth_camera;
+      const Eigen::Isometry3d camera_from_world = c.world_from_camera.inverse();
+      double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+      use_window = true;
+      for (const Eigen::Vector3d& p : joints.positions) {
+        const Eigen::Vector3d q = camera_from_world * p;
+        if (q.z() < kMinProjectionDepthM) {
+          use_window = false;
+          break;
+        }
+        const Eigen::Vector2d u = c.Project(q);
+        x0 = std::min(x0, u.x());
+        y0 = std::min(y0, u.y());
+        x1 = std::max(x1, u.x());
+        y1 = std::max(y1, u.y());
+      }
+      const double m = options.search_window_margin_px;
+      if (use_window && x1 - x0 < 4.0 * c.width && y1 - y0 < 4.0 * c.height) {
+        window.x_begin = static_cast<int>(std::floor(x0 - m));
+        window.y_begin = static_cast<int>(std::floor(y0 - m));
+        window.x_end = static_cast<int>(std::ceil(x1 + m));
+        window.y_end = static_cast<int>(std::ceil(y1 + m));
+      } else {
+        use_window = false;
+      }
+    }
   }
   r.status = segmenter.Segment(frame.depth, frame.depth_camera, options.segmentation,
-                               use_hint ? &hint : nullptr, &segmentation);
+                               use_hint ? &hint : nullptr, &segmentation, use_window ? &window : nullptr);
   r.timing_ms.segmentation = MsSince(t);
   if (!r.status.ok()) {
     r.message = r.status.message();

@@ -83,3 +83,28 @@ TEST(Segmentation, NoHandAndBadInput) {
 
 }  // namespace
 }  // namespace gausshand
+
+namespace gausshand {
+namespace {
+
+TEST(Segmentation, SearchWindowGivesTheSameHandAndFallsBack) {
+  Camera c;
+  DepthImage d(c.width, c.height, 0.0f);  // no background: only the hand disc
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x)
+      if ((x - 160) * (x - 160) + (y - 90) * (y - 90) < 30 * 30) d.at(x, y) = 0.45f;
+  HandSegmentation full, windowed, elsewhere;
+  HandSegmenter segmenter;
+  ASSERT_TRUE(segmenter.Segment(d, c, SegmentationOptions(), nullptr, &full).ok());
+  PixelWindow around{110, 40, 210, 140};
+  ASSERT_TRUE(segmenter.Segment(d, c, SegmentationOptions(), nullptr, &windowed, &around).ok());
+  ASSERT_TRUE(windowed.found);
+  EXPECT_EQ(windowed.mask.data, full.mask.data);
+  PixelWindow empty_corner{0, 200, 40, 240};  // no data there: falls back to the whole frame
+  ASSERT_TRUE(segmenter.Segment(d, c, SegmentationOptions(), nullptr, &elsewhere, &empty_corner).ok());
+  ASSERT_TRUE(elsewhere.found);
+  EXPECT_EQ(elsewhere.mask.data, full.mask.data);
+}
+
+}  // namespace
+}  // namespace gausshand

@@ -52,6 +52,12 @@ struct WristHint {
   Eigen::Vector3d direction = Eigen::Vector3d(0, -1, 0);     // unit, wrist -> fingers
 };
 
+// A pixel rectangle [begin, end) to search for the hand in (e.g. around the predicted
+// hand); pixels outside it are ignored.
+struct PixelWindow {
+  int x_begin = 0, y_begin = 0, x_end = 0, y_end = 0;
+};
+
 struct HandSegmentation {
   bool found = false;
   std::string message;        // why nothing was found (when !found)
@@ -71,8 +77,11 @@ class HandSegmenter {
   // Segments `depth` (metres, 0 = invalid) seen by `camera`. `wrist_hint` may be null.
   // Errors only for bad input (size mismatch with the camera, invalid options); "no hand"
   // is not an error: out->found is false and out->message says why.
+  // With a `window`, only pixels inside it are considered; when no blob is found there the
+  // whole frame is searched.
   Status Segment(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
-                 const WristHint* wrist_hint, HandSegmentation* out);
+                 const WristHint* wrist_hint, HandSegmentation* out,
+                 const PixelWindow* window = nullptr);
 
  private:
   std::vector<int> labels_;

@@ -60,6 +60,9 @@ struct TrackerOptions {
   bool constant_velocity_hypothesis = true;
   // Cut the forearm at the predicted wrist (when a pose exists; else the blob's axis).
   bool wrist_hint_from_pose = true;
+  // With a pose, segment only inside the predicted joints' image box widened by this margin
+  // (pixels; 0 = the whole frame). The whole frame is searched when the window has no blob.
+  double search_window_margin_px = 40.0;
   // Late fusion: all hypotheses are scored at their start; the best
   // `max_optimized_hypotheses` by starting energy are optimized (each with
   // optimizer.max_evaluations), the best final energy wins.
