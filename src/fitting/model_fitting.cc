@@ -227,7 +227,7 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
       const double fx = px.x() - x0, fy = px.y() - y0;
       const double front = m.z() - radius[i];
       if (!pf.mask.Contains(x0, y0) || !pf.mask.Contains(x0 + 1, y0 + 1)) {
-        e = o.robust_scale_m;  // off the image
+        e = 0;  // off the image: no evidence either way (a penalty would shrink the hand)
       } else {
         double dist = 0, depth = 0, wsum = 0;
         for (int k = 0; k < 4; ++k) {
