@@ -42,6 +42,7 @@ struct EvalGuidanceArgs {
   uint64_t seed = 1;
   int max_frames = -1;
   std::string modes = "both";
+  int stride = 2;  // forest classification stride of the guidance
   bool quiet = false;
 };
 
@@ -88,6 +89,8 @@ TrackResult Step(Tracker* tracker, DetectionGuide* guide, const Frame& frame) {
 
 int RunEvalGuidance(const EvalGuidanceArgs& a) {
   const char* cmd = "eval-guidance";
+  DetectionGuideOptions guide_options;
+  guide_options.classify.stride = a.stride;
   if (a.sequences.empty()) return Fail(cmd, Status::Error("no sequence given"));
   if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
     return Fail(cmd, Status::Error("--modes must be both, guided or unguided"));
@@ -137,7 +140,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
       if (!st.ok()) return Fail(cmd, st);
       std::unique_ptr<DetectionGuide> guide;
       if (guided) {
-        st = DetectionGuide::Create(forest, Skeleton(s.model.skeleton), DetectionGuideOptions(), &guide);
+        st = DetectionGuide::Create(forest, Skeleton(s.model.skeleton), guide_options, &guide);
         if (!st.ok()) return Fail(cmd, st);
       }
       double sum = 0;
@@ -197,7 +200,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
       if (!st.ok()) return Fail(cmd, st);
       std::unique_ptr<DetectionGuide> guide;
       if (guided) {
-        st = DetectionGuide::Create(forest, skeleton, DetectionGuideOptions(), &guide);
+        st = DetectionGuide::Create(forest, skeleton, guide_options, &guide);
         if (!st.ok()) return Fail(cmd, st);
       }
       st = tracker->Initialize(wrong);
@@ -265,6 +268,7 @@ void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--seed", args->seed, "Seed of the injected poses")->capture_default_str();
   sub->add_option("--frames", args->max_frames, "Use only the first N frames of each sequence");
   sub->add_option("--modes", args->modes, "both, guided or unguided")->capture_default_str();
+  sub->add_option("--stride", args->stride, "Forest classification stride of the guidance")->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "Print only the summary");
   sub->callback([args, exit_code]() { *exit_code = RunEvalGuidance(*args); });
 }
