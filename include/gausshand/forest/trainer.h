@@ -32,7 +32,9 @@ struct ForestTrainingImage {
 
 // Builds a training image from a depth frame and its label image: finds the hand region
 // with `region_options` (the same segmentation as at test time), crops to its box
-// widened by `margin_px`. Errors: size mismatch, no hand region.
+// widened by `margin_px`. Since every probe outside the region reads the background
+// constant, any margin (0 included) gives exactly the features of the full image.
+// Errors: size mismatch, no hand region.
 Status MakeForestTrainingImage(const DepthImage& depth, const LabelImage& labels,
                                const Camera& camera, const HandRegionOptions& region_options,
                                int margin_px, ForestTrainingImage* image);
