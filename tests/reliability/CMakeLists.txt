@@ -12,3 +12,18 @@ gausshand_add_test(reliability_regression_test SOURCES regression_test.cc
 gausshand_add_test(reliability_tracker_test SOURCES tracker_odd_frames_test.cc determinism_test.cc
                    DEPS gausshand::tracker gausshand::model)
 
+# The fuzz harnesses replayed over their seed corpora and past crash inputs (no libFuzzer
+# needed): tests/fuzz/corpus/<loader>/ holds both.
+foreach(pair hand_model:model sequence:io png:io groundtruth:io poses:io hand_mesh:io
+             forest:forest gesture_rules:gestures dollar_templates:gestures
+             dynamic_models:gestures gltf_animation:io)
+  string(REPLACE ":" ";" pair ${pair})
+  list(GET pair 0 loader)
+  list(GET pair 1 module)
+  set(target reliability_replay_${loader})
+  add_executable(${target} fuzz_replay_main.cc ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_${loader}.cc)
+  target_link_libraries(${target} PRIVATE gausshand::${module} gausshand_warnings)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  add_test(NAME ${target} COMMAND ${target} ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/${loader})
+  set_tests_properties(${target} PROPERTIES TIMEOUT 300)
+endforeach()
