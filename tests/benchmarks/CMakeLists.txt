@@ -16,3 +16,4 @@ gausshand_add_benchmark(bench_synth SOURCES bench_synth.cc DEPS gausshand::synth
 gausshand_add_benchmark(bench_forest SOURCES bench_forest.cc DEPS gausshand::detection gausshand::synth gausshand::io)
 
 gausshand_add_benchmark(bench_io SOURCES bench_io.cc DEPS gausshand::io)
+gausshand_add_benchmark(bench_soak SOURCES bench_soak.cc DEPS gausshand::tracker)
