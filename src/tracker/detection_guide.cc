@@ -15,6 +15,10 @@ double MsBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_cl
 bool DetectionGuideOptions::IsValid(std::string* error) const {
   if (!region.IsValid(error) || !classify.IsValid(error) || !detection.IsValid(error) || !fit.IsValid(error))
     return false;
+  if (!(loss_disagreement_m > 0) || min_agreement_tips < 1 || loss_frames < 0) {
+    if (error) *error = "detection guide options: invalid loss detection settings";
+    return false;
+  }
   if (min_fingertips < 0 || min_fingertips > kNumFingers) {
     if (error) *error = "detection guide options: min_fingertips must be in 0..5";
     return false;
@@ -114,6 +118,32 @@ Status DetectionGuide::Compute(const Frame& frame, TrackingGuidance* guidance, D
   return Status::Ok();
 }
 
+bool DetectionGuide::UpdateLoss(const TrackResult& result) {
+  if (options_.loss_frames <= 0) return false;
+  double sum = 0;
+  int count = 0;
+  for (int f = 0; f < kNumFingers; ++f) {
+    const PartDetection& d = detections_.fingertips[f];
+    if (!d.found || d.confidence < 0.5) continue;
+    sum += (result.fingertips[f] - d.position_m).norm();
+    ++count;
+  }
+  if (result.best_hypothesis < 0 || count < options_.min_agreement_tips) {
+    disagreement_frames_ = 0;
+    return false;
+  }
+  if (sum / count > options_.loss_disagreement_m) {
+    ++disagreement_frames_;
+  } else {
+    disagreement_frames_ = 0;
+  }
+  if (disagreement_frames_ >= options_.loss_frames) {
+    disagreement_frames_ = 0;
+    return true;
+  }
+  return false;
+}
+
 TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& frame, DetectionGuideSummary* summary) {
   TrackingGuidance guidance;
   DetectionGuideSummary s;
@@ -126,6 +156,15 @@ TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& fr
     return r;
   }
   TrackResult r = tracker->Track(frame, guidance);
+  if (!guidance.hypotheses.empty() && guide->UpdateLoss(r)) {
+    // Lost by detection disagreement: start over from the detection hypothesis.
+    const double first_ms = r.timing_ms.total;
+    tracker->Reset();
+    r = tracker->Track(frame, guidance);
+    r.timing_ms.total += first_ms;
+    r.message += "reset by detection disagreement; ";
+    if (summary) summary->message += "tracker reset by detection disagreement";
+  }
   r.timing_ms.total += s.total_ms;
   return r;
 }

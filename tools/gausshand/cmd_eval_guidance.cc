@@ -43,6 +43,7 @@ struct EvalGuidanceArgs {
   int max_frames = -1;
   std::string modes = "both";
   int stride = 2;  // forest classification stride of the guidance
+  int loss_frames = -1;  // -1: DetectionGuideOptions default
   bool quiet = false;
 };
 
@@ -91,6 +92,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
   const char* cmd = "eval-guidance";
   DetectionGuideOptions guide_options;
   guide_options.classify.stride = a.stride;
+  if (a.loss_frames >= 0) guide_options.loss_frames = a.loss_frames;
   if (a.sequences.empty()) return Fail(cmd, Status::Error("no sequence given"));
   if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
     return Fail(cmd, Status::Error("--modes must be both, guided or unguided"));
@@ -268,6 +270,7 @@ void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--seed", args->seed, "Seed of the injected poses")->capture_default_str();
   sub->add_option("--frames", args->max_frames, "Use only the first N frames of each sequence");
   sub->add_option("--modes", args->modes, "both, guided or unguided")->capture_default_str();
+  sub->add_option("--loss-frames", args->loss_frames, "Frames of detection disagreement before a reset (0 = off)");
   sub->add_option("--stride", args->stride, "Forest classification stride of the guidance")->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "Print only the summary");
   sub->callback([args, exit_code]() { *exit_code = RunEvalGuidance(*args); });

@@ -37,6 +37,13 @@ struct DetectionGuideOptions {
   int min_fingertips = 2;
   // No hypothesis when the IK fit leaves an RMS point error above this (metres).
   double max_fit_rms_m = 0.03;
+  // Loss detection by detection agreement: when the tracked fingertips are on average
+  // farther than this from at least `min_agreement_tips` confident (>= 0.5) detected
+  // fingertips for `loss_frames` frames in a row, GuidedTrack resets the tracker and
+  // tracks the frame again from the detection hypothesis. 0 frames disables it.
+  double loss_disagreement_m = 0.03;
+  int min_agreement_tips = 3;
+  int loss_frames = 2;
 
   bool IsValid(std::string* error) const;
 };
@@ -68,6 +75,10 @@ class DetectionGuide {
   const HandDetections& last_detections() const { return detections_; }
   const DetectionGuideOptions& options() const { return options_; }
 
+  // Updates the disagreement count with a tracking result of the last computed frame;
+  // true when the tracker should be reset (see loss_disagreement_m).
+  bool UpdateLoss(const TrackResult& result);
+
  private:
   DetectionGuide(std::shared_ptr<const RandomForest> forest, const Skeleton& skeleton,
                  const DetectionGuideOptions& options)
@@ -81,6 +92,7 @@ class DetectionGuide {
   HandDetections detections_;
   PartProbabilityImage probabilities_;  // full image; zero outside the last box
   int box_x0_ = 0, box_y0_ = 0, box_x1_ = 0, box_y1_ = 0;
+  int disagreement_frames_ = 0;
 };
 
 // One guided frame: guide->Compute, then tracker->Track with the guidance. A guidance
