@@ -27,3 +27,10 @@ foreach(pair hand_model:model sequence:io png:io groundtruth:io poses:io hand_me
   add_test(NAME ${target} COMMAND ${target} ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/${loader})
   set_tests_properties(${target} PROPERTIES TIMEOUT 300)
 endforeach()
+
+if(TARGET gausshand_cli)
+  gausshand_add_test(reliability_cli_test SOURCES cli_test.cc
+                     DEPS gausshand::io gausshand::model gausshand::skeleton)
+  target_compile_definitions(reliability_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
+  add_dependencies(reliability_cli_test gausshand_cli)
+endif()
