@@ -29,6 +29,14 @@ json MatrixToJson(const Eigen::MatrixXd& m) {
   return rows;
 }
 
+bool NestingWithin(const json& j, int levels) {
+  if (!j.is_structured()) return true;
+  if (levels == 0) return false;
+  for (const auto& v : j)
+    if (!NestingWithin(v, levels - 1)) return false;
+  return true;
+}
+
 Status MatrixFromJson(const json& j, const std::string& where, Eigen::MatrixXd* m) {
   if (!j.is_array() || j.empty() || !j[0].is_array() || j[0].empty())
     return Status::Error(where + ": must be a non-empty array of rows");
@@ -386,7 +394,11 @@ Status ParseDynamicModels(const std::string& text, const std::string& source,
     }
     if (root.contains("garbage"))
       GH_RETURN_IF_ERROR(HmmFromJson(root["garbage"], source + ": garbage", M, &out.garbage));
-    if (root.contains("training")) out.training_note = root["training"].dump();
+    if (root.contains("training")) {
+      // dump() recurses once per level: refuse absurd nesting instead of overflowing the stack.
+      if (!NestingWithin(root["training"], 64)) return err("training", "nested deeper than 64 levels");
+      out.training_note = root["training"].dump();
+    }
   } catch (const json::exception& e) {
     return Status::Error(source + ": " + e.what());
   }
