@@ -16,10 +16,9 @@ $GH info models/hand_sog.json --picture "$OUT/model.png" | head -n 12
 echo "   picture: $OUT/model.png"
 
 echo "== tracking: synthesize, track, evaluate (docs/tracking.md)"
-# Tracking alone: frame 0 is initialized from the ground truth (--init-pose-from-gt); the
-# detection-guided start (issue 5) removes that flag.
+# The tracker starts by itself, guided by the hand-part forest and fingertip detections.
 $GH synth --out "$OUT/seq_fingerwave" --motion fingerwave --frames 120 --noise kinect1 --seed 1 --quiet
-$GH track "$OUT/seq_fingerwave" --out "$OUT/track_fingerwave" --init-pose-from-gt --overlay
+$GH track "$OUT/seq_fingerwave" --out "$OUT/track_fingerwave" --overlay
 $GH eval --gt "$OUT/seq_fingerwave" --pred "$OUT/track_fingerwave/poses.jsonl" \
     --out "$OUT/track_fingerwave/report.json" | sed -n 3,9p
 echo "   speed: $(tr -d '\n ' < "$OUT/track_fingerwave/summary.json")"

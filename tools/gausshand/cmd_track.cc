@@ -25,6 +25,7 @@
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/projection/projection.h"
+#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
@@ -36,6 +37,8 @@ struct TrackCliOptions {
   std::string model;
   bool overlay = false;
   bool init_from_gt = false;
+  std::string guidance = "on";  // on: forest + fingertip detection guide the tracker
+  std::string forest;
   int max_frames = -1;
   int max_evaluations = -1;
   bool quiet = false;
@@ -153,6 +156,21 @@ int RunTrack(const TrackCliOptions& o) {
   s = Tracker::Create(model, options, &tracker);
   if (!s.ok()) return Fail("track", s.WithContext(model_path));
 
+  // Detection guidance (docs/forest.md): part labels weight the similarity, a pose fitted
+  // to detected fingertips and palm competes with the temporal one, and disagreement
+  // between tracked and detected fingertips resets the tracker.
+  std::unique_ptr<DetectionGuide> guide;
+  if (o.guidance == "on") {
+    const std::string forest_path = o.forest.empty() ? DefaultModelPath("forest.bin") : o.forest;
+    auto forest = std::make_shared<RandomForest>();
+    s = RandomForest::Load(forest_path, forest.get());
+    if (!s.ok()) return Fail("track", s);
+    s = DetectionGuide::Create(forest, Skeleton(model.skeleton), DetectionGuideOptions(), &guide);
+    if (!s.ok()) return Fail("track", s.WithContext(forest_path));
+  } else if (o.guidance != "off") {
+    return Fail("track", Status::Error("--guidance must be on or off, not '" + o.guidance + "'"));
+  }
+
   const int frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
   if (o.init_from_gt) {
     std::vector<GroundTruthFrame> gt;
@@ -191,7 +209,8 @@ int RunTrack(const TrackCliOptions& o) {
   for (int i = 0; i < frames; ++i) {
     s = reader.ReadFrame(i, &frame);
     if (!s.ok()) return Fail("track", s);
-    const TrackResult r = tracker->Track(frame);
+    const TrackResult r =
+        guide ? GuidedTrack(tracker.get(), guide.get(), frame, nullptr) : tracker->Track(frame);
     if (!r.status.ok()) return Fail("track", r.status.WithContext(reader.FramePath(0, i)));
     frame_ms.push_back(r.timing_ms.total);
     PoseRecord record;
@@ -253,6 +272,11 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
                 "Also write DIR/overlay/NNNNNN.png: model (red) and image (green) Gaussians over the depth");
   sub->add_flag("--init-pose-from-gt", opts->init_from_gt,
                 "Initialize frame 0 (only) from groundtruth.jsonl, to evaluate tracking alone");
+  sub->add_option("--guidance", opts->guidance,
+                  "on: forest part labels and fingertip detections guide the tracker, start it "
+                  "and recover it (default); off: tracking alone")
+      ->capture_default_str();
+  sub->add_option("--forest", opts->forest, "Forest file (default: the shipped models/forest.bin)");
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
   sub->add_option("--evaluations", opts->max_evaluations,
                   "Energy evaluations per hypothesis and frame (default: TrackerOptions)");
