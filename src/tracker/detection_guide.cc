@@ -246,13 +246,28 @@ TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& in
     const bool lost = (!fit || !guidance.hypotheses.empty()) && s.region_found && guide->UpdateLoss(r);
     if (lost && !fit) guide->AddHypotheses(&guidance, &s);
     if (lost && !guidance.hypotheses.empty()) {
-      // Lost by detection disagreement: start over from the detection hypothesis.
+      // Lost by detection disagreement: start over from the detection hypothesis, without
+      // the temporal hypotheses and E_smo that would hold a lost track where it is.
+      const TrackerHistory kept_history = tracker->history();
       tracker->Reset();
-      r = tracker->Track(frame, guidance);
-      r.message += "reset by detection disagreement; ";
-      s.reset = true;
-      s.message += s.message.empty() ? "tracker reset by detection disagreement"
-                                     : "; tracker reset by detection disagreement";
+      TrackResult reset = tracker->Track(frame, guidance);
+      const double w = tracker->options().energy.smoothness_weight;
+      auto data_energy = [w](const TrackResult& t) { return t.energy.total + w * t.energy.smoothness; };
+      const bool better = reset.status.ok() && reset.best_hypothesis >= 0 &&
+                          (!guide->options().reset_only_when_better || data_energy(reset) > data_energy(r));
+      if (better) {
+        r = std::move(reset);
+        r.message += "reset by detection disagreement; ";
+        s.reset = true;
+        s.message += s.message.empty() ? "tracker reset by detection disagreement"
+                                       : "; tracker reset by detection disagreement";
+      } else {
+        const Status restored = tracker->set_history(kept_history);  // finite: it was the tracker's
+        GH_CHECK(restored.ok(), restored.message());
+        s.reset_rejected = true;
+        s.message += s.message.empty() ? "reset by detection disagreement rejected (lower energy)"
+                                       : "; reset by detection disagreement rejected (lower energy)";
+      }
     }
     guide->UpdateSchedule(r, true);
   }

@@ -309,6 +309,30 @@ Status Tracker::Initialize(const Dofs& dofs) {
   return Status::Ok();
 }
 bool Tracker::has_pose() const { return impl_->has_pose; }
+TrackerHistory Tracker::history() const {
+  TrackerHistory h;
+  h.has_pose = impl_->has_pose;
+  h.has_previous = impl_->has_previous;
+  h.last = impl_->last;
+  h.previous = impl_->previous;
+  h.lost_frames = impl_->lost_frames;
+  return h;
+}
+Status Tracker::set_history(const TrackerHistory& h) {
+  if ((h.has_pose && !AllFinite(h.last)) || (h.has_previous && !AllFinite(h.previous)))
+    return Status::Error("Tracker::set_history: pose has non-finite DOFs");
+  if (h.lost_frames < 0) return Status::Error("Tracker::set_history: lost_frames < 0");
+  impl_->has_pose = h.has_pose;
+  impl_->has_previous = h.has_pose && h.has_previous;
+  impl_->last = h.last;
+  impl_->previous = h.previous;
+  impl_->lost_frames = h.lost_frames;
+  if (h.has_pose) {
+    impl_->result_dofs = h.last;
+    impl_->has_result = true;
+  }
+  return Status::Ok();
+}
 const HandModel& Tracker::model() const { return impl_->model; }
 const TrackerOptions& Tracker::options() const { return impl_->options; }
 const HandSegmentation& Tracker::last_segmentation() const { return impl_->segmentation; }

@@ -184,6 +184,46 @@ TEST(DetectionGuide, RecoversFromAWrongPose) {
   EXPECT_GT(unguided_mm, 40.0) << "the scene should be one the temporal hypotheses alone do not recover";
 }
 
+// A reset by detection disagreement replaces the track only when it raises the energy
+// without E_smo: with loss declared on every frame, a good track (started from the truth)
+// keeps its pose on frames where the detection restart ends lower, and stays accurate; with
+// reset_only_when_better off every declared loss resets the tracker.
+TEST(DetectionGuide, ResetReplacesTheTrackOnlyWhenBetter) {
+  REQUIRE_SCENE(s);
+  DetectionGuideOptions o;
+  o.loss_disagreement_m = 1e-6;  // any disagreement counts
+  o.loss_frames = 1;
+  o.min_agreement_points = 1;
+  int resets = 0, rejected = 0, declared = 0;
+  double worst_mm = 0;
+  for (bool only_when_better : {true, false}) {
+    o.reset_only_when_better = only_when_better;
+    auto guide = MakeGuide(s, o);
+    auto tracker = MakeTracker(s);
+    ASSERT_TRUE(tracker->Initialize(s.truth_dofs[0]).ok());
+    for (size_t f = 0; f < s.frames.size(); ++f) {
+      DetectionGuideSummary summary;
+      const TrackResult r = GuidedTrack(tracker.get(), guide.get(), s.frames[f], &summary);
+      ASSERT_TRUE(r.status.ok()) << r.status.message();
+      EXPECT_FALSE(summary.reset && summary.reset_rejected);
+      if (only_when_better) {
+        resets += summary.reset;
+        rejected += summary.reset_rejected;
+        worst_mm = std::max(worst_mm, TipErrorMm(r, s.truth[f]));
+        if (summary.reset_rejected) {
+          EXPECT_TRUE(tracker->has_pose());
+        }
+      } else {
+        EXPECT_FALSE(summary.reset_rejected);
+        declared += summary.reset;
+      }
+    }
+  }
+  EXPECT_GT(rejected, 0) << "a track started from the truth should beat some detection restarts";
+  EXPECT_EQ(resets + rejected, declared) << "the same losses are declared either way";
+  EXPECT_LT(worst_mm, 15.0);
+}
+
 // With the IK only on doubtful frames: a confident track gets no hypothesis, a wrong pose
 // still gets one (it is doubtful) and recovers.
 TEST(DetectionGuide, FitOnlyWhenDoubtful) {

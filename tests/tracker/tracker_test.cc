@@ -288,6 +288,42 @@ TEST(Tracker, GuidanceHypothesisJoinsLateFusion) {
   EXPECT_NE(r2.message.find("ignored"), std::string::npos);
 }
 
+// history() / set_history(): restoring a saved history makes the next frames exactly those
+// of a tracker that never left it; bad histories are errors and change nothing.
+TEST(Tracker, HistoryRestoresTheTrack) {
+  const Sequence s = MakeSequence(true, 5);
+  std::unique_ptr<Tracker> a, b;
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &a).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &b).ok());
+  ASSERT_TRUE(a->Initialize(s.truth[0]).ok());
+  ASSERT_TRUE(b->Initialize(s.truth[0]).ok());
+  for (int f = 0; f < 3; ++f) {
+    a->Track(s.frames[f]);
+    b->Track(s.frames[f]);
+  }
+  const TrackerHistory saved = b->history();
+  EXPECT_TRUE(saved.has_pose);
+  EXPECT_TRUE(saved.has_previous);
+  EXPECT_EQ(saved.lost_frames, 0);
+  // b wanders off (a reset and a frame from the blob), then goes back.
+  b->Reset();
+  EXPECT_FALSE(b->has_pose());
+  b->Track(s.frames[3]);
+  ASSERT_TRUE(b->set_history(saved).ok());
+  const TrackerHistory back = b->history();
+  EXPECT_EQ(back.last, saved.last);
+  EXPECT_EQ(back.previous, saved.previous);
+  for (int f = 3; f < 5; ++f) EXPECT_EQ(a->Track(s.frames[f]).dofs, b->Track(s.frames[f]).dofs) << "frame " << f;
+
+  TrackerHistory bad = b->history();
+  bad.last[4] = std::nan("");
+  EXPECT_FALSE(b->set_history(bad).ok());
+  bad = b->history();
+  bad.lost_frames = -1;
+  EXPECT_FALSE(b->set_history(bad).ok());
+  EXPECT_EQ(b->history().last, a->history().last) << "a rejected history must change nothing";
+}
+
 TEST(Tracker, DeterministicAndIndependentAcrossThreads) {
   const Sequence s = MakeSequence(true, 6);
   auto run = [&](std::vector<Dofs>* out) {

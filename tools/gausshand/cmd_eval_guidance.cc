@@ -59,6 +59,7 @@ struct EvalGuidanceArgs {
   int warmup = 5;     // frames tracked (from the true pose) before the wrong pose is injected
   int loss_frames = -1;  // -1: DetectionGuideOptions default
   std::string finger_resets = "on";  // TrackerOptions::finger_resets
+  std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
   std::string trace;     // JSON lines, one per recovery trial and frame
   std::string pictures;  // folder: a strip of frames per failed recovery trial (+ the first recovered)
   std::vector<int> picture_trials;  // also draw these trials
@@ -203,6 +204,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
   if (a.max_hypotheses > 0) guide_options.max_hypotheses = a.max_hypotheses;
   guide_options.fit_only_when_doubtful = a.fit_when_doubtful;
   if (a.loss_frames >= 0) guide_options.loss_frames = a.loss_frames;
+  guide_options.reset_only_when_better = a.detection_reset == "better";
   if (a.sequences.empty()) return Fail(cmd, Status::Error("no sequence given"));
   if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
     return Fail(cmd, Status::Error("--modes must be both, guided or unguided"));
@@ -479,6 +481,11 @@ void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
                   "Detection hypotheses per frame (IK local minima; default: the library's)");
   sub->add_option("--fit-when-doubtful", args->fit_when_doubtful,
                   "Fit the IK hypothesis only when the track is doubtful (true/false)")
+      ->capture_default_str();
+  sub->add_option("--detection-reset", args->detection_reset,
+                  "better: a reset by detection disagreement replaces the track only when it raises the "
+                  "energy without E_smo (default); always: every declared loss resets the tracker")
+      ->check(CLI::IsMember({"better", "always"}))
       ->capture_default_str();
   sub->add_option("--finger-resets", args->finger_resets,
                   "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none")

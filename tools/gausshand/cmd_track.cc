@@ -46,6 +46,7 @@ struct TrackCliOptions {
   int guide_interval = -1;  // -1: DetectionGuideOptions::confident_interval's default
   std::string gestures = "on";  // on: gestures and events from the gesture models
   std::string finger_resets = "on";  // TrackerOptions::finger_resets
+  std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
   GestureModelFiles gesture_files;
   bool quiet = false;
 };
@@ -180,6 +181,7 @@ int RunTrack(const TrackCliOptions& o) {
     if (!s.ok()) return Fail("track", s);
     DetectionGuideOptions guide_options;
     if (o.guide_interval > 0) guide_options.confident_interval = o.guide_interval;
+    guide_options.reset_only_when_better = o.detection_reset == "better";
     s = DetectionGuide::Create(forest, Skeleton(model.skeleton), guide_options, &guide);
     if (!s.ok()) return Fail("track", s.WithContext(forest_path));
   } else if (o.guidance != "off") {
@@ -320,6 +322,11 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--finger-resets", opts->finger_resets,
                   "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none")
       ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  sub->add_option("--detection-reset", opts->detection_reset,
+                  "better: a reset by detection disagreement replaces the track only when it raises the "
+                  "energy without E_smo (default); always: every declared loss resets the tracker")
+      ->check(CLI::IsMember({"better", "always"}))
       ->capture_default_str();
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
   sub->add_option("--evaluations", opts->max_evaluations,

@@ -57,6 +57,11 @@ struct DetectionGuideOptions {
   double min_agreement_confidence = 0.5;
   int min_agreement_points = 3;
   int loss_frames = 2;
+  // The reset's result replaces the track only when its energy without E_smo (the temporal
+  // term, which a reset drops) is higher than the track's: the forest's fingertips are
+  // wrong often enough that a disagreement alone does not prove the track lost. Else the
+  // track and its history are kept. false: the reset always wins (the earlier behaviour).
+  bool reset_only_when_better = true;
   // Schedule (GuidedTrack): while the track is confident (last frame tracked with
   // confidence >= confident_confidence, no disagreement pending), the guide runs on every
   // `confident_interval`-th frame only and the frames between are tracked from the
@@ -85,6 +90,7 @@ struct DetectionGuideSummary {
   double total_ms = 0.0;
   bool skipped = false;      // GuidedTrack: the schedule skipped the guide on this frame
   bool reset = false;        // GuidedTrack: the tracker was reset by detection disagreement
+  bool reset_rejected = false;  // GuidedTrack: a reset was tried and the track had the higher energy
   std::string message;       // why no hypothesis, if none
 };
 
@@ -142,7 +148,7 @@ class DetectionGuide {
 // a wider frame is reduced once, for the guide and the tracker): guide->Compute (unless the
 // schedule skips it), then tracker->Track
 // with the guidance; on loss by detection disagreement the tracker is reset and the frame
-// tracked again from the detection hypothesis. The result's timing includes the guide
+// tracked again from the detection hypothesis (kept when better: reset_only_when_better). The result's timing includes the guide
 // (timing_ms.guidance; total and cpu_total cover the whole step). A guidance error (bad
 // input) is returned in the result's status.
 TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& frame,

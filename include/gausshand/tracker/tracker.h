@@ -153,6 +153,16 @@ struct TrackResult {
   StageTimingMs timing_ms;
 };
 
+// The pose history the next frame starts from (Tracker::history / set_history), so that a
+// caller can try a reset on a frame and go back to the track it had.
+struct TrackerHistory {
+  bool has_pose = false;
+  bool has_previous = false;  // `previous` is valid (constant-velocity prediction)
+  Dofs last = Dofs::Zero();
+  Dofs previous = Dofs::Zero();
+  int lost_frames = 0;
+};
+
 class Tracker {
  public:
   // Validates the model and options; on success *tracker holds a ready tracker.
@@ -175,6 +185,9 @@ class Tracker {
   // starts from it. Error when the pose is not finite.
   Status Initialize(const Dofs& dofs);
   bool has_pose() const;
+  TrackerHistory history() const;
+  // Error (and no change) when a pose it holds is not finite or lost_frames < 0.
+  Status set_history(const TrackerHistory& history);
 
   const HandModel& model() const;
   const TrackerOptions& options() const;
