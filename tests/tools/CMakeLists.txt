@@ -12,3 +12,7 @@ add_dependencies(info_picture_test gausshand_cli)
 gausshand_add_test(track_cli_test SOURCES track_cli_test.cc DEPS gausshand::io)
 target_compile_definitions(track_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(track_cli_test gausshand_cli)
+
+gausshand_add_test(gesture_eval_cli_test SOURCES gesture_eval_cli_test.cc)
+target_compile_definitions(gesture_eval_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
+add_dependencies(gesture_eval_cli_test gausshand_cli)

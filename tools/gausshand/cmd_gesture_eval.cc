@@ -1,11 +1,11 @@
-// gausshand gesture-eval --gt SEQ [--pred poses.jsonl] [--orders 24,42,100] [--rules FILE]
+// gausshand gesture-eval --gt SEQ... [--pred poses.jsonl...] [--orders 24,42,100] [--rules FILE]
 //   [--on T] [--off T] [--start-window W] [--groups on|off] [--plot FILE --plot-gesture NAME]
 //   [--out table.md]
 //   [--features-csv FILE]: per static
 // gesture, the frames the ground truth labels it held, the frames the spotted (FIR-filtered)
 // state is on during them ("positive detections") and their ratio, for each filter order,
 // in the form of the source system's table. Poses: tracked (--pred) or, without --pred, the
-// ground-truth joints.
+// ground-truth joints. Several --gt (and as many --pred) sum their counts in one table.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -28,8 +29,8 @@ namespace gausshand::cli {
 namespace {
 
 struct GestureEvalCliOptions {
-  std::string gt;
-  std::string pred;
+  std::vector<std::string> gt;    // one or more labelled sequences; counts are summed
+  std::vector<std::string> pred;  // none (ground-truth joints) or one per --gt
   std::string orders = "24,42,100";
   GestureModelFiles files;
   double on = SpottingFilterOptions().on_threshold;
@@ -93,21 +94,9 @@ Status Plot(const std::string& path, const std::string& gesture, const std::vect
 }
 
 int RunGestureEval(const GestureEvalCliOptions& o) {
-  std::vector<GroundTruthFrame> gt;
-  std::string gt_path = o.gt;
-  std::error_code ec;
-  if (std::filesystem::is_directory(gt_path, ec))
-    gt_path = (std::filesystem::path(gt_path) / "groundtruth.jsonl").string();
-  Status s = ReadGroundTruthJsonl(gt_path, &gt);
-  if (!s.ok()) return Fail("gesture-eval", s);
-  std::vector<PoseRecord> pred;
-  std::string pred_path = o.pred;
-  if (!pred_path.empty()) {
-    if (std::filesystem::is_directory(pred_path, ec))
-      pred_path = (std::filesystem::path(pred_path) / "poses.jsonl").string();
-    s = ReadPosesJsonl(pred_path, &pred);
-    if (!s.ok()) return Fail("gesture-eval", s);
-  }
+  if (!o.pred.empty() && o.pred.size() != o.gt.size())
+    return Fail("gesture-eval", Status::Error("--pred: give one per --gt (" + std::to_string(o.gt.size()) +
+                                              " --gt, " + std::to_string(o.pred.size()) + " --pred)"));
   std::vector<int> orders;
   {
     std::stringstream ss(o.orders);
@@ -120,110 +109,146 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
       orders.push_back(static_cast<int>(v));
     }
   }
-  std::vector<std::string> labels(gt.size());
-  bool any_label = false;
-  for (size_t i = 0; i < gt.size(); ++i) {
-    if (gt[i].gesture) {
-      labels[i] = *gt[i].gesture;
-      any_label = any_label || !labels[i].empty();
-    }
-  }
-  if (!any_label)
-    return Fail("gesture-eval", Status::Error(gt_path + ": no frame has a \"gesture\" label"));
-  std::map<int, const PoseRecord*> by_frame;
-  for (const auto& r : pred) by_frame[r.frame] = &r;
-
+  // Counts are summed over the sequences; each sequence starts with fresh filters. The plot
+  // and the features CSV show the first sequence.
   std::vector<std::map<std::string, Counts>> results(orders.size());
   std::vector<std::vector<double>> plot_filtered(orders.size());
-  std::vector<bool> plot_raw(gt.size(), false);
+  std::vector<bool> plot_raw;
+  std::vector<std::string> plot_labels;
   std::vector<std::string> gesture_order;
-  for (size_t k = 0; k < orders.size(); ++k) {
-    GestureEngineOptions eo;
-    eo.filter.order = orders[k];
-    eo.filter.on_threshold = o.on;
-    eo.filter.off_threshold = o.off;
-    eo.filter.start_window = o.start_window;
-    eo.exclusive_groups = o.groups == "on";
-    GestureModelFiles files = o.files;
-    files.templates = "none";
-    files.hmms = "none";
-    std::unique_ptr<GestureEngine> engine;
-    s = MakeGestureEngine(files, eo, &engine);
+  std::string first_gt_path, first_pred_path;
+  for (size_t q = 0; q < o.gt.size(); ++q) {
+    std::vector<GroundTruthFrame> gt;
+    std::string gt_path = o.gt[q];
+    std::error_code ec;
+    if (std::filesystem::is_directory(gt_path, ec))
+      gt_path = (std::filesystem::path(gt_path) / "groundtruth.jsonl").string();
+    Status s = ReadGroundTruthJsonl(gt_path, &gt);
     if (!s.ok()) return Fail("gesture-eval", s);
-    if (gesture_order.empty())
-      for (const auto& g : engine->rules().gestures) gesture_order.push_back(g.name);
-    auto& counts = results[k];
-    std::string previous_label;
-    std::set<std::string> hit_in_instance;
-    int frames_in_hold = 0;
-    const int start_window =
-        o.start_window == 0 ? orders[k] : std::min(orders[k], o.start_window);
-    const int latency = static_cast<int>(std::floor(o.on * start_window)) + 1;
-    std::ostringstream csv;
-    for (size_t i = 0; i < gt.size(); ++i) {
-      std::vector<HandFrameInput> inputs;
-      if (pred_path.empty()) {
-        inputs = InputsFromGroundTruth(gt[i]);
-      } else {
-        auto it = by_frame.find(static_cast<int>(i));
-        if (it != by_frame.end()) inputs = InputsFromRecord(*it->second);
-      }
-      if (inputs.size() > 1) inputs.resize(1);  // the first hand is the labelled one
-      const GestureFrameOutput out = engine->ProcessFrame(static_cast<int>(i), i / 30.0, inputs);
-      const std::string& label = labels[i];
-      if (k == 0 && !o.features_csv.empty()) {
-        if (i == 0) {
-          csv << "frame,label,tracked";
-          for (const std::string& n : FeatureNames()) csv << "," << n;
-          csv << "\n";
-        }
-        const bool tracked = !out.hands.empty() && out.hands[0].tracked;
-        csv << i << "," << label << "," << (tracked ? 1 : 0);
-        for (size_t f = 0; f < FeatureNames().size(); ++f)
-          csv << "," << (tracked ? out.hands[0].features.values[f] : 0.0);
-        csv << "\n";
-      }
-      frames_in_hold = label == previous_label ? frames_in_hold + 1 : 0;
-      if (label != previous_label) {
-        hit_in_instance.clear();
-        if (!label.empty()) ++counts[label].instances;
-      }
-      const GestureState* plot_state = nullptr;
-      if (!out.hands.empty()) {
-        for (const GestureState& g : out.hands[0].gestures) {
-          Counts& c = counts[g.name];
-          if (g.name == label) {
-            ++c.held;
-            c.positive += g.active ? 1 : 0;
-            c.raw += g.detected ? 1 : 0;
-            if (frames_in_hold >= latency) {
-              ++c.settled_held;
-              c.settled_positive += g.active ? 1 : 0;
-            }
-            if (g.active && !hit_in_instance.count(label)) {
-              ++c.instances_hit;
-              hit_in_instance.insert(label);
-            }
-          } else if (g.active && !label.empty() && IsCount(g.name) == IsCount(label)) {
-            ++c.false_positive;
-          }
-          if (g.name == o.plot_gesture) plot_state = &g;
-        }
-      } else if (!label.empty()) {
-        ++counts[label].held;
-      }
-      plot_filtered[k].push_back(plot_state ? plot_state->spotting : 0.0);
-      if (plot_state) plot_raw[i] = plot_state->detected;
-      previous_label = label;
-    }
-    if (k == 0 && !o.features_csv.empty()) {
-      s = WriteFileAtomically(o.features_csv, csv.str());
+    std::vector<PoseRecord> pred;
+    std::string pred_path = o.pred.empty() ? std::string() : o.pred[q];
+    if (!pred_path.empty()) {
+      if (std::filesystem::is_directory(pred_path, ec))
+        pred_path = (std::filesystem::path(pred_path) / "poses.jsonl").string();
+      s = ReadPosesJsonl(pred_path, &pred);
       if (!s.ok()) return Fail("gesture-eval", s);
     }
+    if (q == 0) {
+      first_gt_path = gt_path;
+      first_pred_path = pred_path;
+    }
+    std::vector<std::string> labels(gt.size());
+    bool any_label = false;
+    for (size_t i = 0; i < gt.size(); ++i) {
+      if (gt[i].gesture) {
+        labels[i] = *gt[i].gesture;
+        any_label = any_label || !labels[i].empty();
+      }
+    }
+    if (!any_label)
+      return Fail("gesture-eval", Status::Error(gt_path + ": no frame has a \"gesture\" label"));
+    std::map<int, const PoseRecord*> by_frame;
+    for (const auto& r : pred) by_frame[r.frame] = &r;
+    if (q == 0) {
+      plot_raw.assign(gt.size(), false);
+      plot_labels = labels;
+    }
+    for (size_t k = 0; k < orders.size(); ++k) {
+      GestureEngineOptions eo;
+      eo.filter.order = orders[k];
+      eo.filter.on_threshold = o.on;
+      eo.filter.off_threshold = o.off;
+      eo.filter.start_window = o.start_window;
+      eo.exclusive_groups = o.groups == "on";
+      GestureModelFiles files = o.files;
+      files.templates = "none";
+      files.hmms = "none";
+      std::unique_ptr<GestureEngine> engine;
+      s = MakeGestureEngine(files, eo, &engine);
+      if (!s.ok()) return Fail("gesture-eval", s);
+      if (gesture_order.empty())
+        for (const auto& g : engine->rules().gestures) gesture_order.push_back(g.name);
+      auto& counts = results[k];
+      std::string previous_label;
+      std::set<std::string> hit_in_instance;
+      int frames_in_hold = 0;
+      const int start_window =
+          o.start_window == 0 ? orders[k] : std::min(orders[k], o.start_window);
+      const int latency = static_cast<int>(std::floor(o.on * start_window)) + 1;
+      const bool first = q == 0;
+      std::ostringstream csv;
+      for (size_t i = 0; i < gt.size(); ++i) {
+        std::vector<HandFrameInput> inputs;
+        if (pred_path.empty()) {
+          inputs = InputsFromGroundTruth(gt[i]);
+        } else {
+          auto it = by_frame.find(static_cast<int>(i));
+          if (it != by_frame.end()) inputs = InputsFromRecord(*it->second);
+        }
+        if (inputs.size() > 1) inputs.resize(1);  // the first hand is the labelled one
+        const GestureFrameOutput out = engine->ProcessFrame(static_cast<int>(i), i / 30.0, inputs);
+        const std::string& label = labels[i];
+        if (first && k == 0 && !o.features_csv.empty()) {
+          if (i == 0) {
+            csv << "frame,label,tracked";
+            for (const std::string& n : FeatureNames()) csv << "," << n;
+            csv << "\n";
+          }
+          const bool tracked = !out.hands.empty() && out.hands[0].tracked;
+          csv << i << "," << label << "," << (tracked ? 1 : 0);
+          for (size_t f = 0; f < FeatureNames().size(); ++f)
+            csv << "," << (tracked ? out.hands[0].features.values[f] : 0.0);
+          csv << "\n";
+        }
+        frames_in_hold = label == previous_label ? frames_in_hold + 1 : 0;
+        if (label != previous_label) {
+          hit_in_instance.clear();
+          if (!label.empty()) ++counts[label].instances;
+        }
+        const GestureState* plot_state = nullptr;
+        if (!out.hands.empty()) {
+          for (const GestureState& g : out.hands[0].gestures) {
+            Counts& c = counts[g.name];
+            if (g.name == label) {
+              ++c.held;
+              c.positive += g.active ? 1 : 0;
+              c.raw += g.detected ? 1 : 0;
+              if (frames_in_hold >= latency) {
+                ++c.settled_held;
+                c.settled_positive += g.active ? 1 : 0;
+              }
+              if (g.active && !hit_in_instance.count(label)) {
+                ++c.instances_hit;
+                hit_in_instance.insert(label);
+              }
+            } else if (g.active && !label.empty() && IsCount(g.name) == IsCount(label)) {
+              ++c.false_positive;
+            }
+            if (g.name == o.plot_gesture) plot_state = &g;
+          }
+        } else if (!label.empty()) {
+          ++counts[label].held;
+        }
+        if (first) {
+          plot_filtered[k].push_back(plot_state ? plot_state->spotting : 0.0);
+          if (plot_state) plot_raw[i] = plot_state->detected;
+        }
+        previous_label = label;
+      }
+      if (first && k == 0 && !o.features_csv.empty()) {
+        s = WriteFileAtomically(o.features_csv, csv.str());
+        if (!s.ok()) return Fail("gesture-eval", s);
+      }
+    }
   }
+  Status s;
   // Table.
   std::ostringstream t;
-  t << "poses: " << (pred_path.empty() ? "ground truth joints (" + gt_path + ")" : "tracked (" + pred_path + ")")
+  const std::string more =
+      o.gt.size() > 1 ? " and " + std::to_string(o.gt.size() - 1) + " more sequences, counts summed" : "";
+  t << "poses: "
+    << (first_pred_path.empty() ? "ground truth joints (" + first_gt_path + more + ")"
+                                : "tracked (" + first_pred_path + more + ")")
     << ", filter on " << o.on << " off " << o.off << " start window "
     << (o.start_window == 0 ? std::string("= N (plain FIR)") : std::to_string(o.start_window))
     << ", exclusive groups " << o.groups << "\n\n";
@@ -297,7 +322,7 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
     if (!s.ok()) return Fail("gesture-eval", s);
   }
   if (!o.plot.empty()) {
-    s = Plot(o.plot, o.plot_gesture, labels, plot_raw, plot_filtered, orders, o.on, o.off);
+    s = Plot(o.plot, o.plot_gesture, plot_labels, plot_raw, plot_filtered, orders, o.on, o.off);
     if (!s.ok()) return Fail("gesture-eval", s);
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
@@ -311,9 +336,15 @@ void AddGestureEvalCommand(CLI::App* app, int* exit_code) {
   CLI::App* sub = app->add_subcommand(
       "gesture-eval", "Static gesture table against ground-truth labels: frames held, positive "
                       "detections and accuracy per FIR order (tracked or ground-truth poses)");
-  sub->add_option("--gt", o->gt, "Sequence folder with a labelled groundtruth.jsonl (or the file)")
-      ->required();
-  sub->add_option("--pred", o->pred, "poses.jsonl of `gausshand track` (default: use GT joints)");
+  sub->add_option("--gt", o->gt,
+                  "Sequence folder with a labelled groundtruth.jsonl (or the file); repeat for several "
+                  "sequences: the table sums their counts")
+      ->required()
+      ->take_all();
+  sub->add_option("--pred", o->pred,
+                  "poses.jsonl of `gausshand track` (default: use GT joints); with several --gt, one per "
+                  "--gt in the same order")
+      ->take_all();
   sub->add_option("--orders", o->orders, "Comma-separated FIR orders")->capture_default_str();
   sub->add_option("--rules", o->files.rules, "Gesture rules (default: models/gestures/rules.json)");
   sub->add_option("--on", o->on, "Start threshold")->capture_default_str();
