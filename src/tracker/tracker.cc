@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gausshand/core/rotation.h"
+#include "gausshand/detection/pose_fit.h"
 #include "gausshand/projection/projection.h"
 
 namespace gausshand {
@@ -112,6 +113,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(finger_min_gain >= 0 && std::isfinite(finger_min_gain))) return fail("finger_min_gain must be >= 0");
   if (max_working_width < 0) return fail("max_working_width must be >= 0 (0 = input resolution)");
   if (!downsample.IsValid(error)) return false;
+  if (contact_hypothesis_interval < 0) return fail("contact_hypothesis_interval must be >= 0");
   for (const auto& p : finger_proposals)
     for (double v : p)
       if (!std::isfinite(v)) return fail("finger_proposals must be finite");
@@ -157,6 +159,49 @@ Dofs CanonicalFacingPose(const Skeleton& skeleton, const Eigen::Vector3d& palm_c
       0.5 * (kin.world_from_bone[8].translation() + kin.world_from_bone[9].translation());
   d.head<3>() = palm_center_m - R * palm_rest;
   return d;
+}
+
+// The contact start of TrackerOptions::contact_hypothesis_interval: false when no finger
+// qualifies or the IK fails; else *finger (1..4) and *out.
+bool ContactStart(const Skeleton& skeleton, const Dofs& pose, int* finger, Dofs* out) {
+  const HandJoints j = ComputeJoints(skeleton, pose);
+  const Eigen::Vector3d thumb_tip = j.positions[kThumbTip];
+  constexpr double kInContact = 0.025;  // metres: that finger already touches the thumb
+  int best = -1;
+  double best_distance = 0.0;
+  for (int f = 1; f < kNumFingers; ++f) {
+    const int knuckle = kIndexProximal + 5 * (f - 1);  // proximal, intermediate, distal, tip follow
+    const Eigen::Vector3d& tip = j.positions[knuckle + 3];
+    double length = 0.0;
+    for (int k = knuckle; k < knuckle + 3; ++k) length += (j.positions[k + 1] - j.positions[k]).norm();
+    const double d = (thumb_tip - j.positions[knuckle]).norm();
+    if ((tip - thumb_tip).norm() < kInContact || d > 0.9 * length) continue;
+    if (best < 0 || d < best_distance) {
+      best = f;
+      best_distance = d;
+    }
+  }
+  if (best < 0) return false;
+  Dofs start = pose;
+  const int q = 6 + 4 * best;  // MCP flexion, abduction, PIP, DIP
+  start[q] = 0.75;
+  start[q + 2] = 0.95;
+  start[q + 3] = 0.55;
+  const int first_free = kIndexIntermediate + 5 * (best - 1);  // its intermediate, distal, tip
+  std::vector<PointTarget> targets;
+  for (int k = 0; k < kNumJoints; ++k) {
+    if (k >= first_free && k < first_free + 3) continue;
+    targets.push_back(JointTarget(skeleton, k, j.positions[k], 1.0));
+  }
+  targets.push_back(JointTarget(skeleton, first_free + 2, thumb_tip, 2.0));
+  PoseFitOptions o;
+  o.max_iterations = 15;
+  o.prior = pose;
+  PoseFitSummary summary;
+  if (!FitPoseToPoints(skeleton, targets, o, &start, &summary).ok() || !AllFinite(start)) return false;
+  *finger = best;
+  *out = start;
+  return true;
 }
 
 struct Tracker::Impl {
@@ -507,6 +552,24 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
   r.best_hypothesis_source = hypotheses[fusion.best].source;
   for (const OptimizationSummary& s : fusion.results) r.evaluations += s.evaluations;
   ++frame_counter;
+  if (has_pose && options.contact_hypothesis_interval > 0 &&
+      frame_counter % static_cast<unsigned>(options.contact_hypothesis_interval) == 0) {
+    int finger = 0;
+    Dofs contact;
+    if (ContactStart(skeleton, best.dofs, &finger, &contact)) {
+      Dofs p = predicted;
+      p.segment<4>(6) = contact.segment<4>(6);
+      p.segment<4>(6 + 4 * finger) = contact.segment<4>(6 + 4 * finger);
+      energy.SetPrediction(&p);
+      const OptimizationSummary c = MaximizeEnergy(options.optimizer, contact, &energy);
+      energy.SetPrediction(&predicted);
+      r.evaluations += c.evaluations;
+      if (c.energy > best.energy + options.finger_min_gain) {
+        best = c;
+        r.best_hypothesis_source += "+contact";
+      }
+    }
+  }
   if (options.finger_resets) RetryFingers(guidance, has_pose ? &predicted : nullptr, &best, &r);
   r.dofs = best.dofs;
   r.energy = best.terms;

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "gausshand/core/rotation.h"
+#include "gausshand/detection/pose_fit.h"
+#include "gausshand/skeleton/joints.h"
 
 #include "tracker/testing.h"
 
@@ -286,6 +288,67 @@ TEST(Tracker, GuidanceHypothesisJoinsLateFusion) {
   const TrackResult r2 = tracker->Track(s.frames[0], g);
   EXPECT_NE(r2.best_hypothesis_source, "detection");
   EXPECT_NE(r2.message.find("ignored"), std::string::npos);
+}
+
+// The whole-hand contact hypothesis closes a ring (the index tip on the thumb tip, "ok")
+// that the tracker left open: started with the index straight, the tracker alone (no
+// per-finger hypotheses, no contact) keeps it straight; with the contact hypothesis the
+// index tip ends at the thumb tip as in the image.
+TEST(Tracker, ContactHypothesisClosesARing) {
+  const HandModel model = testing::MakeTestSogModel();
+  const Skeleton sk(model.skeleton);
+  Dofs truth = testing::FacingPose(model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  truth[6] = 0.5;   // thumb CMC flexion
+  truth[7] = 0.4;   // thumb CMC abduction
+  truth[8] = 0.3;   // thumb MCP
+  truth[9] = 0.2;   // thumb IP
+  truth[10] = 0.8;  // index MCP, PIP, DIP half curled
+  truth[12] = 0.9;
+  truth[13] = 0.5;
+  {  // the index tip onto the thumb tip, everything but the index's phalanges held
+    const HandJoints j = ComputeJoints(sk, truth);
+    std::vector<PointTarget> targets;
+    for (int k = 0; k < kNumJoints; ++k)
+      if (k < kIndexIntermediate || k > kIndexTip) targets.push_back(JointTarget(sk, k, j.positions[k]));
+    targets.push_back(JointTarget(sk, kIndexTip, j.positions[kThumbTip], 4.0));
+    PoseFitSummary summary;
+    ASSERT_TRUE(FitPoseToPoints(sk, targets, PoseFitOptions(), &truth, &summary).ok());
+  }
+  const HandJoints tj = ComputeJoints(sk, truth);
+  ASSERT_LT((tj.positions[kIndexTip] - tj.positions[kThumbTip]).norm(), 0.012) << "the test pose should be a ring";
+  Dofs wrong = truth;
+  wrong[10] = 0.05;
+  wrong[12] = 0.1;
+  wrong[13] = 0.05;
+  Frame frame;
+  frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/true);
+  double error_mm[2] = {0, 0};
+  for (int contact : {0, 1}) {
+    TrackerOptions o;
+    o.finger_resets = false;
+    o.contact_hypothesis_interval = contact;
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
+    ASSERT_TRUE(tracker->Initialize(wrong).ok());
+    TrackResult r;
+    bool any_contact = false;
+    for (int k = 0; k < 6; ++k) {
+      frame.index = k;
+      frame.time_s = k / 30.0;
+      r = tracker->Track(frame);
+      ASSERT_TRUE(r.status.ok()) << r.status.message();
+      any_contact |= r.best_hypothesis_source.find("+contact") != std::string::npos;
+    }
+    error_mm[contact] = 1000.0 * (r.fingertips[1] - tj.positions[kIndexTip]).norm();
+    EXPECT_EQ(any_contact, contact == 1);
+  }
+  EXPECT_GT(error_mm[0], 30.0) << "without the contact hypothesis the index should stay straight";
+  EXPECT_LT(error_mm[1], 10.0) << "with it the index tip should be on the thumb tip";
+
+  TrackerOptions bad;
+  bad.contact_hypothesis_interval = -1;
+  std::unique_ptr<Tracker> tracker;
+  EXPECT_FALSE(Tracker::Create(model, bad, &tracker).ok());
 }
 
 // history() / set_history(): restoring a saved history makes the next frames exactly those

@@ -60,6 +60,7 @@ struct EvalGuidanceArgs {
   int loss_frames = -1;  // -1: DetectionGuideOptions default
   std::string finger_resets = "on";  // TrackerOptions::finger_resets
   std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
+  int contact_interval = -1;  // -1: TrackerOptions::contact_hypothesis_interval's default
   std::string trace;     // JSON lines, one per recovery trial and frame
   std::string pictures;  // folder: a strip of frames per failed recovery trial (+ the first recovered)
   std::vector<int> picture_trials;  // also draw these trials
@@ -105,9 +106,11 @@ struct ModeResult {
   std::vector<int> recovery_frame;  // per trial, -1 = not recovered
 };
 
-Status MakeTracker(const HandModel& model, bool finger_resets, std::unique_ptr<Tracker>* tracker) {
+Status MakeTracker(const HandModel& model, bool finger_resets, int contact_interval,
+                   std::unique_ptr<Tracker>* tracker) {
   TrackerOptions options;
   options.finger_resets = finger_resets;
+  if (contact_interval >= 0) options.contact_hypothesis_interval = contact_interval;
   return Tracker::Create(model, options, tracker);
 }
 
@@ -256,7 +259,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
     // 1. Start-up without an initial pose.
     for (const LoadedSequence& s : seqs) {
       std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, a.finger_resets == "on", &tracker);
+      st = MakeTracker(s.model, a.finger_resets == "on", a.contact_interval, &tracker);
       if (!st.ok()) return Fail(cmd, st);
       std::unique_ptr<DetectionGuide> guide;
       if (guided) {
@@ -323,7 +326,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         if (1e3 * e / kNumFingers > 2 * a.recovered_mm) break;
       }
       std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, a.finger_resets == "on", &tracker);
+      st = MakeTracker(s.model, a.finger_resets == "on", a.contact_interval, &tracker);
       if (!st.ok()) return Fail(cmd, st);
       std::unique_ptr<DetectionGuide> guide;
       if (guided) {
@@ -482,6 +485,9 @@ void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--fit-when-doubtful", args->fit_when_doubtful,
                   "Fit the IK hypothesis only when the track is doubtful (true/false)")
       ->capture_default_str();
+  sub->add_option("--contact-interval", args->contact_interval,
+                  "Whole-hand contact hypothesis every N-th frame (TrackerOptions::"
+                  "contact_hypothesis_interval; 0 = off; default: the library's)");
   sub->add_option("--detection-reset", args->detection_reset,
                   "better: a reset by detection disagreement replaces the track only when it raises the "
                   "energy without E_smo (default); always: every declared loss resets the tracker")

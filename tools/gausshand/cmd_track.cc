@@ -47,6 +47,7 @@ struct TrackCliOptions {
   std::string gestures = "on";  // on: gestures and events from the gesture models
   std::string finger_resets = "on";  // TrackerOptions::finger_resets
   std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
+  int contact_interval = -1;  // -1: TrackerOptions::contact_hypothesis_interval's default
   GestureModelFiles gesture_files;
   bool quiet = false;
 };
@@ -166,6 +167,7 @@ int RunTrack(const TrackCliOptions& o) {
   TrackerOptions options;
   if (o.max_evaluations > 0) options.optimizer.max_evaluations = o.max_evaluations;
   options.finger_resets = o.finger_resets == "on";
+  if (o.contact_interval >= 0) options.contact_hypothesis_interval = o.contact_interval;
   std::unique_ptr<Tracker> tracker;
   s = Tracker::Create(model, options, &tracker);
   if (!s.ok()) return Fail("track", s.WithContext(model_path));
@@ -323,6 +325,9 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
                   "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  sub->add_option("--contact-interval", opts->contact_interval,
+                  "Whole-hand contact hypothesis every N-th frame (TrackerOptions::"
+                  "contact_hypothesis_interval; 0 = off; default: the library's)");
   sub->add_option("--detection-reset", opts->detection_reset,
                   "better: a reset by detection disagreement replaces the track only when it raises the "
                   "energy without E_smo (default); always: every declared loss resets the tracker")

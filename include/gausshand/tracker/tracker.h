@@ -93,6 +93,15 @@ struct TrackerOptions {
   int finger_reset_evaluations = 10;
   double finger_min_gain = 0.002;
   double finger_max_deficit = 0.03;
+  // Whole-hand contact hypothesis, on every `contact_hypothesis_interval`-th frame (0 = off;
+  // docs/tracking.md): a finger curled onto the thumb (ok, pinch) is a local optimum the
+  // per-finger hypotheses cannot reach when the wrist and the neighbouring fingers have
+  // bent to fit the wrong finger. From the fused pose, the finger whose knuckle is nearest
+  // the thumb tip (within reach, tip not already there) is half curled and its tip pulled
+  // onto the thumb tip by IK, the rest of the hand held; that pose is optimized with the
+  // full budget, E_smo's prediction of the thumb and that finger moved with it, and
+  // replaces the fused pose when its energy is higher by more than finger_min_gain.
+  int contact_hypothesis_interval = 4;
   // Confidence = clamp((E_sim - low) / (high - low), 0, 1) of the final pose.
   double confidence_low = 0.25;
   double confidence_high = 0.7;
