@@ -120,6 +120,7 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
   size_t i = 0;
   TrackerOptions tracker_options;
   tracker_options.finger_resets = state.range(1) != 0;
+  tracker_options.contact_hypothesis_interval = static_cast<int>(state.range(2));
   double err = 0;
   int n = 0, guided = 0;
   std::vector<double> cpu_ms;
@@ -148,12 +149,14 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
   std::sort(cpu_ms.begin(), cpu_ms.end());
   state.counters["cpu_median_ms"] = cpu_ms.empty() ? 0.0 : cpu_ms[cpu_ms.size() / 2];
 }
-// Arguments: confident_interval, TrackerOptions::finger_resets (1 = on, the default).
+// Arguments: confident_interval, TrackerOptions::finger_resets (1 = on, the default),
+// TrackerOptions::contact_hypothesis_interval (4, the default; 0 = off).
 BENCHMARK(BM_GuidedTrackFrame)
-    ->ArgNames({"interval", "finger_resets"})
-    ->Args({1, 1})
-    ->Args({1, 0})
-    ->Args({2, 1})
+    ->ArgNames({"interval", "finger_resets", "contact"})
+    ->Args({1, 1, 4})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 0})
+    ->Args({2, 1, 4})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(120);
 
