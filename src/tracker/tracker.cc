@@ -105,6 +105,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(lost_confidence >= 0 && lost_confidence <= 1)) return fail("lost_confidence must be in [0, 1]");
   if (max_lost_frames < 0) return fail("max_lost_frames must be >= 0");
   if (max_optimized_hypotheses < 1) return fail("max_optimized_hypotheses must be >= 1");
+  if (max_optimized_start_hypotheses < 1) return fail("max_optimized_start_hypotheses must be >= 1");
   if (!(search_window_margin_px >= 0)) return fail("search_window_margin_px must be >= 0");
   if (finger_reset_evaluations < 1) return fail("finger_reset_evaluations must be >= 1");
   if (finger_refinements < 1) return fail("finger_refinements must be >= 1");
@@ -534,7 +535,8 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
     }
   }
   energy.SetFrame(frame.depth_camera, image, segmentation, has_pose ? &predicted : nullptr);
-  if (static_cast<int>(hypotheses.size()) > options.max_optimized_hypotheses) {
+  const int max_optimized = has_pose ? options.max_optimized_hypotheses : options.max_optimized_start_hypotheses;
+  if (static_cast<int>(hypotheses.size()) > max_optimized) {
     // Keep the best starting energies (stable order on ties).
     std::vector<double> start(hypotheses.size());
     for (size_t k = 0; k < hypotheses.size(); ++k) start[k] = energy.Evaluate(hypotheses[k].dofs, nullptr, nullptr);
@@ -542,7 +544,7 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return start[a] > start[b]; });
     std::vector<Hypothesis> kept;
-    for (int k = 0; k < options.max_optimized_hypotheses; ++k) kept.push_back(hypotheses[order[k]]);
+    for (int k = 0; k < max_optimized; ++k) kept.push_back(hypotheses[order[k]]);
     hypotheses.swap(kept);
   }
   const FusionSummary fusion = OptimizeHypotheses(options.optimizer, hypotheses, &energy);

@@ -349,6 +349,9 @@ TEST(Tracker, ContactHypothesisClosesARing) {
   bad.contact_hypothesis_interval = -1;
   std::unique_ptr<Tracker> tracker;
   EXPECT_FALSE(Tracker::Create(model, bad, &tracker).ok());
+  bad = TrackerOptions();
+  bad.max_optimized_start_hypotheses = 0;
+  EXPECT_FALSE(Tracker::Create(model, bad, &tracker).ok());
 }
 
 // history() / set_history(): restoring a saved history makes the next frames exactly those

@@ -71,6 +71,11 @@ struct TrackerOptions {
   // optimizer.max_evaluations), the best final energy wins. 1 since the per-finger
   // hypotheses below (2 cost their time and were no more accurate, docs/tracking.md).
   int max_optimized_hypotheses = 1;
+  // The same on frames with no pose to continue (start-up, after a loss or a reset), where
+  // there are no temporal hypotheses and the starts (blob, blob axis, detections) differ
+  // most: 2 fits the first real SR305 frame (docs/tracking.md) where 1 did not, and
+  // changes no synthetic start-up or gesture figure.
+  int max_optimized_start_hypotheses = 2;
   // Per-finger hypotheses, after the fusion (docs/tracking.md): a finger caught in a wrong
   // local optimum (left extended and hidden behind or along another finger while the image
   // shows it curled, or the opposite) is not pulled out by the gradient. Each finger of the
