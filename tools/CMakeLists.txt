@@ -20,6 +20,7 @@ add_executable(gausshand_cli
   gausshand/cmd_track.cc
   gausshand/cmd_wrap_depth.cc
   gausshand/model_picture.cc
+  gausshand/tracking_switches.cc
 )
 set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)
 # The gesture subcommands draw their plots with OpenCV.

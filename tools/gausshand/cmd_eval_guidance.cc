@@ -30,6 +30,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "tracking_switches.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
 #include "gausshand/io/groundtruth.h"
@@ -58,9 +59,7 @@ struct EvalGuidanceArgs {
   bool fit_when_doubtful = DetectionGuideOptions().fit_only_when_doubtful;
   int warmup = 5;     // frames tracked (from the true pose) before the wrong pose is injected
   int loss_frames = -1;  // -1: DetectionGuideOptions default
-  std::string finger_resets = "on";  // TrackerOptions::finger_resets
-  std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
-  int contact_interval = -1;  // -1: TrackerOptions::contact_hypothesis_interval's default
+  TrackingSwitches switches;  // --finger-resets, --contact-interval, --detection-reset
   std::string trace;     // JSON lines, one per recovery trial and frame
   std::string pictures;  // folder: a strip of frames per failed recovery trial (+ the first recovered)
   std::vector<int> picture_trials;  // also draw these trials
@@ -106,11 +105,10 @@ struct ModeResult {
   std::vector<int> recovery_frame;  // per trial, -1 = not recovered
 };
 
-Status MakeTracker(const HandModel& model, bool finger_resets, int contact_interval,
+Status MakeTracker(const HandModel& model, const TrackingSwitches& switches,
                    std::unique_ptr<Tracker>* tracker) {
   TrackerOptions options;
-  options.finger_resets = finger_resets;
-  if (contact_interval >= 0) options.contact_hypothesis_interval = contact_interval;
+  switches.Apply(&options);
   return Tracker::Create(model, options, tracker);
 }
 
@@ -207,7 +205,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
   if (a.max_hypotheses > 0) guide_options.max_hypotheses = a.max_hypotheses;
   guide_options.fit_only_when_doubtful = a.fit_when_doubtful;
   if (a.loss_frames >= 0) guide_options.loss_frames = a.loss_frames;
-  guide_options.reset_only_when_better = a.detection_reset == "better";
+  a.switches.Apply(&guide_options);
   if (a.sequences.empty()) return Fail(cmd, Status::Error("no sequence given"));
   if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
     return Fail(cmd, Status::Error("--modes must be both, guided or unguided"));
@@ -259,7 +257,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
     // 1. Start-up without an initial pose.
     for (const LoadedSequence& s : seqs) {
       std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, a.finger_resets == "on", a.contact_interval, &tracker);
+      st = MakeTracker(s.model, a.switches, &tracker);
       if (!st.ok()) return Fail(cmd, st);
       std::unique_ptr<DetectionGuide> guide;
       if (guided) {
@@ -326,7 +324,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         if (1e3 * e / kNumFingers > 2 * a.recovered_mm) break;
       }
       std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, a.finger_resets == "on", a.contact_interval, &tracker);
+      st = MakeTracker(s.model, a.switches, &tracker);
       if (!st.ok()) return Fail(cmd, st);
       std::unique_ptr<DetectionGuide> guide;
       if (guided) {
@@ -485,18 +483,7 @@ void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--fit-when-doubtful", args->fit_when_doubtful,
                   "Fit the IK hypothesis only when the track is doubtful (true/false)")
       ->capture_default_str();
-  sub->add_option("--contact-interval", args->contact_interval,
-                  "Whole-hand contact hypothesis every N-th frame (TrackerOptions::"
-                  "contact_hypothesis_interval; 0 = off; default: the library's)");
-  sub->add_option("--detection-reset", args->detection_reset,
-                  "better: a reset by detection disagreement replaces the track only when it raises the "
-                  "energy without E_smo (default); always: every declared loss resets the tracker")
-      ->check(CLI::IsMember({"better", "always"}))
-      ->capture_default_str();
-  sub->add_option("--finger-resets", args->finger_resets,
-                  "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
+  args->switches.Add(sub);
   sub->add_option("--warmup", args->warmup, "Frames tracked before a wrong pose is injected")->capture_default_str();
   sub->add_option("--stride", args->stride, "Forest classification stride of the guidance")->capture_default_str();
   sub->add_option("--pictures", args->pictures,

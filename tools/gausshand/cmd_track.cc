@@ -18,6 +18,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "tracking_switches.h"
 #include "gesture_cli_util.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
@@ -45,9 +46,7 @@ struct TrackCliOptions {
   int max_evaluations = -1;
   int guide_interval = -1;  // -1: DetectionGuideOptions::confident_interval's default
   std::string gestures = "on";  // on: gestures and events from the gesture models
-  std::string finger_resets = "on";  // TrackerOptions::finger_resets
-  std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
-  int contact_interval = -1;  // -1: TrackerOptions::contact_hypothesis_interval's default
+  TrackingSwitches switches;  // --finger-resets, --contact-interval, --detection-reset
   GestureModelFiles gesture_files;
   bool quiet = false;
 };
@@ -166,8 +165,7 @@ int RunTrack(const TrackCliOptions& o) {
 
   TrackerOptions options;
   if (o.max_evaluations > 0) options.optimizer.max_evaluations = o.max_evaluations;
-  options.finger_resets = o.finger_resets == "on";
-  if (o.contact_interval >= 0) options.contact_hypothesis_interval = o.contact_interval;
+  o.switches.Apply(&options);
   std::unique_ptr<Tracker> tracker;
   s = Tracker::Create(model, options, &tracker);
   if (!s.ok()) return Fail("track", s.WithContext(model_path));
@@ -183,7 +181,7 @@ int RunTrack(const TrackCliOptions& o) {
     if (!s.ok()) return Fail("track", s);
     DetectionGuideOptions guide_options;
     if (o.guide_interval > 0) guide_options.confident_interval = o.guide_interval;
-    guide_options.reset_only_when_better = o.detection_reset == "better";
+    o.switches.Apply(&guide_options);
     s = DetectionGuide::Create(forest, Skeleton(model.skeleton), guide_options, &guide);
     if (!s.ok()) return Fail("track", s.WithContext(forest_path));
   } else if (o.guidance != "off") {
@@ -321,18 +319,7 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   sub->add_option("--gesture-rules", opts->gesture_files.rules,
                   "Static gesture rules (default: the shipped models/gestures/rules.json)");
-  sub->add_option("--finger-resets", opts->finger_resets,
-                  "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  sub->add_option("--contact-interval", opts->contact_interval,
-                  "Whole-hand contact hypothesis every N-th frame (TrackerOptions::"
-                  "contact_hypothesis_interval; 0 = off; default: the library's)");
-  sub->add_option("--detection-reset", opts->detection_reset,
-                  "better: a reset by detection disagreement replaces the track only when it raises the "
-                  "energy without E_smo (default); always: every declared loss resets the tracker")
-      ->check(CLI::IsMember({"better", "always"}))
-      ->capture_default_str();
+  opts->switches.Add(sub);
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
   sub->add_option("--evaluations", opts->max_evaluations,
                   "Energy evaluations per hypothesis and frame (default: TrackerOptions)");

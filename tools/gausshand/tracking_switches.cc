@@ -1,0 +1,29 @@
+#include "tracking_switches.h"
+
+namespace gausshand::cli {
+
+void TrackingSwitches::Add(CLI::App* sub) {
+  sub->add_option("--finger-resets", finger_resets,
+                  "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  sub->add_option("--contact-interval", contact_interval,
+                  "Whole-hand contact hypothesis every N-th frame (TrackerOptions::"
+                  "contact_hypothesis_interval; 0 = off; default: the library's)");
+  sub->add_option("--detection-reset", detection_reset,
+                  "better: a reset by detection disagreement replaces the track only when it raises the "
+                  "energy without E_smo (default); always: every declared loss resets the tracker")
+      ->check(CLI::IsMember({"better", "always"}))
+      ->capture_default_str();
+}
+
+void TrackingSwitches::Apply(TrackerOptions* options) const {
+  options->finger_resets = finger_resets == "on";
+  if (contact_interval >= 0) options->contact_hypothesis_interval = contact_interval;
+}
+
+void TrackingSwitches::Apply(DetectionGuideOptions* options) const {
+  options->reset_only_when_better = detection_reset == "better";
+}
+
+}  // namespace gausshand::cli

@@ -1,0 +1,25 @@
+// The tracker and guide switches that `gausshand track` and `gausshand eval-guidance` share,
+// so that both commands spell, document and apply them the same way.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "gausshand/tracker/detection_guide.h"
+#include "gausshand/tracker/tracker.h"
+
+namespace gausshand::cli {
+
+struct TrackingSwitches {
+  std::string finger_resets = "on";        // TrackerOptions::finger_resets
+  int contact_interval = -1;               // -1: TrackerOptions::contact_hypothesis_interval's default
+  std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
+
+  // Adds --finger-resets, --contact-interval and --detection-reset to `sub`.
+  void Add(CLI::App* sub);
+  void Apply(TrackerOptions* options) const;
+  void Apply(DetectionGuideOptions* options) const;
+};
+
+}  // namespace gausshand::cli
