@@ -373,10 +373,8 @@ Status Tracker::set_history(const TrackerHistory& h) {
   impl_->last = h.last;
   impl_->previous = h.previous;
   impl_->lost_frames = h.lost_frames;
-  if (h.has_pose) {
-    impl_->result_dofs = h.last;
-    impl_->has_result = true;
-  }
+  impl_->has_result = h.has_pose;  // the last result is the restored pose, or none
+  if (h.has_pose) impl_->result_dofs = h.last;
   return Status::Ok();
 }
 const HandModel& Tracker::model() const { return impl_->model; }

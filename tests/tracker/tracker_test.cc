@@ -211,6 +211,23 @@ TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
 // with the little finger extended and adducted along the ring finger (the wrong local optimum
 // seen on the `gestures` motion). The per-finger hypotheses curl it within a few frames; the
 // same start without them is checked to stay wrong, so the test cannot pass by itself.
+// Tracks the still `frame` six times from `start` with `options` into *last; *tagged tells
+// whether any frame's winning hypothesis source contains `tag` (e.g. "+finger_reset").
+void TrackStillFrame(const HandModel& model, const TrackerOptions& options, const Dofs& start,
+                     Frame frame, const std::string& tag, TrackResult* last, bool* tagged) {
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(model, options, &tracker).ok());
+  ASSERT_TRUE(tracker->Initialize(start).ok());
+  *tagged = false;
+  for (int k = 0; k < 6; ++k) {
+    frame.index = k;
+    frame.time_s = k / 30.0;
+    *last = tracker->Track(frame);
+    ASSERT_TRUE(last->status.ok()) << last->status.message();
+    *tagged |= last->best_hypothesis_source.find(tag) != std::string::npos;
+  }
+}
+
 TEST(Tracker, PerFingerHypothesesCurlAFingerLeftExtended) {
   const HandModel model = testing::MakeTestSogModel();
   Dofs truth = testing::FacingPose(model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
@@ -234,18 +251,9 @@ TEST(Tracker, PerFingerHypothesesCurlAFingerLeftExtended) {
   for (bool resets : {false, true}) {
     TrackerOptions o;
     o.finger_resets = resets;
-    std::unique_ptr<Tracker> tracker;
-    ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
-    ASSERT_TRUE(tracker->Initialize(wrong).ok());
     TrackResult r;
     bool any_reset = false;
-    for (int k = 0; k < 6; ++k) {
-      frame.index = k;
-      frame.time_s = k / 30.0;
-      r = tracker->Track(frame);
-      ASSERT_TRUE(r.status.ok()) << r.status.message();
-      any_reset |= r.best_hypothesis_source.find("+finger_reset") != std::string::npos;
-    }
+    TrackStillFrame(model, o, wrong, frame, "+finger_reset", &r, &any_reset);
     error_mm[resets] = 1000.0 * (r.fingertips[4] - little_tip).norm();
     EXPECT_EQ(any_reset, resets);
   }
@@ -327,18 +335,9 @@ TEST(Tracker, ContactHypothesisClosesARing) {
     TrackerOptions o;
     o.finger_resets = false;
     o.contact_hypothesis_interval = contact;
-    std::unique_ptr<Tracker> tracker;
-    ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
-    ASSERT_TRUE(tracker->Initialize(wrong).ok());
     TrackResult r;
     bool any_contact = false;
-    for (int k = 0; k < 6; ++k) {
-      frame.index = k;
-      frame.time_s = k / 30.0;
-      r = tracker->Track(frame);
-      ASSERT_TRUE(r.status.ok()) << r.status.message();
-      any_contact |= r.best_hypothesis_source.find("+contact") != std::string::npos;
-    }
+    TrackStillFrame(model, o, wrong, frame, "+contact", &r, &any_contact);
     error_mm[contact] = 1000.0 * (r.fingertips[1] - tj.positions[kIndexTip]).norm();
     EXPECT_EQ(any_contact, contact == 1);
   }
