@@ -4,13 +4,16 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
+#include <set>
 
 #include "gausshand/energy/energy.h"
 #include "gausshand/image/quadtree.h"
 #include "gausshand/image/segmentation.h"
 #include "gausshand/optimizer/optimizer.h"
 #include "gausshand/skeleton/joints.h"
+#include "gausshand/synth/rasterizer.h"
 
 namespace gausshand {
 namespace {
@@ -173,6 +176,7 @@ bool FitOptions::IsValid(std::string* error) const {
   if (points_per_frame < 20) return fail("points_per_frame must be >= 20");
   if (scale_candidates.empty()) return fail("scale_candidates must not be empty");
   if (search_passes < 1 || search_passes > 5) return fail("search_passes must be in 1..5");
+  if (final_starts < 1 || final_starts > 20) return fail("final_starts must be in 1..20");
   if (!(search_frame_fraction > 0 && search_frame_fraction <= 1))
     return fail("search_frame_fraction must be in (0, 1]");
   for (double c : fine_scale_factors)
@@ -189,6 +193,11 @@ bool FitOptions::IsValid(std::string* error) const {
   if (!(tip_weight >= 0)) return fail("tip_weight must be >= 0");
   for (double k : tip_surface_sigmas)
     if (!(k >= 0 && k <= 5)) return fail("tip_surface_sigmas must be in [0, 5]");
+  if (!(surface_border_tolerance_m >= 0)) return fail("surface_border_tolerance_m must be >= 0");
+  if (!(surface_forearm_m >= 0 && surface_forearm_m <= 0.3))
+    return fail("surface_forearm_m must be in [0, 0.3]");
+  if (!surface_mesh.positions.empty() && !palm_surface.empty())
+    return fail("surface_mesh and palm_surface exclude each other");
   for (const ModelGaussian& g : palm_surface) {
     if (!IsPalmBone(g.bone))
       return fail("palm_surface: Gaussians must ride on the wrist or a finger metacarpal");
@@ -203,18 +212,48 @@ namespace {
 // Robust residual: ~d for |d| << tau, saturating at tau (Cauchy-like, smooth).
 inline double Robust(double d, double tau) { return d / std::sqrt(1.0 + (d / tau) * (d / tau)); }
 
+// The skinned template surface of FitOptions::surface_mesh: per vertex its influences,
+// each offset split into its components along and across the bone in the bone's rest frame
+// (of the initial model's skeleton), so that a shape stretches them by the bone's factors.
+struct SurfaceTemplate {
+  struct Influence {
+    int bone = 0;
+    double weight = 0;
+    Eigen::Vector3d along = Eigen::Vector3d::Zero();   // offset component along the bone
+    Eigen::Vector3d across = Eigen::Vector3d::Zero();  // the rest of the offset
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // rest normal in the bone's frame
+  };
+  std::vector<int> begin;  // per vertex, into influences (size vertices + 1)
+  std::vector<Influence> influences;
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<uint8_t> triangle_labels;  // all 1 (the rasterizer wants labels)
+  std::vector<std::vector<int>> vertex_triangles;  // triangles around each vertex
+  SkeletonDefinition rest;               // the initial model's skeleton
+  std::array<double, kNumBones> rest_radius{};  // mean Gaussian radius per bone (initial)
+  int num_vertices() const { return static_cast<int>(begin.size()) - 1; }
+};
+
 // Per-frame data of the 3D fitting term: sampled back-projected hand points, and the
 // silhouette's distance transform for model Gaussians that land off the hand.
 struct PointFrame {
   Camera camera;
   DepthImage depth;
   Image<uint8_t> mask;
-  Image<float> distance_px;  // distance to the nearest hand pixel (0 on the hand)
+  Image<float> distance_px;  // signed distance to the silhouette's edge (pixels, < 0 inside)
   std::vector<Eigen::Vector3d> points;
   // Fingertip targets (pixels): where the finger's silhouette ends along the projected
   // last phalanges of the current pose; refreshed by FindTipTargets (ICP-like).
   std::array<Eigen::Vector2d, kNumFingers> tip_target_px;
   std::array<bool, kNumFingers> tip_valid{};
+  // Template surface (FitOptions::surface_mesh; null: the model's Gaussians), refreshed with
+  // the fingertip targets: `posed` holds the template vertices the residuals need, the
+  // `num_visible` the camera sees in the current pose first; per point, its nearest surface
+  // point as a triangle (indices into `posed`, -1: none) with barycentric weights.
+  const SurfaceTemplate* surface = nullptr;
+  std::vector<int> posed;
+  int num_visible = 0;
+  std::vector<std::array<int, 3>> point_triangle;
+  std::vector<Eigen::Vector3d> point_barycentric;
 };
 
 // Model tip of finger f in the pose, and the base of its last two phalanges (the PIP joint;
@@ -250,11 +289,14 @@ Eigen::Vector3d ModelSurfaceTip(const std::vector<WorldGaussian>& g,
 // finger is skipped when its last phalanges are foreshortened (pointing at the camera: less
 // than half their length in the image), the start is off the silhouette, the march
 // leaves the image or runs more than `reach_m` beyond the model's tip (finger over the palm).
+void FindSurfaceTargets(const HandModel& model, const PoseKinematics& kin, PointFrame* pf);
+
 void FindTipTargets(const HandModel& model, const Skeleton& skeleton, const Dofs& dofs,
                     PointFrame* pf) {
   constexpr double kJumpM = 0.015, kReachM = 0.04, kStepPx = 0.5;
   PoseKinematics kin;
   skeleton.Compute(dofs, &kin);
+  if (pf->surface != nullptr) FindSurfaceTargets(model, kin, pf);
   std::vector<WorldGaussian> g;
   PoseGaussians(model, kin, &g);
   std::vector<double> radius(g.size());
@@ -329,36 +371,49 @@ void BuildPointFrame(const Frame& frame, const HandSegmentation& seg, int max_po
   for (int y = 0; y < h; y += stride)
     for (int x = 0; x < w; x += stride)
       if (seg.mask.at(x, y) && frame.depth.at(x, y) > 0)
-        out->points.push_back(out->camera.Unproject(x + 0.5, y + 0.5, frame.depth.at(x, y)));
-  // Two-pass chamfer distance transform (3-4 weights / 3 ~ pixels).
-  out->distance_px = Image<float>(w, h, 1e9f);
+        out->points.push_back(out->camera.Unproject(x, y, frame.depth.at(x, y)));
+  // Signed distance to the silhouette's edge (pixels): a two-pass chamfer transform from
+  // the hand to each non-hand pixel and one from the background to each hand pixel, minus
+  // half a pixel (the edge lies between pixel centres). Interpolated bilinearly it is 0 on
+  // the edge, so a model exactly on the silhouette costs nothing.
+  auto chamfer = [&](bool from_hand) {
+    Image<float> d(w, h, 1e9f);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if ((seg.mask.at(x, y) != 0) == from_hand) d.at(x, y) = 0;
+    auto relax = [&](int x, int y, int dx, int dy, float c) {
+      const int nx = x + dx, ny = y + dy;
+      if (nx < 0 || ny < 0 || nx >= w || ny >= h) return;
+      d.at(x, y) = std::min(d.at(x, y), d.at(nx, ny) + c);
+    };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        relax(x, y, -1, 0, 1.0f), relax(x, y, 0, -1, 1.0f), relax(x, y, -1, -1, 1.4142f),
+            relax(x, y, 1, -1, 1.4142f);
+      }
+    for (int y = h - 1; y >= 0; --y)
+      for (int x = w - 1; x >= 0; --x) {
+        relax(x, y, 1, 0, 1.0f), relax(x, y, 0, 1, 1.0f), relax(x, y, 1, 1, 1.4142f),
+            relax(x, y, -1, 1, 1.4142f);
+      }
+    return d;
+  };
+  const Image<float> outside = chamfer(true), inside = chamfer(false);
+  out->distance_px = Image<float>(w, h, 0.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      if (seg.mask.at(x, y)) out->distance_px.at(x, y) = 0;
-  auto relax = [&](int x, int y, int dx, int dy, float c) {
-    const int nx = x + dx, ny = y + dy;
-    if (nx < 0 || ny < 0 || nx >= w || ny >= h) return;
-    out->distance_px.at(x, y) =
-        std::min(out->distance_px.at(x, y), out->distance_px.at(nx, ny) + c);
-  };
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      relax(x, y, -1, 0, 1.0f), relax(x, y, 0, -1, 1.0f), relax(x, y, -1, -1, 1.4142f),
-          relax(x, y, 1, -1, 1.4142f);
-    }
-  for (int y = h - 1; y >= 0; --y)
-    for (int x = w - 1; x >= 0; --x) {
-      relax(x, y, 1, 0, 1.0f), relax(x, y, 0, 1, 1.0f), relax(x, y, 1, 1, 1.4142f),
-          relax(x, y, -1, 1, 1.4142f);
-    }
+      out->distance_px.at(x, y) = seg.mask.at(x, y) ? -(std::min(inside.at(x, y), 1e6f) - 0.5f)
+                                                    : std::min(outside.at(x, y), 1e6f) - 0.5f;
 }
 
 // How far a model surface point q (camera frame; `front_z` its depth) lies in observed free
 // space: over a non-hand pixel, the distance to the silhouette (metres at q's depth); over
-// the hand, the depth by which it is in front of the observed surface. Bilinear, so smooth
-// in q; 0 off the image (no evidence either way: a penalty would shrink the hand).
-double FreeSpaceDistance(const PointFrame& pf, const Eigen::Vector3d& q, double front_z) {
-  const Eigen::Vector2d px = pf.camera.Project(q) - Eigen::Vector2d(0.5, 0.5);
+// the hand (`with_depth_gap`), the depth by which it is in front of the observed surface.
+// Bilinear, so smooth in q; 0 off the image (no evidence either way: a penalty would shrink
+// the hand).
+double FreeSpaceDistance(const PointFrame& pf, const Eigen::Vector3d& q, double front_z,
+                         bool with_depth_gap = true) {
+  const Eigen::Vector2d px = pf.camera.Project(q);  // pixel centres at integer coordinates
   const int x0 = static_cast<int>(std::floor(px.x())), y0 = static_cast<int>(std::floor(px.y()));
   if (!pf.mask.Contains(x0, y0) || !pf.mask.Contains(x0 + 1, y0 + 1)) return 0.0;
   const double fx = px.x() - x0, fy = px.y() - y0;
@@ -372,8 +427,8 @@ double FreeSpaceDistance(const PointFrame& pf, const Eigen::Vector3d& q, double 
       wsum += w;
     }
   }
-  double e = dist * q.z() / pf.camera.fx;
-  if (wsum > 0) e += wsum * std::max(0.0, depth / wsum - front_z);
+  double e = std::max(0.0, dist) * q.z() / pf.camera.fx;
+  if (wsum > 0 && with_depth_gap) e += wsum * std::max(0.0, depth / wsum - front_z);
   return e;
 }
 
@@ -389,6 +444,244 @@ double SurfaceDistance(const WorldGaussian& g, double radius, const Eigen::Matri
   return q.norm() * (1.0 - 1.0 / m);
 }
 
+// OK when `mesh` is the one `model` was built from: same handedness, and its 26 rest joints
+// within 1 mm of the model's.
+Status CheckMeshIsModels(const HandMesh& mesh, const HandModel& model) {
+  if (mesh.handedness != model.skeleton.handedness)
+    return Status::Error("mesh and model have different handedness");
+  const HandJoints joints = ComputeJoints(Skeleton(model.skeleton), Dofs::Zero());
+  const std::array<Eigen::Vector3d, kNumJoints> mesh_joints = MeshRestJoints(mesh);
+  for (int j = 0; j < kNumJoints; ++j)
+    if ((joints.positions[j] - mesh_joints[j]).norm() > 1e-3)
+      return Status::Error("the mesh's rest joints are not the model's (joint " +
+                           std::to_string(j) + " more than 1 mm away)");
+  return Status::Ok();
+}
+
+// Mean radius of the Gaussians on each bone (0 for a bone without one).
+std::array<double, kNumBones> MeanRadiusPerBone(const HandModel& model) {
+  std::array<double, kNumBones> sum{}, count{};
+  for (const ModelGaussian& g : model.gaussians) {
+    sum[g.bone] += g.sigma > 0 ? g.sigma : std::sqrt(g.axes.squaredNorm() / 3.0);
+    count[g.bone] += 1;
+  }
+  for (int b = 0; b < kNumBones; ++b) sum[b] = count[b] > 0 ? sum[b] / count[b] : 0.0;
+  return sum;
+}
+
+// Builds the template from a mesh whose rest joints are `model`'s; the mesh's boundary loop
+// farthest towards the elbow (+z of the wrist frame) is extruded by `forearm_m` in rings of
+// 5 mm, rigid to the wrist bone.
+Status BuildSurfaceTemplate(const HandMesh& mesh, const HandModel& model, double forearm_m,
+                            SurfaceTemplate* out) {
+  GH_RETURN_IF_ERROR(CheckMeshIsModels(mesh, model));
+  if (mesh.bones.size() != mesh.positions.size() || mesh.weights.size() != mesh.positions.size() ||
+      mesh.normals.size() != mesh.positions.size() || mesh.triangles.empty())
+    return Status::Error("surface mesh: positions, normals, skin and triangles do not match");
+  const Skeleton skeleton(model.skeleton);
+  PoseKinematics rest;
+  skeleton.Compute(Dofs::Zero(), &rest);
+  SurfaceTemplate t;
+  t.rest = model.skeleton;
+  t.rest_radius = MeanRadiusPerBone(model);
+  auto add_influence = [&](int bone, double w, const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
+    SurfaceTemplate::Influence in;
+    in.bone = bone;
+    in.weight = w;
+    const Eigen::Vector3d o = rest.world_from_bone[bone].inverse() * x;
+    const Eigen::Vector3d u = BoneDirection(model.skeleton, bone);
+    in.along = u.dot(o) * u;
+    in.across = o - in.along;
+    in.normal = rest.world_from_bone[bone].linear().transpose() * n;
+    t.influences.push_back(in);
+  };
+  const int nv = static_cast<int>(mesh.positions.size());
+  for (int v = 0; v < nv; ++v) {
+    t.begin.push_back(static_cast<int>(t.influences.size()));
+    for (int k = 0; k < 4; ++k)
+      if (mesh.weights[v][k] > 0 && mesh.bones[v][k] >= 0 && mesh.bones[v][k] < kNumBones)
+        add_influence(mesh.bones[v][k], mesh.weights[v][k], mesh.positions[v].cast<double>(),
+                      mesh.normals[v].cast<double>().normalized());
+  }
+  t.triangles = mesh.triangles;
+  // Boundary edges (used by one triangle), chained into loops.
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& tri : mesh.triangles)
+    for (int e = 0; e < 3; ++e) {
+      const int a = tri[e], b = tri[(e + 1) % 3];
+      ++edge_count[{std::min(a, b), std::max(a, b)}];
+    }
+  std::map<int, std::vector<int>> next;
+  for (const auto& tri : mesh.triangles)
+    for (int e = 0; e < 3; ++e) {
+      const int a = tri[e], b = tri[(e + 1) % 3];
+      if (edge_count[{std::min(a, b), std::max(a, b)}] == 1) next[a].push_back(b);
+    }
+  std::vector<int> best_loop;
+  double best_z = -1e9;
+  std::set<int> seen;
+  for (const auto& [start, unused] : next) {
+    if (seen.count(start)) continue;
+    std::vector<int> loop;
+    int v = start;
+    while (!seen.count(v) && next.count(v)) {
+      seen.insert(v);
+      loop.push_back(v);
+      v = next[v].front();
+    }
+    if (v != start || loop.size() < 6) continue;
+    double z = 0;
+    for (int i : loop) z += mesh.positions[i].z();
+    z /= loop.size();
+    if (z > best_z) best_z = z, best_loop = loop;
+  }
+  if (forearm_m > 0 && !best_loop.empty()) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int i : best_loop) centre += mesh.positions[i].cast<double>();
+    centre /= best_loop.size();
+    const int rings = std::max(1, static_cast<int>(std::round(forearm_m / 0.005)));
+    const int m = static_cast<int>(best_loop.size());
+    std::vector<int> previous = best_loop;
+    for (int r = 1; r <= rings; ++r) {
+      std::vector<int> ring(m);
+      for (int i = 0; i < m; ++i) {
+        Eigen::Vector3d x = mesh.positions[best_loop[i]].cast<double>();
+        x.z() = std::max(x.z(), centre.z()) + forearm_m * r / rings;
+        Eigen::Vector3d n = x - centre;
+        n.z() = 0;
+        ring[i] = t.num_vertices() + 1;
+        t.begin.push_back(static_cast<int>(t.influences.size()));
+        add_influence(0, 1.0, x, n.normalized());
+      }
+      for (int i = 0; i < m; ++i) {
+        const int j = (i + 1) % m;
+        t.triangles.push_back({previous[i], previous[j], ring[i]});
+        t.triangles.push_back({previous[j], ring[j], ring[i]});
+      }
+      previous = ring;
+    }
+  }
+  t.begin.push_back(static_cast<int>(t.influences.size()));
+  t.triangle_labels.assign(t.triangles.size(), 1);
+  t.vertex_triangles.assign(t.num_vertices(), {});
+  for (size_t i = 0; i < t.triangles.size(); ++i)
+    for (int v : t.triangles[i]) t.vertex_triangles[v].push_back(static_cast<int>(i));
+  *out = std::move(t);
+  return Status::Ok();
+}
+
+// Per-bone stretch of the template for `model` (the initial model with a shape): along each
+// bone, its length over the rest length; across it, its Gaussians' mean radius over the
+// rest radius (the scale times the size factor); the wrist bone and bones without a length
+// or Gaussians take the across factor of their nearest ancestor that has one.
+void SurfaceFactors(const SurfaceTemplate& t, const HandModel& model,
+                    std::array<double, kNumBones>* along, std::array<double, kNumBones>* across) {
+  const std::array<double, kNumBones> radius = MeanRadiusPerBone(model);
+  for (int b = 0; b < kNumBones; ++b) {
+    int a = b;
+    while (a > 0 && !(t.rest_radius[a] > 0)) a = BoneParent(a);
+    (*across)[b] = t.rest_radius[a] > 0 ? radius[a] / t.rest_radius[a] : 1.0;
+    const double l0 = BoneLength(t.rest, b);
+    (*along)[b] = (b > 0 && l0 > 0) ? BoneLength(model.skeleton, b) / l0 : (*across)[b];
+  }
+}
+
+// 0, 1, ..., n - 1 for the template's n vertices.
+std::vector<int> AllVertices(const SurfaceTemplate& t) {
+  std::vector<int> all(t.num_vertices());
+  for (int i = 0; i < t.num_vertices(); ++i) all[i] = i;
+  return all;
+}
+
+// Posed positions (and unit normals, when `normals` is not null) of the template vertices
+// `which` for `model` in pose `kin` (camera frame).
+void PoseSurfaceVertices(const SurfaceTemplate& t, const HandModel& model, const PoseKinematics& kin,
+                         const std::vector<int>& which, std::vector<Eigen::Vector3d>* positions,
+                         std::vector<Eigen::Vector3d>* normals) {
+  std::array<double, kNumBones> along, across;
+  SurfaceFactors(t, model, &along, &across);
+  positions->resize(which.size());
+  if (normals) normals->resize(which.size());
+  for (size_t i = 0; i < which.size(); ++i) {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+    for (int k = t.begin[which[i]]; k < t.begin[which[i] + 1]; ++k) {
+      const SurfaceTemplate::Influence& in = t.influences[k];
+      const Eigen::Isometry3d& T = kin.world_from_bone[in.bone];
+      x += in.weight * (T * (along[in.bone] * in.along + across[in.bone] * in.across));
+      if (normals) n += in.weight * (T.linear() * in.normal);
+    }
+    (*positions)[i] = x;
+    if (normals) (*normals)[i] = n.normalized();
+  }
+}
+
+// Re-finds the template vertices the camera sees in the pose (front-facing and not behind
+// the rendered template surface by more than 3 mm) and each point's nearest triangle.
+void FindSurfaceTargets(const HandModel& model, const PoseKinematics& kin, PointFrame* pf) {
+  const SurfaceTemplate& t = *pf->surface;
+  std::vector<Eigen::Vector3d> x, n;
+  PoseSurfaceVertices(t, model, kin, AllVertices(t), &x, &n);
+  std::vector<Eigen::Vector3f> xf(x.size());
+  for (size_t i = 0; i < x.size(); ++i) xf[i] = x[i].cast<float>();
+  RasterTarget raster;
+  raster.Reset(pf->camera.width, pf->camera.height, false, false);
+  RasterMesh mesh;
+  mesh.vertices_in_camera = &xf;
+  mesh.triangles = &t.triangles;
+  mesh.triangle_labels = &t.triangle_labels;
+  RasterizeMesh(pf->camera, RasterOptions(), mesh, &raster);
+  pf->posed.clear();
+  for (int i = 0; i < t.num_vertices(); ++i) {
+    if (x[i].z() < 0.05 || n[i].dot(x[i]) >= 0) continue;
+    const Eigen::Vector2d p = pf->camera.Project(x[i]);
+    const int px = static_cast<int>(std::floor(p.x() + 0.5)), py = static_cast<int>(std::floor(p.y() + 0.5));
+    if (!raster.depth.Contains(px, py)) continue;
+    const float z = raster.depth.at(px, py);
+    if (z > 0 && x[i].z() > z + 0.003) continue;
+    pf->posed.push_back(i);
+  }
+  pf->num_visible = static_cast<int>(pf->posed.size());
+  // Each point's nearest visible vertex, then the nearest point on the triangles around it
+  // (the plane's foot, barycentric weights clamped to the triangle).
+  std::vector<int> slot(t.num_vertices(), -1);
+  for (int j = 0; j < pf->num_visible; ++j) slot[pf->posed[j]] = j;
+  pf->point_triangle.assign(pf->points.size(), {-1, -1, -1});
+  pf->point_barycentric.assign(pf->points.size(), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < pf->points.size(); ++k) {
+    const Eigen::Vector3d& q = pf->points[k];
+    double best = std::numeric_limits<double>::infinity();
+    int nearest = -1;
+    for (int j = 0; j < pf->num_visible; ++j) {
+      const double d = (x[pf->posed[j]] - q).squaredNorm();
+      if (d < best) best = d, nearest = pf->posed[j];
+    }
+    if (nearest < 0) continue;
+    best = std::numeric_limits<double>::infinity();
+    for (int tri : t.vertex_triangles[nearest]) {
+      const auto& v = t.triangles[tri];
+      const Eigen::Vector3d a = x[v[0]], e1 = x[v[1]] - a, e2 = x[v[2]] - a;
+      const Eigen::Matrix2d g{{e1.dot(e1), e1.dot(e2)}, {e1.dot(e2), e2.dot(e2)}};
+      if (std::abs(g.determinant()) < 1e-18) continue;
+      const Eigen::Vector2d uv = g.inverse() * Eigen::Vector2d(e1.dot(q - a), e2.dot(q - a));
+      Eigen::Vector3d b(1.0 - uv.x() - uv.y(), uv.x(), uv.y());
+      b = b.cwiseMax(0.0);
+      b /= b.sum();
+      const double d = (b[0] * x[v[0]] + b[1] * x[v[1]] + b[2] * x[v[2]] - q).squaredNorm();
+      if (d < best) {
+        best = d;
+        pf->point_barycentric[k] = b;
+        for (int c = 0; c < 3; ++c) {
+          if (slot[v[c]] < 0) {
+            slot[v[c]] = static_cast<int>(pf->posed.size());
+            pf->posed.push_back(v[c]);
+          }
+          pf->point_triangle[k][c] = slot[v[c]];
+        }
+      }
+    }
+  }
+}
+
 // Residuals of one frame for a posed model: points to the nearest 1-sigma sphere
 // (data -> model), and model Gaussians' front surfaces in observed free space
 // (model -> data), both robust, normalised so that the sum of squares is a mean.
@@ -400,10 +693,50 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
   PoseGaussians(model, kin, work);
   const std::vector<WorldGaussian>& g = *work;
   const size_t np = pf.points.size(), ng = g.size();
-  r->resize(np + ng * (1 + std::max(0, o.silhouette_samples)) + kNumFingers + kNumDofs);
   std::vector<double> radius(ng);
   for (size_t i = 0; i < ng; ++i)
     radius[i] = g[i].sigma > 0 ? g[i].sigma : std::sqrt(g[i].covariance.trace() / 3.0);
+  size_t tip0 = 0;
+  if (pf.surface != nullptr) {
+    // Template surface: each point's distance to its triangle (plane, plus the offset beyond
+    // its border), and the visible vertices beyond the silhouette (the correspondences of the
+    // last refresh).
+    const size_t nv = pf.num_visible;
+    r->resize(np + nv + kNumFingers + kNumDofs);
+    std::vector<Eigen::Vector3d> x;
+    PoseSurfaceVertices(*pf.surface, model, kin, pf.posed, &x, nullptr);
+    const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
+    for (size_t k = 0; k < np; ++k) {
+      double d = 0;
+      if (k < pf.point_triangle.size() && pf.point_triangle[k][0] >= 0) {
+        const auto& v = pf.point_triangle[k];
+        const Eigen::Vector3d& b = pf.point_barycentric[k];
+        const Eigen::Vector3d foot = b[0] * x[v[0]] + b[1] * x[v[1]] + b[2] * x[v[2]];
+        const Eigen::Vector3d normal = (x[v[1]] - x[v[0]]).cross(x[v[2]] - x[v[0]]).normalized();
+        // The distance to the triangle's plane (the skin may slide under the point), plus
+        // how far the point lies beyond the triangle's border, less a tolerance: data past
+        // the end of a too short or curled finger must not hide in the plane's extension.
+        if (normal.allFinite()) {
+          d = normal.dot(pf.points[k] - foot);
+          const double beyond = (pf.points[k] - foot - d * normal).norm();
+          const double excess = std::max(0.0, beyond - o.surface_border_tolerance_m);
+          d = std::copysign(std::sqrt(d * d + excess * excess), d);
+        }
+      }
+      (*r)[k] = wp * Robust(d, o.robust_scale_m);
+    }
+    // Silhouette only: the depth gap of a vertex near a finger's rim, where the depth rises
+    // steeply towards the edge, is overestimated by the bilinear depth (a convex function
+    // interpolated linearly), so every rim vertex paid for lying on the skin and the fit
+    // shrank the hand (control: scale 0.980 with the gap, 0.991 without, started at 1); the
+    // data term already holds the skin to the observed depth.
+    const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(nv, 1)));
+    for (size_t j = 0; j < nv; ++j)
+      (*r)[np + j] =
+          wm * Robust(FreeSpaceDistance(pf, x[j], x[j].z(), false), o.robust_scale_m);
+    tip0 = np + nv;
+  } else {
+  r->resize(np + ng * (1 + std::max(0, o.silhouette_samples)) + kNumFingers + kNumDofs);
   std::vector<Eigen::Matrix3d> information(ng);
   for (size_t i = 0; i < ng; ++i)
     if (!(g[i].sigma > 0)) information[i] = g[i].covariance.inverse();
@@ -452,10 +785,11 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
       (*r)[np + i * ns + k] = wm * Robust(e, o.robust_scale_m);
     }
   }
+  tip0 = np + ng * ns;
+  }
   // Fingertips: the model tip's offset from the data tip along the projected base -> tip
   // (metres at the tip's depth); positive when the model's finger is too long.
   const double wt = std::sqrt(o.tip_weight / kNumFingers);
-  const size_t tip0 = np + ng * ns;
   for (int f = 0; f < kNumFingers; ++f) {
     double e = 0;
     if (pf.tip_valid[f]) {
@@ -558,17 +892,10 @@ Status MeasureTipSurface(const HandModel& model, const HandMesh& mesh,
   GH_CHECK(tip_surface_sigmas != nullptr, "output is null");
   std::string error;
   if (!model.IsValid(&error)) return Status::Error("model: " + error);
-  if (mesh.handedness != model.skeleton.handedness)
-    return Status::Error("mesh and model have different handedness");
+  GH_RETURN_IF_ERROR(CheckMeshIsModels(mesh, model));
   const Skeleton skeleton(model.skeleton);
   PoseKinematics kin;
   skeleton.Compute(Dofs::Zero(), &kin);
-  const HandJoints joints = ComputeJoints(skeleton, Dofs::Zero());
-  const std::array<Eigen::Vector3d, kNumJoints> mesh_joints = MeshRestJoints(mesh);
-  for (int j = 0; j < kNumJoints; ++j)
-    if ((joints.positions[j] - mesh_joints[j]).norm() > 1e-3)
-      return Status::Error("the mesh's rest joints are not the model's (joint " +
-                           std::to_string(j) + " more than 1 mm away)");
   std::vector<WorldGaussian> g;
   PoseGaussians(model, kin, &g);
   for (int f = 0; f < kNumFingers; ++f) {
@@ -598,6 +925,46 @@ Status MeasureTipSurface(const HandModel& model, const HandMesh& mesh,
   return Status::Ok();
 }
 
+namespace {
+
+// The tracker that gives a fit its starting poses, guided by FitOptions::forest when set.
+struct FitTracker {
+  std::unique_ptr<Tracker> tracker;
+  std::unique_ptr<DetectionGuide> guide;
+  TrackResult Track(const Frame& frame) {
+    return guide ? GuidedTrack(tracker.get(), guide.get(), frame, nullptr) : tracker->Track(frame);
+  }
+};
+
+Status MakeFitTracker(const HandModel& model, const FitOptions& options, const Dofs* initial_pose,
+                      FitTracker* out) {
+  GH_RETURN_IF_ERROR(Tracker::Create(model, options.tracker, &out->tracker));
+  if (initial_pose != nullptr) GH_RETURN_IF_ERROR(out->tracker->Initialize(*initial_pose));
+  if (options.forest != nullptr)
+    GH_RETURN_IF_ERROR(DetectionGuide::Create(options.forest, Skeleton(model.skeleton),
+                                              options.guide, &out->guide));
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status PoseSkinSurface(const HandMesh& mesh, const HandModel& initial, const HandShape& shape,
+                       const Dofs& dofs, double forearm_m,
+                       std::vector<Eigen::Vector3d>* vertices) {
+  GH_CHECK(vertices != nullptr, "output is null");
+  std::string error;
+  if (!initial.IsValid(&error)) return Status::Error("model: " + error);
+  if (!shape.IsValid(&error)) return Status::Error("shape: " + error);
+  if (!(forearm_m >= 0 && forearm_m <= 0.3)) return Status::Error("forearm_m must be in [0, 0.3]");
+  SurfaceTemplate t;
+  GH_RETURN_IF_ERROR(BuildSurfaceTemplate(mesh, initial, forearm_m, &t));
+  const HandModel model = ApplyHandShape(initial, shape);
+  PoseKinematics kin;
+  Skeleton(model.skeleton).Compute(dofs, &kin);
+  PoseSurfaceVertices(t, model, kin, AllVertices(t), vertices, nullptr);
+  return Status::Ok();
+}
+
 Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
                     const Dofs* initial_pose, const FitOptions& options, FitSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -610,11 +977,16 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
   const HandModel fit_base =
       options.palm_surface.empty() ? initial : WithPalmSurface(initial, options.palm_surface);
   if (!fit_base.IsValid(&error)) return Status::Error("palm_surface: " + error);
+  std::unique_ptr<SurfaceTemplate> surface;
+  if (!options.surface_mesh.positions.empty()) {
+    surface = std::make_unique<SurfaceTemplate>();
+    GH_RETURN_IF_ERROR(BuildSurfaceTemplate(options.surface_mesh, fit_base,
+                                            options.surface_forearm_m, surface.get()));
+  }
 
   // 1. Initial poses: track the frames with the initial model (the tracking energy).
-  std::unique_ptr<Tracker> tracker;
-  GH_RETURN_IF_ERROR(Tracker::Create(initial, options.tracker, &tracker));
-  if (initial_pose != nullptr) GH_RETURN_IF_ERROR(tracker->Initialize(*initial_pose));
+  FitTracker tracker;
+  GH_RETURN_IF_ERROR(MakeFitTracker(initial, options, initial_pose, &tracker));
   const Skeleton initial_skeleton(initial.skeleton);
   std::vector<PointFrame> data;
   data.reserve(frames.size());
@@ -643,7 +1015,7 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
         std::max(0.0, largest - 1.0) * palm_m * options.cut_margin_factor;
   }
   for (size_t i = 0; i < frames.size(); ++i) {
-    const TrackResult r = tracker->Track(frames[i]);
+    const TrackResult r = tracker.Track(frames[i]);
     if (!r.status.ok()) return r.status.WithContext("frame " + std::to_string(i));
     out.poses[i] = r.dofs;
     if (!r.hand_found) continue;
@@ -677,6 +1049,7 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
       }
     }
     if (pf.points.size() < 20) continue;
+    pf.surface = surface.get();
     FindTipTargets(fit_base, initial_skeleton, r.dofs, &pf);
     data.push_back(std::move(pf));
     frame_of_data.push_back(static_cast<int>(i));
@@ -820,7 +1193,10 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
       }
       FitIteration record;
       record.start_objective = current;
-      for (int tries = 0; tries < 8; ++tries) {
+      // Each step starts from a small damping: the correspondences and tip targets were just
+      // re-found, so a step that failed on the last ones says little about this one.
+      lambda = std::min(lambda, 1e-2);
+      for (int tries = 0; tries < 10; ++tries) {
         Eigen::MatrixXd Ad = A;
         for (int k = 0; k < m; ++k) {
           const bool inactive = k < kNumShapeParameters && k >= active;
@@ -835,6 +1211,15 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
         const double biggest = ds.cwiseAbs().maxCoeff();
         if (biggest > options.max_step) delta *= options.max_step / biggest;
         ds = delta.head(kNumShapeParameters);
+        // Pose steps are clamped per DOF as well (1 cm, 0.1 rad global, 0.2 rad per finger
+        // DOF): a finger DOF the data hardly constrains (a hidden phalanx) otherwise takes a
+        // Gauss-Newton step of radians at small damping, and the step fails.
+        for (int f = 0; f < n; ++f)
+          for (int k = 0; k < kNumDofs; ++k) {
+            const double limit = k < 3 ? 0.01 : (k < 6 ? 0.1 : 0.2);
+            double& v = delta[kNumShapeParameters + kNumDofs * f + k];
+            v = std::clamp(v, -limit, limit);
+          }
         const HandShape candidate = HandShape::FromLogVector(x + ds);
         if (!candidate.IsValid(nullptr)) {
           lambda *= 10;
@@ -874,7 +1259,15 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
   // scaled about the camera centre (same projection) and the poses re-fitted.
   HandShape shape;
   double current = std::numeric_limits<double>::infinity();
+  // The candidates of the last search as compared: cost, shape and poses after their steps.
+  struct Searched {
+    double cost;
+    HandShape shape;
+    std::vector<Dofs> poses;
+  };
+  std::vector<Searched> searched;
   for (int pass = 0; pass < options.search_passes; ++pass) {
+    searched.clear();
     // Later passes search the scale with the previous pass's finger, length and size factors.
     const HandShape search_base = shape;
     const double tracked_scale = shape.scale;
@@ -889,6 +1282,7 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
         double c = total_cost(candidate, poses);
         joint_steps(options.search_iterations, candidate, poses, c, nullptr);
         if (options.search_frame_fraction < 1) c = search_cost(candidate, poses);
+        searched.push_back({c, candidate, poses});
         if (c < current) {
           current = c;
           shape = candidate;
@@ -904,16 +1298,12 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
         candidate.scale = scale;
         // Re-track the frames with this scale (the tracker's poses are much better starting
         // points than rescaled ones), then refine the poses on the fitting cost.
-        std::unique_ptr<Tracker> t;
+        FitTracker t;
         GH_RETURN_IF_ERROR(
-            Tracker::Create(ApplyHandShape(initial, candidate), options.tracker, &t));
-        if (initial_pose != nullptr) {
-          Dofs p0 = *initial_pose;
-          GH_RETURN_IF_ERROR(t->Initialize(p0));
-        }
+            MakeFitTracker(ApplyHandShape(initial, candidate), options, initial_pose, &t));
         int next = 0;
         for (size_t i = 0; i < frames.size() && next < n; ++i) {
-          const TrackResult r = t->Track(frames[i]);
+          const TrackResult r = t.Track(frames[i]);
           if (static_cast<int>(i) != frame_of_data[next]) continue;
           poses[next] = r.hand_found ? r.dofs : tracked_poses[next];
           ++next;
@@ -1060,9 +1450,40 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
       const Skeleton sk(model.skeleton);
       for (int f = 0; f < n; ++f) FindTipTargets(model, sk, poses[f], &data[f]);
     }
-    current = total_cost(shape, poses);
-    out.initial_objective = current;
-    out.message = joint_steps(options.iterations, shape, poses, current, &out.iterations);
+    // The joint steps from the chosen candidate and from the next best ones of the search
+    // (final_starts in all); the lowest final cost wins. A candidate's cost after a few steps
+    // ranks the pose basins its re-tracking found as much as its scale, and a close second
+    // often converges lower.
+    std::sort(searched.begin(), searched.end(),
+              [](const Searched& a, const Searched& b) { return a.cost < b.cost; });
+    std::vector<Searched> starts = {{0.0, shape, poses}};
+    for (const Searched& c : searched)
+      if (static_cast<int>(starts.size()) < options.final_starts &&
+          std::abs(c.shape.scale - shape.scale) > 1e-9)
+        starts.push_back(c);
+    double best_final = std::numeric_limits<double>::infinity();
+    HandShape best_shape = shape;
+    std::vector<Dofs> best_final_poses = poses;
+    for (Searched& start : starts) {
+      const HandModel model = ApplyHandShape(fit_base, start.shape);
+      const Skeleton sk(model.skeleton);
+      for (int f = 0; f < n; ++f) FindTipTargets(model, sk, start.poses[f], &data[f]);
+      double c = total_cost(start.shape, start.poses);
+      std::vector<FitIteration> records;
+      const std::string message =
+          joint_steps(options.iterations, start.shape, start.poses, c, &records);
+      if (c < best_final) {
+        best_final = c;
+        best_shape = start.shape;
+        best_final_poses = start.poses;
+        out.initial_objective = records.empty() ? c : records.front().start_objective;
+        out.iterations = records;
+        out.message = message;
+      }
+    }
+    shape = best_shape;
+    poses = best_final_poses;
+    current = best_final;
     out.final_objective = current;
   }
   out.shape = shape;

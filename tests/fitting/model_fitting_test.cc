@@ -156,38 +156,58 @@ TEST(PalmSurface, FromSagModelAndChecked) {
   EXPECT_FALSE(o.IsValid(nullptr));
 }
 
-// Known answer: a 0.85-scaled synthetic hand (gausshand synth, the WebXR mesh, not the
-// model's Gaussians); every fitted bone length within 3 mm of the synthesizer's skeleton.
+// Renders a flexex1 sequence of `frames` frames (seed 3: it starts with the open hand) of
+// the hand `scene` with the shipped mesh into a temporary folder and reads every second
+// frame (at most 16, as gausshand fit-model) and the ground truth. Depth is stored in units
+// of `depth_unit_m` (gausshand synth's default is 0.1 mm; sensors often give 1 mm).
+// Returns false (with a test failure) when something fails; removes the folder.
+bool SynthFitFrames(const std::string& tag, const HandSceneOptions& scene, int frames,
+                    double depth_unit_m, std::vector<Frame>* out,
+                    std::vector<GroundTruthFrame>* gt) {
+  const std::string folder = (std::filesystem::temp_directory_path() /
+                              ("gausshand_fit_" + tag + "_" + std::to_string(::getpid())))
+                                 .string();
+  SynthOptions so;
+  so.out_folder = folder;
+  so.mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  so.motion = "flexex1";
+  so.frames = frames;
+  so.seed = 3;
+  so.scene = scene;
+  so.write_labels = false;
+  so.depth_camera.depth_unit_m = depth_unit_m;
+  SynthSummary ss;
+  const Status s = SynthesizeSequence(so, nullptr, &ss);
+  EXPECT_TRUE(s.ok()) << s.message();
+  SequenceReader reader;
+  bool ok = s.ok() && reader.Open(folder).ok();
+  for (int i = 0; ok && i < reader.frame_count() && out->size() < 16; i += 2) {
+    Frame f;
+    ok = reader.ReadFrame(i, &f).ok();
+    out->push_back(f);
+  }
+  ok = ok && reader.ReadGroundTruth(gt).ok() && !gt->empty() && !(*gt)[0].hands.empty() &&
+       (*gt)[0].hands[0].has_dofs;
+  EXPECT_TRUE(ok) << "reading " << folder;
+  std::filesystem::remove_all(folder);
+  return ok;
+}
+
+// Known answer: a 0.85-scaled synthetic hand (gausshand synth, the WebXR mesh); every bone
+// length fitted with the cost on the skin within 3 mm of the synthesizer's skeleton.
 TEST(FitHandModel, RecoversHandScale) {
   const std::string mesh = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "no hand mesh at " << mesh;
-  const std::string folder =
-      (std::filesystem::temp_directory_path() / ("gausshand_fit_" + std::to_string(::getpid())))
-          .string();
-  SynthOptions so;
-  so.out_folder = folder;
-  so.mesh_path = mesh;
-  so.motion = "flexex1";
-  so.frames = 24;
-  so.seed = 3;
-  so.scene.hand_scale = 0.85;
-  so.write_labels = false;
-  SynthSummary ss;
-  const Status s = SynthesizeSequence(so, nullptr, &ss);
-  ASSERT_TRUE(s.ok()) << s.message();
-  SequenceReader reader;
-  ASSERT_TRUE(reader.Open(folder).ok());
+  HandSceneOptions scene;
+  scene.hand_scale = 0.85;
   std::vector<Frame> frames;
-  for (int i = 0; i < reader.frame_count(); i += 2) {
-    Frame f;
-    ASSERT_TRUE(reader.ReadFrame(i, &f).ok());
-    frames.push_back(f);
-  }
   std::vector<GroundTruthFrame> gt;
-  ASSERT_TRUE(reader.ReadGroundTruth(&gt).ok());
-  ASSERT_TRUE(gt[0].hands[0].has_dofs);
+  ASSERT_TRUE(SynthFitFrames("scale", scene, 24, 0.0001, &frames, &gt));
+  // The cost on the skin (gausshand fit-model's default).
   FitOptions options;
   options.iterations = 4;
+  ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
+  options.tip_weight = 0.0;
   FitSummary summary;
   const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
@@ -211,13 +231,15 @@ TEST(FitHandModel, RecoversHandScale) {
   }
   EXPECT_GT(improved, 0);
   ASSERT_EQ(summary.search_costs.size(), options.scale_candidates.size());
-  // The search options off by default: the SAG palm in the cost, pooled starts and the
-  // interpolated scale. The fit still finds the hand's scale, the search compares every
-  // candidate, and the fitted model is the initial (SoG) model with the shape: the palm
-  // surface is only the cost's.
+  // The cost on the Gaussians with the search options off by default: the SAG palm in the
+  // cost, pooled starts and the interpolated scale. The fit still finds the hand's scale, the
+  // search compares every candidate, and the fitted model is the initial (SoG) model with the
+  // shape: the palm surface is only the cost's.
   HandModel sag;
   ASSERT_TRUE(LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sag.json", &sag).ok());
   ASSERT_TRUE(PalmSurfaceFromModel(sag, &options.palm_surface).ok());
+  options.surface_mesh = HandMesh();
+  options.tip_weight = 1.0;
   options.search_pooled_starts = true;
   options.search_interpolate = true;
   options.iterations = 2;
@@ -230,7 +252,96 @@ TEST(FitHandModel, RecoversHandScale) {
   for (double c : with_palm.search_costs) EXPECT_TRUE(std::isfinite(c) && c > 0);
   EXPECT_EQ(with_palm.model.kind, GaussianKind::kIsotropic);
   EXPECT_EQ(with_palm.model.gaussians.size(), DefaultModel().gaussians.size());
-  std::filesystem::remove_all(folder);
+}
+
+// Known answer: the skin of the fitting cost with a synthesizer's proportions is the
+// synthesizer's skinned hand (same mesh, same retargeting), in the rest pose and bent.
+TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {
+  const std::string path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  HandSceneOptions so;
+  so.hand_scale = 0.9;
+  so.finger_scales = {1.05, 1.2, 0.9, 1.1, 0.8};
+  so.forearm = false;
+  HandScene scene;
+  ASSERT_TRUE(HandScene::Create(mesh, so, &scene).ok());
+  HandShape shape;
+  shape.scale = so.hand_scale;
+  for (int f = 0; f < kNumFingers; ++f) {
+    shape.finger_factors[f] = so.finger_scales[f];
+    shape.size_factors[1 + f] = so.finger_scales[f];
+  }
+  for (int pose = 0; pose < 2; ++pose) {
+    Dofs dofs = Dofs::Zero();
+    if (pose == 1) {
+      dofs.head<3>() = Eigen::Vector3d(0.02, -0.01, 0.4);
+      dofs[3] = 0.3, dofs[4] = -0.2;
+      for (int k = 6; k < kNumDofs; ++k) dofs[k] = 0.05 * (k % 5);
+    }
+    PosedScene posed;
+    scene.Pose(dofs, false, &posed);
+    std::vector<Eigen::Vector3d> skin;
+    ASSERT_TRUE(PoseSkinSurface(mesh, DefaultModel(), shape, dofs, 0.06, &skin).ok());
+    ASSERT_GT(skin.size(), mesh.positions.size());  // the forearm follows the mesh
+    double worst = 0;
+    for (size_t v = 0; v < mesh.positions.size(); ++v)
+      worst = std::max(worst, (skin[v] - posed.vertices[v].cast<double>()).norm());
+    EXPECT_LT(worst, 1e-4) << "pose " << pose;
+  }
+  // The unit shape at rest returns the mesh; a model whose joints are not the mesh's fails.
+  std::vector<Eigen::Vector3d> rest;
+  ASSERT_TRUE(PoseSkinSurface(mesh, DefaultModel(), HandShape(), Dofs::Zero(), 0.0, &rest).ok());
+  ASSERT_EQ(rest.size(), mesh.positions.size());
+  for (size_t v = 0; v < rest.size(); ++v)
+    EXPECT_LT((rest[v] - mesh.positions[v].cast<double>()).norm(), 1e-5);
+  HandShape big;
+  big.scale = 1.2;
+  const Status s = PoseSkinSurface(mesh, ApplyHandShape(DefaultModel(), big), HandShape(),
+                                   Dofs::Zero(), 0.06, &rest);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("rest joints"), std::string::npos) << s.message();
+}
+
+// Known answer: fingers of altered lengths (index and middle longer, ring and little
+// shorter, as gausshand synth --finger-scale 1,1.2,1.15,0.85,0.8), depth in 1 mm units,
+// fitted with the cost on the skin: every bone length within 3 mm of the synthesizer's
+// skeleton. Without the border term (surface_border_tolerance_m) the little finger stayed
+// 4.5 mm long here.
+TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
+  const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
+  HandSceneOptions scene;
+  scene.finger_scales = {1.0, 1.2, 1.15, 0.85, 0.8};
+  std::vector<Frame> frames;
+  std::vector<GroundTruthFrame> gt;
+  ASSERT_TRUE(SynthFitFrames("fingers", scene, 40, 0.001, &frames, &gt));
+  FitOptions options;
+  ASSERT_TRUE(LoadHandMesh(mesh_path, &options.surface_mesh).ok());
+  options.tip_weight = 0.0;
+  FitSummary summary;
+  const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
+  ASSERT_TRUE(fit.ok()) << fit.message();
+  const SkeletonDefinition truth =
+      RetargetDefinition(DefaultRightHandDefinition(), 1.0, scene.finger_scales);
+  for (int i = 0; i < kNumLengthBones; ++i) {
+    const int b = LengthBone(i);
+    EXPECT_LT(std::abs(BoneLength(summary.model.skeleton, b) - BoneLength(truth, b)), 0.003)
+        << BoneNames()[b];
+  }
+  for (const FitIteration& it : summary.iterations)
+    EXPECT_LE(it.objective, it.start_objective + 1e-15);
+  // A mesh that is not the model's is refused with the reason.
+  FitOptions wrong = options;
+  for (auto& p : wrong.surface_mesh.positions) p *= 1.1f;
+  for (auto& t : wrong.surface_mesh.rest_world_from_bone) t.translation() *= 1.1;
+  for (auto& t : wrong.surface_mesh.rest_fingertips) t *= 1.1;
+  FitSummary unused;
+  const Status refused =
+      FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, wrong, &unused);
+  EXPECT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("rest joints"), std::string::npos) << refused.message();
 }
 
 }  // namespace

@@ -16,3 +16,8 @@ add_dependencies(track_cli_test gausshand_cli)
 gausshand_add_test(gesture_eval_cli_test SOURCES gesture_eval_cli_test.cc)
 target_compile_definitions(gesture_eval_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(gesture_eval_cli_test gausshand_cli)
+
+gausshand_add_test(fit_model_cli_test SOURCES fit_model_cli_test.cc
+                   DEPS gausshand::fitting gausshand::synth gausshand::model)
+target_compile_definitions(fit_model_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
+add_dependencies(fit_model_cli_test gausshand_cli)

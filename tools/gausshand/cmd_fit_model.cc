@@ -1,6 +1,7 @@
 // gausshand fit-model SEQ --out model.json [--model BASE] [--frames N] [--stride K]
-//   [--iterations K] [--init-pose-from-gt] [--mesh-tips [--mesh M.glb]] [--palm-surface SAG.json]
-//   [--compare TRUTH.json]
+//   [--iterations K] [--init-pose-from-gt] [--mesh M.glb] [--surface-forearm M] [--tip-weight W]
+//   [--gaussian-cost [--mesh-tips] [--palm-surface SAG.json]] [--guidance auto|on|off]
+//   [--forest F] [--compare TRUTH.json]
 // gausshand fit-model --proportions S,T,I,M,R,L --out model.json [--model BASE]
 // Fits a user-specific hand model (global scale, bone lengths, Gaussian sizes) to a short
 // depth sequence (docs/model_fitting.md), or writes the base model with given proportions.
@@ -9,10 +10,12 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/fitting/model_fitting.h"
+#include "gausshand/forest/forest.h"
 #include "gausshand/io/hand_mesh.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
@@ -33,6 +36,11 @@ struct FitModelFlags {
   bool no_sizes = false;
   std::string mesh_path;
   bool mesh_tips = false;
+  bool gaussian_cost = false;
+  double surface_forearm_m = -1;
+  double tip_weight = -1;
+  std::string guidance = "auto";
+  std::string forest;
   std::string palm_surface_path;
   bool quiet = false;
 };
@@ -141,16 +149,24 @@ int RunFitModel(const FitModelFlags& f) {
   FitOptions options;
   options.iterations = f.iterations;
   options.fit_sizes = !f.no_sizes;
+  if (f.guidance != "on" && f.guidance != "off" && f.guidance != "auto")
+    return Fail(cmd, Status::Error("--guidance must be auto, on or off, not '" + f.guidance + "'"));
+  // The mesh the model was built from: the skin of the cost (unless --gaussian-cost) and the
+  // reference of --mesh-tips; loaded once for both.
+  const bool skin = !f.gaussian_cost && f.palm_surface_path.empty();
+  const std::string mesh_path = f.mesh_path.empty()
+                                    ? DefaultHandMeshPath(ModelsDir(), base.skeleton.handedness)
+                                    : f.mesh_path;
+  HandMesh mesh;
+  if (skin || f.mesh_tips) {
+    s = LoadHandMesh(mesh_path, &mesh);
+    if (!s.ok()) return Fail(cmd, s.WithContext(mesh_path));
+  }
   if (f.mesh_tips) {
     // The fingertip term compares the silhouette's end with the skin's tip, which lies
     // beyond the distal Gaussians' 1-sigma spheres: measured on the mesh the model was
     // built from (docs/model_fitting.md).
-    const std::string mesh_path = f.mesh_path.empty()
-                                      ? DefaultHandMeshPath(ModelsDir(), base.skeleton.handedness)
-                                      : f.mesh_path;
-    HandMesh mesh;
-    s = LoadHandMesh(mesh_path, &mesh);
-    if (s.ok()) s = MeasureTipSurface(base, mesh, &options.tip_surface_sigmas);
+    s = MeasureTipSurface(base, mesh, &options.tip_surface_sigmas);
     if (!s.ok()) return Fail(cmd, s.WithContext(mesh_path));
     if (!f.quiet) {
       std::printf("fingertip surface from %s (sigmas beyond the distal Gaussians):",
@@ -159,6 +175,22 @@ int RunFitModel(const FitModelFlags& f) {
       std::printf("\n");
     }
   }
+  if (skin) {
+    // The cost on the skin, skinned with the shape; the skin's outline bounds the fingers,
+    // so the fingertip term is off unless asked for.
+    options.surface_mesh = std::move(mesh);
+    options.tip_weight = 0.0;
+  }
+  // Detection guidance for the starting poses: needed when the tracker starts by itself.
+  if (f.guidance == "on" || (f.guidance == "auto" && !have_pose)) {
+    const std::string forest_path = f.forest.empty() ? DefaultModelPath("forest.bin") : f.forest;
+    auto forest = std::make_shared<RandomForest>();
+    s = RandomForest::Load(forest_path, forest.get());
+    if (!s.ok()) return Fail(cmd, s);
+    options.forest = forest;
+  }
+  if (f.surface_forearm_m >= 0) options.surface_forearm_m = f.surface_forearm_m;
+  if (f.tip_weight >= 0) options.tip_weight = f.tip_weight;
   if (!f.palm_surface_path.empty()) {
     HandModel surface;
     s = LoadHandModel(f.palm_surface_path, &surface);
@@ -176,6 +208,12 @@ int RunFitModel(const FitModelFlags& f) {
                 summary.energy_evaluations, summary.message.c_str());
     std::printf("objective %.6g -> %.6g; scale %.4f\n", summary.initial_objective,
                 summary.final_objective, summary.shape.scale);
+    if (!summary.search_costs.empty()) {
+      std::printf("scale search (candidate: cost):");
+      for (size_t i = 0; i < summary.search_costs.size() && i < options.scale_candidates.size(); ++i)
+        std::printf(" %.3g: %.4g", options.scale_candidates[i], summary.search_costs[i]);
+      std::printf("\n");
+    }
     for (size_t i = 0; i < summary.iterations.size(); ++i)
       std::printf("  iteration %zu: objective %.6g, step %.4f, scale %.4f\n", i + 1,
                   summary.iterations[i].objective, summary.iterations[i].step,
@@ -213,11 +251,23 @@ void AddFitModelCommand(CLI::App* app, int* exit_code) {
   sub->add_flag("--mesh-tips", flags->mesh_tips,
                 "fingertip term on the skin's tips measured on --mesh (default: 1-sigma spheres)");
   sub->add_option("--mesh", flags->mesh_path,
-                  "mesh the model was built from, for --mesh-tips (default: the shipped WebXR "
-                  "hand)");
+                  "mesh the model was built from: the skin of the fitting cost, and for "
+                  "--mesh-tips (default: the shipped WebXR hand)");
+  sub->add_flag("--gaussian-cost", flags->gaussian_cost,
+                "fitting cost on the model's Gaussians (before session 6) instead of the skinned "
+                "mesh (--mesh)");
+  sub->add_option("--surface-forearm", flags->surface_forearm_m,
+                  "forearm extruded from the skin mesh's wrist opening (metres, default 0.06)");
+  sub->add_option("--tip-weight", flags->tip_weight,
+                  "weight of the fingertip term (default 0 on the skin, 1 with --gaussian-cost)");
   sub->add_option("--palm-surface", flags->palm_surface_path,
                   "anisotropic model whose palm Gaussians the fitting cost uses instead of the "
                   "model's (e.g. models/hand_sag.json; the fitted model keeps its own)");
+  sub->add_option("--guidance", flags->guidance,
+                  "detection guidance of the starting trackings: auto (on unless "
+                  "--init-pose-from-gt), on, off");
+  sub->add_option("--forest", flags->forest,
+                  "forest for the guidance (default: the shipped models/forest.bin)");
   sub->add_option("--compare", flags->compare_path,
                   "a model with the true proportions: print bone errors");
   sub->add_option(

@@ -28,8 +28,11 @@
 // tip against the end of the finger's silhouette found by marching along the projected
 // distal bone (ICP-like: the data tips are re-found for the current pose at every step).
 // Residuals are robust, d / sqrt(1 + (d / tau)^2); soft DOF limits; priors on the log
-// factors. The SoG tracking energy itself is nearly flat in hand scale
-// (docs/model_fitting.md), so it starts the poses but does not drive the shape.
+// factors. With FitOptions::surface_mesh (the `gausshand fit-model` default) the two 3D
+// terms measure to the skinned mesh the model was built from instead of the Gaussians
+// (distances to its triangles, visible vertices beyond the silhouette). The SoG tracking
+// energy itself is nearly flat in hand scale (docs/model_fitting.md), so it starts the
+// poses but does not drive the shape.
 // Steps: a coarse search over the global scale (per candidate: re-track, refine the poses,
 // a few joint steps), then joint Levenberg-Marquardt over shape and all poses (forward-
 // difference Jacobian with its block structure, trust region in the log parameters).
@@ -37,6 +40,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,6 +49,7 @@
 #include "gausshand/io/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
+#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand {
@@ -93,6 +98,11 @@ HandModel ApplyHandShape(const HandModel& base, const HandShape& shape);
 
 struct FitOptions {
   TrackerOptions tracker;  // initial tracking (poses at the start)
+  // Detection guidance of those trackings (null: the tracker alone): the forest's part
+  // labels and fingertip detections start the tracker and recover it (GuidedTrack), which a
+  // fit without an initial pose needs (docs/model_fitting.md).
+  std::shared_ptr<const RandomForest> forest;
+  DetectionGuideOptions guide;
   int iterations = 12;     // joint shape + pose steps
   // Global scales tried before the joint steps (best cost wins); must include 1.
   std::vector<double> scale_candidates = {0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2, 1.25};
@@ -132,6 +142,27 @@ struct FitOptions {
   // a flat surface, not to a row of spheres 3-6 mm inside it. They take the same shape
   // (scale, metacarpal lengths, palm size factor); the fitted model keeps its own Gaussians.
   std::vector<ModelGaussian> palm_surface;
+  // Skinned template surface for the fitting cost (no positions: the model's Gaussians). A
+  // hand mesh whose rest joints are the initial model's (e.g. the shipped WebXR hand the
+  // default models were built from), posed by linear blend skinning with the shape applied:
+  // each influence's offset in its bone's rest frame is stretched along the bone by the
+  // bone's length factor and across it by the bone's Gaussian size factor, all times the
+  // scale (ApplyHandShape's Gaussian offsets and sizes, on the skin). Data -> model becomes
+  // each point's distance to the plane of its nearest triangle around its nearest visible
+  // vertex, model -> data the visible vertices beyond the silhouette (no depth-gap part: it
+  // is biased on steep surfaces, docs/model_fitting.md); the correspondences and the
+  // visible set are re-found with the fingertip targets (ICP-like). The mesh's opening at the wrist is
+  // extruded along the forearm by `surface_forearm_m`, so that the forearm points the cut
+  // leaves in the data are explained by a forearm rather than by a longer palm.
+  HandMesh surface_mesh;
+  double surface_forearm_m = 0.06;
+  // A point's data -> model residual also counts how far it lies beyond the border of its
+  // nearest triangle, less this tolerance (metres): without it, data past the end of a
+  // curled finger hides in the extension of the triangle's plane (docs/model_fitting.md).
+  double surface_border_tolerance_m = 0.0015;
+  // The joint steps run from the search's best candidate and from the next best ones, this
+  // many starts in all; the lowest final cost wins (1: the best candidate only).
+  int final_starts = 3;
   int pose_steps = 3;                 // Levenberg-Marquardt steps per frame and shape step
   int points_per_frame = 300;         // back-projected hand pixels sampled per frame
   double robust_scale_m = 0.01;       // tau of the robust residual d / sqrt(1 + (d / tau)^2)
@@ -171,6 +202,15 @@ Status MeasureTipSurface(const HandModel& model, const HandMesh& mesh,
 // The anisotropic Gaussians of `model` on the wrist and the four finger metacarpals
 // (FitOptions::palm_surface). Error when `model` is not anisotropic or has none.
 Status PalmSurfaceFromModel(const HandModel& model, std::vector<ModelGaussian>* palm);
+
+// The skin of the fitting cost (FitOptions::surface_mesh): the vertices of `mesh`, whose rest
+// joints must be `initial`'s, for `initial` with `shape` in the pose `dofs` (camera frame,
+// metres), in the mesh's order, then the forearm extruded from the mesh's wrist opening by
+// `forearm_m`. With the unit shape and zero DOFs the mesh's vertices come back; with a
+// synthesizer's proportions (HandSceneOptions hand_scale and finger_scales, size factors
+// equal to the finger factors) the synthesizer's skinned hand. Errors name the problem.
+Status PoseSkinSurface(const HandMesh& mesh, const HandModel& initial, const HandShape& shape,
+                       const Dofs& dofs, double forearm_m, std::vector<Eigen::Vector3d>* vertices);
 
 struct FitIteration {
   // Cost (mean squared residual + prior) at the start of the iteration, with the fingertip
