@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "gausshand/io/hand_mesh.h"
@@ -338,10 +341,76 @@ TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
   for (auto& t : wrong.surface_mesh.rest_world_from_bone) t.translation() *= 1.1;
   for (auto& t : wrong.surface_mesh.rest_fingertips) t *= 1.1;
   FitSummary unused;
-  const Status refused =
-      FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, wrong, &unused);
+  const Status refused = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, wrong, &unused);
   EXPECT_FALSE(refused.ok());
   EXPECT_NE(refused.message().find("rest joints"), std::string::npos) << refused.message();
+}
+
+// Template mismatch: the data come from a surface that is not the fit's skin. The frames
+// of a 0.85-scaled hand are re-rendered from the WebXR mesh with every phalanx vertex moved
+// 2 mm and every palm vertex 1 mm out along its normal (a thicker hand on the same
+// skeleton); the fit's skin is the unmodified mesh. Known answer: the 0.85 skeleton, every
+// bone within 3 mm (the Gaussian size factors take up the thickness).
+TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
+  const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
+  HandMesh thick = mesh;
+  for (size_t v = 0; v < thick.positions.size(); ++v) {
+    int strongest = 0;
+    for (int k = 1; k < 4; ++k)
+      if (thick.weights[v][k] > thick.weights[v][strongest]) strongest = k;
+    const std::string& bone = BoneNames()[thick.bones[v][strongest]];
+    const bool phalanx = bone.find("metacarpal") == std::string::npos && bone != "wrist";
+    thick.positions[v] += (phalanx ? 0.002f : 0.001f) * thick.normals[v].normalized();
+  }
+  HandSceneOptions scene;
+  scene.hand_scale = 0.85;
+  std::vector<Frame> frames;
+  std::vector<GroundTruthFrame> gt;
+  ASSERT_TRUE(SynthFitFrames("thick", scene, 24, 0.0001, &frames, &gt));
+  HandScene thick_scene;
+  ASSERT_TRUE(HandScene::Create(thick, scene, &thick_scene).ok());
+  PosedScene posed;
+  RenderBuffers buffers;
+  double moved_m = 0.0;
+  int compared = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    ASSERT_LT(2 * k, gt.size());
+    thick_scene.Pose(gt[2 * k].hands[0].dofs, false, &posed);
+    thick_scene.Render(frames[k].depth_camera, posed, nullptr, &buffers);
+    DepthImage& depth = buffers.raster.depth;
+    for (size_t p = 0; p < depth.data.size(); ++p) {
+      depth.data[p] = std::round(depth.data[p] / 1e-4f) * 1e-4f;  // the sequence's unit
+      if (depth.data[p] > 0.0f && frames[k].depth.data[p] > 0.0f) {
+        moved_m += frames[k].depth.data[p] - depth.data[p];
+        ++compared;
+      }
+    }
+    frames[k].depth = depth;
+  }
+  // The re-rendered surface is nearer the camera, by about the added thickness.
+  ASSERT_GT(compared, 0);
+  EXPECT_GT(moved_m / compared, 0.0008);
+  FitOptions options;
+  options.iterations = 6;
+  options.surface_mesh = mesh;
+  options.tip_weight = 0.0;
+  FitSummary summary;
+  const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
+  ASSERT_TRUE(fit.ok()) << fit.message();
+  const SkeletonDefinition truth =
+      RetargetDefinition(DefaultRightHandDefinition(), 0.85, {1, 1, 1, 1, 1});
+  double worst_m = 0.0;
+  for (int i = 0; i < kNumLengthBones; ++i) {
+    const int b = LengthBone(i);
+    const double error_m = std::abs(BoneLength(summary.model.skeleton, b) - BoneLength(truth, b));
+    EXPECT_LT(error_m, 0.003) << BoneNames()[b];
+    worst_m = std::max(worst_m, error_m);
+  }
+  std::printf("thicker hand: surface %.2f mm nearer, scale %.4f, max bone error %.2f mm\n",
+              1e3 * moved_m / compared, summary.shape.scale, 1e3 * worst_m);
 }
 
 }  // namespace
