@@ -186,6 +186,8 @@ bool FitOptions::IsValid(std::string* error) const {
   if (!(robust_scale_m > 0)) return fail("robust_scale_m must be > 0");
   if (!(model_to_data_weight >= 0)) return fail("model_to_data_weight must be >= 0");
   if (!(limit_weight >= 0)) return fail("limit_weight must be >= 0");
+  if (!(curl_prior_weight >= 0)) return fail("curl_prior_weight must be >= 0");
+  if (!(curl_prior_scale_rad >= 0)) return fail("curl_prior_scale_rad must be >= 0");
   if (!(fd_step > 1e-6 && fd_step < 0.1)) return fail("fd_step must be in (1e-6, 0.1)");
   if (!(max_step > 0 && max_step <= 0.5)) return fail("max_step must be in (0, 0.5]");
   if (!(length_prior_weight >= 0) || !(size_prior_weight >= 0) || !(finger_prior_weight >= 0))
@@ -210,6 +212,9 @@ bool FitOptions::IsValid(std::string* error) const {
 namespace {
 
 // Robust residual: ~d for |d| << tau, saturating at tau (Cauchy-like, smooth).
+// Curl prior residuals per frame: PIP and DIP of index..little.
+constexpr int kNumCurlResiduals = 8;
+
 inline double Robust(double d, double tau) { return d / std::sqrt(1.0 + (d / tau) * (d / tau)); }
 
 // The skinned template surface of FitOptions::surface_mesh: per vertex its influences,
@@ -226,10 +231,10 @@ struct SurfaceTemplate {
   std::vector<int> begin;  // per vertex, into influences (size vertices + 1)
   std::vector<Influence> influences;
   std::vector<std::array<int, 3>> triangles;
-  std::vector<uint8_t> triangle_labels;  // all 1 (the rasterizer wants labels)
+  std::vector<uint8_t> triangle_labels;            // all 1 (the rasterizer wants labels)
   std::vector<std::vector<int>> vertex_triangles;  // triangles around each vertex
-  SkeletonDefinition rest;               // the initial model's skeleton
-  std::array<double, kNumBones> rest_radius{};  // mean Gaussian radius per bone (initial)
+  SkeletonDefinition rest;                         // the initial model's skeleton
+  std::array<double, kNumBones> rest_radius{};     // mean Gaussian radius per bone (initial)
   int num_vertices() const { return static_cast<int>(begin.size()) - 1; }
 };
 
@@ -595,8 +600,9 @@ std::vector<int> AllVertices(const SurfaceTemplate& t) {
 
 // Posed positions (and unit normals, when `normals` is not null) of the template vertices
 // `which` for `model` in pose `kin` (camera frame).
-void PoseSurfaceVertices(const SurfaceTemplate& t, const HandModel& model, const PoseKinematics& kin,
-                         const std::vector<int>& which, std::vector<Eigen::Vector3d>* positions,
+void PoseSurfaceVertices(const SurfaceTemplate& t, const HandModel& model,
+                         const PoseKinematics& kin, const std::vector<int>& which,
+                         std::vector<Eigen::Vector3d>* positions,
                          std::vector<Eigen::Vector3d>* normals) {
   std::array<double, kNumBones> along, across;
   SurfaceFactors(t, model, &along, &across);
@@ -634,7 +640,8 @@ void FindSurfaceTargets(const HandModel& model, const PoseKinematics& kin, Point
   for (int i = 0; i < t.num_vertices(); ++i) {
     if (x[i].z() < 0.05 || n[i].dot(x[i]) >= 0) continue;
     const Eigen::Vector2d p = pf->camera.Project(x[i]);
-    const int px = static_cast<int>(std::floor(p.x() + 0.5)), py = static_cast<int>(std::floor(p.y() + 0.5));
+    const int px = static_cast<int>(std::floor(p.x() + 0.5)),
+              py = static_cast<int>(std::floor(p.y() + 0.5));
     if (!raster.depth.Contains(px, py)) continue;
     const float z = raster.depth.at(px, py);
     if (z > 0 && x[i].z() > z + 0.003) continue;
@@ -702,7 +709,7 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
     // its border), and the visible vertices beyond the silhouette (the correspondences of the
     // last refresh).
     const size_t nv = pf.num_visible;
-    r->resize(np + nv + kNumFingers + kNumDofs);
+    r->resize(np + nv + kNumFingers + kNumCurlResiduals + kNumDofs);
     std::vector<Eigen::Vector3d> x;
     PoseSurfaceVertices(*pf.surface, model, kin, pf.posed, &x, nullptr);
     const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
@@ -732,60 +739,60 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
     // data term already holds the skin to the observed depth.
     const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(nv, 1)));
     for (size_t j = 0; j < nv; ++j)
-      (*r)[np + j] =
-          wm * Robust(FreeSpaceDistance(pf, x[j], x[j].z(), false), o.robust_scale_m);
+      (*r)[np + j] = wm * Robust(FreeSpaceDistance(pf, x[j], x[j].z(), false), o.robust_scale_m);
     tip0 = np + nv;
   } else {
-  r->resize(np + ng * (1 + std::max(0, o.silhouette_samples)) + kNumFingers + kNumDofs);
-  std::vector<Eigen::Matrix3d> information(ng);
-  for (size_t i = 0; i < ng; ++i)
-    if (!(g[i].sigma > 0)) information[i] = g[i].covariance.inverse();
-  const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
-  for (size_t k = 0; k < np; ++k) {
-    double best = 1e9;
+    r->resize(np + ng * (1 + std::max(0, o.silhouette_samples)) + kNumFingers + kNumCurlResiduals +
+              kNumDofs);
+    std::vector<Eigen::Matrix3d> information(ng);
     for (size_t i = 0; i < ng; ++i)
-      best = std::min(best, SurfaceDistance(g[i], radius[i], information[i], pf.points[k]));
-    (*r)[k] = wp * Robust(best, o.robust_scale_m);
-  }
-  // Model -> data: samples of each Gaussian's visible 1-sigma sphere (its front point and
-  // `silhouette_samples` points on its outline as seen from the camera) that land where the
-  // camera sees free space: over non-hand pixels (distance to the silhouette) or in front of
-  // the observed surface (depth gap). Outline samples make a too long or too thick model
-  // cost as much as a too short one (whose data points are left unexplained).
-  const int ns = 1 + std::max(0, o.silhouette_samples);
-  const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(ng * ns, 1)));
-  for (size_t i = 0; i < ng; ++i) {
-    const Eigen::Vector3d& m = g[i].mean;
-    // Anisotropic: the outline of the ellipsoid seen along the optical axis (the 2x2 x-y
-    // block's ellipse, at the conditional depth) and its front-most point; for a sphere
-    // both reduce to the isotropic samples.
-    Eigen::Matrix2d outline = radius[i] * Eigen::Matrix2d::Identity();
-    Eigen::Vector2d depth_slope = Eigen::Vector2d::Zero();
-    double half_depth = radius[i];
-    if (!(g[i].sigma > 0)) {
-      const Eigen::Matrix3d& c = g[i].covariance;
-      const Eigen::Matrix2d cxy = c.topLeftCorner<2, 2>();
-      outline = cxy.llt().matrixL();
-      depth_slope = cxy.inverse() * c.block<2, 1>(0, 2);
-      half_depth = std::sqrt(c(2, 2));
+      if (!(g[i].sigma > 0)) information[i] = g[i].covariance.inverse();
+    const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
+    for (size_t k = 0; k < np; ++k) {
+      double best = 1e9;
+      for (size_t i = 0; i < ng; ++i)
+        best = std::min(best, SurfaceDistance(g[i], radius[i], information[i], pf.points[k]));
+      (*r)[k] = wp * Robust(best, o.robust_scale_m);
     }
-    for (int k = 0; k < ns; ++k) {
-      double e = 0;
-      if (m.z() > 0.05) {
-        Eigen::Vector3d q = m;
-        double front = m.z() - half_depth;
-        if (k > 0) {
-          const double t = 2.0 * M_PI * (k - 1) / (ns - 1);
-          const Eigen::Vector2d dxy = outline * Eigen::Vector2d(std::cos(t), std::sin(t));
-          q += Eigen::Vector3d(dxy.x(), dxy.y(), depth_slope.dot(dxy));
-          front = q.z();
-        }
-        e = FreeSpaceDistance(pf, q, front);
+    // Model -> data: samples of each Gaussian's visible 1-sigma sphere (its front point and
+    // `silhouette_samples` points on its outline as seen from the camera) that land where the
+    // camera sees free space: over non-hand pixels (distance to the silhouette) or in front of
+    // the observed surface (depth gap). Outline samples make a too long or too thick model
+    // cost as much as a too short one (whose data points are left unexplained).
+    const int ns = 1 + std::max(0, o.silhouette_samples);
+    const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(ng * ns, 1)));
+    for (size_t i = 0; i < ng; ++i) {
+      const Eigen::Vector3d& m = g[i].mean;
+      // Anisotropic: the outline of the ellipsoid seen along the optical axis (the 2x2 x-y
+      // block's ellipse, at the conditional depth) and its front-most point; for a sphere
+      // both reduce to the isotropic samples.
+      Eigen::Matrix2d outline = radius[i] * Eigen::Matrix2d::Identity();
+      Eigen::Vector2d depth_slope = Eigen::Vector2d::Zero();
+      double half_depth = radius[i];
+      if (!(g[i].sigma > 0)) {
+        const Eigen::Matrix3d& c = g[i].covariance;
+        const Eigen::Matrix2d cxy = c.topLeftCorner<2, 2>();
+        outline = cxy.llt().matrixL();
+        depth_slope = cxy.inverse() * c.block<2, 1>(0, 2);
+        half_depth = std::sqrt(c(2, 2));
       }
-      (*r)[np + i * ns + k] = wm * Robust(e, o.robust_scale_m);
+      for (int k = 0; k < ns; ++k) {
+        double e = 0;
+        if (m.z() > 0.05) {
+          Eigen::Vector3d q = m;
+          double front = m.z() - half_depth;
+          if (k > 0) {
+            const double t = 2.0 * M_PI * (k - 1) / (ns - 1);
+            const Eigen::Vector2d dxy = outline * Eigen::Vector2d(std::cos(t), std::sin(t));
+            q += Eigen::Vector3d(dxy.x(), dxy.y(), depth_slope.dot(dxy));
+            front = q.z();
+          }
+          e = FreeSpaceDistance(pf, q, front);
+        }
+        (*r)[np + i * ns + k] = wm * Robust(e, o.robust_scale_m);
+      }
     }
-  }
-  tip0 = np + ng * ns;
+    tip0 = np + ng * ns;
   }
   // Fingertips: the model tip's offset from the data tip along the projected base -> tip
   // (metres at the tip's depth); positive when the model's finger is too long.
@@ -812,13 +819,23 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
     if (k >= 6) v = std::max(0.0, lim.lower[k] - dofs[k]) + std::max(0.0, dofs[k] - lim.upper[k]);
     (*r)[r->size() - kNumDofs + k] = wl * v;
   }
+  // Curl prior on the PIP and DIP flexion of the four fingers (DOFs from 10: mcp flexion,
+  // abduction, pip, dip), robust: it straightens a finger that is nearly straight and hardly
+  // pulls on one the data show flexed.
+  const double wu = std::sqrt(o.curl_prior_weight), tau = o.curl_prior_scale_rad;
+  const size_t c0 = r->size() - kNumDofs - kNumCurlResiduals;
+  for (int f = 0; f < 4; ++f) {
+    const int pip = 12 + 4 * f, dip = pip + 1;
+    (*r)[c0 + 2 * f] = wu * (tau > 0 ? Robust(dofs[pip], tau) : dofs[pip]);
+    (*r)[c0 + 2 * f + 1] = wu * (tau > 0 ? Robust(dofs[dip], tau) : dofs[dip]);
+  }
 }
 
 // Levenberg-Marquardt on one frame's pose (26 DOFs, forward-difference Jacobian, rotation
 // DOFs stepped as left increments, finger DOFs clamped into the limits), the fingertip
 // targets re-found before every step. Returns the number of residual evaluations.
-int RefineFramePose(const HandModel& model, const Skeleton& sk, const FitOptions& options, int steps,
-                    PointFrame* frame, Dofs* pose, std::vector<WorldGaussian>* work) {
+int RefineFramePose(const HandModel& model, const Skeleton& sk, const FitOptions& options,
+                    int steps, PointFrame* frame, Dofs* pose, std::vector<WorldGaussian>* work) {
   Dofs& d = *pose;
   Eigen::VectorXd r0, r1;
   double lambda = 1e-3;
@@ -949,8 +966,7 @@ Status MakeFitTracker(const HandModel& model, const FitOptions& options, const D
 }  // namespace
 
 Status PoseSkinSurface(const HandMesh& mesh, const HandModel& initial, const HandShape& shape,
-                       const Dofs& dofs, double forearm_m,
-                       std::vector<Eigen::Vector3d>* vertices) {
+                       const Dofs& dofs, double forearm_m, std::vector<Eigen::Vector3d>* vertices) {
   GH_CHECK(vertices != nullptr, "output is null");
   std::string error;
   if (!initial.IsValid(&error)) return Status::Error("model: " + error);

@@ -4,9 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "gausshand/io/hand_mesh.h"
 #include "gausshand/io/sequence.h"
@@ -346,53 +348,77 @@ TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
   EXPECT_NE(refused.message().find("rest joints"), std::string::npos) << refused.message();
 }
 
-// Template mismatch: the data come from a surface that is not the fit's skin. The frames
-// of a 0.85-scaled hand are re-rendered from the WebXR mesh with every phalanx vertex moved
-// 2 mm and every palm vertex 1 mm out along its normal (a thicker hand on the same
-// skeleton); the fit's skin is the unmodified mesh. Known answer: the 0.85 skeleton, every
-// bone within 3 mm (the Gaussian size factors take up the thickness).
+// Template mismatch: the frames of SynthFitFrames (seed 3, 0.1 mm units) re-rendered from
+// the WebXR mesh with every phalanx vertex moved `phalanx_m` and every other vertex `palm_m`
+// out along its normal (another surface on the same skeleton). Returns the mean of how much
+// nearer the camera the re-rendered depth is, over the pixels both renders cover.
+double RenderFromOffsetSurface(const HandMesh& mesh, const HandSceneOptions& scene, float phalanx_m,
+                               float palm_m, const std::vector<GroundTruthFrame>& gt,
+                               std::vector<Frame>* frames) {
+  HandMesh moved = mesh;
+  for (size_t v = 0; v < moved.positions.size(); ++v) {
+    int strongest = 0;
+    for (int k = 1; k < 4; ++k)
+      if (moved.weights[v][k] > moved.weights[v][strongest]) strongest = k;
+    const std::string& bone = BoneNames()[moved.bones[v][strongest]];
+    const bool phalanx = bone.find("metacarpal") == std::string::npos && bone != "wrist";
+    moved.positions[v] += (phalanx ? phalanx_m : palm_m) * moved.normals[v].normalized();
+  }
+  HandScene moved_scene;
+  EXPECT_TRUE(HandScene::Create(moved, scene, &moved_scene).ok());
+  PosedScene posed;
+  RenderBuffers buffers;
+  double nearer_m = 0.0;
+  int compared = 0;
+  for (size_t k = 0; k < frames->size() && 2 * k < gt.size(); ++k) {
+    Frame& frame = (*frames)[k];
+    moved_scene.Pose(gt[2 * k].hands[0].dofs, false, &posed);
+    moved_scene.Render(frame.depth_camera, posed, nullptr, &buffers);
+    DepthImage& depth = buffers.raster.depth;
+    for (size_t p = 0; p < depth.data.size(); ++p) {
+      depth.data[p] = std::round(depth.data[p] / 1e-4f) * 1e-4f;  // the sequence's unit
+      if (depth.data[p] > 0.0f && frame.depth.data[p] > 0.0f) {
+        nearer_m += frame.depth.data[p] - depth.data[p];
+        ++compared;
+      }
+    }
+    frame.depth = depth;
+  }
+  return compared > 0 ? nearer_m / compared : 0.0;
+}
+
+// Largest |fitted - true| bone length (metres) of the synthesizer's proportions.
+double MaxBoneError(const HandModel& fitted, double hand_scale,
+                    const std::array<double, kNumFingers>& finger_scales, std::string* worst) {
+  const SkeletonDefinition truth =
+      RetargetDefinition(DefaultRightHandDefinition(), hand_scale, finger_scales);
+  double max_m = 0.0;
+  for (int i = 0; i < kNumLengthBones; ++i) {
+    const int b = LengthBone(i);
+    const double e = std::abs(BoneLength(fitted.skeleton, b) - BoneLength(truth, b));
+    if (e > max_m) {
+      max_m = e;
+      *worst = BoneNames()[b];
+    }
+  }
+  return max_m;
+}
+
+// Known answer on another surface: a 0.85-scaled hand whose phalanges are 2 mm and palm 1 mm
+// thicker than the fit's skin (the unmodified mesh), on the same skeleton: every bone within
+// 3 mm (the Gaussian size factors take up the thickness).
 TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
   const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
-  HandMesh thick = mesh;
-  for (size_t v = 0; v < thick.positions.size(); ++v) {
-    int strongest = 0;
-    for (int k = 1; k < 4; ++k)
-      if (thick.weights[v][k] > thick.weights[v][strongest]) strongest = k;
-    const std::string& bone = BoneNames()[thick.bones[v][strongest]];
-    const bool phalanx = bone.find("metacarpal") == std::string::npos && bone != "wrist";
-    thick.positions[v] += (phalanx ? 0.002f : 0.001f) * thick.normals[v].normalized();
-  }
   HandSceneOptions scene;
   scene.hand_scale = 0.85;
   std::vector<Frame> frames;
   std::vector<GroundTruthFrame> gt;
   ASSERT_TRUE(SynthFitFrames("thick", scene, 24, 0.0001, &frames, &gt));
-  HandScene thick_scene;
-  ASSERT_TRUE(HandScene::Create(thick, scene, &thick_scene).ok());
-  PosedScene posed;
-  RenderBuffers buffers;
-  double moved_m = 0.0;
-  int compared = 0;
-  for (size_t k = 0; k < frames.size(); ++k) {
-    ASSERT_LT(2 * k, gt.size());
-    thick_scene.Pose(gt[2 * k].hands[0].dofs, false, &posed);
-    thick_scene.Render(frames[k].depth_camera, posed, nullptr, &buffers);
-    DepthImage& depth = buffers.raster.depth;
-    for (size_t p = 0; p < depth.data.size(); ++p) {
-      depth.data[p] = std::round(depth.data[p] / 1e-4f) * 1e-4f;  // the sequence's unit
-      if (depth.data[p] > 0.0f && frames[k].depth.data[p] > 0.0f) {
-        moved_m += frames[k].depth.data[p] - depth.data[p];
-        ++compared;
-      }
-    }
-    frames[k].depth = depth;
-  }
-  // The re-rendered surface is nearer the camera, by about the added thickness.
-  ASSERT_GT(compared, 0);
-  EXPECT_GT(moved_m / compared, 0.0008);
+  const double nearer_m = RenderFromOffsetSurface(mesh, scene, 0.002f, 0.001f, gt, &frames);
+  EXPECT_GT(nearer_m, 0.0008);  // about the added thickness
   FitOptions options;
   options.iterations = 6;
   options.surface_mesh = mesh;
@@ -400,18 +426,42 @@ TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
   FitSummary summary;
   const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
-  const SkeletonDefinition truth =
-      RetargetDefinition(DefaultRightHandDefinition(), 0.85, {1, 1, 1, 1, 1});
-  double worst_m = 0.0;
-  for (int i = 0; i < kNumLengthBones; ++i) {
-    const int b = LengthBone(i);
-    const double error_m = std::abs(BoneLength(summary.model.skeleton, b) - BoneLength(truth, b));
-    EXPECT_LT(error_m, 0.003) << BoneNames()[b];
-    worst_m = std::max(worst_m, error_m);
-  }
-  std::printf("thicker hand: surface %.2f mm nearer, scale %.4f, max bone error %.2f mm\n",
-              1e3 * moved_m / compared, summary.shape.scale, 1e3 * worst_m);
+  std::string worst;
+  const double error_m = MaxBoneError(summary.model, 0.85, {1, 1, 1, 1, 1}, &worst);
+  EXPECT_LT(error_m, 0.003) << worst;
+  std::printf("thicker hand: surface %.2f mm nearer, scale %.4f, max bone error %.2f mm (%s)\n",
+              1e3 * nearer_m, summary.shape.scale, 1e3 * error_m, worst.c_str());
 }
 
+// Known answer for the curl prior: the altered fingers (ring 0.85, little 0.8) on a surface
+// with 1.5 mm thicker phalanges and a 1.5 mm thinner palm than the fit's skin. Without the
+// prior the too long ring and little fingers of the model curl their tips out of sight in
+// the open-hand frames and stay long; with it every bone is within 3 mm.
+TEST(FitHandModel, CurlPriorShortensAFingerThatWouldHideItsLength) {
+  const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
+  HandSceneOptions scene;
+  scene.finger_scales = {1.0, 1.2, 1.15, 0.85, 0.8};
+  std::vector<Frame> frames;
+  std::vector<GroundTruthFrame> gt;
+  ASSERT_TRUE(SynthFitFrames("curl", scene, 32, 0.0001, &frames, &gt));
+  RenderFromOffsetSurface(mesh, scene, 0.0015f, -0.0015f, gt, &frames);
+  FitOptions options;
+  options.surface_mesh = mesh;
+  options.tip_weight = 0.0;
+  FitSummary with, without;
+  ASSERT_TRUE(FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &with).ok());
+  options.curl_prior_weight = 0.0;
+  ASSERT_TRUE(FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &without).ok());
+  std::string worst_with, worst_without;
+  const double e_with = MaxBoneError(with.model, 1.0, scene.finger_scales, &worst_with);
+  const double e_without = MaxBoneError(without.model, 1.0, scene.finger_scales, &worst_without);
+  std::printf("curl prior: max bone error %.2f mm (%s), without %.2f mm (%s)\n", 1e3 * e_with,
+              worst_with.c_str(), 1e3 * e_without, worst_without.c_str());
+  EXPECT_LT(e_with, 0.003) << worst_with;
+  EXPECT_GT(e_without, 0.004) << worst_without;
+}
 }  // namespace
 }  // namespace gausshand

@@ -18,6 +18,6 @@ target_compile_definitions(gesture_eval_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET
 add_dependencies(gesture_eval_cli_test gausshand_cli)
 
 gausshand_add_test(fit_model_cli_test SOURCES fit_model_cli_test.cc
-                   DEPS gausshand::fitting gausshand::synth gausshand::model)
+                   DEPS gausshand::fitting gausshand::synth gausshand::model gausshand::io)
 target_compile_definitions(fit_model_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(fit_model_cli_test gausshand_cli)

@@ -2,14 +2,17 @@
 // defaults (the cost on the skin, the tracker started by itself with detection guidance)
 // gives a model with the hand's proportions; bad input fails with a message naming the
 // problem and leaves an existing output file as it was.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
+#include <vector>
 
 #include "gausshand/fitting/model_fitting.h"
+#include "gausshand/io/groundtruth.h"
+#include "gausshand/io/poses.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/synth/hand_scene.h"
 #include "support/run_command.h"
@@ -40,8 +43,26 @@ TEST(FitModelCli, FitsASmallHandAndRefusesBadInput) {
                        &out),
             0)
       << out;
-  ASSERT_EQ(RunCommand(cli + " fit-model " + seq + " --out " + model + " --frames 8 --quiet", &out), 0)
+  const std::string poses = (dir / "fitted_poses.jsonl").string();
+  ASSERT_EQ(RunCommand(cli + " fit-model " + seq + " --out " + model + " --frames 8 --poses-out " +
+                           poses + " --quiet",
+                       &out),
+            0)
       << out;
+  // The fit's poses (every second frame), with the fitted model's joints near the truth's.
+  std::vector<PoseRecord> records;
+  ASSERT_TRUE(ReadPosesJsonl(poses, &records).ok());
+  std::vector<GroundTruthFrame> gt;
+  ASSERT_TRUE(ReadGroundTruthJsonl(seq + "/groundtruth.jsonl", &gt).ok());
+  ASSERT_EQ(records.size(), 8u);
+  for (size_t k = 0; k < records.size(); ++k) {
+    ASSERT_EQ(records[k].frame, static_cast<int>(2 * k));
+    ASSERT_EQ(records[k].hands.size(), 1u);
+    double error_m = 0.0;
+    for (int j = 0; j < kNumJoints; ++j)
+      error_m += (records[k].hands[0].joints[j] - gt[2 * k].hands[0].joints[j]).norm() / kNumJoints;
+    EXPECT_LT(error_m, 0.01) << "frame " << records[k].frame;
+  }
   HandModel fitted, base;
   ASSERT_TRUE(LoadHandModel(model, &fitted).ok());
   ASSERT_TRUE(LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json", &base).ok());
@@ -60,9 +81,14 @@ TEST(FitModelCli, FitsASmallHandAndRefusesBadInput) {
                        &out),
             0);
   EXPECT_NE(out.find("missing.glb"), std::string::npos) << out;
-  EXPECT_NE(RunCommand(cli + " fit-model " + seq + " --out " + model + " --guidance maybe", &out), 0);
+  EXPECT_NE(RunCommand(cli + " fit-model " + seq + " --out " + model + " --guidance maybe", &out),
+            0);
   EXPECT_NE(out.find("--guidance"), std::string::npos) << out;
-  EXPECT_NE(RunCommand(cli + " fit-model " + (dir / "nothing").string() + " --out " + model, &out), 0);
+  EXPECT_NE(RunCommand(cli + " fit-model " + seq + " --out " + model + " --curl-prior -1", &out),
+            0);
+  EXPECT_NE(out.find("--curl-prior"), std::string::npos) << out;
+  EXPECT_NE(RunCommand(cli + " fit-model " + (dir / "nothing").string() + " --out " + model, &out),
+            0);
   EXPECT_NE(out.find("nothing"), std::string::npos) << out;
   EXPECT_EQ(ReadAll(model), before);
   fs::remove_all(dir);

@@ -17,8 +17,10 @@
 #include "gausshand/fitting/model_fitting.h"
 #include "gausshand/forest/forest.h"
 #include "gausshand/io/hand_mesh.h"
+#include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
+#include "gausshand/skeleton/joints.h"
 
 namespace gausshand::cli {
 namespace {
@@ -42,8 +44,39 @@ struct FitModelFlags {
   std::string guidance = "auto";
   std::string forest;
   std::string palm_surface_path;
+  std::string poses_out;
+  double curl_prior = -1;
+  double curl_scale = -1;
   bool quiet = false;
 };
+
+// The fit's per-frame poses with the fitted model's joints, as gausshand track writes them
+// (frames whose initial tracking found no hand are written untracked).
+std::vector<PoseRecord> FittedPoseRecords(const std::vector<Frame>& frames,
+                                          const FitSummary& summary,
+                                          const std::string& handedness) {
+  const Skeleton skeleton(summary.model.skeleton);
+  std::vector<PoseRecord> records;
+  for (size_t k = 0; k < frames.size() && k < summary.poses.size(); ++k) {
+    PoseRecord r;
+    r.frame = frames[k].index;
+    r.time_s = frames[k].time_s;
+    TrackedHand hand;
+    hand.handedness = handedness;
+    hand.tracked = k < summary.tracked.size() && summary.tracked[k];
+    hand.confidence = hand.tracked ? 1.0 : 0.0;
+    hand.dofs = summary.poses[k];
+    PoseKinematics kinematics;
+    skeleton.Compute(hand.dofs, &kinematics);
+    const HandJoints joints = ComputeJoints(skeleton, kinematics, summary.model.joint_radii);
+    hand.joints = joints.positions;
+    hand.joint_rotations = joints.orientations;
+    hand.joint_radii = joints.radii;
+    r.hands.push_back(hand);
+    records.push_back(std::move(r));
+  }
+  return records;
+}
 
 // "S,T,I,M,R,L" (scale and phalanx factors thumb..little, as gausshand synth's
 // --hand-scale / --finger-scale) -> a shape.
@@ -191,6 +224,8 @@ int RunFitModel(const FitModelFlags& f) {
   }
   if (f.surface_forearm_m >= 0) options.surface_forearm_m = f.surface_forearm_m;
   if (f.tip_weight >= 0) options.tip_weight = f.tip_weight;
+  if (f.curl_prior >= 0) options.curl_prior_weight = f.curl_prior;
+  if (f.curl_scale >= 0) options.curl_prior_scale_rad = f.curl_scale;
   if (!f.palm_surface_path.empty()) {
     HandModel surface;
     s = LoadHandModel(f.palm_surface_path, &surface);
@@ -202,6 +237,10 @@ int RunFitModel(const FitModelFlags& f) {
   if (!s.ok()) return Fail(cmd, s.WithContext(f.sequence));
   s = SaveHandModel(f.out_path, summary.model);
   if (!s.ok()) return Fail(cmd, s);
+  if (!f.poses_out.empty()) {
+    s = WritePosesJsonl(f.poses_out, FittedPoseRecords(frames, summary, reader.info().handedness));
+    if (!s.ok()) return Fail(cmd, s);
+  }
   if (!f.quiet) {
     std::printf("fitted %s to %zu frames of %s in %.1f s (%d energy evaluations): %s\n",
                 base_path.c_str(), frames.size(), f.sequence.c_str(), summary.seconds,
@@ -210,7 +249,8 @@ int RunFitModel(const FitModelFlags& f) {
                 summary.final_objective, summary.shape.scale);
     if (!summary.search_costs.empty()) {
       std::printf("scale search (candidate: cost):");
-      for (size_t i = 0; i < summary.search_costs.size() && i < options.scale_candidates.size(); ++i)
+      for (size_t i = 0; i < summary.search_costs.size() && i < options.scale_candidates.size();
+           ++i)
         std::printf(" %.3g: %.4g", options.scale_candidates[i], summary.search_costs[i]);
       std::printf("\n");
     }
@@ -240,6 +280,16 @@ void AddFitModelCommand(CLI::App* app, int* exit_code) {
   sub->add_option("sequence", flags->sequence,
                   "sequence folder of one user's hand (open hand and a few poses)");
   sub->add_option("--out", flags->out_path, "fitted model JSON")->required();
+  sub->add_option(
+         "--curl-prior", flags->curl_prior,
+         "weight of the curl prior on the fitted poses' PIP and DIP flexion (default 2e-6; 0: off)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--curl-scale", flags->curl_scale,
+                  "robust scale of the curl prior (radians, default 0.5; 0: quadratic)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--poses-out", flags->poses_out,
+                  "also write the fitted per-frame poses (poses.jsonl, as gausshand track; for "
+                  "eval or export-gltf)");
   sub->add_option("--model", flags->model_path, "starting model (default: models/hand_sog.json)");
   sub->add_option("--frames", flags->max_frames, "use at most N frames (default 16)");
   sub->add_option("--stride", flags->stride, "use every K-th frame (default 2)");

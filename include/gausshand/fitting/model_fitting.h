@@ -103,7 +103,7 @@ struct FitOptions {
   // fit without an initial pose needs (docs/model_fitting.md).
   std::shared_ptr<const RandomForest> forest;
   DetectionGuideOptions guide;
-  int iterations = 12;     // joint shape + pose steps
+  int iterations = 12;  // joint shape + pose steps
   // Global scales tried before the joint steps (best cost wins); must include 1.
   std::vector<double> scale_candidates = {0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2, 1.25};
   int search_iterations = 3;  // joint steps per scale candidate before comparing them
@@ -151,9 +151,9 @@ struct FitOptions {
   // each point's distance to the plane of its nearest triangle around its nearest visible
   // vertex, model -> data the visible vertices beyond the silhouette (no depth-gap part: it
   // is biased on steep surfaces, docs/model_fitting.md); the correspondences and the
-  // visible set are re-found with the fingertip targets (ICP-like). The mesh's opening at the wrist is
-  // extruded along the forearm by `surface_forearm_m`, so that the forearm points the cut
-  // leaves in the data are explained by a forearm rather than by a longer palm.
+  // visible set are re-found with the fingertip targets (ICP-like). The mesh's opening at the wrist
+  // is extruded along the forearm by `surface_forearm_m`, so that the forearm points the cut leaves
+  // in the data are explained by a forearm rather than by a longer palm.
   HandMesh surface_mesh;
   double surface_forearm_m = 0.06;
   // A point's data -> model residual also counts how far it lies beyond the border of its
@@ -169,8 +169,16 @@ struct FitOptions {
   double model_to_data_weight = 1.0;  // weight of the model -> data residuals
   int silhouette_samples = 8;         // outline samples per model Gaussian (model -> data)
   double limit_weight = 1e-3;         // per radian^2 of DOF-limit violation (soft limits)
-  double fd_step = 1e-3;              // finite-difference step in log shape parameters
-  double max_step = 0.08;             // trust region: largest change of a log parameter per step
+  // Curl prior: per frame and finger (index..little), curl_prior_weight times
+  // rho(PIP flexion) + rho(DIP flexion), rho(x) = x^2 / (1 + (x / curl_prior_scale_rad)^2)
+  // (scale 0: x^2). Of two poses that explain the depth alike, the straighter: seen from the
+  // back, a model finger longer than the data's otherwise curls its tip out of sight behind
+  // its own phalanges and keeps its length (docs/model_fitting.md). Robust, so it hardly
+  // pulls on a finger the data show flexed (at 80 degrees, 1/78 of the quadratic's pull).
+  double curl_prior_weight = 2e-6;
+  double curl_prior_scale_rad = 0.5;
+  double fd_step = 1e-3;   // finite-difference step in log shape parameters
+  double max_step = 0.08;  // trust region: largest change of a log parameter per step
   // Fingertip term: per frame and finger, the model's tip against the end of the finger's
   // silhouette found by marching along the projected distal bone (mean squared metres).
   double tip_weight = 1.0;
