@@ -1,16 +1,15 @@
 #include "gausshand/io/hand_mesh.h"
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/skeleton/joints.h"
-
-#include <unistd.h>
 
 namespace gausshand {
 namespace {
@@ -62,9 +61,12 @@ TEST(HandMesh, RightMatchesDefaultSkeleton) {
   PoseKinematics kin;
   skeleton.Compute(Dofs::Zero(), &kin);
   for (int b = 0; b < kNumBones; ++b) {
-    EXPECT_LT((mesh.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation())
-                  .norm(), 1e-6) << BoneNames()[b];
-    EXPECT_LT((mesh.rest_world_from_bone[b].linear() - kin.world_from_bone[b].linear()).norm(), 1e-6)
+    EXPECT_LT(
+        (mesh.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation()).norm(),
+        1e-6)
+        << BoneNames()[b];
+    EXPECT_LT((mesh.rest_world_from_bone[b].linear() - kin.world_from_bone[b].linear()).norm(),
+              1e-6)
         << BoneNames()[b];
   }
   for (int f = 0; f < kNumFingers; ++f)
@@ -116,6 +118,51 @@ TEST(HandMesh, LeftIsTheMirrorOfRight) {
   EXPECT_LT(worst, 0.006);
 }
 
+// Known answer: the mirrored right mesh has exactly the mirrored default skeleton's rest
+// frames and fingertips (the left hand that synth renders and MirrorModel tracks), outward
+// normals with the winding reversed, and mirroring twice gives the mesh back.
+TEST(HandMesh, MirrorMatchesTheMirroredSkeleton) {
+  const std::string path = MeshPath(Handedness::kRight);
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  HandMesh right;
+  ASSERT_TRUE(LoadHandMesh(path, &right).ok());
+  const HandMesh left = MirrorHandMesh(right);
+  EXPECT_EQ(left.handedness, Handedness::kLeft);
+  const Skeleton mirrored(MirrorDefinition(DefaultRightHandDefinition()));
+  PoseKinematics kin;
+  mirrored.Compute(Dofs::Zero(), &kin);
+  for (int b = 0; b < kNumBones; ++b) {
+    EXPECT_LT(
+        (left.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation()).norm(),
+        1e-6)
+        << BoneNames()[b];
+    EXPECT_LT((left.rest_world_from_bone[b].linear() - kin.world_from_bone[b].linear()).norm(),
+              1e-6)
+        << BoneNames()[b];
+  }
+  for (int f = 0; f < kNumFingers; ++f)
+    EXPECT_LT((left.rest_fingertips[f] - mirrored.Fingertip(kin, f)).norm(), 1e-6) << f;
+  // Winding follows the normals: each triangle's geometric normal agrees with its vertices'
+  // normals as often in the mirror as in the original.
+  auto agreeing = [](const HandMesh& m) {
+    int n = 0;
+    for (const auto& t : m.triangles) {
+      const Eigen::Vector3f g =
+          (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+      if (g.dot(m.normals[t[0]] + m.normals[t[1]] + m.normals[t[2]]) > 0) ++n;
+    }
+    return n;
+  };
+  EXPECT_EQ(agreeing(left), agreeing(right));
+  const HandMesh back = MirrorHandMesh(left);
+  EXPECT_EQ(back.handedness, Handedness::kRight);
+  for (size_t v = 0; v < right.positions.size(); ++v) {
+    EXPECT_EQ(back.positions[v], right.positions[v]);
+    EXPECT_EQ(back.normals[v], right.normals[v]);
+  }
+  EXPECT_EQ(back.triangles, right.triangles);
+}
+
 TEST(HandMesh, SkinningFollowsTheSkeleton) {
   const std::string path = MeshPath(Handedness::kRight);
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
@@ -141,7 +188,8 @@ TEST(HandMesh, SkinningFollowsTheSkeleton) {
     if (mesh.weights[v][0] < 0.9999f) continue;
     const int b = mesh.bones[v][0];
     const Eigen::Vector3d expected =
-        kin.world_from_bone[b] * (mesh.rest_world_from_bone[b].inverse() * mesh.positions[v].cast<double>());
+        kin.world_from_bone[b] *
+        (mesh.rest_world_from_bone[b].inverse() * mesh.positions[v].cast<double>());
     EXPECT_LT((pos[v].cast<double>() - expected).norm(), 1e-5);
     EXPECT_NEAR(nrm[v].norm(), 1.0f, 1e-4f);
     ++rigid;
@@ -156,7 +204,8 @@ TEST(HandMesh, ShippedModelsMatchTheMesh) {
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
   // Palm joint: midpoint of the middle metacarpal and proximal joints.
   const auto joints = MeshRestJoints(mesh);
-  EXPECT_LT((joints[kPalm] - 0.5 * (joints[kMiddleMetacarpal] + joints[kMiddleProximal])).norm(), 1e-12);
+  EXPECT_LT((joints[kPalm] - 0.5 * (joints[kMiddleMetacarpal] + joints[kMiddleProximal])).norm(),
+            1e-12);
   for (const char* file : {"hand_sog.json", "hand_sag.json"}) {
     const std::string model_path = std::string(GAUSSHAND_MODELS_DIR) + "/" + file;
     HandModel model;
@@ -168,8 +217,7 @@ TEST(HandMesh, ShippedModelsMatchTheMesh) {
                 100 * fit.fraction_within_1_5_sigma, fit.mean_distance_outside_m * 1e3);
     EXPECT_LT(fit.mean_joint_distance_m, 0.005);  // issue target: <= 5 mm
     EXPECT_LT(fit.max_joint_distance_m, 1e-5);    // same joints by construction
-    EXPECT_GT(fit.fraction_within_1_5_sigma,
-              model.kind == GaussianKind::kIsotropic ? 0.8 : 0.95);
+    EXPECT_GT(fit.fraction_within_1_5_sigma, model.kind == GaussianKind::kIsotropic ? 0.8 : 0.95);
     EXPECT_LT(fit.mean_distance_outside_m, 0.004);
   }
 }

@@ -74,6 +74,30 @@ TEST(FitModelCli, FitsASmallHandAndRefusesBadInput) {
         << BoneNames()[b];
   }
 
+  // A left hand is fitted with the mirrored model and mesh: a left model of the same
+  // proportions.
+  const std::string left_seq = (dir / "left").string();
+  const std::string left_model = (dir / "left.json").string();
+  ASSERT_EQ(
+      RunCommand(cli + " synth --out " + left_seq +
+                     " --motion flexex1 --frames 24 --seed 3 --hand-scale 0.85 --hand left --quiet",
+                 &out),
+      0)
+      << out;
+  ASSERT_EQ(
+      RunCommand(cli + " fit-model " + left_seq + " --out " + left_model + " --frames 8 --quiet",
+                 &out),
+      0)
+      << out;
+  HandModel left;
+  ASSERT_TRUE(LoadHandModel(left_model, &left).ok());
+  EXPECT_EQ(left.skeleton.handedness, Handedness::kLeft);
+  for (int i = 0; i < kNumLengthBones; ++i) {
+    const int b = LengthBone(i);
+    EXPECT_LT(std::abs(BoneLength(left.skeleton, b) - BoneLength(truth, b)), 0.003)
+        << "left " << BoneNames()[b];
+  }
+
   // Bad input: the file already written stays as it was.
   const std::string before = ReadAll(model);
   EXPECT_NE(RunCommand(cli + " fit-model " + seq + " --out " + model + " --mesh " +

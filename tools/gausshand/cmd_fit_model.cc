@@ -154,6 +154,11 @@ int RunFitModel(const FitModelFlags& f) {
   SequenceReader reader;
   s = reader.Open(f.sequence);
   if (!s.ok()) return Fail(cmd, s);
+  // A left-hand sequence is fitted with the mirrored model (and its mesh), as gausshand
+  // track tracks it.
+  const Handedness wanted =
+      reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+  if (base.skeleton.handedness != wanted) base = MirrorModel(base);
   std::vector<Frame> frames;
   for (int i = 0; i < reader.frame_count() && static_cast<int>(frames.size()) < f.max_frames;
        i += f.stride) {
@@ -187,13 +192,14 @@ int RunFitModel(const FitModelFlags& f) {
   // The mesh the model was built from: the skin of the cost (unless --gaussian-cost) and the
   // reference of --mesh-tips; loaded once for both.
   const bool skin = !f.gaussian_cost && f.palm_surface_path.empty();
-  const std::string mesh_path = f.mesh_path.empty()
-                                    ? DefaultHandMeshPath(ModelsDir(), base.skeleton.handedness)
-                                    : f.mesh_path;
+  const std::string mesh_path =
+      f.mesh_path.empty() ? DefaultHandMeshPath(ModelsDir(), Handedness::kRight) : f.mesh_path;
   HandMesh mesh;
   if (skin || f.mesh_tips) {
     s = LoadHandMesh(mesh_path, &mesh);
     if (!s.ok()) return Fail(cmd, s.WithContext(mesh_path));
+    // The other hand's mesh is mirrored, as gausshand synth renders a left hand.
+    if (mesh.handedness != base.skeleton.handedness) mesh = MirrorHandMesh(mesh);
   }
   if (f.mesh_tips) {
     // The fingertip term compares the silhouette's end with the skin's tip, which lies
@@ -302,7 +308,7 @@ void AddFitModelCommand(CLI::App* app, int* exit_code) {
                 "fingertip term on the skin's tips measured on --mesh (default: 1-sigma spheres)");
   sub->add_option("--mesh", flags->mesh_path,
                   "mesh the model was built from: the skin of the fitting cost, and for "
-                  "--mesh-tips (default: the shipped WebXR hand)");
+                  "--mesh-tips (default: the shipped right WebXR hand; mirrored for a left hand)");
   sub->add_flag("--gaussian-cost", flags->gaussian_cost,
                 "fitting cost on the model's Gaussians (before session 6) instead of the skinned "
                 "mesh (--mesh)");

@@ -43,6 +43,12 @@ struct HandMesh {
 // right thumb lies at -X of the little finger), not from the file name.
 Status LoadHandMesh(const std::string& path, HandMesh* mesh);
 
+// Mirror image of a mesh (right <-> left), as MirrorDefinition mirrors a skeleton: vertices,
+// normals, rest joint translations and fingertips x -> -x, rest rotations R -> S R S with
+// S = diag(-1, 1, 1), triangle winding reversed, handedness swapped. The mirrored right
+// WebXR hand is the left hand gausshand synth renders (and MirrorModel's rest pose).
+HandMesh MirrorHandMesh(const HandMesh& mesh);
+
 // Linear blend skinning: vertex positions (and normals, when `normals` is not null) of the
 // mesh in the pose `kinematics` of a skeleton whose rest pose is the mesh's:
 // x = sum_k w_k world_from_bone[b_k] * rest_world_from_bone[b_k]^-1 * x_rest (metres).
