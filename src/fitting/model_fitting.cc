@@ -211,10 +211,10 @@ bool FitOptions::IsValid(std::string* error) const {
 
 namespace {
 
-// Robust residual: ~d for |d| << tau, saturating at tau (Cauchy-like, smooth).
 // Curl prior residuals per frame: PIP and DIP of index..little.
 constexpr int kNumCurlResiduals = 8;
 
+// Robust residual: ~d for |d| << tau, saturating at tau (Cauchy-like, smooth).
 inline double Robust(double d, double tau) { return d / std::sqrt(1.0 + (d / tau) * (d / tau)); }
 
 // The skinned template surface of FitOptions::surface_mesh: per vertex its influences,

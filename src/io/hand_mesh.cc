@@ -19,8 +19,8 @@ constexpr int kNumWebXrJoints = 25;
 
 // gausshand bone of WebXR joint i (tips fold into their distal bones).
 int BoneOfWebXrJoint(int i) {
-  if (i <= 3) return i;            // wrist, thumb metacarpal, proximal, distal
-  if (i == 4) return 3;            // thumb tip
+  if (i <= 3) return i;  // wrist, thumb metacarpal, proximal, distal
+  if (i == 4) return 3;  // thumb tip
   const int finger = (i - 5) / 5;  // 0 index .. 3 little
   const int k = std::min((i - 5) % 5, 3);
   return 4 + 4 * finger + k;
@@ -63,8 +63,8 @@ Eigen::Isometry3d NodeLocal(const tinygltf::Node& n, bool* has_scale) {
 
 // Reads accessor `index` as `count` x `components` floats (normalised integers become
 // [0, 1]; plain integers keep their value). Checks every bound against the buffer.
-bool ReadAccessor(const tinygltf::Model& model, int index, int components, std::vector<float>* out,
-                  size_t* count, std::string* error) {
+bool ReadAccessor(const tinygltf::Model& model, int index, int components,
+                  std::vector<float>* out, size_t* count, std::string* error) {
   if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
     *error = "accessor " + std::to_string(index) + " does not exist";
     return false;
@@ -112,9 +112,7 @@ bool ReadAccessor(const tinygltf::Model& model, int index, int components, std::
       const unsigned char* q = p + c * comp_size;
       float v = 0.0f;
       switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT:
-          std::memcpy(&v, q, 4);
-          break;
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, q, 4); break;
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
           v = a.normalized ? *q / 255.0f : static_cast<float>(*q);
           break;
@@ -154,10 +152,8 @@ bool JsonNestingWithin(const char* data, size_t size, int max_depth) {
   for (size_t i = 0; i < size; ++i) {
     const char c = data[i];
     if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
@@ -193,9 +189,8 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
     if (bytes.size() < 20) return fail("truncated glb header");
     uint32_t total = 0;
     std::memcpy(&total, bytes.data() + 8, 4);
-    if (total > bytes.size())
-      return fail("truncated glb (header says " + std::to_string(total) + " bytes, file has " +
-                  std::to_string(bytes.size()) + ")");
+    if (total > bytes.size()) return fail("truncated glb (header says " + std::to_string(total) +
+                                          " bytes, file has " + std::to_string(bytes.size()) + ")");
     uint32_t json_bytes = 0;
     std::memcpy(&json_bytes, bytes.data() + 12, 4);
     if (!JsonNestingWithin(bytes.data() + 20, std::min<size_t>(json_bytes, bytes.size() - 20),
@@ -240,8 +235,7 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
     }
   }
   for (int i = 0; i < kNumWebXrJoints; ++i)
-    if (node_of_joint[i] < 0)
-      return fail("skin has no joint named \"" + WebXrJointNames()[i] + "\"");
+    if (node_of_joint[i] < 0) return fail("skin has no joint named \"" + WebXrJointNames()[i] + "\"");
 
   // Global node transforms through the node hierarchy.
   const int num_nodes = static_cast<int>(model.nodes.size());
@@ -291,8 +285,7 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
     size_t count = 0;
     if (!ReadAccessor(model, skin.inverseBindMatrices, 16, &ibm, &count, &err))
       return fail("inverse bind matrices: " + err);
-    if (count != skin.joints.size())
-      return fail("inverse bind matrices: count differs from joints");
+    if (count != skin.joints.size()) return fail("inverse bind matrices: count differs from joints");
     for (size_t s = 0; s < count; ++s)
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) inverse_bind[s](r, c) = ibm[16 * s + 4 * c + r];
@@ -332,22 +325,17 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
       return fail(pname + ": no JOINTS_0/WEIGHTS_0 (mesh is not skinned)");
     std::vector<float> pos, nrm, uv, joints, weights;
     size_t n = 0, n2 = 0;
-    if (!ReadAccessor(model, attr("POSITION"), 3, &pos, &n, &err))
-      return fail(pname + ": POSITION: " + err);
+    if (!ReadAccessor(model, attr("POSITION"), 3, &pos, &n, &err)) return fail(pname + ": POSITION: " + err);
     if (!ReadAccessor(model, attr("JOINTS_0"), 4, &joints, &n2, &err) || n2 != n)
-      return fail(pname +
-                  ": JOINTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
+      return fail(pname + ": JOINTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
     if (!ReadAccessor(model, attr("WEIGHTS_0"), 4, &weights, &n2, &err) || n2 != n)
-      return fail(pname +
-                  ": WEIGHTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
+      return fail(pname + ": WEIGHTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
     const bool have_normals = attr("NORMAL") >= 0;
     if (have_normals && (!ReadAccessor(model, attr("NORMAL"), 3, &nrm, &n2, &err) || n2 != n))
-      return fail(pname +
-                  ": NORMAL: " + (n2 != n ? std::string("count differs from POSITION") : err));
+      return fail(pname + ": NORMAL: " + (n2 != n ? std::string("count differs from POSITION") : err));
     const bool have_uv = attr("TEXCOORD_0") >= 0;
     if (have_uv && (!ReadAccessor(model, attr("TEXCOORD_0"), 2, &uv, &n2, &err) || n2 != n))
-      return fail(pname +
-                  ": TEXCOORD_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
+      return fail(pname + ": TEXCOORD_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
 
     const int base = static_cast<int>(out.positions.size());
     for (size_t v = 0; v < n; ++v) {
@@ -358,8 +346,7 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
       double wsum = 0.0;
       for (int k = 0; k < 4; ++k) {
         const double w = weights[4 * v + k];
-        if (!std::isfinite(w) || w < 0.0)
-          return fail(pname + ": WEIGHTS_0 " + std::to_string(v) + " is negative or not finite");
+        if (!std::isfinite(w) || w < 0.0) return fail(pname + ": WEIGHTS_0 " + std::to_string(v) + " is negative or not finite");
         if (w == 0.0) continue;
         const double sj = joints[4 * v + k];
         if (!(sj >= 0.0 && sj < static_cast<double>(skin.joints.size())))
@@ -368,12 +355,10 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
         M += w * skinning[s];
         wsum += w;
         if (webxr_of_skin_joint[s] < 0)
-          return fail(pname + ": vertex " + std::to_string(v) +
-                      " is weighted to a non-WebXR joint");
+          return fail(pname + ": vertex " + std::to_string(v) + " is weighted to a non-WebXR joint");
         per_bone[BoneOfWebXrJoint(webxr_of_skin_joint[s])] += w;
       }
-      if (wsum <= 1e-6)
-        return fail(pname + ": vertex " + std::to_string(v) + " has no skin weight");
+      if (wsum <= 1e-6) return fail(pname + ": vertex " + std::to_string(v) + " has no skin weight");
       M /= wsum;
       const Eigen::Vector3d x = wrist_from_world * (M * p).head<3>();
       if (!x.cast<float>().allFinite())
@@ -387,8 +372,7 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
       } else {
         out.normals.push_back(Eigen::Vector3f::Zero());
       }
-      out.uvs.push_back(have_uv ? Eigen::Vector2f(uv[2 * v], uv[2 * v + 1])
-                                : Eigen::Vector2f::Zero());
+      out.uvs.push_back(have_uv ? Eigen::Vector2f(uv[2 * v], uv[2 * v + 1]) : Eigen::Vector2f::Zero());
       // Up to four gausshand bones, heaviest first, renormalised.
       std::vector<std::pair<double, int>> bw;
       for (const auto& [bone, w] : per_bone) bw.push_back({w, bone});
@@ -409,8 +393,7 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
 
     std::vector<float> idx;
     if (prim.indices >= 0) {
-      if (!ReadAccessor(model, prim.indices, 1, &idx, &n2, &err))
-        return fail(pname + ": indices: " + err);
+      if (!ReadAccessor(model, prim.indices, 1, &idx, &n2, &err)) return fail(pname + ": indices: " + err);
     } else {
       idx.resize(n);
       for (size_t v = 0; v < n; ++v) idx[v] = static_cast<float>(v);
@@ -437,8 +420,8 @@ Status LoadHandMesh(const std::string& path, HandMesh* mesh) {
   GH_CHECK(mesh != nullptr, "mesh output is null");
   // tinygltf reports most problems through its error string, but its JSON layer throws on
   // some malformed input, and a huge declared buffer can exhaust memory.
-  return io_internal::ReadWithoutThrowing(path, "glTF",
-                                          [&] { return LoadHandMeshUnguarded(path, mesh); });
+  return io_internal::ReadWithoutThrowing(
+      path, "glTF", [&] { return LoadHandMeshUnguarded(path, mesh); });
 }
 
 void SkinMesh(const HandMesh& mesh, const PoseKinematics& kinematics,
@@ -469,8 +452,7 @@ void SkinMesh(const HandMesh& mesh, const PoseKinematics& kinematics,
 std::array<Eigen::Vector3d, kNumJoints> MeshRestJoints(const HandMesh& mesh) {
   std::array<Eigen::Vector3d, kNumJoints> j;
   j[kWrist] = mesh.rest_world_from_bone[0].translation();
-  for (int i = 0; i < 3; ++i)
-    j[kThumbMetacarpal + i] = mesh.rest_world_from_bone[1 + i].translation();
+  for (int i = 0; i < 3; ++i) j[kThumbMetacarpal + i] = mesh.rest_world_from_bone[1 + i].translation();
   j[kThumbTip] = mesh.rest_fingertips[0];
   for (int f = 1; f < kNumFingers; ++f) {
     const int j0 = kIndexMetacarpal + 5 * (f - 1);

@@ -17,6 +17,15 @@ std::string ModelsDir() {
 
 std::string DefaultModelPath(const std::string& file) { return ModelsDir() + "/" + file; }
 
+void SetTrackedJoints(const HandJoints& joints, const Camera& depth_camera, TrackedHand* hand) {
+  const Eigen::Quaterniond world_from_camera(depth_camera.world_from_camera.linear());
+  for (int j = 0; j < kNumJoints; ++j) {
+    hand->joints[j] = depth_camera.world_from_camera * joints.positions[j];
+    hand->joint_rotations[j] = (world_from_camera * joints.orientations[j]).normalized();
+    hand->joint_radii[j] = joints.radii[j];
+  }
+}
+
 int Fail(const std::string& command, const Status& status) {
   std::fprintf(stderr, "gausshand %s: %s\n", command.c_str(), status.message().c_str());
   return 1;

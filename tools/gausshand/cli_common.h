@@ -5,6 +5,9 @@
 #include <string>
 
 #include "gausshand/core/status.h"
+#include "gausshand/image/camera.h"
+#include "gausshand/io/poses.h"
+#include "gausshand/skeleton/joints.h"
 
 namespace gausshand::cli {
 
@@ -16,6 +19,10 @@ std::string DefaultModelPath(const std::string& file);
 
 // Prints "gausshand <command>: <message>" to stderr and returns exit code 1.
 int Fail(const std::string& command, const Status& status);
+
+// Sets `hand`'s joints, rotations and radii from a pose's joints in the depth camera's frame,
+// moved into the world frame by the camera's pose, as poses.jsonl stores them.
+void SetTrackedJoints(const HandJoints& joints, const Camera& depth_camera, TrackedHand* hand);
 
 // A one-line progress bar on stderr, drawn only when stderr is a terminal and not quiet.
 class Progress {

@@ -53,8 +53,7 @@ struct FitModelFlags {
 // The fit's per-frame poses with the fitted model's joints, as gausshand track writes them
 // (frames whose initial tracking found no hand are written untracked).
 std::vector<PoseRecord> FittedPoseRecords(const std::vector<Frame>& frames,
-                                          const FitSummary& summary,
-                                          const std::string& handedness) {
+                                          const FitSummary& summary) {
   const Skeleton skeleton(summary.model.skeleton);
   std::vector<PoseRecord> records;
   for (size_t k = 0; k < frames.size() && k < summary.poses.size(); ++k) {
@@ -62,16 +61,14 @@ std::vector<PoseRecord> FittedPoseRecords(const std::vector<Frame>& frames,
     r.frame = frames[k].index;
     r.time_s = frames[k].time_s;
     TrackedHand hand;
-    hand.handedness = handedness;
+    hand.handedness = HandednessName(summary.model.skeleton.handedness);
     hand.tracked = k < summary.tracked.size() && summary.tracked[k];
     hand.confidence = hand.tracked ? 1.0 : 0.0;
     hand.dofs = summary.poses[k];
     PoseKinematics kinematics;
     skeleton.Compute(hand.dofs, &kinematics);
-    const HandJoints joints = ComputeJoints(skeleton, kinematics, summary.model.joint_radii);
-    hand.joints = joints.positions;
-    hand.joint_rotations = joints.orientations;
-    hand.joint_radii = joints.radii;
+    SetTrackedJoints(ComputeJoints(skeleton, kinematics, summary.model.joint_radii),
+                     frames[k].depth_camera, &hand);
     r.hands.push_back(hand);
     records.push_back(std::move(r));
   }
@@ -244,7 +241,7 @@ int RunFitModel(const FitModelFlags& f) {
   s = SaveHandModel(f.out_path, summary.model);
   if (!s.ok()) return Fail(cmd, s);
   if (!f.poses_out.empty()) {
-    s = WritePosesJsonl(f.poses_out, FittedPoseRecords(frames, summary, reader.info().handedness));
+    s = WritePosesJsonl(f.poses_out, FittedPoseRecords(frames, summary));
     if (!s.ok()) return Fail(cmd, s);
   }
   if (!f.quiet) {

@@ -250,13 +250,7 @@ int RunTrack(const TrackCliOptions& o) {
       hand.tracked = r.tracked;
       hand.confidence = r.confidence;
       hand.dofs = r.dofs;
-      for (int j = 0; j < kNumJoints; ++j) {
-        hand.joints[j] = frame.depth_camera.world_from_camera * r.joints.positions[j];
-        hand.joint_rotations[j] =
-            Eigen::Quaterniond(frame.depth_camera.world_from_camera.linear()) * r.joints.orientations[j];
-        hand.joint_rotations[j].normalize();
-        hand.joint_radii[j] = r.joints.radii[j];
-      }
+      SetTrackedJoints(r.joints, frame.depth_camera, &hand);
       record.hands.push_back(hand);
       tracked += r.tracked;
     }
