@@ -1,18 +1,23 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Tests find the source tree, shipped models, shared data and the gausshand program through
+# support/test_paths.h, never by relative path. The absolute paths are compiled into this one
+# generated file only, so every other test source is the same in every clone (ccache hits).
+configure_file(support/test_paths.cc.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.configured.cc @ONLY)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cc
+     INPUT ${CMAKE_CURRENT_BINARY_DIR}/test_paths.configured.cc)
+add_library(gausshand_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cc)
+target_include_directories(gausshand_test_paths PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(gausshand_test_paths PRIVATE gausshand_warnings)
+
 # gausshand_add_test(NAME SOURCES ... DEPS ...): one gtest executable, tests discovered by ctest.
-# Tests find shipped models and shared data through these definitions, never by relative path.
 function(gausshand_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main
-                        gausshand_warnings)
+                        gausshand_test_paths gausshand_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${name} PRIVATE
-      GAUSSHAND_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}"
-      GAUSSHAND_SHARED_DATA_DIR="${GAUSSHAND_SHARED_DATA_DIR}"
-      GAUSSHAND_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

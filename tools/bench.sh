@@ -6,7 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGAUSSHAND_BUILD_BENCHMARKS=ON >/dev/null
+source tools/build_env.sh
+configure_release
 ALL=(bench_synth bench_io bench_forest bench_tracker bench_solver_vs_ceres)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")

@@ -5,7 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+source tools/build_env.sh
+# build/ is configured exactly as tools/test.sh configures it: the tests reuse this build.
+configure_release
 cmake --build build -j"$(nproc)" --target gausshand_cli
 GH=build/tools/gausshand
 OUT=${GAUSSHAND_DEMO_OUT:-out/demo}

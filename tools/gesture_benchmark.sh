@@ -12,7 +12,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh >/dev/null
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+source tools/build_env.sh
+configure_release
 cmake --build build -j"$(nproc)" --target gausshand_cli >/dev/null
 GH=build/tools/gausshand
 OUT=${GAUSSHAND_BENCH_OUT:-out/gesture_benchmark}

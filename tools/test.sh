@@ -4,12 +4,15 @@
 #   tools/test.sh --sanitize   the whole suite again under AddressSanitizer + UBSan (gcc) in
 #                              build-asan/; any report (memory error, leak, undefined
 #                              behaviour) aborts the test and fails the run
-# Environment: TEST_JOBS (parallel build and test jobs, default nproc).
+# Environment: TEST_JOBS (parallel build and test jobs, default nproc). build/ is configured
+# exactly as tools/demo.sh configures it (tools/build_env.sh), and both compile through
+# ccache when it is installed.
 # The sanitizer build uses -O1 -g1 (line tables for symbolized reports, half the compile
 # time of -O2 -g) and no benchmarks; see docs/reliability.md for figures.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
+source tools/build_env.sh
 
 JOBS="${TEST_JOBS:-$(nproc)}"
 BUILD=build
@@ -17,7 +20,7 @@ EXTRA=()
 if [ "${1:-}" = "--sanitize" ]; then
   BUILD=build-asan
   SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-  EXTRA=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
+  EXTRA=(-DGAUSSHAND_WERROR=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
          "-DCMAKE_CXX_FLAGS=$SAN"
          "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
          "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
@@ -28,12 +31,17 @@ if [ "${1:-}" = "--sanitize" ]; then
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 else
-  EXTRA=(-DCMAKE_BUILD_TYPE=Release)
+  EXTRA=("${GAUSSHAND_RELEASE_FLAGS[@]}")
 fi
 
 start=$SECONDS
-cmake -S . -B "$BUILD" -DGAUSSHAND_WERROR=ON "${EXTRA[@]}" >/dev/null
+ccache_zero
+cmake -S . -B "$BUILD" "${EXTRA[@]}" "${GAUSSHAND_LAUNCHER[@]}" >/dev/null
 cmake --build "$BUILD" -j"$JOBS"
 built=$SECONDS
-ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 900
+ccache_summary "test: $BUILD"
+ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 900 | tee "$BUILD/ctest.log"
 echo "test: $BUILD: build $((built - start)) s, ctest $((SECONDS - built)) s"
+echo "test: slowest tests:"
+grep -E 'Test +#[0-9]+: ' "$BUILD/ctest.log" | sed -E 's/.*Test +#[0-9]+: ([^ ]+) .* ([0-9.]+) sec$/\2 \1/' \
+  | sort -rn | head -5 | awk '{printf "test:   %8.1f s  %s\n", $1, $2}'

@@ -4,11 +4,9 @@ find_package(benchmark REQUIRED)
 function(gausshand_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark gausshand_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark gausshand_test_paths
+                        gausshand_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${name} PRIVATE
-      GAUSSHAND_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}"
-      GAUSSHAND_SHARED_DATA_DIR="${GAUSSHAND_SHARED_DATA_DIR}")
 endfunction()
 gausshand_add_benchmark(bench_tracker SOURCES bench_tracker.cc DEPS gausshand::tracker)
 gausshand_add_benchmark(bench_solver_vs_ceres SOURCES bench_solver_vs_ceres.cc DEPS gausshand::tracker Ceres::ceres)

@@ -15,6 +15,7 @@
 #include "gausshand/io/hand_mesh.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -34,7 +35,7 @@ struct BenchData {
 const BenchData& Data() {
   static const BenchData data = [] {
     BenchData d;
-    const std::string models = GAUSSHAND_MODELS_DIR;
+    const std::string models = testing_support::ModelsDir();
     Status st = RandomForest::Load(models + "/forest.bin", &d.forest);
     if (!st.ok()) {
       d.error = st.message();

@@ -2,20 +2,21 @@
 // spotting filters, and optionally the $1 trajectory recorder and the robot-command HMM
 // spotter, on a synthetic static-gesture sequence (gestures/synthetic.h) replayed in a loop.
 // The source system's whole pipeline took 7.62 ms a frame.
+#include <benchmark/benchmark.h>
+
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "gausshand/gestures/dollar.h"
 #include "gausshand/gestures/dynamic.h"
 #include "gausshand/gestures/engine.h"
 #include "gausshand/gestures/synthetic.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
-const std::string kModels = GAUSSHAND_MODELS_DIR;
+const std::string kModels = testing_support::ModelsDir();
 
 std::vector<HandJoints> Sequence() {
   PerformanceOptions po;

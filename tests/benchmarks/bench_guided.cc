@@ -19,6 +19,7 @@
 #include "gausshand/synth/motion.h"
 #include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -35,7 +36,7 @@ struct GuidedData {
 const GuidedData& Data() {
   static const GuidedData data = [] {
     GuidedData d;
-    const std::string models = GAUSSHAND_MODELS_DIR;
+    const std::string models = testing_support::ModelsDir();
     d.forest = std::make_shared<RandomForest>();
     Status st = RandomForest::Load(models + "/forest.bin", d.forest.get());
     if (st.ok()) st = LoadHandModel(models + "/hand_sog.json", &d.model);

@@ -1,16 +1,16 @@
 // Cost of the sequence and tracker-output formats per frame: depth PNG decode/encode
 // (320x240 synthetic, 640x480 SR305 recording) and one poses.jsonl line.
+#include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <string>
 
-#include <benchmark/benchmark.h>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/io/png.h"
 #include "gausshand/io/poses.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -58,7 +58,7 @@ void BM_ReadDepthPng320x240(benchmark::State& state) {
 BENCHMARK(BM_ReadDepthPng320x240)->Unit(benchmark::kMillisecond);
 
 void BM_ReadSr305Png640x480(benchmark::State& state) {
-  const std::string path = std::string(GAUSSHAND_SHARED_DATA_DIR) + "/depth/sr305-open-palm/30.png";
+  const std::string path = testing_support::SharedDataDir() + "/depth/sr305-open-palm/30.png";
   if (!std::filesystem::exists(path)) {
     state.SkipWithError("shared data absent");
     return;

@@ -8,6 +8,7 @@
 
 #include "gausshand/model/hand_model.h"
 #include "gausshand/tracker/tracker.h"
+#include "support/test_paths.h"
 #include "tracker/testing.h"
 
 namespace gausshand::bench {
@@ -20,7 +21,7 @@ struct BenchSequence {
 
 inline BenchSequence MakeBenchSequence(const std::string& model_file, int n) {
   BenchSequence s;
-  const std::string path = std::string(GAUSSHAND_MODELS_DIR) + "/" + model_file;
+  const std::string path = testing_support::ModelsDir() + "/" + model_file;
   if (!LoadHandModel(path, &s.model).ok()) s.model = testing::MakeTestSogModel();
   const Dofs base = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
   for (int f = 0; f < n; ++f) {

@@ -8,6 +8,7 @@
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"
 #include "gausshand/synth/sensor_noise.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -19,7 +20,8 @@ struct Fixture {
 
   Fixture(bool forearm, bool clutter, const std::string& motion_name) {
     HandMesh mesh;
-    const Status s = LoadHandMesh(DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight), &mesh);
+    const Status s =
+        LoadHandMesh(DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight), &mesh);
     if (!s.ok()) {
       std::fprintf(stderr, "%s\n", s.message().c_str());
       return;

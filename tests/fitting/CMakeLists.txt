@@ -4,7 +4,6 @@ gausshand_add_test(model_fitting_test SOURCES model_fitting_test.cc
 # Developer probe of the fitting cost (docs/model_fitting.md); not a test, not built by
 # default. It includes model_fitting.cc, so it links the fitting module's dependencies.
 add_executable(fit_cost_probe EXCLUDE_FROM_ALL fit_cost_probe.cc)
-target_link_libraries(fit_cost_probe PRIVATE gausshand::tracker gausshand::io gausshand::synth gausshand_warnings)
+target_link_libraries(fit_cost_probe PRIVATE gausshand::tracker gausshand::io gausshand::synth
+                      gausshand_test_paths gausshand_warnings)
 target_include_directories(fit_cost_probe PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_definitions(fit_cost_probe PRIVATE
-    GAUSSHAND_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}")

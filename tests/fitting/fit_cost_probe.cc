@@ -22,6 +22,7 @@
 #include "fitting/model_fitting.cc"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/sequence.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -179,12 +180,12 @@ int Run(int argc, char** argv) {
     }
   }
   HandModel base;
-  Status s = LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json", &base);
+  Status s = LoadHandModel(testing_support::ModelsDir() + "/hand_sog.json", &base);
   if (!s.ok()) return std::fprintf(stderr, "%s\n", s.message().c_str()), 1;
   const HandModel truth = ApplyHandShape(base, truth_shape);
   if (sag_palm) {
     HandModel sag;
-    s = LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sag.json", &sag);
+    s = LoadHandModel(testing_support::ModelsDir() + "/hand_sag.json", &sag);
     if (s.ok()) s = PalmSurfaceFromModel(sag, &o.palm_surface);
     if (!s.ok()) return std::fprintf(stderr, "%s\n", s.message().c_str()), 1;
   }
@@ -198,7 +199,7 @@ int Run(int argc, char** argv) {
   const HandModel cost_base = o.palm_surface.empty() ? base : WithPalmSurface(base, o.palm_surface);
   if (mesh_tips) {
     HandMesh mesh;
-    s = LoadHandMesh(DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight), &mesh);
+    s = LoadHandMesh(DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight), &mesh);
     if (s.ok()) s = MeasureTipSurface(base, mesh, &o.tip_surface_sigmas);
     if (!s.ok()) return std::fprintf(stderr, "%s\n", s.message().c_str()), 1;
     std::printf("tip surface sigmas:");

@@ -14,13 +14,14 @@
 #include "gausshand/io/sequence.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/synthesizer.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
 HandModel DefaultModel() {
   HandModel model;
-  const Status s = LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json", &model);
+  const Status s = LoadHandModel(testing_support::ModelsDir() + "/hand_sog.json", &model);
   GH_CHECK(s.ok(), s.message());
   return model;
 }
@@ -108,7 +109,7 @@ TEST(HandShape, FingerFactorsScalePhalangesOnly) {
 // model and mesh are scaled together (a property of the shape, in sigmas); an error when
 // the mesh is not the model's.
 TEST(MeasureTipSurface, ShippedMeshScaleInvariantAndChecked) {
-  const std::string path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
@@ -141,7 +142,7 @@ TEST(MeasureTipSurface, ShippedMeshScaleInvariantAndChecked) {
 // metacarpals; not from an isotropic model; only on palm bones.
 TEST(PalmSurface, FromSagModelAndChecked) {
   HandModel sag;
-  ASSERT_TRUE(LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sag.json", &sag).ok());
+  ASSERT_TRUE(LoadHandModel(testing_support::ModelsDir() + "/hand_sag.json", &sag).ok());
   std::vector<ModelGaussian> palm;
   Status s = PalmSurfaceFromModel(sag, &palm);
   ASSERT_TRUE(s.ok()) << s.message();
@@ -174,7 +175,7 @@ bool SynthFitFrames(const std::string& tag, const HandSceneOptions& scene, int f
                                  .string();
   SynthOptions so;
   so.out_folder = folder;
-  so.mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  so.mesh_path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   so.motion = "flexex1";
   so.frames = frames;
   so.seed = 3;
@@ -201,7 +202,7 @@ bool SynthFitFrames(const std::string& tag, const HandSceneOptions& scene, int f
 // Known answer: a 0.85-scaled synthetic hand (gausshand synth, the WebXR mesh); every bone
 // length fitted with the cost on the skin within 3 mm of the synthesizer's skeleton.
 TEST(FitHandModel, RecoversHandScale) {
-  const std::string mesh = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  const std::string mesh = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "no hand mesh at " << mesh;
   HandSceneOptions scene;
   scene.hand_scale = 0.85;
@@ -241,7 +242,7 @@ TEST(FitHandModel, RecoversHandScale) {
   // search compares every candidate, and the fitted model is the initial (SoG) model with the
   // shape: the palm surface is only the cost's.
   HandModel sag;
-  ASSERT_TRUE(LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sag.json", &sag).ok());
+  ASSERT_TRUE(LoadHandModel(testing_support::ModelsDir() + "/hand_sag.json", &sag).ok());
   ASSERT_TRUE(PalmSurfaceFromModel(sag, &options.palm_surface).ok());
   options.surface_mesh = HandMesh();
   options.tip_weight = 1.0;
@@ -262,7 +263,7 @@ TEST(FitHandModel, RecoversHandScale) {
 // Known answer: the skin of the fitting cost with a synthesizer's proportions is the
 // synthesizer's skinned hand (same mesh, same retargeting), in the rest pose and bent.
 TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {
-  const std::string path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
@@ -315,7 +316,8 @@ TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {
 // skeleton. Without the border term (surface_border_tolerance_m) the little finger stayed
 // 4.5 mm long here.
 TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
-  const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  const std::string mesh_path =
+      DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
   HandSceneOptions scene;
   scene.finger_scales = {1.0, 1.2, 1.15, 0.85, 0.8};
@@ -408,7 +410,8 @@ double MaxBoneError(const HandModel& fitted, double hand_scale,
 // thicker than the fit's skin (the unmodified mesh), on the same skeleton: every bone within
 // 3 mm (the Gaussian size factors take up the thickness).
 TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
-  const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  const std::string mesh_path =
+      DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
@@ -438,7 +441,8 @@ TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
 // prior the too long ring and little fingers of the model curl their tips out of sight in
 // the open-hand frames and stay long; with it every bone is within 3 mm.
 TEST(FitHandModel, CurlPriorShortensAFingerThatWouldHideItsLength) {
-  const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  const std::string mesh_path =
+      DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());

@@ -8,12 +8,9 @@ gausshand_add_test(gestures_osc_test SOURCES osc_test.cc DEPS gausshand::gesture
 gausshand_add_test(gestures_poses_test SOURCES poses_gestures_test.cc
                    DEPS gausshand::gestures gausshand::io)
 if(TARGET gausshand_cli)
-  target_compile_definitions(gestures_poses_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
   add_dependencies(gestures_poses_test gausshand_cli)
 endif()
 # Known answers for every shipped static gesture: the synth gestures motion's ground truth
 # (gausshand::synth), look-alikes, and tracked poses (tests/gestures/data/).
 gausshand_add_test(gestures_known_answer_test SOURCES known_answer_test.cc
                    DEPS gausshand::gestures gausshand::synth nlohmann_json::nlohmann_json)
-target_compile_definitions(gestures_known_answer_test PRIVATE
-                           GAUSSHAND_GESTURE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -1,20 +1,21 @@
 #include "gausshand/gestures/dollar.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/gestures/dollar_eval.h"
 #include "gestures/test_util.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-const std::string kDollarDir = std::string(GAUSSHAND_SHARED_DATA_DIR) + "/gestures/dollar1";
+const std::string kDollarDir = testing_support::SharedDataDir() + "/gestures/dollar1";
 
 Stroke Transform(const Stroke& s, double angle, double scale, Eigen::Vector2d shift) {
   Stroke out;
@@ -127,7 +128,7 @@ TEST(DollarTest, TemplateFileRoundTripAndMalformed) {
 TEST(DollarTest, ShippedTemplatesLoadAndSelfRecognize) {
   std::vector<NamedStroke> t;
   const Status s =
-      LoadDollarTemplates(std::string(GAUSSHAND_MODELS_DIR) + "/gestures/dollar_templates.json", &t);
+      LoadDollarTemplates(testing_support::ModelsDir() + "/gestures/dollar_templates.json", &t);
   ASSERT_TRUE(s.ok()) << s.message();
   ASSERT_GE(t.size(), 10u);
   DollarRecognizer recognizer;

@@ -1,16 +1,17 @@
 #include "gausshand/gestures/dynamic.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "gausshand/gestures/synthetic.h"
 #include "gestures/test_util.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
-const std::string kModelsDir = GAUSSHAND_MODELS_DIR;
+const std::string kModelsDir = testing_support::ModelsDir();
 
 RuleSet ShippedRules() {
   RuleSet rules;

@@ -4,13 +4,14 @@
 
 #include "gausshand/gestures/synthetic.h"
 #include "gestures/test_util.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
 RuleSet ShippedRules() {
   RuleSet rules;
-  EXPECT_TRUE(LoadRules(std::string(GAUSSHAND_MODELS_DIR) + "/gestures/rules.json", &rules).ok());
+  EXPECT_TRUE(LoadRules(testing_support::ModelsDir() + "/gestures/rules.json", &rules).ok());
   return rules;
 }
 

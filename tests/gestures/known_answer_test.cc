@@ -9,24 +9,25 @@
 //  - tracked poses (tests/gestures/data/tracked_gestures.jsonl: frames of `gausshand track`
 //    on the synthetic gestures motion whose fingertips were within 10 mm of the ground
 //    truth) fire the labelled gesture and no other gesture of its family.
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "gausshand/core/rotation.h"
 #include "gausshand/gestures/rules.h"
 #include "gausshand/synth/motion.h"
 #include "gestures/test_util.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
-const std::string kRulesPath = std::string(GAUSSHAND_MODELS_DIR) + "/gestures/rules.json";
+const std::string kRulesPath = testing_support::ModelsDir() + "/gestures/rules.json";
 
 std::set<std::string> Active(const RuleSet& rules, const HandJoints& joints, Handedness h) {
   PoseFeatures f;
@@ -129,7 +130,8 @@ TEST(KnownAnswerTest, LookAlikesDoNotFire) {
 }
 
 TEST(KnownAnswerTest, TrackedPosesFireTheLabelledGesture) {
-  const std::string path = std::string(GAUSSHAND_GESTURE_TEST_DATA) + "/tracked_gestures.jsonl";
+  const std::string path =
+      testing_support::SourceDir() + "/tests/gestures/data" + "/tracked_gestures.jsonl";
   std::ifstream in(path);
   ASSERT_TRUE(in) << path;
   RuleSet rules;

@@ -4,13 +4,13 @@
 // field, and (when the CLI is built) `gausshand gestures` end to end on a synthetic
 // sequence: the annotated file agrees with itself (events <-> active states, scores in
 // range) and spots the held gestures in order.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "gausshand/gestures/rules.h"
 #include "gausshand/gestures/spotting.h"
@@ -18,6 +18,7 @@
 #include "gausshand/io/poses.h"
 #include "gestures/test_util.h"
 #include "support/run_command.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -115,14 +116,14 @@ TEST(PosesGesturesTest, MalformedGestureFieldsNameFileLineAndField) {
   }
 }
 
-#ifdef GAUSSHAND_CLI
 std::string RunCli(const std::string& args, int* exit_code) {
   std::string out;
-  *exit_code = testing_support::RunCommand(std::string(GAUSSHAND_CLI) + " " + args, &out);
+  *exit_code = testing_support::RunCommand(testing_support::CliPath() + " " + args, &out);
   return out;
 }
 
 TEST(PosesGesturesTest, GesturesCommandAnnotatesPosesExactly) {
+  if (testing_support::CliPath().empty()) GTEST_SKIP() << "the gausshand program is not built";
   // Six poses held 60 frames each with 12-frame transitions, DOF and joint jitter.
   const std::vector<std::string> held = {"open", "fist", "point", "v_sign", "pinch", "ok"};
   PerformanceOptions po;
@@ -156,7 +157,7 @@ TEST(PosesGesturesTest, GesturesCommandAnnotatesPosesExactly) {
   ASSERT_EQ(annotated.size(), records.size());
 
   RuleSet rules;
-  ASSERT_TRUE(LoadRules(std::string(GAUSSHAND_MODELS_DIR) + "/gestures/rules.json", &rules).ok());
+  ASSERT_TRUE(LoadRules(testing_support::ModelsDir() + "/gestures/rules.json", &rules).ok());
   const SpottingFilterOptions filter;  // the CLI's defaults
   std::vector<bool> active(rules.gestures.size(), false);
   std::vector<std::string> started;
@@ -217,7 +218,6 @@ TEST(PosesGesturesTest, GesturesCommandAnnotatesPosesExactly) {
     if (n.rfind("count_", 0) != 0) named.push_back(n);
   EXPECT_EQ(named, held);
 }
-#endif
 
 }  // namespace
 }  // namespace gausshand

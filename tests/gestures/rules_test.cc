@@ -1,17 +1,18 @@
 #include "gausshand/gestures/rules.h"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <set>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/core/file_util.h"
 #include "gestures/test_util.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
-const std::string kRulesPath = std::string(GAUSSHAND_MODELS_DIR) + "/gestures/rules.json";
+const std::string kRulesPath = testing_support::ModelsDir() + "/gestures/rules.json";
 
 std::set<std::string> ActiveGestures(const RuleSet& rules, const HandJoints& joints, Handedness h) {
   PoseFeatures f;

@@ -6,9 +6,9 @@
 #include <string>
 
 #include "gausshand/core/rotation.h"
-
 #include "gausshand/gestures/features.h"
 #include "gausshand/gestures/synthetic.h"
+#include "support/test_paths.h"
 
 namespace gausshand::testing_util {
 
@@ -32,7 +32,7 @@ inline HandJoints PoseJoints(const std::string& pose, Handedness h, double scale
 }
 
 inline std::string TempPath(const std::string& name) {
-  return std::string(GAUSSHAND_BINARY_DIR) + "/gestures_test_" + name;
+  return testing_support::BinaryDir() + "/gestures_test_" + name;
 }
 
 }  // namespace gausshand::testing_util

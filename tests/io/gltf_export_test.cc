@@ -1,16 +1,16 @@
 #include "gausshand/io/gltf_export.h"
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
 #include "gausshand/io/hand_mesh.h"
-
-#include <unistd.h>
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -196,7 +196,8 @@ TEST(GltfExport, GaussianEllipsoidsFollowTheirBones) {
 
 // With the WebXR mesh and its own skeleton, the file's skinning equals gausshand's SkinMesh.
 TEST(GltfExport, WebXrMeshSkinsLikeSkinMesh) {
-  const std::string mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  const std::string mesh_path =
+      DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());

@@ -10,16 +10,17 @@
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/skeleton/joints.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
 // The shared copy when present, else the one shipped in models/.
 std::string MeshPath(Handedness h) {
-  const std::string shared = std::string(GAUSSHAND_SHARED_DATA_DIR) + "/hands/webxr-generic-hand/" +
-                             HandednessName(h) + ".glb";
+  const std::string shared =
+      testing_support::SharedDataDir() + "/hands/webxr-generic-hand/" + HandednessName(h) + ".glb";
   if (std::filesystem::exists(shared)) return shared;
-  return DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, h);
+  return DefaultHandMeshPath(testing_support::ModelsDir(), h);
 }
 
 std::string TempPath(const std::string& name) {
@@ -207,7 +208,7 @@ TEST(HandMesh, ShippedModelsMatchTheMesh) {
   EXPECT_LT((joints[kPalm] - 0.5 * (joints[kMiddleMetacarpal] + joints[kMiddleProximal])).norm(),
             1e-12);
   for (const char* file : {"hand_sog.json", "hand_sag.json"}) {
-    const std::string model_path = std::string(GAUSSHAND_MODELS_DIR) + "/" + file;
+    const std::string model_path = testing_support::ModelsDir() + "/" + file;
     HandModel model;
     const Status s = LoadHandModel(model_path, &model);
     ASSERT_TRUE(s.ok()) << s.message();
@@ -225,7 +226,7 @@ TEST(HandMesh, ShippedModelsMatchTheMesh) {
 // Coverage is measured, not assumed: a model shrunk around its centres covers less.
 TEST(HandMesh, CoverageDropsForAShrunkModel) {
   const std::string path = MeshPath(Handedness::kRight);
-  const std::string model_path = std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json";
+  const std::string model_path = testing_support::ModelsDir() + "/hand_sog.json";
   if (!std::filesystem::exists(path) || !std::filesystem::exists(model_path)) GTEST_SKIP();
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());

@@ -1,13 +1,14 @@
 #include "gausshand/io/sequence.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/io/png.h"
 #include "io_test_util.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -352,7 +353,7 @@ TEST(WrapDepth, NaturalOrderCopyAndSymlink) {
 
 // The SR305 recording in ../shared/data: 0.125 mm depth units, wrapped as a sequence.
 TEST(Sr305, WrapAndReadInMetres) {
-  const std::string input = std::string(GAUSSHAND_SHARED_DATA_DIR) + "/depth/sr305-open-palm";
+  const std::string input = testing_support::SharedDataDir() + "/depth/sr305-open-palm";
   if (!std::filesystem::is_directory(input)) GTEST_SKIP() << "shared data absent: " << input;
   TempFolder tmp;
   WrapDepthOptions options;

@@ -1,18 +1,18 @@
 #include "gausshand/model/hand_model.h"
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <random>
 
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
 #include "gausshand/core/rotation.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -348,7 +348,7 @@ TEST(HandModel, SurvivesRandomCorruption) {
 // The shipped defaults load, have the documented sizes and cover an adult hand.
 TEST(HandModel, ShippedModelsLoad) {
   for (const char* file : {"hand_sog.json", "hand_sag.json"}) {
-    const std::string path = std::string(GAUSSHAND_MODELS_DIR) + "/" + file;
+    const std::string path = testing_support::ModelsDir() + "/" + file;
     if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not generated yet";
     HandModel m;
     const Status s = LoadHandModel(path, &m);

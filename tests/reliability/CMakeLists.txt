@@ -4,12 +4,10 @@
 gausshand_add_test(reliability_bad_input_test SOURCES bad_input_test.cc
                    DEPS gausshand::io gausshand::model gausshand::forest gausshand::gestures
                         nlohmann_json::nlohmann_json)
-target_compile_definitions(reliability_bad_input_test PRIVATE GAUSSHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 gausshand_add_test(reliability_regression_test SOURCES regression_test.cc
                    DEPS gausshand::forest gausshand::io gausshand::model gausshand::gestures
                         nlohmann_json::nlohmann_json)
-target_compile_definitions(reliability_regression_test PRIVATE GAUSSHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 gausshand_add_test(reliability_tracker_test SOURCES tracker_odd_frames_test.cc determinism_test.cc
                    DEPS gausshand::tracker gausshand::model)
@@ -33,6 +31,5 @@ endforeach()
 if(TARGET gausshand_cli)
   gausshand_add_test(reliability_cli_test SOURCES cli_test.cc
                      DEPS gausshand::io gausshand::model gausshand::skeleton)
-  target_compile_definitions(reliability_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
   add_dependencies(reliability_cli_test gausshand_cli)
 endif()

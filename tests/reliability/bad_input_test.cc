@@ -10,18 +10,18 @@
 //   - an empty file, random bytes, a 200000-deep nested array, a directory and a missing
 //     path fail with the file named.
 // Crashes these found are fixed in the loaders (docs/reliability.md lists them).
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/forest/forest.h"
@@ -34,6 +34,7 @@
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -54,7 +55,7 @@ void Spit(const std::string& path, const std::string& bytes) {
 }
 
 std::string Corpus(const std::string& loader, const std::string& file) {
-  return std::string(GAUSSHAND_SOURCE_DIR) + "/tests/fuzz/corpus/" + loader + "/" + file;
+  return testing_support::SourceDir() + "/tests/fuzz/corpus/" + loader + "/" + file;
 }
 
 // One loader: how to load a file, the file name it must have, and a valid sample.
@@ -68,7 +69,7 @@ struct Loader {
 };
 
 std::vector<Loader> Loaders() {
-  const std::string models = GAUSSHAND_MODELS_DIR;
+  const std::string models = testing_support::ModelsDir();
   std::vector<Loader> l;
   l.push_back({"hand model (sog)", "model.json", Slurp(models + "/hand_sog.json"), true, false,
                [](const std::string&, const std::string& p) {
@@ -142,7 +143,7 @@ std::vector<Loader> Loaders() {
 class BadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = (fs::path(GAUSSHAND_BINARY_DIR) / "reliability_bad_input" /
+    dir_ = (fs::path(testing_support::BinaryDir()) / "reliability_bad_input" /
             ::testing::UnitTest::GetInstance()->current_test_info()->name())
                .string();
     fs::remove_all(dir_);
@@ -288,7 +289,7 @@ TEST_F(BadInput, WrongTypesHugeNumbersAndNonFiniteValues) {
 // A hand model may load only when it is fully valid: no mutation of a number may give a
 // model that fails IsValid() or holds a non-finite value.
 TEST_F(BadInput, AcceptedModelsAreValid) {
-  const std::string text = Slurp(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sag.json");
+  const std::string text = Slurp(testing_support::ModelsDir() + "/hand_sag.json");
   const Json doc = Json::parse(text);
   std::vector<Json::json_pointer> where;
   Leaves(doc, Json::json_pointer(), &where);

@@ -2,20 +2,21 @@
 // subcommand exits non-zero with ONE line naming the file and the problem, and leaves the
 // outputs of an earlier good run byte for byte intact (no half-written file, no leftover
 // temporary file).
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
-#include "tracker/testing.h"
 #include "support/run_command.h"
+#include "support/test_paths.h"
+#include "tracker/testing.h"
 
 namespace gausshand {
 namespace {
@@ -29,7 +30,7 @@ struct CliRun {
 
 CliRun RunCli(const std::string& args) {
   CliRun r;
-  r.exit_code = testing_support::RunCommand(std::string(GAUSSHAND_CLI) + " " + args, &r.output);
+  r.exit_code = testing_support::RunCommand(testing_support::CliPath() + " " + args, &r.output);
   return r;
 }
 
@@ -51,7 +52,7 @@ std::vector<std::string> TempFiles(const std::string& dir) {
 class CliContract : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = (fs::path(GAUSSHAND_BINARY_DIR) / "reliability_cli" /
+    dir_ = (fs::path(testing_support::BinaryDir()) / "reliability_cli" /
             ::testing::UnitTest::GetInstance()->current_test_info()->name())
                .string();
     fs::remove_all(dir_);
@@ -168,7 +169,7 @@ TEST_F(CliContract, EvalFailureKeepsTheEarlierReport) {
 
 TEST_F(CliContract, InfoOnBadModelsNamesTheFile) {
   const std::string nan_model = dir_ + "/nan_model.json";
-  std::string text = Slurp(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json");
+  std::string text = Slurp(testing_support::ModelsDir() + "/hand_sog.json");
   const size_t at = text.find("\"sigma\":");
   ASSERT_NE(at, std::string::npos);
   const size_t end = text.find_first_of(",}", at);

@@ -3,16 +3,17 @@
 // sequences are tracked one at a time (no shared state, no data races: the sanitizer
 // build of this test would report one). The sequences start without an initial pose, so
 // the whole path (blob start, tracking, loss on empty frames, re-start) is covered.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/model/hand_model.h"
 #include "gausshand/tracker/tracker.h"
+#include "support/test_paths.h"
 #include "tracker/testing.h"
 
 namespace gausshand {
@@ -80,7 +81,7 @@ void ExpectIdentical(const Output& a, const Output& b, const std::string& what) 
 
 HandModel ShippedSog() {
   HandModel model;
-  const Status s = LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json", &model);
+  const Status s = LoadHandModel(testing_support::ModelsDir() + "/hand_sog.json", &model);
   return s.ok() ? model : testing::MakeTestSogModel();
 }
 

@@ -2,20 +2,21 @@
 // (docs/reliability.md, "Findings"). Each test names the defect it pins down; the raw
 // crash inputs are also kept in tests/fuzz/corpus/<loader>/ and replayed by
 // reliability_replay_<loader>.
+#include <gtest/gtest.h>
+
 #include <climits>
 #include <cstring>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/forest/forest.h"
 #include "gausshand/gestures/dollar.h"
 #include "gausshand/io/gltf_export.h"
 #include "gausshand/io/hand_mesh.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -52,7 +53,7 @@ TEST(Regression, ForestChildIndexNearIntMaxIsRejected) {
 // tinygltf's recursive JSON-to-Value conversion) on a glTF whose JSON is nested ~100,000
 // levels deep, in a .gltf file or in the JSON chunk of a .glb. Now an error.
 TEST(Regression, DeeplyNestedGltfIsAnError) {
-  const std::string dir = std::string(GAUSSHAND_BINARY_DIR) + "/reliability_regression";
+  const std::string dir = testing_support::BinaryDir() + "/reliability_regression";
   ASSERT_TRUE(CreateDirectories(dir).ok());
   const std::string deep = std::string(100000, '[') + std::string(100000, ']');
   const std::string json = "{\"asset\": {\"version\": \"2.0\"}, \"extras\": " + deep + "}";
@@ -72,7 +73,9 @@ TEST(Regression, DeeplyNestedGltfIsAnError) {
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("deep.glb: JSON nested deeper"), std::string::npos) << s.message();
   // Ordinary nesting still loads (the shipped mesh).
-  EXPECT_TRUE(LoadHandMesh(DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight), &mesh).ok());
+  EXPECT_TRUE(
+      LoadHandMesh(DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight), &mesh)
+          .ok());
 }
 
 // Finding 3 (fuzz_gltf_animation, CI run of 2026-12-18): ReadGltfHandAnimation read
@@ -81,10 +84,10 @@ TEST(Regression, DeeplyNestedGltfIsAnError) {
 // arrays (materials, skins, meshes) without a range check. Every field is now type-checked
 // and every index range-checked; each case below is an error naming the file and the field.
 TEST(Regression, GltfAnimationWrongTypesAreErrors) {
-  const std::string dir = std::string(GAUSSHAND_BINARY_DIR) + "/reliability_regression";
+  const std::string dir = testing_support::BinaryDir() + "/reliability_regression";
   ASSERT_TRUE(CreateDirectories(dir).ok());
   std::string text;
-  ASSERT_TRUE(ReadFile(std::string(GAUSSHAND_SOURCE_DIR) +
+  ASSERT_TRUE(ReadFile(testing_support::SourceDir() +
                            "/tests/fuzz/corpus/gltf_animation/exported_skeleton.gltf",
                        &text)
                   .ok());
@@ -154,10 +157,11 @@ TEST(Regression, GltfAnimationWrongTypesAreErrors) {
 // past the end of "meshes" (std::vector::at threw out of the loader), and its buffer-view
 // bounds check added file-given 64-bit offsets, which can wrap around. Both are errors now.
 TEST(Regression, HandMeshBadIndicesAndHugeOffsetsAreErrors) {
-  const std::string dir = std::string(GAUSSHAND_BINARY_DIR) + "/reliability_regression";
+  const std::string dir = testing_support::BinaryDir() + "/reliability_regression";
   ASSERT_TRUE(CreateDirectories(dir).ok());
   std::string glb;
-  ASSERT_TRUE(ReadFile(DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight), &glb).ok());
+  ASSERT_TRUE(
+      ReadFile(DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight), &glb).ok());
   uint32_t json_length = 0;
   std::memcpy(&json_length, glb.data() + 12, 4);
   const nlohmann::json good = nlohmann::json::parse(glb.substr(20, json_length));

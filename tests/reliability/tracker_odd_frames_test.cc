@@ -5,6 +5,8 @@
 // tracked = false; any other frame gives status ok and either tracked = false with a
 // message or a pose; in every case every number in the result is finite, the confidence
 // is in [0, 1], and the tracker keeps working on the frames that follow.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -12,10 +14,9 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/model/hand_model.h"
 #include "gausshand/tracker/tracker.h"
+#include "support/test_paths.h"
 #include "tracker/testing.h"
 
 namespace gausshand {
@@ -23,7 +24,7 @@ namespace {
 
 HandModel ShippedSog() {
   HandModel model;
-  const Status s = LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json", &model);
+  const Status s = LoadHandModel(testing_support::ModelsDir() + "/hand_sog.json", &model);
   return s.ok() ? model : testing::MakeTestSogModel();
 }
 

@@ -6,6 +6,7 @@
 
 #include "gausshand/core/parts.h"
 #include "gausshand/synth/motion.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -13,7 +14,7 @@ namespace {
 class HandSceneTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+    const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
     if (!std::filesystem::exists(path)) GTEST_SKIP() << "hand mesh missing: " << path;
     ASSERT_TRUE(LoadHandMesh(path, &mesh_).ok());
   }

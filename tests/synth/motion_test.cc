@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "gausshand/skeleton/joints.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -136,7 +137,7 @@ TEST(MotionTest, GesturePosesHaveTheirContacts) {
 }
 
 TEST(MotionTest, AnimbankRetargetsToInLimitPoses) {
-  const std::string dir = std::string(GAUSSHAND_SHARED_DATA_DIR) + "/poses/intel-animbank";
+  const std::string dir = testing_support::SharedDataDir() + "/poses/intel-animbank";
   if (!std::filesystem::exists(dir + "/animbank.pose")) GTEST_SKIP() << "animbank missing: " << dir;
   std::vector<Dofs> poses;
   ASSERT_TRUE(LoadAnimbankPoses(dir + "/animbank.pose", dir + "/model_hand.json", &poses).ok());

@@ -1,7 +1,6 @@
 #include "gausshand/synth/synthesizer.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
 #include "gausshand/io/sequence.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -23,7 +23,7 @@ std::string TempFolder(const std::string& name) {
 SynthOptions SmallOptions(const std::string& out) {
   SynthOptions o;
   o.out_folder = out;
-  o.mesh_path = DefaultHandMeshPath(GAUSSHAND_MODELS_DIR, Handedness::kRight);
+  o.mesh_path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
   o.motion = "gestures";
   o.frames = 6;
   o.seed = 17;

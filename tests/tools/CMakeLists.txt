@@ -1,23 +1,17 @@
 # End-to-end tests of the gausshand program and the scripts in tools/.
 gausshand_add_test(gltf_validator_test SOURCES gltf_validator_test.cc
                    DEPS gausshand::io gausshand::model gausshand::skeleton)
-target_compile_definitions(gltf_validator_test PRIVATE GAUSSHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(gltf_validator_test gausshand_cli)
 
 gausshand_add_test(info_picture_test SOURCES info_picture_test.cc DEPS gausshand::io)
-target_compile_definitions(info_picture_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(info_picture_test gausshand_cli)
 
 gausshand_add_test(track_cli_test SOURCES track_cli_test.cc DEPS gausshand::io)
-target_compile_definitions(track_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(track_cli_test gausshand_cli)
 
 gausshand_add_test(gesture_eval_cli_test SOURCES gesture_eval_cli_test.cc)
-target_compile_definitions(gesture_eval_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(gesture_eval_cli_test gausshand_cli)
 
 gausshand_add_test(fit_model_cli_test SOURCES fit_model_cli_test.cc
                    DEPS gausshand::fitting gausshand::synth gausshand::model gausshand::io)
-target_compile_definitions(fit_model_cli_test PRIVATE GAUSSHAND_CLI="$<TARGET_FILE:gausshand_cli>")
 add_dependencies(fit_model_cli_test gausshand_cli)

@@ -16,6 +16,7 @@
 #include "gausshand/model/hand_model.h"
 #include "gausshand/synth/hand_scene.h"
 #include "support/run_command.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -34,7 +35,7 @@ std::string ReadAll(const fs::path& path) {
 TEST(FitModelCli, FitsASmallHandAndRefusesBadInput) {
   const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_fit_model_cli";
   fs::remove_all(dir);
-  const std::string cli = GAUSSHAND_CLI;
+  const std::string cli = testing_support::CliPath();
   const std::string seq = (dir / "seq").string();
   const std::string model = (dir / "fitted.json").string();
   std::string out;
@@ -65,7 +66,7 @@ TEST(FitModelCli, FitsASmallHandAndRefusesBadInput) {
   }
   HandModel fitted, base;
   ASSERT_TRUE(LoadHandModel(model, &fitted).ok());
-  ASSERT_TRUE(LoadHandModel(std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json", &base).ok());
+  ASSERT_TRUE(LoadHandModel(testing_support::ModelsDir() + "/hand_sog.json", &base).ok());
   const SkeletonDefinition truth =
       RetargetDefinition(DefaultRightHandDefinition(), 0.85, {1, 1, 1, 1, 1});
   for (int i = 0; i < kNumLengthBones; ++i) {

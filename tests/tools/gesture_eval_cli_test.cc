@@ -1,14 +1,15 @@
 // `gausshand gesture-eval` with several sequences: the table sums their counts (frames held
 // and positive detections per gesture) exactly, and a --pred count that does not match the
 // --gt count is an error naming the option.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <map>
 #include <sstream>
 #include <string>
 
-#include <gtest/gtest.h>
-
 #include "support/run_command.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -49,7 +50,7 @@ std::map<std::string, std::pair<int, int>> ParseTable(const std::string& text) {
 TEST(GestureEvalCli, SeveralSequencesSumTheirCounts) {
   const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_gesture_eval_cli";
   fs::remove_all(dir);
-  const std::string cli = GAUSSHAND_CLI;
+  const std::string cli = testing_support::CliPath();
   const std::string a = (dir / "a").string(), b = (dir / "b").string();
   std::string out_a, out_b, out_ab, out;
   ASSERT_EQ(RunCommand(cli + " synth --out " + a + " --motion gestures --frames 160 --seed 3 --quiet", &out), 0) << out;

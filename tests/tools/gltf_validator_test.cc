@@ -2,6 +2,7 @@
 // Gaussians, skeleton-only, a left hand), checks the files with the Khronos glTF-Validator
 // (tools/validate_gltf.sh: 0 errors, 0 warnings) and reads them back. The validator is
 // required: tools/setup.sh installs it, so a missing validator is a failure, not a skip.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -9,13 +10,12 @@
 #include <filesystem>
 #include <string>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/io/gltf_export.h"
 #include "gausshand/io/hand_mesh.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/model/hand_model.h"
 #include "support/run_command.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -91,8 +91,8 @@ TEST(GltfValidator, ExportedFilesPassKhronosValidator) {
     const std::vector<PoseRecord> records = Motion(model);
     const std::string poses_path = (dir / (tag + "_poses.jsonl")).string();
     ASSERT_TRUE(WritePosesJsonl(poses_path, records).ok());
-    const std::string base = std::string(GAUSSHAND_CLI) + " export-gltf " + poses_path + " --model " +
-                             model_path + " --quiet --out ";
+    const std::string base = testing_support::CliPath() + " export-gltf " + poses_path +
+                             " --model " + model_path + " --quiet --out ";
     struct Case {
       std::string file, flags;
     };
@@ -123,7 +123,7 @@ TEST(GltfValidator, ExportedFilesPassKhronosValidator) {
       std::printf("%s: max joint error after read-back %.3g mm\n", c.file.c_str(), worst * 1e3);
     }
   }
-  std::string command = std::string(GAUSSHAND_SOURCE_DIR) + "/tools/validate_gltf.sh";
+  std::string command = testing_support::SourceDir() + "/tools/validate_gltf.sh";
   for (const std::string& f : files) command += " " + f;
   std::string report;
   const int code = RunCommand(command, &report);

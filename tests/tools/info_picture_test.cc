@@ -1,14 +1,15 @@
 // `gausshand info --picture`: the model picture (Gaussians over the mesh) and the skeleton
 // picture (--skeleton) are written as 600x400 RGB PNGs that differ; a bad pose name and an
 // unwritable path fail with a message naming the problem, and leave no file behind.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/io/png.h"
 #include "support/run_command.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -29,14 +30,19 @@ class InfoPicture : public ::testing::Test {
 };
 
 TEST_F(InfoPicture, GaussiansAndSkeletonPictures) {
-  const std::string model = std::string(GAUSSHAND_MODELS_DIR) + "/hand_sog.json";
+  const std::string model = testing_support::ModelsDir() + "/hand_sog.json";
   const std::string gauss = (dir_ / "gaussians.png").string();
   const std::string skel = (dir_ / "skeleton.png").string();
   std::string out;
-  ASSERT_EQ(RunCommand(std::string(GAUSSHAND_CLI) + " info " + model + " --quiet --picture " + gauss, &out), 0)
+  ASSERT_EQ(
+      RunCommand(testing_support::CliPath() + " info " + model + " --quiet --picture " + gauss,
+                 &out),
+      0)
       << out;
-  ASSERT_EQ(RunCommand(std::string(GAUSSHAND_CLI) + " info " + model +
-                           " --quiet --skeleton --pose fist --picture " + skel, &out), 0)
+  ASSERT_EQ(RunCommand(testing_support::CliPath() + " info " + model +
+                           " --quiet --skeleton --pose fist --picture " + skel,
+                       &out),
+            0)
       << out;
   ColorImage a, b;
   ASSERT_TRUE(ReadColorPng(gauss, &a).ok());
@@ -54,11 +60,15 @@ TEST_F(InfoPicture, GaussiansAndSkeletonPictures) {
 TEST_F(InfoPicture, BadPoseAndUnwritablePathFail) {
   std::string out;
   const std::string png = (dir_ / "x.png").string();
-  EXPECT_NE(RunCommand(std::string(GAUSSHAND_CLI) + " info --quiet --pose wave --picture " + png, &out), 0);
+  EXPECT_NE(
+      RunCommand(testing_support::CliPath() + " info --quiet --pose wave --picture " + png, &out),
+      0);
   EXPECT_NE(out.find("wave"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(png));
   const std::string bad = (dir_ / "no_such_dir" / "x.png").string();
-  EXPECT_NE(RunCommand(std::string(GAUSSHAND_CLI) + " info --quiet --skeleton --picture " + bad, &out), 0);
+  EXPECT_NE(
+      RunCommand(testing_support::CliPath() + " info --quiet --skeleton --picture " + bad, &out),
+      0);
   EXPECT_NE(out.find("no_such_dir"), std::string::npos) << out;
 }
 

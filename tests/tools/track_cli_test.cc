@@ -1,15 +1,16 @@
 // `gausshand track` end to end on a short synthetic sequence: poses.jsonl carries, per hand,
 // the state of every shipped static gesture (FORMATS.md "gestures") unless --gestures off,
 // summary.json is written, and a bad --gestures value fails with a message.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "gausshand/io/poses.h"
 #include "support/run_command.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -21,7 +22,7 @@ using testing_support::RunCommand;
 TEST(TrackCli, WritesGesturesUnlessOff) {
   const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_track_cli";
   fs::remove_all(dir);
-  const std::string cli = GAUSSHAND_CLI;
+  const std::string cli = testing_support::CliPath();
   const std::string seq = (dir / "seq").string();
   std::string out;
   ASSERT_EQ(RunCommand(cli + " synth --out " + seq + " --motion gestures --frames 12 --seed 3 --quiet", &out), 0)

@@ -4,20 +4,22 @@
 // tracked fingertips disagree with the detections, a frame with no hand gives
 // tracked = false without NaN, the schedule skips the guide (or its IK) only on a
 // confident track, and bad options and input are errors.
+#include "gausshand/tracker/detection_guide.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "gausshand/core/rotation.h"
 #include "gausshand/io/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"
-#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
@@ -36,7 +38,7 @@ struct Scene {
 const Scene& GetScene() {
   static const Scene scene = [] {
     Scene s;
-    const std::string models = GAUSSHAND_MODELS_DIR;
+    const std::string models = testing_support::ModelsDir();
     s.forest = std::make_shared<RandomForest>();
     Status st = RandomForest::Load(models + "/forest.bin", s.forest.get());
     if (st.ok()) st = LoadHandModel(models + "/hand_sog.json", &s.model);
