@@ -42,6 +42,7 @@ built=$SECONDS
 ccache_summary "test: $BUILD"
 ctest --test-dir "$BUILD" -j"$JOBS" --output-on-failure --timeout 900 | tee "$BUILD/ctest.log"
 echo "test: $BUILD: build $((built - start)) s, ctest $((SECONDS - built)) s"
+# The five slowest tests (awk reads all its input: no SIGPIPE under pipefail).
 echo "test: slowest tests:"
-grep -E 'Test +#[0-9]+: ' "$BUILD/ctest.log" | sed -E 's/.*Test +#[0-9]+: ([^ ]+) .* ([0-9.]+) sec$/\2 \1/' \
-  | sort -rn | head -5 | awk '{printf "test:   %8.1f s  %s\n", $1, $2}'
+sed -nE 's/.*Test +#[0-9]+: ([^ ]+) .* ([0-9.]+) sec$/\2 \1/p' "$BUILD/ctest.log" | sort -rn \
+  | awk 'NR <= 5 {printf "test:   %8.1f s  %s\n", $1, $2}'

@@ -212,6 +212,12 @@ void DetectionGuide::UpdateSchedule(const TrackResult& result, bool ran) {
                     result.confidence >= options_.confident_confidence;
 }
 
+void DetectionGuide::FollowTrackerScale(const Tracker& tracker) {
+  if (tracker.hand_scale() == skeleton_scale_) return;
+  skeleton_ = Skeleton(tracker.model().skeleton);
+  skeleton_scale_ = tracker.hand_scale();
+}
+
 TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& input, DetectionGuideSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = ThreadCpuMs();
@@ -227,6 +233,7 @@ TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& in
     return r;
   }
   const Frame& frame = reduced ? working : input;
+  guide->FollowTrackerScale(*tracker);
   if (!guide->ShouldRun(*tracker)) {
     s.skipped = true;
     s.message = "guide skipped (confident track)";

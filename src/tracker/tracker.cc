@@ -88,13 +88,48 @@ Dofs TurnInImagePlane(const Dofs& pose, const Eigen::Vector3d& pivot_m, double a
   return d;
 }
 
+// The palm centre of `pose` (the middle of the middle metacarpal, as CanonicalFacingPose).
+Eigen::Vector3d PalmCentre(const Skeleton& skeleton, const Dofs& pose) {
+  PoseKinematics kin;
+  skeleton.Compute(pose, &kin);
+  return 0.5 * (kin.world_from_bone[8].translation() + kin.world_from_bone[9].translation());
+}
+
+// `pose` for a skeleton `ratio` times the size of `skeleton`, with the same joint angles and
+// the palm centre where it was: the skeleton grows about its root (the translation DOFs),
+// so the root moves along the root-to-palm vector.
+Dofs RescaleAboutPalm(const Skeleton& skeleton, const Dofs& pose, double ratio) {
+  Dofs out = pose;
+  out.head<3>() += (1.0 - ratio) * (PalmCentre(skeleton, pose) - pose.head<3>());
+  return out;
+}
+
 }  // namespace
+
+bool OnlineScaleOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = std::string("online scale options: ") + m;
+    return false;
+  };
+  if (interval < 1) return fail("interval must be >= 1");
+  if (!(min_confidence >= 0 && min_confidence <= 1)) return fail("min_confidence must be in [0, 1]");
+  if (!(step > 0 && step < 0.5)) return fail("step must be in (0, 0.5)");
+  if (refine_evaluations < 1) return fail("refine_evaluations must be >= 1");
+  if (!(memory >= 0 && memory < 1)) return fail("memory must be in [0, 1)");
+  if (!(max_rate > 0 && max_rate <= 1)) return fail("max_rate must be in (0, 1]");
+  if (!(min_scale > 0 && max_scale >= min_scale && std::isfinite(max_scale) && min_scale <= 1 &&
+        max_scale >= 1))
+    return fail("need 0 < min_scale <= 1 <= max_scale");
+  if (!(rebuild_change >= 0 && std::isfinite(rebuild_change))) return fail("rebuild_change must be >= 0");
+  if (!(coverage_weight >= 0 && std::isfinite(coverage_weight))) return fail("coverage_weight must be >= 0");
+  return true;
+}
 
 bool DetectionGuidanceOptions::IsValid(std::string* /*error*/) const { return true; }
 
 bool TrackerOptions::IsValid(std::string* error) const {
   if (!segmentation.IsValid(error) || !quadtree.IsValid(error) || !energy.IsValid(error) ||
-      !optimizer.IsValid(error) || !detection.IsValid(error))
+      !optimizer.IsValid(error) || !detection.IsValid(error) || !online_scale.IsValid(error))
     return false;
   auto fail = [&](const char* m) {
     if (error) *error = std::string("tracker options: ") + m;
@@ -206,10 +241,11 @@ bool ContactStart(const Skeleton& skeleton, const Dofs& pose, int* finger, Dofs*
 }
 
 struct Tracker::Impl {
-  HandModel model;
+  HandModel base_model;  // as created (hand_scale 1)
+  HandModel model;       // base_model scaled by model_scale
   TrackerOptions options;
   Skeleton skeleton;
-  Energy energy;
+  std::unique_ptr<Energy> energy;
   HandSegmenter segmenter;
   HandSegmentation segmentation;
   ImageGaussians image;
@@ -224,14 +260,26 @@ struct Tracker::Impl {
   unsigned frame_counter = 0;  // frames tracked (schedules the rotating finger candidates)
   Frame working;  // the input reduced to the working resolution (when it is wider)
 
+  // Online scale (OnlineScaleOptions): the estimate, the scale the model is built at, and
+  // the energies of the two neighbouring candidate scales (built at model_scale).
+  double hand_scale = 1.0;
+  double model_scale = 1.0;
+  int scale_measurements = 0;
+  double scale_information = 0.0;  // the measurements' weights, forgotten at `memory`
+  int frames_since_scale = 0;      // confident frames since the last measurement
+  std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi;
+
   Impl(const HandModel& m, const TrackerOptions& o)
-      : model(m), options(o), skeleton(m.skeleton), energy(m, o.energy) {}
+      : base_model(m), model(m), options(o), skeleton(m.skeleton),
+        energy(std::make_unique<Energy>(m, o.energy)) {}
 
   void ResetState() {
     has_pose = false;
     has_previous = false;
     lost_frames = 0;
   }
+  void SetModelScale(double scale);
+  bool MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations);
 
   TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
   void RetryFingers(const TrackingGuidance& guidance, const Dofs* predicted,
@@ -249,8 +297,8 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Dofs* p
   auto consider = [&](int f, const Dofs& c) {
     Dofs p = predicted ? *predicted : Dofs::Zero();
     for (int q = 0; q < 4; ++q) p[6 + 4 * f + q] = c[6 + 4 * f + q];
-    energy.SetPrediction(predicted ? &p : nullptr);
-    const double e = energy.Evaluate(c, nullptr, nullptr);
+    energy->SetPrediction(predicted ? &p : nullptr);
+    const double e = energy->Evaluate(c, nullptr, nullptr);
     ++r->evaluations;
     candidates.push_back({c, p, e});
   };
@@ -309,8 +357,8 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Dofs* p
     for (int k = 0; k < n; ++k) {
       const Candidate& c = candidates[order[k]];
       if (c.energy < best->energy - options.finger_max_deficit) break;
-      energy.SetPrediction(predicted ? &c.prediction : nullptr);
-      const OptimizationSummary refined = MaximizeEnergy(refine, c.dofs, &energy);
+      energy->SetPrediction(predicted ? &c.prediction : nullptr);
+      const OptimizationSummary refined = MaximizeEnergy(refine, c.dofs, energy.get());
       r->evaluations += refined.evaluations;
       if (refined.energy > e_win) {
         e_win = refined.energy;
@@ -323,7 +371,65 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Dofs* p
       r->best_hypothesis_source += "+finger_reset";
     }
   }
-  energy.SetPrediction(predicted);
+  energy->SetPrediction(predicted);
+}
+
+void Tracker::Impl::SetModelScale(double scale) {
+  const double ratio = scale / model_scale;
+  if (has_pose) {
+    // The next frame starts from the same hand, the palm where it was.
+    if (has_previous) previous = RescaleAboutPalm(skeleton, previous, ratio);
+    last = RescaleAboutPalm(skeleton, last, ratio);
+  }
+  model = scale == 1.0 ? base_model : ScaleModel(base_model, scale);
+  skeleton = Skeleton(model.skeleton);
+  energy = std::make_unique<Energy>(model, options.energy);
+  scale_energy_lo.reset();
+  scale_energy_mid.reset();
+  scale_energy_hi.reset();
+  model_scale = scale;
+}
+
+// One measurement of the hand's scale on this frame (OnlineScaleOptions); false when the
+// energies give none.
+bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations) {
+  const OnlineScaleOptions& o = options.online_scale;
+  if (!scale_energy_lo) {
+    EnergyOptions eo = options.energy;
+    eo.coverage_weight = o.coverage_weight * eo.similarity_weight;
+    scale_energy_lo = std::make_unique<Energy>(ScaleModel(model, 1.0 - o.step), eo);
+    scale_energy_mid = std::make_unique<Energy>(model, eo);
+    scale_energy_hi = std::make_unique<Energy>(ScaleModel(model, 1.0 + o.step), eo);
+  }
+  OptimizerOptions refine = options.optimizer;
+  refine.max_evaluations = o.refine_evaluations;
+  double e[3];
+  const double ratios[3] = {1.0 - o.step, 1.0, 1.0 + o.step};
+  Energy* energies[3] = {scale_energy_lo.get(), scale_energy_mid.get(), scale_energy_hi.get()};
+  for (int k = 0; k < 3; ++k) {
+    // Every candidate, the current scale too, is refined alike and without E_smo, whose
+    // prediction was made at the current scale.
+    energies[k]->SetFrame(frame.depth_camera, image, segmentation, nullptr);
+    const OptimizationSummary s =
+        MaximizeEnergy(refine, RescaleAboutPalm(skeleton, pose, ratios[k]), energies[k]);
+    *evaluations += s.evaluations;
+    if (!std::isfinite(s.energy)) return false;
+    e[k] = s.energy;
+  }
+  // Vertex of the parabola through (-1, e0), (0, e1), (1, e2), weighted by its curvature:
+  // the energy's information about the scale in this pose (a fist says little about the
+  // hand's length; an open hand a lot). A parabola that opens upwards gives no measurement.
+  const double curvature = e[0] - 2.0 * e[1] + e[2];
+  if (!(curvature < 0.0)) return false;
+  const double x = std::clamp((e[0] - e[2]) / (2.0 * curvature), -1.0, 1.0);
+  const double measured = model_scale * (1.0 + o.step * x);
+  const double weight = -curvature;
+  scale_information = o.memory * scale_information + weight;
+  const double rate = std::min(o.max_rate, weight / scale_information);
+  ++scale_measurements;
+  const double log_scale = std::log(hand_scale) + rate * (std::log(measured) - std::log(hand_scale));
+  hand_scale = std::clamp(std::exp(log_scale), o.min_scale, o.max_scale);
+  return true;
 }
 
 Tracker::Tracker() = default;
@@ -347,6 +453,14 @@ TrackResult Tracker::Track(const Frame& frame, const TrackingGuidance& guidance)
   return impl_->Track(frame, guidance);
 }
 void Tracker::Reset() { impl_->ResetState(); }
+void Tracker::ResetShape() {
+  impl_->hand_scale = 1.0;
+  impl_->scale_measurements = 0;
+  impl_->scale_information = 0.0;
+  impl_->frames_since_scale = 0;
+  if (impl_->model_scale != 1.0) impl_->SetModelScale(1.0);
+}
+double Tracker::hand_scale() const { return impl_->model_scale; }
 Status Tracker::Initialize(const Dofs& dofs) {
   if (!AllFinite(dofs)) return Status::Error("Tracker::Initialize: pose has non-finite DOFs");
   impl_->ResetState();
@@ -362,12 +476,22 @@ TrackerHistory Tracker::history() const {
   h.last = impl_->last;
   h.previous = impl_->previous;
   h.lost_frames = impl_->lost_frames;
+  h.hand_scale = impl_->hand_scale;
+  h.scale_measurements = impl_->scale_measurements;
+  h.scale_information = impl_->scale_information;
+  h.frames_since_scale = impl_->frames_since_scale;
   return h;
 }
 Status Tracker::set_history(const TrackerHistory& h) {
   if ((h.has_pose && !AllFinite(h.last)) || (h.has_previous && !AllFinite(h.previous)))
     return Status::Error("Tracker::set_history: pose has non-finite DOFs");
   if (h.lost_frames < 0) return Status::Error("Tracker::set_history: lost_frames < 0");
+  const OnlineScaleOptions& o = impl_->options.online_scale;
+  if (!(h.hand_scale >= o.min_scale && h.hand_scale <= o.max_scale))
+    return Status::Error("Tracker::set_history: hand_scale outside [min_scale, max_scale]");
+  if (h.scale_measurements < 0 || h.frames_since_scale < 0 ||
+      !(h.scale_information >= 0 && std::isfinite(h.scale_information)))
+    return Status::Error("Tracker::set_history: negative scale measurements or information");
   impl_->has_pose = h.has_pose;
   impl_->has_previous = h.has_pose && h.has_previous;
   impl_->last = h.last;
@@ -375,6 +499,16 @@ Status Tracker::set_history(const TrackerHistory& h) {
   impl_->lost_frames = h.lost_frames;
   impl_->has_result = h.has_pose;  // the last result is the restored pose, or none
   if (h.has_pose) impl_->result_dofs = h.last;
+  impl_->hand_scale = h.hand_scale;
+  impl_->scale_measurements = h.scale_measurements;
+  impl_->scale_information = h.scale_information;
+  impl_->frames_since_scale = h.frames_since_scale;
+  if (h.hand_scale != impl_->model_scale) {
+    // The history's poses belong to its scale: rebuild without moving them.
+    impl_->has_pose = false;
+    impl_->SetModelScale(h.hand_scale);
+    impl_->has_pose = h.has_pose;
+  }
   return Status::Ok();
 }
 const HandModel& Tracker::model() const { return impl_->model; }
@@ -388,8 +522,8 @@ void Tracker::LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
   sigmas_px->clear();
   if (!impl_->has_result) return;
   std::vector<double> depths;
-  impl_->energy.Evaluate(impl_->result_dofs, nullptr, nullptr);
-  impl_->energy.LastProjection(means_px, sigmas_px, &depths);
+  impl_->energy->Evaluate(impl_->result_dofs, nullptr, nullptr);
+  impl_->energy->LastProjection(means_px, sigmas_px, &depths);
 }
 
 TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& guidance) {
@@ -532,12 +666,12 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
       }
     }
   }
-  energy.SetFrame(frame.depth_camera, image, segmentation, has_pose ? &predicted : nullptr);
+  energy->SetFrame(frame.depth_camera, image, segmentation, has_pose ? &predicted : nullptr);
   const int max_optimized = has_pose ? options.max_optimized_hypotheses : options.max_optimized_start_hypotheses;
   if (static_cast<int>(hypotheses.size()) > max_optimized) {
     // Keep the best starting energies (stable order on ties).
     std::vector<double> start(hypotheses.size());
-    for (size_t k = 0; k < hypotheses.size(); ++k) start[k] = energy.Evaluate(hypotheses[k].dofs, nullptr, nullptr);
+    for (size_t k = 0; k < hypotheses.size(); ++k) start[k] = energy->Evaluate(hypotheses[k].dofs, nullptr, nullptr);
     std::vector<int> order(hypotheses.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return start[a] > start[b]; });
@@ -545,7 +679,7 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
     for (int k = 0; k < max_optimized; ++k) kept.push_back(hypotheses[order[k]]);
     hypotheses.swap(kept);
   }
-  const FusionSummary fusion = OptimizeHypotheses(options.optimizer, hypotheses, &energy);
+  const FusionSummary fusion = OptimizeHypotheses(options.optimizer, hypotheses, energy.get());
   r.timing_ms.optimization = MsSince(t);
   OptimizationSummary best = fusion.results[fusion.best];
   r.best_hypothesis = fusion.best;
@@ -560,9 +694,9 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
       Dofs p = predicted;
       p.segment<4>(6) = contact.segment<4>(6);
       p.segment<4>(6 + 4 * finger) = contact.segment<4>(6 + 4 * finger);
-      energy.SetPrediction(&p);
-      const OptimizationSummary c = MaximizeEnergy(options.optimizer, contact, &energy);
-      energy.SetPrediction(&predicted);
+      energy->SetPrediction(&p);
+      const OptimizationSummary c = MaximizeEnergy(options.optimizer, contact, energy.get());
+      energy->SetPrediction(&predicted);
       r.evaluations += c.evaluations;
       if (c.energy > best.energy + options.finger_min_gain) {
         best = c;
@@ -589,6 +723,13 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
   last = r.dofs;
   has_pose = true;
   r.tracked = r.confidence >= options.lost_confidence;
+  r.hand_scale = model_scale;
+  const OnlineScaleOptions& so = options.online_scale;
+  if (so.enabled && r.tracked && r.confidence >= so.min_confidence && ++frames_since_scale >= so.interval) {
+    frames_since_scale = 0;
+    r.scale_measured = MeasureScale(frame, r.dofs, &r.evaluations);
+    if (std::abs(hand_scale / model_scale - 1.0) > so.rebuild_change) SetModelScale(hand_scale);
+  }
   if (r.tracked) {
     lost_frames = 0;
   } else {

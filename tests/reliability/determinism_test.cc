@@ -95,11 +95,12 @@ TEST(Determinism, SameInputSameOutput) {
   int tracked = 0;
   for (int t : a.tracked) tracked += t;
   EXPECT_GT(tracked, 8) << "the sequence should mostly be tracked";
-  // A tracker that is Reset() behaves like a new one.
+  // A tracker that is Reset() (pose) and ResetShape() (online scale) behaves like a new one.
   std::unique_ptr<Tracker> tracker;
   ASSERT_TRUE(Tracker::Create(model, TrackerOptions(), &tracker).ok());
   for (const Frame& f : frames) tracker->Track(f);
   tracker->Reset();
+  tracker->ResetShape();
   Output c;
   for (const Frame& f : frames) {
     const TrackResult r = tracker->Track(f);
@@ -108,7 +109,7 @@ TEST(Determinism, SameInputSameOutput) {
     c.tracked.push_back(r.tracked ? 1 : 0);
     c.joints.push_back(r.joints.positions);
   }
-  ExpectIdentical(a, c, "after Reset()");
+  ExpectIdentical(a, c, "after Reset() and ResetShape()");
 }
 
 TEST(Determinism, NThreadsEqualOneAtATime) {

@@ -23,9 +23,12 @@ struct Sequence {
   std::vector<Frame> frames;
 };
 
-Sequence MakeSequence(bool iso, int n) {
+// `scale`: the rendered hand is the model scaled by it about the wrist (s.model stays the
+// unscaled model; the truth poses are those of the scaled hand).
+Sequence MakeSequence(bool iso, int n, double scale = 1.0) {
   Sequence s;
   s.model = iso ? testing::MakeTestSogModel() : testing::MakeTestSagModel();
+  const HandModel rendered = scale == 1.0 ? s.model : ScaleModel(s.model, scale);
   const Dofs base = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
   for (int f = 0; f < n; ++f) {
     const double t = f / 30.0;
@@ -41,7 +44,7 @@ Sequence MakeSequence(bool iso, int n) {
     Frame frame;
     frame.index = f;
     frame.time_s = t;
-    frame.depth = testing::RenderModelDepth(s.model, d, frame.depth_camera, 1.3, /*forearm=*/true);
+    frame.depth = testing::RenderModelDepth(rendered, d, frame.depth_camera, 1.3, /*forearm=*/true);
     s.frames.push_back(frame);
   }
   return s;
@@ -387,6 +390,103 @@ TEST(Tracker, HistoryRestoresTheTrack) {
   bad.lost_frames = -1;
   EXPECT_FALSE(b->set_history(bad).ok());
   EXPECT_EQ(b->history().last, a->history().last) << "a rejected history must change nothing";
+}
+
+// Online scale (OnlineScaleOptions): hands 15 % smaller and larger than the model, tracked
+// from their first pose, are measured 0.85 and 1.15 times the size measured for a hand of
+// the model's own size (within 3 %) after 60 frames, and are tracked more accurately than
+// with the size pinned. (This renderer draws the Gaussians as 1.3-sigma ellipsoids, a
+// surface that is not exactly the model's: the model's own hand measures within 6 % of 1.)
+TEST(Tracker, EstimatesTheHandScaleWhileTracking) {
+  const std::vector<double> scales = {1.0, 0.85, 1.15};
+  std::vector<double> estimates;
+  for (double scale : scales) {
+    const Sequence s = MakeSequence(true, 60, scale);
+    const HandModel truth_model = ScaleModel(s.model, scale);
+    double error[2] = {0, 0};
+    for (int pinned = 0; pinned < 2; ++pinned) {
+      TrackerOptions o;
+      o.online_scale.enabled = pinned == 0;
+      std::unique_ptr<Tracker> tracker;
+      ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
+      ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+      int measured = 0;
+      for (size_t f = 0; f < s.frames.size(); ++f) {
+        const TrackResult r = tracker->Track(s.frames[f]);
+        ASSERT_TRUE(r.status.ok()) << r.status.message();
+        if (f == 0) {
+          EXPECT_EQ(r.hand_scale, 1.0);
+        }
+        measured += r.scale_measured;
+        if (f >= 30) error[pinned] += TipErrorMm(r, truth_model, s.truth[f]) / 30.0;
+      }
+      if (pinned) {
+        EXPECT_EQ(measured, 0);
+        EXPECT_EQ(tracker->hand_scale(), 1.0);
+      } else {
+        EXPECT_GT(measured, 15) << "scale " << scale;
+        estimates.push_back(tracker->hand_scale());
+      }
+    }
+    if (scale != 1.0) {
+      EXPECT_LT(error[0], error[1]) << "scale " << scale << ": online " << error[0] << " mm, pinned "
+                                    << error[1] << " mm";
+    }
+  }
+  ASSERT_EQ(estimates.size(), 3u);
+  EXPECT_NEAR(estimates[0], 1.0, 0.06);
+  for (size_t k = 1; k < scales.size(); ++k)
+    EXPECT_NEAR(estimates[k] / estimates[0] / scales[k], 1.0, 0.03)
+        << "scale " << scales[k] << ": " << estimates[k] << " vs " << estimates[0] << " for 1";
+}
+
+TEST(Tracker, ScaleIsKeptByResetAndHistoryAndForgottenByResetShape) {
+  const Sequence s = MakeSequence(true, 30, 0.85);
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  for (const Frame& frame : s.frames) tracker->Track(frame);
+  const double scale = tracker->hand_scale();
+  ASSERT_LT(scale, 0.95);
+  EXPECT_NEAR(tracker->model().skeleton.bones[9].parent_from_bone_translation.norm(),
+              scale * s.model.skeleton.bones[9].parent_from_bone_translation.norm(), 1e-12);
+  const TrackerHistory saved = tracker->history();
+  EXPECT_NEAR(saved.hand_scale, scale, 0.006);
+  tracker->Reset();
+  EXPECT_EQ(tracker->hand_scale(), scale) << "a pose reset keeps the hand's size";
+  tracker->ResetShape();
+  EXPECT_EQ(tracker->hand_scale(), 1.0);
+  EXPECT_EQ(tracker->history().scale_measurements, 0);
+  ASSERT_TRUE(tracker->set_history(saved).ok());
+  EXPECT_NEAR(tracker->hand_scale(), scale, 0.006);
+  TrackerHistory bad = saved;
+  bad.hand_scale = 5.0;
+  EXPECT_FALSE(tracker->set_history(bad).ok());
+  bad.hand_scale = std::nan("");
+  EXPECT_FALSE(tracker->set_history(bad).ok());
+  bad = saved;
+  bad.scale_information = -1.0;
+  EXPECT_FALSE(tracker->set_history(bad).ok());
+}
+
+TEST(Tracker, OnlineScaleOptionsAreValidated) {
+  std::unique_ptr<Tracker> tracker;
+  const HandModel model = testing::MakeTestSogModel();
+  auto rejected = [&](auto change) {
+    TrackerOptions o;
+    change(&o.online_scale);
+    return !Tracker::Create(model, o, &tracker).ok();
+  };
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->interval = 0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->step = 0.0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->step = std::nan(""); }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->memory = 1.0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->max_rate = 0.0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->min_scale = 1.2; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->max_scale = 0.9; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->refine_evaluations = 0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->coverage_weight = -1.0; }));
+  EXPECT_FALSE(rejected([](OnlineScaleOptions*) {}));
 }
 
 TEST(Tracker, DeterministicAndIndependentAcrossThreads) {

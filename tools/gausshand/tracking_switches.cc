@@ -15,10 +15,16 @@ void TrackingSwitches::Add(CLI::App* sub) {
                   "energy without E_smo (default); always: every declared loss resets the tracker")
       ->check(CLI::IsMember({"better", "always"}))
       ->capture_default_str();
+  sub->add_option("--online-scale", online_scale,
+                  "on: estimate the hand's size while tracking (TrackerOptions::online_scale); off: pin "
+                  "the model's size (e.g. a model from fit-model)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
 }
 
 void TrackingSwitches::Apply(TrackerOptions* options) const {
   options->finger_resets = finger_resets == "on";
+  options->online_scale.enabled = online_scale == "on";
   if (contact_interval >= 0) options->contact_hypothesis_interval = contact_interval;
 }
 

@@ -15,8 +15,9 @@ struct TrackingSwitches {
   std::string finger_resets = "on";        // TrackerOptions::finger_resets
   int contact_interval = -1;               // -1: TrackerOptions::contact_hypothesis_interval's default
   std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
+  std::string online_scale = "on";         // TrackerOptions::online_scale.enabled
 
-  // Adds --finger-resets, --contact-interval and --detection-reset to `sub`.
+  // Adds --finger-resets, --contact-interval, --detection-reset and --online-scale to `sub`.
   void Add(CLI::App* sub);
   void Apply(TrackerOptions* options) const;
   void Apply(DetectionGuideOptions* options) const;

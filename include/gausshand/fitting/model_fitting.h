@@ -97,7 +97,13 @@ struct HandShape {
 HandModel ApplyHandShape(const HandModel& base, const HandShape& shape);
 
 struct FitOptions {
-  TrackerOptions tracker;  // initial tracking (poses at the start)
+  // Initial tracking (poses at the start). Its online scale is off by default: the starting
+  // poses must belong to the model they start the fit from, which fits the size itself.
+  TrackerOptions tracker = [] {
+    TrackerOptions o;
+    o.online_scale.enabled = false;
+    return o;
+  }();
   // Detection guidance of those trackings (null: the tracker alone): the forest's part
   // labels and fingertip detections start the tracker and recover it (GuidedTrack), which a
   // fit without an initial pose needs (docs/model_fitting.md).

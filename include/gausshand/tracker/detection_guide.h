@@ -125,6 +125,9 @@ class DetectionGuide {
   // No pose, the last frame not confidently tracked, or loss suspected.
   bool Doubtful(const Tracker& tracker) const;
   void UpdateSchedule(const TrackResult& result, bool ran);
+  // Keeps the IK skeleton the tracker's: its size follows the tracker's online scale
+  // (GuidedTrack calls it on every frame; cheap when the scale has not changed).
+  void FollowTrackerScale(const Tracker& tracker);
 
  private:
   DetectionGuide(std::shared_ptr<const RandomForest> forest, const Skeleton& skeleton,
@@ -133,6 +136,7 @@ class DetectionGuide {
 
   std::shared_ptr<const RandomForest> forest_;
   Skeleton skeleton_;
+  double skeleton_scale_ = 1.0;  // the tracker's hand_scale() that skeleton_ was made at
   DetectionGuideOptions options_;
   HandRegion region_;
   PartMap part_map_;

@@ -52,6 +52,36 @@ struct DetectionGuidanceOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Online estimation of the hand's size while tracking (docs/tracking.md, "Hand size"; the
+// online calibration of Tkach et al. 2017 reduced to one global scale). On every
+// `interval`-th frame tracked with confidence >= `min_confidence`, the fused pose is
+// refined (`refine_evaluations`, no E_smo) with the model scaled about the palm by
+// (1 - step), 1 and (1 + step) of its current size. The vertex of the parabola through the
+// three energies is one measurement of the scale, and the parabola's curvature its weight
+// (an open hand says more about the hand's length than a fist). The estimate is the
+// weighted mean of the measurements in log scale with older weights forgotten by `memory`
+// per measurement (moving at most `max_rate` of the way per measurement, so it converges
+// in a few dozen frames and then changes slowly), within [min_scale, max_scale] of the
+// created model. The measurement's energy weighs E_cov (model on data) by
+// `coverage_weight` times E_sim (data on model): E_sim alone favours a larger model, E_cov
+// a smaller one. The tracker's model is rebuilt at the estimate whenever it has moved by
+// more than `rebuild_change`. Off (enabled = false): the created model's size is pinned,
+// e.g. for a model fitted by fit-model.
+struct OnlineScaleOptions {
+  bool enabled = true;
+  int interval = 2;
+  double min_confidence = 0.5;
+  double step = 0.05;
+  int refine_evaluations = 8;
+  double memory = 0.99;
+  double max_rate = 0.6;
+  double min_scale = 0.7;
+  double max_scale = 1.4;
+  double rebuild_change = 0.005;
+  double coverage_weight = 0.75;
+  bool IsValid(std::string* error) const;
+};
+
 struct TrackerOptions {
   SegmentationOptions segmentation;
   QuadtreeOptions quadtree;
@@ -121,6 +151,7 @@ struct TrackerOptions {
   // last_segmentation() and last_image_gaussians() are in working-resolution pixels.
   int max_working_width = 320;
   DownsampleOptions downsample;
+  OnlineScaleOptions online_scale;
   bool IsValid(std::string* error) const;
 };
 
@@ -164,6 +195,10 @@ struct TrackResult {
   int best_hypothesis = -1;
   std::string best_hypothesis_source;
   int evaluations = 0;        // energy evaluations over all hypotheses
+  // The scale of the model this frame was fitted with, relative to the model the tracker
+  // was created with (OnlineScaleOptions), and whether this frame measured it.
+  double hand_scale = 1.0;
+  bool scale_measured = false;
   StageTimingMs timing_ms;
 };
 
@@ -175,6 +210,12 @@ struct TrackerHistory {
   Dofs last = Dofs::Zero();
   Dofs previous = Dofs::Zero();
   int lost_frames = 0;
+  // The online scale estimate (relative to the created model), the measurements it rests
+  // on and their schedule; restoring a history restores the model's size too.
+  double hand_scale = 1.0;
+  int scale_measurements = 0;
+  double scale_information = 0.0;
+  int frames_since_scale = 0;
 };
 
 class Tracker {
@@ -193,8 +234,13 @@ class Tracker {
   // DESIGN.md's spelling of Track(frame).
   TrackResult track(const Frame& frame) { return Track(frame); }
 
-  // Forgets the pose history: the next frame starts from the blob (or the guidance).
+  // Forgets the pose history: the next frame starts from the blob (or the guidance). The
+  // estimated hand size is kept (it is the same hand); ResetShape() forgets it too, so
+  // Reset() + ResetShape() make the tracker behave like a new one.
   void Reset();
+  void ResetShape();
+  // The current online scale estimate (1 = the created model's size).
+  double hand_scale() const;
   // Sets the current pose (e.g. from ground truth or a detection fit); the next frame
   // starts from it. Error when the pose is not finite.
   Status Initialize(const Dofs& dofs);
@@ -203,6 +249,7 @@ class Tracker {
   // Error (and no change) when a pose it holds is not finite or lost_frames < 0.
   Status set_history(const TrackerHistory& history);
 
+  // The model in use: the created model scaled by hand_scale().
   const HandModel& model() const;
   const TrackerOptions& options() const;
   // Data of the last frame, for overlays and debugging.
