@@ -7,6 +7,7 @@ gausshand_add_module(io
     groundtruth.cc
     poses.cc
     evaluation.cc
+    fit_quality.cc
     gltf_export.cc
   DEPS gausshand::skeleton gausshand::image gausshand::model
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc)

@@ -121,6 +121,7 @@ bool OnlineScaleOptions::IsValid(std::string* error) const {
         max_scale >= 1))
     return fail("need 0 < min_scale <= 1 <= max_scale");
   if (!(rebuild_change >= 0 && std::isfinite(rebuild_change))) return fail("rebuild_change must be >= 0");
+  if (min_averaged < 0 || seek_streak < 1) return fail("need min_averaged >= 0 and seek_streak >= 1");
   if (!(coverage_weight >= 0 && std::isfinite(coverage_weight))) return fail("coverage_weight must be >= 0");
   return true;
 }
@@ -262,11 +263,8 @@ struct Tracker::Impl {
 
   // Online scale (OnlineScaleOptions): the estimate, the scale the model is built at, and
   // the energies of the two neighbouring candidate scales (built at model_scale).
-  double hand_scale = 1.0;
+  OnlineScaleState scale;
   double model_scale = 1.0;
-  int scale_measurements = 0;
-  double scale_information = 0.0;  // the measurements' weights, forgotten at `memory`
-  int frames_since_scale = 0;      // confident frames since the last measurement
   std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi;
 
   Impl(const HandModel& m, const TrackerOptions& o)
@@ -416,19 +414,38 @@ bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* eval
     if (!std::isfinite(s.energy)) return false;
     e[k] = s.energy;
   }
-  // Vertex of the parabola through (-1, e0), (0, e1), (1, e2), weighted by its curvature:
-  // the energy's information about the scale in this pose (a fist says little about the
-  // hand's length; an open hand a lot). A parabola that opens upwards gives no measurement.
+  // Vertex of the parabola through (-1, e0), (0, e1), (1, e2). Inside the bracket it is
+  // one measurement, weighted by the parabola's curvature: the energy's information about
+  // the scale in this pose (an open hand says more about the hand's length than a fist).
+  // Beyond it (or with the energy rising towards one end) it says only which way the scale
+  // lies: while the average is young (fewer than `min_averaged` measurements) or after
+  // `seek_streak` such readings the same way in a row, the model steps there and the
+  // average starts again from the new size; else the reading is ignored as an outlier.
+  OnlineScaleState& st = scale;
+  ++st.measurements;
   const double curvature = e[0] - 2.0 * e[1] + e[2];
+  const bool rising_up = e[2] > e[1] && e[1] > e[0], rising_down = e[0] > e[1] && e[1] > e[2];
+  const double x = curvature < 0.0 ? (e[0] - e[2]) / (2.0 * curvature) : 0.0;
+  if ((curvature < 0.0 && std::abs(x) >= 1.0) || (!(curvature < 0.0) && (rising_up || rising_down))) {
+    const int direction = curvature < 0.0 ? (x > 0 ? 1 : -1) : (rising_up ? 1 : -1);
+    st.streak = st.streak * direction > 0 ? st.streak + direction : direction;
+    if (st.averaged < o.min_averaged || std::abs(st.streak) >= o.seek_streak) {
+      st.hand_scale = std::clamp(model_scale * (1.0 + o.step * direction), o.min_scale, o.max_scale);
+      st.information = 0.0;
+      st.averaged = 0;
+      st.streak = 0;
+    }
+    return true;
+  }
+  st.streak = 0;
   if (!(curvature < 0.0)) return false;
-  const double x = std::clamp((e[0] - e[2]) / (2.0 * curvature), -1.0, 1.0);
   const double measured = model_scale * (1.0 + o.step * x);
   const double weight = -curvature;
-  scale_information = o.memory * scale_information + weight;
-  const double rate = std::min(o.max_rate, weight / scale_information);
-  ++scale_measurements;
-  const double log_scale = std::log(hand_scale) + rate * (std::log(measured) - std::log(hand_scale));
-  hand_scale = std::clamp(std::exp(log_scale), o.min_scale, o.max_scale);
+  st.information = o.memory * st.information + weight;
+  ++st.averaged;
+  const double rate = std::min(o.max_rate, weight / st.information);
+  const double log_scale = std::log(st.hand_scale) + rate * (std::log(measured) - std::log(st.hand_scale));
+  st.hand_scale = std::clamp(std::exp(log_scale), o.min_scale, o.max_scale);
   return true;
 }
 
@@ -454,10 +471,7 @@ TrackResult Tracker::Track(const Frame& frame, const TrackingGuidance& guidance)
 }
 void Tracker::Reset() { impl_->ResetState(); }
 void Tracker::ResetShape() {
-  impl_->hand_scale = 1.0;
-  impl_->scale_measurements = 0;
-  impl_->scale_information = 0.0;
-  impl_->frames_since_scale = 0;
+  impl_->scale = OnlineScaleState();
   if (impl_->model_scale != 1.0) impl_->SetModelScale(1.0);
 }
 double Tracker::hand_scale() const { return impl_->model_scale; }
@@ -476,10 +490,7 @@ TrackerHistory Tracker::history() const {
   h.last = impl_->last;
   h.previous = impl_->previous;
   h.lost_frames = impl_->lost_frames;
-  h.hand_scale = impl_->hand_scale;
-  h.scale_measurements = impl_->scale_measurements;
-  h.scale_information = impl_->scale_information;
-  h.frames_since_scale = impl_->frames_since_scale;
+  h.scale = impl_->scale;
   return h;
 }
 Status Tracker::set_history(const TrackerHistory& h) {
@@ -487,10 +498,11 @@ Status Tracker::set_history(const TrackerHistory& h) {
     return Status::Error("Tracker::set_history: pose has non-finite DOFs");
   if (h.lost_frames < 0) return Status::Error("Tracker::set_history: lost_frames < 0");
   const OnlineScaleOptions& o = impl_->options.online_scale;
-  if (!(h.hand_scale >= o.min_scale && h.hand_scale <= o.max_scale))
+  const OnlineScaleState& sc = h.scale;
+  if (!(sc.hand_scale >= o.min_scale && sc.hand_scale <= o.max_scale))
     return Status::Error("Tracker::set_history: hand_scale outside [min_scale, max_scale]");
-  if (h.scale_measurements < 0 || h.frames_since_scale < 0 ||
-      !(h.scale_information >= 0 && std::isfinite(h.scale_information)))
+  if (sc.measurements < 0 || sc.averaged < 0 || sc.frames_since_measurement < 0 ||
+      !(sc.information >= 0 && std::isfinite(sc.information)))
     return Status::Error("Tracker::set_history: negative scale measurements or information");
   impl_->has_pose = h.has_pose;
   impl_->has_previous = h.has_pose && h.has_previous;
@@ -499,14 +511,11 @@ Status Tracker::set_history(const TrackerHistory& h) {
   impl_->lost_frames = h.lost_frames;
   impl_->has_result = h.has_pose;  // the last result is the restored pose, or none
   if (h.has_pose) impl_->result_dofs = h.last;
-  impl_->hand_scale = h.hand_scale;
-  impl_->scale_measurements = h.scale_measurements;
-  impl_->scale_information = h.scale_information;
-  impl_->frames_since_scale = h.frames_since_scale;
-  if (h.hand_scale != impl_->model_scale) {
+  impl_->scale = h.scale;
+  if (h.scale.hand_scale != impl_->model_scale) {
     // The history's poses belong to its scale: rebuild without moving them.
     impl_->has_pose = false;
-    impl_->SetModelScale(h.hand_scale);
+    impl_->SetModelScale(h.scale.hand_scale);
     impl_->has_pose = h.has_pose;
   }
   return Status::Ok();
@@ -725,10 +734,11 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
   r.tracked = r.confidence >= options.lost_confidence;
   r.hand_scale = model_scale;
   const OnlineScaleOptions& so = options.online_scale;
-  if (so.enabled && r.tracked && r.confidence >= so.min_confidence && ++frames_since_scale >= so.interval) {
-    frames_since_scale = 0;
+  if (so.enabled && r.tracked && r.confidence >= so.min_confidence &&
+      ++scale.frames_since_measurement >= so.interval) {
+    scale.frames_since_measurement = 0;
     r.scale_measured = MeasureScale(frame, r.dofs, &r.evaluations);
-    if (std::abs(hand_scale / model_scale - 1.0) > so.rebuild_change) SetModelScale(hand_scale);
+    if (std::abs(scale.hand_scale / model_scale - 1.0) > so.rebuild_change) SetModelScale(scale.hand_scale);
   }
   if (r.tracked) {
     lost_frames = 0;

@@ -6,7 +6,7 @@ add_dependencies(gltf_validator_test gausshand_cli)
 gausshand_add_test(info_picture_test SOURCES info_picture_test.cc DEPS gausshand::io)
 add_dependencies(info_picture_test gausshand_cli)
 
-gausshand_add_test(track_cli_test SOURCES track_cli_test.cc DEPS gausshand::io)
+gausshand_add_test(track_cli_test SOURCES track_cli_test.cc DEPS gausshand::io nlohmann_json::nlohmann_json)
 add_dependencies(track_cli_test gausshand_cli)
 
 gausshand_add_test(gesture_eval_cli_test SOURCES gesture_eval_cli_test.cc)

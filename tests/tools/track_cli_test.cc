@@ -1,6 +1,7 @@
 // `gausshand track` end to end on a short synthetic sequence: poses.jsonl carries, per hand,
 // the state of every shipped static gesture (FORMATS.md "gestures") unless --gestures off,
-// summary.json is written, and a bad --gestures value fails with a message.
+// summary.json is written, and a bad --gestures value fails with a message; `gausshand eval
+// --fit-quality` scores the tracked poses without ground truth.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -8,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "gausshand/core/file_util.h"
 #include "gausshand/io/poses.h"
 #include "support/run_command.h"
 #include "support/test_paths.h"
@@ -57,6 +61,43 @@ TEST(TrackCli, WritesGesturesUnlessOff) {
   EXPECT_GT(hands, 0);
   EXPECT_NE(RunCommand(cli + " track " + seq + " --out " + (dir / "bad").string() + " --gestures maybe", &out), 0);
   EXPECT_NE(out.find("--gestures"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+TEST(TrackCli, FitQualityScoresTrackedPosesWithoutGroundTruth) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_fit_quality_cli";
+  fs::remove_all(dir);
+  const std::string cli = testing_support::CliPath();
+  const std::string seq = (dir / "seq").string(), track = (dir / "track").string();
+  const std::string report = (dir / "fit.json").string();
+  std::string out;
+  ASSERT_EQ(RunCommand(cli + " synth --out " + seq + " --motion fingerwave --frames 6 --seed 2 --quiet", &out), 0)
+      << out;
+  ASSERT_EQ(RunCommand(cli + " track " + seq + " --out " + track + " --quiet", &out), 0) << out;
+  ASSERT_EQ(RunCommand(cli + " eval --fit-quality --seq " + seq + " --pred " + track + " --out " + report, &out), 0)
+      << out;
+  EXPECT_NE(out.find("scored 6/6 frames"), std::string::npos) << out;
+  std::string text;
+  ASSERT_TRUE(ReadFile(report, &text).ok());
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["frames"].get<int>(), 6);
+  EXPECT_EQ(j["scored_frames"].get<int>(), 6);
+  EXPECT_GT(j["e3d_mm"].get<double>(), 0.0);
+  EXPECT_LT(j["e3d_mm"].get<double>(), 10.0) << "a tracked synthetic hand explains its depth";
+  EXPECT_LT(j["e2d"]["disagreement"].get<double>(), 0.5);
+  // Bad input: no --seq, a missing sequence, broken poses; the earlier report is kept.
+  EXPECT_NE(RunCommand(cli + " eval --fit-quality --pred " + track + " --out " + report, &out), 0);
+  EXPECT_NE(out.find("--seq"), std::string::npos) << out;
+  EXPECT_NE(RunCommand(cli + " eval --fit-quality --seq " + (dir / "nowhere").string() + " --pred " + track +
+                           " --out " + report, &out), 0);
+  EXPECT_NE(out.find("nowhere"), std::string::npos) << out;
+  ASSERT_TRUE(WriteFileAtomically((dir / "bad.jsonl").string(), "{\"frame\": 0, \"hands\": [{}]}\n").ok());
+  EXPECT_NE(RunCommand(cli + " eval --fit-quality --seq " + seq + " --pred " + (dir / "bad.jsonl").string() +
+                           " --out " + report, &out), 0);
+  EXPECT_NE(out.find("bad.jsonl"), std::string::npos) << out;
+  std::string after;
+  ASSERT_TRUE(ReadFile(report, &after).ok());
+  EXPECT_EQ(after, text) << "a failed run must not touch the earlier report";
   fs::remove_all(dir);
 }
 

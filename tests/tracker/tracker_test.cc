@@ -254,6 +254,9 @@ TEST(Tracker, PerFingerHypothesesCurlAFingerLeftExtended) {
   for (bool resets : {false, true}) {
     TrackerOptions o;
     o.finger_resets = resets;
+    // The size is pinned: this renderer's 1.3-sigma surface reads about 4 % larger than the
+    // model (EstimatesTheHandScaleWhileTracking), which is not what this test is about.
+    o.online_scale.enabled = false;
     TrackResult r;
     bool any_reset = false;
     TrackStillFrame(model, o, wrong, frame, "+finger_reset", &r, &any_reset);
@@ -451,21 +454,21 @@ TEST(Tracker, ScaleIsKeptByResetAndHistoryAndForgottenByResetShape) {
   EXPECT_NEAR(tracker->model().skeleton.bones[9].parent_from_bone_translation.norm(),
               scale * s.model.skeleton.bones[9].parent_from_bone_translation.norm(), 1e-12);
   const TrackerHistory saved = tracker->history();
-  EXPECT_NEAR(saved.hand_scale, scale, 0.006);
+  EXPECT_NEAR(saved.scale.hand_scale, scale, 0.006);
   tracker->Reset();
   EXPECT_EQ(tracker->hand_scale(), scale) << "a pose reset keeps the hand's size";
   tracker->ResetShape();
   EXPECT_EQ(tracker->hand_scale(), 1.0);
-  EXPECT_EQ(tracker->history().scale_measurements, 0);
+  EXPECT_EQ(tracker->history().scale.measurements, 0);
   ASSERT_TRUE(tracker->set_history(saved).ok());
   EXPECT_NEAR(tracker->hand_scale(), scale, 0.006);
   TrackerHistory bad = saved;
-  bad.hand_scale = 5.0;
+  bad.scale.hand_scale = 5.0;
   EXPECT_FALSE(tracker->set_history(bad).ok());
-  bad.hand_scale = std::nan("");
+  bad.scale.hand_scale = std::nan("");
   EXPECT_FALSE(tracker->set_history(bad).ok());
   bad = saved;
-  bad.scale_information = -1.0;
+  bad.scale.information = -1.0;
   EXPECT_FALSE(tracker->set_history(bad).ok());
 }
 
@@ -486,6 +489,8 @@ TEST(Tracker, OnlineScaleOptionsAreValidated) {
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->max_scale = 0.9; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->refine_evaluations = 0; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->coverage_weight = -1.0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->seek_streak = 0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->min_averaged = -1; }));
   EXPECT_FALSE(rejected([](OnlineScaleOptions*) {}));
 }
 

@@ -1,6 +1,8 @@
 // gausshand eval --gt SEQ --pred DIR/poses.jsonl [--out report.json] [--plot curve.png]:
 // scores tracker output against a sequence's ground truth (io/evaluation.h) and prints the
 // error table.
+// gausshand eval --fit-quality --seq SEQ --pred DIR/poses.jsonl [--out report.json]: fit
+// quality without ground truth, E3D and E2D per frame and overall (io/fit_quality.h).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,7 +11,9 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "gausshand/core/file_util.h"
 #include "gausshand/io/evaluation.h"
+#include "gausshand/io/fit_quality.h"
 #include "gausshand/io/sequence.h"
 
 namespace gausshand::cli {
@@ -24,6 +28,8 @@ struct EvalCliOptions {
   std::vector<std::string> compare;         // more poses.jsonl, extra curves in the plot
   std::vector<std::string> compare_labels;  // their legend names
   bool any_handedness = false;
+  bool fit_quality = false;
+  std::string seq;  // --fit-quality: the tracked sequence
   bool quiet = false;
 };
 
@@ -55,7 +61,60 @@ std::string DefaultLabel(const std::string& poses_path) {
   return label.empty() || label == "." ? "gausshand" : label;
 }
 
+int RunFitQuality(const EvalCliOptions& o) {
+  if (o.seq.empty()) return Fail("eval", Status::Error("--fit-quality needs --seq SEQ (the tracked sequence)"));
+  SequenceReader reader;
+  Status s = reader.Open(o.seq);
+  if (!s.ok()) return Fail("eval", s);
+  const std::string pred_path = PosesPath(o.pred);
+  std::vector<PoseRecord> predictions;
+  s = ReadPosesJsonl(pred_path, &predictions);
+  if (!s.ok()) return Fail("eval", s);
+  FitQualityOptions options;
+  FitQualityReport report;
+  size_t next = 0;
+  for (int i = 0; i < reader.info().frame_count; ++i) {
+    while (next < predictions.size() && predictions[next].frame < i) ++next;
+    FitQualityFrame f;
+    f.frame = i;
+    if (next >= predictions.size() || predictions[next].frame != i) {
+      f.note = "no record in " + pred_path;
+    } else {
+      Frame frame;
+      s = reader.ReadFrame(i, &frame);
+      if (s.ok()) s = EvaluateFitQuality(frame, predictions[next], options, &f);
+      if (!s.ok()) return Fail("eval", s);
+    }
+    report.frames.push_back(f);
+  }
+  SummarizeFitQuality(&report);
+  if (!o.quiet) {
+    std::printf("sequence      %s\npredictions   %s\n", o.seq.c_str(), pred_path.c_str());
+    std::printf("%6s %9s %12s %14s %14s  %s\n", "frame", "E3D mm", "E2D disagr.", "model->data px",
+                "data->model px", "note");
+    for (const FitQualityFrame& f : report.frames) {
+      if (f.scored)
+        std::printf("%6d %9.2f %12.3f %14.2f %14.2f\n", f.frame, f.e3d_mm, f.e2d_disagreement,
+                    f.e2d_model_to_data_px, f.e2d_data_to_model_px);
+      else
+        std::printf("%6d %9s %12s %14s %14s  %s\n", f.frame, "-", "-", "-", "-", f.note.c_str());
+    }
+    std::printf("scored %d/%zu frames: E3D %.2f mm, E2D disagreement %.3f, model->data %.2f px, "
+                "data->model %.2f px\n",
+                report.scored_frames, report.frames.size(), report.mean_e3d_mm, report.mean_e2d_disagreement,
+                report.mean_e2d_model_to_data_px, report.mean_e2d_data_to_model_px);
+  }
+  if (!o.out.empty()) {
+    s = WriteFileAtomically(o.out, FitQualityReportJson(report));
+    if (!s.ok()) return Fail("eval", s);
+    if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
+  }
+  return 0;
+}
+
 int RunEval(const EvalCliOptions& o) {
+  if (o.fit_quality) return RunFitQuality(o);
+  if (o.gt.empty()) return Fail("eval", Status::Error("--gt SEQ is required (or --fit-quality --seq SEQ)"));
   std::vector<GroundTruthFrame> gt;
   Status s = LoadGroundTruth(o.gt, &gt);
   if (!s.ok()) return Fail("eval", s);
@@ -117,8 +176,7 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   CLI::App* sub = app->add_subcommand(
       "eval", "Score tracked poses against ground truth: fingertip/joint errors in mm, "
               "fraction of frames within 10..100 mm, failures, gesture accuracy");
-  sub->add_option("--gt", opts->gt, "Sequence folder with groundtruth.jsonl (or the .jsonl itself)")
-      ->required();
+  sub->add_option("--gt", opts->gt, "Sequence folder with groundtruth.jsonl (or the .jsonl itself)");
   sub->add_option("--pred", opts->pred, "poses.jsonl written by `gausshand track` (or its folder)")
       ->required();
   sub->add_option("--out", opts->out, "Write the report as JSON (report.json)");
@@ -131,6 +189,10 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--compare-label", opts->compare_labels, "Legend name per --compare (repeatable)");
   sub->add_flag("--any-handedness", opts->any_handedness,
                 "Match predicted hands to ground-truth hands regardless of handedness");
+  sub->add_flag("--fit-quality", opts->fit_quality,
+                "No ground truth: score how well the poses explain the depth of --seq (E3D, E2D; "
+                "docs/sequences.md)");
+  sub->add_option("--seq", opts->seq, "--fit-quality: the sequence folder the poses were tracked on");
   sub->add_flag("--quiet", opts->quiet, "Print only errors");
   sub->callback([opts, exit_code]() { *exit_code = RunEval(*opts); });
 }

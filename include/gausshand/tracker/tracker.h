@@ -56,16 +56,18 @@ struct DetectionGuidanceOptions {
 // online calibration of Tkach et al. 2017 reduced to one global scale). On every
 // `interval`-th frame tracked with confidence >= `min_confidence`, the fused pose is
 // refined (`refine_evaluations`, no E_smo) with the model scaled about the palm by
-// (1 - step), 1 and (1 + step) of its current size. The vertex of the parabola through the
-// three energies is one measurement of the scale, and the parabola's curvature its weight
-// (an open hand says more about the hand's length than a fist). The estimate is the
-// weighted mean of the measurements in log scale with older weights forgotten by `memory`
-// per measurement (moving at most `max_rate` of the way per measurement, so it converges
-// in a few dozen frames and then changes slowly), within [min_scale, max_scale] of the
-// created model. The measurement's energy weighs E_cov (model on data) by
-// `coverage_weight` times E_sim (data on model): E_sim alone favours a larger model, E_cov
-// a smaller one. The tracker's model is rebuilt at the estimate whenever it has moved by
-// more than `rebuild_change`. Off (enabled = false): the created model's size is pinned,
+// (1 - step), 1 and (1 + step) of its current size. A parabola's vertex inside that
+// bracket is one measurement, weighted by the parabola's curvature (an open hand says more
+// about the hand's length than a fist); the estimate is the weighted mean of the
+// measurements in log scale, older weights forgotten by `memory` per measurement, moving at
+// most `max_rate` of the way per measurement. A vertex beyond the bracket only gives a
+// direction: while fewer than `min_averaged` measurements are averaged, or after
+// `seek_streak` such readings the same way in a row, the model steps that way by `step` and
+// the average starts again; otherwise the reading is ignored. The estimate stays within
+// [min_scale, max_scale] of the created model, which is rebuilt at the estimate whenever it
+// has moved by more than `rebuild_change`. The measurement's energy weighs E_cov (model on
+// data) by `coverage_weight` times E_sim (data on model): E_sim alone favours a larger
+// model, E_cov a smaller one. Off (enabled = false): the created model's size is pinned,
 // e.g. for a model fitted by fit-model.
 struct OnlineScaleOptions {
   bool enabled = true;
@@ -75,6 +77,8 @@ struct OnlineScaleOptions {
   int refine_evaluations = 8;
   double memory = 0.99;
   double max_rate = 0.6;
+  int min_averaged = 5;
+  int seek_streak = 3;
   double min_scale = 0.7;
   double max_scale = 1.4;
   double rebuild_change = 0.005;
@@ -202,6 +206,16 @@ struct TrackResult {
   StageTimingMs timing_ms;
 };
 
+// The state of the online scale estimate (OnlineScaleOptions).
+struct OnlineScaleState {
+  double hand_scale = 1.0;       // the estimate, relative to the created model
+  int measurements = 0;          // all measurements so far
+  double information = 0.0;      // weight of the current average (forgotten at `memory`)
+  int averaged = 0;              // measurements in the current average (since the last step)
+  int streak = 0;                // consecutive readings beyond the bracket (+: larger, -: smaller)
+  int frames_since_measurement = 0;
+};
+
 // The pose history the next frame starts from (Tracker::history / set_history), so that a
 // caller can try a reset on a frame and go back to the track it had.
 struct TrackerHistory {
@@ -210,12 +224,8 @@ struct TrackerHistory {
   Dofs last = Dofs::Zero();
   Dofs previous = Dofs::Zero();
   int lost_frames = 0;
-  // The online scale estimate (relative to the created model), the measurements it rests
-  // on and their schedule; restoring a history restores the model's size too.
-  double hand_scale = 1.0;
-  int scale_measurements = 0;
-  double scale_information = 0.0;
-  int frames_since_scale = 0;
+  // The online scale estimate; restoring a history restores the model's size too.
+  OnlineScaleState scale;
 };
 
 class Tracker {
