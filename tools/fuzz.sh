@@ -105,7 +105,8 @@ run_one() {
     *) dict=(-dict=tests/fuzz/json.dict) ;;
   esac
   local start=$SECONDS
-  if "${NORAND[@]}" "$BUILD/tests/fuzz/$name" "${limit[@]}" -rss_limit_mb="$RSS_MB" -seed="$SEED" \
+  mkdir -p "$BUILD/scratch/$name"
+  if GAUSSHAND_FUZZ_SCRATCH="$BUILD/scratch/$name" "${NORAND[@]}" "$BUILD/tests/fuzz/$name" "${limit[@]}" -rss_limit_mb="$RSS_MB" -seed="$SEED" \
        -print_final_stats=1 -artifact_prefix="$findings/" "${dict[@]}" \
        "$work" "$seeds" >"$log" 2>&1; then
     local execs cov

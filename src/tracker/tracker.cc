@@ -265,6 +265,8 @@ struct Tracker::Impl {
   // the energies of the two neighbouring candidate scales (built at model_scale).
   OnlineScaleState scale;
   double model_scale = 1.0;
+  Camera frame_camera;     // the camera of the last frame given to energy->SetFrame
+  bool has_frame = false;  // energy has a frame (LastModelProjection evaluates it)
   std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi;
 
   Impl(const HandModel& m, const TrackerOptions& o)
@@ -382,6 +384,8 @@ void Tracker::Impl::SetModelScale(double scale) {
   model = scale == 1.0 ? base_model : ScaleModel(base_model, scale);
   skeleton = Skeleton(model.skeleton);
   energy = std::make_unique<Energy>(model, options.energy);
+  // The new energy gets the last frame's data, which LastModelProjection evaluates.
+  if (has_frame) energy->SetFrame(frame_camera, image, segmentation, nullptr);
   scale_energy_lo.reset();
   scale_energy_mid.reset();
   scale_energy_hi.reset();
@@ -676,6 +680,8 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
     }
   }
   energy->SetFrame(frame.depth_camera, image, segmentation, has_pose ? &predicted : nullptr);
+  frame_camera = frame.depth_camera;
+  has_frame = true;
   const int max_optimized = has_pose ? options.max_optimized_hypotheses : options.max_optimized_start_hypotheses;
   if (static_cast<int>(hypotheses.size()) > max_optimized) {
     // Keep the best starting energies (stable order on ties).

@@ -37,7 +37,12 @@ inline void CheckStatus(const Status& status, const std::string& source) {
 // A per-process scratch folder (/tmp/gausshand_fuzz_<pid>) for loaders that read files.
 inline const std::string& ScratchDir() {
   static const std::string dir = [] {
-    std::string d = "/tmp/gausshand_fuzz_" + std::to_string(static_cast<long>(getpid()));
+    // tools/fuzz.sh gives each harness its own folder by a path relative to the clone, so
+    // that the paths in error messages, and with them what libFuzzer learns from the
+    // comparisons, are the same on every run; by hand, a folder per process.
+    const char* given = std::getenv("GAUSSHAND_FUZZ_SCRATCH");
+    std::string d = given != nullptr && *given ? std::string(given)
+                                               : "/tmp/gausshand_fuzz_" + std::to_string(static_cast<long>(getpid()));
     std::string cmd = "mkdir -p '" + d + "'";
     if (std::system(cmd.c_str()) != 0) FuzzFail("cannot create " + d);
     return d;

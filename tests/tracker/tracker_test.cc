@@ -451,6 +451,11 @@ TEST(Tracker, ScaleIsKeptByResetAndHistoryAndForgottenByResetShape) {
   for (const Frame& frame : s.frames) tracker->Track(frame);
   const double scale = tracker->hand_scale();
   ASSERT_LT(scale, 0.95);
+  // The rebuilt model is projected at the last result (an overlay after a rescale).
+  std::vector<Eigen::Vector2d> means;
+  std::vector<double> sigmas;
+  tracker->LastModelProjection(&means, &sigmas);
+  EXPECT_EQ(means.size(), s.model.gaussians.size());
   EXPECT_NEAR(tracker->model().skeleton.bones[9].parent_from_bone_translation.norm(),
               scale * s.model.skeleton.bones[9].parent_from_bone_translation.norm(), 1e-12);
   const TrackerHistory saved = tracker->history();
