@@ -191,10 +191,7 @@ Dofs CanonicalFacingPose(const Skeleton& skeleton, const Eigen::Vector3d& palm_c
     d[6 + 4 * f + 3] = 0.1;
   }
   d.segment<3>(3) = LogSO3(R);
-  // Palm joint: middle of the middle metacarpal.
-  const Eigen::Vector3d palm_rest =
-      0.5 * (kin.world_from_bone[8].translation() + kin.world_from_bone[9].translation());
-  d.head<3>() = palm_center_m - R * palm_rest;
+  d.head<3>() = palm_center_m - R * PalmCentre(skeleton, Dofs::Zero());
   return d;
 }
 
