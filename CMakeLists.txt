@@ -11,6 +11,10 @@ option(GAUSSHAND_BUILD_BENCHMARKS "Build the Google benchmark programs" ON)
 option(GAUSSHAND_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(GAUSSHAND_FUZZERS "Build libFuzzer harnesses (needs clang)" OFF)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
+# Extra compile options for the library modules only (not tests or tools), after the
+# configuration's flags: the sanitizer build (tools/test.sh --sanitize) compiles everything
+# at -O1 for compile time and the modules, where the tests spend their time, at -O2.
+set(GAUSSHAND_MODULE_CXX_FLAGS "" CACHE STRING "Extra compile options for the library modules")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -56,6 +60,10 @@ function(gausshand_add_module name)
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(GAUSSHAND_MODULE_CXX_FLAGS)
+    separate_arguments(module_flags UNIX_COMMAND "${GAUSSHAND_MODULE_CXX_FLAGS}")
+    target_compile_options(gausshand_${name} PRIVATE ${module_flags})
+  endif()
   set_property(GLOBAL APPEND PROPERTY GAUSSHAND_MODULES gausshand_${name})
 endfunction()
 

@@ -1,4 +1,5 @@
-# Sourced by tools/demo.sh, tools/test.sh, tools/bench.sh and tools/fuzz.sh: the one
+# Sourced by tools/demo.sh, tools/test.sh, tools/bench.sh, tools/fuzz.sh and the benchmark
+# scripts (tools/*_benchmark.sh): the one
 # configuration of the Release tree build/ and the compiler cache.
 #
 # build/ is configured the same way by all of them (Release, warnings as errors, benchmarks
@@ -36,4 +37,13 @@ ccache_summary() {
   hit=$(awk -F'\t' '$1=="direct_cache_hit"||$1=="preprocessed_cache_hit"{h+=$2} END{print h+0}' <<<"$s")
   miss=$(awk -F'\t' '$1=="cache_miss"{print $2+0}' <<<"$s")
   echo "$1: ccache $hit hits, ${miss:-0} misses ($CCACHE_DIR)"
+}
+
+# prepare_cli: for the benchmark scripts. Installs what is missing, configures build/ and
+# builds the command-line program; sets GH to it.
+prepare_cli() {
+  tools/setup.sh >/dev/null
+  configure_release
+  cmake --build build -j"$(nproc)" --target gausshand_cli >/dev/null
+  GH=build/tools/gausshand
 }

@@ -11,11 +11,8 @@
 # Output (and the sequences) in ${GAUSSHAND_BENCH_OUT:-out/gesture_benchmark}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools/setup.sh >/dev/null
 source tools/build_env.sh
-configure_release
-cmake --build build -j"$(nproc)" --target gausshand_cli >/dev/null
-GH=build/tools/gausshand
+prepare_cli
 OUT=${GAUSSHAND_BENCH_OUT:-out/gesture_benchmark}
 SEEDS=("$@")
 [ ${#SEEDS[@]} -eq 0 ] && SEEDS=($(seq 1 20))

@@ -11,11 +11,8 @@
 # tuned on seeds 101 and 102 only. Output in ${GAUSSHAND_BENCH_OUT:-out/hand_size}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools/setup.sh >/dev/null
 source tools/build_env.sh
-configure_release
-cmake --build build -j"$(nproc)" --target gausshand_cli >/dev/null
-GH=build/tools/gausshand
+prepare_cli
 OUT=${GAUSSHAND_BENCH_OUT:-out/hand_size}
 SEED=${HAND_SIZE_SEED:-301}
 MOTION=${HAND_SIZE_MOTION:-random}

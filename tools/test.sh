@@ -8,7 +8,8 @@
 # exactly as tools/demo.sh configures it (tools/build_env.sh), and both compile through
 # ccache when it is installed.
 # The sanitizer build uses -O1 -g1 (line tables for symbolized reports, half the compile
-# time of -O2 -g) and no benchmarks; see docs/reliability.md for figures.
+# time of -O2 -g) for tests and tools and -O2 for the library modules, where the tests
+# spend their time under the sanitizers; no benchmarks. Figures: docs/reliability.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -23,6 +24,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   EXTRA=(-DGAUSSHAND_WERROR=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
          "-DCMAKE_CXX_FLAGS=$SAN"
          "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+         "-DGAUSSHAND_MODULE_CXX_FLAGS=-O2"
          "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
          "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
          -DGAUSSHAND_BUILD_BENCHMARKS=OFF)

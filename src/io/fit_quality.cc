@@ -55,12 +55,20 @@ std::vector<SurfaceSphere> SampleHandSurface(const std::array<Eigen::Vector3d, k
                                              const std::array<double, kNumJoints>& radii,
                                              double spacing_m) {
   std::vector<SurfaceSphere> spheres;
+  const auto& tips = FingertipJoints();
   for (const auto& [a, b] : SurfaceBones()) {
-    const double length = (joints[b] - joints[a]).norm();
+    // A tip lies on the skin at the end of the finger (docs/skeleton.md): the last sphere
+    // is centred one tip radius short of it, so that the surface ends at the tip.
+    Eigen::Vector3d end = joints[b];
+    if (std::find(tips.begin(), tips.end(), b) != tips.end()) {
+      const double reach = (joints[b] - joints[a]).norm();
+      if (reach > 1e-9) end -= std::min(radii[b], 0.5 * reach) * (joints[b] - joints[a]) / reach;
+    }
+    const double length = (end - joints[a]).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(length / spacing_m)));
     for (int k = 0; k <= n; ++k) {
       const double t = static_cast<double>(k) / n;
-      spheres.push_back({joints[a] + t * (joints[b] - joints[a]), radii[a] + t * (radii[b] - radii[a])});
+      spheres.push_back({joints[a] + t * (end - joints[a]), radii[a] + t * (radii[b] - radii[a])});
     }
   }
   for (const auto& tri : PalmTriangles()) {

@@ -410,6 +410,9 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
     }
   }
   if (out.positions.empty() || out.triangles.empty()) return fail("mesh has no triangles");
+  // The skin's tip joints sit inside the finger (about 12 mm short of its end in the WebXR
+  // hand); gausshand's fingertips are the ends of the fingers (docs/skeleton.md).
+  out.rest_fingertips = SkinFingerEnds(out);
   *mesh = std::move(out);
   return Status::Ok();
 }
@@ -447,6 +450,28 @@ void SkinMesh(const HandMesh& mesh, const PoseKinematics& kinematics,
       (*normals)[v] = nv;
     }
   }
+}
+
+std::array<Eigen::Vector3d, kNumFingers> SkinFingerEnds(const HandMesh& mesh) {
+  std::array<Eigen::Vector3d, kNumFingers> ends = mesh.rest_fingertips;
+  for (int f = 0; f < kNumFingers; ++f) {
+    const int distal = DistalBone(f);
+    const Eigen::Vector3d origin = mesh.rest_world_from_bone[distal].translation();
+    const Eigen::Vector3d along = mesh.rest_fingertips[f] - origin;
+    if (!(along.norm() > 1e-6)) continue;
+    const Eigen::Vector3d axis = along.normalized();
+    double farthest = -std::numeric_limits<double>::infinity();
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+      if (mesh.bones[v][0] != distal) continue;
+      const Eigen::Vector3d x = mesh.positions[v].cast<double>();
+      const double s = (x - origin).dot(axis);
+      if (s > farthest) {
+        farthest = s;
+        ends[f] = x;
+      }
+    }
+  }
+  return ends;
 }
 
 std::array<Eigen::Vector3d, kNumJoints> MeshRestJoints(const HandMesh& mesh) {

@@ -77,6 +77,19 @@ constexpr MeshJoint kWebXrRight[25] = {
     {{0.017364429, -0.082131483, 0.061088219}, {-0.49810525, -0.63159301, -0.49632388, 0.32656401}},
 };
 
+// The ends of the WebXR hand's fingers (thumb first) in their distal bones' frames: the skin
+// vertex farthest along each distal phalanx (SkinFingerEnds on right.glb), 21-25 mm from the
+// distal joint. The mesh's own tip joints lie about 12 mm short of them, inside the finger;
+// gausshand's fingertips are the ends (docs/skeleton.md). tests/io/hand_mesh_test.cc checks
+// these against the mesh.
+constexpr double kWebXrFingerEnds[kNumFingers][3] = {
+    {0.000735153, 0.001121492, -0.024759147},
+    {0.000226506, 0.000723720, -0.022709487},
+    {0.000442993, 0.000973974, -0.024818731},
+    {0.000304992, 0.001902741, -0.023528062},
+    {0.000172455, 0.000866962, -0.021490056},
+};
+
 Eigen::Isometry3d MeshTransform(int webxr_index) {
   const MeshJoint& m = kWebXrRight[webxr_index];
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -205,12 +218,8 @@ SkeletonDefinition DefaultRightHandDefinition() {
     d.bones[b].parent_from_bone_rotation = Eigen::Quaterniond(parent_from_bone.linear());
     d.bones[b].parent_from_bone_rotation.normalize();
   }
-  for (int f = 0; f < kNumFingers; ++f) {
-    const int distal = DistalBone(f);
-    const int tip_webxr = WebXrOfBone(distal) + 1;
-    d.tip_offsets[f] = MeshTransform(WebXrOfBone(distal)).inverse() *
-                       MeshTransform(tip_webxr).translation();
-  }
+  for (int f = 0; f < kNumFingers; ++f)
+    d.tip_offsets[f] = Eigen::Vector3d(kWebXrFingerEnds[f][0], kWebXrFingerEnds[f][1], kWebXrFingerEnds[f][2]);
   return d;
 }
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -78,11 +79,17 @@ TEST(FitQuality, SurfaceSpheresFollowTheBonesAndTheirRadii) {
   const TrackedHand h = OpenHand();
   const std::vector<SurfaceSphere> spheres = SampleHandSurface(h.joints, h.joint_radii, 0.002);
   ASSERT_GT(spheres.size(), 200u);
-  // Every joint is the centre of a sphere of its own radius (bone ends are sampled).
+  // Every joint but the tips is the centre of a sphere of its own radius (bone ends are
+  // sampled). A tip lies on the skin at the end of the finger: its sphere is centred one
+  // tip radius short of it along the distal bone, so the surface ends at the tip.
+  const auto& tips = FingertipJoints();
   for (int j = kWrist; j < kNumJoints; ++j) {
+    const bool tip = std::find(tips.begin(), tips.end(), j) != tips.end();
+    const Eigen::Vector3d along = (h.joints[j] - h.joints[j - 1]).normalized();
+    const Eigen::Vector3d centre = tip ? Eigen::Vector3d(h.joints[j] - h.joint_radii[j] * along) : h.joints[j];
     double nearest = 1e9, radius = 0;
     for (const SurfaceSphere& s : spheres) {
-      const double d = (s.center - h.joints[j]).norm();
+      const double d = (s.center - centre).norm();
       if (d < nearest) {
         nearest = d;
         radius = s.radius;

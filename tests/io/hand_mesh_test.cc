@@ -223,6 +223,45 @@ TEST(HandMesh, ShippedModelsMatchTheMesh) {
   }
 }
 
+// The fingertip convention (docs/skeleton.md): each *_tip joint is the end of the finger,
+// the farthest point of the skin along the distal phalanx. Found here independently of
+// SkinFingerEnds: the skin vertex of the distal bone farthest along the bone's -Z axis
+// (OpenXR: +Z points from the tip towards the wrist).
+TEST(HandMesh, FingertipsAreTheEndsOfTheFingers) {
+  const std::string path = MeshPath(Handedness::kRight);
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  std::array<Eigen::Vector3d, kNumFingers> ends;
+  for (int f = 0; f < kNumFingers; ++f) {
+    const Eigen::Isometry3d& distal = mesh.rest_world_from_bone[DistalBone(f)];
+    const Eigen::Vector3d axis = -distal.linear().col(2);
+    double farthest = -1.0;
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+      if (mesh.bones[v][0] != DistalBone(f)) continue;
+      const Eigen::Vector3d x = mesh.positions[v].cast<double>();
+      const double s = (x - distal.translation()).dot(axis);
+      if (s > farthest) {
+        farthest = s;
+        ends[f] = x;
+      }
+    }
+    ASSERT_GT(farthest, 0.015) << "finger " << f << ": distal phalanx shorter than 15 mm";
+  }
+  for (const char* file : {"hand_sog.json", "hand_sag.json"}) {
+    HandModel model;
+    const Status s = LoadHandModel(testing_support::ModelsDir() + "/" + file, &model);
+    ASSERT_TRUE(s.ok()) << s.message();
+    const HandJoints joints = ComputeJoints(Skeleton(model.skeleton), Dofs::Zero());
+    for (int f = 0; f < kNumFingers; ++f)
+      EXPECT_LT((joints.positions[FingertipJoints()[f]] - ends[f]).norm(), 0.002)
+          << file << " finger " << f;
+  }
+  const HandJoints def = ComputeJoints(Skeleton(DefaultRightHandDefinition()), Dofs::Zero());
+  for (int f = 0; f < kNumFingers; ++f)
+    EXPECT_LT((def.positions[FingertipJoints()[f]] - ends[f]).norm(), 0.002) << "default finger " << f;
+}
+
 // Coverage is measured, not assumed: a model shrunk around its centres covers less.
 TEST(HandMesh, CoverageDropsForAShrunkModel) {
   const std::string path = MeshPath(Handedness::kRight);

@@ -28,8 +28,9 @@ TEST(JointsTest, RestJointsMatchWebXrMeshAndPalmIsMidMetacarpal) {
   EXPECT_LT(j.positions[kWrist].norm(), 1e-12);
   EXPECT_LT((j.positions[kPalm] - 0.5 * (j.positions[kMiddleMetacarpal] + j.positions[kMiddleProximal]))
                 .norm(), 1e-12);
-  // Index proximal to tip distance of the WebXR hand (mesh joints): 81.1 mm.
-  EXPECT_NEAR((j.positions[kIndexTip] - j.positions[kIndexProximal]).norm(), 0.0811, 0.0005);
+  // Index proximal joint to the end of the index finger of the WebXR hand: 92.1 mm (to
+  // the mesh's own tip joint, which lies inside the finger, 81.1 mm).
+  EXPECT_NEAR((j.positions[kIndexTip] - j.positions[kIndexProximal]).norm(), 0.0921, 0.0005);
   for (int k = 0; k < kNumJoints; ++k) EXPECT_NEAR(j.orientations[k].norm(), 1.0, 1e-12);
 }
 

@@ -144,7 +144,8 @@ TEST(Tracker, StartsFromTheBlobWithoutAPose) {
   EXPECT_FALSE(tracker->has_pose());
   const TrackResult r = tracker->Track(s.frames[0]);
   EXPECT_TRUE(r.hand_found);
-  EXPECT_EQ(r.best_hypothesis_source, "blob");
+  // From the blob (a per-finger reset may refine it: "blob+finger_reset").
+  EXPECT_EQ(r.best_hypothesis_source.rfind("blob", 0), 0u) << r.best_hypothesis_source;
   EXPECT_TRUE(tracker->has_pose());
   // The wrist lands near the truth's (the canonical pose matches the rendered one roughly).
   EXPECT_LT((r.dofs.head<3>() - s.truth[0].head<3>()).norm(), 0.05);

@@ -30,7 +30,8 @@ struct HandMesh {
   std::vector<std::array<int, 4>> bones;
   std::vector<std::array<float, 4>> weights;
   // Rest world_from_bone of the mesh's own joints in the wrist frame, gausshand bone order,
-  // and the five fingertip positions; these define the mesh's skeleton.
+  // and the five fingertips: the ends of the fingers on the skin (SkinFingerEnds), not the
+  // skin's tip joints, which sit inside the finger. These define the mesh's skeleton.
   std::array<Eigen::Isometry3d, kNumBones> rest_world_from_bone;
   std::array<Eigen::Vector3d, kNumFingers> rest_fingertips;
 };
@@ -42,6 +43,12 @@ struct HandMesh {
 // weights are renormalised. Handedness comes from the joint geometry (in the wrist frame a
 // right thumb lies at -X of the little finger), not from the file name.
 Status LoadHandMesh(const std::string& path, HandMesh* mesh);
+
+// The end of each finger on the skin (wrist frame, metres): of the vertices skinned mostly
+// to the finger's distal bone, the one farthest along the phalanx, measured from the distal
+// joint towards mesh.rest_fingertips[f]. A finger without such vertices keeps its
+// rest_fingertips entry. LoadHandMesh sets rest_fingertips to these points.
+std::array<Eigen::Vector3d, kNumFingers> SkinFingerEnds(const HandMesh& mesh);
 
 // Mirror image of a mesh (right <-> left), as MirrorDefinition mirrors a skeleton: vertices,
 // normals, rest joint translations and fingertips x -> -x, rest rotations R -> S R S with

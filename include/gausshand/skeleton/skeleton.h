@@ -18,7 +18,8 @@
 // index, middle, ring, little: metacarpal, proximal, intermediate, distal (4 each). The
 // metacarpals of the four fingers are rigid in the palm; the thumb metacarpal carries the
 // two CMC DOFs. Bone b's origin is the OpenXR joint of the same name; fingertips are points
-// on the distal bones at `tip_offsets` (about (0, 0, -length)).
+// on the distal bones at `tip_offsets`: the ends of the fingers, the farthest point of the
+// skin along the distal phalanx, where a touch lands (OpenXR's "tip of the finger").
 //
 // Left hands are the mirror image (x -> -x in the wrist frame) of a right-hand definition:
 // MirrorDefinition() maps one to the other and the same DOF values give mirrored poses.
@@ -71,7 +72,8 @@ struct BoneDefinition {
 struct SkeletonDefinition {
   Handedness handedness = Handedness::kRight;
   std::array<BoneDefinition, kNumBones> bones;
-  // Fingertip position in the distal bone's frame (about (0, 0, -length)), metres.
+  // Fingertip (the end of the finger's skin) in the distal bone's frame, about
+  // (0, 0, -length of the distal phalanx including its skin), metres.
   std::array<Eigen::Vector3d, kNumFingers> tip_offsets;
   DofLimits limits = DefaultDofLimits();
 
