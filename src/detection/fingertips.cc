@@ -20,6 +20,7 @@ bool FingertipDetectionOptions::IsValid(std::string* error) const {
   if (!(full_tip_mass_m2 > 0 && full_palm_mass_m2 > 0)) return fail("full masses must be > 0");
   if (!(min_confidence >= 0 && min_confidence <= 1)) return fail("min_confidence must be in [0, 1]");
   if (!(tip_end_band_m > 0)) return fail("tip_end_band_m must be > 0");
+  if (!(tip_extension_m >= 0 && tip_extension_m <= 0.03)) return fail("tip_extension_m must be in [0, 0.03] m");
   if (!(min_tip_separation_m >= 0)) return fail("min_tip_separation_m must be >= 0");
   return true;
 }
@@ -269,7 +270,7 @@ Status DetectHandParts(const DepthImage& depth, const Camera& camera, const Part
           wsum += q->w;
         }
       }
-      if (wsum > 0) tip_surface = sum / wsum;
+      if (wsum > 0) tip_surface = sum / wsum + options.tip_extension_m * dir;
     }
     PartDetection& tip = detections->fingertips[finger];
     tip.mass_m2 = cluster_mass;

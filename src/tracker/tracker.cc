@@ -655,10 +655,11 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
       notes += "guidance hypotheses ignored (detection.use_hypotheses = false); ";
     }
   }
-  if (guidance.hypotheses.empty() && (!has_pose || lost_frames > 0)) {
-    // No pose (or the last frame was lost) and no detections: the palm facing the camera
-    // with the fingers up, and the same turned in the image plane so the fingers lie along
-    // the blob's long axis; they compete with the temporal hypotheses by energy.
+  if (!has_pose || lost_frames > 0) {
+    // No pose (or the last frame was lost): the palm facing the camera with the fingers
+    // up, and the same turned in the image plane so the fingers lie along the blob's long
+    // axis. They do not depend on the part labels, so they are tried beside the detection
+    // hypotheses too (labels can put the wrist on the fingers) and compete by energy.
     const Eigen::Vector3d palm = segmentation.centroid_m + Eigen::Vector3d(0, 0, 0.01);
     const Dofs upright = CanonicalFacingPose(skeleton, palm);
     hypotheses.push_back({upright, "blob"});

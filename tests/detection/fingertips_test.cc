@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "gausshand/detection/fingertips.h"
 
 namespace gausshand {
@@ -68,16 +70,26 @@ TEST(FingertipsTest, DetectsLabelledTipsAndPalmWithKnownPositions) {
   EXPECT_EQ(d.NumFingertips(), 2);
   const PartDetection& index = d.fingertips[1];
   ASSERT_TRUE(index.found);
-  // The tip is at the far end of the strip (y = -0.09 m), a few mm inside it.
-  const double scale = 1.0 + o.tip_depth_offset_m / 0.4;  // pushed along the ray
+  // The tip is the far end of the strip (y = -0.09 m), moved tip_extension_m further along
+  // it (the visible end of a real finger lies short of the finger's end), then pushed
+  // along the ray.
+  const double scale = 1.0 + o.tip_depth_offset_m / 0.4;
   EXPECT_NEAR(index.position_m.x(), 0.01 * scale, 0.003);
-  EXPECT_NEAR(index.position_m.y(), -0.09 * scale, 0.006);
+  EXPECT_NEAR(index.position_m.y(), (-0.09 - o.tip_extension_m) * scale, 0.006);
   EXPECT_GT(index.confidence, 0.9);
   ASSERT_TRUE(d.finger_bases[1].found);
   EXPECT_NEAR(d.finger_bases[1].position_m.y(), -0.0225 * (1 + o.base_depth_offset_m / 0.4), 0.006);
   // The thumb strip has no base: its direction comes from the palm, far end at x = 0.09.
   ASSERT_TRUE(d.fingertips[0].found);
-  EXPECT_NEAR(d.fingertips[0].position_m.x(), 0.09 * scale, 0.008);
+  EXPECT_NEAR(d.fingertips[0].position_m.x(), (0.09 + o.tip_extension_m) * scale, 0.008);
+  // Without the extension the tip is the visible far end itself.
+  FingertipDetectionOptions no_extension = o;
+  no_extension.tip_extension_m = 0.0;
+  HandDetections at_end;
+  ASSERT_TRUE(DetectHandParts(s.depth, s.camera, s.map, no_extension, &at_end).ok());
+  ASSERT_TRUE(at_end.fingertips[1].found);
+  EXPECT_NEAR(at_end.fingertips[1].position_m.y(), -0.09 * scale, 0.006);
+  EXPECT_NEAR(index.position_m.y() - at_end.fingertips[1].position_m.y(), -o.tip_extension_m * scale, 0.002);
   for (int f = 2; f < kNumFingers; ++f) EXPECT_FALSE(d.fingertips[f].found);
   EXPECT_NEAR(index.pixel.x(), s.camera.Project(index.position_m).x(), 1e-9);
 }
@@ -101,6 +113,13 @@ TEST(FingertipsTest, RejectsBadInput) {
   FingertipDetectionOptions o;
   o.tip_bandwidth_m = 0;
   EXPECT_FALSE(DetectHandParts(s.depth, s.camera, s.map, o, &d).ok());
+  for (double extension : {-0.001, 0.05, std::nan("")}) {
+    o = FingertipDetectionOptions();
+    o.tip_extension_m = extension;
+    const Status st = DetectHandParts(s.depth, s.camera, s.map, o, &d);
+    EXPECT_FALSE(st.ok()) << extension;
+    EXPECT_NE(st.message().find("tip_extension_m"), std::string::npos) << st.message();
+  }
   DepthImage small(4, 4, 0.4f);
   EXPECT_FALSE(DetectHandParts(small, s.camera, s.map, FingertipDetectionOptions(), &d).ok());
 }

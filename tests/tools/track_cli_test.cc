@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,39 @@ TEST(TrackCli, FitQualityScoresTrackedPosesWithoutGroundTruth) {
   std::string after;
   ASSERT_TRUE(ReadFile(report, &after).ok());
   EXPECT_EQ(after, text) << "a failed run must not touch the earlier report";
+  fs::remove_all(dir);
+}
+
+// --independent starts every frame afresh: a sequence whose two frames are the same image
+// gives the same pose twice (the tracker is deterministic), while tracking it as a sequence
+// starts frame 1 from frame 0's pose (a temporal hypothesis and E_smo) and moves it.
+TEST(TrackCli, IndependentFramesStartAfresh) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_track_independent";
+  fs::remove_all(dir);
+  const std::string cli = testing_support::CliPath();
+  const fs::path seq = dir / "seq";
+  std::string out;
+  ASSERT_EQ(RunCommand(cli + " synth --out " + seq.string() + " --motion random --frames 2 --seed 4 --quiet", &out), 0)
+      << out;
+  fs::copy_file(seq / "depth" / "000000.png", seq / "depth" / "000001.png", fs::copy_options::overwrite_existing);
+  auto dofs_of = [&](const std::string& flags, const std::string& name) {
+    std::vector<std::vector<double>> dofs;
+    const std::string track = (dir / name).string();
+    EXPECT_EQ(RunCommand(cli + " track " + seq.string() + " --out " + track + " --quiet" + flags, &out), 0) << out;
+    std::string text;
+    EXPECT_TRUE(ReadFile(track + "/poses.jsonl", &text).ok());
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);)
+      if (!line.empty()) dofs.push_back(nlohmann::json::parse(line)["hands"][0]["dofs"].get<std::vector<double>>());
+    return dofs;
+  };
+  const auto independent = dofs_of(" --independent", "independent");
+  ASSERT_EQ(independent.size(), 2u);
+  EXPECT_EQ(independent[0], independent[1]);
+  const auto sequence = dofs_of("", "sequence");
+  ASSERT_EQ(sequence.size(), 2u);
+  EXPECT_EQ(sequence[0], independent[0]);
+  EXPECT_NE(sequence[1], sequence[0]) << "as a sequence, frame 1 starts from frame 0's pose";
   fs::remove_all(dir);
 }
 

@@ -129,22 +129,54 @@ inline DepthImage RenderModelDepth(const HandModel& model, const Dofs& dofs, con
     inv.push_back((g.covariance * radius_sigmas * radius_sigmas).inverse());
   const Eigen::Vector3d wrist = kin.world_from_bone[0].translation();
   const Eigen::Vector3d axis = (wrist - sk.Fingertip(kin, 2)).normalized();
+  // Nearest hit per pixel, +inf where nothing is hit.
+  std::vector<double> best(static_cast<size_t>(camera.width) * camera.height,
+                           std::numeric_limits<double>::infinity());
+  auto ray_of = [&](int x, int y) { return camera.Unproject(x, y, 1.0); };  // z = 1
+  // Each ellipsoid only touches the pixels of its bounding sphere's image: test those.
+  for (size_t i = 0; i < world.size(); ++i) {
+    const Eigen::Vector3d& m = world[i].mean;
+    // Bounding sphere (sqrt of the trace >= the largest semi-axis), then the image box of
+    // its bounding cube, whose extremes are at the cube's corners (x / z is monotone).
+    const double r = radius_sigmas * std::sqrt(world[i].covariance.trace());
+    if (m.z() - r <= 1e-3) continue;  // at or behind the camera: not in the test scenes
+    double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+    for (double dz : {-r, r}) {
+      for (double d : {-r, r}) {
+        const Eigen::Vector2d p = camera.Project(Eigen::Vector3d(m.x() + d, m.y() + d, m.z() + dz));
+        u0 = std::min(u0, p.x());
+        u1 = std::max(u1, p.x());
+        v0 = std::min(v0, p.y());
+        v1 = std::max(v1, p.y());
+      }
+    }
+    const int x0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
+    const int x1 = std::min(camera.width - 1, static_cast<int>(std::ceil(u1)) + 1);
+    const int y0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
+    const int y1 = std::min(camera.height - 1, static_cast<int>(std::ceil(v1)) + 1);
+    const Eigen::Matrix3d& A = inv[i];
+    const Eigen::Vector3d Am = A * m;
+    const double c0 = m.dot(Am) - 1;
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        // (t r - m)^T A (t r - m) = 1
+        const Eigen::Vector3d ray = ray_of(x, y);
+        const double a = ray.dot(A * ray), b = -2 * ray.dot(Am);
+        const double disc = b * b - 4 * a * c0;
+        if (disc < 0) continue;
+        const double t = (-b - std::sqrt(disc)) / (2 * a);
+        double& d = best[static_cast<size_t>(y) * camera.width + x];
+        if (t > 0) d = std::min(d, t);
+      }
+    }
+  }
   DepthImage depth(camera.width, camera.height, 0.0f);
   for (int y = 0; y < camera.height; ++y) {
     for (int x = 0; x < camera.width; ++x) {
-      const Eigen::Vector3d ray = camera.Unproject(x, y, 1.0);  // z = 1
-      double best = std::numeric_limits<double>::infinity();
-      for (size_t i = 0; i < world.size(); ++i) {
-        // (t r - m)^T A (t r - m) = 1
-        const Eigen::Vector3d& m = world[i].mean;
-        const double a = ray.dot(inv[i] * ray), b = -2 * ray.dot(inv[i] * m), c = m.dot(inv[i] * m) - 1;
-        const double disc = b * b - 4 * a * c;
-        if (disc < 0) continue;
-        const double t = (-b - std::sqrt(disc)) / (2 * a);
-        if (t > 0) best = std::min(best, t);
-      }
+      double& hit = best[static_cast<size_t>(y) * camera.width + x];
       if (forearm) {
         // Cylinder p = wrist + s axis + r, |r| = 0.03, s in [0.02, 0.27].
+        const Eigen::Vector3d ray = ray_of(x, y);
         const double radius = 0.03;
         const Eigen::Vector3d o = -wrist;
         const Eigen::Vector3d rp = ray - ray.dot(axis) * axis, op = o - o.dot(axis) * axis;
@@ -153,10 +185,10 @@ inline DepthImage RenderModelDepth(const HandModel& model, const Dofs& dofs, con
         if (disc >= 0) {
           const double t = (-b - std::sqrt(disc)) / (2 * a);
           const double s = (t * ray - wrist).dot(axis);
-          if (t > 0 && s > 0.02 && s < 0.27) best = std::min(best, t);
+          if (t > 0 && s > 0.02 && s < 0.27) hit = std::min(hit, t);
         }
       }
-      if (std::isfinite(best)) depth.at(x, y) = static_cast<float>(best);  // ray z = 1
+      if (std::isfinite(hit)) depth.at(x, y) = static_cast<float>(hit);  // ray z = 1
     }
   }
   return depth;

@@ -40,6 +40,7 @@ struct TrackCliOptions {
   std::string model;
   bool overlay = false;
   bool init_from_gt = false;
+  bool independent = false;  // every frame a fresh start (unrelated snapshots)
   std::string guidance = "on";  // on: forest + fingertip detection guide the tracker
   std::string forest;
   int max_frames = -1;
@@ -174,12 +175,13 @@ int RunTrack(const TrackCliOptions& o) {
   // to detected fingertips and palm competes with the temporal one, and disagreement
   // between tracked and detected fingertips resets the tracker.
   std::unique_ptr<DetectionGuide> guide;
+  std::shared_ptr<RandomForest> forest;
+  DetectionGuideOptions guide_options;
+  const std::string forest_path = o.forest.empty() ? DefaultModelPath("forest.bin") : o.forest;
   if (o.guidance == "on") {
-    const std::string forest_path = o.forest.empty() ? DefaultModelPath("forest.bin") : o.forest;
-    auto forest = std::make_shared<RandomForest>();
+    forest = std::make_shared<RandomForest>();
     s = RandomForest::Load(forest_path, forest.get());
     if (!s.ok()) return Fail("track", s);
-    DetectionGuideOptions guide_options;
     if (o.guide_interval > 0) guide_options.confident_interval = o.guide_interval;
     o.switches.Apply(&guide_options);
     s = DetectionGuide::Create(forest, Skeleton(model.skeleton), guide_options, &guide);
@@ -235,6 +237,15 @@ int RunTrack(const TrackCliOptions& o) {
   for (int i = 0; i < frames; ++i) {
     s = reader.ReadFrame(i, &frame);
     if (!s.ok()) return Fail("track", s);
+    if (o.independent && i > 0) {
+      // A fresh start: nothing of the previous frames (pose, shape, guide state) carries over.
+      tracker->Reset();
+      tracker->ResetShape();
+      if (guide) {
+        s = DetectionGuide::Create(forest, Skeleton(model.skeleton), guide_options, &guide);
+        if (!s.ok()) return Fail("track", s.WithContext(forest_path));
+      }
+    }
     const TrackResult r =
         guide ? GuidedTrack(tracker.get(), guide.get(), frame, nullptr) : tracker->Track(frame);
     if (!r.status.ok()) return Fail("track", r.status.WithContext(reader.FramePath(0, i)));
@@ -300,6 +311,8 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--model", opts->model, "Hand model file (default: the shipped models/hand_sog.json)");
   sub->add_flag("--overlay", opts->overlay,
                 "Also write DIR/overlay/NNNNNN.png: model (red) and image (green) Gaussians over the depth");
+  sub->add_flag("--independent", opts->independent,
+                "Start every frame afresh, as a new tracker would (unrelated snapshots, e.g. single real frames)");
   sub->add_flag("--init-pose-from-gt", opts->init_from_gt,
                 "Initialize frame 0 (only) from groundtruth.jsonl, to evaluate tracking alone");
   sub->add_option("--guidance", opts->guidance,

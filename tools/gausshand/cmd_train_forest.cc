@@ -91,6 +91,9 @@ struct EvalResult {
   // Fingertips: detections within the threshold of the same finger's ground-truth tip.
   int tips_detected = 0, tips_correct = 0, tips_visible = 0, tips_visible_found = 0, tips_total = 0;
   double tip_error_sum_mm = 0;
+  // Correct detections' mean offset from the truth along the finger (distal joint -> tip;
+  // negative: short of the end of the finger) and along the viewing ray (positive: behind).
+  double tip_along_finger_sum_mm = 0, tip_along_ray_sum_mm = 0;
   std::array<int, kNumFingers> per_finger_detected{}, per_finger_correct{}, per_finger_visible{};
   int palms_detected = 0, palms_correct = 0;
 };
@@ -155,6 +158,10 @@ Status Evaluate(const RandomForest& forest, const TrainForestArgs& a, const Hand
         const double e = (d.position_m - truth).norm();
         result->tip_error_sum_mm += e * 1e3;
         if (e <= threshold_m) {
+          const int distal_joint = FingertipJoints()[f] - 1;
+          const Eigen::Vector3d along = (truth - hand.joints[distal_joint]).normalized();
+          result->tip_along_finger_sum_mm += 1e3 * (d.position_m - truth).dot(along);
+          result->tip_along_ray_sum_mm += 1e3 * (d.position_m - truth).dot(truth.normalized());
           ++result->tips_correct;
           ++result->per_finger_correct[f];
           if (visible) ++result->tips_visible_found;
@@ -197,6 +204,8 @@ std::string FormatReport(const EvalResult& r, const TrainForestArgs& a) {
     << ",\n  \"fingertip_recall_visible\": " << Num(rec)
     << ",\n  \"fingertip_recall_all\": " << Num(r.tips_total ? double(r.tips_correct) / r.tips_total : NAN)
     << ",\n  \"fingertip_mean_error_mm\": " << Num(r.tips_detected ? r.tip_error_sum_mm / r.tips_detected : NAN)
+    << ",\n  \"fingertip_offset_along_finger_mm\": " << Num(r.tips_correct ? r.tip_along_finger_sum_mm / r.tips_correct : NAN)
+    << ",\n  \"fingertip_offset_along_ray_mm\": " << Num(r.tips_correct ? r.tip_along_ray_sum_mm / r.tips_correct : NAN)
     << ",\n  \"palm_precision\": " << Num(r.palms_detected ? double(r.palms_correct) / r.palms_detected : NAN)
     << ",\n  \"classify_median_ms\": " << Num(Median(r.classify_ms)) << "\n}\n";
   return j.str();
@@ -219,6 +228,9 @@ void PrintEval(const EvalResult& r, const TrainForestArgs& a) {
                 a.tip_threshold_mm, 100.0 * r.tips_correct / std::max(1, r.tips_detected), r.tips_correct,
                 r.tips_detected, 100.0 * r.tips_visible_found / std::max(1, r.tips_visible), r.tips_visible_found,
                 r.tips_visible, 100.0 * r.tips_correct / r.tips_total, r.tip_error_sum_mm / std::max(1, r.tips_detected));
+    std::printf("  correct detections' mean offset: %.1f mm along the finger (negative: short of its end), "
+                "%.1f mm along the viewing ray (positive: behind)\n",
+                r.tip_along_finger_sum_mm / std::max(1, r.tips_correct), r.tip_along_ray_sum_mm / std::max(1, r.tips_correct));
     const char* names[kNumFingers] = {"thumb", "index", "middle", "ring", "little"};
     for (int f = 0; f < kNumFingers; ++f)
       std::printf("  %-7s precision %5.1f %%  detected %d, visible %d\n", names[f],

@@ -38,8 +38,13 @@ struct FingertipDetectionOptions {
   double full_palm_mass_m2 = 3.0e-3;
   // Detections with lower confidence are dropped (found = false).
   double min_confidence = 0.1;
-  // The tip is the mean of the cluster points within this distance of its far end.
+  // The tip is the mean of the cluster points within this distance of its far end, moved
+  // tip_extension_m further along the finger: the far end of the visible points lies short
+  // of the end of the finger, where the *_tip joints are (docs/skeleton.md). 10 mm: the
+  // correct detections' mean offset along the finger is -9.0 mm without it and -0.5 mm
+  // with it on the tuning sequences (synth --motion random --seed 901/902, docs/forest.md).
   double tip_end_band_m = 0.006;
+  double tip_extension_m = 0.010;
   // Distances from the visible surface to the joint inside, along the viewing ray.
   double tip_depth_offset_m = 0.007;
   double base_depth_offset_m = 0.008;
