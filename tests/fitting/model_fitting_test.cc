@@ -260,6 +260,38 @@ TEST(FitHandModel, RecoversHandScale) {
   EXPECT_EQ(with_palm.model.gaussians.size(), DefaultModel().gaussians.size());
 }
 
+// The whole fitting path at a size the sanitizer stage runs in seconds (the known-answer
+// fits above run in the release stage only: tests/reliability/sanitizer/release_only.txt):
+// four frames of a 0.85-scaled hand, a coarse scale search over three candidates, one joint
+// step. The search prefers a smaller hand than the default, every accepted step lowers its
+// cost, and the fitted model is valid.
+TEST(FitHandModel, ShortFitRunsTheWholePath) {
+  const std::string mesh = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "no hand mesh at " << mesh;
+  HandSceneOptions scene;
+  scene.hand_scale = 0.85;
+  std::vector<Frame> frames;
+  std::vector<GroundTruthFrame> gt;
+  ASSERT_TRUE(SynthFitFrames("short", scene, 8, 0.0001, &frames, &gt));
+  ASSERT_EQ(frames.size(), 4u);
+  FitOptions options;
+  options.iterations = 1;
+  options.search_iterations = 1;
+  options.final_starts = 1;
+  options.scale_candidates = {0.85, 1.0, 1.15};
+  ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
+  FitSummary summary;
+  const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
+  ASSERT_TRUE(fit.ok()) << fit.message();
+  ASSERT_EQ(summary.search_costs.size(), 3u);
+  for (double c : summary.search_costs) EXPECT_TRUE(std::isfinite(c) && c > 0);
+  EXPECT_LT(summary.search_costs[0], summary.search_costs[2]) << "0.85 explains the hand better than 1.15";
+  EXPECT_LT(summary.shape.scale, 0.95);
+  for (const FitIteration& it : summary.iterations) EXPECT_LE(it.objective, it.start_objective + 1e-15);
+  std::string error;
+  EXPECT_TRUE(summary.model.IsValid(&error)) << error;
+}
+
 // Known answer: the skin of the fitting cost with a synthesizer's proportions is the
 // synthesizer's skinned hand (same mesh, same retargeting), in the rest pose and bent.
 TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {

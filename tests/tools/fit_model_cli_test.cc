@@ -32,7 +32,7 @@ std::string ReadAll(const fs::path& path) {
   return ss.str();
 }
 
-TEST(FitModelCli, FitsASmallHandAndRefusesBadInput) {
+TEST(FitModelCli, FitsASmallHandOfEitherSide) {
   const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_fit_model_cli";
   fs::remove_all(dir);
   const std::string cli = testing_support::CliPath();
@@ -99,6 +99,22 @@ TEST(FitModelCli, FitsASmallHandAndRefusesBadInput) {
         << "left " << BoneNames()[b];
   }
 
+  fs::remove_all(dir);
+}
+
+// Bad input is refused before any fitting, naming the option or file, and the model file
+// already written stays as it was (fast enough for the sanitizer stage, unlike the fits).
+TEST(FitModelCli, RefusesBadInputAndKeepsTheOldModel) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_fit_model_cli_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cli = testing_support::CliPath();
+  const std::string seq = (dir / "seq").string();
+  const std::string model = (dir / "fitted.json").string();
+  std::string out;
+  ASSERT_EQ(RunCommand(cli + " synth --out " + seq + " --motion flexex1 --frames 2 --seed 3 --quiet", &out), 0)
+      << out;
+  fs::copy_file(testing_support::ModelsDir() + "/hand_sog.json", model);
   // Bad input: the file already written stays as it was.
   const std::string before = ReadAll(model);
   EXPECT_NE(RunCommand(cli + " fit-model " + seq + " --out " + model + " --mesh " +
