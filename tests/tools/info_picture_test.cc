@@ -21,7 +21,10 @@ using testing_support::RunCommand;
 class InfoPicture : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "gausshand_info_picture";
+    // One folder per test: ctest runs the tests of this fixture as parallel processes, and
+    // a shared folder removed by one test's SetUp took the other's pictures away.
+    dir_ = fs::path(::testing::TempDir()) /
+           ("gausshand_info_picture_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
