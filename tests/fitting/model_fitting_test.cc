@@ -260,8 +260,8 @@ TEST(FitHandModel, RecoversHandScale) {
   EXPECT_EQ(with_palm.model.gaussians.size(), DefaultModel().gaussians.size());
 }
 
-// The whole fitting path at a size the sanitizer stage runs in seconds (the known-answer
-// fits above run in the release stage only: tests/reliability/sanitizer/release_only.txt):
+// The whole fitting path at a size the sanitizer stage runs in seconds (this file's
+// multi-frame known-answer fits run in the release stage only: tests/reliability/sanitizer/release_only.txt):
 // four frames of a 0.85-scaled hand, a coarse scale search over three candidates, one joint
 // step. The search prefers a smaller hand than the default, every accepted step lowers its
 // cost, and the fitted model is valid.
