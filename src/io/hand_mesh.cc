@@ -32,33 +32,40 @@ int WebXrJointOfBone(int b) {
   return 5 + ((b - 4) / 4) * 5 + (b - 4) % 4;
 }
 
-Eigen::Isometry3d NodeLocal(const tinygltf::Node& n, bool* has_scale) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+// A node's local transform (TRS or matrix) as an affine matrix, scale included.
+Eigen::Matrix4d NodeLocal(const tinygltf::Node& n) {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
   if (n.matrix.size() == 16) {
-    Eigen::Matrix4d M;
     for (int c = 0; c < 4; ++c)
       for (int r = 0; r < 4; ++r) M(r, c) = n.matrix[4 * c + r];  // column-major
-    // Keep the rotation part only (orthonormalised); scale is reported.
-    Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
-    for (int c = 0; c < 3; ++c) {
-      const double s = A.col(c).norm();
-      if (!(std::abs(s - 1.0) <= 1e-3)) *has_scale = true;
-      if (s > 0) A.col(c) /= s;
-    }
-    T.linear() = Eigen::Quaterniond(A).normalized().toRotationMatrix();
-    T.translation() = M.topRightCorner<3, 1>();
-    return T;
+    return M;
   }
   if (n.rotation.size() == 4)
-    T.linear() = Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2])
-                     .normalized()
-                     .toRotationMatrix();
-  if (n.translation.size() == 3)
-    T.translation() = Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]);
+    M.topLeftCorner<3, 3>() =
+        Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2])
+            .normalized()
+            .toRotationMatrix();
   if (n.scale.size() == 3)
-    for (double s : n.scale)
-      if (std::abs(s - 1.0) > 1e-3) *has_scale = true;
-  return T;
+    M.topLeftCorner<3, 3>() *= Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]).asDiagonal();
+  if (n.translation.size() == 3)
+    M.topRightCorner<3, 1>() = Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]);
+  return M;
+}
+
+// The rigid frame of a joint node whose global transform is s * R | t with one uniform
+// scale s (e.g. an armature scaled from centimetres to metres): R and t. Returns s, or a
+// negative number when the linear part is not a uniformly scaled rotation.
+double RigidFrame(const Eigen::Matrix4d& global, Eigen::Isometry3d* frame) {
+  const Eigen::Matrix3d A = global.topLeftCorner<3, 3>();
+  const double det = A.determinant();
+  if (!(det > 0.0)) return -1.0;
+  const double s = std::cbrt(det);
+  const Eigen::Matrix3d R = A / s;
+  if (!((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-3)) return -1.0;
+  frame->setIdentity();
+  frame->linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+  frame->translation() = global.topRightCorner<3, 1>();
+  return s;
 }
 
 // Reads accessor `index` as `count` x `components` floats (normalised integers become
@@ -174,6 +181,178 @@ std::string DefaultHandMeshPath(const std::string& models_dir, Handedness handed
 
 namespace {
 
+// How a file's skin joints map onto the gausshand skeleton. Two rigs are understood:
+// - WebXR: the 25 joints "wrist", "thumb-metacarpal", ..., "pinky-finger-tip", whose
+//   frames already follow OpenXR's axes;
+// - Leap Motion: "Wrist" and "Finger_<f><k>" (f 0 thumb .. 4 little; for the thumb k 0..2
+//   are the CMC, MCP and IP joints, for the fingers the MCP, PIP and DIP joints; k = 3 is
+//   the end of the distal bone). It has no finger metacarpal joints, its "Wrist" sits in
+//   the palm and its joint frames are its own; BuildRestFrames rebuilds OpenXR frames.
+enum class RigKind { kWebXr, kLeap };
+struct MeshRig {
+  RigKind kind = RigKind::kWebXr;
+  std::vector<int> skin_joint;          // skin joint of each rig joint, in the rig's order
+  std::vector<int> bone_of_skin_joint;  // gausshand bone each skin joint drives (-1: none)
+};
+
+std::vector<std::string> LeapJointNames() {
+  std::vector<std::string> names = {"Wrist"};
+  for (int f = 0; f < kNumFingers; ++f)
+    for (int k = 0; k < 4; ++k) names.push_back("Finger_" + std::to_string(f) + std::to_string(k));
+  return names;
+}
+
+// gausshand bone of Leap rig joint i (0 Wrist, 1 + 4 f + k): the joint at a bone's start
+// drives the bone, and the end joint (k = 3) folds into the distal bone.
+int BoneOfLeapJoint(int i) {
+  if (i == 0) return 0;
+  const int f = (i - 1) / 4, k = std::min((i - 1) % 4, 2);
+  return f == 0 ? 1 + k : 4 * f + 1 + k;
+}
+
+Status MatchRig(const std::vector<std::string>& joint_names, MeshRig* rig) {
+  const std::vector<std::string> leap = LeapJointNames();
+  const bool is_leap = std::find(joint_names.begin(), joint_names.end(), "Finger_10") != joint_names.end();
+  const std::vector<std::string>& names = is_leap ? leap : WebXrJointNames();
+  rig->kind = is_leap ? RigKind::kLeap : RigKind::kWebXr;
+  rig->skin_joint.assign(names.size(), -1);
+  rig->bone_of_skin_joint.assign(joint_names.size(), -1);
+  for (size_t s = 0; s < joint_names.size(); ++s)
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == joint_names[s]) {
+        rig->skin_joint[i] = static_cast<int>(s);
+        rig->bone_of_skin_joint[s] =
+            is_leap ? BoneOfLeapJoint(static_cast<int>(i)) : BoneOfWebXrJoint(static_cast<int>(i));
+      }
+  for (size_t i = 0; i < names.size(); ++i)
+    if (rig->skin_joint[i] < 0)
+      return Status::Error("skin has no joint named \"" + names[i] + "\" (" +
+                           (is_leap ? "a Leap Motion rig needs Wrist and Finger_00..Finger_43"
+                                    : "a WebXR rig needs its 25 joints") + ")");
+  return Status::Ok();
+}
+
+// Bone frames (file frame) of a Leap rig: the default skeleton's OpenXR frames carried onto
+// the rig's joints. A similarity (Umeyama) maps the default hand's thumb CMC/MCP/IP and
+// finger MCP/PIP/DIP joints onto the rig's; it places the wrist and the four finger
+// metacarpal joints, which the rig lacks, and its rotation is the wrist frame. Each bone's
+// frame is then the default's, turned by the smallest rotation that lays the default bone
+// along the rig's bone, so flexion stays about the bone's X axis. The right hand and its
+// mirror image are both tried; the better fit is the handedness.
+Status BuildLeapFrames(const MeshRig& rig, const std::vector<Eigen::Isometry3d>& joint_frame,
+                       HandMesh* out) {
+  auto P = [&](int f, int k) -> Eigen::Vector3d {
+    return joint_frame[rig.skin_joint[1 + 4 * f + k]].translation();
+  };
+  // Rig point of each template correspondence: bone b's origin for the bones the rig has.
+  std::vector<int> bones;
+  std::vector<Eigen::Vector3d> rig_points;
+  for (int k = 0; k < 3; ++k) {
+    bones.push_back(1 + k);
+    rig_points.push_back(P(0, k));
+  }
+  for (int f = 1; f < kNumFingers; ++f)
+    for (int k = 0; k < 3; ++k) {
+      bones.push_back(4 * f + 1 + k);
+      rig_points.push_back(P(f, k));
+    }
+  const int n = static_cast<int>(bones.size());
+  Eigen::Matrix3Xd dst(3, n);
+  for (int i = 0; i < n; ++i) dst.col(i) = rig_points[i];
+
+  struct Fit {
+    SkeletonDefinition definition;
+    PoseKinematics kinematics;
+    Eigen::Matrix4d similarity;
+    double residual = 0.0;  // RMS in the template's units (metres of the default hand)
+  };
+  std::array<Fit, 2> fits;
+  for (int h = 0; h < 2; ++h) {
+    Fit& fit = fits[h];
+    fit.definition = h == 0 ? DefaultRightHandDefinition() : MirrorDefinition(DefaultRightHandDefinition());
+    Skeleton(fit.definition).Compute(Dofs::Zero(), &fit.kinematics);
+    Eigen::Matrix3Xd src(3, n);
+    for (int i = 0; i < n; ++i) src.col(i) = fit.kinematics.world_from_bone[bones[i]].translation();
+    fit.similarity = Eigen::umeyama(src, dst, true);
+    const double scale = fit.similarity.topLeftCorner<3, 3>().determinant() > 0
+                             ? std::cbrt(fit.similarity.topLeftCorner<3, 3>().determinant())
+                             : 0.0;
+    if (!(scale > 0.0) || !fit.similarity.allFinite())
+      return Status::Error("the hand joints are degenerate (all in one point or on one line)");
+    const Eigen::Matrix3Xd mapped =
+        (fit.similarity.topLeftCorner<3, 3>() * src).colwise() + fit.similarity.topRightCorner<3, 1>();
+    fit.residual = std::sqrt((mapped - dst).squaredNorm() / n) / scale;
+  }
+  const int h = fits[0].residual <= fits[1].residual ? 0 : 1;
+  const double other = fits[1 - h].residual;
+  if (!(other >= 1.1 * fits[h].residual))
+    return Status::Error("cannot tell a right from a left hand by its joints (fit to a right hand " +
+                         std::to_string(fits[0].residual * 1e3) + " mm, to a left " +
+                         std::to_string(fits[1].residual * 1e3) + " mm)");
+  const Fit& fit = fits[h];
+  out->handedness = h == 0 ? Handedness::kRight : Handedness::kLeft;
+  const double scale = std::cbrt(fit.similarity.topLeftCorner<3, 3>().determinant());
+  const Eigen::Matrix3d R = fit.similarity.topLeftCorner<3, 3>() / scale;
+  const Eigen::Vector3d t = fit.similarity.topRightCorner<3, 1>();
+  auto map = [&](const Eigen::Vector3d& q) -> Eigen::Vector3d { return scale * (R * q) + t; };
+  const Skeleton skeleton(fit.definition);
+
+  // Origin and end point of each bone, on the rig and on the template.
+  std::array<Eigen::Vector3d, kNumBones> origin, end, template_origin, template_end;
+  for (int b = 0; b < kNumBones; ++b) template_origin[b] = fit.kinematics.world_from_bone[b].translation();
+  origin[0] = t;
+  for (int k = 0; k < 3; ++k) {
+    origin[1 + k] = P(0, k);
+    end[1 + k] = P(0, k + 1);
+  }
+  for (int f = 1; f < kNumFingers; ++f) {
+    origin[4 * f] = map(template_origin[4 * f]);
+    end[4 * f] = P(f, 0);
+    for (int k = 0; k < 3; ++k) {
+      origin[4 * f + 1 + k] = P(f, k);
+      end[4 * f + 1 + k] = P(f, k + 1);
+    }
+  }
+  for (int b = 1; b < kNumBones; ++b) {
+    const int f = b <= 3 ? 0 : 1 + (b - 4) / 4;
+    template_end[b] = b == DistalBone(f) ? skeleton.Fingertip(fit.kinematics, f)
+                                         : template_origin[b + 1];
+  }
+  out->rest_world_from_bone[0].setIdentity();
+  out->rest_world_from_bone[0].linear() = R;
+  out->rest_world_from_bone[0].translation() = t;
+  for (int b = 1; b < kNumBones; ++b) {
+    const Eigen::Vector3d along = end[b] - origin[b];
+    const Eigen::Vector3d template_along = R * (template_end[b] - template_origin[b]);
+    if (!(along.norm() > 1e-9 * scale))
+      return Status::Error(std::string("bone \"") + BoneNames()[b] + "\" has zero length");
+    const Eigen::Matrix3d turn =
+        Eigen::Quaterniond::FromTwoVectors(template_along, along).toRotationMatrix();
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = turn * R * fit.kinematics.world_from_bone[b].linear();
+    T.translation() = origin[b];
+    out->rest_world_from_bone[b] = T;
+  }
+  for (int f = 0; f < kNumFingers; ++f) out->rest_fingertips[f] = P(f, 3);
+  return Status::Ok();
+}
+
+// Rest frames of the 20 bones and the five (provisional) fingertips in the file's frame,
+// and the handedness. WebXR frames are taken as they are; in their wrist frame a right
+// thumb lies at -X of the little finger.
+Status BuildRestFrames(const MeshRig& rig, const std::vector<Eigen::Isometry3d>& joint_frame,
+                       HandMesh* out) {
+  if (rig.kind == RigKind::kLeap) return BuildLeapFrames(rig, joint_frame, out);
+  for (int b = 0; b < kNumBones; ++b) out->rest_world_from_bone[b] = joint_frame[rig.skin_joint[WebXrJointOfBone(b)]];
+  for (int f = 0; f < kNumFingers; ++f)
+    out->rest_fingertips[f] = joint_frame[rig.skin_joint[f == 0 ? 4 : 4 + 5 * f]].translation();
+  const Eigen::Isometry3d wrist_from_world = out->rest_world_from_bone[0].inverse();
+  const double thumb_x = (wrist_from_world * out->rest_world_from_bone[2].translation()).x();
+  const double little_x = (wrist_from_world * out->rest_world_from_bone[17].translation()).x();
+  out->handedness = thumb_x < little_x ? Handedness::kRight : Handedness::kLeft;
+  return Status::Ok();
+}
+
 Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
   std::string bytes;
   GH_RETURN_IF_ERROR(ReadFile(path, &bytes));
@@ -218,35 +397,18 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
   if (model.skins.empty()) return fail("no skin (a rigged hand mesh is needed)");
   const tinygltf::Skin& skin = model.skins[0];
 
-  // Skin joints by WebXR name.
-  std::array<int, kNumWebXrJoints> node_of_joint;
-  node_of_joint.fill(-1);
-  std::vector<int> webxr_of_skin_joint(skin.joints.size(), -1);
-  for (size_t s = 0; s < skin.joints.size(); ++s) {
-    const int node = skin.joints[s];
-    if (node < 0 || node >= static_cast<int>(model.nodes.size()))
-      return fail("skin joint " + std::to_string(s) + " names a missing node");
-    const std::string& name = model.nodes[node].name;
-    for (int i = 0; i < kNumWebXrJoints; ++i) {
-      if (WebXrJointNames()[i] == name) {
-        node_of_joint[i] = node;
-        webxr_of_skin_joint[s] = i;
-      }
-    }
-  }
-  for (int i = 0; i < kNumWebXrJoints; ++i)
-    if (node_of_joint[i] < 0) return fail("skin has no joint named \"" + WebXrJointNames()[i] + "\"");
-
-  // Global node transforms through the node hierarchy.
+  // Global node transforms through the node hierarchy (affine: an armature may be scaled).
   const int num_nodes = static_cast<int>(model.nodes.size());
+  for (size_t s = 0; s < skin.joints.size(); ++s)
+    if (skin.joints[s] < 0 || skin.joints[s] >= num_nodes)
+      return fail("skin joint " + std::to_string(s) + " names a missing node");
   std::vector<int> parent(num_nodes, -1);
   for (int n = 0; n < num_nodes; ++n)
     for (int c : model.nodes[n].children) {
       if (c < 0 || c >= num_nodes || parent[c] >= 0) return fail("bad node hierarchy");
       parent[c] = n;
     }
-  bool has_scale = false;
-  std::vector<Eigen::Isometry3d> global(num_nodes);
+  std::vector<Eigen::Matrix4d> global(num_nodes);
   std::vector<char> done(num_nodes, 0);
   std::vector<int> chain;  // a node and its unresolved ancestors, the node first
   for (int n = 0; n < num_nodes; ++n) {
@@ -259,14 +421,34 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
     }
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       const int a = *it;
-      const Eigen::Isometry3d local = NodeLocal(model.nodes[a], &has_scale);
-      global[a] = parent[a] >= 0 ? global[parent[a]] * local : local;
-      if (!global[a].matrix().allFinite())
+      const Eigen::Matrix4d local = NodeLocal(model.nodes[a]);
+      global[a] = parent[a] >= 0 ? Eigen::Matrix4d(global[parent[a]] * local) : local;
+      if (!global[a].allFinite())
         return fail("node " + std::to_string(a) + " has a non-finite transform");
       done[a] = 1;
     }
   }
-  if (has_scale) return fail("scaled nodes are not supported (hand mesh joints must be rigid)");
+
+  // The rig: which skin joint drives which gausshand bone, and the rest frames.
+  std::vector<Eigen::Isometry3d> joint_frame(skin.joints.size());
+  double joint_scale = -1.0;
+  for (size_t s = 0; s < skin.joints.size(); ++s) {
+    const double sc = RigidFrame(global[skin.joints[s]], &joint_frame[s]);
+    if (!(sc > 0.0) || (joint_scale > 0.0 && std::abs(sc / joint_scale - 1.0) > 1e-3))
+      return fail("joint \"" + model.nodes[skin.joints[s]].name +
+                  "\" is sheared or scaled differently from the other joints (hand mesh "
+                  "joints must be rigid; one uniform armature scale is allowed)");
+    joint_scale = sc;
+  }
+  std::vector<std::string> joint_names(skin.joints.size());
+  for (size_t s = 0; s < skin.joints.size(); ++s) joint_names[s] = model.nodes[skin.joints[s]].name;
+  MeshRig rig;
+  GH_RETURN_IF_ERROR(MatchRig(joint_names, &rig).WithContext(path));
+  HandMesh out;
+  GH_RETURN_IF_ERROR(BuildRestFrames(rig, joint_frame, &out).WithContext(path));
+  const Eigen::Isometry3d wrist_from_world = out.rest_world_from_bone[0].inverse();
+  for (int b = 0; b < kNumBones; ++b) out.rest_world_from_bone[b] = wrist_from_world * out.rest_world_from_bone[b];
+  for (auto& t : out.rest_fingertips) t = wrist_from_world * t;
 
   // The skinned mesh node.
   int mesh_node = -1;
@@ -293,23 +475,7 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
   // Skinning matrix of each skin joint at the file's pose: global(joint) * inverse_bind.
   std::vector<Eigen::Matrix4d> skinning(skin.joints.size());
   for (size_t s = 0; s < skin.joints.size(); ++s)
-    skinning[s] = global[skin.joints[s]].matrix() * inverse_bind[s];
-
-  const Eigen::Isometry3d wrist_from_world = global[node_of_joint[0]].inverse();
-  HandMesh out;
-  for (int b = 0; b < kNumBones; ++b) {
-    Eigen::Isometry3d T = wrist_from_world * global[node_of_joint[WebXrJointOfBone(b)]];
-    out.rest_world_from_bone[b] = T;
-  }
-  for (int f = 0; f < kNumFingers; ++f) {
-    const int tip = f == 0 ? 4 : 4 + 5 * f;
-    out.rest_fingertips[f] = wrist_from_world * global[node_of_joint[tip]].translation();
-  }
-  // Handedness from the geometry: in the wrist frame (OpenXR axes, +Y out of the back of
-  // the hand, +Z towards the wrist) a right thumb lies at -X of the little finger.
-  const double thumb_x = out.rest_world_from_bone[2].translation().x();
-  const double little_x = out.rest_world_from_bone[17].translation().x();
-  out.handedness = thumb_x < little_x ? Handedness::kRight : Handedness::kLeft;
+    skinning[s] = global[skin.joints[s]] * inverse_bind[s];
 
   for (size_t pi = 0; pi < gmesh.primitives.size(); ++pi) {
     const tinygltf::Primitive& prim = gmesh.primitives[pi];
@@ -354,9 +520,10 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
         const int s = static_cast<int>(sj);
         M += w * skinning[s];
         wsum += w;
-        if (webxr_of_skin_joint[s] < 0)
-          return fail(pname + ": vertex " + std::to_string(v) + " is weighted to a non-WebXR joint");
-        per_bone[BoneOfWebXrJoint(webxr_of_skin_joint[s])] += w;
+        if (rig.bone_of_skin_joint[s] < 0)
+          return fail(pname + ": vertex " + std::to_string(v) + " is weighted to joint \"" +
+                      joint_names[s] + "\", which is not a hand joint");
+        per_bone[rig.bone_of_skin_joint[s]] += w;
       }
       if (wsum <= 1e-6) return fail(pname + ": vertex " + std::to_string(v) + " has no skin weight");
       M /= wsum;
@@ -532,6 +699,32 @@ ModelMeshFit CompareModelToMesh(const HandModel& model, const HandMesh& mesh, co
   fit.mean_distance_outside_m = outside_sum / n;
   fit.mean_surface_distance_m = surface_sum / n;
   return fit;
+}
+
+SkeletonDefinition MeshSkeletonDefinition(const HandMesh& mesh) {
+  SkeletonDefinition d;
+  d.handedness = mesh.handedness;
+  for (int b = 0; b < kNumBones; ++b) {
+    const Eigen::Isometry3d parent_from_bone =
+        b == 0 ? Eigen::Isometry3d::Identity()
+               : Eigen::Isometry3d(mesh.rest_world_from_bone[BoneParent(b)].inverse() *
+                                   mesh.rest_world_from_bone[b]);
+    d.bones[b].parent_from_bone_translation = parent_from_bone.translation();
+    d.bones[b].parent_from_bone_rotation = Eigen::Quaterniond(parent_from_bone.linear()).normalized();
+  }
+  for (int f = 0; f < kNumFingers; ++f)
+    d.tip_offsets[f] = mesh.rest_world_from_bone[DistalBone(f)].inverse() * mesh.rest_fingertips[f];
+  return d;
+}
+
+HandMesh ScaleHandMesh(const HandMesh& mesh, double factor) {
+  GH_CHECK(factor > 0.0 && std::isfinite(factor), "scale factor must be positive");
+  HandMesh out = mesh;
+  const float ff = static_cast<float>(factor);
+  for (auto& p : out.positions) p *= ff;
+  for (auto& T : out.rest_world_from_bone) T.translation() *= factor;
+  for (auto& t : out.rest_fingertips) t *= factor;
+  return out;
 }
 
 HandMesh MirrorHandMesh(const HandMesh& mesh) {

@@ -244,6 +244,12 @@ SkeletonDefinition ScaleDefinition(const SkeletonDefinition& in, double scale) {
   return out;
 }
 
+double HandLength(const SkeletonDefinition& definition) {
+  double length = definition.tip_offsets[2].norm();
+  for (int b = DistalBone(2); b > 0; b = BoneParent(b)) length += definition.bones[b].parent_from_bone_translation.norm();
+  return length;
+}
+
 Skeleton::Skeleton(const SkeletonDefinition& definition) : definition_(definition) {
   std::string error;
   GH_CHECK(definition.IsValid(&error), error);

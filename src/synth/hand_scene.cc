@@ -221,7 +221,7 @@ Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, 
   HandScene s;
   s.options_ = options;
   const SkeletonDefinition right =
-      RetargetDefinition(DefaultRightHandDefinition(), options.hand_scale, options.finger_scales);
+      RetargetDefinition(MeshSkeletonDefinition(mesh), options.hand_scale, options.finger_scales);
   const bool mirror = options.handedness == Handedness::kLeft;
   s.skeleton_ = Skeleton(mirror ? MirrorDefinition(right) : right);
   const Eigen::Vector3f S = mirror ? Eigen::Vector3f(-1, 1, 1) : Eigen::Vector3f(1, 1, 1);

@@ -82,6 +82,12 @@ Status SynthesizeSequence(const SynthOptions& options,
   if (!options.IsValid(&error)) return Status::Error("synth options: " + error);
   HandMesh mesh;
   GH_RETURN_IF_ERROR(LoadHandMesh(options.mesh_path, &mesh));
+  if (mesh.handedness == Handedness::kLeft) mesh = MirrorHandMesh(mesh);
+  if (!options.mesh_native_size) {
+    const double factor =
+        HandLength(DefaultRightHandDefinition()) / HandLength(MeshSkeletonDefinition(mesh));
+    if (std::abs(factor - 1.0) > 1e-6) mesh = ScaleHandMesh(mesh, factor);  // not the WebXR hand
+  }
   HandSceneOptions scene_options = options.scene;
   MotionOptions motion_options;
   motion_options.motion = options.motion;

@@ -262,6 +262,98 @@ TEST(HandMesh, FingertipsAreTheEndsOfTheFingers) {
     EXPECT_LT((def.positions[FingertipJoints()[f]] - ends[f]).norm(), 0.002) << "default finger " << f;
 }
 
+TEST(HandMesh, WebXrSkeletonIsTheDefault) {
+  const std::string path = MeshPath(Handedness::kRight);
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  HandMesh mesh;
+  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  const SkeletonDefinition d = MeshSkeletonDefinition(mesh);
+  const SkeletonDefinition def = DefaultRightHandDefinition();
+  EXPECT_EQ(d.handedness, def.handedness);
+  for (int b = 0; b < kNumBones; ++b) {
+    EXPECT_LT((d.bones[b].parent_from_bone_translation - def.bones[b].parent_from_bone_translation).norm(), 1e-6)
+        << BoneNames()[b];
+    EXPECT_LT(d.bones[b].parent_from_bone_rotation.angularDistance(def.bones[b].parent_from_bone_rotation), 1e-6)
+        << BoneNames()[b];
+  }
+  for (int f = 0; f < kNumFingers; ++f) EXPECT_LT((d.tip_offsets[f] - def.tip_offsets[f]).norm(), 1e-6) << f;
+  EXPECT_NEAR(HandLength(d), HandLength(def), 1e-6);
+  EXPECT_NEAR(HandLength(def), 0.19, 0.01);
+  // Scaling about the wrist scales the hand length.
+  EXPECT_NEAR(HandLength(MeshSkeletonDefinition(ScaleHandMesh(mesh, 0.8))), 0.8 * HandLength(def), 1e-6);
+}
+
+std::string LeapPath(Handedness h) {
+  return testing_support::SharedDataDir() + "/hands/leap-handsolo/" + HandednessName(h) + ".glb";
+}
+
+// The Leap Motion rig (another shape, its own joint frames, no metacarpal joints, an
+// armature scaled by 0.01) gets OpenXR frames: +Z from each bone's end back to its origin,
+// fingers that flex towards the palm (-Y of the wrist frame) and the fingertips at the
+// ends of the fingers.
+TEST(HandMesh, LoadsALeapMotionRig) {
+  for (Handedness h : {Handedness::kRight, Handedness::kLeft}) {
+    const std::string path = LeapPath(h);
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "no Leap hand mesh at " << path << " (../shared absent)";
+    HandMesh mesh;
+    const Status s = LoadHandMesh(path, &mesh);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(mesh.handedness, h) << path;
+    EXPECT_GT(mesh.positions.size(), 2600u);
+    EXPECT_EQ(mesh.bones.size(), mesh.positions.size());
+    const SkeletonDefinition d = MeshSkeletonDefinition(mesh);
+    std::string error;
+    ASSERT_TRUE(d.IsValid(&error)) << error;
+    // Units: metres, as the file's armature scale gives (a small hand about 9 cm long).
+    EXPECT_NEAR(HandLength(d), 0.09, 0.01);
+    const Skeleton skeleton(d);
+    PoseKinematics rest;
+    skeleton.Compute(Dofs::Zero(), &rest);
+    for (int b = 0; b < kNumBones; ++b) {
+      const Eigen::Isometry3d& T = mesh.rest_world_from_bone[b];
+      EXPECT_LT((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+      EXPECT_NEAR(T.linear().determinant(), 1.0, 1e-9);
+      if (b == 0) continue;
+      const int f = b <= 3 ? 0 : 1 + (b - 4) / 4;
+      const Eigen::Vector3d end =
+          b == DistalBone(f) ? mesh.rest_fingertips[f] : mesh.rest_world_from_bone[b + 1].translation();
+      // Distal bones lie along the rig's end joint; the finger's end on the skin is a few
+      // degrees off that line.
+      EXPECT_GT(T.linear().col(2).dot((T.translation() - end).normalized()),
+                b == DistalBone(f) ? 0.97 : 0.99)
+          << BoneNames()[b];
+    }
+    Dofs fist = Dofs::Zero();
+    for (int f = 1; f < kNumFingers; ++f) {
+      fist[6 + 4 * f] = 1.2;
+      fist[8 + 4 * f] = 1.2;
+    }
+    PoseKinematics bent;
+    skeleton.Compute(fist, &bent);
+    for (int f = 1; f < kNumFingers; ++f)
+      EXPECT_LT(skeleton.Fingertip(bent, f).y(), skeleton.Fingertip(rest, f).y() - 0.02) << "finger " << f;
+    // Right thumb at -X of the little finger, left at +X.
+    const double thumb_x = mesh.rest_fingertips[0].x(), little_x = mesh.rest_fingertips[4].x();
+    EXPECT_EQ(thumb_x < little_x, h == Handedness::kRight);
+    const std::array<Eigen::Vector3d, kNumFingers> ends = SkinFingerEnds(mesh);
+    for (int f = 0; f < kNumFingers; ++f) EXPECT_LT((ends[f] - mesh.rest_fingertips[f]).norm(), 1e-9);
+  }
+  // A rig joint missing: the error names it.
+  std::string bytes;
+  ASSERT_TRUE(ReadFile(LeapPath(Handedness::kRight), &bytes).ok());
+  const size_t at = bytes.find("\"Finger_23\"");
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, 11, "\"Finger_2X\"");
+  const std::string renamed = TempPath("leap_renamed.glb");
+  ASSERT_TRUE(WriteFileAtomically(renamed, bytes).ok());
+  HandMesh mesh;
+  const Status s = LoadHandMesh(renamed, &mesh);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("Finger_23"), std::string::npos) << s.message();
+  EXPECT_TRUE(mesh.positions.empty());
+  std::filesystem::remove(renamed);
+}
+
 // Coverage is measured, not assumed: a model shrunk around its centres covers less.
 TEST(HandMesh, CoverageDropsForAShrunkModel) {
   const std::string path = MeshPath(Handedness::kRight);

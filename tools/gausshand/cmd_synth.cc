@@ -36,6 +36,7 @@ struct SynthCliOptions {
   std::string gesture_hold = "1,2";
   bool no_labels = false;
   std::string mesh;
+  std::string mesh_size = "default";
   std::string pose_bank;
   std::string preview;
   int preview_every = 30;
@@ -100,6 +101,7 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
   }
   s->write_labels = !o.no_labels;
   s->mesh_path = o.mesh.empty() ? DefaultHandMeshPath(ModelsDir(), Handedness::kRight) : o.mesh;
+  s->mesh_native_size = o.mesh_size == "file";
   s->pose_bank_dir = o.pose_bank.empty()
                          ? (std::filesystem::path(ModelsDir()) / ".." / ".." / "shared" / "data" / "poses" /
                             "intel-animbank")
@@ -216,7 +218,13 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--gesture-hold", o->gesture_hold, "gestures: hold duration range MIN,MAX seconds")
       ->capture_default_str();
   sub->add_flag("--no-labels", o->no_labels, "Do not write labels/");
-  sub->add_option("--mesh", o->mesh, "Right-hand skinned mesh (.glb); default the shipped WebXR hand");
+  sub->add_option("--mesh", o->mesh,
+                  "Skinned hand mesh (.glb, a WebXR or Leap Motion rig; a left hand is mirrored); "
+                  "default the shipped WebXR hand");
+  sub->add_option("--mesh-size", o->mesh_size,
+                  "default: scale the mesh to the default hand's length (0.19 m), so --hand-scale "
+                  "is relative to it; file: the mesh's own size")
+      ->check(CLI::IsMember({"default", "file"}));
   sub->add_option("--pose-bank", o->pose_bank, "Folder with animbank.pose and model_hand.json (motion poses)");
   sub->add_option("--preview", o->preview, "Write preview PNGs (depth, labels, joints, colour) to this folder");
   sub->add_option("--preview-every", o->preview_every, "Preview every k-th frame")->capture_default_str();

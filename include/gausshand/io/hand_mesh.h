@@ -36,12 +36,16 @@ struct HandMesh {
   std::array<Eigen::Vector3d, kNumFingers> rest_fingertips;
 };
 
-// Loads a skinned hand mesh whose skin names the 25 WebXR joints ("wrist",
-// "thumb-metacarpal", ..., "pinky-finger-tip"). Errors name the file and the problem.
-// Vertices are the skinned positions at the file's own pose, moved into the wrist joint's
-// frame; the 25 skin joints map onto the 20 bones (tips fold into their distal bones) and
-// weights are renormalised. Handedness comes from the joint geometry (in the wrist frame a
-// right thumb lies at -X of the little finger), not from the file name.
+// Loads a skinned hand mesh from glTF. Two rigs are understood: the 25 WebXR joints
+// ("wrist", "thumb-metacarpal", ..., "pinky-finger-tip"), whose frames are OpenXR's, and the
+// Leap Motion rig ("Wrist", "Finger_00" .. "Finger_43": per finger the MCP, PIP, DIP and end
+// joints, for the thumb CMC, MCP, IP and end), whose frames, wrist and finger metacarpal
+// joints are rebuilt from the default skeleton (docs/synth.md, "Other hand meshes").
+// Errors name the file and the problem. Vertices are the skinned positions at the file's own
+// pose, moved into the wrist joint's frame, in metres (one uniform armature scale, e.g.
+// centimetres to metres, is applied); skin joints map onto the 20 bones (end joints fold
+// into their distal bones) and weights are renormalised. Handedness comes from the joint
+// geometry, not from the file name.
 Status LoadHandMesh(const std::string& path, HandMesh* mesh);
 
 // The end of each finger on the skin (wrist frame, metres): of the vertices skinned mostly
@@ -49,6 +53,14 @@ Status LoadHandMesh(const std::string& path, HandMesh* mesh);
 // joint towards mesh.rest_fingertips[f]. A finger without such vertices keeps its
 // rest_fingertips entry. LoadHandMesh sets rest_fingertips to these points.
 std::array<Eigen::Vector3d, kNumFingers> SkinFingerEnds(const HandMesh& mesh);
+
+// The skeleton whose rest pose is the mesh's: bone frames from rest_world_from_bone, tips
+// at rest_fingertips, default DOF limits. For the WebXR hand it equals
+// DefaultRightHandDefinition() (to float precision).
+SkeletonDefinition MeshSkeletonDefinition(const HandMesh& mesh);
+
+// The mesh scaled by `factor` about its wrist: positions, joint translations, fingertips.
+HandMesh ScaleHandMesh(const HandMesh& mesh, double factor);
 
 // Mirror image of a mesh (right <-> left), as MirrorDefinition mirrors a skeleton: vertices,
 // normals, rest joint translations and fingertips x -> -x, rest rotations R -> S R S with

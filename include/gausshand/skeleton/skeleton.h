@@ -87,6 +87,9 @@ SkeletonDefinition DefaultRightHandDefinition();
 SkeletonDefinition MirrorDefinition(const SkeletonDefinition& definition);
 // Scales all translations and tip offsets by `scale`.
 SkeletonDefinition ScaleDefinition(const SkeletonDefinition& definition, double scale);
+// Length of the hand (metres): from the wrist to the middle fingertip along the middle
+// finger's bones (about 0.19 m for the default hand).
+double HandLength(const SkeletonDefinition& definition);
 
 // Forward kinematics of one pose: world_from_bone for every bone and, for each rotational
 // DOF, its world axis and pivot, from which point Jacobians follow in O(chain length).

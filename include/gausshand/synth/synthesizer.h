@@ -21,7 +21,12 @@ namespace gausshand {
 
 struct SynthOptions {
   std::string out_folder;             // sequence folder to write
-  std::string mesh_path;              // right-hand mesh (DefaultHandMeshPath(models, kRight))
+  std::string mesh_path;              // right-hand mesh (DefaultHandMeshPath(models, kRight));
+                                      // a left-hand mesh is mirrored to a right one
+  // false: the mesh is scaled to the default hand's length (HandLength of
+  // DefaultRightHandDefinition(), 0.19 m), so scene.hand_scale is relative to the default
+  // hand whatever the file's units; true: the file's own size.
+  bool mesh_native_size = false;
   std::string motion = "random";      // MotionNames()
   int frames = 100;
   uint64_t seed = 0;
