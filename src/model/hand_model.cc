@@ -485,6 +485,19 @@ HandModel ScaleModel(const HandModel& model, double scale) {
   return out;
 }
 
+HandModel ScaleFingerModel(const HandModel& model, int finger, double factor) {
+  GH_CHECK(finger >= 0 && finger < kNumFingers, "finger out of range");
+  GH_CHECK(std::isfinite(factor) && factor > 0.0, "factor must be positive and finite");
+  HandModel out = model;
+  const int distal = DistalBone(finger);
+  const int first = finger == 0 ? 2 : distal - 2;  // the proximal phalanx
+  for (int b = first + 1; b <= distal; ++b) out.skeleton.bones[b].parent_from_bone_translation *= factor;
+  out.skeleton.tip_offsets[finger] *= factor;
+  for (ModelGaussian& g : out.gaussians)
+    if (g.bone >= first && g.bone <= distal) g.offset.z() *= factor;
+  return out;
+}
+
 void PoseGaussians(const HandModel& model, const PoseKinematics& kinematics,
                    std::vector<WorldGaussian>* out) {
   GH_CHECK(out != nullptr, "output is null");

@@ -213,9 +213,10 @@ void DetectionGuide::UpdateSchedule(const TrackResult& result, bool ran) {
 }
 
 void DetectionGuide::FollowTrackerScale(const Tracker& tracker) {
-  if (tracker.hand_scale() == skeleton_scale_) return;
+  if (tracker.hand_scale() == skeleton_scale_ && tracker.finger_lengths() == skeleton_fingers_) return;
   skeleton_ = Skeleton(tracker.model().skeleton);
   skeleton_scale_ = tracker.hand_scale();
+  skeleton_fingers_ = tracker.finger_lengths();
 }
 
 TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& input, DetectionGuideSummary* summary) {

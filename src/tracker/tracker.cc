@@ -123,6 +123,9 @@ bool OnlineScaleOptions::IsValid(std::string* error) const {
   if (!(rebuild_change >= 0 && std::isfinite(rebuild_change))) return fail("rebuild_change must be >= 0");
   if (min_averaged < 0 || seek_streak < 1) return fail("need min_averaged >= 0 and seek_streak >= 1");
   if (!(coverage_weight >= 0 && std::isfinite(coverage_weight))) return fail("coverage_weight must be >= 0");
+  if (!(min_finger > 0 && max_finger >= min_finger && std::isfinite(max_finger) && min_finger <= 1 &&
+        max_finger >= 1))
+    return fail("need 0 < min_finger <= 1 <= max_finger");
   return true;
 }
 
@@ -262,6 +265,7 @@ struct Tracker::Impl {
   // the energies of the two neighbouring candidate scales (built at model_scale).
   OnlineScaleState scale;
   double model_scale = 1.0;
+  std::array<double, kNumFingers> model_fingers{1.0, 1.0, 1.0, 1.0, 1.0};  // finger factors built in
   Camera frame_camera;     // the camera of the last frame given to energy->SetFrame
   bool has_frame = false;  // energy has a frame (LastModelProjection evaluates it)
   std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi;
@@ -275,8 +279,11 @@ struct Tracker::Impl {
     has_previous = false;
     lost_frames = 0;
   }
-  void SetModelScale(double scale);
+  void SetModelScale(double scale) { SetModelShape(scale, model_fingers); }
+  void SetModelShape(double scale, const std::array<double, kNumFingers>& fingers);
+  EnergyOptions ScaleEnergyOptions() const;
   bool MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations);
+  bool MeasureFinger(const Frame& frame, const Dofs& pose, int finger, int* evaluations);
 
   TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
   void RetryFingers(const TrackingGuidance& guidance, const Dofs* predicted,
@@ -371,14 +378,18 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Dofs* p
   energy->SetPrediction(predicted);
 }
 
-void Tracker::Impl::SetModelScale(double scale) {
+void Tracker::Impl::SetModelShape(double scale, const std::array<double, kNumFingers>& fingers) {
   const double ratio = scale / model_scale;
-  if (has_pose) {
-    // The next frame starts from the same hand, the palm where it was.
+  if (has_pose && ratio != 1.0) {
+    // The next frame starts from the same hand, the palm where it was. (Finger lengths
+    // change no DOF: the joint angles stay.)
     if (has_previous) previous = RescaleAboutPalm(skeleton, previous, ratio);
     last = RescaleAboutPalm(skeleton, last, ratio);
   }
   model = scale == 1.0 ? base_model : ScaleModel(base_model, scale);
+  for (int f = 0; f < kNumFingers; ++f)
+    if (fingers[f] != 1.0) model = ScaleFingerModel(model, f, fingers[f]);
+  model_fingers = fingers;
   skeleton = Skeleton(model.skeleton);
   energy = std::make_unique<Energy>(model, options.energy);
   // The new energy gets the last frame's data, which LastModelProjection evaluates.
@@ -391,11 +402,16 @@ void Tracker::Impl::SetModelScale(double scale) {
 
 // One measurement of the hand's scale on this frame (OnlineScaleOptions); false when the
 // energies give none.
+EnergyOptions Tracker::Impl::ScaleEnergyOptions() const {
+  EnergyOptions eo = options.energy;
+  eo.coverage_weight = options.online_scale.coverage_weight * eo.similarity_weight;
+  return eo;
+}
+
 bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations) {
   const OnlineScaleOptions& o = options.online_scale;
   if (!scale_energy_lo) {
-    EnergyOptions eo = options.energy;
-    eo.coverage_weight = o.coverage_weight * eo.similarity_weight;
+    const EnergyOptions eo = ScaleEnergyOptions();
     scale_energy_lo = std::make_unique<Energy>(ScaleModel(model, 1.0 - o.step), eo);
     scale_energy_mid = std::make_unique<Energy>(model, eo);
     scale_energy_hi = std::make_unique<Energy>(ScaleModel(model, 1.0 + o.step), eo);
@@ -450,6 +466,39 @@ bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* eval
   return true;
 }
 
+// One measurement of finger f's length on this frame (OnlineScaleOptions::finger_lengths);
+// false when the energies give none (no curvature: the finger's length is not seen).
+bool Tracker::Impl::MeasureFinger(const Frame& frame, const Dofs& pose, int f, int* evaluations) {
+  const OnlineScaleOptions& o = options.online_scale;
+  const EnergyOptions eo = ScaleEnergyOptions();
+  if (!scale_energy_mid) scale_energy_mid = std::make_unique<Energy>(model, eo);
+  Energy shorter(ScaleFingerModel(model, f, 1.0 - o.step), eo);
+  Energy longer(ScaleFingerModel(model, f, 1.0 + o.step), eo);
+  Energy* energies[3] = {&shorter, scale_energy_mid.get(), &longer};
+  OptimizerOptions refine = options.optimizer;
+  refine.max_evaluations = o.refine_evaluations;
+  double e[3];
+  for (int k = 0; k < 3; ++k) {
+    energies[k]->SetFrame(frame.depth_camera, image, segmentation, nullptr);
+    const OptimizationSummary s = MaximizeEnergy(refine, pose, energies[k]);
+    *evaluations += s.evaluations;
+    if (!std::isfinite(s.energy)) return false;
+    e[k] = s.energy;
+  }
+  const double curvature = e[0] - 2.0 * e[1] + e[2];
+  if (!(curvature < 0.0)) return false;
+  const double x = std::clamp((e[0] - e[2]) / (2.0 * curvature), -1.0, 1.0);
+  OnlineScaleState& st = scale;
+  const double measured = model_fingers[f] * (1.0 + o.step * x);
+  const double weight = -curvature;
+  st.finger_information[f] = o.memory * st.finger_information[f] + weight;
+  const double rate = std::min(o.max_rate, weight / st.finger_information[f]);
+  const double log_length =
+      std::log(st.finger_lengths[f]) + rate * (std::log(measured) - std::log(st.finger_lengths[f]));
+  st.finger_lengths[f] = std::clamp(std::exp(log_length), o.min_finger, o.max_finger);
+  return true;
+}
+
 Tracker::Tracker() = default;
 Tracker::~Tracker() = default;
 
@@ -473,9 +522,11 @@ TrackResult Tracker::Track(const Frame& frame, const TrackingGuidance& guidance)
 void Tracker::Reset() { impl_->ResetState(); }
 void Tracker::ResetShape() {
   impl_->scale = OnlineScaleState();
-  if (impl_->model_scale != 1.0) impl_->SetModelScale(1.0);
+  const std::array<double, kNumFingers> ones{1.0, 1.0, 1.0, 1.0, 1.0};
+  if (impl_->model_scale != 1.0 || impl_->model_fingers != ones) impl_->SetModelShape(1.0, ones);
 }
 double Tracker::hand_scale() const { return impl_->model_scale; }
+std::array<double, kNumFingers> Tracker::finger_lengths() const { return impl_->model_fingers; }
 Status Tracker::Initialize(const Dofs& dofs) {
   if (!AllFinite(dofs)) return Status::Error("Tracker::Initialize: pose has non-finite DOFs");
   impl_->ResetState();
@@ -505,6 +556,17 @@ Status Tracker::set_history(const TrackerHistory& h) {
   if (sc.measurements < 0 || sc.averaged < 0 || sc.frames_since_measurement < 0 ||
       !(sc.information >= 0 && std::isfinite(sc.information)))
     return Status::Error("Tracker::set_history: negative scale measurements or information");
+  bool fingers_differ = false;
+  for (int f = 0; f < kNumFingers; ++f) {
+    if (!(sc.finger_lengths[f] >= o.min_finger && sc.finger_lengths[f] <= o.max_finger))
+      return Status::Error("Tracker::set_history: a finger length outside [min_finger, max_finger]");
+    if (!(sc.finger_information[f] >= 0 && std::isfinite(sc.finger_information[f])))
+      return Status::Error("Tracker::set_history: negative or non-finite finger information");
+    fingers_differ = fingers_differ ||
+                     std::abs(sc.finger_lengths[f] / impl_->model_fingers[f] - 1.0) > o.rebuild_change;
+  }
+  if (sc.next_finger < 0 || sc.next_finger >= kNumFingers)
+    return Status::Error("Tracker::set_history: next_finger outside 0..4");
   impl_->has_pose = h.has_pose;
   impl_->has_previous = h.has_pose && h.has_previous;
   impl_->last = h.last;
@@ -513,10 +575,11 @@ Status Tracker::set_history(const TrackerHistory& h) {
   impl_->has_result = h.has_pose;  // the last result is the restored pose, or none
   if (h.has_pose) impl_->result_dofs = h.last;
   impl_->scale = h.scale;
-  if (h.scale.hand_scale != impl_->model_scale) {
+  if (h.scale.hand_scale != impl_->model_scale || fingers_differ) {
     // The history's poses belong to its scale: rebuild without moving them.
     impl_->has_pose = false;
-    impl_->SetModelScale(h.scale.hand_scale);
+    impl_->SetModelShape(h.scale.hand_scale,
+                         fingers_differ ? h.scale.finger_lengths : impl_->model_fingers);
     impl_->has_pose = h.has_pose;
   }
   return Status::Ok();
@@ -741,8 +804,17 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
   if (so.enabled && r.tracked && r.confidence >= so.min_confidence &&
       ++scale.frames_since_measurement >= so.interval) {
     scale.frames_since_measurement = 0;
-    r.scale_measured = MeasureScale(frame, r.dofs, &r.evaluations);
-    if (std::abs(scale.hand_scale / model_scale - 1.0) > so.rebuild_change) SetModelScale(scale.hand_scale);
+    if (so.finger_lengths && scale.finger_next && scale.averaged >= so.min_averaged) {
+      r.scale_measured = MeasureFinger(frame, r.dofs, scale.next_finger, &r.evaluations);
+      scale.next_finger = (scale.next_finger + 1) % kNumFingers;
+    } else {
+      r.scale_measured = MeasureScale(frame, r.dofs, &r.evaluations);
+    }
+    scale.finger_next = !scale.finger_next;
+    bool rebuild = std::abs(scale.hand_scale / model_scale - 1.0) > so.rebuild_change;
+    for (int f = 0; f < kNumFingers; ++f)
+      rebuild = rebuild || std::abs(scale.finger_lengths[f] / model_fingers[f] - 1.0) > so.rebuild_change;
+    if (rebuild) SetModelShape(scale.hand_scale, scale.finger_lengths);
   }
   if (r.tracked) {
     lost_frames = 0;

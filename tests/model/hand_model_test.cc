@@ -164,6 +164,36 @@ TEST(HandModel, ScaleScalesEverything) {
   EXPECT_DOUBLE_EQ(s.joint_radii[0], 0.9 * m.joint_radii[0]);
 }
 
+// A finger's factor lengthens that finger's phalanges and nothing else: its tip moves out
+// along the finger by (factor - 1) times the MCP-to-tip length at rest, the other tips and
+// all sizes stay.
+TEST(HandModel, ScaleFingerLengthensOneFinger) {
+  const HandModel m = MakeModel(GaussianKind::kIsotropic, 7);
+  for (int f = 0; f < kNumFingers; ++f) {
+    const HandModel s = ScaleFingerModel(m, f, 1.1);
+    const HandJoints a = ComputeJoints(Skeleton(m.skeleton), Dofs::Zero());
+    const HandJoints b = ComputeJoints(Skeleton(s.skeleton), Dofs::Zero());
+    const int tip = FingertipJoints()[f];
+    const int base = f == 0 ? tip - 2 : tip - 3;  // the MCP joint
+    EXPECT_LT((b.positions[base] - a.positions[base]).norm(), 1e-12) << f;
+    // Straight fingers at rest: the chain from the MCP lengthens by 10 %.
+    double la = 0, lb = 0;
+    for (int j = base; j < tip; ++j) {
+      la += (a.positions[j + 1] - a.positions[j]).norm();
+      lb += (b.positions[j + 1] - b.positions[j]).norm();
+    }
+    EXPECT_NEAR(lb, 1.1 * la, 1e-9) << f;
+    for (int g = 0; g < kNumFingers; ++g) {
+      if (g == f) continue;
+      EXPECT_LT((b.positions[FingertipJoints()[g]] - a.positions[FingertipJoints()[g]]).norm(), 1e-12);
+    }
+    for (size_t i = 0; i < m.gaussians.size(); ++i) EXPECT_EQ(s.gaussians[i].sigma, m.gaussians[i].sigma);
+    EXPECT_EQ(s.joint_radii, m.joint_radii);
+  }
+  const HandModel same = ScaleFingerModel(m, 2, 1.0);
+  EXPECT_EQ(SerializeHandModel(same), SerializeHandModel(m));
+}
+
 // Malformed input: each case edits a valid document and checks the error names the source
 // and the field.
 struct BadCase {

@@ -25,10 +25,13 @@ struct Sequence {
 
 // `scale`: the rendered hand is the model scaled by it about the wrist (s.model stays the
 // unscaled model; the truth poses are those of the scaled hand).
-Sequence MakeSequence(bool iso, int n, double scale = 1.0) {
+Sequence MakeSequence(bool iso, int n, double scale = 1.0,
+                      const std::array<double, kNumFingers>& fingers = {1.0, 1.0, 1.0, 1.0, 1.0}) {
   Sequence s;
   s.model = iso ? testing::MakeTestSogModel() : testing::MakeTestSagModel();
-  const HandModel rendered = scale == 1.0 ? s.model : ScaleModel(s.model, scale);
+  HandModel rendered = scale == 1.0 ? s.model : ScaleModel(s.model, scale);
+  for (int f = 0; f < kNumFingers; ++f)
+    if (fingers[f] != 1.0) rendered = ScaleFingerModel(rendered, f, fingers[f]);
   const Dofs base = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
   for (int f = 0; f < n; ++f) {
     const double t = f / 30.0;
@@ -444,6 +447,43 @@ TEST(Tracker, EstimatesTheHandScaleWhileTracking) {
         << "scale " << scales[k] << ": " << estimates[k] << " vs " << estimates[0] << " for 1";
 }
 
+// Per-finger lengths (OnlineScaleOptions::finger_lengths): a hand whose index finger is
+// 15 % longer and whose little finger is 15 % shorter than the model's, tracked from its
+// first pose, is measured so relative to its other fingers, and tracked more accurately than
+// with the scale alone. (As for the scale, this renderer's 1.3-sigma surface is not the
+// model's: all fingers measure a few per cent short, the unaltered ones within 10 % of 1.)
+TEST(Tracker, EstimatesFingerLengthsWhileTracking) {
+  const std::array<double, kNumFingers> truth_fingers = {1.0, 1.15, 1.0, 1.0, 0.85};
+  const Sequence s = MakeSequence(true, 200, 1.0, truth_fingers);
+  HandModel truth_model = s.model;
+  for (int f = 0; f < kNumFingers; ++f) truth_model = ScaleFingerModel(truth_model, f, truth_fingers[f]);
+  double error[2] = {0, 0};
+  std::array<double, kNumFingers> estimate{};
+  for (int with_fingers = 0; with_fingers < 2; ++with_fingers) {
+    TrackerOptions o;
+    o.online_scale.finger_lengths = with_fingers == 1;
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
+    ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+    for (size_t f = 0; f < s.frames.size(); ++f) {
+      const TrackResult r = tracker->Track(s.frames[f]);
+      ASSERT_TRUE(r.status.ok()) << r.status.message();
+      if (f >= 100) error[with_fingers] += TipErrorMm(r, truth_model, s.truth[f]) / 100.0;
+    }
+    estimate = tracker->finger_lengths();
+    if (!with_fingers) {
+      for (double l : estimate) EXPECT_EQ(l, 1.0);
+    }
+  }
+  std::printf("finger lengths %.3f %.3f %.3f %.3f %.3f; tip error %.2f mm (scale only %.2f mm)\n",
+              estimate[0], estimate[1], estimate[2], estimate[3], estimate[4], error[1], error[0]);
+  const double others = (estimate[0] + estimate[2] + estimate[3]) / 3.0;
+  for (int f : {0, 2, 3}) EXPECT_NEAR(estimate[f], 1.0, 0.1) << "finger " << f;
+  EXPECT_GT(estimate[1] / others, 1.08);
+  EXPECT_LT(estimate[4] / others, 0.97);
+  EXPECT_LT(error[1], error[0]);
+}
+
 TEST(Tracker, ScaleIsKeptByResetAndHistoryAndForgottenByResetShape) {
   const Sequence s = MakeSequence(true, 30, 0.85);
   std::unique_ptr<Tracker> tracker;
@@ -476,6 +516,24 @@ TEST(Tracker, ScaleIsKeptByResetAndHistoryAndForgottenByResetShape) {
   bad = saved;
   bad.scale.information = -1.0;
   EXPECT_FALSE(tracker->set_history(bad).ok());
+  bad = saved;
+  bad.scale.finger_lengths[2] = 3.0;
+  EXPECT_FALSE(tracker->set_history(bad).ok());
+  bad = saved;
+  bad.scale.finger_information[1] = std::nan("");
+  EXPECT_FALSE(tracker->set_history(bad).ok());
+  bad = saved;
+  bad.scale.next_finger = 5;
+  EXPECT_FALSE(tracker->set_history(bad).ok());
+  // Finger lengths are restored with the history and forgotten by ResetShape.
+  TrackerHistory fingers = saved;
+  fingers.scale.finger_lengths = {1.0, 1.1, 1.0, 1.0, 0.9};
+  ASSERT_TRUE(tracker->set_history(fingers).ok());
+  EXPECT_EQ(tracker->finger_lengths(), fingers.scale.finger_lengths);
+  EXPECT_NEAR(tracker->model().skeleton.tip_offsets[1].norm(),
+              1.1 * tracker->hand_scale() * s.model.skeleton.tip_offsets[1].norm(), 1e-9);
+  tracker->ResetShape();
+  EXPECT_EQ(tracker->finger_lengths(), (std::array<double, kNumFingers>{1.0, 1.0, 1.0, 1.0, 1.0}));
 }
 
 TEST(Tracker, OnlineScaleOptionsAreValidated) {
@@ -497,6 +555,8 @@ TEST(Tracker, OnlineScaleOptionsAreValidated) {
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->coverage_weight = -1.0; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->seek_streak = 0; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->min_averaged = -1; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->min_finger = 1.1; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->max_finger = 0.9; }));
   EXPECT_FALSE(rejected([](OnlineScaleOptions*) {}));
 }
 

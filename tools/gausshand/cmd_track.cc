@@ -294,8 +294,10 @@ int RunTrack(const TrackCliOptions& o) {
     std::printf("tracked %d/%d frames, %.2f ms/frame mean, %.2f ms median (%.0f fps), %.2f ms CPU median -> %s\n",
                 tracked, frames, summary.mean_ms_per_frame, summary.median_ms_per_frame, summary.fps, cpu_median,
                 o.out.c_str());
-    std::printf("hand scale %.3f (relative to the model%s)\n", tracker->hand_scale(),
-                tracker->options().online_scale.enabled ? ", estimated online" : ", pinned");
+    const std::array<double, kNumFingers> fingers = tracker->finger_lengths();
+    std::printf("hand scale %.3f (relative to the model%s); finger lengths %.3f %.3f %.3f %.3f %.3f\n",
+                tracker->hand_scale(), tracker->options().online_scale.enabled ? ", estimated online" : ", pinned",
+                fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
   }
   return 0;
 }

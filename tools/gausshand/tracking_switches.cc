@@ -20,11 +20,17 @@ void TrackingSwitches::Add(CLI::App* sub) {
                   "the model's size (e.g. a model from fit-model)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  sub->add_option("--finger-lengths", finger_lengths,
+                  "on: with the online scale, also estimate each finger's length "
+                  "(OnlineScaleOptions::finger_lengths); off: the scale only")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
 }
 
 void TrackingSwitches::Apply(TrackerOptions* options) const {
   options->finger_resets = finger_resets == "on";
   options->online_scale.enabled = online_scale == "on";
+  options->online_scale.finger_lengths = finger_lengths == "on";
   if (contact_interval >= 0) options->contact_hypothesis_interval = contact_interval;
 }
 

@@ -80,5 +80,11 @@ const char* GaussianKindName(GaussianKind kind);
 HandModel MirrorModel(const HandModel& model);
 // Uniform scale of skeleton and Gaussians.
 HandModel ScaleModel(const HandModel& model, double scale);
+// The model with finger f's phalanges (thumb: proximal and distal; other fingers: proximal,
+// intermediate and distal) `factor` times as long: the joint translations between them,
+// the fingertip offset, and the positions along the bone axis (z) of the Gaussians on
+// them. The finger's thickness (Gaussian sizes, offsets across the bone) and joint radii
+// are kept. factor 1 returns the model unchanged.
+HandModel ScaleFingerModel(const HandModel& model, int finger, double factor);
 
 }  // namespace gausshand

@@ -11,6 +11,7 @@
 // buffers between frames (one per Tracker; not thread-safe).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -137,6 +138,7 @@ class DetectionGuide {
   std::shared_ptr<const RandomForest> forest_;
   Skeleton skeleton_;
   double skeleton_scale_ = 1.0;  // the tracker's hand_scale() that skeleton_ was made at
+  std::array<double, kNumFingers> skeleton_fingers_{1.0, 1.0, 1.0, 1.0, 1.0};  // and finger_lengths()
   DetectionGuideOptions options_;
   HandRegion region_;
   PartMap part_map_;

@@ -83,6 +83,16 @@ struct OnlineScaleOptions {
   double max_scale = 1.4;
   double rebuild_change = 0.005;
   double coverage_weight = 0.75;
+  // Per-finger lengths: once the scale's average holds `min_averaged` measurements, every
+  // other measurement is of one finger's length instead, the fingers in turn (thumb ..
+  // little): the pose refined with that finger's phalanges (1 - step), 1 and (1 + step)
+  // times as long (ScaleFingerModel), the parabola's vertex, clamped to the bracket, weighted
+  // by its curvature (a curled or hidden finger says little about its length) into a
+  // forgetting average in log scale per finger, as for the scale; each factor stays within
+  // [min_finger, max_finger] of the created model's finger.
+  bool finger_lengths = true;
+  double min_finger = 0.8;
+  double max_finger = 1.25;
   bool IsValid(std::string* error) const;
 };
 
@@ -214,6 +224,13 @@ struct OnlineScaleState {
   int averaged = 0;              // measurements in the current average (since the last step)
   int streak = 0;                // consecutive readings beyond the bracket (+: larger, -: smaller)
   int frames_since_measurement = 0;
+  // Per-finger length factors (thumb first) relative to the created model's fingers (after
+  // the scale), the weight of each average, the next finger to measure and whether the next
+  // measurement is a finger's (OnlineScaleOptions::finger_lengths).
+  std::array<double, kNumFingers> finger_lengths{1.0, 1.0, 1.0, 1.0, 1.0};
+  std::array<double, kNumFingers> finger_information{};
+  int next_finger = 0;
+  bool finger_next = false;
 };
 
 // The pose history the next frame starts from (Tracker::history / set_history), so that a
@@ -249,8 +266,10 @@ class Tracker {
   // Reset() + ResetShape() make the tracker behave like a new one.
   void Reset();
   void ResetShape();
-  // The current online scale estimate (1 = the created model's size).
+  // The current online scale estimate (1 = the created model's size) and per-finger length
+  // factors (1 = the created model's finger at that scale).
   double hand_scale() const;
+  std::array<double, kNumFingers> finger_lengths() const;
   // Sets the current pose (e.g. from ground truth or a detection fit); the next frame
   // starts from it. Error when the pose is not finite.
   Status Initialize(const Dofs& dofs);
@@ -259,7 +278,8 @@ class Tracker {
   // Error (and no change) when a pose it holds is not finite or lost_frames < 0.
   Status set_history(const TrackerHistory& history);
 
-  // The model in use: the created model scaled by hand_scale().
+  // The model in use: the created model scaled by hand_scale(), its fingers by
+  // finger_lengths().
   const HandModel& model() const;
   const TrackerOptions& options() const;
   // Data of the last frame, for overlays and debugging.
