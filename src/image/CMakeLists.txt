@@ -2,6 +2,7 @@ gausshand_add_module(image
   SOURCES
     camera.cc
     image.cc
+    plane_removal.cc
     quadtree.cc
     resample.cc
     segmentation.cc

@@ -133,7 +133,8 @@ bool DetectionGuidanceOptions::IsValid(std::string* /*error*/) const { return tr
 
 bool TrackerOptions::IsValid(std::string* error) const {
   if (!segmentation.IsValid(error) || !quadtree.IsValid(error) || !energy.IsValid(error) ||
-      !optimizer.IsValid(error) || !detection.IsValid(error) || !online_scale.IsValid(error))
+      !optimizer.IsValid(error) || !detection.IsValid(error) || !online_scale.IsValid(error) ||
+      !plane_removal.IsValid(error))
     return false;
   auto fail = [&](const char* m) {
     if (error) *error = std::string("tracker options: ") + m;
@@ -165,12 +166,20 @@ Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& optio
   GH_CHECK(working != nullptr && reduced != nullptr && working != &frame, "working frame output");
   *reduced = false;
   const int factor = DownsampleFactor(frame.depth.width, options.max_working_width);
-  if (factor <= 1) return Status::Ok();
+  const bool remove_planes = options.plane_removal.max_planes > 0;
+  if (factor <= 1 && !remove_planes) return Status::Ok();
   working->index = frame.index;
   working->time_s = frame.time_s;
   working->color_views.clear();
-  GH_RETURN_IF_ERROR(DownsampleDepth(frame.depth, frame.depth_camera, factor, options.downsample,
-                                     &working->depth, &working->depth_camera));
+  if (factor > 1) {
+    GH_RETURN_IF_ERROR(DownsampleDepth(frame.depth, frame.depth_camera, factor, options.downsample,
+                                       &working->depth, &working->depth_camera));
+  } else {
+    GH_RETURN_IF_ERROR(frame.Validate());
+    working->depth = frame.depth;
+    working->depth_camera = frame.depth_camera;
+  }
+  if (remove_planes) RemoveLargePlanes(working->depth_camera, options.plane_removal, &working->depth);
   *reduced = true;
   return Status::Ok();
 }

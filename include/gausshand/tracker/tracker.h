@@ -32,6 +32,7 @@
 #include "gausshand/core/status.h"
 #include "gausshand/energy/energy.h"
 #include "gausshand/image/image.h"
+#include "gausshand/image/plane_removal.h"
 #include "gausshand/image/quadtree.h"
 #include "gausshand/image/resample.h"
 #include "gausshand/image/segmentation.h"
@@ -166,12 +167,18 @@ struct TrackerOptions {
   int max_working_width = 320;
   DownsampleOptions downsample;
   OnlineScaleOptions online_scale;
+  // Large planes (a table the forearm rests on, a wall or a body behind the hand) are
+  // removed from the working frame before the hand is looked for (image/plane_removal.h);
+  // max_planes = 0 turns it off.
+  PlaneRemovalOptions plane_removal;
   bool IsValid(std::string* error) const;
 };
 
-// The frame the tracker works on: `frame` itself (*working untouched, *reduced = false)
-// when it is within options.max_working_width, else its depth reduced as described there
-// (colour views are not copied) and *reduced = true. Errors only for invalid frames/options.
+// The frame the tracker (and the detection guide) works on: `frame` itself (*working
+// untouched, *reduced = false) when it is within options.max_working_width and
+// options.plane_removal is off; else a copy (*reduced = true, colour views not copied)
+// whose depth is reduced to the working resolution as described there and has its large
+// planes removed. Errors only for invalid frames/options.
 Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& options, Frame* working,
                                  bool* reduced);
 

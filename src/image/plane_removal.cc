@@ -1,0 +1,155 @@
+#include "gausshand/image/plane_removal.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+#include "gausshand/core/status.h"
+
+namespace gausshand {
+namespace {
+
+// splitmix64: a small deterministic generator (the same trials on every machine).
+struct Random {
+  uint64_t state;
+  uint64_t Next() {
+    uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  size_t Below(size_t n) { return static_cast<size_t>(Next() % n); }
+};
+
+struct Sample {
+  Eigen::Vector3d point;
+  Eigen::Vector3d ray;  // unit viewing direction
+  double area_m2;       // area the sample stands for, facing the camera
+};
+
+// Area of the samples within `inlier_m` of the plane (n, d), each divided by the cosine
+// between the plane's normal and its ray (a surface seen obliquely covers more metres).
+double InlierArea(const std::vector<Sample>& samples, const std::vector<char>& used,
+                  const Eigen::Vector3d& n, double d, double inlier_m) {
+  double area = 0.0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (used[i] || std::abs(n.dot(samples[i].point) + d) > inlier_m) continue;
+    area += samples[i].area_m2 / std::max(0.2, std::abs(n.dot(samples[i].ray)));
+  }
+  return area;
+}
+
+}  // namespace
+
+bool PlaneRemovalOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = std::string("plane removal options: ") + m;
+    return false;
+  };
+  if (sample_stride < 1) return fail("sample_stride must be >= 1");
+  if (iterations < 1) return fail("iterations must be >= 1");
+  if (!(inlier_m > 0 && std::isfinite(inlier_m))) return fail("inlier_m must be positive");
+  if (!(min_area_m2 > 0 && std::isfinite(min_area_m2))) return fail("min_area_m2 must be positive");
+  if (max_planes < 0) return fail("max_planes must be >= 0");
+  if (!(min_depth_m >= 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m)))
+    return fail("need 0 <= min_depth_m < max_depth_m");
+  return true;
+}
+
+std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRemovalOptions& options,
+                                            DepthImage* depth) {
+  GH_CHECK(depth != nullptr, "depth is null");
+  std::string error;
+  GH_CHECK(options.IsValid(&error), error);
+  GH_CHECK(depth->width == camera.width && depth->height == camera.height, "depth size differs from the camera");
+  std::vector<RemovedPlane> planes;
+  if (options.max_planes == 0 || depth->empty()) return planes;
+
+  const int stride = std::max(1, options.sample_stride * depth->width / 320);
+  const double pixel_area = static_cast<double>(stride) * stride / (camera.fx * camera.fy);
+  std::vector<Sample> samples;
+  for (int y = stride / 2; y < depth->height; y += stride)
+    for (int x = stride / 2; x < depth->width; x += stride) {
+      const double z = depth->at(x, y);
+      if (!(z >= options.min_depth_m && z <= options.max_depth_m)) continue;
+      const Eigen::Vector3d p = camera.Unproject(x, y, z);
+      samples.push_back({p, p.normalized(), pixel_area * z * z});
+    }
+  if (samples.size() < 3) return planes;
+
+  std::vector<char> used(samples.size(), 0);
+  Random rng{options.seed};
+  std::vector<size_t> pool;
+  for (int k = 0; k < options.max_planes; ++k) {
+    pool.clear();
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (!used[i]) pool.push_back(i);
+    if (pool.size() < 3) break;
+    double best_area = 0.0;
+    Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+    double best_d = 0.0;
+    for (int it = 0; it < options.iterations; ++it) {
+      const Sample& a = samples[pool[rng.Below(pool.size())]];
+      const Sample& b = samples[pool[rng.Below(pool.size())]];
+      const Sample& c = samples[pool[rng.Below(pool.size())]];
+      Eigen::Vector3d n = (b.point - a.point).cross(c.point - a.point);
+      const double norm = n.norm();
+      // Three samples closer than a few centimetres, or on a line, give no plane.
+      if (!(norm > 1e-4)) continue;
+      n /= norm;
+      const double d = -n.dot(a.point);
+      const double area = InlierArea(samples, used, n, d, options.inlier_m);
+      if (area > best_area) {
+        best_area = area;
+        best_n = n;
+        best_d = d;
+      }
+    }
+    if (!(best_area >= options.min_area_m2)) break;
+    // Least-squares refit to the inliers: the normal is the covariance's smallest
+    // eigenvector.
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (!used[i] && std::abs(best_n.dot(samples[i].point) + best_d) <= options.inlier_m) {
+        mean += samples[i].point;
+        ++count;
+      }
+    if (count >= 3) {
+      mean /= count;
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (size_t i = 0; i < samples.size(); ++i)
+        if (!used[i] && std::abs(best_n.dot(samples[i].point) + best_d) <= options.inlier_m) {
+          const Eigen::Vector3d q = samples[i].point - mean;
+          cov += q * q.transpose();
+        }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      Eigen::Vector3d n = eig.eigenvectors().col(0);
+      if (n.dot(best_n) < 0) n = -n;
+      if (n.allFinite() && n.norm() > 0.5) {
+        best_n = n.normalized();
+        best_d = -best_n.dot(mean);
+      }
+    }
+    RemovedPlane plane;
+    plane.normal = best_n;
+    plane.offset_m = best_d;
+    plane.area_m2 = InlierArea(samples, used, best_n, best_d, options.inlier_m);
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (std::abs(best_n.dot(samples[i].point) + best_d) <= options.inlier_m) used[i] = 1;
+    for (int y = 0; y < depth->height; ++y)
+      for (int x = 0; x < depth->width; ++x) {
+        float& z = depth->at(x, y);
+        if (!(z >= options.min_depth_m && z <= options.max_depth_m)) continue;
+        if (std::abs(best_n.dot(camera.Unproject(x, y, z)) + best_d) <= options.inlier_m) {
+          z = 0.0f;
+          ++plane.removed_pixels;
+        }
+      }
+    planes.push_back(plane);
+  }
+  return planes;
+}
+
+}  // namespace gausshand

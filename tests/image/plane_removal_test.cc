@@ -1,0 +1,112 @@
+#include "gausshand/image/plane_removal.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace gausshand {
+namespace {
+
+// A depth image of a table (the plane y = 0.12 m below the camera's axis, seen from above
+// at a slant) with a box-shaped "hand" 8 x 15 cm standing above it, and a wall 0.9 m away.
+struct Scene {
+  Camera camera;
+  DepthImage depth;
+  int hand_pixels = 0;
+};
+
+Scene MakeScene(bool wall) {
+  Scene s;
+  s.depth = DepthImage(s.camera.width, s.camera.height, 0.0f);
+  for (int y = 0; y < s.camera.height; ++y)
+    for (int x = 0; x < s.camera.width; ++x) {
+      const Eigen::Vector3d ray = s.camera.Unproject(x, y, 1.0);
+      float z = 0.0f;
+      // Table: points with camera y = 0.12 (below the optical axis), up to 1 m away.
+      if (ray.y() > 1e-3) {
+        const double t = 0.12 / ray.y();
+        if (t <= 1.0) z = static_cast<float>(t);
+      }
+      if (wall && (z == 0.0f || z > 0.9f)) z = 0.9f;
+      // The hand: a slab facing the camera at 0.45 m, 8 cm wide and 15 cm tall, above the
+      // table.
+      const Eigen::Vector3d p = s.camera.Unproject(x, y, 0.45);
+      if (std::abs(p.x()) < 0.04 && p.y() > -0.05 && p.y() < 0.10 && (z == 0.0f || z > 0.45f)) {
+        z = 0.45f;
+        ++s.hand_pixels;
+      }
+      s.depth.at(x, y) = z;
+    }
+  return s;
+}
+
+int ValidPixelsNear(const DepthImage& d, float z) {
+  int n = 0;
+  for (float v : d.data) n += std::abs(v - z) < 1e-4f;
+  return n;
+}
+
+TEST(PlaneRemoval, RemovesTheTableAndKeepsTheHand) {
+  Scene s = MakeScene(false);
+  const std::vector<RemovedPlane> planes = RemoveLargePlanes(s.camera, PlaneRemovalOptions(), &s.depth);
+  ASSERT_EQ(planes.size(), 1u);
+  // The table's plane y = 0.12: normal (0, +-1, 0), offset -+0.12.
+  EXPECT_GT(std::abs(planes[0].normal.y()), 0.999);
+  EXPECT_NEAR(std::abs(planes[0].offset_m), 0.12, 0.002);
+  EXPECT_GT(planes[0].area_m2, 0.3);
+  // Every hand pixel stays (none is within 12 mm of the table), nothing else does.
+  EXPECT_EQ(ValidPixelsNear(s.depth, 0.45f), s.hand_pixels);
+  int valid = 0;
+  for (float v : s.depth.data) valid += v > 0.0f;
+  EXPECT_EQ(valid, s.hand_pixels);
+}
+
+TEST(PlaneRemoval, RemovesAWallTooAndLeavesAHandSizedPlane) {
+  Scene s = MakeScene(true);
+  const std::vector<RemovedPlane> planes = RemoveLargePlanes(s.camera, PlaneRemovalOptions(), &s.depth);
+  ASSERT_EQ(planes.size(), 2u);
+  EXPECT_GE(planes[0].area_m2, planes[1].area_m2 * 0.5);
+  EXPECT_EQ(ValidPixelsNear(s.depth, 0.45f), s.hand_pixels);
+  // The hand slab alone (about 0.012 m^2, flat) is not a "large plane".
+  DepthImage only_hand(s.camera.width, s.camera.height, 0.0f);
+  for (size_t i = 0; i < s.depth.data.size(); ++i)
+    if (std::abs(s.depth.data[i] - 0.45f) < 1e-4f) only_hand.data[i] = 0.45f;
+  const DepthImage before = only_hand;
+  EXPECT_TRUE(RemoveLargePlanes(s.camera, PlaneRemovalOptions(), &only_hand).empty());
+  EXPECT_EQ(only_hand.data, before.data);
+}
+
+TEST(PlaneRemoval, IsDeterministicAndHandlesEmptyImages) {
+  Scene a = MakeScene(true), b = MakeScene(true);
+  const auto pa = RemoveLargePlanes(a.camera, PlaneRemovalOptions(), &a.depth);
+  const auto pb = RemoveLargePlanes(b.camera, PlaneRemovalOptions(), &b.depth);
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(a.depth.data, b.depth.data);
+  Camera camera;
+  DepthImage empty(camera.width, camera.height, 0.0f);
+  EXPECT_TRUE(RemoveLargePlanes(camera, PlaneRemovalOptions(), &empty).empty());
+  PlaneRemovalOptions off;
+  off.max_planes = 0;
+  Scene c = MakeScene(true);
+  const DepthImage before = c.depth;
+  EXPECT_TRUE(RemoveLargePlanes(c.camera, off, &c.depth).empty());
+  EXPECT_EQ(c.depth.data, before.data);
+}
+
+TEST(PlaneRemoval, OptionsAreValidated) {
+  std::string error;
+  EXPECT_TRUE(PlaneRemovalOptions().IsValid(&error)) << error;
+  PlaneRemovalOptions o;
+  o.inlier_m = 0.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("inlier_m"), std::string::npos);
+  o = PlaneRemovalOptions();
+  o.sample_stride = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  o = PlaneRemovalOptions();
+  o.max_depth_m = 0.05;
+  EXPECT_FALSE(o.IsValid(&error));
+}
+
+}  // namespace
+}  // namespace gausshand
