@@ -30,14 +30,15 @@ struct Sample {
 
 // Area of the samples within `inlier_m` of the plane (n, d), each divided by the cosine
 // between the plane's normal and its ray (a surface seen obliquely covers more metres).
-double InlierArea(const std::vector<Sample>& samples, const std::vector<char>& used,
+double InlierArea(const std::vector<Sample>& samples, const std::vector<size_t>& pool, size_t step,
                   const Eigen::Vector3d& n, double d, double inlier_m) {
   double area = 0.0;
-  for (size_t i = 0; i < samples.size(); ++i) {
-    if (used[i] || std::abs(n.dot(samples[i].point) + d) > inlier_m) continue;
-    area += samples[i].area_m2 / std::max(0.2, std::abs(n.dot(samples[i].ray)));
+  for (size_t k = 0; k < pool.size(); k += step) {
+    const Sample& s = samples[pool[k]];
+    if (std::abs(n.dot(s.point) + d) > inlier_m) continue;
+    area += s.area_m2 / std::max(0.2, std::abs(n.dot(s.ray)));
   }
-  return area;
+  return area * static_cast<double>(step);
 }
 
 }  // namespace
@@ -99,14 +100,17 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
       if (!(norm > 1e-4)) continue;
       n /= norm;
       const double d = -n.dot(a.point);
-      const double area = InlierArea(samples, used, n, d, options.inlier_m);
+      // Trials are scored on every 3rd sample; the chosen plane on all of them.
+      const double area = InlierArea(samples, pool, 3, n, d, options.inlier_m);
       if (area > best_area) {
         best_area = area;
         best_n = n;
         best_d = d;
       }
     }
-    if (!(best_area >= options.min_area_m2)) break;
+    if (!(best_area > 0.0) ||
+        !(InlierArea(samples, pool, 1, best_n, best_d, options.inlier_m) >= options.min_area_m2))
+      break;
     // Least-squares refit to the inliers: the normal is the covariance's smallest
     // eigenvector.
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -135,20 +139,44 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
     RemovedPlane plane;
     plane.normal = best_n;
     plane.offset_m = best_d;
-    plane.area_m2 = InlierArea(samples, used, best_n, best_d, options.inlier_m);
+    plane.area_m2 = InlierArea(samples, pool, 1, best_n, best_d, options.inlier_m);
     for (size_t i = 0; i < samples.size(); ++i)
       if (std::abs(best_n.dot(samples[i].point) + best_d) <= options.inlier_m) used[i] = 1;
-    for (int y = 0; y < depth->height; ++y)
-      for (int x = 0; x < depth->width; ++x) {
-        float& z = depth->at(x, y);
-        if (!(z >= options.min_depth_m && z <= options.max_depth_m)) continue;
-        if (std::abs(best_n.dot(camera.Unproject(x, y, z)) + best_d) <= options.inlier_m) {
-          z = 0.0f;
-          ++plane.removed_pixels;
-        }
-      }
     planes.push_back(plane);
   }
+  // One pass over the pixels for all planes: n . x + d with x = z (u', v', 1),
+  // u' = (x - cx) / fx, v' = (y - cy) / fy, in float (millimetres matter, not more).
+  const int np = static_cast<int>(planes.size());
+  if (np == 0) return planes;
+  std::vector<float> per_x(np), row(np), offset(np);
+  const float zmin = static_cast<float>(options.min_depth_m), zmax = static_cast<float>(options.max_depth_m);
+  const float tol = static_cast<float>(options.inlier_m);
+  for (int k = 0; k < np; ++k) {
+    per_x[k] = static_cast<float>(planes[k].normal.x() / camera.fx);
+    offset[k] = static_cast<float>(planes[k].offset_m);
+  }
+  std::vector<float> xs(depth->width);
+  for (int x = 0; x < depth->width; ++x) xs[x] = static_cast<float>(x);
+  std::vector<int> removed(np, 0);
+  for (int y = 0; y < depth->height; ++y) {
+    for (int k = 0; k < np; ++k)
+      row[k] = static_cast<float>(planes[k].normal.y() * (y - camera.cy) / camera.fy + planes[k].normal.z() -
+                                  planes[k].normal.x() * camera.cx / camera.fx);
+    float* z = depth->data.data() + static_cast<size_t>(y) * depth->width;
+    // Plane by plane over the row.
+    for (int k = 0; k < np; ++k) {
+      const float r = row[k], px = per_x[k], o = offset[k];
+      int count = 0;
+      for (int x = 0; x < depth->width; ++x) {
+        const float zz = z[x];
+        const bool on = zz >= zmin && zz <= zmax && std::abs(zz * (r + px * xs[x]) + o) <= tol;
+        count += on;
+        z[x] = on ? 0.0f : zz;
+      }
+      removed[k] += count;
+    }
+  }
+  for (int k = 0; k < np; ++k) planes[k].removed_pixels = removed[k];
   return planes;
 }
 

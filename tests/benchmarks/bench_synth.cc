@@ -1,10 +1,12 @@
 // Speed of synthetic rendering (docs/synth.md): posing the skinned WebXR hand (LBS) and
 // rasterizing depth + part labels at 320x240 on one core, with and without forearm and
-// clutter; sensor noise; a shaded colour view. items_per_second = frames per second.
+// clutter; sensor noise; a shaded colour view; large-plane removal on rendered frames.
+// items_per_second = frames per second.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 
+#include "gausshand/image/plane_removal.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"
 #include "gausshand/synth/sensor_noise.h"
@@ -120,6 +122,35 @@ void BM_ColorView(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ColorView);
+
+// Large-plane removal (image/plane_removal.h, the tracker's first step) on rendered 320x240
+// frames: the hand and forearm alone (no plane to remove) and with the wall, table and
+// objects (two planes removed). Each iteration copies the depth (about 0.02 ms) and removes.
+void PlaneRemoval(benchmark::State& state, bool clutter) {
+  Fixture f(true, clutter, "random");
+  if (!f.ok) {
+    state.SkipWithError("cannot load the hand mesh");
+    return;
+  }
+  const Camera camera;
+  PosedScene posed;
+  RenderBuffers buffers;
+  f.scene.Pose(f.motion.Sample(30).dofs, false, &posed);
+  f.scene.Render(camera, posed, nullptr, &buffers);
+  const PlaneRemovalOptions options;
+  size_t planes = 0;
+  for (auto _ : state) {
+    DepthImage depth = buffers.raster.depth;
+    planes = RemoveLargePlanes(camera, options, &depth).size();
+    benchmark::DoNotOptimize(depth.data.data());
+  }
+  state.counters["planes"] = static_cast<double>(planes);
+  state.SetItemsProcessed(state.iterations());
+}
+void BM_PlaneRemoval_HandForearm(benchmark::State& state) { PlaneRemoval(state, false); }
+void BM_PlaneRemoval_WallTableObjects(benchmark::State& state) { PlaneRemoval(state, true); }
+BENCHMARK(BM_PlaneRemoval_HandForearm);
+BENCHMARK(BM_PlaneRemoval_WallTableObjects);
 
 }  // namespace
 }  // namespace gausshand
