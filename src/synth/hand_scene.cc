@@ -10,7 +10,7 @@
 namespace gausshand {
 namespace {
 
-enum Material : uint8_t { kSkin = 0, kWall = 1, kTable = 2, kBox = 3, kSphere = 4 };
+enum Material : uint8_t { kSkin = 0, kWall = 1, kTable = 2, kBox = 3, kSphere = 4, kCup = 5, kHead = 6 };
 
 // Whether bone b is a phalanx (its length follows the finger factor).
 bool IsPhalanx(int bone) {
@@ -43,7 +43,8 @@ void AddGrid(const Eigen::Vector3f& origin, const Eigen::Vector3f& du, const Eig
     }
 }
 
-void AddBox(const Eigen::Vector3f& centre, float half, const Eigen::Matrix3f& R,
+// A box with half-extents `half` (metres, along the columns of R) about `centre`.
+void AddBox(const Eigen::Vector3f& centre, const Eigen::Vector3f& half, const Eigen::Matrix3f& R,
             std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3f>* n,
             std::vector<std::array<int, 3>>* tris, int vertex_base) {
   for (int axis = 0; axis < 3; ++axis)
@@ -53,10 +54,37 @@ void AddBox(const Eigen::Vector3f& centre, float half, const Eigen::Matrix3f& R,
       Eigen::Vector3f a = Eigen::Vector3f::Zero(), b = Eigen::Vector3f::Zero();
       a[(axis + 1) % 3] = 1.0f;
       b[(axis + 2) % 3] = 1.0f;
-      const Eigen::Vector3f c = centre + R * (nn * half);
-      const Eigen::Vector3f ra = R * a * half, rb = R * b * half;
+      const Eigen::Vector3f c = centre + R * nn.cwiseProduct(half);
+      const Eigen::Vector3f ra = R * a.cwiseProduct(half), rb = R * b.cwiseProduct(half);
       AddQuad(c - ra - rb, c + ra - rb, c + ra + rb, c - ra + rb, v, n, tris, vertex_base);
     }
+}
+
+// An upright (axis along camera y) cylinder closed at both ends; `base` is the centre of
+// its bottom (larger y), `height` goes towards -y.
+void AddCylinder(const Eigen::Vector3f& base, float radius, float height, int segments,
+                 std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3f>* n,
+                 std::vector<std::array<int, 3>>* tris, int vertex_base) {
+  const int first = vertex_base + static_cast<int>(v->size());
+  for (int ring = 0; ring < 2; ++ring)
+    for (int s = 0; s < segments; ++s) {
+      const double phi = 2.0 * M_PI * s / segments;
+      const Eigen::Vector3f dir(static_cast<float>(std::cos(phi)), 0.0f, static_cast<float>(std::sin(phi)));
+      v->push_back(base + radius * dir - Eigen::Vector3f(0, ring * height, 0));
+      n->push_back(dir);
+    }
+  for (int s = 0; s < segments; ++s) {
+    const int a = first + s, b = first + (s + 1) % segments;
+    tris->push_back({a, b, a + segments});
+    tris->push_back({b, b + segments, a + segments});
+  }
+  for (int ring = 0; ring < 2; ++ring) {  // caps
+    const int centre = vertex_base + static_cast<int>(v->size());
+    v->push_back(base - Eigen::Vector3f(0, ring * height, 0));
+    n->emplace_back(0.0f, ring == 0 ? 1.0f : -1.0f, 0.0f);
+    for (int s = 0; s < segments; ++s)
+      tris->push_back({centre, first + ring * segments + s, first + ring * segments + (s + 1) % segments});
+  }
 }
 
 void AddSphere(const Eigen::Vector3f& centre, float radius, int rings, int segments,
@@ -143,6 +171,7 @@ uint8_t ToByte(float v) { return static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f
 }  // namespace
 
 Status ParseClutter(const std::string& text, ClutterOptions* clutter) {
+  static constexpr const char* kClutterNames = "none, all, or a comma list of wall, table, object, near-box, cup, head";
   ClutterOptions c;
   if (text == "none") {
     *clutter = c;
@@ -160,11 +189,14 @@ Status ParseClutter(const std::string& text, ClutterOptions* clutter) {
     if (item == "wall") c.wall = true;
     else if (item == "table") c.table = true;
     else if (item == "object") c.object = true;
+    else if (item == "near-box") c.near_box = true;
+    else if (item == "cup") c.cup = true;
+    else if (item == "head") c.head = true;
     else
-      return Status::Error("unknown clutter '" + item + "' (valid: none, wall, table, object, all)");
+      return Status::Error("unknown clutter '" + item + "' (valid: " + kClutterNames + ")");
     any = true;
   }
-  if (!any) return Status::Error("empty clutter (valid: none, wall, table, object, all)");
+  if (!any) return Status::Error(std::string("empty clutter (valid: ") + kClutterNames + ")");
   *clutter = c;
   return Status::Ok();
 }
@@ -320,13 +352,67 @@ Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, 
         Eigen::AngleAxisf(static_cast<float>(rng.Uniform(0.0, 1.5)), Eigen::Vector3f::UnitY()).toRotationMatrix() *
         Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitX()).toRotationMatrix();
     add(kBox, [&](std::vector<std::array<int, 3>>* tris) {
-      AddBox(box_centre, 0.035f, R, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+      AddBox(box_centre, Eigen::Vector3f::Constant(0.035f), R, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
     });
     const Eigen::Vector3f sphere_centre = a + Eigen::Vector3f(-side * 0.16f, -0.03f, 0.1f);
     add(kSphere, [&](std::vector<std::array<int, 3>>* tris) {
       AddSphere(sphere_centre, 0.04f, 12, 20, &s.clutter_vertices_, &s.clutter_normals_, tris,
                 clutter_base);
     });
+  }
+  // The objects below draw their own random numbers (a stream per kind), so adding one
+  // leaves the others where they were.
+  if (options.clutter.near_box) {
+    SynthRandom r(SynthRandom::Mix(options.seed, 0x6e626f78ull));
+    const float half = 0.05f;
+    const float front_z = static_cast<float>(r.Uniform(0.30, 0.34));
+    const Eigen::Matrix3f R =
+        Eigen::AngleAxisf(static_cast<float>(r.Uniform(-0.5, 0.5)), Eigen::Vector3f::UnitY()).toRotationMatrix();
+    // Centre at 85-100 % of the half-image extent at the front depth: the box's far half
+    // is outside the image (for the default 320x240 Dexter 1 intrinsics).
+    const Eigen::Vector3f centre(front_z * static_cast<float>(r.Uniform(0.60, 0.72)),
+                                 front_z * static_cast<float>(r.Uniform(0.44, 0.52)), front_z + half);
+    add(kBox, [&](std::vector<std::array<int, 3>>* tris) {
+      AddBox(centre, Eigen::Vector3f::Constant(half), R, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+    });
+  }
+  if (options.clutter.cup) {
+    SynthRandom r(SynthRandom::Mix(options.seed, 0x63757070ull));
+    const float radius = static_cast<float>(r.Uniform(0.035, 0.045));
+    const float height = static_cast<float>(r.Uniform(0.10, 0.12));
+    const Eigen::Vector3f base = a + Eigen::Vector3f(static_cast<float>(r.Uniform(-0.05, 0.05)),
+                                                     0.17f + static_cast<float>(r.Uniform(0.0, 0.03)),
+                                                     -static_cast<float>(r.Uniform(0.06, 0.10)));
+    add(kCup, [&](std::vector<std::array<int, 3>>* tris) {
+      AddCylinder(base, radius, height, 24, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+    });
+  }
+  if (options.clutter.head) {
+    SynthRandom r(SynthRandom::Mix(options.seed, 0x68656164ull));
+    const float side = r.Uniform() < 0.5 ? -1.0f : 1.0f;
+    const float behind = static_cast<float>(r.Uniform(0.25, 0.35));
+    const float radius = static_cast<float>(r.Uniform(0.09, 0.10));
+    const Eigen::Vector3f head_centre =
+        a + Eigen::Vector3f(side * static_cast<float>(r.Uniform(0.14, 0.20)), -0.06f, behind + radius);
+    add(kHead, [&](std::vector<std::array<int, 3>>* tris) {
+      AddSphere(head_centre, radius, 14, 24, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+    });
+    // Torso below the head (the neck gap is left open), a little farther back.
+    const Eigen::Vector3f torso_half(0.18f, 0.25f, 0.10f);
+    const Eigen::Vector3f torso_centre = head_centre + Eigen::Vector3f(0, radius + 0.03f + torso_half.y(), 0.04f);
+    add(kHead, [&](std::vector<std::array<int, 3>>* tris) {
+      AddBox(torso_centre, torso_half, Eigen::Matrix3f::Identity(), &s.clutter_vertices_, &s.clutter_normals_, tris,
+             clutter_base);
+    });
+  }
+  if (!options.draw_hand) {
+    // Clutter only: drop the hand and forearm triangles (their vertices stay, unused).
+    size_t first_clutter = 0;
+    while (first_clutter < s.triangle_materials_.size() && s.triangle_materials_[first_clutter] == kSkin) ++first_clutter;
+    s.triangles_.erase(s.triangles_.begin(), s.triangles_.begin() + first_clutter);
+    s.triangle_labels_.erase(s.triangle_labels_.begin(), s.triangle_labels_.begin() + first_clutter);
+    s.triangle_materials_.erase(s.triangle_materials_.begin(), s.triangle_materials_.begin() + first_clutter);
+    s.num_hand_triangles_ = 0;
   }
   *scene = std::move(s);
   return Status::Ok();
@@ -452,6 +538,8 @@ void HandScene::RenderColor(const Camera& camera, const PosedScene& posed, Color
         }
         case kBox: cr = 60; cg = 110; cb = 200; break;
         case kSphere: cr = 210; cg = 70; cb = 60; break;
+        case kCup: cr = 235; cg = 235; cb = 225; break;
+        case kHead: cr = 170; cg = 120; cb = 95; break;
         default: {
           const float t = skin_texture(pw.x(), pw.y() + pw.z());
           cr = skin_r * (0.96f + 0.08f * t);

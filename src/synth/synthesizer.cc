@@ -152,13 +152,15 @@ Status SynthesizeSequence(const SynthOptions& options,
 
     GroundTruthFrame& g = gt[i];
     g.frame = i;
-    GroundTruthHand hand;
-    hand.handedness = HandednessName(options.scene.handedness);
-    hand.joints = posed.joints.positions;
-    hand.has_dofs = true;
-    hand.dofs = sample.dofs;
-    g.hands.push_back(hand);
-    g.gesture = sample.gesture;
+    if (options.scene.draw_hand) {  // a no-hand frame has "hands": [] and no gesture
+      GroundTruthHand hand;
+      hand.handedness = HandednessName(options.scene.handedness);
+      hand.joints = posed.joints.positions;
+      hand.has_dofs = true;
+      hand.dofs = sample.dofs;
+      g.hands.push_back(hand);
+      g.gesture = sample.gesture;
+    }
     if (on_frame) {
       SynthFrame f;
       f.index = i;
@@ -167,7 +169,7 @@ Status SynthesizeSequence(const SynthOptions& options,
       f.labels = &labels;
       f.color_cameras = &color;
       f.colors = &color_images;
-      f.joints = &posed.joints;
+      f.joints = options.scene.draw_hand ? &posed.joints : nullptr;
       f.sample = &sample;
       on_frame(f);
     }

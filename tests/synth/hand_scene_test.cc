@@ -170,6 +170,74 @@ TEST_F(HandSceneTest, RejectsBadOptionsAndMeshes) {
   EXPECT_TRUE(ParseClutter("wall,object", &c).ok());
   EXPECT_TRUE(c.wall && c.object && !c.table);
   EXPECT_FALSE(ParseClutter("sofa", &c).ok());
+  EXPECT_TRUE(ParseClutter("near-box,cup,head", &c).ok());
+  EXPECT_TRUE(c.near_box && c.cup && c.head && !c.wall && !c.table && !c.object);
+  EXPECT_TRUE(ParseClutter("all", &c).ok());
+  EXPECT_TRUE(c.wall && c.table && c.object && !c.near_box && !c.cup && !c.head);
+  EXPECT_FALSE(ParseClutter("near-box,sofa", &c).ok());
+}
+
+// The clutter kinds for hand finding (docs/hand_finding.md): where each lands in the image
+// and at which depth, all labelled background; without the hand only clutter is drawn.
+TEST_F(HandSceneTest, NearBoxCupAndHeadLandWhereDocumentedAsBackground) {
+  const Camera camera;  // 320x240, Dexter 1 intrinsics
+  MotionOptions mo;
+  mo.motion = "random";
+  mo.seed = 7;
+  for (int kind = 0; kind < 3; ++kind) {
+    HandSceneOptions o;
+    o.clutter.near_box = kind == 0;
+    o.clutter.cup = kind == 1;
+    o.clutter.head = kind == 2;
+    o.seed = 11;
+    HandScene scene, clutter_only;
+    ASSERT_TRUE(HandScene::Create(mesh_, o, &scene).ok());
+    o.draw_hand = false;
+    o.forearm = false;
+    ASSERT_TRUE(HandScene::Create(mesh_, o, &clutter_only).ok());
+    MotionGenerator motion;
+    ASSERT_TRUE(MotionGenerator::Create(scene.skeleton(), mo, &motion).ok());
+    PosedScene posed;
+    RenderBuffers with_hand, without_hand;
+    scene.Pose(motion.Sample(0).dofs, false, &posed);
+    scene.Render(camera, posed, nullptr, &with_hand);
+    clutter_only.Pose(motion.Sample(0).dofs, false, &posed);
+    clutter_only.Render(camera, posed, nullptr, &without_hand);
+    int clutter = 0, hand = 0, border = 0;
+    double x_sum = 0, y_sum = 0, z_min = 1e9, hand_z_min = 1e9;
+    for (int y = 0; y < camera.height; ++y)
+      for (int x = 0; x < camera.width; ++x) {
+        const float z = without_hand.raster.depth.at(x, y);
+        const int label = without_hand.raster.labels.at(x, y);
+        ASSERT_EQ(label, kPartBackground) << "kind " << kind;  // no hand drawn
+        if (with_hand.raster.labels.at(x, y) >= kPartPalm) {
+          ++hand;
+          hand_z_min = std::min(hand_z_min, static_cast<double>(with_hand.raster.depth.at(x, y)));
+        }
+        if (!(z > 0)) continue;
+        ++clutter;
+        x_sum += x;
+        y_sum += y;
+        z_min = std::min(z_min, static_cast<double>(z));
+        border += x == camera.width - 1 || y == camera.height - 1;
+      }
+    ASSERT_GT(clutter, 500) << "kind " << kind;
+    ASSERT_GT(hand, 500);
+    const double mx = x_sum / clutter, my = y_sum / clutter;
+    if (kind == 0) {  // bottom-right corner, cut by the image border, 0.30-0.34 m
+      EXPECT_GT(mx, 0.75 * camera.width);
+      EXPECT_GT(my, 0.7 * camera.height);
+      EXPECT_GT(border, 20);
+      EXPECT_GE(z_min, 0.295);
+      EXPECT_LE(z_min, 0.345);
+    } else if (kind == 1) {  // middle-lower part, nearer than the hand
+      EXPECT_GT(my, 0.6 * camera.height);
+      EXPECT_NEAR(mx, 0.5 * camera.width, 0.2 * camera.width);
+      EXPECT_LT(z_min, hand_z_min);
+    } else {  // head and torso: behind the hand
+      EXPECT_GT(z_min, hand_z_min + 0.15);
+    }
+  }
 }
 
 }  // namespace

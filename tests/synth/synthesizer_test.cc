@@ -91,6 +91,36 @@ TEST(SynthesizerTest, WritesAReadableSequenceDeterministically) {
   std::filesystem::remove_all(b);
 }
 
+TEST(SynthesizerTest, NoHandFramesHaveClutterOnlyAndNoHandInTheGroundTruth) {
+  SynthOptions o = SmallOptions(TempFolder("nohand"));
+  if (!std::filesystem::exists(o.mesh_path)) GTEST_SKIP() << "hand mesh missing: " << o.mesh_path;
+  o.frames = 3;
+  o.color_cameras = 0;
+  o.scene.clutter.head = true;
+  o.scene.draw_hand = false;
+  o.scene.forearm = false;
+  SynthSummary summary;
+  int joints_seen = 0;
+  ASSERT_TRUE(SynthesizeSequence(o, [&](const SynthFrame& f) { joints_seen += f.joints != nullptr; }, &summary).ok());
+  EXPECT_EQ(joints_seen, 0);
+  EXPECT_EQ(summary.mean_hand_pixels, 0.0);
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(o.out_folder).ok());
+  std::vector<GroundTruthFrame> gt;
+  ASSERT_TRUE(reader.ReadGroundTruth(&gt).ok());
+  ASSERT_EQ(gt.size(), 3u);
+  for (const GroundTruthFrame& g : gt) {
+    EXPECT_TRUE(g.hands.empty());
+    EXPECT_FALSE(g.gesture.has_value());
+  }
+  Frame frame;
+  ASSERT_TRUE(reader.ReadFrame(0, &frame).ok());
+  int valid = 0;
+  for (float z : frame.depth.data) valid += z > 0;
+  EXPECT_GT(valid, 1000);  // the wall and the head and torso are there
+  std::filesystem::remove_all(o.out_folder);
+}
+
 TEST(SynthesizerTest, BadOptionsNameTheProblem) {
   SynthOptions o = SmallOptions(TempFolder("bad"));
   o.motion = "dance";

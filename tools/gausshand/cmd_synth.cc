@@ -31,6 +31,7 @@ struct SynthCliOptions {
   std::string hand = "right";
   std::string forearm = "on";
   std::string clutter = "none";
+  bool no_hand = false;
   int cameras = 0;
   double fps = 30.0;
   std::string gesture_hold = "1,2";
@@ -86,6 +87,8 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
   if (o.forearm != "on" && o.forearm != "off") return Status::Error("--forearm: must be on or off");
   s->scene.forearm = o.forearm == "on";
   GH_RETURN_IF_ERROR(ParseClutter(o.clutter, &s->scene.clutter).WithContext("--clutter"));
+  s->scene.draw_hand = !o.no_hand;
+  if (o.no_hand) s->scene.forearm = false;
   s->color_cameras = o.cameras;
   s->fps = o.fps;
   {
@@ -120,7 +123,7 @@ ColorImage PreviewTile(const SynthFrame& f, const ColorImage* real, double near_
   tiles.push_back(ColorizeLabels(*f.labels));
   ColorImage joints = depth;
   for (Rgb& p : joints.data) p = {static_cast<uint8_t>(p.r / 3), static_cast<uint8_t>(p.g / 3), static_cast<uint8_t>(p.b / 3)};
-  DrawJoints(*f.depth_camera, *f.joints, &joints);
+  if (f.joints) DrawJoints(*f.depth_camera, *f.joints, &joints);
   tiles.push_back(joints);
   for (size_t c = 0; c < f.colors->size(); ++c) {
     ColorImage view = (*f.colors)[c];
@@ -209,8 +212,11 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   sub->add_option("--hand", o->hand, "left or right")->capture_default_str();
   sub->add_option("--forearm", o->forearm, "on or off")->capture_default_str();
-  sub->add_option("--clutter", o->clutter, "none, wall, table, object, all, or a comma list")
+  sub->add_option("--clutter", o->clutter,
+                  "none, all (wall, table, object), or a comma list of wall, table, object, near-box, cup, head")
       ->capture_default_str();
+  sub->add_flag("--no-hand", o->no_hand,
+                "Clutter only: no hand or forearm drawn; groundtruth.jsonl has \"hands\": [] on every frame");
   sub->add_option("--cameras", o->cameras, "Colour cameras on a ring around the hand")->capture_default_str();
   sub->add_option("--fps", o->fps, "Frames per second of the motion and sequence.json")->capture_default_str();
   sub->add_option("--gesture-hold", o->gesture_hold, "gestures: hold duration range MIN,MAX seconds")

@@ -1,7 +1,8 @@
 // The scene `gausshand synth` renders: a skinned hand mesh (e.g. the WebXR generic hand)
 // driven by the 26-DOF skeleton through linear blend skinning, an optional forearm, and
-// optional clutter (a wall or body plane behind the hand, a table below it, an object
-// beside it). The surface is the mesh, not the tracker's Gaussians.
+// optional clutter (a wall or body plane behind the hand, a table below it, objects beside
+// it, objects nearer than the hand, a head and torso). The surface is the mesh, not the
+// tracker's Gaussians.
 //
 // Skinning (linear blend skinning): for a vertex with bones b_k and weights w_k,
 //   v_posed = sum_k w_k * world_from_bone[b_k](dofs) * o_k,  o_k = s_k * rest_bone_from_mesh_k v_rest
@@ -43,9 +44,20 @@ struct ClutterOptions {
   bool wall = false;    // a plane behind the hand, facing the camera (body or wall)
   bool table = false;   // a horizontal plane below the hand
   bool object = false;  // a box and a sphere beside the hand
-  bool any() const { return wall || table || object; }
+  // A 10 cm box whose front face is 0.30-0.34 m from the camera (nearer than the hand; not
+  // nearer, so that kinect1 noise, blind below 0.3 m, still sees it), in the bottom-right
+  // corner of the image and partly outside it.
+  bool near_box = false;
+  // A cup: an upright closed cylinder (radius 3.5-4.5 cm, 10-12 cm tall) whose axis is
+  // 6-10 cm nearer than the hand, below it in the middle-lower part of the image.
+  bool cup = false;
+  // A head (sphere, radius 9-10 cm) and torso (a 36 x 50 x 20 cm box) 25-35 cm behind the
+  // hand and beside it.
+  bool head = false;
+  bool any() const { return wall || table || object || near_box || cup || head; }
 };
-// Parses "none", "wall", "table", "object", "all" or a comma list of wall/table/object.
+// Parses "none", "all" (wall, table, object), or a comma list of wall, table, object,
+// near-box, cup, head.
 Status ParseClutter(const std::string& text, ClutterOptions* clutter);
 
 struct HandSceneOptions {
@@ -58,6 +70,9 @@ struct HandSceneOptions {
   bool forearm = true;
   double forearm_length_m = 0.22;
   ClutterOptions clutter;
+  // false: the hand and the forearm are not drawn (clutter only, "no hand" frames); the
+  // skeleton still gives ground-truth joints, which a no-hand sequence does not write.
+  bool draw_hand = true;
   Eigen::Vector3d anchor_m = Eigen::Vector3d(0.0, 0.0, 0.45);  // clutter is placed around it
   uint64_t seed = 0;  // clutter colours and background texture
 
@@ -133,7 +148,7 @@ class HandScene {
   std::vector<Eigen::Vector3f> clutter_normals_;
   std::vector<std::array<int, 3>> triangles_;  // all geometry
   std::vector<uint8_t> triangle_labels_;
-  std::vector<uint8_t> triangle_materials_;  // 0 skin, 1 wall, 2 table, 3 box, 4 sphere
+  std::vector<uint8_t> triangle_materials_;  // 0 skin, 1 wall, 2 table, 3 box, 4 sphere, 5 cup, 6 head
 };
 
 }  // namespace gausshand

@@ -63,7 +63,7 @@ struct SynthFrame {
   const LabelImage* labels = nullptr;   // 0 where depth is invalid
   const std::vector<Camera>* color_cameras = nullptr;
   const std::vector<ColorImage>* colors = nullptr;
-  const HandJoints* joints = nullptr;   // ground truth, world (= depth camera) frame
+  const HandJoints* joints = nullptr;   // ground truth, world (= depth camera) frame; null: no hand drawn
   const MotionSample* sample = nullptr; // DOFs and gesture label
 };
 
