@@ -142,6 +142,9 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
     }
     if (gt.hands.empty()) {
       ++out.frames_without_hand;
+      if (record != nullptr && std::any_of(record->hands.begin(), record->hands.end(),
+                                           [](const TrackedHand& p) { return p.tracked; }))
+        ++out.false_hand_frames;
       continue;
     }
     ++out.frames;
@@ -221,6 +224,7 @@ std::string EvalReportToJson(const EvalReport& report) {
   j["missing_frames"] = report.missing_frames;
   j["untracked_frames"] = report.untracked_frames;
   j["frames_without_hand"] = report.frames_without_hand;
+  j["false_hand_frames"] = report.false_hand_frames;
   j["gesture_frames"] = report.gesture_frames;
   j["gesture_accuracy"] = report.gesture_accuracy ? Json(*report.gesture_accuracy) : Json(nullptr);
   Json by_label = Json::object();
@@ -252,7 +256,9 @@ std::string FormatEvalTable(const EvalReport& report) {
                 report.frames, report.evaluated_frames, report.failed_frames, report.missing_frames,
                 report.untracked_frames);
   s << line;
-  if (report.frames_without_hand > 0) s << "frames without hand  " << report.frames_without_hand << "\n";
+  if (report.frames_without_hand > 0)
+    s << "frames without hand  " << report.frames_without_hand << "  (a hand reported on " << report.false_hand_frames
+      << ")\n";
   s << "fingertip error  mean " << mm(report.mean_fingertip_error_mm) << "   median "
     << mm(report.median_fingertip_error_mm) << "\n";
   s << "joint error (26) mean " << mm(report.mean_joint_error_mm) << "\n";

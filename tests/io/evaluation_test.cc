@@ -108,6 +108,24 @@ TEST(Evaluate, MissingAndUntrackedFramesAreFailures) {
   EXPECT_TRUE(j["mean_fingertip_error_mm"].is_null());
 }
 
+TEST(Evaluate, HandsReportedOnFramesWithoutAHandAreCounted) {
+  auto gt = MakeGroundTruth(6);
+  const auto pred_with_hands = PredictionsFrom(gt, Eigen::Vector3d::Zero());
+  for (auto& f : gt) f.hands.clear();  // "hands": [] on every frame
+  auto pred = pred_with_hands;
+  pred[1].hands[0].tracked = false;  // reported but not tracked: not a hand
+  pred[2].hands.clear();
+  pred.erase(pred.begin() + 5);      // missing
+  EvalReport report;
+  ASSERT_TRUE(Evaluate(gt, pred, EvalOptions(), &report).ok());
+  EXPECT_EQ(report.frames, 0);
+  EXPECT_EQ(report.frames_without_hand, 6);
+  EXPECT_EQ(report.false_hand_frames, 3);  // frames 0, 3, 4
+  const auto j = nlohmann::json::parse(EvalReportToJson(report));
+  EXPECT_EQ(j["false_hand_frames"], 3);
+  EXPECT_NE(FormatEvalTable(report).find("a hand reported on 3"), std::string::npos);
+}
+
 TEST(Evaluate, TwoHandsAreMatchedByHandedness) {
   auto gt = MakeGroundTruth(3);
   for (auto& f : gt) {

@@ -42,6 +42,7 @@ struct EvalReport {
   int missing_frames = 0;    // no record with that frame number
   int untracked_frames = 0;  // record present, but a hand not tracked
   int frames_without_hand = 0;  // ground-truth frames with no hand (not scored for pose)
+  int false_hand_frames = 0;    // of those, frames where a tracked hand was reported
   // Means over evaluated frames (NaN when there are none). A frame's fingertip error is
   // the mean distance over the five fingertips of all its ground-truth hands.
   double mean_fingertip_error_mm = 0.0;
@@ -79,7 +80,7 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
 // mean_joint_error_mm, per_finger_error_mm {thumb, index, middle, ring, little},
 // per_joint_error_mm {palm, ...}, fraction_below_mm {"10": f, "15": f, ...}, frames,
 // evaluated_frames, failed_frames, missing_frames, untracked_frames,
-// frames_without_hand, gesture_frames, gesture_accuracy (null when no labels),
+// frames_without_hand, false_hand_frames, gesture_frames, gesture_accuracy (null when no labels),
 // gesture_by_label {label: {frames, correct}}. Undefined
 // means (no evaluated frame) are null.
 std::string EvalReportToJson(const EvalReport& report);
