@@ -89,7 +89,7 @@ void KeepNearestComponent(const DepthImage& depth, float near_lo, float near_hi,
 }  // namespace
 
 Status FindHandRegion(const DepthImage& depth, const Camera& camera,
-                      const HandRegionOptions& options, HandRegion* region) {
+                      const HandRegionOptions& options, HandRegion* region, const Image<uint8_t>* within) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (depth.empty() || depth.data.size() != static_cast<size_t>(depth.width) * depth.height)
@@ -98,8 +98,12 @@ Status FindHandRegion(const DepthImage& depth, const Camera& camera,
     return Status::Error("hand region: depth image is " + std::to_string(depth.width) + "x" +
                          std::to_string(depth.height) + " but camera '" + camera.name + "' is " +
                          std::to_string(camera.width) + "x" + std::to_string(camera.height));
+  if (within != nullptr && (within->width != depth.width || within->height != depth.height ||
+                            within->data.size() != depth.data.size()))
+    return Status::Error("hand region: the restricting mask does not match the depth image");
   *region = HandRegion();
   region->mask = Image<uint8_t>(depth.width, depth.height, 0);
+  auto allowed = [&](size_t i) { return within == nullptr || within->data[i] != 0; };
 
   // Robust nearest depth from a 5 mm histogram.
   constexpr double kBinM = 0.005;
@@ -107,8 +111,9 @@ Status FindHandRegion(const DepthImage& depth, const Camera& camera,
   std::vector<int> histogram(num_bins, 0);
   const float dmin = static_cast<float>(options.min_depth_m);
   const float dmax = static_cast<float>(options.max_depth_m);
-  for (float d : depth.data) {
-    if (!(d >= dmin && d <= dmax)) continue;
+  for (size_t i = 0; i < depth.data.size(); ++i) {
+    const float d = depth.data[i];
+    if (!(d >= dmin && d <= dmax) || !allowed(i)) continue;
     ++histogram[static_cast<int>((d - dmin) / kBinM)];
   }
   int cumulative = 0, nearest_bin = -1;
@@ -130,7 +135,7 @@ Status FindHandRegion(const DepthImage& depth, const Camera& camera,
   for (int y = 0; y < depth.height; ++y)
     for (int x = 0; x < depth.width; ++x) {
       const float d = depth.at(x, y);
-      if (d >= near_lo && d <= near_hi && d >= dmin) {
+      if (d >= near_lo && d <= near_hi && d >= dmin && allowed(static_cast<size_t>(y) * depth.width + x)) {
         centre += camera.Unproject(x, y, d);
         ++centre_count;
       }
@@ -148,7 +153,7 @@ Status FindHandRegion(const DepthImage& depth, const Camera& camera,
     const double ry = (y - camera.cy) * inv_fy;
     for (int x = 0; x < depth.width; ++x) {
       const float d = row[x];
-      if (!(d >= lo && d <= hi)) continue;
+      if (!(d >= lo && d <= hi) || !allowed(static_cast<size_t>(y) * depth.width + x)) continue;
       const double px = (x - camera.cx) * inv_fx * d - centre.x();
       const double py = ry * d - centre.y();
       const double pz = d - centre.z();

@@ -4,5 +4,6 @@ gausshand_add_module(image
     image.cc
     quadtree.cc
     resample.cc
+    hand_evidence.cc
     segmentation.cc
   DEPS gausshand::core)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 
@@ -20,6 +21,11 @@ bool SegmentationOptions::IsValid(std::string* error) const {
   if (!(wrist_margin_m >= 0 && wrist_margin_m < 0.2)) return fail("wrist_margin_m must be in [0, 0.2) m");
   if (!(max_hand_extent_m > 0.05 && max_hand_extent_m < 1.0))
     return fail("max_hand_extent_m must be in (0.05, 1) m");
+  if (!evidence.IsValid(error)) return false;
+  if (!std::isfinite(min_hand_score)) return fail("min_hand_score must be finite");
+  if (!(max_fragment_fraction > 0 && max_fragment_fraction <= 1)) return fail("max_fragment_fraction must be in (0, 1]");
+  if (!(hint_radius_m > 0)) return fail("hint_radius_m must be positive");
+  if (!(std::abs(hint_centre_offset_m) < 0.3)) return fail("hint_centre_offset_m must be within 0.3 m");
   return true;
 }
 
@@ -97,141 +103,104 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     component_centroid_.push_back(camera.Unproject(sx / size, sy / size, sz / size));
   }
   component_begin_.push_back(static_cast<int>(order_.size()));
-  // Among sizeable components, the one with the nearest robust minimum depth.
-  int best = -1;
-  float best_near = 0;
+  // Candidates: sizeable components, with their robust nearest depth, nearest first.
+  candidate_order_.clear();
+  candidate_near_.assign(component_size_.size(), 0.0f);
   for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
     if (component_size_[c] < options.min_blob_pixels) continue;
-    if (best >= 0 && component_min_[c] >= best_near) continue;  // robust min >= plain min
     scratch_.clear();
-    for (int i = component_begin_[c]; i < component_begin_[c + 1]; ++i)
-      scratch_.push_back(depth.data[order_[i]]);
+    for (int i = component_begin_[c]; i < component_begin_[c + 1]; ++i) scratch_.push_back(depth.data[order_[i]]);
     const size_t k = static_cast<size_t>(options.near_quantile * (scratch_.size() - 1));
     std::nth_element(scratch_.begin(), scratch_.begin() + k, scratch_.end());
-    const float near = scratch_[k];
-    if (best < 0 || near < best_near) {
-      best = c;
-      best_near = near;
-    }
+    candidate_near_[c] = scratch_[k];
+    candidate_order_.push_back(c);
   }
-  if (best < 0 && window != nullptr) {
+  std::stable_sort(candidate_order_.begin(), candidate_order_.end(),
+                   [&](int a, int b) { return candidate_near_[a] < candidate_near_[b]; });
+  if (candidate_order_.empty() && window != nullptr) {
     return Segment(depth, camera, options, wrist_hint, out, nullptr);  // retry on the whole frame
   }
-  if (best < 0) {
+  out->candidates.clear();
+  out->hand_score = 0.0;
+  if (candidate_order_.empty()) {
     out->message = "no blob of at least " + std::to_string(options.min_blob_pixels) +
                    " valid pixels within [" + std::to_string(options.min_depth_m) + ", " +
                    std::to_string(options.max_depth_m) + "] m";
     return Status::Ok();
   }
-  out->near_depth_m = best_near;
-  const float zfar = best_near + static_cast<float>(options.band_m);
-  // Fragments of the hand separated by depth jumps or missing data (e.g. a finger in
-  // front of the palm): components within the band and a hand length of the main blob.
-  keep_.assign(component_size_.size(), 0);
-  keep_[best] = 1;
-  for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
-    if (c == best || component_size_[c] < options.min_fragment_pixels) continue;
-    if (component_min_[c] > zfar || component_min_[c] < best_near - options.jump_m) continue;
-    if ((component_centroid_[c] - component_centroid_[best]).norm() > options.max_hand_extent_m) continue;
-    keep_[c] = 1;
-  }
-  // The mask pixels, with their 3D points.
-  mask_pixels_.clear();
-  for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
-    if (!keep_[c]) continue;
-    for (int i = component_begin_[c]; i < component_begin_[c + 1]; ++i)
-      if (depth.data[order_[i]] <= zfar) mask_pixels_.push_back(order_[i]);
-  }
-  mask_points_.resize(mask_pixels_.size());
-  for (size_t i = 0; i < mask_pixels_.size(); ++i) {
-    const int p = mask_pixels_[i];
-    mask_points_[i] = camera.Unproject(p % w, p / w, depth.data[p]);
-    out->mask.data[p] = 1;
-  }
-  const size_t m = mask_pixels_.size();
-
-  if (options.cut_forearm) {
-    if (wrist_hint != nullptr) {
-      const Eigen::Vector3d dir = wrist_hint->direction.normalized();
-      for (size_t i = 0; i < m; ++i)
-        if ((mask_points_[i] - wrist_hint->wrist_m).dot(dir) < -options.wrist_margin_m)
-          out->mask.data[mask_pixels_[i]] = 0;
-      out->forearm_cut = true;
-    } else {
-      // Principal axis of the blob (every other pixel is enough).
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
-      int count = 0;
-      for (size_t i = 0; i < m; i += 2) {
-        const Eigen::Vector3d& x = mask_points_[i];
-        mean += x;
-        second += x * x.transpose();
-        ++count;
-      }
-      if (count > 10) {
-        mean /= count;
-        const Eigen::Matrix3d cov = second / count - mean * mean.transpose();
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-        const Eigen::Vector3d axis = eig.eigenvectors().col(2);
-        scratch_.resize(m);  // position of each mask point along the axis
-        double tmin = 1e9, tmax = -1e9;
-        for (size_t i = 0; i < m; ++i) {
-          const double t = (mask_points_[i] - mean).dot(axis);
-          scratch_[i] = static_cast<float>(t);
-          tmin = std::min(tmin, t);
-          tmax = std::max(tmax, t);
-        }
-        if (tmax - tmin > options.max_hand_extent_m) {
-          // The forearm end is the one touching the image border (else the farther one).
-          int border_lo = 0, border_hi = 0;
-          double z_lo = 0, z_hi = 0;
-          int n_lo = 0, n_hi = 0;
-          const double end_band = 0.03;
-          for (size_t i = 0; i < m; ++i) {
-            const int p = mask_pixels_[i];
-            const int x = p % w, y = p / w;
-            const bool border = x < 2 || y < 2 || x >= w - 2 || y >= h - 2;
-            const double t = scratch_[i];
-            if (t < tmin + end_band) {
-              border_lo += border;
-              z_lo += depth.data[p];
-              ++n_lo;
-            } else if (t > tmax - end_band) {
-              border_hi += border;
-              z_hi += depth.data[p];
-              ++n_hi;
-            }
-          }
-          bool hand_at_lo;
-          if (border_lo != border_hi) hand_at_lo = border_lo < border_hi;
-          else hand_at_lo = z_lo / std::max(1, n_lo) < z_hi / std::max(1, n_hi);
-          for (size_t i = 0; i < m; ++i) {
-            const double t = scratch_[i];
-            const bool keep = hand_at_lo ? t <= tmin + options.max_hand_extent_m
-                                         : t >= tmax - options.max_hand_extent_m;
-            if (!keep) out->mask.data[mask_pixels_[i]] = 0;
-          }
-          out->forearm_cut = true;
-        }
-      }
+  Eigen::Vector3d expected_centre = Eigen::Vector3d::Zero();
+  if (wrist_hint != nullptr)
+    expected_centre = wrist_hint->wrist_m + options.hint_centre_offset_m * wrist_hint->direction.normalized();
+  // Each candidate is built and scored; the best is kept (nearest first, so ties go to the
+  // nearer one). Without scoring, the nearest is the hand.
+  int best = -1;
+  double best_score = -std::numeric_limits<double>::infinity();
+  bool best_cut = false;
+  for (int c : candidate_order_) {
+    const bool cut = BuildCandidate(depth, camera, options, wrist_hint, c, candidate_near_[c]);
+    if (kept_pixels_.empty()) continue;
+    HandCandidate candidate;
+    candidate.near_depth_m = candidate_near_[c];
+    if (options.score_candidates) {
+      const int removed = static_cast<int>(mask_pixels_.size() - kept_pixels_.size());
+      meter_.Measure(depth, camera, kept_pixels_, removed, wrist_hint ? &expected_centre : nullptr, options.evidence,
+                     &candidate.evidence);
     }
+    int x0 = w, y0 = h, x1 = -1, y1 = -1;
+    for (int p : kept_pixels_) {
+      const int y = p / w, x = p - y * w;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+    candidate.x_begin = x0;
+    candidate.y_begin = y0;
+    candidate.x_end = x1 + 1;
+    candidate.y_end = y1 + 1;
+    const double score = candidate.evidence.score;
+    const bool better = options.score_candidates ? (best < 0 || score > best_score) : best < 0;
+    out->candidates.push_back(candidate);
+    if (better) {
+      best = static_cast<int>(out->candidates.size()) - 1;
+      best_score = score;
+      best_cut = cut;
+      best_pixels_.swap(kept_pixels_);
+      best_region_pixels_.swap(mask_pixels_);
+    }
+    if (!options.score_candidates) break;
   }
-  // Bounding box, count and centroid of what is left.
-  int x0 = w, y0 = h, x1 = -1, y1 = -1, count = 0;
+  if (best < 0 || (options.score_candidates && best_score < options.min_hand_score)) {
+    if (window != nullptr) return Segment(depth, camera, options, wrist_hint, out, nullptr);
+    out->hand_score = best >= 0 ? best_score : 0.0;
+    out->message = best < 0 ? std::string("no candidate left after the forearm cut")
+                            : "no candidate looks like a hand (best " + out->candidates[best].evidence.Describe() +
+                                  "; needs " + std::to_string(options.min_hand_score) + ")";
+    return Status::Ok();
+  }
+  out->candidates[best].chosen = true;
+  out->hand_score = options.score_candidates ? best_score : 0.0;
+  out->near_depth_m = out->candidates[best].near_depth_m;
+  out->forearm_cut = best_cut;
+  if (out->region_mask.width != w || out->region_mask.height != h) out->region_mask = Image<uint8_t>(w, h, 0);
+  else std::fill(out->region_mask.data.begin(), out->region_mask.data.end(), 0);
+  for (int p : best_region_pixels_) out->region_mask.data[p] = 1;
+  // Bounding box, count and centroid of the hand.
+  int x0 = w, y0 = h, x1 = -1, y1 = -1;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < m; ++i) {
-    const int p = mask_pixels_[i];
-    if (!out->mask.data[p]) continue;
+  for (int p : best_pixels_) {
+    out->mask.data[p] = 1;
     const int x = p % w, y = p / w;
     x0 = std::min(x0, x);
     x1 = std::max(x1, x);
     y0 = std::min(y0, y);
     y1 = std::max(y1, y);
-    sum += mask_points_[i];
-    ++count;
+    sum += camera.Unproject(x, y, depth.data[p]);
   }
+  const int count = static_cast<int>(best_pixels_.size());
   out->pixel_count = count;
   if (count < std::max(1, options.min_blob_pixels / 4)) {
+    std::fill(out->mask.data.begin(), out->mask.data.end(), 0);
     out->message = "hand blob has only " + std::to_string(count) + " pixels after the forearm cut";
     return Status::Ok();
   }
@@ -242,6 +211,124 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   out->centroid_m = sum / count;
   out->found = true;
   return Status::Ok();
+}
+
+bool HandSegmenter::BuildCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                                   const WristHint* wrist_hint, int best, float best_near) {
+  const int w = depth.width;
+  const float zfar = best_near + static_cast<float>(options.band_m);
+  // Fragments of the hand separated by depth jumps or missing data (e.g. a finger in
+  // front of the palm): smaller components within the band and a hand length of the blob.
+  keep_.assign(component_size_.size(), 0);
+  keep_[best] = 1;
+  const double max_fragment = options.max_fragment_fraction * component_size_[best];
+  for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
+    if (c == best || component_size_[c] < options.min_fragment_pixels || component_size_[c] > max_fragment) continue;
+    if (component_min_[c] > zfar || component_min_[c] < best_near - options.jump_m) continue;
+    if ((component_centroid_[c] - component_centroid_[best]).norm() > options.max_hand_extent_m) continue;
+    keep_[c] = 1;
+  }
+  // The candidate's pixels, with their 3D points.
+  mask_pixels_.clear();
+  for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
+    if (!keep_[c]) continue;
+    for (int i = component_begin_[c]; i < component_begin_[c + 1]; ++i)
+      if (depth.data[order_[i]] <= zfar) mask_pixels_.push_back(order_[i]);
+  }
+  mask_points_.resize(mask_pixels_.size());
+  for (size_t i = 0; i < mask_pixels_.size(); ++i) {
+    const int p = mask_pixels_[i];
+    mask_points_[i] = camera.Unproject(p % w, p / w, depth.data[p]);
+  }
+  cut_keep_.assign(mask_pixels_.size(), 1);
+  bool cut = false;
+  if (options.cut_forearm) {
+    cut = CutForearm(depth, options, wrist_hint);
+    if (cut && wrist_hint != nullptr) {
+      // The hint belongs to one hand: a candidate whose cut part is far from the hinted
+      // wrist is cut by its own principal axis instead.
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (size_t i = 0; i < mask_pixels_.size(); ++i)
+        if (cut_keep_[i]) {
+          sum += mask_points_[i];
+          ++n;
+        }
+      if (n == 0 || (sum / n - wrist_hint->wrist_m).norm() > options.hint_radius_m) {
+        cut_keep_.assign(mask_pixels_.size(), 1);
+        cut = CutForearm(depth, options, nullptr);
+      }
+    }
+  }
+  kept_pixels_.clear();
+  for (size_t i = 0; i < mask_pixels_.size(); ++i)
+    if (cut_keep_[i]) kept_pixels_.push_back(mask_pixels_[i]);
+  return cut;
+}
+
+bool HandSegmenter::CutForearm(const DepthImage& depth, const SegmentationOptions& options,
+                               const WristHint* wrist_hint) {
+  const int w = depth.width, h = depth.height;
+  const size_t m = mask_pixels_.size();
+  if (wrist_hint != nullptr) {
+    const Eigen::Vector3d dir = wrist_hint->direction.normalized();
+    for (size_t i = 0; i < m; ++i)
+      if ((mask_points_[i] - wrist_hint->wrist_m).dot(dir) < -options.wrist_margin_m) cut_keep_[i] = 0;
+    return true;
+  }
+  // Principal axis of the blob (every other pixel is enough).
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (size_t i = 0; i < m; i += 2) {
+    const Eigen::Vector3d& x = mask_points_[i];
+    mean += x;
+    second += x * x.transpose();
+    ++count;
+  }
+  if (count <= 10) return false;
+  mean /= count;
+  const Eigen::Matrix3d cov = second / count - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+  scratch_.resize(m);  // position of each mask point along the axis
+  double tmin = 1e9, tmax = -1e9;
+  for (size_t i = 0; i < m; ++i) {
+    const double t = (mask_points_[i] - mean).dot(axis);
+    scratch_[i] = static_cast<float>(t);
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+  }
+  if (tmax - tmin <= options.max_hand_extent_m) return false;
+  // The forearm end is the one touching the image border (else the farther one).
+  int border_lo = 0, border_hi = 0;
+  double z_lo = 0, z_hi = 0;
+  int n_lo = 0, n_hi = 0;
+  const double end_band = 0.03;
+  for (size_t i = 0; i < m; ++i) {
+    const int p = mask_pixels_[i];
+    const int x = p % w, y = p / w;
+    const bool border = x < 2 || y < 2 || x >= w - 2 || y >= h - 2;
+    const double t = scratch_[i];
+    if (t < tmin + end_band) {
+      border_lo += border;
+      z_lo += depth.data[p];
+      ++n_lo;
+    } else if (t > tmax - end_band) {
+      border_hi += border;
+      z_hi += depth.data[p];
+      ++n_hi;
+    }
+  }
+  bool hand_at_lo;
+  if (border_lo != border_hi) hand_at_lo = border_lo < border_hi;
+  else hand_at_lo = z_lo / std::max(1, n_lo) < z_hi / std::max(1, n_hi);
+  for (size_t i = 0; i < m; ++i) {
+    const double t = scratch_[i];
+    const bool keep = hand_at_lo ? t <= tmin + options.max_hand_extent_m : t >= tmax - options.max_hand_extent_m;
+    if (!keep) cut_keep_[i] = 0;
+  }
+  return true;
 }
 
 Status SegmentHand(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,

@@ -61,6 +61,11 @@ Status DetectionGuide::Compute(const Frame& frame, TrackingGuidance* guidance, D
 
 Status DetectionGuide::Compute(const Frame& frame, bool fit_hypothesis, TrackingGuidance* guidance,
                                DetectionGuideSummary* summary) {
+  return Compute(frame, fit_hypothesis, nullptr, guidance, summary);
+}
+
+Status DetectionGuide::Compute(const Frame& frame, bool fit_hypothesis, const HandSegmentation* hand,
+                               TrackingGuidance* guidance, DetectionGuideSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();
   *guidance = TrackingGuidance();
   DetectionGuideSummary s;
@@ -81,13 +86,22 @@ Status DetectionGuide::Compute(const Frame& frame, bool fit_hypothesis, Tracking
   }
   box_x0_ = box_y0_ = box_x1_ = box_y1_ = 0;
 
-  const Status region_status = FindHandRegion(depth, camera, options_.region, &region_);
+  if (hand != nullptr && !hand->found) {
+    s.message = "no hand: " + hand->message;
+    s.total_ms = MsBetween(t0, std::chrono::steady_clock::now());
+    if (summary) *summary = s;
+    return Status::Ok();
+  }
+  const Status region_status =
+      FindHandRegion(depth, camera, options_.region, &region_, hand != nullptr ? &hand->region_mask : nullptr);
   if (!region_status.ok()) {
     s.message = region_status.message();
     s.total_ms = MsBetween(t0, std::chrono::steady_clock::now());
     if (summary) *summary = s;
     // "No hand" is not an error; a size mismatch is.
     if (depth.width != camera.width || depth.height != camera.height) return region_status;
+    if (hand != nullptr && (hand->region_mask.width != depth.width || hand->region_mask.height != depth.height))
+      return region_status;
     return Status::Ok();
   }
   s.region_found = true;
@@ -234,15 +248,28 @@ TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& in
   }
   const Frame& frame = reduced ? working : input;
   guide->FollowTrackerScale(*tracker);
+  // The hand is found once and given to the guide and the tracker (the same region).
+  const auto t_find = std::chrono::steady_clock::now();
+  HandSegmentation hand;
+  r.status = tracker->FindHand(frame, &hand);
+  const double find_ms = MsBetween(t_find, std::chrono::steady_clock::now());
+  if (!r.status.ok()) {
+    r.message = r.status.message();
+    if (summary) *summary = s;
+    return r;
+  }
   if (!guide->ShouldRun(*tracker)) {
     s.skipped = true;
     s.message = "guide skipped (confident track)";
-    r = tracker->Track(frame);
+    TrackingGuidance found;
+    found.segmentation = &hand;
+    r = tracker->Track(frame, found);
     guide->UpdateSchedule(r, false);
   } else {
     TrackingGuidance guidance;
     const bool fit = !guide->options().fit_only_when_doubtful || guide->Doubtful(*tracker);
-    const Status st = guide->Compute(frame, fit, &guidance, &s);
+    const Status st = guide->Compute(frame, fit, &hand, &guidance, &s);
+    guidance.segmentation = &hand;
     if (!st.ok()) {
       if (summary) *summary = s;
       r.status = st;
@@ -279,6 +306,7 @@ TrackResult GuidedTrack(Tracker* tracker, DetectionGuide* guide, const Frame& in
     guide->UpdateSchedule(r, true);
   }
   r.timing_ms.guidance = s.total_ms;
+  r.timing_ms.segmentation += find_ms;
   r.timing_ms.total = MsBetween(t0, std::chrono::steady_clock::now());
   r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
   if (summary) *summary = s;

@@ -279,6 +279,8 @@ struct Tracker::Impl {
   bool MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations);
 
   TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
+  // Hand finding with the wrist hint and search window of the track (predicted pose).
+  Status Segment(const Frame& frame, const Dofs& predicted, HandSegmentation* out);
   void RetryFingers(const TrackingGuidance& guidance, const Dofs* predicted,
                     OptimizationSummary* best, TrackResult* r);
 };
@@ -536,32 +538,7 @@ void Tracker::LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
   impl_->energy->LastProjection(means_px, sigmas_px, &depths);
 }
 
-TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& guidance) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = ThreadCpuMs();
-  TrackResult r;
-  r.fingertips.fill(Eigen::Vector3d::Zero());
-  r.joints.positions.fill(Eigen::Vector3d::Zero());  // defined even when nothing is tracked
-  r.joints.orientations.fill(Eigen::Quaterniond::Identity());
-  r.status = input.Validate();
-  if (!r.status.ok()) {
-    r.message = r.status.message();
-    return r;
-  }
-  bool reduced = false;
-  r.status = ReduceToWorkingResolution(input, options, &working, &reduced);
-  if (!r.status.ok()) {
-    r.message = r.status.message();
-    return r;
-  }
-  const Frame& frame = reduced ? working : input;
-  // Prediction for the wrist cut and E_smo.
-  Dofs predicted = last;
-  if (has_pose && has_previous && options.constant_velocity_hypothesis)
-    predicted = ConstantVelocity(last, previous);
-
-  // 1. Segmentation.
-  auto t = std::chrono::steady_clock::now();
+Status Tracker::Impl::Segment(const Frame& frame, const Dofs& predicted, HandSegmentation* out) {
   WristHint hint;
   PixelWindow window;
   bool use_window = false;
@@ -603,8 +580,62 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
       }
     }
   }
-  r.status = segmenter.Segment(frame.depth, frame.depth_camera, options.segmentation,
-                               use_hint ? &hint : nullptr, &segmentation, use_window ? &window : nullptr);
+  return segmenter.Segment(frame.depth, frame.depth_camera, options.segmentation, use_hint ? &hint : nullptr, out,
+                           use_window ? &window : nullptr);
+}
+
+Status Tracker::FindHand(const Frame& input, HandSegmentation* out) {
+  GH_CHECK(out != nullptr, "FindHand output is null");
+  GH_RETURN_IF_ERROR(input.Validate());
+  Impl& m = *impl_;
+  bool reduced = false;
+  GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, m.options, &m.working, &reduced));
+  const Frame& frame = reduced ? m.working : input;
+  Dofs predicted = m.last;
+  if (m.has_pose && m.has_previous && m.options.constant_velocity_hypothesis)
+    predicted = ConstantVelocity(m.last, m.previous);
+  return m.Segment(frame, predicted, out);
+}
+
+TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& guidance) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = ThreadCpuMs();
+  TrackResult r;
+  r.fingertips.fill(Eigen::Vector3d::Zero());
+  r.joints.positions.fill(Eigen::Vector3d::Zero());  // defined even when nothing is tracked
+  r.joints.orientations.fill(Eigen::Quaterniond::Identity());
+  r.status = input.Validate();
+  if (!r.status.ok()) {
+    r.message = r.status.message();
+    return r;
+  }
+  bool reduced = false;
+  r.status = ReduceToWorkingResolution(input, options, &working, &reduced);
+  if (!r.status.ok()) {
+    r.message = r.status.message();
+    return r;
+  }
+  const Frame& frame = reduced ? working : input;
+  // Prediction for the wrist cut and E_smo.
+  Dofs predicted = last;
+  if (has_pose && has_previous && options.constant_velocity_hypothesis)
+    predicted = ConstantVelocity(last, previous);
+
+  // 1. Hand finding (segmentation).
+  auto t = std::chrono::steady_clock::now();
+  if (guidance.segmentation != nullptr) {
+    const HandSegmentation& given = *guidance.segmentation;
+    if (given.mask.width != frame.depth.width || given.mask.height != frame.depth.height) {
+      r.status = Status::Error("tracking guidance: the segmentation is " + std::to_string(given.mask.width) + "x" +
+                               std::to_string(given.mask.height) + ", the working frame " +
+                               std::to_string(frame.depth.width) + "x" + std::to_string(frame.depth.height));
+      r.message = r.status.message();
+      return r;
+    }
+    segmentation = given;
+  } else {
+    r.status = Segment(frame, predicted, &segmentation);
+  }
   r.timing_ms.segmentation = MsSince(t);
   if (!r.status.ok()) {
     r.message = r.status.message();

@@ -5,14 +5,24 @@
 namespace gausshand {
 namespace {
 
-// A scene: background wall at 1.2 m, a "hand" disc at 0.45 m and an "arm" strip from the
-// disc to the bottom border at 0.47-0.55 m (continuous in depth with the hand).
+// Four "fingers" (7 px = 1.5 cm wide strips at 0.45 m) above a palm disc of radius 22 px (4.4 cm)
+// centred at (160, 90), reaching y = 33: hand finding (image/hand_shape.h) needs them.
+bool OnFinger(int x, int y) {
+  if (y < 33 || y > 85) return false;
+  for (int fx : {140, 153, 166, 179})
+    if (x >= fx && x < fx + 7) return true;
+  return false;
+}
+
+// A scene: background wall at 1.2 m, a "hand" (palm disc and fingers) at 0.45 m and an
+// "arm" strip from the disc to the bottom border at 0.47-0.55 m (continuous in depth with
+// the hand).
 DepthImage Scene(const Camera& c) {
   DepthImage d(c.width, c.height, 1.2f);
   for (int y = 0; y < c.height; ++y) {
     for (int x = 0; x < c.width; ++x) {
       const double dx = x - 160, dy = y - 90;
-      if (dx * dx + dy * dy < 30 * 30) d.at(x, y) = 0.45f;
+      if (dx * dx + dy * dy < 22 * 22 || OnFinger(x, y)) d.at(x, y) = 0.45f;
       else if (std::abs(dx) < 14 && y > 90) d.at(x, y) = static_cast<float>(0.45 + 0.0008 * (y - 90));
     }
   }
@@ -33,7 +43,7 @@ TEST(Segmentation, FindsNearestBlobAndCutsForearmWithHint) {
   EXPECT_EQ(seg.mask.at(160, 90), 1);
   EXPECT_EQ(seg.mask.at(5, 5), 0);     // wall
   EXPECT_EQ(seg.mask.at(160, 200), 0); // forearm beyond the wrist
-  EXPECT_GE(seg.y_begin, 59);
+  EXPECT_EQ(seg.y_begin, 33);  // the fingertips
   EXPECT_LE(seg.y_end, 126);
   EXPECT_NEAR(seg.near_depth_m, 0.45, 1e-6);
 }
@@ -44,8 +54,11 @@ TEST(Segmentation, CutsForearmWithoutHintAtTheBorderEnd) {
   HandSegmentation seg;
   SegmentationOptions o;
   o.max_hand_extent_m = 0.1;
+  // A 10 cm "hand" keeps too little of the palm and too much arm to score as a hand: this
+  // test is about where the cut falls, so the nearest candidate is taken.
+  o.score_candidates = false;
   ASSERT_TRUE(SegmentHand(d, c, o, nullptr, &seg).ok());
-  ASSERT_TRUE(seg.found);
+  ASSERT_TRUE(seg.found) << seg.message;
   EXPECT_TRUE(seg.forearm_cut);
   EXPECT_EQ(seg.mask.at(160, 80), 1);
   EXPECT_EQ(seg.mask.at(160, 235), 0);
@@ -89,14 +102,14 @@ namespace {
 
 TEST(Segmentation, SearchWindowGivesTheSameHandAndFallsBack) {
   Camera c;
-  DepthImage d(c.width, c.height, 0.0f);  // no background: only the hand disc
+  DepthImage d(c.width, c.height, 0.0f);  // no background: only the hand (palm and fingers)
   for (int y = 0; y < c.height; ++y)
     for (int x = 0; x < c.width; ++x)
-      if ((x - 160) * (x - 160) + (y - 90) * (y - 90) < 30 * 30) d.at(x, y) = 0.45f;
+      if ((x - 160) * (x - 160) + (y - 90) * (y - 90) < 22 * 22 || OnFinger(x, y)) d.at(x, y) = 0.45f;
   HandSegmentation full, windowed, elsewhere;
   HandSegmenter segmenter;
   ASSERT_TRUE(segmenter.Segment(d, c, SegmentationOptions(), nullptr, &full).ok());
-  PixelWindow around{110, 40, 210, 140};
+  PixelWindow around{110, 20, 210, 140};
   ASSERT_TRUE(segmenter.Segment(d, c, SegmentationOptions(), nullptr, &windowed, &around).ok());
   ASSERT_TRUE(windowed.found);
   EXPECT_EQ(windowed.mask.data, full.mask.data);

@@ -140,10 +140,15 @@ TEST(Tracker, InvalidOptionsAndModelAreRejected) {
 TEST(Tracker, StartsFromTheBlobWithoutAPose) {
   const Sequence s = MakeSequence(true, 1);
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  // The test model's fingers lie together and its forearm stub is short: no evidence for
+  // hand finding (image/hand_evidence.h) to start on. This test is about the blob start,
+  // so the nearest blob is the hand.
+  TrackerOptions o;
+  o.segmentation.score_candidates = false;
+  ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
   EXPECT_FALSE(tracker->has_pose());
   const TrackResult r = tracker->Track(s.frames[0]);
-  EXPECT_TRUE(r.hand_found);
+  EXPECT_TRUE(r.hand_found) << r.message;
   // From the blob (a per-finger reset may refine it: "blob+finger_reset").
   EXPECT_EQ(r.best_hypothesis_source.rfind("blob", 0), 0u) << r.best_hypothesis_source;
   EXPECT_TRUE(tracker->has_pose());
@@ -167,7 +172,9 @@ TEST(Tracker, StartsAlongTheBlobAxisWhenTheHandIsTurned) {
     Frame frame;
     frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/false);
     std::unique_ptr<Tracker> tracker;
-    ASSERT_TRUE(Tracker::Create(model, TrackerOptions(), &tracker).ok());
+    TrackerOptions o;
+    o.segmentation.score_candidates = false;  // no forearm, fingers together: see above
+    ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
     const TrackResult r = tracker->Track(frame);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     EXPECT_TRUE(r.tracked) << turn_deg << ": " << r.message;

@@ -50,8 +50,12 @@ struct HandRegion {
 // Computes the hand region of `depth` (metres, 0 = invalid). Returns an error when the
 // image is empty or its size disagrees with `camera`, or when fewer than
 // min_region_pixels pixels qualify ("no hand"; `region` is then empty but sized).
+// With `within` (the depth image's size), only pixels where it is non-zero are looked at:
+// e.g. the hand the segmentation chose (HandSegmentation::region_mask), so that the nearest
+// surface is the hand's, not a nearer object's.
 Status FindHandRegion(const DepthImage& depth, const Camera& camera,
-                      const HandRegionOptions& options, HandRegion* region);
+                      const HandRegionOptions& options, HandRegion* region,
+                      const Image<uint8_t>* within = nullptr);
 
 // Wraps an externally computed mask (e.g. the tracker's segmentation) as a HandRegion:
 // fills the bounding box and counts. Pixels with mask != 0 and valid depth are kept.

@@ -1,13 +1,18 @@
 // Hand segmentation from a depth image: the first stage of tracking (DESIGN.md, data flow).
-// The hand is taken to be the nearest sizeable connected blob of valid depth: pixels are
-// connected when neighbouring depths differ by less than a jump threshold; the blob with
-// the nearest robust minimum depth among those with enough pixels wins, and it is cut to a
-// depth band [z_near, z_near + band] behind its nearest point; smaller fragments within the
-// band and a hand length of it (fingers separated by depth jumps) join it. The forearm is then cut at
-// the wrist: with a wrist hint (the previous pose's wrist and hand direction) every pixel
-// more than a margin behind the wrist plane is dropped; without one, the blob's 3D
-// principal axis is used and only the part within a hand length of the end away from the
-// image border (the hand end) is kept.
+// Candidate regions are the sizeable connected blobs of valid depth: pixels are connected
+// when neighbouring depths differ by less than a jump threshold, and a blob with at least
+// min_blob_pixels pixels is a candidate. Each candidate is cut to a depth band
+// [z_near, z_near + band] behind its robust nearest point; smaller fragments within the
+// band and a hand length of it (fingers separated by depth jumps) join it. Its forearm is
+// then cut at the wrist: with a wrist hint (the previous pose's wrist and hand direction)
+// every pixel more than a margin behind the wrist plane is dropped; without one (or for a
+// candidate far from the hinted wrist), the blob's 3D principal axis is used and only the
+// part within a hand length of the end away from the image border (the hand end) is kept.
+//
+// Every candidate is then scored as a hand (image/hand_evidence.h: size in metres, palm
+// radius, fingers, forearm, image border, continuity with the hinted hand) and the best
+// one is the hand, not the nearest; when no candidate scores min_hand_score or more there
+// is no hand (docs/hand_finding.md). score_candidates = false restores the nearest blob.
 //
 // Output is a binary mask with its bounding box; the quadtree (image/quadtree.h) turns it
 // into 2D Gaussians. Cost is O(pixels) with buffers kept in a HandSegmenter across frames.
@@ -21,6 +26,7 @@
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/camera.h"
+#include "gausshand/image/hand_evidence.h"
 #include "gausshand/image/image.h"
 
 namespace gausshand {
@@ -42,6 +48,21 @@ struct SegmentationOptions {
   // Without a hint: keep pixels within this distance of the hand end along the principal
   // axis (metres, about a hand length).
   double max_hand_extent_m = 0.2;
+  // Hand finding: score every candidate (HandEvidenceOptions) and keep the best one scoring
+  // at least min_hand_score; false: the nearest candidate, never "no hand" (the behaviour
+  // before hand finding).
+  bool score_candidates = true;
+  HandEvidenceOptions evidence;
+  double min_hand_score = 0.75;  // chosen on tuning seeds 101-103 (docs/hand_finding.md)
+  // A fragment joins a candidate only when it has at most this fraction of its pixels (a
+  // hand beside a nearer cup does not become the cup's "finger").
+  double max_fragment_fraction = 0.5;
+  // With a wrist hint, the candidate whose wrist-cut centroid lies within this distance of
+  // the hinted wrist is cut by the hint; the others by their principal axis (metres).
+  double hint_radius_m = 0.2;
+  // The hand's expected centroid (continuity) is the hinted wrist plus this distance along
+  // the hinted direction (metres).
+  double hint_centre_offset_m = 0.07;
 
   bool IsValid(std::string* error) const;
 };
@@ -58,6 +79,14 @@ struct PixelWindow {
   int x_begin = 0, y_begin = 0, x_end = 0, y_end = 0;
 };
 
+// One candidate region and its hand score (for diagnostics and pictures).
+struct HandCandidate {
+  HandEvidence evidence;      // measured on the candidate after its wrist cut
+  double near_depth_m = 0.0;  // robust nearest depth of its blob
+  int x_begin = 0, y_begin = 0, x_end = 0, y_end = 0;  // bounding box after the cut
+  bool chosen = false;        // the segmentation's hand
+};
+
 struct HandSegmentation {
   bool found = false;
   std::string message;        // why nothing was found (when !found)
@@ -67,6 +96,11 @@ struct HandSegmentation {
   double near_depth_m = 0.0;  // robust nearest depth of the blob
   Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();  // mean 3D point of the mask
   bool forearm_cut = false;   // whether a forearm cut was applied
+  // The chosen candidate before its wrist cut (band and fragments; 1 = in it), for
+  // components that want the forearm too (the part classifier's region).
+  Image<uint8_t> region_mask;
+  double hand_score = 0.0;    // the chosen (or, when !found, the best) candidate's score
+  std::vector<HandCandidate> candidates;  // every candidate scored (score_candidates)
 };
 
 // Segments the hand; keeps its work buffers between calls (one instance per thread).
@@ -95,6 +129,19 @@ class HandSegmenter {
   std::vector<float> component_min_;
   std::vector<Eigen::Vector3d> component_centroid_;
   std::vector<uint8_t> keep_;
+  std::vector<uint8_t> cut_keep_;       // per pre-cut pixel: kept by the wrist cut
+  std::vector<int> kept_pixels_;        // the candidate after the cut
+  std::vector<int> best_pixels_;        // the best candidate so far: after / before the cut
+  std::vector<int> best_region_pixels_;
+  std::vector<int> candidate_order_;
+  std::vector<float> candidate_near_;
+  HandEvidenceMeter meter_;
+
+  // Builds candidate c (band, fragments, wrist cut) into mask_pixels_ (before the cut)
+  // and kept_pixels_ (after); returns whether a cut was applied.
+  bool BuildCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                      const WristHint* wrist_hint, int c, float near);
+  bool CutForearm(const DepthImage& depth, const SegmentationOptions& options, const WristHint* wrist_hint);
 };
 
 // Convenience: one-shot segmentation with a temporary HandSegmenter.

@@ -7,7 +7,8 @@
 // temporal ones by energy (late fusion). With no previous pose (first frame, after loss)
 // the detection hypothesis is what starts the tracker.
 //
-// GuidedTrack(tracker, guide, frame) is the whole guided step; a DetectionGuide keeps its
+// GuidedTrack(tracker, guide, frame) is the whole guided step (it finds the hand once,
+// Tracker::FindHand, and gives it to both); a DetectionGuide keeps its
 // buffers between frames (one per Tracker; not thread-safe).
 #pragma once
 
@@ -107,6 +108,11 @@ class DetectionGuide {
   // later for this frame's detections with AddHypotheses.
   Status Compute(const Frame& frame, bool fit_hypothesis, TrackingGuidance* guidance,
                  DetectionGuideSummary* summary);
+  // Same, on the hand `hand` found in `frame` (Tracker::FindHand): the classifier's region
+  // is looked for within hand->region_mask only, so a nearer object is not classified
+  // instead; no region when !hand->found. Null `hand`: the nearest surface's region.
+  Status Compute(const Frame& frame, bool fit_hypothesis, const HandSegmentation* hand,
+                 TrackingGuidance* guidance, DetectionGuideSummary* summary);
   // Fits the detection hypotheses (IK) to the last computed frame's detections and appends
   // them to `guidance`; `summary` gets the fit's figures and time added.
   void AddHypotheses(TrackingGuidance* guidance, DetectionGuideSummary* summary);

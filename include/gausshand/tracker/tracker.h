@@ -172,6 +172,9 @@ struct TrackingGuidance {
   const PartProbabilityImage* part_probabilities = nullptr;
   // Extra starting poses, e.g. one fitted to detected fingertips and palm.
   std::vector<Hypothesis> hypotheses;
+  // The hand found in this frame by Tracker::FindHand (working-resolution pixels), so that
+  // the guidance and the tracker look at the same hand; null: Track finds it itself.
+  const HandSegmentation* segmentation = nullptr;
 };
 
 // Wall-clock milliseconds per stage, and the thread's CPU time of the whole call (equal to
@@ -243,6 +246,11 @@ class Tracker {
   TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
   // DESIGN.md's spelling of Track(frame).
   TrackResult track(const Frame& frame) { return Track(frame); }
+  // The hand finding Track does first (image/segmentation.h, docs/hand_finding.md): the
+  // best-scoring candidate region of `frame` at the working resolution, with the wrist
+  // hint and search window of the current track. Changes no tracking state. Errors only
+  // for bad input; "no hand" is out->found = false.
+  Status FindHand(const Frame& frame, HandSegmentation* out);
 
   // Forgets the pose history: the next frame starts from the blob (or the guidance). The
   // estimated hand size is kept (it is the same hand); ResetShape() forgets it too, so

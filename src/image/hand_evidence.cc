@@ -1,0 +1,161 @@
+#include "gausshand/image/hand_evidence.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "gausshand/core/status.h"
+
+namespace gausshand {
+
+bool HandEvidenceOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = std::string("hand evidence options: ") + m;
+    return false;
+  };
+  if (!(min_area_m2 >= 0 && max_area_m2 > min_area_m2)) return fail("need 0 <= min_area_m2 < max_area_m2");
+  if (!(min_palm_radius_m >= 0 && max_palm_radius_m > min_palm_radius_m))
+    return fail("need 0 <= min_palm_radius_m < max_palm_radius_m");
+  if (!(palm_disc_factor >= 1 && palm_disc_factor < 5)) return fail("palm_disc_factor must be in [1, 5)");
+  if (!(min_finger_width_m >= 0 && max_finger_width_m > min_finger_width_m))
+    return fail("need 0 <= min_finger_width_m < max_finger_width_m");
+  if (finger_rings < 2 || finger_rings > 32 || !(finger_ring_step > 0)) return fail("need 2..32 finger_rings, finger_ring_step > 0");
+  if (max_counted_fingers < 0) return fail("max_counted_fingers must be >= 0");
+  if (!(min_forearm_fraction >= 0 && max_forearm_fraction > min_forearm_fraction && max_forearm_fraction <= 1))
+    return fail("need 0 <= min_forearm_fraction < max_forearm_fraction <= 1");
+  if (!(continuity_sigma_m > 0)) return fail("continuity_sigma_m must be positive");
+  if (!(border_contact_free >= 0 && border_contact_span > 0)) return fail("need border_contact_free >= 0 < border_contact_span");
+  for (double w : {finger_weight, forearm_weight, continuity_weight, border_weight})
+    if (!(w >= 0 && std::isfinite(w))) return fail("weights must be finite and >= 0");
+  return true;
+}
+
+std::string HandEvidence::Describe() const {
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "score %.2f: %d px, area %.4f m^2, palm radius %.1f cm, %d fingers, forearm %.2f, border %.2f, "
+                "continuity %.2f%s",
+                score, pixel_count, area_m2, 100 * palm_radius_m, fingers, forearm_fraction, border_contact, continuity,
+                within_limits ? "" : " (outside the size limits)");
+  return line;
+}
+
+void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels,
+                             int removed_pixels, const Eigen::Vector3d* expected_centre_m,
+                             const HandEvidenceOptions& options, HandEvidence* evidence) {
+  GH_CHECK(evidence != nullptr && !pixels.empty(), "hand evidence: no pixels or no output");
+  const int w = depth.width, h = depth.height;
+  HandEvidence s;
+  s.pixel_count = static_cast<int>(pixels.size());
+  int x0 = w, y0 = h, x1 = -1, y1 = -1, border = 0;
+  double area = 0, z_sum = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  const double inv_fxfy = 1.0 / (camera.fx * camera.fy);
+  for (int p : pixels) {
+    const int y = p / w, x = p - y * w;
+    const double z = depth.data[p];
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+    border += x == 0 || y == 0 || x == w - 1 || y == h - 1;
+    area += z * z * inv_fxfy;
+    z_sum += z;
+    sum += camera.Unproject(x, y, z);
+  }
+  const double n = static_cast<double>(pixels.size());
+  const double z_mean = z_sum / n;
+  s.area_m2 = area;
+  s.centroid_m = sum / n;
+  s.border_contact = border / static_cast<double>((x1 - x0 + 1) + (y1 - y0 + 1));
+  s.forearm_fraction = removed_pixels / (n + removed_pixels);
+
+  // 2x2 grid over the bounding box with a one-cell empty margin; chamfer 3-4 distances.
+  const int gw = (x1 - x0) / 2 + 3, gh = (y1 - y0) / 2 + 3;
+  constexpr int kInside = std::numeric_limits<int>::max() / 2;
+  grid_.assign(static_cast<size_t>(gw) * gh, 0);
+  for (int p : pixels) {
+    const int y = p / w, x = p - y * w;
+    grid_[static_cast<size_t>((y - y0) / 2 + 1) * gw + (x - x0) / 2 + 1] = kInside;
+  }
+  for (int y = 1; y < gh - 1; ++y)
+    for (int x = 1; x < gw - 1; ++x) {
+      int& d = grid_[static_cast<size_t>(y) * gw + x];
+      if (d == 0) continue;
+      const int* up = &grid_[static_cast<size_t>(y - 1) * gw + x];
+      d = std::min({d, grid_[static_cast<size_t>(y) * gw + x - 1] + 3, up[-1] + 4, up[0] + 3, up[1] + 4});
+    }
+  int best = 0, best_cell = 0;
+  for (int y = gh - 2; y >= 1; --y)
+    for (int x = gw - 2; x >= 1; --x) {
+      const size_t i = static_cast<size_t>(y) * gw + x;
+      int& d = grid_[i];
+      if (d == 0) continue;
+      const int* down = &grid_[i + gw];
+      d = std::min({d, grid_[i + 1] + 3, down[-1] + 4, down[0] + 3, down[1] + 4});
+      if (d > best) {
+        best = d;
+        best_cell = static_cast<int>(i);
+      }
+    }
+  const double focal = 0.5 * (camera.fx + camera.fy);
+  const double cell_m = 2.0 * z_mean / focal;
+  s.palm_radius_m = best / 3.0 * cell_m;
+  const int pcx = best_cell % gw, pcy = best_cell / gw;
+  s.palm_centre_m = camera.Unproject(x0 + 2.0 * (pcx - 1) + 0.5, y0 + 2.0 * (pcy - 1) + 0.5, z_mean);
+
+  // Fingers: narrow arcs of the region on circles about the palm centre, at radii from
+  // palm_disc_factor palm radii outwards in steps of finger_ring_step palm radii; a finger
+  // crosses several circles, a corner of a box or a cup one at most.
+  const int num_rings = options.finger_rings;
+  ring_counts_.assign(num_rings, 0);
+  for (int k = 0; k < num_rings; ++k) {
+    const double radius_m = s.palm_radius_m * (options.palm_disc_factor + options.finger_ring_step * k);
+    const double radius_cells = radius_m / cell_m;
+    const int samples = std::max(16, static_cast<int>(std::ceil(2.0 * M_PI * radius_cells * 2.0)));
+    const double step_m = 2.0 * M_PI * radius_m / samples;
+    auto inside = [&](int j) {
+      const double a = 2.0 * M_PI * j / samples;
+      const int gx = static_cast<int>(std::lround(pcx + radius_cells * std::cos(a)));
+      const int gy = static_cast<int>(std::lround(pcy + radius_cells * std::sin(a)));
+      return gx >= 0 && gy >= 0 && gx < gw && gy < gh && grid_[static_cast<size_t>(gy) * gw + gx] != 0;
+    };
+    // Start at an outside sample so that every arc is seen whole.
+    int first_out = -1;
+    for (int j = 0; j < samples && first_out < 0; ++j)
+      if (!inside(j)) first_out = j;
+    if (first_out < 0) continue;  // the circle lies inside the region: no fingers there
+    int run = 0;
+    for (int j = 1; j <= samples; ++j) {
+      if (inside((first_out + j) % samples)) {
+        ++run;
+        continue;
+      }
+      const double width_m = run * step_m;
+      if (run > 0 && width_m >= options.min_finger_width_m && width_m <= options.max_finger_width_m) ++ring_counts_[k];
+      run = 0;
+    }
+  }
+  for (int k = 0; k + 1 < num_rings; ++k) s.fingers = std::max(s.fingers, std::min(ring_counts_[k], ring_counts_[k + 1]));
+
+  if (expected_centre_m != nullptr) {
+    const double d2 = (s.centroid_m - *expected_centre_m).squaredNorm();
+    s.continuity = std::exp(-0.5 * d2 / (options.continuity_sigma_m * options.continuity_sigma_m));
+  }
+  s.within_limits = s.area_m2 >= options.min_area_m2 && s.area_m2 <= options.max_area_m2 &&
+                    s.palm_radius_m >= options.min_palm_radius_m && s.palm_radius_m <= options.max_palm_radius_m;
+  if (!s.within_limits) {
+    s.score = -std::numeric_limits<double>::infinity();
+  } else {
+    const double b = std::clamp((s.border_contact - options.border_contact_free) / options.border_contact_span, 0.0, 1.0);
+    s.score = options.finger_weight * std::min(s.fingers, options.max_counted_fingers) +
+              (s.forearm_fraction >= options.min_forearm_fraction && s.forearm_fraction <= options.max_forearm_fraction
+                   ? options.forearm_weight
+                   : 0.0) +
+              options.continuity_weight * s.continuity - options.border_weight * b;
+  }
+  *evidence = s;
+}
+
+}  // namespace gausshand
