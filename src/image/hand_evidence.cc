@@ -42,16 +42,18 @@ std::string HandEvidence::Describe() const {
 }
 
 void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels,
-                             int removed_pixels, const Eigen::Vector3d* expected_centre_m,
+                                int step, int removed_pixels, const Eigen::Vector3d* expected_centre_m,
                              const HandEvidenceOptions& options, HandEvidence* evidence) {
   GH_CHECK(evidence != nullptr && !pixels.empty(), "hand evidence: no pixels or no output");
+  GH_CHECK(step == 1 || step == 2, "hand evidence: step must be 1 or 2");
   const int w = depth.width, h = depth.height;
   HandEvidence s;
-  s.pixel_count = static_cast<int>(pixels.size());
+  s.pixel_count = static_cast<int>(pixels.size()) * step * step;
   int x0 = w, y0 = h, x1 = -1, y1 = -1, border = 0;
   double area = 0, z_sum = 0;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   const double inv_fxfy = 1.0 / (camera.fx * camera.fy);
+  const double inv_fx = 1.0 / camera.fx, inv_fy = 1.0 / camera.fy;
   for (int p : pixels) {
     const int y = p / w, x = p - y * w;
     const double z = depth.data[p];
@@ -59,16 +61,17 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
     x1 = std::max(x1, x);
     y0 = std::min(y0, y);
     y1 = std::max(y1, y);
-    border += x == 0 || y == 0 || x == w - 1 || y == h - 1;
+    border += x < step || y < step || x >= w - step || y >= h - step;
     area += z * z * inv_fxfy;
     z_sum += z;
-    sum += camera.Unproject(x, y, z);
+    sum += Eigen::Vector3d((x - camera.cx) * z * inv_fx, (y - camera.cy) * z * inv_fy, z);
   }
   const double n = static_cast<double>(pixels.size());
   const double z_mean = z_sum / n;
-  s.area_m2 = area;
+  s.area_m2 = area * step * step;
   s.centroid_m = sum / n;
-  s.border_contact = border / static_cast<double>((x1 - x0 + 1) + (y1 - y0 + 1));
+  // Border pixels per pixel of half perimeter (with step 2 each sample stands for two).
+  s.border_contact = border * step / static_cast<double>((x1 - x0 + step) + (y1 - y0 + step));
   s.forearm_fraction = removed_pixels / (n + removed_pixels);
 
   // 2x2 grid over the bounding box with a one-cell empty margin; chamfer 3-4 distances.
@@ -105,6 +108,13 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
   const int pcx = best_cell % gw, pcy = best_cell / gw;
   s.palm_centre_m = camera.Unproject(x0 + 2.0 * (pcx - 1) + 0.5, y0 + 2.0 * (pcy - 1) + 0.5, z_mean);
 
+  s.within_limits = s.area_m2 >= options.min_area_m2 && s.area_m2 <= options.max_area_m2 &&
+                    s.palm_radius_m >= options.min_palm_radius_m && s.palm_radius_m <= options.max_palm_radius_m;
+  if (!s.within_limits) {
+    s.score = -std::numeric_limits<double>::infinity();
+    *evidence = s;
+    return;
+  }
   // Fingers: narrow arcs of the region on circles about the palm centre, at radii from
   // palm_disc_factor palm radii outwards in steps of finger_ring_step palm radii; a finger
   // crosses several circles, a corner of a box or a cup one at most.
@@ -115,20 +125,25 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
     const double radius_cells = radius_m / cell_m;
     const int samples = std::max(16, static_cast<int>(std::ceil(2.0 * M_PI * radius_cells * 2.0)));
     const double step_m = 2.0 * M_PI * radius_m / samples;
-    auto inside = [&](int j) {
-      const double a = 2.0 * M_PI * j / samples;
-      const int gx = static_cast<int>(std::lround(pcx + radius_cells * std::cos(a)));
-      const int gy = static_cast<int>(std::lround(pcy + radius_cells * std::sin(a)));
-      return gx >= 0 && gy >= 0 && gx < gw && gy < gh && grid_[static_cast<size_t>(gy) * gw + gx] != 0;
-    };
-    // Start at an outside sample so that every arc is seen whole.
+    // The circle's samples (inside the region or not), by an incremental rotation.
+    ring_inside_.resize(samples);
+    const double c1 = std::cos(2.0 * M_PI / samples), s1 = std::sin(2.0 * M_PI / samples);
+    double cx = radius_cells, cy = 0.0;
     int first_out = -1;
-    for (int j = 0; j < samples && first_out < 0; ++j)
-      if (!inside(j)) first_out = j;
+    for (int j = 0; j < samples; ++j) {
+      const int gx = static_cast<int>(std::floor(pcx + cx + 0.5)), gy = static_cast<int>(std::floor(pcy + cy + 0.5));
+      const bool in = gx >= 0 && gy >= 0 && gx < gw && gy < gh && grid_[static_cast<size_t>(gy) * gw + gx] != 0;
+      ring_inside_[j] = in;
+      if (!in && first_out < 0) first_out = j;
+      const double nx = c1 * cx - s1 * cy;
+      cy = s1 * cx + c1 * cy;
+      cx = nx;
+    }
     if (first_out < 0) continue;  // the circle lies inside the region: no fingers there
+    // From an outside sample on, so that every arc is seen whole.
     int run = 0;
     for (int j = 1; j <= samples; ++j) {
-      if (inside((first_out + j) % samples)) {
+      if (ring_inside_[(first_out + j) % samples]) {
         ++run;
         continue;
       }
@@ -143,11 +158,7 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
     const double d2 = (s.centroid_m - *expected_centre_m).squaredNorm();
     s.continuity = std::exp(-0.5 * d2 / (options.continuity_sigma_m * options.continuity_sigma_m));
   }
-  s.within_limits = s.area_m2 >= options.min_area_m2 && s.area_m2 <= options.max_area_m2 &&
-                    s.palm_radius_m >= options.min_palm_radius_m && s.palm_radius_m <= options.max_palm_radius_m;
-  if (!s.within_limits) {
-    s.score = -std::numeric_limits<double>::infinity();
-  } else {
+  {
     const double b = std::clamp((s.border_contact - options.border_contact_free) / options.border_contact_span, 0.0, 1.0);
     s.score = options.finger_weight * std::min(s.fingers, options.max_counted_fingers) +
               (s.forearm_fraction >= options.min_forearm_fraction && s.forearm_fraction <= options.max_forearm_fraction

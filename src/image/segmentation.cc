@@ -1,6 +1,7 @@
 #include "gausshand/image/segmentation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -25,6 +26,7 @@ bool SegmentationOptions::IsValid(std::string* error) const {
   if (!std::isfinite(min_hand_score)) return fail("min_hand_score must be finite");
   if (!(max_fragment_fraction > 0 && max_fragment_fraction <= 1)) return fail("max_fragment_fraction must be in (0, 1]");
   if (!(hint_radius_m > 0)) return fail("hint_radius_m must be positive");
+  if (!(max_candidate_area_m2 > 0)) return fail("max_candidate_area_m2 must be positive");
   if (!(std::abs(hint_centre_offset_m) < 0.3)) return fail("hint_centre_offset_m must be within 0.3 m");
   return true;
 }
@@ -53,6 +55,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   component_size_.clear();
   component_min_.clear();
   component_centroid_.clear();
+  component_box_.clear();
   component_begin_.clear();
   order_.clear();
   stack_.reserve(n);
@@ -73,6 +76,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     const int label = static_cast<int>(component_size_.size());
     component_begin_.push_back(static_cast<int>(order_.size()));
     float zmin = z0;
+    std::array<int, 4> box = {w, h, -1, -1};  // x0, y0, x1, y1 (inclusive)
     double sx = 0, sy = 0, sz = 0;
     stack_.clear();
     stack_.push_back(start);
@@ -84,6 +88,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
       const float zp = depth.data[p];
       zmin = std::min(zmin, zp);
       const int y = p / w, x = p - y * w;
+      box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x), std::max(box[3], y)};
       sx += x;
       sy += y;
       sz += zp;
@@ -101,19 +106,38 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     component_size_.push_back(size);
     component_min_.push_back(zmin);
     component_centroid_.push_back(camera.Unproject(sx / size, sy / size, sz / size));
+    component_box_.push_back(box);
   }
   component_begin_.push_back(static_cast<int>(order_.size()));
   // Candidates: sizeable components, with their robust nearest depth, nearest first.
   candidate_order_.clear();
   candidate_near_.assign(component_size_.size(), 0.0f);
-  for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
-    if (component_size_[c] < options.min_blob_pixels) continue;
+  // Robust nearest depth of component c; big blobs (walls, bodies) from a subsample.
+  auto robust_near = [&](int c) {
+    const int size = component_size_[c];
+    const int stride = size > 4096 ? size / 2048 : 1;
     scratch_.clear();
-    for (int i = component_begin_[c]; i < component_begin_[c + 1]; ++i) scratch_.push_back(depth.data[order_[i]]);
+    for (int i = component_begin_[c]; i < component_begin_[c + 1]; i += stride) scratch_.push_back(depth.data[order_[i]]);
     const size_t k = static_cast<size_t>(options.near_quantile * (scratch_.size() - 1));
     std::nth_element(scratch_.begin(), scratch_.begin() + k, scratch_.end());
-    candidate_near_[c] = scratch_[k];
-    candidate_order_.push_back(c);
+    return scratch_[k];
+  };
+  if (options.score_candidates) {
+    for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
+      if (component_size_[c] < options.min_blob_pixels) continue;
+      candidate_near_[c] = robust_near(c);
+      candidate_order_.push_back(c);
+    }
+  } else {
+    // The nearest sizeable blob only (robust min >= plain min: farther blobs are skipped).
+    int best = -1;
+    for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
+      if (component_size_[c] < options.min_blob_pixels) continue;
+      if (best >= 0 && component_min_[c] >= candidate_near_[best]) continue;
+      candidate_near_[c] = robust_near(c);
+      if (best < 0 || candidate_near_[c] < candidate_near_[best]) best = c;
+    }
+    if (best >= 0) candidate_order_.push_back(best);
   }
   std::stable_sort(candidate_order_.begin(), candidate_order_.end(),
                    [&](int a, int b) { return candidate_near_[a] < candidate_near_[b]; });
@@ -133,26 +157,49 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     expected_centre = wrist_hint->wrist_m + options.hint_centre_offset_m * wrist_hint->direction.normalized();
   // Each candidate is built and scored; the best is kept (nearest first, so ties go to the
   // nearer one). Without scoring, the nearest is the hand.
-  int best = -1;
+  // Scoring looks at every 2nd pixel in x and y (the evidence is in metres); the chosen
+  // candidate is then built again from all its pixels.
+  const int step = options.score_candidates ? 2 : 1;
+  if (step > 1 && even_pixel_.size() != static_cast<size_t>(n)) {
+    even_pixel_.assign(n, 0);
+    for (int y = 0; y < h; y += 2)
+      for (int x = 0; x < w; x += 2) even_pixel_[static_cast<size_t>(y) * w + x] = 1;
+  }
+  int best = -1, best_component = -1;
   double best_score = -std::numeric_limits<double>::infinity();
   bool best_cut = false;
   for (int c : candidate_order_) {
-    const bool cut = BuildCandidate(depth, camera, options, wrist_hint, c, candidate_near_[c]);
+    bool too_big = false;
+    const bool cut = BuildCandidate(depth, camera, options, wrist_hint, c, candidate_near_[c], step, &too_big);
     if (kept_pixels_.empty()) continue;
     HandCandidate candidate;
     candidate.near_depth_m = candidate_near_[c];
-    if (options.score_candidates) {
+    if (too_big) {
+      candidate.evidence.pixel_count = static_cast<int>(kept_pixels_.size()) * step * step;
+      candidate.evidence.area_m2 = band_area_m2_;
+      candidate.evidence.score = -std::numeric_limits<double>::infinity();
+    } else if (options.score_candidates) {
       const int removed = static_cast<int>(mask_pixels_.size() - kept_pixels_.size());
-      meter_.Measure(depth, camera, kept_pixels_, removed, wrist_hint ? &expected_centre : nullptr, options.evidence,
-                     &candidate.evidence);
+      meter_.Measure(depth, camera, kept_pixels_, step, removed, wrist_hint ? &expected_centre : nullptr,
+                     options.evidence, &candidate.evidence);
     }
     int x0 = w, y0 = h, x1 = -1, y1 = -1;
-    for (int p : kept_pixels_) {
-      const int y = p / w, x = p - y * w;
-      x0 = std::min(x0, x);
-      x1 = std::max(x1, x);
-      y0 = std::min(y0, y);
-      y1 = std::max(y1, y);
+    if (too_big) {  // the box of its blobs (many pixels)
+      for (size_t k = 0; k < keep_.size(); ++k) {
+        if (!keep_[k]) continue;
+        x0 = std::min(x0, component_box_[k][0]);
+        y0 = std::min(y0, component_box_[k][1]);
+        x1 = std::max(x1, component_box_[k][2]);
+        y1 = std::max(y1, component_box_[k][3]);
+      }
+    } else {
+      for (int p : kept_pixels_) {
+        const int y = p / w, x = p - y * w;
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
     }
     candidate.x_begin = x0;
     candidate.y_begin = y0;
@@ -165,6 +212,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
       best = static_cast<int>(out->candidates.size()) - 1;
       best_score = score;
       best_cut = cut;
+      best_component = c;
       best_pixels_.swap(kept_pixels_);
       best_region_pixels_.swap(mask_pixels_);
     }
@@ -177,6 +225,13 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
                             : "no candidate looks like a hand (best " + out->candidates[best].evidence.Describe() +
                                   "; needs " + std::to_string(options.min_hand_score) + ")";
     return Status::Ok();
+  }
+  if (step > 1) {
+    bool too_big = false;
+    best_cut = BuildCandidate(depth, camera, options, wrist_hint, best_component, candidate_near_[best_component], 1,
+                              &too_big);
+    best_pixels_.swap(kept_pixels_);
+    best_region_pixels_.swap(mask_pixels_);
   }
   out->candidates[best].chosen = true;
   out->hand_score = options.score_candidates ? best_score : 0.0;
@@ -214,7 +269,8 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
 }
 
 bool HandSegmenter::BuildCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
-                                   const WristHint* wrist_hint, int best, float best_near) {
+                                   const WristHint* wrist_hint, int best, float best_near, int step, bool* too_big) {
+  *too_big = false;
   const int w = depth.width;
   const float zfar = best_near + static_cast<float>(options.band_m);
   // Fragments of the hand separated by depth jumps or missing data (e.g. a finger in
@@ -230,10 +286,26 @@ bool HandSegmenter::BuildCandidate(const DepthImage& depth, const Camera& camera
   }
   // The candidate's pixels, with their 3D points.
   mask_pixels_.clear();
+  double area_m2 = 0.0;
   for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
     if (!keep_[c]) continue;
-    for (int i = component_begin_[c]; i < component_begin_[c + 1]; ++i)
-      if (depth.data[order_[i]] <= zfar) mask_pixels_.push_back(order_[i]);
+    for (int i = component_begin_[c]; i < component_begin_[c + 1]; ++i) {
+      const int p = order_[i];
+      const float z = depth.data[p];
+      if (z > zfar) continue;
+      if (step > 1 && !even_pixel_[p]) continue;
+      mask_pixels_.push_back(p);
+      area_m2 += z * z;
+    }
+  }
+  area_m2 *= step * step / (camera.fx * camera.fy);
+  band_area_m2_ = area_m2;
+  if (options.score_candidates && area_m2 > options.max_candidate_area_m2) {
+    // Far too big for a hand and its forearm (a wall, a table, a body): not cut or
+    // measured; the caller records it as outside the limits.
+    kept_pixels_ = mask_pixels_;
+    *too_big = true;
+    return false;
   }
   mask_points_.resize(mask_pixels_.size());
   for (size_t i = 0; i < mask_pixels_.size(); ++i) {

@@ -17,3 +17,4 @@ gausshand_add_benchmark(bench_guided SOURCES bench_guided.cc DEPS gausshand::tra
 gausshand_add_benchmark(bench_io SOURCES bench_io.cc DEPS gausshand::io)
 gausshand_add_benchmark(bench_soak SOURCES bench_soak.cc DEPS gausshand::tracker)
 gausshand_add_benchmark(bench_gestures SOURCES bench_gestures.cc DEPS gausshand::gestures)
+gausshand_add_benchmark(bench_hand_finding SOURCES bench_hand_finding.cc DEPS gausshand::synth gausshand::image)

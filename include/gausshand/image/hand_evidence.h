@@ -85,16 +85,18 @@ struct HandEvidence {
 class HandEvidenceMeter {
  public:
   // `pixels`: the region, indices y * width + x into `depth` (metres, valid depth at every
-  // one; at least one pixel); `removed_pixels`: how many the wrist cut took from the
-  // candidate; `expected_centre_m`: where the hand is expected (camera frame), or null.
+  // one; at least one pixel), either all of it (`step` 1) or the pixels whose x and y are
+  // even (`step` 2; each stands for 2x2 pixels); `removed_pixels`: how many (of the same
+  // kind) the wrist cut took from the candidate; `expected_centre_m`: where the hand is expected (camera frame), or null.
   // Precondition: depth has the camera's size.
-  void Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels,
+  void Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels, int step,
                int removed_pixels, const Eigen::Vector3d* expected_centre_m,
                const HandEvidenceOptions& options, HandEvidence* evidence);
 
  private:
   std::vector<int> grid_;    // chamfer distances (0 outside the region) on the 2x2 grid
-  std::vector<int> ring_counts_;  // finger crossings per circle
+  std::vector<int> ring_counts_;     // finger crossings per circle
+  std::vector<uint8_t> ring_inside_;  // samples of one circle inside the region
 };
 
 }  // namespace gausshand

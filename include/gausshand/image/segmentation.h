@@ -18,6 +18,7 @@
 // into 2D Gaussians. Cost is O(pixels) with buffers kept in a HandSegmenter across frames.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -53,7 +54,10 @@ struct SegmentationOptions {
   // before hand finding).
   bool score_candidates = true;
   HandEvidenceOptions evidence;
-  double min_hand_score = 0.75;  // chosen on tuning seeds 101-103 (docs/hand_finding.md)
+  double min_hand_score = 0.75;
+  // A candidate whose depth band covers more than this (m^2, before the wrist cut) is
+  // rejected unmeasured: a hand with its forearm is about 0.03 m^2, a wall or a table more.
+  double max_candidate_area_m2 = 0.1;  // chosen on tuning seeds 101-103 (docs/hand_finding.md)
   // A fragment joins a candidate only when it has at most this fraction of its pixels (a
   // hand beside a nearer cup does not become the cup's "finger").
   double max_fragment_fraction = 0.5;
@@ -128,6 +132,7 @@ class HandSegmenter {
   std::vector<int> component_size_;
   std::vector<float> component_min_;
   std::vector<Eigen::Vector3d> component_centroid_;
+  std::vector<std::array<int, 4>> component_box_;  // x0, y0, x1, y1 (inclusive)
   std::vector<uint8_t> keep_;
   std::vector<uint8_t> cut_keep_;       // per pre-cut pixel: kept by the wrist cut
   std::vector<int> kept_pixels_;        // the candidate after the cut
@@ -136,11 +141,16 @@ class HandSegmenter {
   std::vector<int> candidate_order_;
   std::vector<float> candidate_near_;
   HandEvidenceMeter meter_;
+  double band_area_m2_ = 0.0;  // of the last candidate built
+  std::vector<uint8_t> even_pixel_;  // 1 where x and y are even (for the image size seen last)
 
   // Builds candidate c (band, fragments, wrist cut) into mask_pixels_ (before the cut)
-  // and kept_pixels_ (after); returns whether a cut was applied.
+  // and kept_pixels_ (after), from the pixels whose x and y are multiples of `step`;
+  // returns whether a cut was applied.
+  // With scoring, a candidate whose band holds more than max_candidate_area_m2 is not cut
+  // (*too_big, kept_pixels_ = mask_pixels_).
   bool BuildCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
-                      const WristHint* wrist_hint, int c, float near);
+                      const WristHint* wrist_hint, int c, float near, int step, bool* too_big);
   bool CutForearm(const DepthImage& depth, const SegmentationOptions& options, const WristHint* wrist_hint);
 };
 
