@@ -1054,6 +1054,7 @@ Status FitHandModel(const std::vector<Frame>& frames, const HandModel& initial,
       // the palm, which must not count as free space (that pulled a 1.15 hand to 1.056).
       SegmentationOptions uncut_options = options.tracker.segmentation;
       uncut_options.cut_forearm = false;
+      uncut_options.score_candidates = false;  // the whole blob, forearm and all: not hand-shaped
       HandSegmentation uncut;
       GH_RETURN_IF_ERROR(segmenter.Segment(frames[i].depth, frames[i].depth_camera, uncut_options,
                                            nullptr, &uncut));

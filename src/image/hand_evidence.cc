@@ -82,6 +82,23 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
     const int y = p / w, x = p - y * w;
     grid_[static_cast<size_t>((y - y0) / 2 + 1) * gw + (x - x0) / 2 + 1] = kInside;
   }
+  // Closing (3x3 dilation, then erosion) fills one-cell holes and cracks: missing depth
+  // inside the hand (sensor dropouts, gaps between rendered blobs) is not an edge.
+  closed_.assign(grid_.size(), 0);
+  for (int y = 1; y < gh - 1; ++y)
+    for (int x = 1; x < gw - 1; ++x) {
+      const size_t i = static_cast<size_t>(y) * gw + x;
+      closed_[i] = grid_[i] | grid_[i - 1] | grid_[i + 1] | grid_[i - gw] | grid_[i + gw] | grid_[i - gw - 1] |
+                   grid_[i - gw + 1] | grid_[i + gw - 1] | grid_[i + gw + 1];
+    }
+  for (int y = 1; y < gh - 1; ++y)
+    for (int x = 1; x < gw - 1; ++x) {
+      const size_t i = static_cast<size_t>(y) * gw + x;
+      if (grid_[i] || !closed_[i]) continue;
+      if (closed_[i - 1] && closed_[i + 1] && closed_[i - gw] && closed_[i + gw] && closed_[i - gw - 1] &&
+          closed_[i - gw + 1] && closed_[i + gw - 1] && closed_[i + gw + 1])
+        grid_[i] = kInside;
+    }
   for (int y = 1; y < gh - 1; ++y)
     for (int x = 1; x < gw - 1; ++x) {
       int& d = grid_[static_cast<size_t>(y) * gw + x];

@@ -236,6 +236,7 @@ int Run(int argc, char** argv) {
                           &seg);
     SegmentationOptions uncut_options = o.tracker.segmentation;
     uncut_options.cut_forearm = false;
+    uncut_options.score_candidates = false;  // as FitHandModel: the whole blob
     if (s.ok())
       s = segmenter.Segment(frames[i].depth, frames[i].depth_camera, uncut_options, nullptr,
                             &uncut);

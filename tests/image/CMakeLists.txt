@@ -1,1 +1,2 @@
-gausshand_add_test(segmentation_quadtree_test SOURCES segmentation_test.cc quadtree_test.cc resample_test.cc DEPS gausshand::image)
+gausshand_add_test(segmentation_quadtree_test SOURCES segmentation_test.cc hand_evidence_test.cc quadtree_test.cc resample_test.cc
+                   DEPS gausshand::image)

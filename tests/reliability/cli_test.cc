@@ -132,7 +132,9 @@ TEST_F(CliContract, TrackFailureKeepsTheEarlierGoodOutput) {
 }
 
 TEST_F(CliContract, EvalFailureKeepsTheEarlierReport) {
-  CliRun r = RunCli("track " + seq_ + " --out " + out_ + " --quiet");
+  // From the ground-truth pose: the test model's rendered hand (fingers together, the
+  // forearm 2 cm off the wrist) has too little evidence for hand finding to start on.
+  CliRun r = RunCli("track " + seq_ + " --out " + out_ + " --init-pose-from-gt --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string report = dir_ + "/report.json";
   r = RunCli("eval --gt " + seq_ + " --pred " + out_ + "/poses.jsonl --out " + report + " --quiet");

@@ -156,6 +156,48 @@ TEST(Tracker, StartsFromTheBlobWithoutAPose) {
   EXPECT_LT((r.dofs.head<3>() - s.truth[0].head<3>()).norm(), 0.05);
 }
 
+// Issue 20: a box nearer than the hand at the image border (the nearest blob) is not
+// tracked: the hand behind it is; with the box alone there is no hand, and no pose.
+// (The test model's rendered fingers lie together and its forearm starts 2 cm behind the
+// wrist, so its first frame has too little evidence to start on: it starts from the truth;
+// tests/image/hand_evidence_test.cc has the start on a drawn hand.)
+TEST(Tracker, TracksTheHandNotTheNearerBoxAndReportsNoHandWithTheBoxAlone) {
+  const Sequence s = MakeSequence(true, 2);
+  std::vector<Frame> frames = s.frames;
+  Frame box_only = frames[0];
+  std::fill(box_only.depth.data.begin(), box_only.depth.data.end(), 0.0f);
+  frames.push_back(box_only);
+  for (Frame& f : frames)
+    for (int y = 170; y < f.depth.height; ++y)
+      for (int x = 250; x < f.depth.width; ++x) f.depth.at(x, y) = 0.3f;  // a 10 x 10 cm box face at 0.3 m
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  for (int i = 0; i < 2; ++i) {
+    const TrackResult r = tracker->Track(frames[i]);
+    ASSERT_TRUE(r.status.ok());
+    EXPECT_TRUE(r.tracked) << r.message;
+    const HandSegmentation& seg = tracker->last_segmentation();
+    int on_box = 0;
+    for (int y = 170; y < seg.mask.height; ++y)
+      for (int x = 250; x < seg.mask.width; ++x) on_box += seg.mask.at(x, y);
+    EXPECT_EQ(on_box, 0);
+    EXPECT_GT(seg.near_depth_m, 0.35);
+    EXPECT_LT(TipErrorMm(r, s.model, s.truth[i]), 10.0) << i;
+  }
+  // FindHand says what Track will look at, without tracking.
+  HandSegmentation found;
+  ASSERT_TRUE(tracker->FindHand(box_only, &found).ok());
+  EXPECT_FALSE(found.found);
+  tracker->Reset();
+  const TrackResult none = tracker->Track(box_only);
+  ASSERT_TRUE(none.status.ok());
+  EXPECT_FALSE(none.hand_found);
+  EXPECT_FALSE(none.tracked);
+  EXPECT_NE(none.message.find("no hand"), std::string::npos) << none.message;
+  EXPECT_FALSE(tracker->has_pose());
+}
+
 // A hand turned in the image plane (fingers pointing down-left, down-right, sideways):
 // with no pose and no guidance the tracker starts along the blob's long axis.
 TEST(Tracker, StartsAlongTheBlobAxisWhenTheHandIsTurned) {
@@ -214,7 +256,8 @@ TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
   full.max_working_width = 0;
   ASSERT_TRUE(Tracker::Create(s.model, full, &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
-  EXPECT_TRUE(tracker->Track(vga).tracked);
+  const TrackResult full_result = tracker->Track(vga);
+  EXPECT_TRUE(full_result.tracked) << full_result.message;
   EXPECT_EQ(tracker->last_segmentation().mask.width, 640);
 }
 

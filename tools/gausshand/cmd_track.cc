@@ -39,6 +39,7 @@ struct TrackCliOptions {
   std::string out;
   std::string model;
   bool overlay = false;
+  bool candidates = false;  // DIR/candidates/NNNNNN.png: hand-finding candidates and scores
   bool init_from_gt = false;
   bool independent = false;  // every frame a fresh start (unrelated snapshots)
   std::string guidance = "on";  // on: forest + fingertip detection guide the tracker
@@ -152,6 +153,47 @@ Status WriteOverlay(const std::string& path, const Frame& input, const Tracker& 
   return WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
+// The hand-finding candidates of the last frame (docs/hand_finding.md): the depth at the
+// working resolution (x2), the chosen hand's pixels white, every candidate's box with its
+// score (green: the hand; red: rejected), palm radius and finger count.
+Status WriteCandidates(const std::string& path, const Frame& input, const Tracker& tracker) {
+  Frame working;
+  bool reduced = false;
+  GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, tracker.options(), &working, &reduced));
+  const Frame& frame = reduced ? working : input;
+  const HandSegmentation& seg = tracker.last_segmentation();
+  const int w = frame.depth.width, h = frame.depth.height, k = 2;
+  cv::Mat img(h, w, CV_8UC3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float z = frame.depth.at(x, y);
+      const int v = z > 0 ? std::clamp(static_cast<int>(240 - (z - 0.25) * 250), 40, 240) : 0;
+      const bool hand = seg.found && seg.mask.width == w && seg.mask.at(x, y);
+      img.at<cv::Vec3b>(y, x) = hand ? cv::Vec3b(255, 255, 255) : cv::Vec3b(v / 2, v / 2, v / 2);
+    }
+  cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
+  for (const HandCandidate& c : seg.candidates) {
+    const cv::Scalar colour = c.chosen ? cv::Scalar(60, 220, 60) : cv::Scalar(60, 60, 230);
+    cv::rectangle(img, cv::Point(k * c.x_begin, k * c.y_begin), cv::Point(k * c.x_end - 1, k * c.y_end - 1), colour, 2);
+    char text[96];
+    if (std::isfinite(c.evidence.score))
+      std::snprintf(text, sizeof(text), "%.2f r%.1f f%d", c.evidence.score, 100 * c.evidence.palm_radius_m,
+                    c.evidence.fingers);
+    else
+      std::snprintf(text, sizeof(text), "size");
+    const cv::Point at(k * c.x_begin + 3, std::max(14, k * c.y_begin - 4));
+    cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1, cv::LINE_AA);
+  }
+  char text[96];
+  std::snprintf(text, sizeof(text), "frame %d  %s", frame.index,
+                seg.found ? ("hand, score " + std::to_string(seg.hand_score).substr(0, 4)).c_str() : "no hand");
+  cv::putText(img, text, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", img, bytes)) return Status::Error(path + ": PNG encoding failed");
+  return WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+}
+
 int RunTrack(const TrackCliOptions& o) {
   SequenceReader reader;
   Status s = reader.Open(o.sequence);
@@ -221,6 +263,10 @@ int RunTrack(const TrackCliOptions& o) {
   s = CreateDirectories(o.out);
   if (!s.ok()) return Fail("track", s);
   const std::filesystem::path out_dir(o.out);
+  if (o.candidates) {
+    s = CreateDirectories((out_dir / "candidates").string());
+    if (!s.ok()) return Fail("track", s);
+  }
   if (o.overlay) {
     s = CreateDirectories((out_dir / "overlay").string());
     if (!s.ok()) return Fail("track", s);
@@ -274,6 +320,12 @@ int RunTrack(const TrackCliOptions& o) {
     if (gestures) AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s, InputsFromRecord(record)), &record);
     s = writer.Append(record);
     if (!s.ok()) return Fail("track", s);
+    if (o.candidates) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", i);
+      s = WriteCandidates((out_dir / "candidates" / name).string(), frame, *tracker);
+      if (!s.ok()) return Fail("track", s);
+    }
     if (o.overlay) {
       char name[32];
       std::snprintf(name, sizeof(name), "%06d.png", i);
@@ -309,6 +361,8 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
   sub->add_option("SEQ", opts->sequence, "Sequence folder (sequence.json, depth/...)")->required();
   sub->add_option("--out", opts->out, "Output folder")->required();
   sub->add_option("--model", opts->model, "Hand model file (default: the shipped models/hand_sog.json)");
+  sub->add_flag("--candidates", opts->candidates,
+                "Also write DIR/candidates/NNNNNN.png: the hand-finding candidates with their scores (green: the hand)");
   sub->add_flag("--overlay", opts->overlay,
                 "Also write DIR/overlay/NNNNNN.png: model (red) and image (green) Gaussians over the depth");
   sub->add_flag("--independent", opts->independent,

@@ -18,7 +18,8 @@
 //   border) touch it along a long stretch, a hand rarely;
 // - continuity: closeness of the region's centroid to where the hand is expected.
 // The distance transform and the finger circles are computed on a 2x2-downsampled grid of
-// the region's bounding box (3-4 chamfer distance), so a measurement costs O(pixels).
+// the region's bounding box, closed by one cell (so that one-cell holes are not edges), with
+// 3-4 chamfer distances; a measurement costs O(pixels).
 #pragma once
 
 #include <cstdint>
@@ -95,6 +96,7 @@ class HandEvidenceMeter {
 
  private:
   std::vector<int> grid_;    // chamfer distances (0 outside the region) on the 2x2 grid
+  std::vector<int> closed_;  // the grid dilated by one cell (for the closing)
   std::vector<int> ring_counts_;     // finger crossings per circle
   std::vector<uint8_t> ring_inside_;  // samples of one circle inside the region
 };
