@@ -21,6 +21,7 @@ bool HandEvidenceOptions::IsValid(std::string* error) const {
   if (!(min_finger_width_m >= 0 && max_finger_width_m > min_finger_width_m))
     return fail("need 0 <= min_finger_width_m < max_finger_width_m");
   if (finger_rings < 2 || finger_rings > 32 || !(finger_ring_step > 0)) return fail("need 2..32 finger_rings, finger_ring_step > 0");
+  if (finger_min_rings < 1 || finger_min_rings > finger_rings) return fail("need 1 <= finger_min_rings <= finger_rings");
   if (max_counted_fingers < 0) return fail("max_counted_fingers must be >= 0");
   if (!(min_forearm_fraction >= 0 && max_forearm_fraction > min_forearm_fraction && max_forearm_fraction <= 1))
     return fail("need 0 <= min_forearm_fraction < max_forearm_fraction <= 1");
@@ -169,7 +170,10 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
       run = 0;
     }
   }
-  for (int k = 0; k + 1 < num_rings; ++k) s.fingers = std::max(s.fingers, std::min(ring_counts_[k], ring_counts_[k + 1]));
+  // A finger crosses finger_min_rings neighbouring circles.
+  const int span = options.finger_min_rings;
+  for (int k = 0; k + span <= num_rings; ++k)
+    s.fingers = std::max(s.fingers, *std::min_element(ring_counts_.begin() + k, ring_counts_.begin() + k + span));
 
   if (expected_centre_m != nullptr) {
     const double d2 = (s.centroid_m - *expected_centre_m).squaredNorm();

@@ -46,7 +46,7 @@ bool OpenHand(const Eigen::Vector2d& p, bool forearm) {
     if (DistanceToSegment(p, 0.03 * dir, 0.11 * dir) < 0.008) return true;
   }
   const Eigen::Vector2d thumb(std::cos(-0.2), std::sin(-0.2));
-  if (DistanceToSegment(p, 0.03 * thumb, 0.085 * thumb) < 0.009) return true;
+  if (DistanceToSegment(p, 0.03 * thumb, 0.095 * thumb) < 0.009) return true;
   return forearm && std::abs(p.x()) < 0.0275 && p.y() > 0.0 && p.y() < 0.3;
 }
 

@@ -10,8 +10,8 @@
 // - fingers: on circles about the palm centre (radii palm_disc_factor, + finger_ring_step,
 //   ... palm radii), the arcs inside the region between min_finger_width_m and
 //   max_finger_width_m long are finger crossings; the finger count is the largest number
-//   seen on two neighbouring circles (a finger crosses several, the corner of a box or a
-//   cup at most one; a box, a cup, a ball or a head has none);
+//   seen on each of finger_min_rings neighbouring circles (a finger crosses several, the
+//   corner of a box, a cup or a ragged patch fewer; a box, a cup, a ball or a head has none);
 // - forearm: the fraction of the candidate's pixels the wrist cut removed (an arm goes on
 //   past the hand; objects end);
 // - the image border: objects partly outside the image (a desk edge, a box at the
@@ -44,6 +44,7 @@ struct HandEvidenceOptions {
   double palm_disc_factor = 1.4;
   double finger_ring_step = 0.25;
   int finger_rings = 6;
+  int finger_min_rings = 3;  // a finger crosses this many neighbouring circles
   double min_finger_width_m = 0.006;
   double max_finger_width_m = 0.028;
   // Score = finger_weight * min(fingers, max_counted_fingers) + forearm_weight [forearm]

@@ -54,10 +54,11 @@ struct SegmentationOptions {
   // before hand finding).
   bool score_candidates = true;
   HandEvidenceOptions evidence;
-  double min_hand_score = 0.75;
+  double min_hand_score = 0.75;  // chosen on tuning seeds 101-103 (docs/hand_finding.md)
   // A candidate whose depth band covers more than this (m^2, before the wrist cut) is
-  // rejected unmeasured: a hand with its forearm is about 0.03 m^2, a wall or a table more.
-  double max_candidate_area_m2 = 0.1;  // chosen on tuning seeds 101-103 (docs/hand_finding.md)
+  // rejected unmeasured: a hand with its forearm is about 0.03 m^2, with the upper arm and
+  // a shoulder in the band (a person close by) up to about 0.3; a wall or a table more.
+  double max_candidate_area_m2 = 0.4;
   // A fragment joins a candidate only when it has at most this fraction of its pixels (a
   // hand beside a nearer cup does not become the cup's "finger").
   double max_fragment_fraction = 0.5;
