@@ -25,6 +25,7 @@ bool SegmentationOptions::IsValid(std::string* error) const {
   if (!evidence.IsValid(error)) return false;
   if (!std::isfinite(min_hand_score)) return fail("min_hand_score must be finite");
   if (!(max_fragment_fraction > 0 && max_fragment_fraction <= 1)) return fail("max_fragment_fraction must be in (0, 1]");
+  if (!(max_fragment_depth_m > 0)) return fail("max_fragment_depth_m must be positive");
   if (!(hint_radius_m > 0)) return fail("hint_radius_m must be positive");
   if (!(max_candidate_area_m2 > 0)) return fail("max_candidate_area_m2 must be positive");
   if (!(std::abs(hint_centre_offset_m) < 0.3)) return fail("hint_centre_offset_m must be within 0.3 m");
@@ -281,6 +282,7 @@ bool HandSegmenter::BuildCandidate(const DepthImage& depth, const Camera& camera
   for (int c = 0; c < static_cast<int>(component_size_.size()); ++c) {
     if (c == best || component_size_[c] < options.min_fragment_pixels || component_size_[c] > max_fragment) continue;
     if (component_min_[c] > zfar || component_min_[c] < best_near - options.jump_m) continue;
+    if (options.score_candidates && component_min_[c] > best_near + options.max_fragment_depth_m) continue;
     if ((component_centroid_[c] - component_centroid_[best]).norm() > options.max_hand_extent_m) continue;
     keep_[c] = 1;
   }

@@ -62,6 +62,9 @@ struct SegmentationOptions {
   // A fragment joins a candidate only when it has at most this fraction of its pixels (a
   // hand beside a nearer cup does not become the cup's "finger").
   double max_fragment_fraction = 0.5;
+  // With scoring, a fragment's nearest point is at most this far behind the candidate's (a
+  // hand 10 cm behind a cup is not part of the cup).
+  double max_fragment_depth_m = 0.08;
   // With a wrist hint, the candidate whose wrist-cut centroid lies within this distance of
   // the hinted wrist is cut by the hint; the others by their principal axis (metres).
   double hint_radius_m = 0.2;
