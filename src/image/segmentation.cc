@@ -155,7 +155,9 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   }
   Eigen::Vector3d expected_centre = Eigen::Vector3d::Zero();
   if (wrist_hint != nullptr)
-    expected_centre = wrist_hint->wrist_m + options.hint_centre_offset_m * wrist_hint->direction.normalized();
+    expected_centre = wrist_hint->hand_centre_m ? *wrist_hint->hand_centre_m
+                                                : wrist_hint->wrist_m + options.hint_centre_offset_m *
+                                                                            wrist_hint->direction.normalized();
   // Each candidate is built and scored; the best is kept (nearest first, so ties go to the
   // nearer one). Without scoring, the nearest is the hand.
   // Scoring looks at every 2nd pixel in x and y (the evidence is in metres); the chosen

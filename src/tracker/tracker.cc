@@ -550,9 +550,12 @@ Status Tracker::Impl::Segment(const Frame& frame, const Dofs& predicted, HandSeg
     skeleton.Compute(predicted, &kin);
     hint.wrist_m = kin.world_from_bone[0].translation();
     hint.direction = (kin.world_from_bone[9].translation() - hint.wrist_m).normalized();
+    const HandJoints joints = ComputeJoints(skeleton, kin, model.joint_radii);
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : joints.positions) centre += p;
+    hint.hand_centre_m = frame.depth_camera.world_from_camera.inverse() * (centre / kNumJoints);
     if (options.search_window_margin_px > 0) {
       // The predicted joints' image box, widened by the margin.
-      const HandJoints joints = ComputeJoints(skeleton, kin, model.joint_radii);
       const Camera& c = frame.depth_camera;
       const Eigen::Isometry3d camera_from_world = c.world_from_camera.inverse();
       double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;

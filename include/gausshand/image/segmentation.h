@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,8 +69,8 @@ struct SegmentationOptions {
   // With a wrist hint, the candidate whose wrist-cut centroid lies within this distance of
   // the hinted wrist is cut by the hint; the others by their principal axis (metres).
   double hint_radius_m = 0.2;
-  // The hand's expected centroid (continuity) is the hinted wrist plus this distance along
-  // the hinted direction (metres).
+  // Without WristHint::hand_centre_m, the hand's expected centroid (continuity) is the
+  // hinted wrist plus this distance along the hinted direction (metres).
   double hint_centre_offset_m = 0.07;
 
   bool IsValid(std::string* error) const;
@@ -79,6 +80,9 @@ struct SegmentationOptions {
 struct WristHint {
   Eigen::Vector3d wrist_m = Eigen::Vector3d::Zero();         // camera frame
   Eigen::Vector3d direction = Eigen::Vector3d(0, -1, 0);     // unit, wrist -> fingers
+  // Where the hand's centroid is expected (camera frame, e.g. the mean of the predicted
+  // joints), for continuity; unset: hint_centre_offset_m along `direction` from the wrist.
+  std::optional<Eigen::Vector3d> hand_centre_m;
 };
 
 // A pixel rectangle [begin, end) to search for the hand in (e.g. around the predicted
