@@ -14,19 +14,25 @@ bool HandEvidenceOptions::IsValid(std::string* error) const {
     if (error) *error = std::string("hand evidence options: ") + m;
     return false;
   };
-  if (!(min_area_m2 >= 0 && max_area_m2 > min_area_m2)) return fail("need 0 <= min_area_m2 < max_area_m2");
+  if (!(min_area_m2 >= 0 && max_area_m2 > min_area_m2))
+    return fail("need 0 <= min_area_m2 < max_area_m2");
   if (!(min_palm_radius_m >= 0 && max_palm_radius_m > min_palm_radius_m))
     return fail("need 0 <= min_palm_radius_m < max_palm_radius_m");
-  if (!(palm_disc_factor >= 1 && palm_disc_factor < 5)) return fail("palm_disc_factor must be in [1, 5)");
+  if (!(palm_disc_factor >= 1 && palm_disc_factor < 5))
+    return fail("palm_disc_factor must be in [1, 5)");
   if (!(min_finger_width_m >= 0 && max_finger_width_m > min_finger_width_m))
     return fail("need 0 <= min_finger_width_m < max_finger_width_m");
-  if (finger_rings < 2 || finger_rings > 32 || !(finger_ring_step > 0)) return fail("need 2..32 finger_rings, finger_ring_step > 0");
-  if (finger_min_rings < 1 || finger_min_rings > finger_rings) return fail("need 1 <= finger_min_rings <= finger_rings");
+  if (finger_rings < 2 || finger_rings > 32 || !(finger_ring_step > 0))
+    return fail("need 2..32 finger_rings, finger_ring_step > 0");
+  if (finger_min_rings < 1 || finger_min_rings > finger_rings)
+    return fail("need 1 <= finger_min_rings <= finger_rings");
   if (max_counted_fingers < 0) return fail("max_counted_fingers must be >= 0");
-  if (!(min_forearm_fraction >= 0 && max_forearm_fraction > min_forearm_fraction && max_forearm_fraction <= 1))
+  if (!(min_forearm_fraction >= 0 && max_forearm_fraction > min_forearm_fraction &&
+        max_forearm_fraction <= 1))
     return fail("need 0 <= min_forearm_fraction < max_forearm_fraction <= 1");
   if (!(continuity_sigma_m > 0)) return fail("continuity_sigma_m must be positive");
-  if (!(border_contact_free >= 0 && border_contact_span > 0)) return fail("need border_contact_free >= 0 < border_contact_span");
+  if (!(border_contact_free >= 0 && border_contact_span > 0))
+    return fail("need border_contact_free >= 0 < border_contact_span");
   for (double w : {finger_weight, forearm_weight, continuity_weight, border_weight})
     if (!(w >= 0 && std::isfinite(w))) return fail("weights must be finite and >= 0");
   return true;
@@ -35,16 +41,18 @@ bool HandEvidenceOptions::IsValid(std::string* error) const {
 std::string HandEvidence::Describe() const {
   char line[256];
   std::snprintf(line, sizeof(line),
-                "score %.2f: %d px, area %.4f m^2, palm radius %.1f cm, %d fingers, forearm %.2f, border %.2f, "
+                "score %.2f: %d px, area %.4f m^2, palm radius %.1f cm, %d fingers, forearm %.2f, "
+                "border %.2f, "
                 "continuity %.2f%s",
-                score, pixel_count, area_m2, 100 * palm_radius_m, fingers, forearm_fraction, border_contact, continuity,
-                within_limits ? "" : " (outside the size limits)");
+                score, pixel_count, area_m2, 100 * palm_radius_m, fingers, forearm_fraction,
+                border_contact, continuity, within_limits ? "" : " (outside the size limits)");
   return line;
 }
 
-void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels,
-                                int step, int removed_pixels, const Eigen::Vector3d* expected_centre_m,
-                             const HandEvidenceOptions& options, HandEvidence* evidence) {
+void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
+                                const std::vector<int>& pixels, int step, int removed_pixels,
+                                const Eigen::Vector3d* expected_centre_m,
+                                const HandEvidenceOptions& options, HandEvidence* evidence) {
   GH_CHECK(evidence != nullptr && !pixels.empty(), "hand evidence: no pixels or no output");
   GH_CHECK(step == 1 || step == 2, "hand evidence: step must be 1 or 2");
   const int w = depth.width, h = depth.height;
@@ -89,15 +97,15 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
   for (int y = 1; y < gh - 1; ++y)
     for (int x = 1; x < gw - 1; ++x) {
       const size_t i = static_cast<size_t>(y) * gw + x;
-      closed_[i] = grid_[i] | grid_[i - 1] | grid_[i + 1] | grid_[i - gw] | grid_[i + gw] | grid_[i - gw - 1] |
-                   grid_[i - gw + 1] | grid_[i + gw - 1] | grid_[i + gw + 1];
+      closed_[i] = grid_[i] | grid_[i - 1] | grid_[i + 1] | grid_[i - gw] | grid_[i + gw] |
+                   grid_[i - gw - 1] | grid_[i - gw + 1] | grid_[i + gw - 1] | grid_[i + gw + 1];
     }
   for (int y = 1; y < gh - 1; ++y)
     for (int x = 1; x < gw - 1; ++x) {
       const size_t i = static_cast<size_t>(y) * gw + x;
       if (grid_[i] || !closed_[i]) continue;
-      if (closed_[i - 1] && closed_[i + 1] && closed_[i - gw] && closed_[i + gw] && closed_[i - gw - 1] &&
-          closed_[i - gw + 1] && closed_[i + gw - 1] && closed_[i + gw + 1])
+      if (closed_[i - 1] && closed_[i + 1] && closed_[i - gw] && closed_[i + gw] &&
+          closed_[i - gw - 1] && closed_[i - gw + 1] && closed_[i + gw - 1] && closed_[i + gw + 1])
         grid_[i] = kInside;
     }
   for (int y = 1; y < gh - 1; ++y)
@@ -105,7 +113,8 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
       int& d = grid_[static_cast<size_t>(y) * gw + x];
       if (d == 0) continue;
       const int* up = &grid_[static_cast<size_t>(y - 1) * gw + x];
-      d = std::min({d, grid_[static_cast<size_t>(y) * gw + x - 1] + 3, up[-1] + 4, up[0] + 3, up[1] + 4});
+      d = std::min(
+          {d, grid_[static_cast<size_t>(y) * gw + x - 1] + 3, up[-1] + 4, up[0] + 3, up[1] + 4});
     }
   int best = 0, best_cell = 0;
   for (int y = gh - 2; y >= 1; --y)
@@ -124,10 +133,12 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
   const double cell_m = 2.0 * z_mean / focal;
   s.palm_radius_m = best / 3.0 * cell_m;
   const int pcx = best_cell % gw, pcy = best_cell / gw;
-  s.palm_centre_m = camera.Unproject(x0 + 2.0 * (pcx - 1) + 0.5, y0 + 2.0 * (pcy - 1) + 0.5, z_mean);
+  s.palm_centre_m =
+      camera.Unproject(x0 + 2.0 * (pcx - 1) + 0.5, y0 + 2.0 * (pcy - 1) + 0.5, z_mean);
 
   s.within_limits = s.area_m2 >= options.min_area_m2 && s.area_m2 <= options.max_area_m2 &&
-                    s.palm_radius_m >= options.min_palm_radius_m && s.palm_radius_m <= options.max_palm_radius_m;
+                    s.palm_radius_m >= options.min_palm_radius_m &&
+                    s.palm_radius_m <= options.max_palm_radius_m;
   if (!s.within_limits) {
     s.score = -std::numeric_limits<double>::infinity();
     *evidence = s;
@@ -139,7 +150,8 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
   const int num_rings = options.finger_rings;
   ring_counts_.assign(num_rings, 0);
   for (int k = 0; k < num_rings; ++k) {
-    const double radius_m = s.palm_radius_m * (options.palm_disc_factor + options.finger_ring_step * k);
+    const double radius_m =
+        s.palm_radius_m * (options.palm_disc_factor + options.finger_ring_step * k);
     const double radius_cells = radius_m / cell_m;
     const int samples = std::max(16, static_cast<int>(std::ceil(2.0 * M_PI * radius_cells * 2.0)));
     const double step_m = 2.0 * M_PI * radius_m / samples;
@@ -149,8 +161,10 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
     double cx = radius_cells, cy = 0.0;
     int first_out = -1;
     for (int j = 0; j < samples; ++j) {
-      const int gx = static_cast<int>(std::floor(pcx + cx + 0.5)), gy = static_cast<int>(std::floor(pcy + cy + 0.5));
-      const bool in = gx >= 0 && gy >= 0 && gx < gw && gy < gh && grid_[static_cast<size_t>(gy) * gw + gx] != 0;
+      const int gx = static_cast<int>(std::floor(pcx + cx + 0.5)),
+                gy = static_cast<int>(std::floor(pcy + cy + 0.5));
+      const bool in =
+          gx >= 0 && gy >= 0 && gx < gw && gy < gh && grid_[static_cast<size_t>(gy) * gw + gx] != 0;
       ring_inside_[j] = in;
       if (!in && first_out < 0) first_out = j;
       const double nx = c1 * cx - s1 * cy;
@@ -166,23 +180,27 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera, c
         continue;
       }
       const double width_m = run * step_m;
-      if (run > 0 && width_m >= options.min_finger_width_m && width_m <= options.max_finger_width_m) ++ring_counts_[k];
+      if (run > 0 && width_m >= options.min_finger_width_m && width_m <= options.max_finger_width_m)
+        ++ring_counts_[k];
       run = 0;
     }
   }
   // A finger crosses finger_min_rings neighbouring circles.
   const int span = options.finger_min_rings;
   for (int k = 0; k + span <= num_rings; ++k)
-    s.fingers = std::max(s.fingers, *std::min_element(ring_counts_.begin() + k, ring_counts_.begin() + k + span));
+    s.fingers = std::max(
+        s.fingers, *std::min_element(ring_counts_.begin() + k, ring_counts_.begin() + k + span));
 
   if (expected_centre_m != nullptr) {
     const double d2 = (s.centroid_m - *expected_centre_m).squaredNorm();
     s.continuity = std::exp(-0.5 * d2 / (options.continuity_sigma_m * options.continuity_sigma_m));
   }
   {
-    const double b = std::clamp((s.border_contact - options.border_contact_free) / options.border_contact_span, 0.0, 1.0);
+    const double b = std::clamp(
+        (s.border_contact - options.border_contact_free) / options.border_contact_span, 0.0, 1.0);
     s.score = options.finger_weight * std::min(s.fingers, options.max_counted_fingers) +
-              (s.forearm_fraction >= options.min_forearm_fraction && s.forearm_fraction <= options.max_forearm_fraction
+              (s.forearm_fraction >= options.min_forearm_fraction &&
+                       s.forearm_fraction <= options.max_forearm_fraction
                    ? options.forearm_weight
                    : 0.0) +
               options.continuity_weight * s.continuity - options.border_weight * b;

@@ -29,7 +29,8 @@ const Scene& Frames(int kind) {
   static std::vector<Scene> scenes = [] {
     std::vector<Scene> all(4);
     HandMesh mesh;
-    const Status s = LoadHandMesh(DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight), &mesh);
+    const Status s =
+        LoadHandMesh(DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight), &mesh);
     if (!s.ok()) {
       std::fprintf(stderr, "%s\n", s.message().c_str());
       return all;
@@ -45,7 +46,8 @@ const Scene& Frames(int kind) {
       mo.motion = "random";
       mo.seed = 5;
       MotionGenerator motion;
-      if (!HandScene::Create(mesh, o, &scene).ok() || !MotionGenerator::Create(scene.skeleton(), mo, &motion).ok())
+      if (!HandScene::Create(mesh, o, &scene).ok() ||
+          !MotionGenerator::Create(scene.skeleton(), mo, &motion).ok())
         continue;
       SensorNoiseOptions noise;
       noise.model = NoiseModel::kKinect1;
@@ -76,12 +78,15 @@ void BM_Segment(benchmark::State& state) {
   size_t i = 0;
   int found = 0, candidates = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(segmenter.Segment(scene.frames[i++ % scene.frames.size()], scene.camera, o, nullptr, &seg));
+    benchmark::DoNotOptimize(
+        segmenter.Segment(scene.frames[i++ % scene.frames.size()], scene.camera, o, nullptr, &seg));
     found += seg.found;
     candidates += static_cast<int>(seg.candidates.size());
   }
-  static const char* kScenes[] = {"hand", "hand+wall", "hand+box+cup+head", "box+cup+head, no hand"};
-  state.SetLabel(std::string(kScenes[state.range(0)]) + (o.score_candidates ? ", scored" : ", nearest"));
+  static const char* kScenes[] = {"hand", "hand+wall", "hand+box+cup+head",
+                                  "box+cup+head, no hand"};
+  state.SetLabel(std::string(kScenes[state.range(0)]) +
+                 (o.score_candidates ? ", scored" : ", nearest"));
   state.counters["found"] = benchmark::Counter(found, benchmark::Counter::kAvgIterations);
   state.counters["candidates"] = benchmark::Counter(candidates, benchmark::Counter::kAvgIterations);
 }

@@ -92,7 +92,9 @@ int main(int argc, char** argv) {
   const double setup_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
   std::unique_ptr<Tracker> tracker;
-  const Status created = Tracker::Create(seq.model, TrackerOptions(), &tracker);
+  TrackerOptions options;
+  options.segmentation = testing::NearestBlobOptions();  // restarts on the rendered hand after empty frames
+  const Status created = Tracker::Create(seq.model, options, &tracker);
   if (!created.ok()) {
     std::fprintf(stderr, "bench_soak: %s\n", created.message().c_str());
     return 1;

@@ -59,7 +59,7 @@ const Frames& GetFrames() {
     out.seg.resize(out.seq.frames.size());
     out.img.resize(out.seq.frames.size());
     for (size_t i = 0; i < out.seq.frames.size(); ++i) {
-      SegmentHand(out.seq.frames[i].depth, out.seq.frames[i].depth_camera, SegmentationOptions(), nullptr,
+      SegmentHand(out.seq.frames[i].depth, out.seq.frames[i].depth_camera, testing::NearestBlobOptions(), nullptr,
                   &out.seg[i]);
       DecomposeDepth(out.seq.frames[i].depth, out.seg[i], QuadtreeOptions(), &out.img[i]);
     }

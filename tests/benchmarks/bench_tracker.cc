@@ -28,7 +28,7 @@ BENCHMARK(BM_Segmentation)->Unit(benchmark::kMicrosecond);
 void BM_Quadtree(benchmark::State& state) {
   const auto& s = Sequence("sog");
   HandSegmentation seg;
-  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, SegmentationOptions(), nullptr, &seg);
+  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, testing::NearestBlobOptions(), nullptr, &seg);
   ImageGaussians img;
   for (auto _ : state) DecomposeDepth(s.frames[0].depth, seg, QuadtreeOptions(), &img);
   state.counters["gaussians"] = static_cast<double>(img.gaussians.size());
@@ -38,7 +38,7 @@ BENCHMARK(BM_Quadtree)->Unit(benchmark::kMicrosecond);
 void BM_EnergyAndGradient(benchmark::State& state) {
   const auto& s = Sequence(state.range(0) == 0 ? "sog" : "sag");
   HandSegmentation seg;
-  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, SegmentationOptions(), nullptr, &seg);
+  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, testing::NearestBlobOptions(), nullptr, &seg);
   ImageGaussians img;
   DecomposeDepth(s.frames[0].depth, seg, QuadtreeOptions(), &img);
   Energy energy(s.model, EnergyOptions());

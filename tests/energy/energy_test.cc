@@ -21,7 +21,7 @@ Scene MakeScene(bool iso) {
   s.model = iso ? testing::MakeTestSogModel() : testing::MakeTestSagModel();
   s.truth = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
   s.depth = testing::RenderModelDepth(s.model, s.truth, s.camera);
-  EXPECT_TRUE(SegmentHand(s.depth, s.camera, SegmentationOptions(), nullptr, &s.segmentation).ok());
+  EXPECT_TRUE(SegmentHand(s.depth, s.camera, testing::NearestBlobOptions(), nullptr, &s.segmentation).ok());
   EXPECT_TRUE(s.segmentation.found);
   DecomposeDepth(s.depth, s.segmentation, QuadtreeOptions(), &s.image);
   return s;

@@ -1,8 +1,8 @@
 #include "gausshand/image/hand_evidence.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "gausshand/image/segmentation.h"
 
@@ -14,7 +14,9 @@ struct Shapes {
   Camera c;
   DepthImage depth{c.width, c.height, 0.0f};
   // Pixel (x, y) at depth z is the point ((x - cx) z / fx, (y - cy) z / fy) in metres.
-  Eigen::Vector2d Metres(int x, int y, double z) const { return {(x - c.cx) * z / c.fx, (y - c.cy) * z / c.fy}; }
+  Eigen::Vector2d Metres(int x, int y, double z) const {
+    return {(x - c.cx) * z / c.fx, (y - c.cy) * z / c.fy};
+  }
   template <class Inside>
   void Draw(double z, Inside inside) {
     for (int y = 0; y < c.height; ++y)
@@ -29,7 +31,8 @@ struct Shapes {
   }
 };
 
-double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
   const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
   return (p - (a + t * ab)).norm();
@@ -84,7 +87,8 @@ TEST(HandEvidence, OpenHandHasItsPalmRadiusAndFingers) {
   EXPECT_NEAR(near_expected.score - e.score, o.continuity_weight, 1e-9);
   // A forearm the wrist cut removed: 40 % of the candidate.
   HandEvidence with_arm;
-  meter.Measure(s.depth, s.c, pixels, 1, static_cast<int>(0.4 / 0.6 * pixels.size()), nullptr, o, &with_arm);
+  meter.Measure(s.depth, s.c, pixels, 1, static_cast<int>(0.4 / 0.6 * pixels.size()), nullptr, o,
+                &with_arm);
   EXPECT_NEAR(with_arm.forearm_fraction, 0.4, 1e-3);
   EXPECT_DOUBLE_EQ(with_arm.score, e.score + o.forearm_weight);
 }
@@ -105,7 +109,9 @@ TEST(HandEvidence, BoxCupAndHeadHaveNoFingers) {
   EXPECT_LT(e.score, 0.0);
   // A cup seen from the side: an 8 x 11 cm rectangle.
   Shapes cup;
-  cup.Draw(0.35, [](const Eigen::Vector2d& p) { return std::abs(p.x()) < 0.04 && std::abs(p.y()) < 0.055; });
+  cup.Draw(0.35, [](const Eigen::Vector2d& p) {
+    return std::abs(p.x()) < 0.04 && std::abs(p.y()) < 0.055;
+  });
   meter.Measure(cup.depth, cup.c, cup.Pixels(), 1, 0, nullptr, o, &e);
   EXPECT_EQ(e.fingers, 0) << e.Describe();
   EXPECT_TRUE(e.within_limits);
@@ -140,7 +146,9 @@ TEST(HandEvidence, OptionsAreValidated) {
 // its forearm) is farther: the hand is found, not the box; the box alone is no hand.
 TEST(HandFinding, TheHandBehindANearerBoxIsFoundAndTheBoxAloneIsNoHand) {
   Shapes scene;
-  scene.Draw(0.45, [](const Eigen::Vector2d& p) { return OpenHand(p - Eigen::Vector2d(-0.03, -0.02), true); });
+  scene.Draw(0.45, [](const Eigen::Vector2d& p) {
+    return OpenHand(p - Eigen::Vector2d(-0.03, -0.02), true);
+  });
   Shapes box_only;
   for (Shapes* s : {&scene, &box_only}) {
     const Eigen::Vector2d corner = s->Metres(s->c.width - 1, s->c.height - 1, 0.3);
@@ -163,7 +171,8 @@ TEST(HandFinding, TheHandBehindANearerBoxIsFoundAndTheBoxAloneIsNoHand) {
   EXPECT_GT(hand_pixels, 1500);
   EXPECT_TRUE(seg.forearm_cut);
   // The palm centre is in the mask; the box's candidate is not chosen and scores lower.
-  const Eigen::Vector2d palm_px(scene.c.cx + (-0.03) * scene.c.fx / 0.45, scene.c.cy + (-0.02) * scene.c.fy / 0.45);
+  const Eigen::Vector2d palm_px(scene.c.cx + (-0.03) * scene.c.fx / 0.45,
+                                scene.c.cy + (-0.02) * scene.c.fy / 0.45);
   EXPECT_EQ(seg.mask.at(static_cast<int>(palm_px.x()), static_cast<int>(palm_px.y())), 1);
   const HandCandidate& box = seg.candidates[0].chosen ? seg.candidates[1] : seg.candidates[0];
   EXPECT_NEAR(box.near_depth_m, 0.3, 1e-6);
@@ -174,7 +183,8 @@ TEST(HandFinding, TheHandBehindANearerBoxIsFoundAndTheBoxAloneIsNoHand) {
   EXPECT_EQ(seg.region_mask.at(static_cast<int>(palm_px.x()), arm_y), 1);
   EXPECT_EQ(seg.mask.at(static_cast<int>(palm_px.x()), arm_y), 0);
 
-  ASSERT_TRUE(segmenter.Segment(box_only.depth, box_only.c, SegmentationOptions(), nullptr, &seg).ok());
+  ASSERT_TRUE(
+      segmenter.Segment(box_only.depth, box_only.c, SegmentationOptions(), nullptr, &seg).ok());
   EXPECT_FALSE(seg.found);
   EXPECT_NE(seg.message.find("no candidate looks like a hand"), std::string::npos) << seg.message;
   ASSERT_EQ(seg.candidates.size(), 1u);

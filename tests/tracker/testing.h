@@ -16,6 +16,7 @@
 #include "gausshand/core/rotation.h"
 #include "gausshand/image/camera.h"
 #include "gausshand/image/image.h"
+#include "gausshand/image/segmentation.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
 
@@ -112,6 +113,16 @@ inline Dofs FacingPose(const SkeletonDefinition& definition, const Eigen::Vector
   d[6] = 0.2;
   d[8] = 0.2;
   return d;
+}
+
+// Segmentation options for frames of RenderModelDepth: the nearest blob. Its fingers are
+// rows of separate blobs and its forearm starts 2 cm behind the wrist, so hand finding
+// (image/hand_evidence.h) has too little evidence to start on it without a pose; tests of
+// the later stages take the rendered hand as it is.
+inline SegmentationOptions NearestBlobOptions() {
+  SegmentationOptions o;
+  o.score_candidates = false;
+  return o;
 }
 
 // Ray-casts the model's Gaussians at `dofs` as ellipsoids of `radius_sigmas` standard

@@ -22,11 +22,10 @@
 // 3-4 chamfer distances; a measurement costs O(pixels).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "gausshand/image/camera.h"
 #include "gausshand/image/image.h"
@@ -35,8 +34,8 @@ namespace gausshand {
 
 struct HandEvidenceOptions {
   // Hard limits: outside them a region is not a hand (score -infinity).
-  double min_area_m2 = 0.002;   // a fist seen from the side is about 0.004 m^2
-  double max_area_m2 = 0.030;   // an open hand facing the camera is about 0.015 m^2
+  double min_area_m2 = 0.002;  // a fist seen from the side is about 0.004 m^2
+  double max_area_m2 = 0.030;  // an open hand facing the camera is about 0.015 m^2
   double min_palm_radius_m = 0.02;
   double max_palm_radius_m = 0.055;
   // Fingers: arcs on finger_rings circles of radii (palm_disc_factor + k finger_ring_step)
@@ -50,9 +49,10 @@ struct HandEvidenceOptions {
   // Score = finger_weight * min(fingers, max_counted_fingers) + forearm_weight [forearm]
   //       + continuity_weight * exp(-d^2 / (2 continuity_sigma_m^2)) - border_weight * b,
   // where [forearm] is 1 when the wrist cut removed at least min_forearm_fraction and at
-  // most max_forearm_fraction of the candidate (more is a wall or a table), d the distance of the centroid from the expected hand centre and
-  // b = clamp((contact - border_contact_free) / border_contact_span, 0, 1), contact being
-  // the region's pixels on the image border per pixel of its bounding box's half perimeter.
+  // most max_forearm_fraction of the candidate (more is a wall or a table), d the distance of the
+  // centroid from the expected hand centre and b = clamp((contact - border_contact_free) /
+  // border_contact_span, 0, 1), contact being the region's pixels on the image border per pixel of
+  // its bounding box's half perimeter.
   double finger_weight = 0.5;
   int max_counted_fingers = 3;
   double forearm_weight = 0.75;
@@ -77,10 +77,10 @@ struct HandEvidence {
   int fingers = 0;
   double forearm_fraction = 0.0;  // removed by the wrist cut / (kept + removed)
   double border_contact = 0.0;
-  double continuity = 0.0;        // exp(-d^2 / (2 sigma^2)); 0 without an expected centre
-  bool within_limits = false;     // area and palm radius within the hard limits
-  double score = 0.0;             // -infinity when !within_limits
-  std::string Describe() const;   // one line: the measurements and the score
+  double continuity = 0.0;       // exp(-d^2 / (2 sigma^2)); 0 without an expected centre
+  bool within_limits = false;    // area and palm radius within the hard limits
+  double score = 0.0;            // -infinity when !within_limits
+  std::string Describe() const;  // one line: the measurements and the score
 };
 
 // Measures and scores regions; keeps its work buffers between calls (one per thread).
@@ -89,16 +89,16 @@ class HandEvidenceMeter {
   // `pixels`: the region, indices y * width + x into `depth` (metres, valid depth at every
   // one; at least one pixel), either all of it (`step` 1) or the pixels whose x and y are
   // even (`step` 2; each stands for 2x2 pixels); `removed_pixels`: how many (of the same
-  // kind) the wrist cut took from the candidate; `expected_centre_m`: where the hand is expected (camera frame), or null.
-  // Precondition: depth has the camera's size.
-  void Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels, int step,
-               int removed_pixels, const Eigen::Vector3d* expected_centre_m,
+  // kind) the wrist cut took from the candidate; `expected_centre_m`: where the hand is expected
+  // (camera frame), or null. Precondition: depth has the camera's size.
+  void Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels,
+               int step, int removed_pixels, const Eigen::Vector3d* expected_centre_m,
                const HandEvidenceOptions& options, HandEvidence* evidence);
 
  private:
-  std::vector<int> grid_;    // chamfer distances (0 outside the region) on the 2x2 grid
-  std::vector<int> closed_;  // the grid dilated by one cell (for the closing)
-  std::vector<int> ring_counts_;     // finger crossings per circle
+  std::vector<int> grid_;             // chamfer distances (0 outside the region) on the 2x2 grid
+  std::vector<int> closed_;           // the grid dilated by one cell (for the closing)
+  std::vector<int> ring_counts_;      // finger crossings per circle
   std::vector<uint8_t> ring_inside_;  // samples of one circle inside the region
 };
 
