@@ -5,5 +5,6 @@ gausshand_add_module(image
     plane_removal.cc
     quadtree.cc
     resample.cc
+    hand_evidence.cc
     segmentation.cc
   DEPS gausshand::core)
