@@ -60,9 +60,9 @@ struct SegmentationOptions {
   // rejected unmeasured: a hand with its forearm is about 0.03 m^2, with the upper arm and
   // a shoulder in the band (a person close by) up to about 0.3; a wall or a table more.
   double max_candidate_area_m2 = 0.4;
-  // A fragment joins a candidate only when it has at most this fraction of its pixels (a
-  // hand beside a nearer cup does not become the cup's "finger").
-  double max_fragment_fraction = 0.5;
+  // A fragment joins a candidate only when it has at most this fraction of its pixels (1:
+  // a hand split in two by its own fingers in front of the palm stays whole).
+  double max_fragment_fraction = 1.0;
   // With scoring, a fragment's nearest point is at most this far behind the candidate's (a
   // hand 10 cm behind a cup is not part of the cup).
   double max_fragment_depth_m = 0.08;
