@@ -20,9 +20,15 @@ void TrackingSwitches::Add(CLI::App* sub) {
                   "the model's size (e.g. a model from fit-model)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  sub->add_option("--hand-finding", hand_finding,
+                  "on: the best-scoring depth blob is the hand, none when none looks like one "
+                  "(docs/hand_finding.md); off: the nearest blob (SegmentationOptions::score_candidates)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
 }
 
 void TrackingSwitches::Apply(TrackerOptions* options) const {
+  options->segmentation.score_candidates = hand_finding == "on";
   options->finger_resets = finger_resets == "on";
   options->online_scale.enabled = online_scale == "on";
   if (contact_interval >= 0) options->contact_hypothesis_interval = contact_interval;

@@ -16,8 +16,10 @@ struct TrackingSwitches {
   int contact_interval = -1;               // -1: TrackerOptions::contact_hypothesis_interval's default
   std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
   std::string online_scale = "on";         // TrackerOptions::online_scale.enabled
+  std::string hand_finding = "on";         // SegmentationOptions::score_candidates
 
-  // Adds --finger-resets, --contact-interval, --detection-reset and --online-scale to `sub`.
+  // Adds --finger-resets, --contact-interval, --detection-reset, --online-scale and
+  // --hand-finding to `sub`.
   void Add(CLI::App* sub);
   void Apply(TrackerOptions* options) const;
   void Apply(DetectionGuideOptions* options) const;
