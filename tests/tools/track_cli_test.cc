@@ -65,6 +65,42 @@ TEST(TrackCli, WritesGesturesUnlessOff) {
   fs::remove_all(dir);
 }
 
+// Issue 20 end to end: clutter-only frames (a near box at the border, a head and torso)
+// have "hands": [] in the ground truth, no hand is reported on them, eval counts none, and
+// --candidates writes a picture per frame; with --hand-finding off the nearest blob (the
+// box) is reported as a hand on every frame.
+TEST(TrackCli, NoHandFramesReportNoHand) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_track_cli_no_hand";
+  fs::remove_all(dir);
+  const std::string cli = testing_support::CliPath();
+  const std::string seq = (dir / "seq").string();
+  std::string out;
+  ASSERT_EQ(RunCommand(cli + " synth --out " + seq +
+                           " --motion random --frames 3 --seed 5 --noise kinect1 --clutter near-box,head --no-hand --quiet",
+                       &out),
+            0)
+      << out;
+  for (const char* mode : {"on", "off"}) {
+    const std::string track = (dir / mode).string();
+    ASSERT_EQ(RunCommand(cli + " track " + seq + " --out " + track + " --candidates --hand-finding " + mode + " --quiet",
+                         &out),
+              0)
+        << out;
+    ASSERT_EQ(RunCommand(cli + " eval --gt " + seq + " --pred " + track + "/poses.jsonl --out " + track +
+                             "/report.json --quiet",
+                         &out),
+              0)
+        << out;
+    std::string text;
+    ASSERT_TRUE(ReadFile(track + "/report.json", &text).ok());
+    const nlohmann::json report = nlohmann::json::parse(text);
+    EXPECT_EQ(report["frames"], 0);
+    EXPECT_EQ(report["frames_without_hand"], 3);
+    EXPECT_EQ(report["false_hand_frames"], std::string(mode) == "on" ? 0 : 3) << mode;
+    for (int i = 0; i < 3; ++i) EXPECT_TRUE(fs::exists(track + "/candidates/00000" + std::to_string(i) + ".png"));
+  }
+}
+
 TEST(TrackCli, FitQualityScoresTrackedPosesWithoutGroundTruth) {
   const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_fit_quality_cli";
   fs::remove_all(dir);
