@@ -17,8 +17,10 @@ struct TrackingSwitches {
   std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
   std::string online_scale = "on";         // TrackerOptions::online_scale.enabled
   std::string finger_lengths = "on";       // TrackerOptions::online_scale.finger_lengths
+  std::string hand_finding = "on";         // SegmentationOptions::score_candidates
 
-  // Adds --finger-resets, --contact-interval, --detection-reset, --online-scale and --finger-lengths to `sub`.
+  // Adds --finger-resets, --contact-interval, --detection-reset, --online-scale,
+  // --finger-lengths and --hand-finding to `sub`.
   void Add(CLI::App* sub);
   void Apply(TrackerOptions* options) const;
   void Apply(DetectionGuideOptions* options) const;
