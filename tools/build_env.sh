@@ -40,8 +40,13 @@ ccache_summary() {
 }
 
 # prepare_cli: for the benchmark scripts. Installs what is missing, configures build/ and
-# builds the command-line program; sets GH to it.
+# builds the command-line program; sets GH to it. GAUSSHAND_CLI=PATH benchmarks that
+# program instead (another build tree), building nothing.
 prepare_cli() {
+  if [ -n "${GAUSSHAND_CLI:-}" ]; then
+    GH=$GAUSSHAND_CLI
+    return 0
+  fi
   tools/setup.sh >/dev/null
   configure_release
   cmake --build build -j"$(nproc)" --target gausshand_cli >/dev/null

@@ -52,7 +52,8 @@ bool PlaneRemovalOptions::IsValid(std::string* error) const {
   if (iterations < 1) return fail("iterations must be >= 1");
   if (!(inlier_m > 0 && std::isfinite(inlier_m))) return fail("inlier_m must be positive");
   if (!(min_area_m2 > 0 && std::isfinite(min_area_m2))) return fail("min_area_m2 must be positive");
-  if (max_planes < 0) return fail("max_planes must be >= 0");
+  if (max_planes < 0 || max_planes > 250) return fail("max_planes must be in 0..250");
+  if (opening_px < 0 || opening_px > 16) return fail("opening_px must be in 0..16");
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m)))
     return fail("need 0 <= min_depth_m < max_depth_m");
   return true;
@@ -157,24 +158,56 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   }
   std::vector<float> xs(depth->width);
   for (int x = 0; x < depth->width; ++x) xs[x] = static_cast<float>(x);
-  std::vector<int> removed(np, 0);
-  for (int y = 0; y < depth->height; ++y) {
+  const int w = depth->width, h = depth->height;
+  // label: 1 + the plane a pixel lies on, 0 for none.
+  std::vector<uint8_t> label(static_cast<size_t>(w) * h, 0);
+  for (int y = 0; y < h; ++y) {
     for (int k = 0; k < np; ++k)
       row[k] = static_cast<float>(planes[k].normal.y() * (y - camera.cy) / camera.fy + planes[k].normal.z() -
                                   planes[k].normal.x() * camera.cx / camera.fx);
-    float* z = depth->data.data() + static_cast<size_t>(y) * depth->width;
-    // Plane by plane over the row.
-    for (int k = 0; k < np; ++k) {
+    const float* z = depth->data.data() + static_cast<size_t>(y) * w;
+    uint8_t* l = label.data() + static_cast<size_t>(y) * w;
+    for (int k = np - 1; k >= 0; --k) {  // the largest plane wins where two meet
       const float r = row[k], px = per_x[k], o = offset[k];
-      int count = 0;
-      for (int x = 0; x < depth->width; ++x) {
+      const uint8_t id = static_cast<uint8_t>(k + 1);
+      for (int x = 0; x < w; ++x) {
         const float zz = z[x];
-        const bool on = zz >= zmin && zz <= zmax && std::abs(zz * (r + px * xs[x]) + o) <= tol;
-        count += on;
-        z[x] = on ? 0.0f : zz;
+        if (zz >= zmin && zz <= zmax && std::abs(zz * (r + px * xs[x]) + o) <= tol) l[x] = id;
       }
-      removed[k] += count;
     }
+  }
+  // Opening (erosion, then dilation, by a square of side 2 opening_px + 1) of the pixels on
+  // a plane: another surface that crosses the plane (a ball, a head in front of a wall) is
+  // on it only along a thin band, which must not cut that surface in two; a plane itself
+  // is wide. Only pixels on a plane are removed.
+  const int rad = options.opening_px;
+  std::vector<uint8_t> on(label.size()), tmp(label.size());
+  for (size_t i = 0; i < label.size(); ++i) on[i] = label[i] != 0;
+  auto filter = [&](const std::vector<uint8_t>& in, std::vector<uint8_t>* out, bool horizontal, bool erode) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        uint8_t v = erode ? 1 : 0;
+        for (int d = -rad; d <= rad; ++d) {
+          const int xx = horizontal ? x + d : x, yy = horizontal ? y : y + d;
+          // Outside the image counts as on the plane for erosion (a plane runs off the edge).
+          const uint8_t q = (xx < 0 || yy < 0 || xx >= w || yy >= h) ? (erode ? 1 : 0)
+                                                                   : in[static_cast<size_t>(yy) * w + xx];
+          v = erode ? (v & q) : (v | q);
+        }
+        (*out)[static_cast<size_t>(y) * w + x] = v;
+      }
+  };
+  if (rad > 0) {
+    filter(on, &tmp, true, true);
+    filter(tmp, &on, false, true);
+    filter(on, &tmp, true, false);
+    filter(tmp, &on, false, false);
+  }
+  std::vector<int> removed(np, 0);
+  for (size_t i = 0; i < label.size(); ++i) {
+    if (label[i] == 0 || !on[i]) continue;
+    depth->data[i] = 0.0f;
+    ++removed[label[i] - 1];
   }
   for (int k = 0; k < np; ++k) planes[k].removed_pixels = removed[k];
   return planes;

@@ -25,6 +25,11 @@ void TrackingSwitches::Add(CLI::App* sub) {
                   "(OnlineScaleOptions::finger_lengths); off: the scale only")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  sub->add_option("--remove-planes", remove_planes,
+                  "on: remove large planes (a table, a wall) before the hand is looked for "
+                  "(TrackerOptions::plane_removal); off: keep them (default)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   sub->add_option("--hand-finding", hand_finding,
                   "on: the best-scoring depth blob is the hand, none when none looks like one "
                   "(docs/hand_finding.md); off: the nearest blob (SegmentationOptions::score_candidates)")
@@ -34,6 +39,7 @@ void TrackingSwitches::Add(CLI::App* sub) {
 
 void TrackingSwitches::Apply(TrackerOptions* options) const {
   options->segmentation.score_candidates = hand_finding == "on";
+  options->plane_removal.max_planes = remove_planes == "on" ? PlaneRemovalOptions().max_planes : 0;
   options->finger_resets = finger_resets == "on";
   options->online_scale.enabled = online_scale == "on";
   options->online_scale.finger_lengths = finger_lengths == "on";

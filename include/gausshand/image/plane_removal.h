@@ -8,8 +8,10 @@
 // viewing ray); the best plane, refitted to its inliers by least squares, is removed when its
 // area exceeds `min_area_m2` (a hand with its forearm covers about 0.03 m^2, an open hand
 // alone about 0.015 m^2), and the search repeats on the remaining samples, up to
-// `max_planes` times. Removing sets to 0 (no data) every pixel within `inlier_m` of the
-// plane. Deterministic (a fixed seed); O(iterations x samples + pixels).
+// `max_planes` times. Removing sets to 0 (no data) the pixels within `inlier_m` of a plane
+// that belong to a wide region of such pixels (an opening; thin bands where another
+// surface crosses the plane are kept). Deterministic (a fixed seed);
+// O(iterations x samples + pixels x opening_px).
 #pragma once
 
 #include <cstdint>
@@ -29,6 +31,10 @@ struct PlaneRemovalOptions {
   double inlier_m = 0.012;     // distance to the plane that counts as on it (metres)
   double min_area_m2 = 0.08;   // smaller planes are left alone
   int max_planes = 2;
+  // Only pixels on a plane that remain after an opening of the on-plane pixels by a square
+  // of side 2 opening_px + 1 are removed: another surface crossing the plane (a ball or a
+  // head in front of a wall) touches it along a thin band only, which is kept.
+  int opening_px = 3;
   double min_depth_m = 0.1;    // depths outside [min, max] are ignored
   double max_depth_m = 2.0;
   uint64_t seed = 1;

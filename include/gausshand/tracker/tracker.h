@@ -167,10 +167,16 @@ struct TrackerOptions {
   int max_working_width = 320;
   DownsampleOptions downsample;
   OnlineScaleOptions online_scale;
-  // Large planes (a table the forearm rests on, a wall or a body behind the hand) are
-  // removed from the working frame before the hand is looked for (image/plane_removal.h);
-  // max_planes = 0 turns it off.
-  PlaneRemovalOptions plane_removal;
+  // Large planes (a table the forearm rests on, a wall or a body behind the hand) removed
+  // from the working frame before the hand is looked for (image/plane_removal.h). Off by
+  // default (max_planes = 0; PlaneRemovalOptions().max_planes = 2 turns it on): it finds
+  // the hand on a table, but on frames without a hand the pieces of other objects it leaves
+  // (a head in front of a torso) are sometimes taken for one (docs/tracking.md, "Stages").
+  PlaneRemovalOptions plane_removal = [] {
+    PlaneRemovalOptions o;
+    o.max_planes = 0;
+    return o;
+  }();
   bool IsValid(std::string* error) const;
 };
 
