@@ -183,19 +183,23 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   const int rad = options.opening_px;
   std::vector<uint8_t> on(label.size()), tmp(label.size());
   for (size_t i = 0; i < label.size(); ++i) on[i] = label[i] != 0;
+  // One line (a row or a column) of a binary erosion or dilation by a window of 2 rad + 1,
+  // with a running count of the ones in the window. Outside the image counts as on the
+  // plane for erosion (a plane runs off the edge) and as off it for dilation.
   auto filter = [&](const std::vector<uint8_t>& in, std::vector<uint8_t>* out, bool horizontal, bool erode) {
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        uint8_t v = erode ? 1 : 0;
-        for (int d = -rad; d <= rad; ++d) {
-          const int xx = horizontal ? x + d : x, yy = horizontal ? y : y + d;
-          // Outside the image counts as on the plane for erosion (a plane runs off the edge).
-          const uint8_t q = (xx < 0 || yy < 0 || xx >= w || yy >= h) ? (erode ? 1 : 0)
-                                                                   : in[static_cast<size_t>(yy) * w + xx];
-          v = erode ? (v & q) : (v | q);
-        }
-        (*out)[static_cast<size_t>(y) * w + x] = v;
+    const int lines = horizontal ? h : w, length = horizontal ? w : h;
+    const size_t stride = horizontal ? 1 : static_cast<size_t>(w);
+    const int outside = erode ? 1 : 0;
+    for (int line = 0; line < lines; ++line) {
+      const size_t first = horizontal ? static_cast<size_t>(line) * w : static_cast<size_t>(line);
+      auto at = [&](int i) { return (i < 0 || i >= length) ? outside : static_cast<int>(in[first + i * stride]); };
+      int ones = 0;
+      for (int i = -rad; i <= rad; ++i) ones += at(i);
+      for (int i = 0; i < length; ++i) {
+        (*out)[first + i * stride] = erode ? ones == 2 * rad + 1 : ones > 0;
+        ones += at(i + rad + 1) - at(i - rad);
       }
+    }
   };
   if (rad > 0) {
     filter(on, &tmp, true, true);

@@ -104,6 +104,17 @@ Dofs RescaleAboutPalm(const Skeleton& skeleton, const Dofs& pose, double ratio) 
   return out;
 }
 
+// One measurement into a forgetting average in log scale (OnlineScaleOptions): the weight
+// joins the average's information (older weights forgotten by `memory`), and the estimate
+// moves towards the measurement by at most `max_rate` of the way, within [lo, hi].
+void UpdateLogAverage(const OnlineScaleOptions& o, double measured, double weight, double lo, double hi,
+                      double* estimate, double* information) {
+  *information = o.memory * *information + weight;
+  const double rate = std::min(o.max_rate, weight / *information);
+  const double log_estimate = std::log(*estimate) + rate * (std::log(measured) - std::log(*estimate));
+  *estimate = std::clamp(std::exp(log_estimate), lo, hi);
+}
+
 }  // namespace
 
 bool OnlineScaleOptions::IsValid(std::string* error) const {
@@ -291,6 +302,8 @@ struct Tracker::Impl {
   void SetModelScale(double scale) { SetModelShape(scale, model_fingers); }
   void SetModelShape(double scale, const std::array<double, kNumFingers>& fingers);
   EnergyOptions ScaleEnergyOptions() const;
+  bool RefineCandidates(const Frame& frame, const Dofs starts[3], Energy* const energies[3], int* evaluations,
+                        double e[3]);
   bool MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations);
   bool MeasureFinger(const Frame& frame, const Dofs& pose, int finger, int* evaluations);
 
@@ -419,6 +432,23 @@ EnergyOptions Tracker::Impl::ScaleEnergyOptions() const {
   return eo;
 }
 
+// Refines each of three candidate shapes (energies[k] from starts[k]) alike: refine_evaluations
+// each, without E_smo, whose prediction was made with the current shape; their final
+// energies in e. False when one is not finite.
+bool Tracker::Impl::RefineCandidates(const Frame& frame, const Dofs starts[3], Energy* const energies[3],
+                                     int* evaluations, double e[3]) {
+  OptimizerOptions refine = options.optimizer;
+  refine.max_evaluations = options.online_scale.refine_evaluations;
+  for (int k = 0; k < 3; ++k) {
+    energies[k]->SetFrame(frame.depth_camera, image, segmentation, nullptr);
+    const OptimizationSummary s = MaximizeEnergy(refine, starts[k], energies[k]);
+    *evaluations += s.evaluations;
+    if (!std::isfinite(s.energy)) return false;
+    e[k] = s.energy;
+  }
+  return true;
+}
+
 bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations) {
   const OnlineScaleOptions& o = options.online_scale;
   if (!scale_energy_lo) {
@@ -427,21 +457,11 @@ bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* eval
     scale_energy_mid = std::make_unique<Energy>(model, eo);
     scale_energy_hi = std::make_unique<Energy>(ScaleModel(model, 1.0 + o.step), eo);
   }
-  OptimizerOptions refine = options.optimizer;
-  refine.max_evaluations = o.refine_evaluations;
   double e[3];
-  const double ratios[3] = {1.0 - o.step, 1.0, 1.0 + o.step};
   Energy* energies[3] = {scale_energy_lo.get(), scale_energy_mid.get(), scale_energy_hi.get()};
-  for (int k = 0; k < 3; ++k) {
-    // Every candidate, the current scale too, is refined alike and without E_smo, whose
-    // prediction was made at the current scale.
-    energies[k]->SetFrame(frame.depth_camera, image, segmentation, nullptr);
-    const OptimizationSummary s =
-        MaximizeEnergy(refine, RescaleAboutPalm(skeleton, pose, ratios[k]), energies[k]);
-    *evaluations += s.evaluations;
-    if (!std::isfinite(s.energy)) return false;
-    e[k] = s.energy;
-  }
+  const Dofs starts[3] = {RescaleAboutPalm(skeleton, pose, 1.0 - o.step), pose,
+                          RescaleAboutPalm(skeleton, pose, 1.0 + o.step)};
+  if (!RefineCandidates(frame, starts, energies, evaluations, e)) return false;
   // Vertex of the parabola through (-1, e0), (0, e1), (1, e2). Inside the bracket it is
   // one measurement, weighted by the parabola's curvature: the energy's information about
   // the scale in this pose (an open hand says more about the hand's length than a fist).
@@ -467,13 +487,9 @@ bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* eval
   }
   st.streak = 0;
   if (!(curvature < 0.0)) return false;
-  const double measured = model_scale * (1.0 + o.step * x);
-  const double weight = -curvature;
-  st.information = o.memory * st.information + weight;
   ++st.averaged;
-  const double rate = std::min(o.max_rate, weight / st.information);
-  const double log_scale = std::log(st.hand_scale) + rate * (std::log(measured) - std::log(st.hand_scale));
-  st.hand_scale = std::clamp(std::exp(log_scale), o.min_scale, o.max_scale);
+  UpdateLogAverage(o, model_scale * (1.0 + o.step * x), -curvature, o.min_scale, o.max_scale, &st.hand_scale,
+                   &st.information);
   return true;
 }
 
@@ -486,27 +502,14 @@ bool Tracker::Impl::MeasureFinger(const Frame& frame, const Dofs& pose, int f, i
   Energy shorter(ScaleFingerModel(model, f, 1.0 - o.step), eo);
   Energy longer(ScaleFingerModel(model, f, 1.0 + o.step), eo);
   Energy* energies[3] = {&shorter, scale_energy_mid.get(), &longer};
-  OptimizerOptions refine = options.optimizer;
-  refine.max_evaluations = o.refine_evaluations;
   double e[3];
-  for (int k = 0; k < 3; ++k) {
-    energies[k]->SetFrame(frame.depth_camera, image, segmentation, nullptr);
-    const OptimizationSummary s = MaximizeEnergy(refine, pose, energies[k]);
-    *evaluations += s.evaluations;
-    if (!std::isfinite(s.energy)) return false;
-    e[k] = s.energy;
-  }
+  const Dofs starts[3] = {pose, pose, pose};
+  if (!RefineCandidates(frame, starts, energies, evaluations, e)) return false;
   const double curvature = e[0] - 2.0 * e[1] + e[2];
   if (!(curvature < 0.0)) return false;
   const double x = std::clamp((e[0] - e[2]) / (2.0 * curvature), -1.0, 1.0);
-  OnlineScaleState& st = scale;
-  const double measured = model_fingers[f] * (1.0 + o.step * x);
-  const double weight = -curvature;
-  st.finger_information[f] = o.memory * st.finger_information[f] + weight;
-  const double rate = std::min(o.max_rate, weight / st.finger_information[f]);
-  const double log_length =
-      std::log(st.finger_lengths[f]) + rate * (std::log(measured) - std::log(st.finger_lengths[f]));
-  st.finger_lengths[f] = std::clamp(std::exp(log_length), o.min_finger, o.max_finger);
+  UpdateLogAverage(o, model_fingers[f] * (1.0 + o.step * x), -curvature, o.min_finger, o.max_finger,
+                   &scale.finger_lengths[f], &scale.finger_information[f]);
   return true;
 }
 
