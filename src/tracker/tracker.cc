@@ -134,6 +134,8 @@ bool OnlineScaleOptions::IsValid(std::string* error) const {
   if (!(rebuild_change >= 0 && std::isfinite(rebuild_change))) return fail("rebuild_change must be >= 0");
   if (min_averaged < 0 || seek_streak < 1) return fail("need min_averaged >= 0 and seek_streak >= 1");
   if (!(coverage_weight >= 0 && std::isfinite(coverage_weight))) return fail("coverage_weight must be >= 0");
+  if (!(finger_coverage_weight >= 0 && std::isfinite(finger_coverage_weight)))
+    return fail("finger_coverage_weight must be >= 0");
   if (!(min_finger > 0 && max_finger >= min_finger && std::isfinite(max_finger) && min_finger <= 1 &&
         max_finger >= 1))
     return fail("need 0 < min_finger <= 1 <= max_finger");
@@ -169,6 +171,9 @@ bool TrackerOptions::IsValid(std::string* error) const {
   for (const auto& p : finger_proposals)
     for (double v : p)
       if (!std::isfinite(v)) return fail("finger_proposals must be finite");
+  for (const auto& p : thumb_proposals)
+    for (double v : p)
+      if (!std::isfinite(v)) return fail("thumb_proposals must be finite");
   return true;
 }
 
@@ -288,7 +293,7 @@ struct Tracker::Impl {
   std::array<double, kNumFingers> model_fingers{1.0, 1.0, 1.0, 1.0, 1.0};  // finger factors built in
   Camera frame_camera;     // the camera of the last frame given to energy->SetFrame
   bool has_frame = false;  // energy has a frame (LastModelProjection evaluates it)
-  std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi;
+  std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi, finger_energy_mid;
 
   Impl(const HandModel& m, const TrackerOptions& o)
       : base_model(m), model(m), options(o), skeleton(m.skeleton),
@@ -301,7 +306,7 @@ struct Tracker::Impl {
   }
   void SetModelScale(double scale) { SetModelShape(scale, model_fingers); }
   void SetModelShape(double scale, const std::array<double, kNumFingers>& fingers);
-  EnergyOptions ScaleEnergyOptions() const;
+  EnergyOptions ScaleEnergyOptions(double coverage_weight) const;
   bool RefineCandidates(const Frame& frame, const Dofs starts[3], Energy* const energies[3], int* evaluations,
                         double e[3]);
   bool MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations);
@@ -343,6 +348,12 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Dofs* p
         for (int q = 0; q < 4; ++q)
           if (q != 1) c[6 + 4 * f + q] = proposal[q];
         if (changed(f, c)) consider(f, c);
+      }
+    } else {
+      for (const std::array<double, 4>& proposal : options.thumb_proposals) {
+        Dofs c = best->dofs;
+        for (int q = 0; q < 4; ++q) c[6 + q] = proposal[q];
+        if (changed(0, c)) consider(0, c);
       }
     }
     // The rotating finger also tries its neighbours' flexion and the proposals with the
@@ -420,15 +431,16 @@ void Tracker::Impl::SetModelShape(double scale, const std::array<double, kNumFin
   if (has_frame) energy->SetFrame(frame_camera, image, segmentation, nullptr);
   scale_energy_lo.reset();
   scale_energy_mid.reset();
+  finger_energy_mid.reset();
   scale_energy_hi.reset();
   model_scale = scale;
 }
 
 // One measurement of the hand's scale on this frame (OnlineScaleOptions); false when the
 // energies give none.
-EnergyOptions Tracker::Impl::ScaleEnergyOptions() const {
+EnergyOptions Tracker::Impl::ScaleEnergyOptions(double coverage_weight) const {
   EnergyOptions eo = options.energy;
-  eo.coverage_weight = options.online_scale.coverage_weight * eo.similarity_weight;
+  eo.coverage_weight = coverage_weight * eo.similarity_weight;
   return eo;
 }
 
@@ -452,7 +464,7 @@ bool Tracker::Impl::RefineCandidates(const Frame& frame, const Dofs starts[3], E
 bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations) {
   const OnlineScaleOptions& o = options.online_scale;
   if (!scale_energy_lo) {
-    const EnergyOptions eo = ScaleEnergyOptions();
+    const EnergyOptions eo = ScaleEnergyOptions(o.coverage_weight);
     scale_energy_lo = std::make_unique<Energy>(ScaleModel(model, 1.0 - o.step), eo);
     scale_energy_mid = std::make_unique<Energy>(model, eo);
     scale_energy_hi = std::make_unique<Energy>(ScaleModel(model, 1.0 + o.step), eo);
@@ -497,11 +509,11 @@ bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* eval
 // false when the energies give none (no curvature: the finger's length is not seen).
 bool Tracker::Impl::MeasureFinger(const Frame& frame, const Dofs& pose, int f, int* evaluations) {
   const OnlineScaleOptions& o = options.online_scale;
-  const EnergyOptions eo = ScaleEnergyOptions();
-  if (!scale_energy_mid) scale_energy_mid = std::make_unique<Energy>(model, eo);
+  const EnergyOptions eo = ScaleEnergyOptions(o.finger_coverage_weight);
+  if (!finger_energy_mid) finger_energy_mid = std::make_unique<Energy>(model, eo);
   Energy shorter(ScaleFingerModel(model, f, 1.0 - o.step), eo);
   Energy longer(ScaleFingerModel(model, f, 1.0 + o.step), eo);
-  Energy* energies[3] = {&shorter, scale_energy_mid.get(), &longer};
+  Energy* energies[3] = {&shorter, finger_energy_mid.get(), &longer};
   double e[3];
   const Dofs starts[3] = {pose, pose, pose};
   if (!RefineCandidates(frame, starts, energies, evaluations, e)) return false;

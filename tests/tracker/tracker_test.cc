@@ -285,6 +285,23 @@ void TrackStillFrame(const HandModel& model, const TrackerOptions& options, cons
   }
 }
 
+// Renders `truth`, tracks the still frame from `wrong` (TrackStillFrame) and returns finger
+// f's tip error in mm; *reset tells whether a per-finger hypothesis won on any frame. The
+// size is pinned: this renderer's 1.3-sigma surface reads about 4 % larger than the model
+// (EstimatesTheHandScaleWhileTracking), which is not what these tests are about.
+double StillFrameTipErrorMm(const HandModel& model, TrackerOptions options, const Dofs& truth, const Dofs& wrong,
+                            int f, bool* reset) {
+  Frame frame;
+  frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/true);
+  const Skeleton sk(model.skeleton);
+  PoseKinematics kin;
+  sk.Compute(truth, &kin);
+  options.online_scale.enabled = false;
+  TrackResult r;
+  TrackStillFrame(model, options, wrong, frame, "+finger_reset", &r, reset);
+  return 1000.0 * (r.fingertips[f] - sk.Fingertip(kin, f)).norm();
+}
+
 TEST(Tracker, PerFingerHypothesesCurlAFingerLeftExtended) {
   const HandModel model = testing::MakeTestSogModel();
   Dofs truth = testing::FacingPose(model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
@@ -298,27 +315,35 @@ TEST(Tracker, PerFingerHypothesesCurlAFingerLeftExtended) {
   wrong[7 + 4 * 4] = 0.3;
   wrong[8 + 4 * 4] = 0.1;
   wrong[9 + 4 * 4] = 0.05;
-  Frame frame;
-  frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/true);
-  const Skeleton sk(model.skeleton);
-  PoseKinematics kin;
-  sk.Compute(truth, &kin);
-  const Eigen::Vector3d little_tip = sk.Fingertip(kin, 4);
   double error_mm[2] = {0, 0};
   for (bool resets : {false, true}) {
     TrackerOptions o;
     o.finger_resets = resets;
-    // The size is pinned: this renderer's 1.3-sigma surface reads about 4 % larger than the
-    // model (EstimatesTheHandScaleWhileTracking), which is not what this test is about.
-    o.online_scale.enabled = false;
-    TrackResult r;
     bool any_reset = false;
-    TrackStillFrame(model, o, wrong, frame, "+finger_reset", &r, &any_reset);
-    error_mm[resets] = 1000.0 * (r.fingertips[4] - little_tip).norm();
+    error_mm[resets] = StillFrameTipErrorMm(model, o, truth, wrong, 4, &any_reset);
     EXPECT_EQ(any_reset, resets);
   }
   EXPECT_GT(error_mm[0], 30.0) << "without per-finger hypotheses the little finger should stay extended";
   EXPECT_LT(error_mm[1], 10.0) << "with them it should be curled as in the image";
+}
+
+// The thumb has its own proposals (TrackerOptions::thumb_proposals): a thumb abducted away
+// from the palm in the image, left folded across the palm, is re-set without guidance.
+TEST(Tracker, ThumbProposalsUnfoldAThumbLeftAcrossThePalm) {
+  const HandModel model = testing::MakeTestSogModel();
+  Dofs truth = testing::FacingPose(model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  truth.segment<4>(6) << 0.1, 0.8, 0.3, 0.3;
+  Dofs wrong = truth;
+  wrong.segment<4>(6) << 1.05, -0.2, 1.2, 1.5;
+  double error_mm[2] = {0, 0};
+  for (bool proposals : {false, true}) {
+    TrackerOptions o;
+    if (!proposals) o.thumb_proposals.clear();
+    bool any_reset = false;
+    error_mm[proposals] = StillFrameTipErrorMm(model, o, truth, wrong, 0, &any_reset);
+  }
+  EXPECT_GT(error_mm[0], 20.0) << "without thumb proposals the thumb should stay across the palm";
+  EXPECT_LT(error_mm[1], 10.0) << "with them it should be where the image shows it";
 }
 
 TEST(Tracker, FingerResetOptionsAreValidated) {
@@ -334,6 +359,14 @@ TEST(Tracker, FingerResetOptionsAreValidated) {
   o = TrackerOptions();
   o.finger_min_gain = std::nan("");
   EXPECT_FALSE(o.IsValid(&error));
+  o = TrackerOptions();
+  o.thumb_proposals[0][2] = std::nan("");
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("thumb_proposals"), std::string::npos) << error;
+  o = TrackerOptions();
+  o.online_scale.finger_coverage_weight = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("finger_coverage_weight"), std::string::npos) << error;
 }
 
 TEST(Tracker, GuidanceHypothesisJoinsLateFusion) {

@@ -94,6 +94,11 @@ struct OnlineScaleOptions {
   bool finger_lengths = true;
   double min_finger = 0.8;
   double max_finger = 1.25;
+  // E_cov's weight (relative to E_sim) in the finger measurement. E_cov rewards a fingertip
+  // Gaussian drawn inside the silhouette, so it pulls a finger short; E_sim alone pulls it
+  // long. 0.25 balances the two (unaltered fingers within about 1 % on seeds 101-104;
+  // at the scale's 0.75 they came out 4-6 % short, docs/tracking.md).
+  double finger_coverage_weight = 0.25;
   bool IsValid(std::string* error) const;
 };
 
@@ -137,6 +142,7 @@ struct TrackerOptions {
   // when its energy is higher by more than `finger_min_gain`.
   bool finger_resets = true;
   std::vector<std::array<double, 4>> finger_proposals = {{0.1, 0.0, 0.1, 0.05}, {1.2, 0.0, 1.4, 0.9}};
+  std::vector<std::array<double, 4>> thumb_proposals = {{0.0, 0.3, 0.2, 0.2}, {0.0, 0.9, 0.2, 0.2}, {0.6, 0.3, 0.6, 0.5}, {0.6, 0.9, 0.6, 0.5}};
   bool finger_hypotheses_from_guidance = true;
   bool finger_extra_candidates = true;
   int finger_refinements = 2;
