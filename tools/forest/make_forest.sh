@@ -9,30 +9,21 @@ OUT=${3:-$(dirname "$0")/../../models/forest.bin}
 BANK=${GAUSSHAND_SHARED_DATA_DIR:-$(dirname "$0")/../../../shared/data}/poses/intel-animbank
 mkdir -p "$WORK"
 
-# Training: 4 motions x both hands x 7 hand scales (0.75-1.25) x 4 finger-length sets x 3
-# surfaces (the WebXR mesh, a thicker and a thinner copy by tools/offset_hand_mesh.py) x 7
-# clutter settings (the cup is held out for docs/hand_finding.md) x 3 noise models, cycled
-# over 84 sequences of 40 frames with seeds 100..183. The Leap Motion mesh is never used:
-# it is the unseen surface of the held-out evaluation below.
+# Training: 4 motions x both hands x 6 hand scales x 5 clutter settings x 3 noise models,
+# cycled over 48 sequences of 40 frames with seeds 100..147.
 motions=(poses random gestures fast)
-scales=(0.75 0.85 0.95 1.0 1.05 1.15 1.25)
-fingers=(1,1,1,1,1 1.08,0.92,1.05,0.95,1.1 0.92,1.1,0.95,1.08,0.9 1.05,1.05,0.9,1.1,0.95)
-clutters=(none wall table object all near-box head)
+scales=(0.82 0.9 0.97 1.0 1.1 1.2)
+clutters=(none wall table object all)
 noises=(none kinect1 tof)
-MESH=$(dirname "$0")/../../models/webxr-generic-hand/right.glb
-python3 "$(dirname "$0")/../offset_hand_mesh.py" "$MESH" "$WORK/thick.glb" 2.0 1.0
-python3 "$(dirname "$0")/../offset_hand_mesh.py" "$MESH" "$WORK/thin.glb" -1.5 -1.0
-surfaces=("$MESH" "$WORK/thick.glb" "$WORK/thin.glb")
 train=()
-for i in $(seq 0 83); do
+for i in $(seq 0 47); do
   m=${motions[$((i % 4))]}
   hand=$([ $(((i / 4) % 2)) -eq 0 ] && echo right || echo left)
   seq="$WORK/train_$i"
   train+=("$seq")
   [ -f "$seq/sequence.json" ] && continue
   "$GH" synth --quiet --out "$seq" --motion "$m" --frames 40 --seed $((100 + i)) --hand "$hand" \
-    --hand-scale "${scales[$((i % 7))]}" --finger-scale "${fingers[$(((i / 7) % 4))]}" \
-    --mesh "${surfaces[$(((i / 3) % 3))]}" --clutter "${clutters[$(((i + i / 7) % 7))]}" \
+    --hand-scale "${scales[$((i % 6))]}" --clutter "${clutters[$((i % 5))]}" \
     --noise "${noises[$((i % 3))]}" --pose-bank "$BANK"
 done
 
