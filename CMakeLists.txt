@@ -67,7 +67,7 @@ function(gausshand_add_module name)
   set_property(GLOBAL APPEND PROPERTY GAUSSHAND_MODULES gausshand_${name})
 endfunction()
 
-# Modules, lowest first (DESIGN.md's table).
+# Modules, lowest first (docs/design.md, "Modules").
 set(GAUSSHAND_MODULE_DIRS core skeleton model image projection energy optimizer forest detection
     tracker fitting gestures synth io)
 foreach(m IN LISTS GAUSSHAND_MODULE_DIRS)

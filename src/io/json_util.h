@@ -16,7 +16,7 @@
 
 namespace gausshand::io_internal {
 
-// ordered_json keeps the order of FORMATS.md in written files.
+// ordered_json keeps the key order of the format pages (docs/sequences.md) in written files.
 using Json = nlohmann::ordered_json;
 
 inline Status FieldError(const std::string& where, const std::string& field,

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the seed corpora of the libFuzzer harnesses into tests/fuzz/corpus/<loader>/.
 
-Seeds are small valid files of each format (FORMATS.md, docs/forest.md, docs/gestures.md)
+Seeds are small valid files of each format (docs/sequences.md, docs/forest.md, docs/gestures.md)
 plus a few near-misses; the shipped models are copied in as they are. Run from anywhere:
     python3 tests/fuzz/make_corpus.py
 The output is committed; re-run only when a format changes.

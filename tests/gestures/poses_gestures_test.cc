@@ -1,4 +1,4 @@
-// Gestures and events in poses.jsonl (FORMATS.md "Tracker output"): per hand
+// Gestures and events in poses.jsonl (docs/sequences.md "poses.jsonl"): per hand
 // "gestures": [{"name", "score", "active"}], per frame "events": [{"type", "name", "hand"}]
 // plus the optional event "score". Round trip, malformed input naming the file, line and
 // field, and (when the CLI is built) `gausshand gestures` end to end on a synthetic

@@ -98,7 +98,7 @@ TEST(Poses, StreamingRoundTrip) {
   ASSERT_TRUE(s.ok()) << s.message();
   ASSERT_EQ(back.size(), records.size());
   for (size_t i = 0; i < records.size(); ++i) ExpectSame(back[i], records[i]);
-  // One JSON object per line with FORMATS.md's keys.
+  // One JSON object per line with the keys of docs/sequences.md, "poses.jsonl".
   const std::string text = ReadText(path);
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4);
   for (const char* key : {"\"frame\"", "\"time_s\"", "\"hands\"", "\"joint_rotations\"", "\"joint_radii\"",

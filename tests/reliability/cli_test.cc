@@ -1,7 +1,7 @@
-// The command-line contract on bad input (FORMATS.md "Command-line contract"): a failing
-// subcommand exits non-zero with ONE line naming the file and the problem, and leaves the
-// outputs of an earlier good run byte for byte intact (no half-written file, no leftover
-// temporary file).
+// The command-line contract on bad input (docs/sequences.md "The command-line contract"): a
+// failing subcommand exits non-zero with ONE line naming the file and the problem, and
+// leaves the outputs of an earlier good run byte for byte intact (no half-written file, no
+// leftover temporary file).
 #include <gtest/gtest.h>
 
 #include <cstdio>

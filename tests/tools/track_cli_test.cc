@@ -1,5 +1,5 @@
 // `gausshand track` end to end on a short synthetic sequence: poses.jsonl carries, per hand,
-// the state of every shipped static gesture (FORMATS.md "gestures") unless --gestures off,
+// the state of every shipped static gesture (docs/gestures.md "Use") unless --gestures off,
 // summary.json is written, and a bad --gestures value fails with a message; `gausshand eval
 // --fit-quality` scores the tracked poses without ground truth.
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 //   [--hmms FILE] [--order N] [--on T] [--off T] [--start-window W] [--groups on|off]
 //   [--osc host:port]: runs the gesture layer
 // (gestures/engine.h) over tracked poses and writes poses.jsonl with per-hand "gestures"
-// and per-frame "events" (FORMATS.md); optionally streams OSC (docs/osc.md).
+// and per-frame "events" (docs/sequences.md, "poses.jsonl"); optionally streams OSC (docs/osc.md).
 #include <chrono>
 #include <cstdio>
 #include <map>

@@ -1,7 +1,7 @@
 // gausshand track SEQ --out DIR [--model FILE] [--overlay] [--init-pose-from-gt]: tracks a
 // sequence folder with gausshand::Tracker and writes DIR/poses.jsonl (poses, and the
 // gestures and events of the shipped gesture models unless --gestures off) and
-// DIR/summary.json (FORMATS.md), optionally DIR/overlay/NNNNNN.png pictures of the
+// DIR/summary.json (docs/sequences.md), optionally DIR/overlay/NNNNNN.png pictures of the
 // projected model over the depth image (at the tracker's working resolution).
 #include <algorithm>
 #include <chrono>

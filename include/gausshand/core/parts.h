@@ -1,5 +1,5 @@
 // Hand-part ids used by per-pixel labels, the random forest and model Gaussians
-// (DESIGN.md): 0 not hand, 1 forearm, 2 palm, then two per finger, base and tip, thumb to
+// (docs/design.md): 0 not hand, 1 forearm, 2 palm, then two per finger, base and tip, thumb to
 // little: 3 thumb base, 4 thumb tip, 5 index base, 6 index tip, 7/8 middle, 9/10 ring,
 // 11/12 little. "Base" is the proximal phalanx (for the thumb also its metacarpal), "tip"
 // the intermediate and distal phalanges (thumb: distal).

@@ -1,4 +1,4 @@
-// The tracking energy of Sridhar et al. (CVPR 2015, Sec. 5; DESIGN.md "Energy"), maximized
+// The tracking energy of Sridhar et al. (CVPR 2015, Sec. 5; docs/design.md "The energy"), maximized
 // over the 26 DOFs:
 //
 //   E(theta) = w_sim E_sim + w_cov E_cov - w_lim E_lim - w_col E_col - w_smo E_smo - w_emp E_emp

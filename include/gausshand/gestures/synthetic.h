@@ -4,9 +4,9 @@
 // durations, hand scales, jitter and placement. They train and test the HMMs and test the
 // rules without a tracker. Built on the skeleton only (Skeleton, ComputeJoints).
 //
-// Directions (camera frame, FORMATS.md: +x right, +y down, +z forward into the scene):
-// "forward" is towards the camera (-z, the hand pushes towards the screen the camera sits
-// on), "right" is +x (image right), "left" is -x.
+// Directions (camera frame, docs/design.md "Conventions": +x right, +y down, +z forward
+// into the scene): "forward" is towards the camera (-z, the hand pushes towards the screen
+// the camera sits on), "right" is +x (image right), "left" is -x.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 // Quadtree decomposition of a segmented depth image into 2D Gaussians carrying depth
-// (Sridhar et al. CVPR 2015, Sec. 4; DESIGN.md "Images as sums of Gaussians").
+// (Sridhar et al. CVPR 2015, Sec. 4; docs/design.md "The image: quadtree Gaussians").
 //
 // Square root cells of `max_cell_px` tile the hand's bounding box on a fixed image-aligned
 // grid (so the decomposition is stable from frame to frame). A cell is split into four while

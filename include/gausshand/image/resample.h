@@ -1,5 +1,5 @@
 // Working resolution: depth cameras such as the RealSense SR305 deliver 640x480, while the
-// tracker's budgets and the forest's training are for 320x240 (DESIGN.md "Budgets"). A
+// tracker's budgets and the forest's training are for 320x240 (docs/design.md "Budgets"). A
 // depth image is reduced by an integer factor n with a camera to match, so that metric
 // results (joints in metres, camera frame) do not depend on the input resolution.
 #pragma once

@@ -1,4 +1,4 @@
-// Hand segmentation from a depth image: the first stage of tracking (DESIGN.md, data flow).
+// Hand segmentation from a depth image: the first stage of tracking (docs/design.md, "One frame").
 // Candidate regions are the sizeable connected blobs of valid depth: pixels are connected
 // when neighbouring depths differ by less than a jump threshold, and a blob with at least
 // min_blob_pixels pixels is a candidate. Each candidate is cut to a depth band

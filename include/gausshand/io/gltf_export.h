@@ -83,7 +83,7 @@ int GltfJointParent(int joint);
 // The fixed rotation from camera (OpenCV) axes to glTF axes: 180 degrees about x.
 Eigen::Isometry3d GltfFromCamera();
 
-// Joint frames of the tracked hand `hand_id` in poses.jsonl records (FORMATS.md): a frame
+// Joint frames of the tracked hand `hand_id` in poses.jsonl records (docs/sequences.md): a frame
 // is tracked when it holds that hand with "tracked": true. Joint positions and rotations
 // are taken as written; a record without "joint_rotations" (all 26 identity) but with
 // "dofs" gets its joints from the DOFs by forward kinematics of `model`'s skeleton (when

@@ -1,7 +1,7 @@
 // Ground truth of a sequence: `groundtruth.jsonl`, one JSON object per frame, line i for
-// frame i (FORMATS.md). Each frame lists the hands in view with their 26 OpenXR joints
-// (metres, frame of the sequence's first camera), optionally the 26 skeleton DOFs that
-// generated them, and optionally the static gesture held in the frame.
+// frame i (docs/sequences.md, "Layout"). Each frame lists the hands in view with their 26
+// OpenXR joints (metres, frame of the sequence's first camera), optionally the 26 skeleton
+// DOFs that generated them, and optionally the static gesture held in the frame.
 #pragma once
 
 #include <array>

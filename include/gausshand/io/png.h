@@ -1,4 +1,4 @@
-// PNG images of the sequence format (FORMATS.md "Sequence folder"): 16-bit single-channel
+// PNG images of the sequence format (docs/sequences.md "Layout"): 16-bit single-channel
 // depth (stored value * depth_unit_m = metres, 0 = no data), 8-bit single-channel hand-part
 // labels and 8-bit RGB colour views. Readers check the bit depth, channel count and,
 // when asked, the size, and every error names the file. Writers are atomic: the image is

@@ -1,4 +1,4 @@
-// Tracker output: `poses.jsonl` (FORMATS.md "Tracker output"), one JSON object per input
+// Tracker output: `poses.jsonl` (docs/sequences.md "poses.jsonl"), one JSON object per input
 // frame in frame order, and `summary.json` of `gausshand track`. A frame with no hand
 // tracked has "hands": [] or "tracked": false; it is never missing.
 //

@@ -1,4 +1,4 @@
-// Sequence folders (FORMATS.md "Sequence folder"): the input of tracking, the output of
+// Sequence folders (docs/sequences.md "Layout"): the input of tracking, the output of
 // `gausshand synth`, and the format of recordings.
 //
 //   SEQ/sequence.json        required: fps, frame_count, cameras (depth first), handedness

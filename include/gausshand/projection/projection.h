@@ -1,5 +1,5 @@
 // Projection of a model's 3D Gaussians to 2D Gaussians with depth for a pinhole camera
-// (DESIGN.md "The body: sums of Gaussians"), and the back-propagation of gradients through
+// (docs/design.md "Projection"), and the back-propagation of gradients through
 // it, which the energy uses to differentiate with respect to the 3D mean and covariance.
 //
 // With the camera-frame mean m = (X, Y, Z) (x_in_camera = camera_from_world * mean):

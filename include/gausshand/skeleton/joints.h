@@ -1,7 +1,7 @@
 // The 26 hand joints of OpenXR XR_EXT_hand_tracking computed from a pose, and fixed index
 // conversions to other joint sets (WebXR, MediaPipe, MANO, Unity XR Hands).
 //
-// Order (FORMATS.md): 0 palm, 1 wrist, 2-5 thumb metacarpal/proximal/distal/tip,
+// Order (docs/skeleton.md): 0 palm, 1 wrist, 2-5 thumb metacarpal/proximal/distal/tip,
 // 6-10 index metacarpal/proximal/intermediate/distal/tip, 11-15 middle, 16-20 ring,
 // 21-25 little. Orientation (OpenXR): +Z along the bone from the fingertip towards the
 // wrist, +Y out of the back of the hand, +X completing a right-handed frame. The palm is

@@ -1,7 +1,7 @@
 // The 26-DOF kinematic hand skeleton: DOF layout and limits, forward kinematics and
 // analytic Jacobians of points attached to bones.
 //
-// Pose vector `dofs` (26 entries, DESIGN.md's order):
+// Pose vector `dofs` (26 entries; docs/skeleton.md, "26 degrees of freedom"):
 //   0-2  wrist translation in the camera frame (metres)
 //   3-5  global rotation as a rotation vector (axis * angle, radians). Solvers step it with
 //        a left-multiplied increment R <- exp(delta) R; Jacobians are with respect to delta.

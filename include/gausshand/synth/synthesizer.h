@@ -1,7 +1,7 @@
 // Rendering whole synthetic sequences (`gausshand synth`): a motion drives the skinned
 // hand scene, each frame is rasterized for the depth camera (and optional colour cameras),
 // sensor noise is applied, and the frames, part labels and ground truth (26 OpenXR joints,
-// 26 DOFs, the gesture for `gestures`) are written as a sequence folder (FORMATS.md) with
+// 26 DOFs, the gesture for `gestures`) are written as a sequence folder (docs/sequences.md) with
 // io/sequence.h's SequenceWriter.
 #pragma once
 

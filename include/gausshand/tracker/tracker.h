@@ -280,7 +280,7 @@ class Tracker {
   TrackResult Track(const Frame& frame);
   // Same, with detection guidance (see TrackingGuidance and options.detection).
   TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
-  // DESIGN.md's spelling of Track(frame).
+  // Track(frame) under the lower-case name of the README's example.
   TrackResult track(const Frame& frame) { return Track(frame); }
   // The hand finding Track does first (image/segmentation.h, docs/hand_finding.md): the
   // best-scoring candidate region of `frame` at the working resolution, with the wrist
