@@ -22,7 +22,8 @@
 // - E_lim = sum of squared DOF-limit violations (radians^2; Skeleton::LimitViolation).
 // - E_col = sum over pairs of Gaussians on different fingers (metacarpals and the wrist
 //   excluded) of (max(0, c - |m_p - m_q|) / c)^2 with c = k (s_p + s_q) (3D spheres of k
-//   sigmas that interpenetrate; anisotropic Gaussians use s = sqrt(trace(S) / 3)).
+//   sigmas that interpenetrate; an anisotropic Gaussian uses its extent towards the other,
+//   s = sqrt(u^T S u) with u the unit direction between the means).
 // - E_smo = |t - t_pred|^2 / s_t^2 + |R - R_pred|_F^2 / s_r^2 + sum_fingers (theta - theta_pred)^2 / s_f^2
 //   against a predicted pose (off when none is given).
 // - E_cpl (soft DIP-PIP coupling; Rijpkema & Girard 1991: DIP ~ 2/3 PIP) =
