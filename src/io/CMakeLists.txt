@@ -7,6 +7,8 @@ gausshand_add_module(io
     groundtruth.cc
     poses.cc
     evaluation.cc
+    plot.cc
+    roc.cc
     fit_quality.cc
     gltf_export.cc
   DEPS gausshand::skeleton gausshand::image gausshand::model

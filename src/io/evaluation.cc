@@ -7,13 +7,10 @@
 #include <map>
 #include <sstream>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/skeleton/joints.h"
 #include "io/json_util.h"
+#include "io/plot.h"
 
 namespace gausshand {
 namespace {
@@ -39,14 +36,7 @@ std::string PredictedGesture(const TrackedHand* hand) {
   return best == nullptr ? "" : best->name;
 }
 
-std::string ThresholdKey(double mm) {
-  char buffer[32];
-  if (mm == std::floor(mm) && std::abs(mm) < 1e9)
-    std::snprintf(buffer, sizeof(buffer), "%.0f", mm);
-  else
-    std::snprintf(buffer, sizeof(buffer), "%g", mm);
-  return buffer;
-}
+std::string ThresholdKey(double mm) { return io_internal::FormatTick(mm); }
 
 Json NumberOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
@@ -295,87 +285,35 @@ Status WriteErrorCurvePng(const std::string& path, const EvalReport& report, con
 
 Status WriteErrorCurvesPng(const std::string& path, const std::vector<const EvalReport*>& reports,
                            const std::vector<std::string>& labels, int width, int height) {
-  if (width < 200 || height < 150 || width > 8192 || height > 8192)
-    return Status::Error(path + ": plot size must be between 200x150 and 8192x8192");
   if (reports.empty() || reports.size() != labels.size())
     return Status::Error(path + ": need one label per report and at least one report");
-  double x_max = 0;
+  io_internal::PlotAxes axes;
+  axes.title = "Frames with mean fingertip error within threshold";
+  axes.x_label = "error threshold (mm)";
+  axes.y_label = "fraction of frames";
+  axes.x_max = 0;
   for (const EvalReport* report : reports) {
     if (report == nullptr || report->thresholds_mm.empty())
       return Status::Error(path + ": a report has no thresholds");
-    x_max = std::max(x_max, report->thresholds_mm.back());
+    axes.x_max = std::max(axes.x_max, report->thresholds_mm.back());
   }
-  cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int left = 70, right = 20, top = 40, bottom = 60;
-  const int plot_w = width - left - right, plot_h = height - top - bottom;
-  auto px = [&](double mm) { return left + static_cast<int>(std::lround(mm / x_max * plot_w)); };
-  auto py = [&](double fraction) { return top + static_cast<int>(std::lround((1.0 - fraction) * plot_h)); };
-  const int font = cv::FONT_HERSHEY_SIMPLEX;
-  const cv::Scalar black(0, 0, 0), grid(225, 225, 225);
-  // BGR: blue, orange, green, red, purple, brown (cycled).
-  const cv::Scalar palette[] = {{180, 90, 20}, {14, 127, 255}, {44, 160, 44},
-                                {40, 39, 214}, {189, 103, 148}, {75, 86, 140}};
-
-  // Grid and ticks: x every 10 mm (or a tenth of the range), y every 0.1.
-  const double x_step = x_max >= 50 ? 10.0 : x_max / 10.0;
-  for (double mm = 0; mm <= x_max + 1e-9; mm += x_step) {
-    cv::line(image, {px(mm), top}, {px(mm), top + plot_h}, grid, 1);
-    cv::line(image, {px(mm), top + plot_h}, {px(mm), top + plot_h + 5}, black, 1);
-    const std::string text = ThresholdKey(std::round(mm * 10) / 10);
-    int baseline = 0;
-    const cv::Size size = cv::getTextSize(text, font, 0.4, 1, &baseline);
-    cv::putText(image, text, {px(mm) - size.width / 2, top + plot_h + 20}, font, 0.4, black, 1, cv::LINE_AA);
-  }
-  for (int i = 0; i <= 10; ++i) {
-    const double f = i / 10.0;
-    cv::line(image, {left, py(f)}, {left + plot_w, py(f)}, grid, 1);
-    cv::line(image, {left - 5, py(f)}, {left, py(f)}, black, 1);
-    char text[8];
-    std::snprintf(text, sizeof(text), "%.1f", f);
-    int baseline = 0;
-    const cv::Size size = cv::getTextSize(text, font, 0.4, 1, &baseline);
-    cv::putText(image, text, {left - 9 - size.width, py(f) + size.height / 2}, font, 0.4, black, 1, cv::LINE_AA);
-  }
-  cv::rectangle(image, {left, top}, {left + plot_w, top + plot_h}, black, 1);
-
-  // Axis labels and title.
-  {
-    const std::string xl = "error threshold (mm)";
-    int baseline = 0;
-    const cv::Size size = cv::getTextSize(xl, font, 0.5, 1, &baseline);
-    cv::putText(image, xl, {left + plot_w / 2 - size.width / 2, height - 15}, font, 0.5, black, 1, cv::LINE_AA);
-    const std::string yl = "fraction of frames";
-    const cv::Size ys = cv::getTextSize(yl, font, 0.5, 1, &baseline);
-    cv::Mat text_image(ys.height + baseline + 4, ys.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
-    cv::putText(text_image, yl, {2, ys.height + 2}, font, 0.5, black, 1, cv::LINE_AA);
-    cv::Mat rotated;
-    cv::rotate(text_image, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-    const int x0 = 8, y0 = top + plot_h / 2 - rotated.rows / 2;
-    if (y0 >= 0 && y0 + rotated.rows <= height && x0 + rotated.cols <= width)
-      rotated.copyTo(image(cv::Rect(x0, y0, rotated.cols, rotated.rows)));
-    const std::string title = "Frames with mean fingertip error within threshold";
-    const cv::Size ts = cv::getTextSize(title, font, 0.55, 1, &baseline);
-    cv::putText(image, title, {width / 2 - ts.width / 2, 25}, font, 0.55, black, 1, cv::LINE_AA);
-  }
-
-  // The curves: the exact fraction of frames within x, one sample per pixel column (from the
-  // per-frame errors), with markers at each report's thresholds.
-  std::vector<std::string> legends;
+  axes.x_step = axes.x_max >= 50 ? 10.0 : axes.x_max / 10.0;
+  // The curves: the exact fraction of frames within x, one sample per pixel column of the
+  // plot (from the per-frame errors), with markers at each report's thresholds.
+  const int plot_w = width - io_internal::kPlotMarginX;
+  std::vector<io_internal::PlotCurve> curves;
   for (size_t r = 0; r < reports.size(); ++r) {
     const EvalReport& report = *reports[r];
-    const cv::Scalar colour = palette[r % (sizeof(palette) / sizeof(palette[0]))];
-    std::vector<cv::Point> points;
+    io_internal::PlotCurve curve;
     const double denominator = std::max<size_t>(1, report.frame_fingertip_error_mm.size());
-    for (int column = 0; column <= plot_w; ++column) {
-      const double mm = x_max * column / plot_w;
+    for (int column = 0; column <= std::max(1, plot_w); ++column) {
+      const double mm = axes.x_max * column / std::max(1, plot_w);
       int within = 0;
       for (double e : report.frame_fingertip_error_mm) within += e <= mm ? 1 : 0;
-      points.push_back({left + column, py(within / denominator)});
+      curve.points.emplace_back(mm, within / denominator);
     }
-    cv::polylines(image, points, false, colour, 2, cv::LINE_AA);
     for (size_t i = 0; i < report.thresholds_mm.size(); ++i)
-      cv::circle(image, {px(report.thresholds_mm[i]), py(report.fraction_below[i])}, 3, colour, cv::FILLED,
-                 cv::LINE_AA);
+      curve.markers.emplace_back(report.thresholds_mm[i], report.fraction_below[i]);
     char legend[240];
     if (std::isfinite(report.mean_fingertip_error_mm))
       std::snprintf(legend, sizeof(legend), "%s (mean %.1f mm, %d/%d failed)", labels[r].c_str(),
@@ -383,32 +321,10 @@ Status WriteErrorCurvesPng(const std::string& path, const std::vector<const Eval
     else
       std::snprintf(legend, sizeof(legend), "%s (%d/%d failed)", labels[r].c_str(), report.failed_frames,
                     report.frames);
-    legends.push_back(legend);
+    curve.legend = legend;
+    curves.push_back(std::move(curve));
   }
-
-  // Legend, bottom right inside the plot.
-  int baseline = 0, text_w = 0, text_h = 0;
-  for (const std::string& legend : legends) {
-    const cv::Size ls = cv::getTextSize(legend, font, 0.45, 1, &baseline);
-    text_w = std::max(text_w, ls.width);
-    text_h = std::max(text_h, ls.height);
-  }
-  const int row_h = text_h + 10;
-  const int box_w = std::min(plot_w - 20, text_w + 45), box_h = row_h * static_cast<int>(legends.size()) + 6;
-  const cv::Point box0(left + plot_w - box_w - 10, top + plot_h - box_h - 10);
-  cv::rectangle(image, box0, box0 + cv::Point(box_w, box_h), cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(image, box0, box0 + cv::Point(box_w, box_h), black, 1);
-  for (size_t r = 0; r < legends.size(); ++r) {
-    const cv::Scalar colour = palette[r % (sizeof(palette) / sizeof(palette[0]))];
-    const int ly = box0.y + 3 + row_h * static_cast<int>(r) + row_h / 2;
-    cv::line(image, {box0.x + 8, ly}, {box0.x + 33, ly}, colour, 2, cv::LINE_AA);
-    cv::circle(image, {box0.x + 20, ly}, 3, colour, cv::FILLED, cv::LINE_AA);
-    cv::putText(image, legends[r], {box0.x + 40, ly + text_h / 2}, font, 0.45, black, 1, cv::LINE_AA);
-  }
-
-  std::vector<uchar> buffer;
-  if (!cv::imencode(".png", image, buffer)) return Status::Error(path + ": PNG encoding failed");
-  return WriteFileAtomically(path, std::string(buffer.begin(), buffer.end()));
+  return io_internal::WriteLinePlotPng(path, axes, curves, width, height);
 }
 
 }  // namespace gausshand

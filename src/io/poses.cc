@@ -76,6 +76,13 @@ Status ParseHand(const Json& hj, const std::string& where, const std::string& fi
       hand->gestures.push_back(score);
     }
   }
+  v = io_internal::Find(hj, "confidence_cues");
+  if (v != nullptr) {
+    const std::string f = Sub(field, "confidence_cues");
+    if (!v->is_object()) return FieldError(where, f, "must be an object");
+    for (auto it = v->begin(); it != v->end(); ++it)
+      GH_RETURN_IF_ERROR(io_internal::ToDouble(it.value(), where, Sub(f, it.key()), &hand->confidence_cues[it.key()]));
+  }
   return Status::Ok();
 }
 
@@ -128,6 +135,14 @@ Status FormatPoseRecord(const PoseRecord& record, std::string* line) {
       gestures.push_back({{"name", g.name}, {"score", g.score}, {"active", g.active}});
     }
     hj["gestures"] = std::move(gestures);
+    if (!hand.confidence_cues.empty()) {
+      Json cues = Json::object();
+      for (const auto& [name, value] : hand.confidence_cues) {
+        GH_RETURN_IF_ERROR(CheckFinite(value, record.frame, f + ".confidence_cues." + name));
+        cues[name] = value;
+      }
+      hj["confidence_cues"] = std::move(cues);
+    }
     hands.push_back(std::move(hj));
   }
   j["hands"] = std::move(hands);

@@ -35,6 +35,7 @@ PoseRecord MakeRecord(int frame) {
     hand.joint_radii[k] = 0.004 + 0.0001 * k;
   }
   hand.gestures = {{"open", 0.97, true}, {"fist", 0.1, false}};
+  if (frame != 0) hand.confidence_cues = {{"similarity", 0.61}, {"has_previous", 1.0}, {"motion_mm", 3.25 + frame}};
   r.hands.push_back(hand);
   if (frame == 1) r.events.push_back({"gesture_start", "open", 3, 0.62});
   if (frame == 1) r.events.push_back({"gesture_end", "fist", 3, std::nullopt});
@@ -53,6 +54,7 @@ void ExpectSame(const PoseRecord& a, const PoseRecord& b) {
     EXPECT_EQ(x.handedness, y.handedness);
     EXPECT_EQ(x.tracked, y.tracked);
     EXPECT_EQ(x.confidence, y.confidence);
+    EXPECT_EQ(x.confidence_cues, y.confidence_cues);
     EXPECT_EQ(x.dofs, y.dofs);
     for (int k = 0; k < kNumJoints; ++k) {
       EXPECT_EQ(x.joints[k], y.joints[k]);
@@ -172,6 +174,8 @@ TEST(Poses, MalformedLinesNameLineAndField) {
   check("\"joint_rotations\":[[", "\"joint_rotations\":[[2,", {"hands[0].joint_rotations[0]"});
   check("\"handedness\":\"left\"", "\"handedness\":\"both\"", {"hands[0].handedness"});
   check("\"total\":2.1", "\"total\":\"fast\"", {"timing_ms.total"});
+  check("\"similarity\":0.61", "\"similarity\":\"high\"", {"hands[0].confidence_cues.similarity"});
+  check("\"confidence_cues\":{", "\"confidence_cues\":3,\"x\":{", {"hands[0].confidence_cues", "must be an object"});
   WriteText(path, good.substr(0, good.size() / 2) + "\n");
   ExpectErrorMentions(ReadPosesJsonl(path, &records), {path + ":1", "invalid JSON"});
   ExpectErrorMentions(ReadPosesJsonl(tmp / "missing.jsonl", &records), {"missing.jsonl", "not found"});

@@ -40,6 +40,9 @@ struct TrackedHand {
   std::array<Eigen::Quaterniond, kNumJoints> joint_rotations;   // OpenXR axes, unit
   std::array<double, kNumJoints> joint_radii{};                 // metres
   std::vector<GestureScore> gestures;
+  // Optional "confidence_cues": what the confidence was computed from (tracker/confidence.h,
+  // ConfidenceCuesToMap), name -> value; written when not empty.
+  std::map<std::string, double> confidence_cues;
 
   TrackedHand() {
     joints.fill(Eigen::Vector3d::Zero());
