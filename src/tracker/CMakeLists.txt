@@ -1,3 +1,3 @@
 gausshand_add_module(tracker
-  SOURCES tracker.cc detection_guide.cc
-  DEPS gausshand::detection gausshand::optimizer gausshand::energy gausshand::image gausshand::model gausshand::skeleton)
+  SOURCES tracker.cc detection_guide.cc confidence.cc
+  DEPS gausshand::detection gausshand::optimizer gausshand::energy gausshand::projection gausshand::image gausshand::model gausshand::skeleton)

@@ -153,6 +153,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   };
   if (!(confidence_low >= 0 && confidence_high > confidence_low && confidence_high <= 1))
     return fail("need 0 <= confidence_low < confidence_high <= 1");
+  if (!confidence.IsValid(error)) return false;
   if (!(lost_confidence >= 0 && lost_confidence <= 1)) return fail("lost_confidence must be in [0, 1]");
   if (max_lost_frames < 0) return fail("max_lost_frames must be >= 0");
   if (max_optimized_hypotheses < 1) return fail("max_optimized_hypotheses must be >= 1");
@@ -280,6 +281,7 @@ struct Tracker::Impl {
   std::vector<Hypothesis> hypotheses;
   unsigned frame_counter = 0;  // frames tracked (schedules the rotating finger candidates)
   Frame working;  // the input reduced to the working resolution (when it is wider)
+  std::vector<WorldGaussian> confidence_work;  // MeasureFitCues' buffer
 
   // Online scale (OnlineScaleOptions): the estimate, the scale the model is built at, and
   // the energies of the two neighbouring candidate scales (built at model_scale).
@@ -829,12 +831,29 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
   if (options.finger_resets) RetryFingers(guidance, has_pose ? &predicted : nullptr, &best, &r);
   r.dofs = best.dofs;
   r.energy = best.terms;
-  r.confidence = std::clamp((best.terms.similarity - options.confidence_low) /
-                                (options.confidence_high - options.confidence_low),
-                            0.0, 1.0);
+  r.similarity_confidence =
+      SimilarityConfidence(best.terms.similarity, options.confidence_low, options.confidence_high);
   PoseKinematics kin;
   skeleton.Compute(r.dofs, &kin);
   r.joints = ComputeJoints(skeleton, kin, model.joint_radii);
+  // The confidence (tracker/confidence.h): the cues of the final pose, and its agreement
+  // with the last pose when that was tracked.
+  ConfidenceCues& cues = r.confidence_cues;
+  cues.similarity = best.terms.similarity;
+  cues.coverage = best.terms.coverage;
+  cues.shape_score = segmentation.hand_score;
+  for (const HandCandidate& c : segmentation.candidates)
+    if (c.chosen) cues.shape_score -= options.segmentation.evidence.continuity_weight * c.evidence.continuity;
+  cues.has_previous = has_pose && lost_frames == 0;
+  if (cues.has_previous) {
+    const HandJoints before = ComputeJoints(skeleton, last);
+    double sum = 0.0;
+    for (int k = 0; k < kNumJoints; ++k) sum += (r.joints.positions[k] - before.positions[k]).norm();
+    cues.motion_mm = 1e3 * sum / kNumJoints;
+  }
+  MeasureFitCues(model, kin, frame.depth_camera, frame.depth, image, segmentation, options.confidence,
+                 &confidence_work, &cues);
+  r.confidence = ConfidenceFromCues(cues, options.confidence);
   for (int f = 0; f < kNumFingers; ++f) r.fingertips[f] = r.joints.positions[FingertipJoints()[f]];
   result_dofs = r.dofs;
   has_result = true;
@@ -847,7 +866,7 @@ TrackResult Tracker::Impl::Track(const Frame& input, const TrackingGuidance& gui
   r.tracked = r.confidence >= options.lost_confidence;
   r.hand_scale = model_scale;
   const OnlineScaleOptions& so = options.online_scale;
-  if (so.enabled && r.tracked && r.confidence >= so.min_confidence &&
+  if (so.enabled && r.tracked && r.similarity_confidence >= so.min_confidence &&
       ++scale.frames_since_measurement >= so.interval) {
     scale.frames_since_measurement = 0;
     if (so.finger_lengths && scale.finger_next && scale.averaged >= so.min_averaged) {

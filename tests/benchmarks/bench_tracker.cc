@@ -13,6 +13,12 @@ const bench::BenchSequence& Sequence(const std::string& model) {
   return model == "sog" ? sog : sag;
 }
 
+// The first frame's hand (the nearest blob) and its image Gaussians.
+void FirstFrameData(const bench::BenchSequence& s, HandSegmentation* seg, ImageGaussians* img) {
+  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, testing::NearestBlobOptions(), nullptr, seg);
+  DecomposeDepth(s.frames[0].depth, *seg, QuadtreeOptions(), img);
+}
+
 void BM_Segmentation(benchmark::State& state) {
   const auto& s = Sequence("sog");
   HandSegmenter segmenter;
@@ -38,9 +44,8 @@ BENCHMARK(BM_Quadtree)->Unit(benchmark::kMicrosecond);
 void BM_EnergyAndGradient(benchmark::State& state) {
   const auto& s = Sequence(state.range(0) == 0 ? "sog" : "sag");
   HandSegmentation seg;
-  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, testing::NearestBlobOptions(), nullptr, &seg);
   ImageGaussians img;
-  DecomposeDepth(s.frames[0].depth, seg, QuadtreeOptions(), &img);
+  FirstFrameData(s, &seg, &img);
   Energy energy(s.model, EnergyOptions());
   energy.SetFrame(s.frames[0].depth_camera, img, seg, &s.truth[0]);
   Dofs g;
@@ -50,6 +55,35 @@ void BM_EnergyAndGradient(benchmark::State& state) {
   state.SetLabel(state.range(0) == 0 ? "sog" : "sag");
 }
 BENCHMARK(BM_EnergyAndGradient)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The confidence of a frame (tracker/confidence.h) as Track computes it: the fit cues
+// (far data, unsupported model), the motion cue's joints and the logistic map.
+void BM_Confidence(benchmark::State& state) {
+  const auto& s = Sequence(state.range(0) == 0 ? "sog" : "sag");
+  HandSegmentation seg;
+  ImageGaussians img;
+  FirstFrameData(s, &seg, &img);
+  const Skeleton skeleton(s.model.skeleton);
+  PoseKinematics kin;
+  skeleton.Compute(s.truth[0], &kin);
+  const HandJoints now = ComputeJoints(skeleton, kin, s.model.joint_radii);
+  const ConfidenceOptions options;
+  std::vector<WorldGaussian> work;
+  ConfidenceCues cues;
+  for (auto _ : state) {
+    const HandJoints before = ComputeJoints(skeleton, s.truth[1]);
+    double sum = 0.0;
+    for (int k = 0; k < kNumJoints; ++k) sum += (now.positions[k] - before.positions[k]).norm();
+    cues.motion_mm = 1e3 * sum / kNumJoints;
+    cues.has_previous = true;
+    MeasureFitCues(s.model, kin, s.frames[0].depth_camera, s.frames[0].depth, img, seg, options, &work, &cues);
+    benchmark::DoNotOptimize(ConfidenceFromCues(cues, options));
+  }
+  state.counters["image_gaussians"] = static_cast<double>(img.gaussians.size());
+  state.counters["model_gaussians"] = static_cast<double>(s.model.gaussians.size());
+  state.SetLabel(state.range(0) == 0 ? "sog" : "sag");
+}
+BENCHMARK(BM_Confidence)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // End to end: Tracker::Track per frame, tracking the whole sequence from the first pose.
 void BM_TrackFrame(benchmark::State& state) {

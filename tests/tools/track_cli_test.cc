@@ -96,7 +96,21 @@ TEST(TrackCli, NoHandFramesReportNoHand) {
     const nlohmann::json report = nlohmann::json::parse(text);
     EXPECT_EQ(report["frames"], 0);
     EXPECT_EQ(report["frames_without_hand"], 3);
-    EXPECT_EQ(report["false_hand_frames"], std::string(mode) == "on" ? 0 : 3) << mode;
+    // Hand finding finds no hand; without it the box is fitted, and the confidence rejects
+    // the pose (reported, not tracked).
+    EXPECT_EQ(report["false_hand_frames"], 0) << mode;
+    ASSERT_TRUE(ReadFile(track + "/poses.jsonl", &text).ok());
+    int poses = 0, tracked = 0;
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);) {
+      const nlohmann::json record = nlohmann::json::parse(line);
+      for (const auto& hand : record["hands"]) {
+        ++poses;
+        tracked += hand["tracked"].get<bool>() ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(poses, std::string(mode) == "on" ? 0 : 3) << mode;
+    EXPECT_EQ(tracked, 0) << mode;
     for (int i = 0; i < 3; ++i) EXPECT_TRUE(fs::exists(track + "/candidates/00000" + std::to_string(i) + ".png"));
   }
 }

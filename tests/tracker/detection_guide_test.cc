@@ -20,56 +20,27 @@
 #include "gausshand/synth/motion.h"
 #include "gausshand/tracker/tracker.h"
 #include "support/test_paths.h"
+#include "tracker/mesh_scene.h"
 
 namespace gausshand {
 namespace {
 
-struct Scene {
-  bool ok = false;
-  std::string error;
+struct Scene : testing::MeshScene {
   std::shared_ptr<RandomForest> forest;
-  HandModel model;
-  std::vector<Frame> frames;
-  std::vector<HandJoints> truth;  // of the mesh's skeleton
-  std::vector<Dofs> truth_dofs;
 };
 
 // 12 frames of the `adbadd` motion (fingers spread and closed, the palm to the camera).
 const Scene& GetScene() {
   static const Scene scene = [] {
     Scene s;
-    const std::string models = testing_support::ModelsDir();
+    static_cast<testing::MeshScene&>(s) = testing::MakeMeshScene("adbadd", 3, 20, 12);
+    if (!s.ok) return s;
     s.forest = std::make_shared<RandomForest>();
-    Status st = RandomForest::Load(models + "/forest.bin", s.forest.get());
-    if (st.ok()) st = LoadHandModel(models + "/hand_sog.json", &s.model);
-    HandMesh mesh;
-    if (st.ok()) st = LoadHandMesh(DefaultHandMeshPath(models, Handedness::kRight), &mesh);
-    HandScene hand;
-    if (st.ok()) st = HandScene::Create(mesh, HandSceneOptions(), &hand);
-    MotionGenerator motion;
-    MotionOptions mo;
-    mo.motion = "adbadd";
-    mo.seed = 3;
-    if (st.ok()) st = MotionGenerator::Create(hand.skeleton(), mo, &motion);
+    const Status st = RandomForest::Load(testing_support::ModelsDir() + "/forest.bin", s.forest.get());
     if (!st.ok()) {
+      s.ok = false;
       s.error = st.message();
-      return s;
     }
-    for (int f = 0; f < 12; ++f) {
-      const Dofs dofs = motion.Sample(20 + f).dofs;
-      PosedScene posed;
-      hand.Pose(dofs, false, &posed);
-      RenderBuffers buffers;
-      Frame frame;
-      frame.index = f;
-      frame.time_s = f / 30.0;
-      hand.Render(frame.depth_camera, posed, nullptr, &buffers);
-      frame.depth = buffers.raster.depth;
-      s.frames.push_back(frame);
-      s.truth.push_back(ComputeJoints(hand.skeleton(), dofs));
-      s.truth_dofs.push_back(dofs);
-    }
-    s.ok = true;
     return s;
   }();
   return scene;

@@ -306,6 +306,7 @@ int RunTrack(const TrackCliOptions& o) {
       hand.handedness = HandednessName(model.skeleton.handedness);
       hand.tracked = r.tracked;
       hand.confidence = r.confidence;
+      hand.confidence_cues = ConfidenceCuesToMap(r.confidence_cues);
       hand.dofs = r.dofs;
       SetTrackedJoints(r.joints, frame.depth_camera, &hand);
       record.hands.push_back(hand);

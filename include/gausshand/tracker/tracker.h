@@ -11,7 +11,8 @@
 //         -> per-finger hypotheses: each finger re-tried open, curled and as detected
 //            (TrackerOptions::finger_resets)
 //         -> TrackResult: 26 DOFs, 26 OpenXR joints (rotations, radii), fingertips,
-//            a confidence from the final energy, per-stage timing.
+//            a confidence (tracker/confidence.h: the calibrated probability that the pose
+//            is a good fit of a hand), per-stage timing.
 //
 // Detection guidance (issue 5) enters through TrackingGuidance: per-pixel part
 // probabilities weight the similarity's pairs by part agreement (options.detection), and
@@ -40,6 +41,7 @@
 #include "gausshand/optimizer/optimizer.h"
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/skeleton/skeleton.h"
+#include "gausshand/tracker/confidence.h"
 
 namespace gausshand {
 
@@ -152,12 +154,18 @@ struct TrackerOptions {
   // full budget, E_smo's prediction of the thumb and that finger moved with it, and
   // replaces the fused pose when its energy is higher by more than finger_min_gain.
   int contact_hypothesis_interval = 4;
-  // Confidence = clamp((E_sim - low) / (high - low), 0, 1) of the final pose.
+  // The similarity confidence clamp((E_sim - low) / (high - low), 0, 1) of the final pose
+  // (SimilarityConfidence): the gate of the online scale (OnlineScaleOptions::min_confidence).
+  // It was TrackResult::confidence before the calibrated confidence.
   double confidence_low = 0.25;
   double confidence_high = 0.7;
+  // TrackResult::confidence: the logistic model of tracker/confidence.h over the frame's cues.
+  ConfidenceOptions confidence;
   // Below this confidence the frame is reported as not tracked and, after
   // `max_lost_frames` such frames in a row, the state is reset (the next frame starts over).
-  double lost_confidence = 0.1;
+  // Chosen from the ROC of the calibration set (docs/hand_finding.md, "Confidence"): the
+  // threshold that keeps 99 % of its good poses (0.2698, rounded).
+  double lost_confidence = 0.27;
   int max_lost_frames = 5;
   // Working resolution: a depth frame wider than this (pixels) is first reduced by the
   // smallest integer factor that brings it within (image/resample.h), e.g. a 640x480
@@ -216,7 +224,11 @@ struct TrackResult {
   bool tracked = false;       // a pose was found with confidence >= lost_confidence
   bool hand_found = false;    // the segmentation found a hand blob
   std::string message;        // why not tracked, or notes (never empty when !tracked)
-  double confidence = 0.0;    // 0..1, from the final energy
+  // The probability (0..1) that the pose is a good fit of a hand (tracker/confidence.h),
+  // from `confidence_cues`; 0 when no pose was fitted.
+  double confidence = 0.0;
+  ConfidenceCues confidence_cues;
+  double similarity_confidence = 0.0;  // SimilarityConfidence of the final pose
   Dofs dofs = Dofs::Zero();
   HandJoints joints;          // 26 OpenXR joints, camera frame
   std::array<Eigen::Vector3d, kNumFingers> fingertips;  // thumb first, camera frame
