@@ -3,7 +3,14 @@
 // error table.
 // gausshand eval --fit-quality --seq SEQ --pred DIR/poses.jsonl [--out report.json]: fit
 // quality without ground truth, E3D and E2D per frame and overall (io/fit_quality.h).
+// gausshand eval --roc --gt SEQ --pred DIR/poses.jsonl (or --roc-list FILE, lines "SEQ POSES",
+// pooled) [--plot roc.png] [--out roc.json] [--fit-confidence]: the ROC of the confidence
+// (io/roc.h, docs/hand_finding.md "Confidence").
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <functional>
+#include <sstream>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -14,7 +21,9 @@
 #include "gausshand/core/file_util.h"
 #include "gausshand/io/evaluation.h"
 #include "gausshand/io/fit_quality.h"
+#include "gausshand/io/roc.h"
 #include "gausshand/io/sequence.h"
+#include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
 namespace {
@@ -30,6 +39,12 @@ struct EvalCliOptions {
   bool any_handedness = false;
   bool fit_quality = false;
   std::string seq;  // --fit-quality: the tracked sequence
+  bool roc = false;
+  std::string roc_list;  // --roc: lines "SEQ POSES", pooled
+  double threshold = TrackerOptions().lost_confidence;
+  double similarity_threshold = 0.1;  // lost_confidence before the calibrated confidence
+  bool fit_confidence = false;
+  double min_tpr = 0.99;
   bool quiet = false;
 };
 
@@ -112,12 +127,215 @@ int RunFitQuality(const EvalCliOptions& o) {
   return 0;
 }
 
+// The three questions the confidence answers (docs/hand_finding.md, "Confidence"), as
+// (score, label) sets over the samples; `score` of a sample with a reported pose.
+struct RocSet {
+  const char* name;
+  std::vector<double> scores;
+  std::vector<bool> labels;
+};
+std::vector<RocSet> RocSets(const std::vector<ConfidenceSample>& samples,
+                            const std::function<double(const ConfidenceSample&)>& score) {
+  std::vector<RocSet> sets = {{"hand / no hand", {}, {}}, {"good / bad fit", {}, {}}, {"good hand pose / rest", {}, {}}};
+  for (const ConfidenceSample& s : samples) {
+    // All frames: is there a hand (nothing reported scores below every confidence).
+    sets[0].scores.push_back(s.reported ? score(s) : -1.0);
+    sets[0].labels.push_back(s.hand);
+    if (!s.reported) continue;
+    if (s.hand) {  // frames with a hand and a pose: is the pose good
+      sets[1].scores.push_back(score(s));
+      sets[1].labels.push_back(s.good);
+    }
+    sets[2].scores.push_back(score(s));  // every pose: a good pose of a hand, or not
+    sets[2].labels.push_back(s.good);
+  }
+  return sets;
+}
+
+int RunRoc(const EvalCliOptions& o) {
+  std::vector<std::pair<std::string, std::string>> pairs;
+  if (!o.roc_list.empty()) {
+    std::string text;
+    Status s = ReadFile(o.roc_list, &text);
+    if (!s.ok()) return Fail("eval", s);
+    std::istringstream lines(text);
+    std::string line;
+    int number = 0;
+    while (std::getline(lines, line)) {
+      ++number;
+      std::istringstream words(line);
+      std::string seq, pred, extra;
+      if (!(words >> seq) || seq[0] == '#') continue;
+      if (!(words >> pred) || (words >> extra))
+        return Fail("eval", Status::Error(o.roc_list + ":" + std::to_string(number) + ": need \"SEQ POSES\""));
+      pairs.emplace_back(seq, pred);
+    }
+    if (pairs.empty()) return Fail("eval", Status::Error(o.roc_list + ": no \"SEQ POSES\" lines"));
+  } else {
+    if (o.gt.empty() || o.pred.empty())
+      return Fail("eval", Status::Error("--roc needs --gt SEQ --pred POSES or --roc-list FILE"));
+    pairs.emplace_back(o.gt, o.pred);
+  }
+  if (!(o.min_tpr > 0 && o.min_tpr <= 1)) return Fail("eval", Status::Error("--min-tpr must be in (0, 1]"));
+  std::vector<ConfidenceSample> samples;
+  for (const auto& [seq, pred] : pairs) {
+    std::vector<GroundTruthFrame> gt;
+    Status s = LoadGroundTruth(seq, &gt);
+    std::vector<PoseRecord> predictions;
+    const std::string pred_path = PosesPath(pred);
+    if (s.ok()) s = ReadPosesJsonl(pred_path, &predictions);
+    std::vector<ConfidenceSample> part;
+    if (s.ok()) s = LabelConfidenceSamples(gt, predictions, ConfidenceSampleOptions(), &part).WithContext(pred_path);
+    if (!s.ok()) return Fail("eval", s);
+    samples.insert(samples.end(), part.begin(), part.end());
+  }
+  const TrackerOptions tracker_options;
+  // The cues of every reported pose (poses.jsonl's confidence_cues).
+  std::vector<ConfidenceCues> cues(samples.size());
+  bool have_cues = true;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!samples[i].reported) continue;
+    const Status s = ConfidenceCuesFromMap(samples[i].cues, &cues[i]);
+    if (!s.ok()) {
+      if (o.fit_confidence) return Fail("eval", s.WithContext("frame " + std::to_string(samples[i].frame)));
+      have_cues = false;
+    }
+  }
+  ConfidenceOptions fitted = tracker_options.confidence;
+  double fitted_threshold = o.threshold;
+  if (o.fit_confidence) {
+    std::vector<std::array<double, kNumConfidenceFeatures>> features;
+    std::vector<bool> labels;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (!samples[i].reported) continue;
+      features.push_back(ConfidenceFeatures(cues[i], fitted));
+      labels.push_back(samples[i].good);
+    }
+    ConfidenceFitSummary summary;
+    const Status s = FitConfidenceModel(features, labels, ConfidenceFitOptions(), &fitted, &summary);
+    if (!s.ok()) return Fail("eval", s);
+    // The threshold: the highest that keeps min_tpr of the good poses.
+    std::vector<double> good_scores;
+    for (size_t i = 0; i < samples.size(); ++i)
+      if (samples[i].reported && samples[i].good) good_scores.push_back(ConfidenceFromCues(cues[i], fitted));
+    std::sort(good_scores.begin(), good_scores.end());
+    const size_t lost = static_cast<size_t>(std::floor((1.0 - o.min_tpr) * good_scores.size()));
+    fitted_threshold = good_scores.empty() ? 0.5 : good_scores[std::min(lost, good_scores.size() - 1)];
+    std::printf("logistic fit on %zu poses (%s, %d iterations, mean log-likelihood %.4f):\n", features.size(),
+                summary.message.c_str(), summary.iterations, summary.log_likelihood);
+    std::printf("  bias = %.4f;\n  weights = {", fitted.bias);
+    for (int k = 0; k < kNumConfidenceFeatures; ++k)
+      std::printf("%s%.4f", k ? ", " : "", fitted.weights[k]);
+    std::printf("};  // ");
+    for (int k = 0; k < kNumConfidenceFeatures; ++k) std::printf("%s%s", k ? ", " : "", ConfidenceFeatureNames()[k]);
+    std::printf("\n  threshold keeping %.1f %% of the good poses: %.4f\n", 100 * o.min_tpr, fitted_threshold);
+    // Other operating points of the refitted confidence, over all poses.
+    std::vector<double> all_scores;
+    std::vector<bool> all_labels;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (!samples[i].reported) continue;
+      all_scores.push_back(ConfidenceFromCues(cues[i], fitted));
+      all_labels.push_back(samples[i].good);
+    }
+    for (double tpr : {0.95, 0.98, 0.99, 0.995, 0.999}) {
+      const size_t k = std::min(good_scores.size() - 1, static_cast<size_t>(std::floor((1.0 - tpr) * good_scores.size())));
+      const RocOperatingPoint p = RocAtThreshold(all_scores, all_labels, good_scores[k]);
+      std::printf("  TPR %.3f: threshold %.4f, FPR %.4f (%d of %d bad poses kept)\n", p.tpr, p.threshold, p.fpr,
+                  p.false_positives, p.false_positives + p.true_negatives);
+    }
+  }
+  int hand = 0, reported_hand = 0, good = 0, nohand_reported = 0, nohand_tracked = 0, hand_tracked = 0;
+  for (const ConfidenceSample& s : samples) {
+    hand += s.hand;
+    reported_hand += s.hand && s.reported;
+    good += s.good;
+    hand_tracked += s.hand && s.tracked;
+    nohand_reported += !s.hand && s.reported;
+    nohand_tracked += !s.hand && s.tracked;
+  }
+  std::printf("%zu frames from %zu sequences: %d with a hand (%d with a pose: %d good < 20 mm, %d bad; %d "
+              "tracked), %zu without (%d with a pose, %d tracked)\n",
+              samples.size(), pairs.size(), hand, reported_hand, good, reported_hand - good, hand_tracked,
+              samples.size() - hand, nohand_reported, nohand_tracked);
+
+  struct Score {
+    std::string name;
+    std::function<double(const ConfidenceSample&)> score;
+    double threshold;
+  };
+  std::vector<Score> scores;
+  if (have_cues)
+    scores.push_back({"similarity (before)",
+                      [&](const ConfidenceSample& s) {
+                        return SimilarityConfidence(cues[&s - samples.data()].similarity,
+                                                    tracker_options.confidence_low, tracker_options.confidence_high);
+                      },
+                      o.similarity_threshold});
+  scores.push_back({"confidence (poses.jsonl)", [](const ConfidenceSample& s) { return s.confidence; }, o.threshold});
+  if (o.fit_confidence)
+    scores.push_back({"refitted",
+                      [&](const ConfidenceSample& s) { return ConfidenceFromCues(cues[&s - samples.data()], fitted); },
+                      fitted_threshold});
+  std::vector<RocCurve> curves;
+  std::vector<std::string> labels;
+  std::vector<RocOperatingPoint> points;
+  curves.reserve(scores.size() * 3);
+  std::string json = "{\"frames\": " + std::to_string(samples.size()) + ", \"scores\": [";
+  std::printf("%-26s %-22s %7s %9s %7s %7s\n", "score", "set", "AUC", "threshold", "TPR", "FPR");
+  for (size_t k = 0; k < scores.size(); ++k) {
+    const std::vector<RocSet> sets = RocSets(samples, scores[k].score);
+    json += std::string(k ? ", " : "") + "{\"score\": \"" + scores[k].name + "\", \"threshold\": " +
+            std::to_string(scores[k].threshold) + ", \"sets\": [";
+    for (size_t j = 0; j < sets.size(); ++j) {
+      RocCurve curve;
+      const Status s = ComputeRoc(sets[j].scores, sets[j].labels, &curve);
+      const RocOperatingPoint p = RocAtThreshold(sets[j].scores, sets[j].labels, scores[k].threshold);
+      char line[256];
+      std::snprintf(line, sizeof(line), "{\"set\": \"%s\", \"auc\": %s, \"tpr\": %s, \"fpr\": %s, "
+                    "\"positives\": %d, \"negatives\": %d}",
+                    sets[j].name, s.ok() ? std::to_string(curve.auc).c_str() : "null",
+                    std::isfinite(p.tpr) ? std::to_string(p.tpr).c_str() : "null",
+                    std::isfinite(p.fpr) ? std::to_string(p.fpr).c_str() : "null",
+                    p.true_positives + p.false_negatives, p.false_positives + p.true_negatives);
+      json += std::string(j ? ", " : "") + line;
+      if (!s.ok()) {
+        std::printf("%-26s %-22s %7s %9.4f %7.4f %7.4f  (%s)\n", scores[k].name.c_str(), sets[j].name, "-",
+                    scores[k].threshold, p.tpr, p.fpr, s.message().c_str());
+        continue;
+      }
+      std::printf("%-26s %-22s %7.4f %9.4f %7.4f %7.4f  (%d+ / %d-)\n", scores[k].name.c_str(), sets[j].name,
+                  curve.auc, scores[k].threshold, p.tpr, p.fpr, curve.positives, curve.negatives);
+      curves.push_back(std::move(curve));
+      labels.push_back(scores[k].name + ", " + sets[j].name);
+      points.push_back(p);
+    }
+    json += "]}";
+  }
+  json += "]}\n";
+  if (!o.out.empty()) {
+    const Status s = WriteFileAtomically(o.out, json);
+    if (!s.ok()) return Fail("eval", s);
+    if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
+  }
+  if (!o.plot.empty()) {
+    std::vector<const RocCurve*> drawn;
+    for (const RocCurve& c : curves) drawn.push_back(&c);
+    const Status s = WriteRocPng(o.plot, o.label.empty() ? "ROC of the confidence" : o.label, drawn, labels,
+                                 points, 900, 640);
+    if (!s.ok()) return Fail("eval", s);
+    if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
+  }
+  return 0;
+}
+
 int RunEval(const EvalCliOptions& o) {
+  if (o.roc) return RunRoc(o);
   if (o.fit_quality) return RunFitQuality(o);
   if (o.gt.empty()) return Fail("eval", Status::Error("--gt SEQ is required (or --fit-quality --seq SEQ)"));
   std::vector<GroundTruthFrame> gt;
   Status s = LoadGroundTruth(o.gt, &gt);
   if (!s.ok()) return Fail("eval", s);
+  if (o.pred.empty()) return Fail("eval", Status::Error("--pred POSES is required"));
   const std::string pred_path = PosesPath(o.pred);
   if (!o.compare_labels.empty() && o.compare_labels.size() != o.compare.size())
     return Fail("eval", Status::Error("--compare-label: give one per --compare (" +
@@ -177,8 +395,7 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       "eval", "Score tracked poses against ground truth: fingertip/joint errors in mm, "
               "fraction of frames within 10..100 mm, failures, gesture accuracy");
   sub->add_option("--gt", opts->gt, "Sequence folder with groundtruth.jsonl (or the .jsonl itself)");
-  sub->add_option("--pred", opts->pred, "poses.jsonl written by `gausshand track` (or its folder)")
-      ->required();
+  sub->add_option("--pred", opts->pred, "poses.jsonl written by `gausshand track` (or its folder)");
   sub->add_option("--out", opts->out, "Write the report as JSON (report.json)");
   sub->add_option("--plot", opts->plot, "Write the fraction-of-frames curve as a PNG");
   sub->add_option("--label", opts->label, "Name of the curve in the plot's legend (default: the "
@@ -193,6 +410,18 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
                 "No ground truth: score how well the poses explain the depth of --seq (E3D, E2D; "
                 "docs/sequences.md)");
   sub->add_option("--seq", opts->seq, "--fit-quality: the sequence folder the poses were tracked on");
+  sub->add_flag("--roc", opts->roc,
+                "The confidence's ROC (hand / no hand, good / bad fit < 20 mm, good hand pose / rest): AUC and "
+                "TPR/FPR at --threshold; --plot draws the curves, --out writes them as JSON");
+  sub->add_option("--roc-list", opts->roc_list, "--roc: a file of \"SEQ POSES\" lines, pooled");
+  sub->add_option("--threshold", opts->threshold,
+                  "--roc: the confidence's threshold (default TrackerOptions::lost_confidence)");
+  sub->add_option("--similarity-threshold", opts->similarity_threshold,
+                  "--roc: the threshold of the similarity confidence (the confidence before calibration)");
+  sub->add_flag("--fit-confidence", opts->fit_confidence,
+                "--roc: fit the logistic confidence to the samples (ConfidenceOptions) and choose the "
+                "threshold keeping --min-tpr of the good poses");
+  sub->add_option("--min-tpr", opts->min_tpr, "--fit-confidence: true-positive rate to keep (default 0.99)");
   sub->add_flag("--quiet", opts->quiet, "Print only errors");
   sub->callback([opts, exit_code]() { *exit_code = RunEval(*opts); });
 }
