@@ -115,6 +115,51 @@ TEST(TrackCli, NoHandFramesReportNoHand) {
   }
 }
 
+TEST(TrackCli, RocPoolsSequencesFitsAndRejectsBadOptions) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_roc_cli";
+  fs::remove_all(dir);
+  const std::string cli = testing_support::CliPath();
+  const std::string hand = (dir / "hand").string(), box = (dir / "box").string();
+  std::string out;
+  ASSERT_EQ(RunCommand(cli + " synth --out " + hand + " --motion fingerwave --frames 6 --seed 2 --quiet", &out), 0)
+      << out;
+  ASSERT_EQ(RunCommand(cli + " synth --out " + box + " --frames 3 --seed 5 --clutter near-box,head --no-hand --quiet",
+                       &out),
+            0)
+      << out;
+  ASSERT_EQ(RunCommand(cli + " track " + hand + " --out " + hand + ".track --quiet", &out), 0) << out;
+  // Without hand finding the box is fitted: poses on frames without a hand.
+  ASSERT_EQ(RunCommand(cli + " track " + box + " --out " + box + ".track --hand-finding off --quiet", &out), 0) << out;
+  ASSERT_EQ(RunCommand(cli + " eval --roc --gt " + hand + " --pred " + hand + ".track", &out), 0) << out;
+  EXPECT_NE(out.find("6 frames from 1 sequences"), std::string::npos) << out;
+  const std::string list = (dir / "list.txt").string();
+  ASSERT_TRUE(WriteFileAtomically(list, "# hand and box\n" + hand + " " + hand + ".track/poses.jsonl\n" + box + " " +
+                                            box + ".track\n")
+                  .ok());
+  const std::string json = (dir / "roc.json").string(), png = (dir / "roc.png").string();
+  ASSERT_EQ(RunCommand(cli + " eval --roc --roc-list " + list + " --out " + json + " --plot " + png +
+                           " --fit-confidence",
+                       &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("logistic fit on 9 poses"), std::string::npos) << out;
+  EXPECT_NE(out.find("good hand pose / rest"), std::string::npos) << out;
+  std::string text;
+  ASSERT_TRUE(ReadFile(json, &text).ok());
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["frames"].get<int>(), 9);
+  EXPECT_EQ(j["scores"].size(), 3u);  // similarity, confidence, refitted
+  EXPECT_TRUE(fs::exists(png));
+  // Bad input names the problem.
+  EXPECT_NE(RunCommand(cli + " eval --roc", &out), 0);
+  EXPECT_NE(out.find("--roc needs"), std::string::npos) << out;
+  EXPECT_NE(RunCommand(cli + " eval --roc --roc-list " + list + " --min-tpr 1.5", &out), 0);
+  EXPECT_NE(out.find("--min-tpr"), std::string::npos) << out;
+  ASSERT_TRUE(WriteFileAtomically(list, hand + " " + hand + ".track extra\n").ok());
+  EXPECT_NE(RunCommand(cli + " eval --roc --roc-list " + list, &out), 0);
+  EXPECT_NE(out.find("list.txt:1"), std::string::npos) << out;
+}
+
 TEST(TrackCli, FitQualityScoresTrackedPosesWithoutGroundTruth) {
   const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_fit_quality_cli";
   fs::remove_all(dir);
