@@ -69,6 +69,11 @@ TEST(ConfidenceTest, FitRecoversTheMaximumLikelihoodAnswer) {
   // log-likelihood per sample: (2 log 0.2 + 8 log 0.8) / 10 on each half.
   EXPECT_NEAR(summary.log_likelihood, 0.2 * std::log(0.2) + 0.8 * std::log(0.8), 1e-9);
 
+  ConfidenceFitOptions bad_fit;
+  bad_fit.l2 = -1.0;
+  const Status invalid = FitConfidenceModel(features, labels, bad_fit, &o, &summary);
+  EXPECT_FALSE(invalid.ok());
+  EXPECT_NE(invalid.message().find("l2"), std::string::npos) << invalid.message();
   labels.assign(labels.size(), true);
   EXPECT_FALSE(FitConfidenceModel(features, labels, fit, &o, &summary).ok());  // one class
   labels.pop_back();
