@@ -54,6 +54,7 @@ bool PlaneRemovalOptions::IsValid(std::string* error) const {
   if (!(min_area_m2 > 0 && std::isfinite(min_area_m2))) return fail("min_area_m2 must be positive");
   if (max_planes < 0 || max_planes > 250) return fail("max_planes must be in 0..250");
   if (opening_px < 0 || opening_px > 16) return fail("opening_px must be in 0..16");
+  if (!(min_region_m2 >= 0 && std::isfinite(min_region_m2))) return fail("min_region_m2 must be >= 0");
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m)))
     return fail("need 0 <= min_depth_m < max_depth_m");
   return true;
@@ -182,7 +183,13 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   // is wide. Only pixels on a plane are removed.
   const int rad = options.opening_px;
   std::vector<uint8_t> on(label.size()), tmp(label.size());
-  for (size_t i = 0; i < label.size(); ++i) on[i] = label[i] != 0;
+  // Pixels without depth (or outside the depth range) do not stop the erosion: a far or
+  // oblique plane is seen as scattered pixels among sensor holes, and those must go too.
+  // The erosion's centre must lie on a plane, so a hole alone seeds nothing.
+  for (size_t i = 0; i < label.size(); ++i) {
+    const float zz = depth->data[i];
+    on[i] = label[i] != 0 || !(zz >= zmin && zz <= zmax);
+  }
   // One line (a row or a column) of a binary erosion or dilation by a window of 2 rad + 1,
   // with a running count of the ones in the window. Outside the image counts as on the
   // plane for erosion (a plane runs off the edge) and as off it for dilation.
@@ -204,12 +211,52 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   if (rad > 0) {
     filter(on, &tmp, true, true);
     filter(tmp, &on, false, true);
+    for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0;
     filter(on, &tmp, true, false);
     filter(tmp, &on, false, false);
   }
+  for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0;
+  // A plane is infinite, other objects are not: where it passes through one (a torso's
+  // front face through the head before it) it meets it in a patch or a band that is not
+  // part of the plane's own wide region. Connected regions of removable pixels (8
+  // neighbours) smaller than min_region_m2 are kept.
+  {
+    std::vector<int> stack;
+    std::vector<int> members;
+    std::vector<uint8_t> seen(label.size(), 0);
+    for (int start = 0; start < w * h; ++start) {
+      if (!on[start] || seen[start]) continue;
+      members.clear();
+      stack.assign(1, start);
+      seen[start] = 1;
+      double area = 0.0;
+      while (!stack.empty()) {
+        const int p = stack.back();
+        stack.pop_back();
+        members.push_back(p);
+        const int y = p / w, x = p - y * w;
+        const Eigen::Vector3d ray = Eigen::Vector3d((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
+        const double z = depth->data[p];
+        const double cosine = std::abs(planes[label[p] - 1].normal.dot(ray)) / ray.norm();
+        area += z * z / (camera.fx * camera.fy) / std::max(0.2, cosine);
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+            const int q = ny * w + nx;
+            if (on[q] && !seen[q]) {
+              seen[q] = 1;
+              stack.push_back(q);
+            }
+          }
+      }
+      if (area < options.min_region_m2)
+        for (int p : members) on[p] = 0;
+    }
+  }
   std::vector<int> removed(np, 0);
   for (size_t i = 0; i < label.size(); ++i) {
-    if (label[i] == 0 || !on[i]) continue;
+    if (!on[i]) continue;
     depth->data[i] = 0.0f;
     ++removed[label[i] - 1];
   }

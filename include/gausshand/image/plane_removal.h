@@ -35,6 +35,10 @@ struct PlaneRemovalOptions {
   // of side 2 opening_px + 1 are removed: another surface crossing the plane (a ball or a
   // head in front of a wall) touches it along a thin band only, which is kept.
   int opening_px = 3;
+  // Connected regions of removable pixels smaller than this are kept: where a plane passes
+  // through another object (a torso's face extended through the head) it meets it in a
+  // patch or band apart from the plane's own region.
+  double min_region_m2 = 0.01;
   double min_depth_m = 0.1;    // depths outside [min, max] are ignored
   double max_depth_m = 2.0;
   uint64_t seed = 1;
