@@ -31,6 +31,8 @@ bool HandEvidenceOptions::IsValid(std::string* error) const {
         max_forearm_fraction <= 1))
     return fail("need 0 <= min_forearm_fraction < max_forearm_fraction <= 1");
   if (!(continuity_sigma_m > 0)) return fail("continuity_sigma_m must be positive");
+  if (!(max_plane_contact >= 0 && max_plane_contact <= 1)) return fail("max_plane_contact must be in [0, 1]");
+  if (!(plane_contact_jump_m > 0)) return fail("plane_contact_jump_m must be positive");
   if (!(border_contact_free >= 0 && border_contact_span > 0))
     return fail("need border_contact_free >= 0 < border_contact_span");
   for (double w : {finger_weight, forearm_weight, continuity_weight, border_weight})
@@ -42,17 +44,18 @@ std::string HandEvidence::Describe() const {
   char line[256];
   std::snprintf(line, sizeof(line),
                 "score %.2f: %d px, area %.4f m^2, palm radius %.1f cm, %d fingers, forearm %.2f, "
-                "border %.2f, "
+                "border %.2f, plane contact %.2f, "
                 "continuity %.2f%s",
                 score, pixel_count, area_m2, 100 * palm_radius_m, fingers, forearm_fraction,
-                border_contact, continuity, within_limits ? "" : " (outside the size limits)");
+                border_contact, plane_contact, continuity, within_limits ? "" : " (outside the size limits)");
   return line;
 }
 
 void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
                                 const std::vector<int>& pixels, int step, int removed_pixels,
                                 const Eigen::Vector3d* expected_centre_m,
-                                const HandEvidenceOptions& options, HandEvidence* evidence) {
+                                const HandEvidenceOptions& options, HandEvidence* evidence,
+                                const DepthImage* removed_by_planes) {
   GH_CHECK(evidence != nullptr && !pixels.empty(), "hand evidence: no pixels or no output");
   GH_CHECK(step == 1 || step == 2, "hand evidence: step must be 1 or 2");
   const int w = depth.width, h = depth.height;
@@ -90,6 +93,36 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
   for (int p : pixels) {
     const int y = p / w, x = p - y * w;
     grid_[static_cast<size_t>((y - y0) / 2 + 1) * gw + (x - x0) / 2 + 1] = kInside;
+  }
+  // Plane contact: outline cells (a 4-neighbour cell outside the region) with a pixel
+  // removed by a plane within 2 pixels and plane_contact_jump_m in depth of the cell's.
+  if (removed_by_planes != nullptr) {
+    int outline = 0, contact = 0;
+    for (int gy = 1; gy < gh - 1; ++gy)
+      for (int gx = 1; gx < gw - 1; ++gx) {
+        const size_t i = static_cast<size_t>(gy) * gw + gx;
+        if (!grid_[i] || (grid_[i - 1] && grid_[i + 1] && grid_[i - gw] && grid_[i + gw])) continue;
+        ++outline;
+        const int px = x0 + 2 * (gx - 1), py = y0 + 2 * (gy - 1);
+        // The cell's depth: one of its region pixels (a cell holds up to 2x2).
+        float zc = 0.0f;
+        for (int k = 0; k < 4 && zc <= 0.0f; ++k) {
+          const int x = px + (k & 1), y = py + (k >> 1);
+          if (x < w && y < h) zc = depth.data[static_cast<size_t>(y) * w + x];
+        }
+        const float jump = static_cast<float>(options.plane_contact_jump_m);
+        bool touches = false;
+        for (int y = std::max(0, py - 2); y <= std::min(h - 1, py + 3) && !touches; ++y)
+          for (int x = std::max(0, px - 2); x <= std::min(w - 1, px + 3); ++x) {
+            const float zr = removed_by_planes->data[static_cast<size_t>(y) * w + x];
+            if (zr > 0.0f && std::abs(zr - zc) <= jump) {
+              touches = true;
+              break;
+            }
+          }
+        contact += touches;
+      }
+    s.plane_contact = outline > 0 ? static_cast<double>(contact) / outline : 0.0;
   }
   // Closing (3x3 dilation, then erosion) fills one-cell holes and cracks: missing depth
   // inside the hand (sensor dropouts, gaps between rendered blobs) is not an edge.
@@ -200,7 +233,8 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
         (s.border_contact - options.border_contact_free) / options.border_contact_span, 0.0, 1.0);
     s.score = options.finger_weight * std::min(s.fingers, options.max_counted_fingers) +
               (s.forearm_fraction >= options.min_forearm_fraction &&
-                       s.forearm_fraction <= options.max_forearm_fraction
+                       s.forearm_fraction <= options.max_forearm_fraction &&
+                       s.plane_contact <= options.max_plane_contact
                    ? options.forearm_weight
                    : 0.0) +
               options.continuity_weight * s.continuity - options.border_weight * b;

@@ -13,6 +13,10 @@ Status Frame::Validate() const {
                          std::to_string(depth.width) + "x" + std::to_string(depth.height) +
                          " but camera '" + depth_camera.name + "' is " +
                          std::to_string(depth_camera.width) + "x" + std::to_string(depth_camera.height));
+  if (!removed_by_planes.empty() &&
+      (removed_by_planes.width != depth.width || removed_by_planes.height != depth.height ||
+       removed_by_planes.data.size() != depth.data.size()))
+    return Status::Error("frame " + std::to_string(index) + ": removed_by_planes is not the depth image's size");
   for (float d : depth.data)
     if (!std::isfinite(d) || d < 0)
       return Status::Error("frame " + std::to_string(index) + ": depth has NaN, Inf or negative values");

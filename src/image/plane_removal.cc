@@ -61,12 +61,14 @@ bool PlaneRemovalOptions::IsValid(std::string* error) const {
 }
 
 std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRemovalOptions& options,
-                                            DepthImage* depth) {
+                                            DepthImage* depth, DepthImage* removed_depth) {
   GH_CHECK(depth != nullptr, "depth is null");
   std::string error;
   GH_CHECK(options.IsValid(&error), error);
   GH_CHECK(depth->width == camera.width && depth->height == camera.height, "depth size differs from the camera");
   std::vector<RemovedPlane> planes;
+  if (removed_depth != nullptr && (removed_depth->width != depth->width || removed_depth->height != depth->height))
+    *removed_depth = DepthImage(depth->width, depth->height, 0.0f);
   if (options.max_planes == 0 || depth->empty()) return planes;
 
   const int stride = std::max(1, options.sample_stride * depth->width / 320);
@@ -215,11 +217,16 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
     filter(on, &tmp, true, false);
     filter(tmp, &on, false, false);
   }
-  for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0;
+  // The opened region: pixels on a plane and the holes among them.
+  for (size_t i = 0; i < label.size(); ++i) {
+    const float zz = depth->data[i];
+    on[i] = on[i] && (label[i] != 0 || !(zz >= zmin && zz <= zmax));
+  }
   // A plane is infinite, other objects are not: where it passes through one (a torso's
   // front face through the head before it) it meets it in a patch or a band that is not
-  // part of the plane's own wide region. Connected regions of removable pixels (8
-  // neighbours) smaller than min_region_m2 are kept.
+  // part of the plane's own wide region. Connected regions of the opened region (8
+  // neighbours, holes included) whose pixels on a plane cover less than min_region_m2 are
+  // kept.
   {
     std::vector<int> stack;
     std::vector<int> members;
@@ -235,10 +242,12 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
         stack.pop_back();
         members.push_back(p);
         const int y = p / w, x = p - y * w;
-        const Eigen::Vector3d ray = Eigen::Vector3d((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
-        const double z = depth->data[p];
-        const double cosine = std::abs(planes[label[p] - 1].normal.dot(ray)) / ray.norm();
-        area += z * z / (camera.fx * camera.fy) / std::max(0.2, cosine);
+        if (label[p] != 0) {
+          const Eigen::Vector3d ray((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
+          const double z = depth->data[p];
+          const double cosine = std::abs(planes[label[p] - 1].normal.dot(ray)) / ray.norm();
+          area += z * z / (camera.fx * camera.fy) / std::max(0.2, cosine);
+        }
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             const int nx = x + dx, ny = y + dy;
@@ -256,7 +265,8 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   }
   std::vector<int> removed(np, 0);
   for (size_t i = 0; i < label.size(); ++i) {
-    if (!on[i]) continue;
+    if (!on[i] || label[i] == 0) continue;
+    if (removed_depth != nullptr) removed_depth->data[i] = depth->data[i];
     depth->data[i] = 0.0f;
     ++removed[label[i] - 1];
   }

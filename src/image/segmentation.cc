@@ -34,12 +34,15 @@ bool SegmentationOptions::IsValid(std::string* error) const {
 
 Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
                               const SegmentationOptions& options, const WristHint* wrist_hint,
-                              HandSegmentation* out, const PixelWindow* window) {
+                              HandSegmentation* out, const PixelWindow* window,
+                              const DepthImage* removed_by_planes) {
   GH_CHECK(out != nullptr, "segmentation output is null");
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (depth.width != camera.width || depth.height != camera.height ||
-      depth.data.size() != static_cast<size_t>(depth.width) * depth.height || depth.empty())
+      depth.data.size() != static_cast<size_t>(depth.width) * depth.height || depth.empty() ||
+      (removed_by_planes != nullptr &&
+       (removed_by_planes->width != depth.width || removed_by_planes->height != depth.height)))
     return Status::Error("segmentation: depth image " + std::to_string(depth.width) + "x" +
                          std::to_string(depth.height) + " does not match camera '" + camera.name + "'");
   const int w = depth.width, h = depth.height, n = w * h;
@@ -143,7 +146,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   std::stable_sort(candidate_order_.begin(), candidate_order_.end(),
                    [&](int a, int b) { return candidate_near_[a] < candidate_near_[b]; });
   if (candidate_order_.empty() && window != nullptr) {
-    return Segment(depth, camera, options, wrist_hint, out, nullptr);  // retry on the whole frame
+    return Segment(depth, camera, options, wrist_hint, out, nullptr, removed_by_planes);  // retry on the whole frame
   }
   out->candidates.clear();
   out->hand_score = 0.0;
@@ -184,7 +187,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     } else if (options.score_candidates) {
       const int removed = static_cast<int>(mask_pixels_.size() - kept_pixels_.size());
       meter_.Measure(depth, camera, kept_pixels_, step, removed, wrist_hint ? &expected_centre : nullptr,
-                     options.evidence, &candidate.evidence);
+                     options.evidence, &candidate.evidence, removed_by_planes);
     }
     int x0 = w, y0 = h, x1 = -1, y1 = -1;
     if (too_big) {  // the box of its blobs (many pixels)
@@ -222,7 +225,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     if (!options.score_candidates) break;
   }
   if (best < 0 || (options.score_candidates && best_score < options.min_hand_score)) {
-    if (window != nullptr) return Segment(depth, camera, options, wrist_hint, out, nullptr);
+    if (window != nullptr) return Segment(depth, camera, options, wrist_hint, out, nullptr, removed_by_planes);
     out->hand_score = best >= 0 ? best_score : 0.0;
     out->message = best < 0 ? std::string("no candidate left after the forearm cut")
                             : "no candidate looks like a hand (best " + out->candidates[best].evidence.Describe() +

@@ -185,12 +185,15 @@ Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& optio
   if (factor > 1) {
     GH_RETURN_IF_ERROR(DownsampleDepth(frame.depth, frame.depth_camera, factor, options.downsample,
                                        &working->depth, &working->depth_camera));
+    working->removed_by_planes = DepthImage();
   } else {
     GH_RETURN_IF_ERROR(frame.Validate());
     working->depth = frame.depth;
     working->depth_camera = frame.depth_camera;
+    working->removed_by_planes = frame.removed_by_planes;
   }
-  if (remove_planes) RemoveLargePlanes(working->depth_camera, options.plane_removal, &working->depth);
+  if (remove_planes)
+    RemoveLargePlanes(working->depth_camera, options.plane_removal, &working->depth, &working->removed_by_planes);
   *reduced = true;
   return Status::Ok();
 }
@@ -659,7 +662,8 @@ Status Tracker::Impl::Segment(const Frame& frame, const Dofs& predicted, HandSeg
     }
   }
   return segmenter.Segment(frame.depth, frame.depth_camera, options.segmentation, use_hint ? &hint : nullptr, out,
-                           use_window ? &window : nullptr);
+                           use_window ? &window : nullptr,
+                           frame.removed_by_planes.empty() ? nullptr : &frame.removed_by_planes);
 }
 
 Status Tracker::FindHand(const Frame& input, HandSegmentation* out) {

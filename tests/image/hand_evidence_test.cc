@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "gausshand/image/plane_removal.h"
 #include "gausshand/image/segmentation.h"
 
 namespace gausshand {
@@ -195,6 +196,82 @@ TEST(HandFinding, TheHandBehindANearerBoxIsFoundAndTheBoxAloneIsNoHand) {
   ASSERT_TRUE(segmenter.Segment(scene.depth, scene.c, nearest, nullptr, &seg).ok());
   ASSERT_TRUE(seg.found);
   EXPECT_NEAR(seg.near_depth_m, 0.3, 1e-6);
+}
+
+// A table (the plane y = 0.12 m below the optical axis) in `depth`, wherever it is nearer
+// than what is drawn there already.
+void DrawTable(Shapes* s) {
+  for (int y = 0; y < s->c.height; ++y)
+    for (int x = 0; x < s->c.width; ++x) {
+      const Eigen::Vector3d ray = s->c.Unproject(x, y, 1.0);
+      if (!(ray.y() > 1e-3)) continue;
+      const float t = static_cast<float>(0.12 / ray.y());
+      float& z = s->depth.at(x, y);
+      if (t <= 1.5f && (z == 0.0f || t < z)) z = t;
+    }
+}
+
+// What plane removal leaves of a torso standing behind a table (its front face at 0.8 m,
+// 36 cm wide, 10 cm of it above the table) is long and cut like a forearm: without the
+// removed plane's pixels it scores as a hand (the forearm alone), with them it is no hand.
+TEST(HandFinding, ATorsoCutByARemovedTableIsNoHand) {
+  Shapes s;
+  s.Draw(0.8, [](const Eigen::Vector2d& p) { return std::abs(p.x()) < 0.18 && p.y() > 0.02; });
+  DrawTable(&s);
+  DepthImage removed;
+  const std::vector<RemovedPlane> planes = RemoveLargePlanes(s.c, PlaneRemovalOptions(), &s.depth, &removed);
+  ASSERT_EQ(planes.size(), 1u);
+  EXPECT_GT(std::abs(planes[0].normal.y()), 0.999);
+  HandSegmenter segmenter;
+  HandSegmentation seg;
+  ASSERT_TRUE(segmenter.Segment(s.depth, s.c, SegmentationOptions(), nullptr, &seg, nullptr, &removed).ok());
+  EXPECT_FALSE(seg.found) << seg.message;
+  ASSERT_EQ(seg.candidates.size(), 1u);
+  const HandEvidence& torso = seg.candidates[0].evidence;
+  EXPECT_NEAR(seg.candidates[0].near_depth_m, 0.8, 0.01);
+  EXPECT_EQ(torso.fingers, 0) << torso.Describe();
+  EXPECT_GT(torso.plane_contact, SegmentationOptions().evidence.max_plane_contact) << torso.Describe();
+  // The same piece without the removal mask: a forearm cut, taken for a hand.
+  ASSERT_TRUE(segmenter.Segment(s.depth, s.c, SegmentationOptions(), nullptr, &seg).ok());
+  EXPECT_TRUE(seg.found) << seg.message;
+  EXPECT_EQ(seg.candidates[0].evidence.plane_contact, 0.0);
+}
+
+// A hand standing on a table, its forearm going into it: plane removal takes the table,
+// the hand (fingers, palm) is found and none of its pixels is removed.
+TEST(HandFinding, AHandOnARemovedTableIsFound) {
+  Shapes s;
+  // The hand faces the camera at 0.45 m; its forearm goes down and away (its depth grows by
+  // half of its drop) into the table.
+  for (int y = 0; y < s.c.height; ++y)
+    for (int x = 0; x < s.c.width; ++x) {
+      const Eigen::Vector2d p = s.Metres(x, y, 0.45) - Eigen::Vector2d(0.0, -0.04);
+      if (OpenHand(p, false)) s.depth.at(x, y) = 0.45f;
+      else if (OpenHand(p, true)) s.depth.at(x, y) = static_cast<float>(0.45 + 0.5 * p.y());
+    }
+  const DepthImage hand_only = s.depth;
+  DrawTable(&s);
+  DepthImage removed;
+  ASSERT_EQ(RemoveLargePlanes(s.c, PlaneRemovalOptions(), &s.depth, &removed).size(), 1u);
+  int hand_pixels = 0, hand_kept = 0;
+  for (size_t i = 0; i < s.depth.data.size(); ++i) {
+    if (hand_only.data[i] == 0.0f) continue;
+    // Hidden by the table, or within 15 mm of its plane (12 mm count as on it).
+    const Eigen::Vector3d x = s.c.Unproject(static_cast<int>(i) % s.c.width, static_cast<int>(i) / s.c.width, hand_only.data[i]);
+    if (x.y() > 0.12 - 0.015) continue;
+    ++hand_pixels;
+    hand_kept += s.depth.data[i] == hand_only.data[i];
+  }
+  EXPECT_EQ(hand_kept, hand_pixels);
+  HandSegmenter segmenter;
+  HandSegmentation seg;
+  ASSERT_TRUE(segmenter.Segment(s.depth, s.c, SegmentationOptions(), nullptr, &seg, nullptr, &removed).ok());
+  ASSERT_TRUE(seg.found) << seg.message;
+  EXPECT_NEAR(seg.near_depth_m, 0.45, 1e-6);
+  for (const HandCandidate& c : seg.candidates)
+    if (c.chosen) {
+      EXPECT_GE(c.evidence.fingers, 2) << c.evidence.Describe();
+    }
 }
 
 }  // namespace

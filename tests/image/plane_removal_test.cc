@@ -93,6 +93,74 @@ TEST(PlaneRemoval, IsDeterministicAndHandlesEmptyImages) {
   EXPECT_EQ(c.depth.data, before.data);
 }
 
+// A plane is removed only where it is big in metres: a ball whose sphere the wall's plane
+// passes through (in front of the wall, apart from it in the image) keeps every pixel; a
+// flat slab of hand size alone on that plane too.
+TEST(PlaneRemoval, KeepsWhatThePlaneOnlyPassesThrough) {
+  Camera camera;
+  DepthImage depth(camera.width, camera.height, 0.0f);
+  DepthImage ball(camera.width, camera.height, 0.0f);
+  // The wall's plane z = 0.70 passes 7 cm in front of the ball's centre.
+  const Eigen::Vector3d centre(0.0, -0.12, 0.77);
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x) {
+      const Eigen::Vector3d ray = camera.Unproject(x, y, 1.0).normalized();
+      // The ball (radius 9 cm): nearest intersection of the ray with the sphere.
+      const double b = ray.dot(centre), c = centre.squaredNorm() - 0.09 * 0.09;
+      if (b * b - c > 0) {
+        ball.at(x, y) = static_cast<float>((b - std::sqrt(b * b - c)) * ray.z());
+        depth.at(x, y) = ball.at(x, y);
+      } else if (ray.y() > 0.05) {
+        depth.at(x, y) = 0.70f;  // the wall's lower part, below the ball and apart from it
+      }
+    }
+  DepthImage removed;
+  const std::vector<RemovedPlane> planes = RemoveLargePlanes(camera, PlaneRemovalOptions(), &depth, &removed);
+  ASSERT_EQ(planes.size(), 1u);
+  EXPECT_NEAR(std::abs(planes[0].offset_m), 0.70, 0.003);
+  int ball_pixels = 0, kept = 0, wall_left = 0;
+  for (size_t i = 0; i < depth.data.size(); ++i) {
+    if (ball.data[i] > 0.0f) {
+      ++ball_pixels;
+      kept += depth.data[i] == ball.data[i];
+      EXPECT_EQ(removed.data[i], 0.0f);
+    } else {
+      wall_left += depth.data[i] > 0.0f;
+    }
+  }
+  EXPECT_GT(ball_pixels, 1000);
+  EXPECT_EQ(kept, ball_pixels);
+  EXPECT_EQ(wall_left, 0);
+  // Without the region rule the plane cuts a band out of the ball.
+  PlaneRemovalOptions any_region;
+  any_region.min_region_m2 = 0.0;
+  DepthImage again = ball;
+  for (size_t i = 0; i < again.data.size(); ++i)
+    if (removed.data[i] > 0.0f) again.data[i] = removed.data[i];
+  RemoveLargePlanes(camera, any_region, &again);
+  int kept_any = 0;
+  for (size_t i = 0; i < again.data.size(); ++i) kept_any += ball.data[i] > 0.0f && again.data[i] == ball.data[i];
+  EXPECT_LT(kept_any, ball_pixels - 100);
+}
+
+// A far table seen as scattered pixels among sensor holes (2 pixels in 5 missing, in a
+// fixed pattern) is removed whole: the holes do not stop the opening.
+TEST(PlaneRemoval, RemovesATableSeenThroughSensorHoles) {
+  Scene s = MakeScene(false);
+  for (int y = 0; y < s.camera.height; ++y)
+    for (int x = 0; x < s.camera.width; ++x)
+      if ((7 * x + 13 * y) % 5 < 2 && std::abs(s.depth.at(x, y) - 0.45f) > 1e-4f) s.depth.at(x, y) = 0.0f;
+  DepthImage removed;
+  ASSERT_EQ(RemoveLargePlanes(s.camera, PlaneRemovalOptions(), &s.depth, &removed).size(), 1u);
+  int valid = 0, removed_pixels = 0;
+  for (size_t i = 0; i < s.depth.data.size(); ++i) {
+    valid += s.depth.data[i] > 0.0f;
+    removed_pixels += removed.data[i] > 0.0f;
+  }
+  EXPECT_EQ(valid, s.hand_pixels);
+  EXPECT_GT(removed_pixels, 10000);
+}
+
 TEST(PlaneRemoval, OptionsAreValidated) {
   std::string error;
   EXPECT_TRUE(PlaneRemovalOptions().IsValid(&error)) << error;
@@ -106,6 +174,10 @@ TEST(PlaneRemoval, OptionsAreValidated) {
   o = PlaneRemovalOptions();
   o.max_depth_m = 0.05;
   EXPECT_FALSE(o.IsValid(&error));
+  o = PlaneRemovalOptions();
+  o.min_region_m2 = -1.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("min_region_m2"), std::string::npos);
 }
 
 }  // namespace

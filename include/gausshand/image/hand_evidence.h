@@ -63,6 +63,14 @@ struct HandEvidenceOptions {
   double border_weight = 2.0;
   double border_contact_free = 0.15;
   double border_contact_span = 0.35;
+  // A region whose outline runs along a removed plane (a removed pixel within 2 pixels and
+  // jump_m in depth: the surface went on into the plane) for more than this fraction of its
+  // outline gets no forearm credit: what
+  // plane removal leaves of an object standing on a table or in front of a wall (a torso
+  // above the table, a cup, a box) is long and cut like a forearm; a hand there must show
+  // fingers.
+  double max_plane_contact = 0.05;
+  double plane_contact_jump_m = 0.03;
 
   bool IsValid(std::string* error) const;
 };
@@ -77,6 +85,7 @@ struct HandEvidence {
   int fingers = 0;
   double forearm_fraction = 0.0;  // removed by the wrist cut / (kept + removed)
   double border_contact = 0.0;
+  double plane_contact = 0.0;    // outline pixels next to a removed plane / outline pixels
   double continuity = 0.0;       // exp(-d^2 / (2 sigma^2)); 0 without an expected centre
   bool within_limits = false;    // area and palm radius within the hard limits
   double score = 0.0;            // -infinity when !within_limits
@@ -90,10 +99,13 @@ class HandEvidenceMeter {
   // one; at least one pixel), either all of it (`step` 1) or the pixels whose x and y are
   // even (`step` 2; each stands for 2x2 pixels); `removed_pixels`: how many (of the same
   // kind) the wrist cut took from the candidate; `expected_centre_m`: where the hand is expected
-  // (camera frame), or null. Precondition: depth has the camera's size.
+  // (camera frame), or null; `removed_by_planes`: the depth of the pixels plane removal set
+  // to no data, 0 elsewhere (the image's size), or null (no plane contact). Precondition: depth has the
+  // camera's size.
   void Measure(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels,
                int step, int removed_pixels, const Eigen::Vector3d* expected_centre_m,
-               const HandEvidenceOptions& options, HandEvidence* evidence);
+               const HandEvidenceOptions& options, HandEvidence* evidence,
+               const DepthImage* removed_by_planes = nullptr);
 
  private:
   std::vector<int> grid_;             // chamfer distances (0 outside the region) on the 2x2 grid

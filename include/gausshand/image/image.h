@@ -45,6 +45,10 @@ struct Frame {
   Camera depth_camera;
   DepthImage depth;
   std::vector<ColorView> color_views;  // optional
+  // The depth (metres) of the pixels plane removal set to no data, 0 elsewhere
+  // (ReduceToWorkingResolution, image/plane_removal.h); empty when none were removed, else
+  // the depth image's size.
+  DepthImage removed_by_planes;
 
   // Checks sizes against the cameras and that depths are finite and >= 0.
   Status Validate() const;

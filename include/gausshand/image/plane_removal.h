@@ -35,10 +35,12 @@ struct PlaneRemovalOptions {
   // of side 2 opening_px + 1 are removed: another surface crossing the plane (a ball or a
   // head in front of a wall) touches it along a thin band only, which is kept.
   int opening_px = 3;
-  // Connected regions of removable pixels smaller than this are kept: where a plane passes
-  // through another object (a torso's face extended through the head) it meets it in a
-  // patch or band apart from the plane's own region.
-  double min_region_m2 = 0.01;
+  // A plane is removed only where it is big in metres: connected regions of the opened
+  // on-plane pixels (with the sensor holes among them) covering less than this are kept.
+  // Where a plane passes through another object (a torso's face extended through the head)
+  // it meets it in a patch or a band apart from the plane's own region, and a flat hand
+  // with its forearm (about 0.03 m^2) can line up with a stripe of the body behind it.
+  double min_region_m2 = 0.04;
   double min_depth_m = 0.1;    // depths outside [min, max] are ignored
   double max_depth_m = 2.0;
   uint64_t seed = 1;
@@ -54,9 +56,12 @@ struct RemovedPlane {
 };
 
 // Removes the large planes of `depth` (metres, 0 = invalid; the size of `camera`) in place
-// and returns them, largest first. Preconditions: options.IsValid(), the image has the
-// camera's size.
+// and returns them, largest first. With `removed_depth`, the removed pixels' depths are
+// written to it (resized to the image and cleared to 0 first unless it already has the
+// image's size, so that repeated calls accumulate); hand finding uses it to tell a cut along
+// a removed plane from the outline of an object (image/hand_evidence.h). Preconditions: options.IsValid(),
+// the image has the camera's size.
 std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRemovalOptions& options,
-                                            DepthImage* depth);
+                                            DepthImage* depth, DepthImage* removed_depth = nullptr);
 
 }  // namespace gausshand

@@ -124,10 +124,12 @@ class HandSegmenter {
   // Errors only for bad input (size mismatch with the camera, invalid options); "no hand"
   // is not an error: out->found is false and out->message says why.
   // With a `window`, only pixels inside it are considered; when no blob is found there the
-  // whole frame is searched.
+  // whole frame is searched. `removed_by_planes` (Frame::removed_by_planes: the depth of the
+  // pixels plane removal set to no data, 0 elsewhere) or null: candidates cut along a
+  // removed plane need fingers (HandEvidenceOptions::max_plane_contact).
   Status Segment(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
                  const WristHint* wrist_hint, HandSegmentation* out,
-                 const PixelWindow* window = nullptr);
+                 const PixelWindow* window = nullptr, const DepthImage* removed_by_planes = nullptr);
 
  private:
   std::vector<int> labels_;
