@@ -227,40 +227,74 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   // part of the plane's own wide region. Connected regions of the opened region (8
   // neighbours, holes included) whose pixels on a plane cover less than min_region_m2 are
   // kept.
+  // Labelled by runs along the rows (8-neighbour runs of consecutive rows joined by
+  // union-find), each run's area summed as it is found.
   {
-    std::vector<int> stack;
-    std::vector<int> members;
-    std::vector<uint8_t> seen(label.size(), 0);
-    for (int start = 0; start < w * h; ++start) {
-      if (!on[start] || seen[start]) continue;
-      members.clear();
-      stack.assign(1, start);
-      seen[start] = 1;
-      double area = 0.0;
-      while (!stack.empty()) {
-        const int p = stack.back();
-        stack.pop_back();
-        members.push_back(p);
-        const int y = p / w, x = p - y * w;
-        if (label[p] != 0) {
-          const Eigen::Vector3d ray((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
-          const double z = depth->data[p];
-          const double cosine = std::abs(planes[label[p] - 1].normal.dot(ray)) / ray.norm();
-          area += z * z / (camera.fx * camera.fy) / std::max(0.2, cosine);
+    struct Run {
+      int y, x0, x1;  // [x0, x1] on row y
+      int parent;
+      double area_m2;
+    };
+    std::vector<Run> runs;
+    std::vector<float> u(w), row_dot(np);
+    for (int x = 0; x < w; ++x) u[x] = static_cast<float>((x - camera.cx) / camera.fx);
+    const float inv_fxfy = static_cast<float>(1.0 / (camera.fx * camera.fy));
+    auto root = [&](int r) {
+      while (runs[r].parent != r) r = runs[r].parent = runs[runs[r].parent].parent;
+      return r;
+    };
+    int previous_begin = 0, previous_end = 0;  // runs of the previous row
+    for (int y = 0; y < h; ++y) {
+      const float v = static_cast<float>((y - camera.cy) / camera.fy);
+      for (int k = 0; k < np; ++k)
+        row_dot[k] = static_cast<float>(planes[k].normal.y() * v + planes[k].normal.z());
+      const uint8_t* o = on.data() + static_cast<size_t>(y) * w;
+      const uint8_t* l = label.data() + static_cast<size_t>(y) * w;
+      const float* z = depth->data.data() + static_cast<size_t>(y) * w;
+      const int row_begin = static_cast<int>(runs.size());
+      int scan = previous_begin;
+      for (int x = 0; x < w;) {
+        if (!o[x]) {
+          ++x;
+          continue;
         }
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int nx = x + dx, ny = y + dy;
-            if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-            const int q = ny * w + nx;
-            if (on[q] && !seen[q]) {
-              seen[q] = 1;
-              stack.push_back(q);
-            }
+        const int x0 = x;
+        float area = 0.0f;
+        // z^2 / (fx fy) over the cosine between the plane's normal and the ray (u, v, 1),
+        // the cosine taken once per 8 pixels.
+        float factor = 0.0f;
+        int factor_label = 0;
+        for (; x < w && o[x]; ++x) {
+          if (l[x] == 0) continue;
+          if (l[x] != factor_label || (x & 7) == 0) {
+            const int k = l[x] - 1;
+            const float ray_norm = std::sqrt(u[x] * u[x] + v * v + 1.0f);
+            const float dot = std::abs(row_dot[k] + static_cast<float>(planes[k].normal.x()) * u[x]);
+            factor = inv_fxfy * ray_norm / std::max(0.2f * ray_norm, dot);
+            factor_label = l[x];
           }
+          area += z[x] * z[x] * factor;
+        }
+        const int id = static_cast<int>(runs.size());
+        runs.push_back({y, x0, x - 1, id, area});
+        // Runs of the previous row touching [x0 - 1, x]: joined.
+        while (scan < previous_end && runs[scan].x1 < x0 - 1) ++scan;
+        for (int r = scan; r < previous_end && runs[r].x0 <= x; ++r) {
+          const int a = root(r), b = root(id);
+          if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
+        }
       }
-      if (area < options.min_region_m2)
-        for (int p : members) on[p] = 0;
+      previous_begin = row_begin;
+      previous_end = static_cast<int>(runs.size());
+    }
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const int a = root(static_cast<int>(r));
+      if (a != static_cast<int>(r)) runs[a].area_m2 += runs[r].area_m2;
+    }
+    for (size_t r = 0; r < runs.size(); ++r) {
+      if (runs[root(static_cast<int>(r))].area_m2 >= options.min_region_m2) continue;
+      std::fill(on.begin() + static_cast<size_t>(runs[r].y) * w + runs[r].x0,
+                on.begin() + static_cast<size_t>(runs[r].y) * w + runs[r].x1 + 1, 0);
     }
   }
   std::vector<int> removed(np, 0);
