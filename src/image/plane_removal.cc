@@ -162,7 +162,9 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   std::vector<float> xs(depth->width);
   for (int x = 0; x < depth->width; ++x) xs[x] = static_cast<float>(x);
   const int w = depth->width, h = depth->height;
-  // label: 1 + the plane a pixel lies on, 0 for none.
+  // label: 1 + the plane a pixel lies on, 0 for none, kHole for no depth (or outside the
+  // depth range).
+  constexpr uint8_t kHole = 255;  // max_planes <= 250
   std::vector<uint8_t> label(static_cast<size_t>(w) * h, 0);
   for (int y = 0; y < h; ++y) {
     for (int k = 0; k < np; ++k)
@@ -170,6 +172,7 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
                                   planes[k].normal.x() * camera.cx / camera.fx);
     const float* z = depth->data.data() + static_cast<size_t>(y) * w;
     uint8_t* l = label.data() + static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) l[x] = (z[x] >= zmin && z[x] <= zmax) ? 0 : kHole;
     for (int k = np - 1; k >= 0; --k) {  // the largest plane wins where two meet
       const float r = row[k], px = per_x[k], o = offset[k];
       const uint8_t id = static_cast<uint8_t>(k + 1);
@@ -188,10 +191,7 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   // Pixels without depth (or outside the depth range) do not stop the erosion: a far or
   // oblique plane is seen as scattered pixels among sensor holes, and those must go too.
   // The erosion's centre must lie on a plane, so a hole alone seeds nothing.
-  for (size_t i = 0; i < label.size(); ++i) {
-    const float zz = depth->data[i];
-    on[i] = label[i] != 0 || !(zz >= zmin && zz <= zmax);
-  }
+  for (size_t i = 0; i < label.size(); ++i) on[i] = label[i] != 0;
   // One line (a row or a column) of a binary erosion or dilation by a window of 2 rad + 1,
   // with a running count of the ones in the window. Outside the image counts as on the
   // plane for erosion (a plane runs off the edge) and as off it for dilation.
@@ -213,15 +213,12 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   if (rad > 0) {
     filter(on, &tmp, true, true);
     filter(tmp, &on, false, true);
-    for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0;
+    for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0 && label[i] != kHole;
     filter(on, &tmp, true, false);
     filter(tmp, &on, false, false);
   }
   // The opened region: pixels on a plane and the holes among them.
-  for (size_t i = 0; i < label.size(); ++i) {
-    const float zz = depth->data[i];
-    on[i] = on[i] && (label[i] != 0 || !(zz >= zmin && zz <= zmax));
-  }
+  for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0;
   // A plane is infinite, other objects are not: where it passes through one (a torso's
   // front face through the head before it) it meets it in a patch or a band that is not
   // part of the plane's own wide region. Connected regions of the opened region (8
@@ -265,7 +262,7 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
         float factor = 0.0f;
         int factor_label = 0;
         for (; x < w && o[x]; ++x) {
-          if (l[x] == 0) continue;
+          if (l[x] == 0 || l[x] == kHole) continue;
           if (l[x] != factor_label || (x & 7) == 0) {
             const int k = l[x] - 1;
             const float ray_norm = std::sqrt(u[x] * u[x] + v * v + 1.0f);
@@ -299,7 +296,7 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   }
   std::vector<int> removed(np, 0);
   for (size_t i = 0; i < label.size(); ++i) {
-    if (!on[i] || label[i] == 0) continue;
+    if (!on[i] || label[i] == 0 || label[i] == kHole) continue;
     if (removed_depth != nullptr) removed_depth->data[i] = depth->data[i];
     depth->data[i] = 0.0f;
     ++removed[label[i] - 1];
