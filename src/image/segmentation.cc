@@ -40,11 +40,15 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (depth.width != camera.width || depth.height != camera.height ||
-      depth.data.size() != static_cast<size_t>(depth.width) * depth.height || depth.empty() ||
-      (removed_by_planes != nullptr &&
-       (removed_by_planes->width != depth.width || removed_by_planes->height != depth.height)))
+      depth.data.size() != static_cast<size_t>(depth.width) * depth.height || depth.empty())
     return Status::Error("segmentation: depth image " + std::to_string(depth.width) + "x" +
                          std::to_string(depth.height) + " does not match camera '" + camera.name + "'");
+  if (removed_by_planes != nullptr &&
+      (removed_by_planes->width != depth.width || removed_by_planes->height != depth.height ||
+       removed_by_planes->data.size() != depth.data.size()))
+    return Status::Error("segmentation: the removed-plane image is " + std::to_string(removed_by_planes->width) +
+                         "x" + std::to_string(removed_by_planes->height) + ", the depth image " +
+                         std::to_string(depth.width) + "x" + std::to_string(depth.height));
   const int w = depth.width, h = depth.height, n = w * h;
   out->found = false;
   out->message.clear();

@@ -231,6 +231,11 @@ TEST(HandFinding, ATorsoCutByARemovedTableIsNoHand) {
   EXPECT_NEAR(seg.candidates[0].near_depth_m, 0.8, 0.01);
   EXPECT_EQ(torso.fingers, 0) << torso.Describe();
   EXPECT_GT(torso.plane_contact, SegmentationOptions().evidence.max_plane_contact) << torso.Describe();
+  // A removal image of another size is an error.
+  const DepthImage wrong(s.c.width / 2, s.c.height / 2, 0.0f);
+  const Status bad = segmenter.Segment(s.depth, s.c, SegmentationOptions(), nullptr, &seg, nullptr, &wrong);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("removed-plane image"), std::string::npos) << bad.message();
   // The same piece without the removal mask: a forearm cut, taken for a hand.
   ASSERT_TRUE(segmenter.Segment(s.depth, s.c, SegmentationOptions(), nullptr, &seg).ok());
   EXPECT_TRUE(seg.found) << seg.message;
