@@ -54,18 +54,21 @@ bool PlaneRemovalOptions::IsValid(std::string* error) const {
   if (!(min_area_m2 > 0 && std::isfinite(min_area_m2))) return fail("min_area_m2 must be positive");
   if (max_planes < 0 || max_planes > 250) return fail("max_planes must be in 0..250");
   if (opening_px < 0 || opening_px > 16) return fail("opening_px must be in 0..16");
+  if (!(min_region_m2 >= 0 && std::isfinite(min_region_m2))) return fail("min_region_m2 must be >= 0");
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m)))
     return fail("need 0 <= min_depth_m < max_depth_m");
   return true;
 }
 
 std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRemovalOptions& options,
-                                            DepthImage* depth) {
+                                            DepthImage* depth, DepthImage* removed_depth) {
   GH_CHECK(depth != nullptr, "depth is null");
   std::string error;
   GH_CHECK(options.IsValid(&error), error);
   GH_CHECK(depth->width == camera.width && depth->height == camera.height, "depth size differs from the camera");
   std::vector<RemovedPlane> planes;
+  if (removed_depth != nullptr && (removed_depth->width != depth->width || removed_depth->height != depth->height))
+    *removed_depth = DepthImage(depth->width, depth->height, 0.0f);
   if (options.max_planes == 0 || depth->empty()) return planes;
 
   const int stride = std::max(1, options.sample_stride * depth->width / 320);
@@ -159,7 +162,9 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   std::vector<float> xs(depth->width);
   for (int x = 0; x < depth->width; ++x) xs[x] = static_cast<float>(x);
   const int w = depth->width, h = depth->height;
-  // label: 1 + the plane a pixel lies on, 0 for none.
+  // label: 1 + the plane a pixel lies on, 0 for none, kHole for no depth (or outside the
+  // depth range).
+  constexpr uint8_t kHole = 255;  // max_planes <= 250
   std::vector<uint8_t> label(static_cast<size_t>(w) * h, 0);
   for (int y = 0; y < h; ++y) {
     for (int k = 0; k < np; ++k)
@@ -167,6 +172,7 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
                                   planes[k].normal.x() * camera.cx / camera.fx);
     const float* z = depth->data.data() + static_cast<size_t>(y) * w;
     uint8_t* l = label.data() + static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) l[x] = (z[x] >= zmin && z[x] <= zmax) ? 0 : kHole;
     for (int k = np - 1; k >= 0; --k) {  // the largest plane wins where two meet
       const float r = row[k], px = per_x[k], o = offset[k];
       const uint8_t id = static_cast<uint8_t>(k + 1);
@@ -182,6 +188,9 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   // is wide. Only pixels on a plane are removed.
   const int rad = options.opening_px;
   std::vector<uint8_t> on(label.size()), tmp(label.size());
+  // Pixels without depth (or outside the depth range) do not stop the erosion: a far or
+  // oblique plane is seen as scattered pixels among sensor holes, and those must go too.
+  // The erosion's centre must lie on a plane, so a hole alone seeds nothing.
   for (size_t i = 0; i < label.size(); ++i) on[i] = label[i] != 0;
   // One line (a row or a column) of a binary erosion or dilation by a window of 2 rad + 1,
   // with a running count of the ones in the window. Outside the image counts as on the
@@ -204,12 +213,91 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   if (rad > 0) {
     filter(on, &tmp, true, true);
     filter(tmp, &on, false, true);
+    for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0 && label[i] != kHole;
     filter(on, &tmp, true, false);
     filter(tmp, &on, false, false);
   }
+  // The opened region: pixels on a plane and the holes among them.
+  for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0;
+  // A plane is infinite, other objects are not: where it passes through one (a torso's
+  // front face through the head before it) it meets it in a patch or a band that is not
+  // part of the plane's own wide region. Connected regions of the opened region (8
+  // neighbours, holes included) whose pixels on a plane cover less than min_region_m2 are
+  // kept.
+  // Labelled by runs along the rows (8-neighbour runs of consecutive rows joined by
+  // union-find), each run's area summed as it is found.
+  {
+    struct Run {
+      int y, x0, x1;  // [x0, x1] on row y
+      int parent;
+      double area_m2;
+    };
+    std::vector<Run> runs;
+    std::vector<float> u(w), row_dot(np);
+    for (int x = 0; x < w; ++x) u[x] = static_cast<float>((x - camera.cx) / camera.fx);
+    const float inv_fxfy = static_cast<float>(1.0 / (camera.fx * camera.fy));
+    auto root = [&](int r) {
+      while (runs[r].parent != r) r = runs[r].parent = runs[runs[r].parent].parent;
+      return r;
+    };
+    int previous_begin = 0, previous_end = 0;  // runs of the previous row
+    for (int y = 0; y < h; ++y) {
+      const float v = static_cast<float>((y - camera.cy) / camera.fy);
+      for (int k = 0; k < np; ++k)
+        row_dot[k] = static_cast<float>(planes[k].normal.y() * v + planes[k].normal.z());
+      const uint8_t* o = on.data() + static_cast<size_t>(y) * w;
+      const uint8_t* l = label.data() + static_cast<size_t>(y) * w;
+      const float* z = depth->data.data() + static_cast<size_t>(y) * w;
+      const int row_begin = static_cast<int>(runs.size());
+      int scan = previous_begin;
+      for (int x = 0; x < w;) {
+        if (!o[x]) {
+          ++x;
+          continue;
+        }
+        const int x0 = x;
+        float area = 0.0f;
+        // z^2 / (fx fy) over the cosine between the plane's normal and the ray (u, v, 1),
+        // the cosine taken once per 8 pixels.
+        float factor = 0.0f;
+        int factor_label = 0;
+        for (; x < w && o[x]; ++x) {
+          if (l[x] == 0 || l[x] == kHole) continue;
+          if (l[x] != factor_label || (x & 7) == 0) {
+            const int k = l[x] - 1;
+            const float ray_norm = std::sqrt(u[x] * u[x] + v * v + 1.0f);
+            const float dot = std::abs(row_dot[k] + static_cast<float>(planes[k].normal.x()) * u[x]);
+            factor = inv_fxfy * ray_norm / std::max(0.2f * ray_norm, dot);
+            factor_label = l[x];
+          }
+          area += z[x] * z[x] * factor;
+        }
+        const int id = static_cast<int>(runs.size());
+        runs.push_back({y, x0, x - 1, id, area});
+        // Runs of the previous row touching [x0 - 1, x]: joined.
+        while (scan < previous_end && runs[scan].x1 < x0 - 1) ++scan;
+        for (int r = scan; r < previous_end && runs[r].x0 <= x; ++r) {
+          const int a = root(r), b = root(id);
+          if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
+        }
+      }
+      previous_begin = row_begin;
+      previous_end = static_cast<int>(runs.size());
+    }
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const int a = root(static_cast<int>(r));
+      if (a != static_cast<int>(r)) runs[a].area_m2 += runs[r].area_m2;
+    }
+    for (size_t r = 0; r < runs.size(); ++r) {
+      if (runs[root(static_cast<int>(r))].area_m2 >= options.min_region_m2) continue;
+      std::fill(on.begin() + static_cast<size_t>(runs[r].y) * w + runs[r].x0,
+                on.begin() + static_cast<size_t>(runs[r].y) * w + runs[r].x1 + 1, 0);
+    }
+  }
   std::vector<int> removed(np, 0);
   for (size_t i = 0; i < label.size(); ++i) {
-    if (label[i] == 0 || !on[i]) continue;
+    if (!on[i] || label[i] == 0 || label[i] == kHole) continue;
+    if (removed_depth != nullptr) removed_depth->data[i] = depth->data[i];
     depth->data[i] = 0.0f;
     ++removed[label[i] - 1];
   }
