@@ -183,7 +183,11 @@ Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& optio
   GH_CHECK(working != nullptr && reduced != nullptr && working != &frame, "working frame output");
   *reduced = false;
   const int factor = DownsampleFactor(frame.depth.width, options.max_working_width);
-  const bool remove_planes = options.plane_removal.max_planes > 0;
+  // A frame that has been through plane removal already (GuidedTrack's working frame, given
+  // to FindHand and Track) carries removed_by_planes at its depth's size: not again.
+  const bool planes_done = !frame.removed_by_planes.empty() && frame.removed_by_planes.width == frame.depth.width &&
+                           frame.removed_by_planes.height == frame.depth.height;
+  const bool remove_planes = options.plane_removal.max_planes > 0 && !(factor <= 1 && planes_done);
   if (factor <= 1 && !remove_planes) return Status::Ok();
   working->index = frame.index;
   working->time_s = frame.time_s;

@@ -264,6 +264,21 @@ TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
   EXPECT_EQ(tracker->last_segmentation().mask.width, 640);
 }
 
+// With plane removal on, a frame reduced once (GuidedTrack's working frame) is not reduced
+// or plane-removed again by FindHand and Track; a frame that was not is.
+TEST(Tracker, PlaneRemovalRunsOncePerFrame) {
+  const Sequence s = MakeSequence(true, 1);
+  TrackerOptions o;
+  o.plane_removal.max_planes = 2;
+  Frame working, again;
+  bool reduced = false;
+  ASSERT_TRUE(ReduceToWorkingResolution(s.frames[0], o, &working, &reduced).ok());
+  EXPECT_TRUE(reduced);
+  EXPECT_EQ(working.removed_by_planes.width, working.depth.width);
+  ASSERT_TRUE(ReduceToWorkingResolution(working, o, &again, &reduced).ok());
+  EXPECT_FALSE(reduced);
+}
+
 // v_sign-like scene: the ring and little fingers curled into the palm. The tracker starts
 // with the little finger extended and adducted along the ring finger (the wrong local optimum
 // seen on the `gestures` motion). The per-finger hypotheses curl it within a few frames; the

@@ -200,7 +200,10 @@ struct TrackerOptions {
 // untouched, *reduced = false) when it is within options.max_working_width and
 // options.plane_removal is off; else a copy (*reduced = true, colour views not copied)
 // whose depth is reduced to the working resolution as described there and has its large
-// planes removed. Errors only for invalid frames/options.
+// planes removed. A frame within max_working_width whose removed_by_planes has its depth's
+// size has been through plane removal already and is returned untouched too (GuidedTrack
+// reduces once and gives its working frame to FindHand and Track). Errors only for invalid
+// frames/options.
 Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& options, Frame* working,
                                  bool* reduced);
 
