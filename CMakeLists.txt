@@ -68,7 +68,7 @@ function(gausshand_add_module name)
 endfunction()
 
 # Modules, lowest first (docs/design.md, "Modules").
-set(GAUSSHAND_MODULE_DIRS core skeleton model image projection energy optimizer forest detection
+set(GAUSSHAND_MODULE_DIRS core skeleton model image mesh projection energy optimizer forest detection
     tracker fitting gestures synth io)
 foreach(m IN LISTS GAUSSHAND_MODULE_DIRS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)

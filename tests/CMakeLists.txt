@@ -21,7 +21,7 @@ function(gausshand_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-set(GAUSSHAND_TEST_DIRS core skeleton model image projection energy optimizer forest detection
+set(GAUSSHAND_TEST_DIRS core skeleton model image mesh projection energy optimizer forest detection
     tracker fitting gestures synth io tools reliability)
 foreach(m IN LISTS GAUSSHAND_TEST_DIRS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)

@@ -37,7 +37,7 @@ install(TARGETS gausshand_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # (docs/model_format.md). Not installed: a developer tool.
 add_executable(gausshand_make_models make_models.cc gausshand/model_picture.cc)
 target_include_directories(gausshand_make_models PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gausshand)
-target_link_libraries(gausshand_make_models PRIVATE gausshand::io gausshand::model gausshand_warnings
+target_link_libraries(gausshand_make_models PRIVATE gausshand::mesh gausshand::model gausshand_warnings
                       opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(gausshand_make_models PRIVATE
     GAUSSHAND_SOURCE_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}")

@@ -27,7 +27,7 @@
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/joints.h"
 #include "model_picture.h"

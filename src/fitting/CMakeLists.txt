@@ -1,4 +1,4 @@
 gausshand_add_module(fitting
   SOURCES model_fitting.cc
   DEPS gausshand::tracker gausshand::optimizer gausshand::energy gausshand::image gausshand::model
-       gausshand::skeleton gausshand::io gausshand::synth)
+       gausshand::skeleton gausshand::mesh)

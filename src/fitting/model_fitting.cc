@@ -13,7 +13,7 @@
 #include "gausshand/image/segmentation.h"
 #include "gausshand/optimizer/optimizer.h"
 #include "gausshand/skeleton/joints.h"
-#include "gausshand/synth/rasterizer.h"
+#include "gausshand/mesh/rasterizer.h"
 
 namespace gausshand {
 namespace {

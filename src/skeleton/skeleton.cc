@@ -80,7 +80,7 @@ constexpr MeshJoint kWebXrRight[25] = {
 // The ends of the WebXR hand's fingers (thumb first) in their distal bones' frames: the skin
 // vertex farthest along each distal phalanx (SkinFingerEnds on right.glb), 21-25 mm from the
 // distal joint. The mesh's own tip joints lie about 12 mm short of them, inside the finger;
-// gausshand's fingertips are the ends (docs/skeleton.md). tests/io/hand_mesh_test.cc checks
+// gausshand's fingertips are the ends (docs/skeleton.md). tests/mesh/hand_mesh_test.cc checks
 // these against the mesh.
 constexpr double kWebXrFingerEnds[kNumFingers][3] = {
     {0.000735153, 0.001121492, -0.024759147},

@@ -2,8 +2,7 @@ gausshand_add_module(synth
   SOURCES
     hand_scene.cc
     motion.cc
-    rasterizer.cc
     sensor_noise.cc
     synthesizer.cc
-  DEPS gausshand::skeleton gausshand::image gausshand::io
+  DEPS gausshand::skeleton gausshand::image gausshand::mesh gausshand::io
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgproc)

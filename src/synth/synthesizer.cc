@@ -9,7 +9,7 @@
 
 #include "gausshand/core/parts.h"
 #include "gausshand/io/groundtruth.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/sequence.h"
 
 namespace gausshand {

@@ -12,7 +12,7 @@
 #include "gausshand/detection/pose_fit.h"
 #include "gausshand/forest/forest.h"
 #include "gausshand/forest/hand_region.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"
 #include "support/test_paths.h"

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/synthesizer.h"

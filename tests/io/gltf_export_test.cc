@@ -9,7 +9,7 @@
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "support/test_paths.h"
 
 namespace gausshand {

@@ -14,7 +14,7 @@ gausshand_add_test(reliability_tracker_test SOURCES tracker_odd_frames_test.cc d
 
 # The fuzz harnesses replayed over their seed corpora and past crash inputs (no libFuzzer
 # needed): tests/fuzz/corpus/<loader>/ holds both.
-foreach(pair hand_model:model sequence:io png:io groundtruth:io poses:io hand_mesh:io
+foreach(pair hand_model:model sequence:io png:io groundtruth:io poses:io hand_mesh:mesh
              forest:forest gesture_rules:gestures dollar_templates:gestures
              dynamic_models:gestures gltf_animation:io)
   string(REPLACE ":" ";" pair ${pair})

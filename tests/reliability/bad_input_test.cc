@@ -29,7 +29,7 @@
 #include "gausshand/gestures/dynamic.h"
 #include "gausshand/gestures/rules.h"
 #include "gausshand/io/groundtruth.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/png.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"

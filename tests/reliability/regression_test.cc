@@ -15,7 +15,7 @@
 #include "gausshand/forest/forest.h"
 #include "gausshand/gestures/dollar.h"
 #include "gausshand/io/gltf_export.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "support/test_paths.h"
 
 namespace gausshand {

@@ -1,6 +1,5 @@
 gausshand_add_test(synth_test
   SOURCES
-    rasterizer_test.cc
     sensor_noise_test.cc
     hand_scene_test.cc
     motion_test.cc

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "gausshand/io/gltf_export.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/model/hand_model.h"
 #include "support/run_command.h"

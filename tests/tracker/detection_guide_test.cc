@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "gausshand/core/rotation.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"

@@ -9,7 +9,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/io/gltf_export.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/png.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/model/hand_model.h"

@@ -16,7 +16,7 @@
 #include "commands.h"
 #include "gausshand/fitting/model_fitting.h"
 #include "gausshand/forest/forest.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"

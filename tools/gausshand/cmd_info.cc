@@ -12,7 +12,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/core/parts.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/joints.h"
 #include "model_picture.h"

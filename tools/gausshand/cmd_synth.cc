@@ -10,7 +10,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/core/file_util.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/png.h"
 #include "gausshand/synth/synthesizer.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "gausshand/core/status.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 
 namespace gausshand::cli {

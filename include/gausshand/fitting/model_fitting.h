@@ -46,7 +46,7 @@
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/image.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
 #include "gausshand/tracker/detection_guide.h"

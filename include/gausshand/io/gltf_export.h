@@ -30,7 +30,7 @@
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/image.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/joints.h"

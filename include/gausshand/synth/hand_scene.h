@@ -33,10 +33,10 @@
 #include "gausshand/core/status.h"
 #include "gausshand/image/camera.h"
 #include "gausshand/image/image.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/skeleton/skeleton.h"
-#include "gausshand/synth/rasterizer.h"
+#include "gausshand/mesh/rasterizer.h"
 
 namespace gausshand {
 

@@ -1,4 +1,4 @@
-#include "gausshand/synth/rasterizer.h"
+#include "gausshand/mesh/rasterizer.h"
 
 #include <algorithm>
 #include <cmath>

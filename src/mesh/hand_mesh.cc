@@ -1,16 +1,16 @@
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <map>
 #include <utility>
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/skeleton/joints.h"
-#include "io/json_util.h"
-#include "io/tinygltf_config.h"
+#include "mesh/tinygltf_config.h"
 
 namespace gausshand {
 namespace {
@@ -590,8 +590,11 @@ Status LoadHandMesh(const std::string& path, HandMesh* mesh) {
   GH_CHECK(mesh != nullptr, "mesh output is null");
   // tinygltf reports most problems through its error string, but its JSON layer throws on
   // some malformed input, and a huge declared buffer can exhaust memory.
-  return io_internal::ReadWithoutThrowing(
-      path, "glTF", [&] { return LoadHandMeshUnguarded(path, mesh); });
+  try {
+    return LoadHandMeshUnguarded(path, mesh);
+  } catch (const std::exception& e) {
+    return Status::Error(path + ": cannot read glTF: " + e.what());
+  }
 }
 
 void SkinMesh(const HandMesh& mesh, const PoseKinematics& kinematics,

@@ -1,4 +1,4 @@
-// Private to the io module: include tinygltf through this header so every file uses the
+// Private to the mesh module: include tinygltf through this header so every file uses the
 // same configuration (no stb on this system, so images are never decoded or written).
 // The implementation is compiled once, in tinygltf_impl.cc.
 #pragma once

@@ -1,4 +1,4 @@
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
