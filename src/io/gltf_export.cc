@@ -10,15 +10,15 @@
 #include <memory>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "gausshand/core/file_util.h"
+#include "io/base64.h"
 #include "io/json_util.h"
 
 namespace gausshand {
 namespace {
 
+using io_internal::Base64Encode;
 using io_internal::Json;
 
 constexpr int kFloat = 5126;
@@ -60,50 +60,6 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
                     [](char a, char b) { return std::tolower(a) == std::tolower(b); });
 }
 
-// --- base64 (RFC 4648) for data URIs -----------------------------------------------------
-
-constexpr char kBase64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-
-std::string Base64Encode(const std::string& in) {
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const uint32_t v = (uint8_t(in[i]) << 16) | (uint8_t(in[i + 1]) << 8) | uint8_t(in[i + 2]);
-    for (int k = 3; k >= 0; --k) out.push_back(kBase64[(v >> (6 * k)) & 63]);
-  }
-  if (i < in.size()) {
-    uint32_t v = uint8_t(in[i]) << 16;
-    if (i + 1 < in.size()) v |= uint8_t(in[i + 1]) << 8;
-    out.push_back(kBase64[(v >> 18) & 63]);
-    out.push_back(kBase64[(v >> 12) & 63]);
-    out.push_back(i + 1 < in.size() ? kBase64[(v >> 6) & 63] : '=');
-    out.push_back('=');
-  }
-  return out;
-}
-
-bool Base64Decode(const std::string& in, size_t begin, std::string* out) {
-  int table[256];
-  std::fill(table, table + 256, -1);
-  for (int k = 0; k < 64; ++k) table[uint8_t(kBase64[k])] = k;
-  out->clear();
-  uint32_t acc = 0;
-  int bits = 0;
-  for (size_t i = begin; i < in.size(); ++i) {
-    const char c = in[i];
-    if (c == '=') break;
-    const int v = table[uint8_t(c)];
-    if (v < 0) return false;
-    acc = (acc << 6) | uint32_t(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out->push_back(char((acc >> bits) & 0xFF));
-    }
-  }
-  return true;
-}
 
 // --- writer -------------------------------------------------------------------------------
 
@@ -456,26 +412,14 @@ Status GltfFramesFromPoses(const std::vector<PoseRecord>& records, int hand_id,
   return Status::Ok();
 }
 
-Status BuildGltf(const HandModel& model, const HandMesh* mesh,
-                 const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
-                 bool binary, std::string* bytes, GltfExportSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("export options: " + error);
-  if (!model.IsValid(&error)) return Status::Error("hand model: " + error);
-  if (frames.empty()) return Status::Error("no frames to export");
-  if (options.surface == GltfSurface::kMesh) {
-    if (mesh == nullptr) return Status::Error("mesh surface requested but no hand mesh given");
-    if (mesh->handedness != model.skeleton.handedness)
-      return Status::Error(std::string("hand mesh is ") + HandednessName(mesh->handedness) +
-                           " but the model is " + HandednessName(model.skeleton.handedness));
-  }
-  if (options.surface == GltfSurface::kGaussians && model.gaussians.empty())
-    return Status::Error("Gaussian surface requested but the model has no Gaussians");
+namespace {
 
-  // Animation keys: untracked frames hold the last tracked pose (the first tracked pose
-  // before it).
+// Checks the frames' times and tracked joints, counts them into `s` and finds the first
+// tracked frame.
+Status CheckFrames(const std::vector<GltfPoseFrame>& frames, GltfExportSummary* summary,
+                   int* first_tracked_out) {
+  GltfExportSummary& s = *summary;
   int first_tracked = -1;
-  GltfExportSummary s;
   for (size_t i = 0; i < frames.size(); ++i) {
     const GltfPoseFrame& f = frames[i];
     if (!std::isfinite(f.time_s) || f.time_s < 0)
@@ -497,16 +441,14 @@ Status BuildGltf(const HandModel& model, const HandMesh* mesh,
   s.frames = static_cast<int>(frames.size());
   s.held_frames = s.frames - s.tracked_frames;
   s.duration_s = frames.back().time_s - frames.front().time_s;
+  *first_tracked_out = first_tracked;
+  return Status::Ok();
+}
 
-  const Skeleton skeleton(model.skeleton);
-  const std::array<Eigen::Isometry3d, kNumBones> rest = RestBones(skeleton);
-  const HandJoints rest_joints = [&] {
-    PoseKinematics kin;
-    skeleton.Compute(Dofs::Zero(), &kin);
-    return ComputeJoints(skeleton, kin, model.joint_radii);
-  }();
-
-  Json doc;
+// The document's asset record and the camera root and joint nodes (in the first tracked pose).
+void AddAssetAndJointNodes(const HandModel& model, const HandJoints& first_tracked_joints,
+                           Json* doc_out, Json* nodes_out) {
+  Json& doc = *doc_out;
   doc["asset"] = {{"version", "2.0"},
                   {"generator", "gausshand export-gltf"},
                   {"extras",
@@ -518,15 +460,14 @@ Status BuildGltf(const HandModel& model, const HandMesh* mesh,
                              "camera coordinates, metres"},
                     {"untracked_frames", "hold the last tracked pose"}}}};
   doc["scene"] = 0;
-  GltfWriter writer(&doc);
-
   // Nodes: 0 = camera root, 1 + j = joint j, then the surface node.
-  Json nodes = Json::array();
+  Json& nodes = *nodes_out;
+  nodes = Json::array();
   nodes.push_back({{"name", kCameraNodeName},
                    {"rotation", Json::array({1.0, 0.0, 0.0, 0.0})},
                    {"children", Json::array({1 + kWrist})}});
   const std::array<Eigen::Isometry3d, kNumJoints> first_local =
-      LocalTransforms(frames[first_tracked].joints);
+      LocalTransforms(first_tracked_joints);
   for (int j = 0; j < kNumJoints; ++j) {
     Json node = {{"name", GltfJointNodeNames()[j]}};
     Json children = Json::array();
@@ -538,85 +479,101 @@ Status BuildGltf(const HandModel& model, const HandMesh* mesh,
     node["extras"] = {{"openxr_joint", JointNames()[j]}, {"radius_m", model.joint_radii[j]}};
     nodes.push_back(node);
   }
-  Json scene_nodes = Json::array({0});
+}
 
-  if (options.surface != GltfSurface::kSkeletonOnly) {
-    Surface surface;
-    if (options.surface == GltfSurface::kMesh) {
-      GH_RETURN_IF_ERROR(MeshSurface(*mesh, rest, &surface));
-    } else {
-      GaussianSurface(model, rest, options, &surface);
-    }
-    const size_t n = surface.positions.size();
-    s.vertices = static_cast<int>(n);
-    s.triangles = static_cast<int>(surface.triangles.size());
-    std::vector<float> pos, nrm, col;
-    std::vector<uint8_t> jnt;
-    std::vector<float> wgt;
-    for (size_t i = 0; i < n; ++i) {
-      for (int c = 0; c < 3; ++c) {
-        pos.push_back(surface.positions[i][c]);
-        nrm.push_back(surface.normals[i][c]);
-        if (!surface.colors.empty()) col.push_back(surface.colors[i][c]);
-      }
-      for (int k = 0; k < 4; ++k) {
-        jnt.push_back(static_cast<uint8_t>(surface.joints[i][k]));
-        wgt.push_back(surface.weights[i][k]);
-      }
-    }
-    Json attributes;
-    attributes["POSITION"] = writer.AddFloats(pos, 3, kArrayBuffer, true);
-    attributes["NORMAL"] = writer.AddFloats(nrm, 3, kArrayBuffer, false);
-    if (!col.empty()) attributes["COLOR_0"] = writer.AddFloats(col, 3, kArrayBuffer, false);
-    attributes["JOINTS_0"] = writer.AddUnsigned(jnt, kUnsignedByte, "VEC4", n, kArrayBuffer);
-    attributes["WEIGHTS_0"] = writer.AddFloats(wgt, 4, kArrayBuffer, false);
-    int indices;
-    if (n <= 65535) {
-      std::vector<uint16_t> idx;
-      for (const auto& t : surface.triangles)
-        for (int c : t) idx.push_back(static_cast<uint16_t>(c));
-      indices = writer.AddUnsigned(idx, kUnsignedShort, "SCALAR", idx.size(), kElementArrayBuffer);
-    } else {
-      std::vector<uint32_t> idx;
-      for (const auto& t : surface.triangles)
-        for (int c : t) idx.push_back(static_cast<uint32_t>(c));
-      indices = writer.AddUnsigned(idx, kUnsignedInt, "SCALAR", idx.size(), kElementArrayBuffer);
-    }
-    const Eigen::Vector3d base_color =
-        options.surface == GltfSurface::kMesh ? options.mesh_color : Eigen::Vector3d::Ones();
-    doc["materials"] = Json::array(
-        {{{"name", options.surface == GltfSurface::kMesh ? "skin" : "gaussians"},
-          {"pbrMetallicRoughness",
-           {{"baseColorFactor", Json::array({base_color.x(), base_color.y(), base_color.z(), 1.0})},
-            {"metallicFactor", 0.0},
-            {"roughnessFactor", 0.7}}}}});
-    doc["meshes"] = Json::array(
-        {{{"name", options.surface == GltfSurface::kMesh ? "hand" : "hand_gaussians"},
-          {"primitives",
-           Json::array({{{"attributes", attributes}, {"indices", indices}, {"material", 0}}})}}});
-
-    // Inverse bind matrices: inverse of each joint's rest pose in bind space (column-major).
-    std::vector<float> ibm;
-    for (int j = 0; j < kNumJoints; ++j) {
-      const Eigen::Matrix4d M =
-          MakeIsometry(rest_joints.positions[j], rest_joints.orientations[j]).inverse().matrix();
-      for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r)
-          ibm.push_back(r == 3 ? (c == 3 ? 1.0f : 0.0f) : static_cast<float>(M(r, c)));
-    }
-    Json skin_joints = Json::array();
-    for (int j = 0; j < kNumJoints; ++j) skin_joints.push_back(1 + j);
-    doc["skins"] = Json::array({{{"name", "hand_skin"},
-                                 {"inverseBindMatrices", writer.AddFloats(ibm, 16, 0, false)},
-                                 {"skeleton", 0},
-                                 {"joints", skin_joints}}});
-    nodes.push_back({{"name", kMeshNodeName}, {"mesh", 0}, {"skin", 0}});
-    scene_nodes.push_back(static_cast<int>(nodes.size()) - 1);
+// The skinned surface: accessors, material, mesh and skin, and its node.
+Status AddSurface(const HandModel& model, const HandMesh* mesh, const Skeleton& skeleton,
+                  const GltfExportOptions& options, GltfWriter* writer_out, Json* doc_out,
+                  Json* nodes, Json* scene_nodes, GltfExportSummary* s) {
+  GltfWriter& writer = *writer_out;
+  Json& doc = *doc_out;
+  const std::array<Eigen::Isometry3d, kNumBones> rest = RestBones(skeleton);
+  const HandJoints rest_joints = [&] {
+    PoseKinematics kin;
+    skeleton.Compute(Dofs::Zero(), &kin);
+    return ComputeJoints(skeleton, kin, model.joint_radii);
+  }();
+  Surface surface;
+  if (options.surface == GltfSurface::kMesh) {
+    GH_RETURN_IF_ERROR(MeshSurface(*mesh, rest, &surface));
+  } else {
+    GaussianSurface(model, rest, options, &surface);
   }
-  doc["nodes"] = nodes;
-  doc["scenes"] = Json::array({{{"name", "gausshand"}, {"nodes", scene_nodes}}});
+  const size_t n = surface.positions.size();
+  s->vertices = static_cast<int>(n);
+  s->triangles = static_cast<int>(surface.triangles.size());
+  std::vector<float> pos, nrm, col;
+  std::vector<uint8_t> jnt;
+  std::vector<float> wgt;
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      pos.push_back(surface.positions[i][c]);
+      nrm.push_back(surface.normals[i][c]);
+      if (!surface.colors.empty()) col.push_back(surface.colors[i][c]);
+    }
+    for (int k = 0; k < 4; ++k) {
+      jnt.push_back(static_cast<uint8_t>(surface.joints[i][k]));
+      wgt.push_back(surface.weights[i][k]);
+    }
+  }
+  Json attributes;
+  attributes["POSITION"] = writer.AddFloats(pos, 3, kArrayBuffer, true);
+  attributes["NORMAL"] = writer.AddFloats(nrm, 3, kArrayBuffer, false);
+  if (!col.empty()) attributes["COLOR_0"] = writer.AddFloats(col, 3, kArrayBuffer, false);
+  attributes["JOINTS_0"] = writer.AddUnsigned(jnt, kUnsignedByte, "VEC4", n, kArrayBuffer);
+  attributes["WEIGHTS_0"] = writer.AddFloats(wgt, 4, kArrayBuffer, false);
+  int indices;
+  if (n <= 65535) {
+    std::vector<uint16_t> idx;
+    for (const auto& t : surface.triangles)
+      for (int c : t) idx.push_back(static_cast<uint16_t>(c));
+    indices = writer.AddUnsigned(idx, kUnsignedShort, "SCALAR", idx.size(), kElementArrayBuffer);
+  } else {
+    std::vector<uint32_t> idx;
+    for (const auto& t : surface.triangles)
+      for (int c : t) idx.push_back(static_cast<uint32_t>(c));
+    indices = writer.AddUnsigned(idx, kUnsignedInt, "SCALAR", idx.size(), kElementArrayBuffer);
+  }
+  const Eigen::Vector3d base_color =
+      options.surface == GltfSurface::kMesh ? options.mesh_color : Eigen::Vector3d::Ones();
+  doc["materials"] = Json::array(
+      {{{"name", options.surface == GltfSurface::kMesh ? "skin" : "gaussians"},
+        {"pbrMetallicRoughness",
+         {{"baseColorFactor", Json::array({base_color.x(), base_color.y(), base_color.z(), 1.0})},
+          {"metallicFactor", 0.0},
+          {"roughnessFactor", 0.7}}}}});
+  doc["meshes"] = Json::array(
+      {{{"name", options.surface == GltfSurface::kMesh ? "hand" : "hand_gaussians"},
+        {"primitives",
+         Json::array({{{"attributes", attributes}, {"indices", indices}, {"material", 0}}})}}});
 
-  // Animation: one key per frame; per joint a translation and a rotation sampler.
+  // Inverse bind matrices: inverse of each joint's rest pose in bind space (column-major).
+  std::vector<float> ibm;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Eigen::Matrix4d M =
+        MakeIsometry(rest_joints.positions[j], rest_joints.orientations[j]).inverse().matrix();
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        ibm.push_back(r == 3 ? (c == 3 ? 1.0f : 0.0f) : static_cast<float>(M(r, c)));
+  }
+  Json skin_joints = Json::array();
+  for (int j = 0; j < kNumJoints; ++j) skin_joints.push_back(1 + j);
+  doc["skins"] = Json::array({{{"name", "hand_skin"},
+                               {"inverseBindMatrices", writer.AddFloats(ibm, 16, 0, false)},
+                               {"skeleton", 0},
+                               {"joints", skin_joints}}});
+  nodes->push_back({{"name", kMeshNodeName}, {"mesh", 0}, {"skin", 0}});
+  scene_nodes->push_back(static_cast<int>(nodes->size()) - 1);
+  return Status::Ok();
+}
+
+// The animation: one key per frame (untracked frames hold the last tracked pose).
+Status AddAnimation(const std::vector<GltfPoseFrame>& frames, int first_tracked,
+                    const GltfExportOptions& options, GltfWriter* writer_out, Json* doc_out) {
+  GltfWriter& writer = *writer_out;
+  Json& doc = *doc_out;
+  // Per joint a translation and a rotation sampler. Untracked frames hold the last tracked
+  // pose (the first tracked pose before it).
   std::vector<float> times;
   std::vector<std::vector<float>> translations(kNumJoints), rotations(kNumJoints);
   std::array<Eigen::Quaterniond, kNumJoints> previous;
@@ -656,6 +613,41 @@ Status BuildGltf(const HandModel& model, const HandMesh* mesh,
   }
   doc["animations"] = Json::array(
       {{{"name", options.animation_name}, {"channels", channels}, {"samplers", samplers}}});
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status BuildGltf(const HandModel& model, const HandMesh* mesh,
+                 const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
+                 bool binary, std::string* bytes, GltfExportSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("export options: " + error);
+  if (!model.IsValid(&error)) return Status::Error("hand model: " + error);
+  if (frames.empty()) return Status::Error("no frames to export");
+  if (options.surface == GltfSurface::kMesh) {
+    if (mesh == nullptr) return Status::Error("mesh surface requested but no hand mesh given");
+    if (mesh->handedness != model.skeleton.handedness)
+      return Status::Error(std::string("hand mesh is ") + HandednessName(mesh->handedness) +
+                           " but the model is " + HandednessName(model.skeleton.handedness));
+  }
+  if (options.surface == GltfSurface::kGaussians && model.gaussians.empty())
+    return Status::Error("Gaussian surface requested but the model has no Gaussians");
+
+  GltfExportSummary s;
+  int first_tracked = -1;
+  GH_RETURN_IF_ERROR(CheckFrames(frames, &s, &first_tracked));
+
+  Json doc, nodes;
+  AddAssetAndJointNodes(model, frames[first_tracked].joints, &doc, &nodes);
+  GltfWriter writer(&doc);
+  Json scene_nodes = Json::array({0});
+  if (options.surface != GltfSurface::kSkeletonOnly)
+    GH_RETURN_IF_ERROR(AddSurface(model, mesh, Skeleton(model.skeleton), options, &writer, &doc,
+                                  &nodes, &scene_nodes, &s));
+  doc["nodes"] = nodes;
+  doc["scenes"] = Json::array({{{"name", "gausshand"}, {"nodes", scene_nodes}}});
+  GH_RETURN_IF_ERROR(AddAnimation(frames, first_tracked, options, &writer, &doc));
 
   std::string bin = writer.bin();
   while (bin.size() % 4 != 0) bin.push_back('\0');
@@ -684,697 +676,6 @@ Status ExportGltf(const std::string& path, const HandModel& model, const HandMes
   GH_RETURN_IF_ERROR(BuildGltf(model, mesh, frames, options, binary, &bytes, summary)
                          .WithContext(path));
   return WriteFileAtomically(path, bytes);
-}
-
-// --- reader -------------------------------------------------------------------------------
-
-namespace {
-
-// Parsed document with typed accessor reads; the first error is kept with its field path.
-class GltfReader {
- public:
-  GltfReader(std::string path) : path_(std::move(path)) {}
-
-  Status Load() {
-    std::string content;
-    GH_RETURN_IF_ERROR(ReadFile(path_, &content));
-    std::string json_text;
-    std::string glb_bin;
-    bool have_glb_bin = false;
-    if (content.size() >= 4 && content.compare(0, 4, "glTF") == 0) {
-      auto u32 = [&](size_t at) {
-        uint32_t v = 0;
-        for (int k = 0; k < 4; ++k) v |= uint32_t(uint8_t(content[at + k])) << (8 * k);
-        return v;
-      };
-      if (content.size() < 20) return Fail("GLB header", "file shorter than 20 bytes");
-      if (u32(4) != 2) return Fail("GLB header", "version is not 2");
-      if (u32(8) != content.size()) return Fail("GLB header", "length differs from the file size");
-      size_t at = 12;
-      while (at + 8 <= content.size()) {
-        const uint32_t len = u32(at), type = u32(at + 4);
-        if (at + 8 + len > content.size()) return Fail("GLB chunk", "runs past the end of the file");
-        if (type == 0x4E4F534A) json_text = content.substr(at + 8, len);
-        if (type == 0x004E4942 && !have_glb_bin) {
-          glb_bin = content.substr(at + 8, len);
-          have_glb_bin = true;
-        }
-        at += 8 + len;
-      }
-      if (json_text.empty()) return Fail("GLB", "no JSON chunk");
-    } else {
-      json_text = content;
-    }
-    doc_ = Json::parse(json_text, nullptr, false);
-    if (doc_.is_discarded() || !doc_.is_object()) return Fail("(top level)", "not valid glTF JSON");
-    std::string version;
-    if (!doc_.contains("asset") || !doc_["asset"].is_object()) return Fail("asset", "missing or not an object");
-    GH_RETURN_IF_ERROR(OptString(doc_["asset"], "version", "asset", "", &version));
-    if (version != "2.0") return Fail("asset.version", "must be \"2.0\"");
-    // Buffers.
-    if (doc_.contains("buffers")) {
-      if (!doc_["buffers"].is_array()) return Fail("buffers", "must be an array");
-      for (size_t b = 0; b < doc_["buffers"].size(); ++b) {
-        const auto& buf = doc_["buffers"][b];
-        const std::string field = "buffers[" + std::to_string(b) + "]";
-        size_t byte_length = 0;
-        if (!buf.is_object() || !buf.contains("byteLength")) return Fail(field + ".byteLength", "missing");
-        GH_RETURN_IF_ERROR(Index(buf["byteLength"], field + ".byteLength", &byte_length));
-        std::string data;
-        if (buf.contains("uri")) {
-          if (!buf["uri"].is_string()) return Fail(field + ".uri", "must be a string");
-          const std::string uri = buf["uri"];
-          const size_t comma = uri.find(',');
-          if (uri.rfind("data:", 0) != 0 || comma == std::string::npos ||
-              uri.find(";base64") == std::string::npos || uri.find(";base64") > comma)
-            return Fail(field + ".uri", "only embedded base64 data URIs are supported");
-          if (!Base64Decode(uri, comma + 1, &data)) return Fail(field + ".uri", "invalid base64");
-        } else if (b == 0 && have_glb_bin) {
-          data = glb_bin;
-        } else {
-          return Fail(field, "has no data (no uri and no GLB BIN chunk)");
-        }
-        if (data.size() < byte_length)
-          return Fail(field + ".byteLength", "larger than its data");
-        buffers_.push_back(data);
-      }
-    }
-    return Status::Ok();
-  }
-
-  const Json& doc() const { return doc_; }
-
-  Status Fail(const std::string& field, const std::string& what) const {
-    return io_internal::FieldError(path_, field, what);
-  }
-
-  // Optional members of a JSON object, by type: an absent member (or a parent that is no
-  // object) gives the default, a member of the wrong type an error naming the field.
-  Status OptString(const Json& obj, const char* key, const std::string& field,
-                   const std::string& fallback, std::string* out) const {
-    *out = fallback;
-    const Json* v = io_internal::Find(obj, key);
-    return v ? io_internal::ToString(*v, path_, io_internal::Sub(field, key), out) : Status::Ok();
-  }
-  Status OptBool(const Json& obj, const char* key, const std::string& field,
-                 bool fallback, bool* out) const {
-    *out = fallback;
-    const Json* v = io_internal::Find(obj, key);
-    return v ? io_internal::ToBool(*v, path_, io_internal::Sub(field, key), out) : Status::Ok();
-  }
-  // A non-negative integer below 2^31 (indices, counts, byte offsets and enums).
-  Status OptIndex(const Json& obj, const char* key, const std::string& field,
-                  size_t fallback, size_t* out) const {
-    *out = fallback;
-    const Json* v = io_internal::Find(obj, key);
-    return v ? Index(*v, io_internal::Sub(field, key), out) : Status::Ok();
-  }
-  Status Index(const Json& value, const std::string& field, size_t* out) const {
-    if (!value.is_number_unsigned() || value.get<uint64_t>() > kMaxIndex)
-      return Fail(field, "must be a non-negative integer below 2^31");
-    *out = static_cast<size_t>(value.get<uint64_t>());
-    return Status::Ok();
-  }
-  // The element `index` of the top-level array `name` ("meshes", ...), or an error naming
-  // `field` when there is no such element.
-  Status Element(const char* name, const Json& index_json, const std::string& field,
-                 const Json** out) const {
-    size_t index = 0;
-    GH_RETURN_IF_ERROR(Index(index_json, field, &index));
-    if (!doc_.contains(name) || !doc_[name].is_array() || index >= doc_[name].size())
-      return Fail(field, std::string(name) + "[" + std::to_string(index) + "] does not exist");
-    *out = &doc_[name][index];
-    return Status::Ok();
-  }
-  static constexpr uint64_t kMaxIndex = (uint64_t{1} << 31) - 1;
-  static constexpr size_t kMaxZeroAccessor = size_t{1} << 24;
-
-  // Reads accessor `index` as doubles (count * components), normalising integer types
-  // when the accessor says so. `expect_type` ("VEC3", ...) is checked when non-empty.
-  Status ReadAccessor(const Json& index_json, const std::string& where,
-                      const std::string& expect_type, std::vector<double>* out, int* components) {
-    const Json* accessor = nullptr;
-    GH_RETURN_IF_ERROR(Element("accessors", index_json, where, &accessor));
-    const auto& a = *accessor;
-    const std::string field = "accessors[" + std::to_string(index_json.get<uint64_t>()) + "]";
-    if (!a.is_object()) return Fail(field, "must be an object");
-    static const std::map<std::string, int> kWidth = {{"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3},
-                                                      {"VEC4", 4},   {"MAT2", 4}, {"MAT3", 9},
-                                                      {"MAT4", 16}};
-    std::string type;
-    GH_RETURN_IF_ERROR(OptString(a, "type", field, "", &type));
-    if (!kWidth.count(type)) return Fail(field + ".type", "missing or unknown");
-    if (!expect_type.empty() && type != expect_type)
-      return Fail(field + ".type", "is " + type + ", expected " + expect_type);
-    const int width = kWidth.at(type);
-    size_t ctype = 0;
-    GH_RETURN_IF_ERROR(OptIndex(a, "componentType", field, 0, &ctype));
-    int csize;
-    switch (ctype) {
-      case 5120: case 5121: csize = 1; break;
-      case 5122: case 5123: csize = 2; break;
-      case 5125: case kFloat: csize = 4; break;
-      default: return Fail(field + ".componentType", "unsupported");
-    }
-    if (!a.contains("count")) return Fail(field + ".count", "missing");
-    size_t count = 0;
-    GH_RETURN_IF_ERROR(Index(a["count"], field + ".count", &count));
-    *components = width;
-    if (!a.contains("bufferView")) {  // all zeros (sparse unsupported)
-      if (count > kMaxZeroAccessor) return Fail(field + ".count", "too large for an accessor without data");
-      out->assign(count * width, 0.0);
-      return Status::Ok();
-    }
-    const Json* view = nullptr;
-    GH_RETURN_IF_ERROR(Element("bufferViews", a["bufferView"], field + ".bufferView", &view));
-    const auto& v = *view;
-    const std::string vfield = "bufferViews[" + std::to_string(a["bufferView"].get<uint64_t>()) + "]";
-    size_t buffer = 0, view_offset = 0, view_length = 0, offset = 0, stride = 0;
-    const size_t element = static_cast<size_t>(csize) * width;
-    GH_RETURN_IF_ERROR(OptIndex(v, "buffer", vfield, 0, &buffer));
-    if (buffer >= buffers_.size()) return Fail(vfield + ".buffer", "does not exist");
-    GH_RETURN_IF_ERROR(OptIndex(v, "byteOffset", vfield, 0, &view_offset));
-    GH_RETURN_IF_ERROR(OptIndex(v, "byteLength", vfield, 0, &view_length));
-    GH_RETURN_IF_ERROR(OptIndex(a, "byteOffset", field, 0, &offset));
-    GH_RETURN_IF_ERROR(OptIndex(v, "byteStride", vfield, element, &stride));
-    if (stride < element) return Fail(vfield + ".byteStride", "smaller than one element");
-    // All operands are below 2^31, so none of these sums overflows a 64-bit size_t.
-    if (count > 0 && offset + (count - 1) * stride + element > view_length)
-      return Fail(field + ".count", "exceeds its buffer view");
-    if (view_offset + view_length > buffers_[buffer].size())
-      return Fail(vfield, "exceeds its buffer");
-    bool normalized = false;
-    GH_RETURN_IF_ERROR(OptBool(a, "normalized", field, false, &normalized));
-    out->assign(count * width, 0.0);
-    const char* base = buffers_[buffer].data() + view_offset + offset;
-    for (size_t i = 0; i < count; ++i) {
-      for (int c = 0; c < width; ++c) {
-        const char* p = base + i * stride + c * csize;
-        double x = 0;
-        switch (ctype) {
-          case 5120: { int8_t t; std::memcpy(&t, p, 1); x = normalized ? std::max(t / 127.0, -1.0) : t; break; }
-          case 5121: { uint8_t t; std::memcpy(&t, p, 1); x = normalized ? t / 255.0 : t; break; }
-          case 5122: { int16_t t; std::memcpy(&t, p, 2); x = normalized ? std::max(t / 32767.0, -1.0) : t; break; }
-          case 5123: { uint16_t t; std::memcpy(&t, p, 2); x = normalized ? t / 65535.0 : t; break; }
-          case 5125: { uint32_t t; std::memcpy(&t, p, 4); x = t; break; }
-          case kFloat: { float t; std::memcpy(&t, p, 4); x = t; break; }
-        }
-        if (!std::isfinite(x)) return Fail(field, "holds NaN or infinity");
-        (*out)[i * width + c] = x;
-      }
-    }
-    return Status::Ok();
-  }
-
- private:
-  std::string path_;
-  Json doc_;
-  std::vector<std::string> buffers_;
-};
-
-// Local TRS of a node (static part).
-struct Trs {
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond r = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d s = Eigen::Vector3d::Ones();
-  bool has_matrix = false;
-  Eigen::Matrix4d matrix = Eigen::Matrix4d::Identity();
-
-  Eigen::Matrix4d Matrix() const {
-    if (has_matrix) return matrix;
-    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
-    M.block<3, 3>(0, 0) = r.normalized().toRotationMatrix() * s.asDiagonal();
-    M.block<3, 1>(0, 3) = t;
-    return M;
-  }
-};
-
-struct Channel {
-  int node = 0;
-  std::string path;
-  bool step = false;
-  std::vector<double> input;
-  std::vector<double> output;
-  int width = 0;
-};
-
-// Value of a channel at time t (LINEAR: lerp, slerp for rotations; STEP: previous key).
-Eigen::VectorXd Sample(const Channel& ch, double t) {
-  const size_t n = ch.input.size();
-  auto key = [&](size_t i) {
-    return Eigen::Map<const Eigen::VectorXd>(ch.output.data() + i * ch.width, ch.width);
-  };
-  if (t <= ch.input.front()) return key(0);
-  if (t >= ch.input.back()) return key(n - 1);
-  const size_t hi = std::upper_bound(ch.input.begin(), ch.input.end(), t) - ch.input.begin();
-  const size_t lo = hi - 1;
-  if (ch.step) return key(lo);
-  const double u = (t - ch.input[lo]) / (ch.input[hi] - ch.input[lo]);
-  if (ch.path == "rotation") {
-    const Eigen::Quaterniond a(key(lo)[3], key(lo)[0], key(lo)[1], key(lo)[2]);
-    const Eigen::Quaterniond b(key(hi)[3], key(hi)[0], key(hi)[1], key(hi)[2]);
-    const Eigen::Quaterniond q = a.normalized().slerp(u, b.normalized());
-    Eigen::VectorXd out(4);
-    out << q.x(), q.y(), q.z(), q.w();
-    return out;
-  }
-  return (1 - u) * key(lo) + u * key(hi);
-}
-
-}  // namespace
-
-std::array<Eigen::Vector3d, kNumJoints> GltfHandAnimation::JointPositions(int key) const {
-  GH_CHECK(key >= 0 && key < static_cast<int>(camera_from_joint.size()), "key out of range");
-  std::array<Eigen::Vector3d, kNumJoints> out;
-  for (int j = 0; j < kNumJoints; ++j) out[j] = camera_from_joint[key][j].translation();
-  return out;
-}
-
-void GltfHandAnimation::SkinnedSurface(int key, std::vector<Eigen::Vector3f>* out_positions,
-                                       std::vector<Eigen::Vector3f>* out_normals) const {
-  GH_CHECK(key >= 0 && key < static_cast<int>(camera_from_joint.size()), "key out of range");
-  std::array<Eigen::Matrix4d, kNumJoints> skin;
-  for (int j = 0; j < kNumJoints; ++j) skin[j] = camera_from_joint[key][j].matrix() * inverse_bind[j];
-  out_positions->resize(positions.size());
-  out_normals->resize(positions.size());
-  for (size_t i = 0; i < positions.size(); ++i) {
-    Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-    for (int k = 0; k < 4; ++k)
-      if (skin_weights[i][k] > 0) M += skin_weights[i][k] * skin[skin_joints[i][k]];
-    const Eigen::Vector3d p = positions[i].cast<double>();
-    (*out_positions)[i] = (M.block<3, 3>(0, 0) * p + M.block<3, 1>(0, 3)).cast<float>();
-    const Eigen::Vector3d n = i < normals.size()
-                                  ? Eigen::Vector3d(M.block<3, 3>(0, 0) * normals[i].cast<double>())
-                                  : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
-    (*out_normals)[i] = n.normalized().cast<float>();
-  }
-}
-
-namespace {
-
-Status ReadGltfHandAnimationUnguarded(const std::string& path, GltfHandAnimation* animation) {
-  GltfReader reader(path);
-  GH_RETURN_IF_ERROR(reader.Load());
-  const Json& doc = reader.doc();
-  if (!doc.contains("nodes") || !doc["nodes"].is_array()) return reader.Fail("nodes", "missing");
-  const auto& nodes = doc["nodes"];
-  const int num_nodes = static_cast<int>(nodes.size());
-  std::vector<Trs> trs(num_nodes);
-  std::vector<int> parent(num_nodes, -1);
-  std::array<int, kNumJoints> joint_node;
-  joint_node.fill(-1);
-  GltfHandAnimation out;
-  for (int i = 0; i < num_nodes; ++i) {
-    const auto& n = nodes[i];
-    const std::string field = "nodes[" + std::to_string(i) + "]";
-    if (!n.is_object()) return reader.Fail(field, "must be an object");
-    auto vec = [&](const char* key, int width, std::vector<double>* v) -> Status {
-      if (!n.contains(key)) return Status::Ok();
-      const auto& a = n[key];
-      if (!a.is_array() || static_cast<int>(a.size()) != width)
-        return reader.Fail(field + "." + key, "must have " + std::to_string(width) + " numbers");
-      v->clear();
-      for (const auto& x : a) {
-        if (!x.is_number() || !std::isfinite(x.get<double>()))
-          return reader.Fail(field + "." + key, "must hold finite numbers");
-        v->push_back(x.get<double>());
-      }
-      return Status::Ok();
-    };
-    std::vector<double> v;
-    v.clear();
-    GH_RETURN_IF_ERROR(vec("translation", 3, &v));
-    if (!v.empty()) trs[i].t = Eigen::Vector3d(v[0], v[1], v[2]);
-    v.clear();
-    GH_RETURN_IF_ERROR(vec("rotation", 4, &v));
-    if (!v.empty()) trs[i].r = Eigen::Quaterniond(v[3], v[0], v[1], v[2]);
-    v.clear();
-    GH_RETURN_IF_ERROR(vec("scale", 3, &v));
-    if (!v.empty()) trs[i].s = Eigen::Vector3d(v[0], v[1], v[2]);
-    v.clear();
-    GH_RETURN_IF_ERROR(vec("matrix", 16, &v));
-    if (!v.empty()) {
-      trs[i].has_matrix = true;
-      trs[i].matrix = Eigen::Map<const Eigen::Matrix4d>(v.data());  // column-major
-    }
-    if (n.contains("children")) {
-      if (!n["children"].is_array()) return reader.Fail(field + ".children", "must be an array");
-      for (const auto& c : n["children"]) {
-        size_t child = 0;
-        GH_RETURN_IF_ERROR(reader.Index(c, field + ".children", &child));
-        if (child >= static_cast<size_t>(num_nodes))
-          return reader.Fail(field + ".children", "holds an invalid node index");
-        if (parent[child] >= 0) return reader.Fail(field + ".children", "node has two parents");
-        parent[child] = i;
-      }
-    }
-    std::string name;
-    GH_RETURN_IF_ERROR(reader.OptString(n, "name", field, "", &name));
-    for (int j = 0; j < kNumJoints; ++j) {
-      if (name != GltfJointNodeNames()[j]) continue;
-      joint_node[j] = i;
-      if (n.contains("extras") && n["extras"].is_object() && n["extras"].contains("radius_m") &&
-          n["extras"]["radius_m"].is_number() && std::isfinite(n["extras"]["radius_m"].get<double>()))
-        out.joint_radii[j] = n["extras"]["radius_m"].get<double>();
-    }
-  }
-  for (int j = 0; j < kNumJoints; ++j)
-    if (joint_node[j] < 0) return reader.Fail("nodes", "no node named " + GltfJointNodeNames()[j]);
-  for (int i = 0; i < num_nodes; ++i) {  // cycle check
-    int p = parent[i], steps = 0;
-    while (p >= 0 && steps <= num_nodes) p = parent[p], ++steps;
-    if (steps > num_nodes) return reader.Fail("nodes", "the node hierarchy has a cycle");
-  }
-
-  // Animation channels (the first animation).
-  std::vector<Channel> channels;
-  if (doc.contains("animations") && doc["animations"].is_array() && !doc["animations"].empty()) {
-    const auto& anim = doc["animations"][0];
-    if (!anim.is_object() || !anim.contains("channels") || !anim.contains("samplers") ||
-        !anim["channels"].is_array() || !anim["samplers"].is_array())
-      return reader.Fail("animations[0]", "needs arrays of channels and samplers");
-    for (size_t c = 0; c < anim["channels"].size(); ++c) {
-      const auto& ch = anim["channels"][c];
-      const std::string field = "animations[0].channels[" + std::to_string(c) + "]";
-      if (!ch.is_object() || !ch.contains("target") || !ch["target"].is_object() ||
-          !ch["target"].contains("node") || !ch.contains("sampler"))
-        return reader.Fail(field, "needs a sampler and a target node");
-      Channel channel;
-      size_t node = 0;
-      GH_RETURN_IF_ERROR(reader.Index(ch["target"]["node"], field + ".target.node", &node));
-      GH_RETURN_IF_ERROR(reader.OptString(ch["target"], "path", field + ".target", "", &channel.path));
-      if (node >= static_cast<size_t>(num_nodes))
-        return reader.Fail(field + ".target.node", "does not exist");
-      channel.node = static_cast<int>(node);
-      if (channel.path != "translation" && channel.path != "rotation" && channel.path != "scale")
-        continue;  // morph weights: irrelevant here
-      size_t si = 0;
-      GH_RETURN_IF_ERROR(reader.Index(ch["sampler"], field + ".sampler", &si));
-      if (si >= anim["samplers"].size()) return reader.Fail(field + ".sampler", "does not exist");
-      const auto& sampler = anim["samplers"][si];
-      const std::string sfield = "animations[0].samplers[" + std::to_string(si) + "]";
-      if (!sampler.is_object()) return reader.Fail(sfield, "must be an object");
-      std::string interpolation;
-      GH_RETURN_IF_ERROR(reader.OptString(sampler, "interpolation", sfield, "LINEAR", &interpolation));
-      if (interpolation == "CUBICSPLINE")
-        return reader.Fail(sfield + ".interpolation", "CUBICSPLINE is not supported");
-      channel.step = interpolation == "STEP";
-      int w = 0;
-      if (!sampler.contains("input") || !sampler.contains("output"))
-        return reader.Fail(sfield, "needs input and output");
-      GH_RETURN_IF_ERROR(reader.ReadAccessor(sampler["input"], sfield + ".input", "SCALAR",
-                                             &channel.input, &w));
-      GH_RETURN_IF_ERROR(reader.ReadAccessor(sampler["output"], sfield + ".output",
-                                             channel.path == "rotation" ? "VEC4" : "VEC3",
-                                             &channel.output, &channel.width));
-      if (channel.input.empty() || channel.output.size() != channel.input.size() * channel.width)
-        return reader.Fail(sfield, "input and output counts differ or are empty");
-      for (size_t k = 1; k < channel.input.size(); ++k)
-        if (!(channel.input[k] > channel.input[k - 1]))
-          return reader.Fail(sfield + ".input", "times do not increase");
-      channels.push_back(std::move(channel));
-    }
-  }
-  // Key times: those of the wrist translation channel, else the union of all channels.
-  std::vector<double> times;
-  for (const Channel& ch : channels)
-    if (ch.node == joint_node[kWrist] && ch.path == "translation") times = ch.input;
-  if (times.empty()) {
-    for (const Channel& ch : channels) times.insert(times.end(), ch.input.begin(), ch.input.end());
-    std::sort(times.begin(), times.end());
-    times.erase(std::unique(times.begin(), times.end()), times.end());
-  }
-  if (times.empty()) times.push_back(0.0);  // static file: its one pose
-
-  const Eigen::Matrix4d camera_from_scene = GltfFromCamera().inverse().matrix();
-  for (double t : times) {
-    std::vector<Trs> local = trs;
-    for (const Channel& ch : channels) {
-      const Eigen::VectorXd v = Sample(ch, t);
-      Trs& l = local[ch.node];
-      if (l.has_matrix) return reader.Fail("nodes[" + std::to_string(ch.node) + "]", "animated node has a matrix");
-      if (ch.path == "translation") l.t = v.head<3>();
-      else if (ch.path == "rotation") l.r = Eigen::Quaterniond(v[3], v[0], v[1], v[2]);
-      else l.s = v.head<3>();
-    }
-    std::array<Eigen::Isometry3d, kNumJoints> pose;
-    for (int j = 0; j < kNumJoints; ++j) {
-      Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
-      for (int n = joint_node[j]; n >= 0; n = parent[n]) M = local[n].Matrix() * M;
-      Eigen::Matrix4d C = camera_from_scene * M;
-      Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
-      // Joint frames are rigid; strip any scale before storing as an isometry.
-      Eigen::JacobiSVD<Eigen::Matrix3d> svd(C.block<3, 3>(0, 0), Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
-      if (R.determinant() < 0) {
-        Eigen::Matrix3d U = svd.matrixU();
-        U.col(2) *= -1;
-        R = U * svd.matrixV().transpose();
-      }
-      iso.linear() = R;
-      iso.translation() = C.block<3, 1>(0, 3);
-      if (!iso.matrix().allFinite())
-        return reader.Fail("nodes[" + std::to_string(joint_node[j]) + "]",
-                           "transform of joint " + GltfJointNodeNames()[j] + " is not finite");
-      pose[j] = iso;
-    }
-    out.times_s.push_back(t);
-    out.camera_from_joint.push_back(pose);
-  }
-
-  // Surface: the first node with a mesh and a skin.
-  for (int i = 0; i < num_nodes; ++i) {
-    const auto& n = nodes[i];
-    if (!n.contains("mesh") || !n.contains("skin")) continue;
-    const std::string nfield = "nodes[" + std::to_string(i) + "]";
-    const Json *mesh_json = nullptr, *skin_json = nullptr;
-    GH_RETURN_IF_ERROR(reader.Element("meshes", n["mesh"], nfield + ".mesh", &mesh_json));
-    GH_RETURN_IF_ERROR(reader.Element("skins", n["skin"], nfield + ".skin", &skin_json));
-    const auto& skin = *skin_json;
-    const std::string sfield = "skins[" + std::to_string(n["skin"].get<uint64_t>()) + "]";
-    if (!skin.is_object() || !skin.contains("joints") || !skin["joints"].is_array())
-      return reader.Fail(sfield + ".joints", "missing or not an array");
-    std::vector<int> skin_to_joint;
-    for (const auto& jn : skin["joints"]) {
-      size_t node = 0;
-      GH_RETURN_IF_ERROR(reader.Index(jn, sfield + ".joints", &node));
-      int joint = -1;
-      for (int j = 0; j < kNumJoints; ++j)
-        if (joint_node[j] == static_cast<int>(node)) joint = j;
-      if (joint < 0) return reader.Fail(sfield + ".joints", "holds a node that is no hand joint");
-      skin_to_joint.push_back(joint);
-    }
-    for (auto& m : out.inverse_bind) m.setIdentity();
-    if (skin.contains("inverseBindMatrices")) {
-      std::vector<double> ibm;
-      int w = 0;
-      GH_RETURN_IF_ERROR(reader.ReadAccessor(skin["inverseBindMatrices"],
-                                             sfield + ".inverseBindMatrices", "MAT4", &ibm, &w));
-      if (ibm.size() != skin_to_joint.size() * 16)
-        return reader.Fail(sfield + ".inverseBindMatrices", "count differs from joints");
-      for (size_t k = 0; k < skin_to_joint.size(); ++k)
-        out.inverse_bind[skin_to_joint[k]] = Eigen::Map<const Eigen::Matrix4d>(ibm.data() + 16 * k);
-    }
-    const auto& mesh = *mesh_json;
-    const std::string mfield = "meshes[" + std::to_string(n["mesh"].get<uint64_t>()) + "].primitives[0]";
-    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array() ||
-        mesh["primitives"].empty())
-      return reader.Fail(mfield, "missing");
-    const auto& prim = mesh["primitives"][0];
-    if (!prim.is_object() || !prim.contains("attributes") || !prim["attributes"].is_object())
-      return reader.Fail(mfield + ".attributes", "missing or not an object");
-    const auto& attr = prim["attributes"];
-    size_t mode = 4;
-    GH_RETURN_IF_ERROR(reader.OptIndex(prim, "mode", mfield, 4, &mode));
-    if (mode != 4) return reader.Fail(mfield + ".mode", "only triangles are supported");
-    std::vector<double> v;
-    int w = 0;
-    auto need = [&](const char* name) -> Status {
-      if (!attr.contains(name)) return reader.Fail(mfield + ".attributes." + name, "missing");
-      return Status::Ok();
-    };
-    GH_RETURN_IF_ERROR(need("POSITION"));
-    GH_RETURN_IF_ERROR(need("JOINTS_0"));
-    GH_RETURN_IF_ERROR(need("WEIGHTS_0"));
-    GH_RETURN_IF_ERROR(reader.ReadAccessor(attr["POSITION"], mfield + ".attributes.POSITION", "VEC3", &v, &w));
-    const size_t nv = v.size() / 3;
-    for (size_t k = 0; k < nv; ++k) out.positions.emplace_back(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
-    if (attr.contains("NORMAL")) {
-      GH_RETURN_IF_ERROR(reader.ReadAccessor(attr["NORMAL"], mfield + ".attributes.NORMAL", "VEC3", &v, &w));
-      if (v.size() != 3 * nv) return reader.Fail(mfield + ".attributes.NORMAL", "count differs from POSITION");
-      for (size_t k = 0; k < nv; ++k) out.normals.emplace_back(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
-    }
-    Eigen::Vector3f material_color(0.8f, 0.6f, 0.5f);
-    if (prim.contains("material")) {
-      const Json* mat = nullptr;
-      GH_RETURN_IF_ERROR(reader.Element("materials", prim["material"], mfield + ".material", &mat));
-      if (mat->is_object() && mat->contains("pbrMetallicRoughness") &&
-          (*mat)["pbrMetallicRoughness"].is_object() &&
-          (*mat)["pbrMetallicRoughness"].contains("baseColorFactor")) {
-        const auto& c = (*mat)["pbrMetallicRoughness"]["baseColorFactor"];
-        if (!c.is_array() || c.size() < 3 || !c[0].is_number() || !c[1].is_number() || !c[2].is_number())
-          return reader.Fail("materials: pbrMetallicRoughness.baseColorFactor", "must hold 4 numbers");
-        material_color = Eigen::Vector3f(c[0].get<float>(), c[1].get<float>(), c[2].get<float>());
-        if (!material_color.allFinite())
-          return reader.Fail("materials: pbrMetallicRoughness.baseColorFactor", "must be finite");
-      }
-    }
-    if (attr.contains("COLOR_0")) {
-      GH_RETURN_IF_ERROR(reader.ReadAccessor(attr["COLOR_0"], mfield + ".attributes.COLOR_0", "", &v, &w));
-      if (v.size() != static_cast<size_t>(w) * nv || w < 3)
-        return reader.Fail(mfield + ".attributes.COLOR_0", "count differs from POSITION");
-      for (size_t k = 0; k < nv; ++k)
-        out.colors.push_back(material_color.cwiseProduct(
-            Eigen::Vector3f(v[w * k], v[w * k + 1], v[w * k + 2])));
-    } else {
-      out.colors.assign(nv, material_color);
-    }
-    GH_RETURN_IF_ERROR(reader.ReadAccessor(attr["JOINTS_0"], mfield + ".attributes.JOINTS_0", "VEC4", &v, &w));
-    if (v.size() != 4 * nv) return reader.Fail(mfield + ".attributes.JOINTS_0", "count differs from POSITION");
-    std::vector<double> wv;
-    GH_RETURN_IF_ERROR(reader.ReadAccessor(attr["WEIGHTS_0"], mfield + ".attributes.WEIGHTS_0", "VEC4", &wv, &w));
-    if (wv.size() != 4 * nv) return reader.Fail(mfield + ".attributes.WEIGHTS_0", "count differs from POSITION");
-    for (size_t k = 0; k < nv; ++k) {
-      std::array<int, 4> j{};
-      std::array<float, 4> wt{};
-      for (int c = 0; c < 4; ++c) {
-        wt[c] = static_cast<float>(wv[4 * k + c]);
-        if (!(wt[c] >= 0.0f) || !std::isfinite(wt[c]))
-          return reader.Fail(mfield + ".attributes.WEIGHTS_0", "holds a negative weight");
-        if (wt[c] > 0 && !(v[4 * k + c] >= 0 && v[4 * k + c] < static_cast<double>(skin_to_joint.size())))
-          return reader.Fail(mfield + ".attributes.JOINTS_0", "joint index outside the skin");
-        const int sj = wt[c] > 0 ? static_cast<int>(v[4 * k + c]) : 0;
-        j[c] = wt[c] > 0 ? skin_to_joint[sj] : 0;
-      }
-      out.skin_joints.push_back(j);
-      out.skin_weights.push_back(wt);
-    }
-    if (!prim.contains("indices")) return reader.Fail(mfield + ".indices", "missing");
-    GH_RETURN_IF_ERROR(reader.ReadAccessor(prim["indices"], mfield + ".indices", "SCALAR", &v, &w));
-    if (v.size() % 3 != 0) return reader.Fail(mfield + ".indices", "count is not a multiple of 3");
-    for (size_t k = 0; k < v.size(); k += 3) {
-      for (size_t c = k; c < k + 3; ++c)
-        if (!(v[c] >= 0 && v[c] < static_cast<double>(nv)))
-          return reader.Fail(mfield + ".indices", "index outside the vertices");
-      out.triangles.push_back({static_cast<int>(v[k]), static_cast<int>(v[k + 1]), static_cast<int>(v[k + 2])});
-    }
-    break;
-  }
-  *animation = std::move(out);
-  return Status::Ok();
-}
-
-}  // namespace
-
-Status ReadGltfHandAnimation(const std::string& path, GltfHandAnimation* animation) {
-  GH_CHECK(animation != nullptr, "animation output is null");
-  // Every field is type-checked above; this is the last line of defence.
-  return io_internal::ReadWithoutThrowing(
-      path, "glTF", [&] { return ReadGltfHandAnimationUnguarded(path, animation); });
-}
-
-void RenderGltfHandFrame(const GltfHandAnimation& animation, int key, bool draw_skeleton,
-                         ColorImage* image) {
-  GH_CHECK(image != nullptr && !image->empty(), "image must be allocated");
-  const int width = image->width, height = image->height;
-  const std::array<Eigen::Vector3d, kNumJoints> joints = animation.JointPositions(key);
-  std::vector<Eigen::Vector3f> positions, normals;
-  if (animation.has_surface()) animation.SkinnedSurface(key, &positions, &normals);
-
-  // A pinhole at the camera's origin looking at the hand's centre, zoomed to frame it.
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const auto& p : joints) centre += p / kNumJoints;
-  Eigen::Vector3d forward = centre.norm() > 1e-6 ? centre.normalized() : Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d down = (Eigen::Vector3d::UnitY() - forward * forward.y()).normalized();
-  if (!down.allFinite()) down = Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d right = down.cross(forward);
-  Eigen::Matrix3d view_from_camera;
-  view_from_camera.row(0) = right.transpose();
-  view_from_camera.row(1) = down.transpose();
-  view_from_camera.row(2) = forward.transpose();
-  Eigen::Vector3d eye = Eigen::Vector3d::Zero();
-  if (centre.norm() < 0.05) eye = centre - 0.4 * forward;  // hand at the origin: back off
-  auto to_view = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(view_from_camera * (p - eye)); };
-  double extent = 0;
-  std::vector<Eigen::Vector3d> points(joints.begin(), joints.end());
-  for (const auto& p : positions) points.push_back(p.cast<double>());
-  for (const auto& p : points) {
-    const Eigen::Vector3d v = to_view(p);
-    if (v.z() > 1e-3) extent = std::max({extent, std::abs(v.x() / v.z()), std::abs(v.y() / v.z())});
-  }
-  const double f = 0.45 * std::min(width, height) / std::max(extent, 1e-3);
-  auto project = [&](const Eigen::Vector3d& v) {
-    return Eigen::Vector2d(f * v.x() / v.z() + 0.5 * width, f * v.y() / v.z() + 0.5 * height);
-  };
-
-  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(48, 40, 36));  // BGR
-  cv::Mat depth(height, width, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
-  const Eigen::Vector3d light = -forward;  // head light
-  for (const auto& t : animation.triangles) {
-    Eigen::Vector3d v[3];
-    Eigen::Vector2d q[3];
-    bool ok = true;
-    for (int c = 0; c < 3; ++c) {
-      v[c] = to_view(positions[t[c]].cast<double>());
-      if (v[c].z() < 1e-3) ok = false;
-      q[c] = project(v[c]);
-    }
-    if (!ok) continue;
-    const double area = (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
-    if (std::abs(area) < 1e-12) continue;
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({q[0].x(), q[1].x(), q[2].x()}))));
-    const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({q[0].x(), q[1].x(), q[2].x()}))));
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({q[0].y(), q[1].y(), q[2].y()}))));
-    const int y1 = std::min(height - 1, static_cast<int>(std::ceil(std::max({q[0].y(), q[1].y(), q[2].y()}))));
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        const Eigen::Vector2d p(x + 0.5, y + 0.5);
-        double b[3];
-        for (int c = 0; c < 3; ++c) {
-          const Eigen::Vector2d& a = q[(c + 1) % 3];
-          const Eigen::Vector2d& d = q[(c + 2) % 3];
-          b[c] = ((d - a).x() * (p - a).y() - (d - a).y() * (p - a).x()) / area;
-        }
-        if (b[0] < 0 || b[1] < 0 || b[2] < 0) continue;
-        const double z = b[0] * v[0].z() + b[1] * v[1].z() + b[2] * v[2].z();
-        if (z >= depth.at<float>(y, x)) continue;
-        depth.at<float>(y, x) = static_cast<float>(z);
-        Eigen::Vector3d n = Eigen::Vector3d::Zero();
-        Eigen::Vector3d col = Eigen::Vector3d::Zero();
-        for (int c = 0; c < 3; ++c) {
-          n += b[c] * normals[t[c]].cast<double>();
-          col += b[c] * animation.colors[t[c]].cast<double>();
-        }
-        const double shade = 0.25 + 0.75 * std::abs(n.normalized().dot(light));
-        col = (col * shade).cwiseMin(1.0);
-        canvas.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(255 * std::pow(col.z(), 1 / 2.2)),
-                                               static_cast<uchar>(255 * std::pow(col.y(), 1 / 2.2)),
-                                               static_cast<uchar>(255 * std::pow(col.x(), 1 / 2.2)));
-      }
-    }
-  }
-  if (draw_skeleton || !animation.has_surface()) {
-    const int thick = std::max(1, std::min(width, height) / 160);
-    for (int j = 0; j < kNumJoints; ++j) {
-      const Eigen::Vector2d a = project(to_view(joints[j]));
-      const int p = GltfJointParent(j);
-      if (p >= 0) {
-        const Eigen::Vector2d b = project(to_view(joints[p]));
-        cv::line(canvas, cv::Point(cvRound(a.x()), cvRound(a.y())), cv::Point(cvRound(b.x()), cvRound(b.y())),
-                 cv::Scalar(80, 220, 240), thick, cv::LINE_AA);
-      }
-    }
-    for (int j = 0; j < kNumJoints; ++j) {
-      const Eigen::Vector2d a = project(to_view(joints[j]));
-      cv::circle(canvas, cv::Point(cvRound(a.x()), cvRound(a.y())), 2 * thick, cv::Scalar(40, 90, 250),
-                 cv::FILLED, cv::LINE_AA);
-    }
-  }
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      const cv::Vec3b c = canvas.at<cv::Vec3b>(y, x);
-      image->at(x, y) = Rgb{c[2], c[1], c[0]};
-    }
 }
 
 }  // namespace gausshand

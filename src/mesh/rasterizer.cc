@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "gausshand/core/status.h"
 
@@ -221,6 +222,20 @@ int64_t RasterizeMesh(const Camera& camera, const RasterOptions& options, const 
       written += DrawScreenTriangle(s[0], s[k], s[k + 1], label, id, with_attribute, target);
   }
   return written;
+}
+
+Image<int32_t> RasterizeTriangleIds(const Camera& camera, const RasterOptions& options,
+                                    const std::vector<Eigen::Vector3f>& vertices_in_camera,
+                                    const std::vector<std::array<int, 3>>& triangles) {
+  const std::vector<uint8_t> labels(triangles.size(), 0);
+  RasterMesh mesh;
+  mesh.vertices_in_camera = &vertices_in_camera;
+  mesh.triangles = &triangles;
+  mesh.triangle_labels = &labels;
+  RasterTarget target;
+  target.Reset(camera.width, camera.height, false, true);
+  RasterizeMesh(camera, options, mesh, &target);
+  return std::move(target.triangle);
 }
 
 }  // namespace gausshand

@@ -61,6 +61,29 @@ TEST(RasterizerTest, FrontoParallelQuadGivesItsDepthOverItsPixels) {
     }
 }
 
+TEST(RasterizerTest, TriangleIdsAreTheFrontMostTriangles) {
+  const Camera c = TestCamera();
+  // A far quad (triangles 0, 1) over the whole image and a near one (2, 3) over 10..29 x 5..24.
+  Soup s = PixelQuad(c, -0.5, -0.5, c.width - 0.5, c.height - 0.5, 0.8f, 1);
+  const Soup near_quad = PixelQuad(c, 9.5, 4.5, 29.5, 24.5, 0.5f, 1);
+  for (const auto& v : near_quad.v) s.v.push_back(v);
+  for (const auto& t : near_quad.t) s.t.push_back({t[0] + 4, t[1] + 4, t[2] + 4});
+  const Image<int32_t> ids = RasterizeTriangleIds(c, RasterOptions(), s.v, s.t);
+  ASSERT_EQ(ids.width, c.width);
+  ASSERT_EQ(ids.height, c.height);
+  RasterTarget target;
+  target.Reset(c.width, c.height, false, true);
+  s.labels.assign(s.t.size(), 0);
+  RasterizeMesh(c, RasterOptions(), s.Mesh(), &target);
+  EXPECT_EQ(ids.data, target.triangle.data);
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x) {
+      const bool near = x >= 10 && x <= 29 && y >= 5 && y <= 24;
+      EXPECT_EQ(ids.at(x, y) >= 2, near) << x << "," << y;
+      EXPECT_GE(ids.at(x, y), 0) << x << "," << y;
+    }
+}
+
 TEST(RasterizerTest, TriangleCoversAboutItsArea) {
   const Camera c = TestCamera(200, 200);
   Soup s;

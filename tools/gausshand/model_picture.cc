@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -12,6 +13,7 @@
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
+#include "gausshand/mesh/rasterizer.h"
 #include "gausshand/skeleton/joints.h"
 
 namespace gausshand::cli {
@@ -81,6 +83,45 @@ void DrawSkeleton(const HandJoints& joints, const Eigen::Matrix3d& view_from_wri
   }
 }
 
+// Flat-shaded mesh in an orthographic view, z-buffered by the mesh module's rasterizer. The
+// rasterizer is a pinhole: vertex (u, v, depth) in panel pixels and view depth is handed to
+// it as the camera-frame point (u z, v z, z) with z = kOrthoDepthM + depth, which projects
+// (fx = fy = 1, cx = cy = 0) back to (u, v); depth offsets of a hand's size against 10 m
+// keep 1/z linear in depth to 1e-4. Pixel (x, y) is sampled at its centre, to_px (x + 0.5,
+// y + 0.5).
+template <typename ToPx>
+void DrawMesh(const HandMesh& mesh, const std::vector<Eigen::Vector3f>& verts,
+              const Eigen::Matrix3d& view_from_wrist, const ToPx& to_px, cv::Mat* panel) {
+  constexpr double kOrthoDepthM = 10.0;
+  std::vector<Eigen::Vector3d> cam(verts.size());
+  std::vector<Eigen::Vector3f> in_camera(verts.size());
+  for (size_t i = 0; i < verts.size(); ++i) {
+    cam[i] = view_from_wrist * verts[i].cast<double>();
+    const Eigen::Vector2d px = to_px(cam[i]) - Eigen::Vector2d(0.5, 0.5);
+    const double z = kOrthoDepthM + cam[i].z();
+    in_camera[i] = Eigen::Vector3d(px.x() * z, px.y() * z, z).cast<float>();
+  }
+  Camera camera;
+  camera.width = panel->cols;
+  camera.height = panel->rows;
+  camera.fx = camera.fy = 1.0;
+  camera.cx = camera.cy = 0.0;
+  const Image<int32_t> ids = RasterizeTriangleIds(camera, RasterOptions(), in_camera, mesh.triangles);
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const int32_t id = ids.at(x, y);
+      if (id < 0) continue;
+      const auto& t = mesh.triangles[id];
+      const Eigen::Vector3d n = (cam[t[1]] - cam[t[0]]).cross(cam[t[2]] - cam[t[0]]).normalized();
+      if (!n.allFinite()) continue;
+      const double shade = 0.35 + 0.6 * std::abs(n.z());
+      panel->at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(170 * shade),
+                                             static_cast<uchar>(185 * shade),
+                                             static_cast<uchar>(205 * shade));
+    }
+  }
+}
+
 }  // namespace
 
 Dofs FistPose(const HandModel& model) {
@@ -137,43 +178,7 @@ Status WriteModelPicture(const std::string& path, const HandModel& model, const 
       return Eigen::Vector2d((cam.x() - centers[vi].x()) * scale + 0.5 * W,
                              (cam.y() - centers[vi].y()) * scale + 0.5 * H + 0.01 * H);
     };
-    // Mesh: flat-shaded triangles with a z-buffer.
-    if (mesh) {
-      cv::Mat zbuf(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
-      std::vector<Eigen::Vector3d> cam(verts.size());
-      std::vector<Eigen::Vector2d> px(verts.size());
-      for (size_t i = 0; i < verts.size(); ++i) {
-        cam[i] = view.R * verts[i].cast<double>();
-        px[i] = to_px(cam[i]);
-      }
-      for (const auto& t : mesh->triangles) {
-        const Eigen::Vector2d &a = px[t[0]], &b = px[t[1]], &c = px[t[2]];
-        const double area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-        if (std::abs(area) < 1e-9) continue;
-        Eigen::Vector3d n = (cam[t[1]] - cam[t[0]]).cross(cam[t[2]] - cam[t[0]]).normalized();
-        const double shade = 0.35 + 0.6 * std::abs(n.z());
-        const cv::Vec3b color(static_cast<uchar>(170 * shade), static_cast<uchar>(185 * shade),
-                              static_cast<uchar>(205 * shade));
-        const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x(), b.x(), c.x()}))));
-        const int x1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({a.x(), b.x(), c.x()}))));
-        const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y(), b.y(), c.y()}))));
-        const int y1 = std::min(H - 1, static_cast<int>(std::ceil(std::max({a.y(), b.y(), c.y()}))));
-        for (int y = y0; y <= y1; ++y) {
-          for (int x = x0; x <= x1; ++x) {
-            const Eigen::Vector2d p(x + 0.5, y + 0.5);
-            const double w0 = ((b - p).x() * (c - p).y() - (b - p).y() * (c - p).x()) / area;
-            const double w1 = ((c - p).x() * (a - p).y() - (c - p).y() * (a - p).x()) / area;
-            const double w2 = 1.0 - w0 - w1;
-            if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-            const float z = static_cast<float>(w0 * cam[t[0]].z() + w1 * cam[t[1]].z() +
-                                               w2 * cam[t[2]].z());
-            if (z >= zbuf.at<float>(y, x)) continue;
-            zbuf.at<float>(y, x) = z;
-            panel.at<cv::Vec3b>(y, x) = color;
-          }
-        }
-      }
-    }
+    if (mesh) DrawMesh(*mesh, verts, view.R, to_px, &panel);
     if (options.skeleton) {
       DrawSkeleton(ComputeJoints(skeleton, kin, model.joint_radii), view.R, options.axis_length_m,
                    to_px, &panel);

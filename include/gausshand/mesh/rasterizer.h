@@ -55,4 +55,12 @@ struct RasterMesh {
 int64_t RasterizeMesh(const Camera& camera, const RasterOptions& options, const RasterMesh& mesh,
                       RasterTarget* target);
 
+// The front-most triangle at each pixel (index into `triangles`, -1 = none): RasterizeMesh
+// of the triangles over `vertices_in_camera` (camera frame, metres) into a fresh target of
+// the camera's size, without labels or attribute. For pictures that shade each pixel from
+// the triangle drawn there. Preconditions as RasterizeMesh (indices in range).
+Image<int32_t> RasterizeTriangleIds(const Camera& camera, const RasterOptions& options,
+                                    const std::vector<Eigen::Vector3f>& vertices_in_camera,
+                                    const std::vector<std::array<int, 3>>& triangles);
+
 }  // namespace gausshand
