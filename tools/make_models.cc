@@ -61,13 +61,13 @@ std::vector<Sample> Samples(const HandMesh& mesh) {
 int PartOfBone(int bone) {
   if (bone == 0) return kPartPalm;
   if (bone <= 3) return bone == 3 ? kPartThumbTip : kPartThumbBase;
-  const int finger = (bone - 4) / 4 + 1;
+  const int finger = FingerOfBone(bone);
   const int k = (bone - 4) % 4;
   if (k == 0) return kPartPalm;
   return k == 1 ? BasePart(finger) : TipPart(finger);
 }
 
-bool IsPalmBone(int bone) { return bone == 0 || (bone >= 4 && (bone - 4) % 4 == 0); }
+bool IsPalmBone(int bone) { return bone == 0 || IsFingerMetacarpal(bone); }
 
 // Length vector of a bone (its child joint or tip, in the bone frame).
 Eigen::Vector3d BoneVector(const SkeletonDefinition& d, int bone) {
@@ -290,9 +290,9 @@ HandModel Fit(const HandMesh& mesh, GaussianKind kind, const Layout& layout, con
   add(2, layout.thumb_proximal);
   add(3, layout.thumb_distal);
   for (int f = 1; f < kNumFingers; ++f) {
-    add(4 * f + 1, layout.finger_proximal);
-    add(4 * f + 2, layout.finger_intermediate);
-    add(4 * f + 3, layout.finger_distal);
+    add(FirstBoneOfFinger(f) + 1, layout.finger_proximal);
+    add(FirstBoneOfFinger(f) + 2, layout.finger_intermediate);
+    add(FirstBoneOfFinger(f) + 3, layout.finger_distal);
   }
   for (const Cluster& c : clusters) {
     m.gaussians.push_back(kind == GaussianKind::kIsotropic ? Isotropic(c) : Anisotropic(c));

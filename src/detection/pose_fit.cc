@@ -26,7 +26,7 @@ bool PoseFitOptions::IsValid(std::string* error) const {
 PoseFitOptions DetectionPoseFitDefaults() {
   PoseFitOptions o;
   for (int f = 1; f < kNumFingers; ++f) {
-    const int k = 10 + 4 * (f - 1);
+    const int k = FingerDof(f);
     o.prior[k] = 0.6;
     o.prior[k + 2] = 0.8;
     o.prior[k + 3] = 0.5;
@@ -178,7 +178,7 @@ Dofs FingerConfiguration(int which) {
   Dofs d = Dofs::Zero();
   const double mcp[3] = {0.0, 0.6, 1.2}, pip[3] = {0.0, 0.8, 1.5}, dip[3] = {0.0, 0.5, 0.9};
   for (int f = 1; f < kNumFingers; ++f) {
-    const int k = 10 + 4 * (f - 1);
+    const int k = FingerDof(f);
     d[k] = mcp[which];
     d[k + 2] = pip[which];
     d[k + 3] = dip[which];

@@ -13,12 +13,7 @@ namespace gausshand {
 namespace {
 
 // Finger of a bone for collisions: -1 for the wrist and the rigid metacarpals.
-int CollisionFingerOfBone(int bone) {
-  if (bone == 0) return -1;
-  if (bone <= 3) return 0;
-  if ((bone - 4) % 4 == 0) return -1;
-  return (bone - 4) / 4 + 1;
-}
+int CollisionFingerOfBone(int bone) { return IsFingerMetacarpal(bone) ? -1 : FingerOfBone(bone); }
 
 // Wendland phi(x) = (1 - x)^4 (4x + 1) and its derivative -20 x (1 - x)^3, for x >= 0.
 inline double Wendland(double x, double* derivative) {
@@ -617,7 +612,7 @@ double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* ter
   if (o.coupling_weight > 0) {
     double sum = 0.0;
     for (int f = 1; f < kNumFingers; ++f) {
-      const int pip = 6 + 4 * f + 2, dip = pip + 1;
+      const int pip = FingerDof(f, 2), dip = FingerDof(f, 3);
       const double r = dofs[dip] - o.dip_pip_ratio * dofs[pip];
       sum += r * r;
       if (want_grad) {

@@ -28,9 +28,8 @@ int ChildBone(int bone) {
 
 // Finger of a distal bone (-1 otherwise).
 int FingerOfDistal(int bone) {
-  for (int f = 0; f < kNumFingers; ++f)
-    if (DistalBone(f) == bone) return f;
-  return -1;
+  const int f = FingerOfBone(bone);
+  return f >= 0 && DistalBone(f) == bone ? f : -1;
 }
 
 // Bone direction in its own frame: unit vector towards its child (or tip); zero for the wrist.
@@ -44,16 +43,11 @@ Eigen::Vector3d BoneDirection(const SkeletonDefinition& s, int bone) {
   return v.norm() > 1e-9 ? Eigen::Vector3d(v.normalized()) : Eigen::Vector3d::Zero();
 }
 
-// Finger (0 thumb .. 4 little) of bone b >= 1.
-int FingerOfLengthBone(int bone) { return bone <= 3 ? 0 : (bone - 4) / 4 + 1; }
-
 // Index into length_factors of bone b, -1 for the wrist.
 int LengthIndexOfBone(int bone) { return bone == 0 ? -1 : bone - 1; }
 
 // The wrist and the four finger metacarpals (FitOptions::palm_surface).
-bool IsPalmBone(int bone) {
-  return bone == 0 || (bone >= 4 && bone < kNumBones && (bone - 4) % 4 == 0);
-}
+bool IsPalmBone(int bone) { return bone == 0 || IsFingerMetacarpal(bone); }
 
 }  // namespace
 
@@ -74,20 +68,12 @@ int SizeGroupOfBone(int bone) {
   GH_CHECK(bone >= 0 && bone < kNumBones, "bone out of range");
   if (bone == 0 || bone == 1) return 0;  // wrist, thumb metacarpal
   if (bone <= 3) return 1;               // thumb phalanges
-  const int k = (bone - 4) % 4;
-  return k == 0 ? 0 : 2 + (bone - 4) / 4;  // metacarpal: palm; else finger 1..4 -> 2..5
-}
-
-bool IsPhalanxBone(int bone) {
-  GH_CHECK(bone >= 0 && bone < kNumBones, "bone out of range");
-  if (bone == 0) return false;
-  if (bone <= 3) return bone >= 2;  // thumb proximal, distal
-  return (bone - 4) % 4 != 0;       // not a metacarpal
+  return IsFingerMetacarpal(bone) ? 0 : 1 + FingerOfBone(bone);  // palm; finger 1..4 -> 2..5
 }
 
 double HandShape::TotalLengthFactor(int i) const {
   const int bone = LengthBone(i);
-  return length_factors[i] * (IsPhalanxBone(bone) ? finger_factors[FingerOfLengthBone(bone)] : 1.0);
+  return length_factors[i] * (IsPhalanxBone(bone) ? finger_factors[FingerOfBone(bone)] : 1.0);
 }
 
 Eigen::VectorXd HandShape::ToLogVector() const {
@@ -314,7 +300,7 @@ void FindTipTargets(const HandModel& model, const Skeleton& skeleton, const Dofs
     for (size_t i = 0; i < g.size(); ++i) {
       const double d = (x - g[i].mean).norm() - radius[i];
       if (d < best)
-        best = d, finger = IsPhalanxBone(g[i].bone) ? FingerOfLengthBone(g[i].bone) : -1;
+        best = d, finger = IsPhalanxBone(g[i].bone) ? FingerOfBone(g[i].bone) : -1;
     }
     return finger;
   };
@@ -825,7 +811,7 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
   const double wu = std::sqrt(o.curl_prior_weight), tau = o.curl_prior_scale_rad;
   const size_t c0 = r->size() - kNumDofs - kNumCurlResiduals;
   for (int f = 0; f < 4; ++f) {
-    const int pip = 12 + 4 * f, dip = pip + 1;
+    const int pip = FingerDof(f + 1, 2), dip = FingerDof(f + 1, 3);
     (*r)[c0 + 2 * f] = wu * (tau > 0 ? Robust(dofs[pip], tau) : dofs[pip]);
     (*r)[c0 + 2 * f + 1] = wu * (tau > 0 ? Robust(dofs[dip], tau) : dofs[dip]);
   }

@@ -39,14 +39,6 @@ constexpr std::array<int, kNumJoints> kJointParent = {
     kWrist, kRingMetacarpal, kRingProximal, kRingIntermediate, kRingDistal,
     kWrist, kLittleMetacarpal, kLittleProximal, kLittleIntermediate, kLittleDistal};
 
-// OpenXR joint whose origin is skeleton bone b (the bone's own joint).
-int JointOfBone(int bone) {
-  if (bone == 0) return kWrist;
-  if (bone <= 3) return kThumbMetacarpal + bone - 1;
-  const int finger = 1 + (bone - 4) / 4;
-  return kIndexMetacarpal + 5 * (finger - 1) + (bone - 4) % 4;
-}
-
 Eigen::Isometry3d MakeIsometry(const Eigen::Vector3d& t, const Eigen::Quaterniond& q) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = q.normalized().toRotationMatrix();

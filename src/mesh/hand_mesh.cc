@@ -17,20 +17,12 @@ namespace {
 
 constexpr int kNumWebXrJoints = 25;
 
+// WebXR's 25 joints are OpenXR's 26 without the palm: WebXR joint i is OpenXR joint i + 1.
 // gausshand bone of WebXR joint i (tips fold into their distal bones).
-int BoneOfWebXrJoint(int i) {
-  if (i <= 3) return i;  // wrist, thumb metacarpal, proximal, distal
-  if (i == 4) return 3;  // thumb tip
-  const int finger = (i - 5) / 5;  // 0 index .. 3 little
-  const int k = std::min((i - 5) % 5, 3);
-  return 4 + 4 * finger + k;
-}
+int BoneOfWebXrJoint(int i) { return BoneOfJoint(i + 1); }
 
 // WebXR joint whose node gives bone b's frame.
-int WebXrJointOfBone(int b) {
-  if (b <= 3) return b;
-  return 5 + ((b - 4) / 4) * 5 + (b - 4) % 4;
-}
+int WebXrJointOfBone(int b) { return JointOfBone(b) - 1; }
 
 // A node's local transform (TRS or matrix) as an affine matrix, scale included.
 Eigen::Matrix4d NodeLocal(const tinygltf::Node& n) {
@@ -306,15 +298,16 @@ Status BuildLeapFrames(const MeshRig& rig, const std::vector<Eigen::Isometry3d>&
     end[1 + k] = P(0, k + 1);
   }
   for (int f = 1; f < kNumFingers; ++f) {
-    origin[4 * f] = map(template_origin[4 * f]);
-    end[4 * f] = P(f, 0);
+    const int b0 = FirstBoneOfFinger(f);
+    origin[b0] = map(template_origin[b0]);
+    end[b0] = P(f, 0);
     for (int k = 0; k < 3; ++k) {
-      origin[4 * f + 1 + k] = P(f, k);
-      end[4 * f + 1 + k] = P(f, k + 1);
+      origin[b0 + 1 + k] = P(f, k);
+      end[b0 + 1 + k] = P(f, k + 1);
     }
   }
   for (int b = 1; b < kNumBones; ++b) {
-    const int f = b <= 3 ? 0 : 1 + (b - 4) / 4;
+    const int f = FingerOfBone(b);
     template_end[b] = b == DistalBone(f) ? skeleton.Fingertip(fit.kinematics, f)
                                          : template_origin[b + 1];
   }
@@ -651,7 +644,7 @@ std::array<Eigen::Vector3d, kNumJoints> MeshRestJoints(const HandMesh& mesh) {
   j[kThumbTip] = mesh.rest_fingertips[0];
   for (int f = 1; f < kNumFingers; ++f) {
     const int j0 = kIndexMetacarpal + 5 * (f - 1);
-    for (int i = 0; i < 4; ++i) j[j0 + i] = mesh.rest_world_from_bone[4 * f + i].translation();
+    for (int i = 0; i < 4; ++i) j[j0 + i] = mesh.rest_world_from_bone[FirstBoneOfFinger(f) + i].translation();
     j[j0 + 4] = mesh.rest_fingertips[f];
   }
   j[kPalm] = 0.5 * (j[kMiddleMetacarpal] + j[kMiddleProximal]);

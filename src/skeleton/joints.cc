@@ -21,7 +21,7 @@ std::array<JointSource, kNumJoints> MakeJointSources() {
   s[kThumbTip] = {3, JointSource::kTip, 0};
   for (int f = 1; f < kNumFingers; ++f) {
     const int j0 = kIndexMetacarpal + 5 * (f - 1);
-    const int b0 = 4 + 4 * (f - 1);
+    const int b0 = FirstBoneOfFinger(f);
     for (int i = 0; i < 4; ++i) s[j0 + i] = {b0 + i, JointSource::kOrigin, -1};
     s[j0 + 4] = {b0 + 3, JointSource::kTip, f};
   }
@@ -80,6 +80,14 @@ std::array<double, kNumJoints> DefaultJointRadii() {
 int BoneOfJoint(int joint) {
   GH_CHECK(joint >= 0 && joint < kNumJoints, "joint index out of range");
   return kJointSources[joint].bone;
+}
+
+int JointOfBone(int bone) {
+  GH_CHECK(bone >= 0 && bone < kNumBones, "bone index out of range");
+  if (bone == 0) return kWrist;
+  if (bone <= 3) return kThumbMetacarpal + bone - 1;
+  const int f = FingerOfBone(bone);
+  return kIndexMetacarpal + 5 * (f - 1) + (bone - FirstBoneOfFinger(f));
 }
 
 HandJoints ComputeJoints(const Skeleton& skeleton, const PoseKinematics& kin,

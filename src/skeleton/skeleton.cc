@@ -5,6 +5,7 @@
 
 #include "gausshand/core/rotation.h"
 #include "gausshand/core/status.h"
+#include "gausshand/skeleton/joints.h"
 
 namespace gausshand {
 namespace {
@@ -98,11 +99,8 @@ Eigen::Isometry3d MeshTransform(int webxr_index) {
   return T;
 }
 
-// WebXR index of bone b (bones skip the tips).
-int WebXrOfBone(int b) {
-  if (b <= 3) return b;                // wrist, thumb metacarpal..distal
-  return 5 + ((b - 4) / 4) * 5 + (b - 4) % 4;
-}
+// WebXR index of bone b: WebXR's joints are OpenXR's without the palm.
+int WebXrOfBone(int b) { return JointOfBone(b) - 1; }
 
 }  // namespace
 
@@ -144,6 +142,13 @@ int DistalBone(int finger) {
   return finger == 0 ? 3 : 3 + 4 * finger;
 }
 
+bool IsPhalanxBone(int bone) {
+  GH_CHECK(bone >= 0 && bone < kNumBones, "bone out of range");
+  if (bone == 0) return false;
+  if (bone <= 3) return bone >= 2;  // thumb proximal, distal
+  return !IsFingerMetacarpal(bone);
+}
+
 DofLimits DefaultDofLimits() {
   // Ranges of motion after Hume et al. 1990 ("Functional range of motion of the joints of
   // the hand", J Hand Surg) and Cobos et al. 2008 (IROS, "Efficient human hand kinematics
@@ -164,7 +169,7 @@ DofLimits DefaultDofLimits() {
   set(8, -10, 70);   // thumb MCP flexion
   set(9, -15, 90);   // thumb IP flexion
   for (int f = 1; f < kNumFingers; ++f) {
-    const int k = 6 + 4 * f;
+    const int k = FingerDof(f);
     set(k + 0, -20, 90);   // MCP flexion
     set(k + 1, -20, 20);   // MCP abduction
     set(k + 2, 0, 110);    // PIP flexion

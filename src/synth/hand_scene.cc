@@ -12,13 +12,6 @@ namespace {
 
 enum Material : uint8_t { kSkin = 0, kWall = 1, kTable = 2, kBox = 3, kSphere = 4, kCup = 5, kHead = 6 };
 
-// Whether bone b is a phalanx (its length follows the finger factor).
-bool IsPhalanx(int bone) {
-  if (bone >= 1 && bone <= 3) return bone >= 2;  // thumb proximal, distal
-  return bone >= 4 && (bone - 4) % 4 != 0;        // proximal, intermediate, distal
-}
-int FingerOfBone(int bone) { return bone == 0 ? -1 : (bone <= 3 ? 0 : 1 + (bone - 4) / 4); }
-
 void AddQuad(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
              const Eigen::Vector3f& d, std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3f>* n,
              std::vector<std::array<int, 3>>* tris, int vertex_base) {
@@ -221,7 +214,7 @@ SkeletonDefinition RetargetDefinition(const SkeletonDefinition& base, double han
   SkeletonDefinition out = ScaleDefinition(base, hand_scale);
   for (int b = 1; b < kNumBones; ++b) {
     const int parent = BoneParent(b);
-    if (IsPhalanx(parent)) out.bones[b].parent_from_bone_translation *= finger_scales[FingerOfBone(b)];
+    if (IsPhalanxBone(parent)) out.bones[b].parent_from_bone_translation *= finger_scales[FingerOfBone(b)];
   }
   for (int f = 0; f < kNumFingers; ++f) out.tip_offsets[f] *= finger_scales[f];
   return out;
@@ -273,7 +266,7 @@ Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, 
       if (!(w > 1e-6f)) continue;
       const int b = mesh.bones[i][k];
       if (b < 0 || b >= kNumBones) return Status::Error("hand mesh: vertex " + std::to_string(i) + " has bone out of range");
-      const double factor = options.hand_scale * (IsPhalanx(b) ? options.finger_scales[FingerOfBone(b)] : 1.0);
+      const double factor = options.hand_scale * (IsPhalanxBone(b) ? options.finger_scales[FingerOfBone(b)] : 1.0);
       const Eigen::Isometry3d bone_from_mesh = mesh.rest_world_from_bone[b].inverse();
       Influence inf;
       inf.bone = b;

@@ -38,7 +38,7 @@ constexpr FingerAngles kPinchIndex = {38, 4, 48, 28};  // start of the IK for pi
 constexpr double kThumbOpen[4] = {0, 10, 0, 5};
 
 void SetFinger(int finger, const FingerAngles& a, Dofs* d) {
-  const int k = 6 + 4 * finger;
+  const int k = FingerDof(finger);
   (*d)[k + 0] = a.mcp * kDeg;
   (*d)[k + 1] = a.abd * kDeg;
   (*d)[k + 2] = a.pip * kDeg;
@@ -127,7 +127,7 @@ void ThumbInPalm(const Skeleton& skeleton, Dofs* dofs) {
 void ThumbToTip(const Skeleton& skeleton, int finger, Dofs* dofs) {
   const double start[4] = {30, 35, 20, 15};
   SetThumb(start, dofs);
-  const int k = 6 + 4 * finger;
+  const int k = FingerDof(finger);
   SolveThumbContact(skeleton, {6, 7, 8, 9, k, k + 2, k + 3}, finger, Eigen::Vector3d::Zero(), dofs);
 }
 
@@ -149,7 +149,7 @@ Dofs SamplePrior(const Skeleton& skeleton, SynthRandom* rng) {
     if (r < 0.25) curl *= 0.15;                       // often straight
     else if (r > 0.85) curl = 0.85 + 0.15 * curl;     // or fully curled
     prev_curl = curl;
-    const int k = 6 + 4 * f;
+    const int k = FingerDof(f);
     const double pip = curl * 100.0 + 8.0 * rng->Gaussian();
     d[k + 0] = (curl * 80.0 + 10.0 * rng->Gaussian()) * kDeg;
     d[k + 1] = ((1.0 - curl) * (kStraight[f].abd + rng->Uniform(-8.0, 8.0))) * kDeg;
@@ -323,7 +323,7 @@ Status LoadAnimbankPoses(const std::string& pose_path, const std::string& model_
     // Fingers: joints 4 + 3 (finger - 1) + {MCP, PIP, DIP}.
     for (int finger = 1; finger < kNumFingers; ++finger) {
       const int j = 4 + 3 * (finger - 1);
-      const int k = 6 + 4 * finger;
+      const int k = FingerDof(finger);
       angles(q, j, &f, &a);
       d[k + 0] = f;
       d[k + 1] = a - rest_abd[j];
@@ -521,7 +521,7 @@ MotionSample MotionGenerator::Sample(int frame) const {
       for (int f = 0; f < kNumFingers; ++f) {
         // Little finger leads; the wave travels towards the thumb.
         const double a = 0.5 - 0.5 * std::cos(2.0 * M_PI * t / period_s_ + phase_ - 0.9 * (4 - f));
-        const int k = 6 + 4 * f;
+        const int k = FingerDof(f);
         if (f == 0) {
           d[k + 0] += 0.5 * a * 40 * kDeg;
           d[k + 2] += a * 40 * kDeg;

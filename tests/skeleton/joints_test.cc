@@ -88,5 +88,15 @@ TEST(JointsTest, ConvertJointsPicksPositions) {
   EXPECT_EQ(mano[7], j.positions[kLittleProximal]);
 }
 
+TEST(JointsTest, JointOfBoneIsTheJointOfTheSameName) {
+  for (int b = 0; b < kNumBones; ++b) {
+    const int j = JointOfBone(b);
+    ASSERT_GE(j, 0);
+    ASSERT_LT(j, kNumJoints);
+    EXPECT_EQ(JointNames()[j], BoneNames()[b]);
+    EXPECT_EQ(BoneOfJoint(j), b);
+  }
+}
+
 }  // namespace
 }  // namespace gausshand

@@ -1,6 +1,7 @@
 #include "gausshand/skeleton/skeleton.h"
 
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -218,6 +219,56 @@ TEST(SkeletonTest, ApplyStepComposesRotationOnTheLeft) {
   EXPECT_LT((ExpSO3(out.segment<3>(3)) - ExpSO3(step.segment<3>(3)) * ExpSO3(d.segment<3>(3))).norm(),
             1e-12);
   EXPECT_DOUBLE_EQ(out[10], 0.2);
+}
+
+// The index helpers agree with the names of the DOFs and bones.
+const char* const kFingerNames[kNumFingers] = {"thumb", "index", "middle", "ring", "little"};
+
+bool StartsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
+
+TEST(SkeletonIndexTest, FingerDofNamesTheFingersDofs) {
+  EXPECT_EQ(FingerDof(0), 6);
+  EXPECT_EQ(FingerDof(4, 3), kNumDofs - 1);
+  const char* const kThumb[4] = {"cmc_flexion", "cmc_abduction", "mcp_flexion", "ip_flexion"};
+  const char* const kFinger[4] = {"mcp_flexion", "mcp_abduction", "pip_flexion", "dip_flexion"};
+  for (int f = 0; f < kNumFingers; ++f)
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(DofNames()[FingerDof(f, k)],
+                std::string(kFingerNames[f]) + "_" + (f == 0 ? kThumb[k] : kFinger[k]));
+      EXPECT_EQ(FingerOfBone(BoneOfDof(FingerDof(f, k))), f);
+    }
+}
+
+TEST(SkeletonIndexTest, FingerOfBoneAndFirstBoneFollowTheBoneNames) {
+  EXPECT_EQ(FingerOfBone(0), -1);
+  for (int b = 1; b < kNumBones; ++b) {
+    const int f = FingerOfBone(b);
+    ASSERT_GE(f, 0) << b;
+    ASSERT_LT(f, kNumFingers) << b;
+    EXPECT_TRUE(StartsWith(BoneNames()[b], kFingerNames[f])) << BoneNames()[b];
+  }
+  for (int f = 0; f < kNumFingers; ++f) {
+    EXPECT_EQ(BoneNames()[FirstBoneOfFinger(f)], std::string(kFingerNames[f]) + "_metacarpal");
+    EXPECT_EQ(FingerOfBone(FirstBoneOfFinger(f)), f);
+    EXPECT_EQ(FingerOfBone(DistalBone(f)), f);
+    EXPECT_EQ(BoneParent(FirstBoneOfFinger(f)), 0);
+  }
+}
+
+TEST(SkeletonIndexTest, MetacarpalsAndPhalanges) {
+  int metacarpals = 0, phalanges = 0;
+  for (int b = 0; b < kNumBones; ++b) {
+    const std::string& name = BoneNames()[b];
+    const bool metacarpal = name.find("metacarpal") != std::string::npos;
+    EXPECT_EQ(IsFingerMetacarpal(b), metacarpal && b != 1) << name;  // thumb's is not rigid
+    EXPECT_EQ(IsPhalanxBone(b), b != 0 && !metacarpal) << name;
+    metacarpals += IsFingerMetacarpal(b);
+    phalanges += IsPhalanxBone(b);
+  }
+  EXPECT_EQ(metacarpals, 4);
+  EXPECT_EQ(phalanges, 2 + 4 * 3);
+  EXPECT_FALSE(IsFingerMetacarpal(-1));
+  EXPECT_FALSE(IsFingerMetacarpal(kNumBones));
 }
 
 }  // namespace

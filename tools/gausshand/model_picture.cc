@@ -128,7 +128,7 @@ Dofs FistPose(const HandModel& model) {
   const DofLimits& l = model.skeleton.limits;
   Dofs d = Dofs::Zero();
   for (int f = 1; f < kNumFingers; ++f) {
-    const int k = 6 + 4 * f;
+    const int k = FingerDof(f);
     d[k] = 0.9 * l.upper[k];
     d[k + 2] = 0.9 * l.upper[k + 2];
     d[k + 3] = 0.75 * l.upper[k + 3];

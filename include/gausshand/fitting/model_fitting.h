@@ -68,9 +68,9 @@ double BoneLength(const SkeletonDefinition& skeleton, int bone);
 // the phalanges of finger f.
 int SizeGroupOfBone(int bone);
 
-// True for the bones whose length a finger factor scales: the phalanges (thumb proximal and
-// distal, and proximal, intermediate, distal of the other fingers), not the metacarpals.
-bool IsPhalanxBone(int bone);
+// The bones whose length a finger factor scales are the phalanges, IsPhalanxBone
+// (skeleton/skeleton.h): thumb proximal and distal, and proximal, intermediate, distal of
+// the other fingers, not the metacarpals.
 
 struct HandShape {
   double scale = 1.0;

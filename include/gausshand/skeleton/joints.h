@@ -58,6 +58,9 @@ void JointJacobian(const Skeleton& skeleton, const PoseKinematics& kinematics, i
                    Eigen::Matrix<double, 3, kNumDofs>* jacobian);
 // Bone that joint j is attached to (palm: middle metacarpal; tips: distal bones).
 int BoneOfJoint(int joint);
+// The joint at bone b's origin (the OpenXR joint of the same name): BoneOfJoint(JointOfBone(b))
+// == b. Precondition: 0 <= bone < kNumBones.
+int JointOfBone(int bone);
 
 // Index conversions. Each returns, for every entry of the target set in its own order, the
 // OpenXR joint index it takes its position from.

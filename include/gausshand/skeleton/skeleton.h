@@ -54,6 +54,24 @@ int BoneOfDof(int dof);
 // Distal bone of finger f (0 thumb .. 4 little).
 int DistalBone(int finger);
 
+// Index helpers of the DOF and bone layout above (finger f: 0 thumb .. 4 little). Use these
+// rather than writing the arithmetic out.
+// DOF k (0..3) of finger f: 6 + 4 f + k (thumb: CMC flexion, CMC abduction, MCP flexion, IP
+// flexion; fingers: MCP flexion, MCP abduction, PIP flexion, DIP flexion).
+constexpr int FingerDof(int finger, int k = 0) { return 6 + 4 * finger + k; }
+// Finger of bone b: -1 for the wrist (0), 0 for the thumb's bones 1-3, f for the finger's
+// bones 4 f .. 4 f + 3 (f = 1 index .. 4 little).
+constexpr int FingerOfBone(int bone) { return bone == 0 ? -1 : bone <= 3 ? 0 : 1 + (bone - 4) / 4; }
+// First bone of finger f: the thumb metacarpal (1), else the finger's metacarpal, 4 f.
+constexpr int FirstBoneOfFinger(int finger) { return finger == 0 ? 1 : 4 * finger; }
+// True for the metacarpals of index .. little (bones 4, 8, 12, 16), rigid in the palm.
+constexpr bool IsFingerMetacarpal(int bone) {
+  return bone >= 4 && bone < kNumBones && (bone - 4) % 4 == 0;
+}
+// True for a phalanx: thumb proximal and distal, and every finger bone but the metacarpal.
+// Precondition: 0 <= bone < kNumBones.
+bool IsPhalanxBone(int bone);
+
 struct DofLimits {
   Dofs lower;  // radians (global DOFs: -inf)
   Dofs upper;  // radians (global DOFs: +inf)
