@@ -46,7 +46,7 @@
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/image.h"
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
 #include "gausshand/tracker/detection_guide.h"
@@ -68,9 +68,9 @@ double BoneLength(const SkeletonDefinition& skeleton, int bone);
 // the phalanges of finger f.
 int SizeGroupOfBone(int bone);
 
-// True for the bones whose length a finger factor scales: the phalanges (thumb proximal and
-// distal, and proximal, intermediate, distal of the other fingers), not the metacarpals.
-bool IsPhalanxBone(int bone);
+// The bones whose length a finger factor scales are the phalanges, IsPhalanxBone
+// (skeleton/skeleton.h): thumb proximal and distal, and proximal, intermediate, distal of
+// the other fingers, not the metacarpals.
 
 struct HandShape {
   double scale = 1.0;
