@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "gausshand/io/hand_mesh.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/synth/hand_scene.h"

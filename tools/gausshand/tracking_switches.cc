@@ -27,7 +27,7 @@ void TrackingSwitches::Add(CLI::App* sub) {
       ->capture_default_str();
   sub->add_option("--remove-planes", remove_planes,
                   "on: remove large planes (a table, a wall) before the hand is looked for "
-                  "(TrackerOptions::plane_removal); off: keep them (default)")
+                  "(TrackerOptions::plane_removal; default); off: keep them")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   sub->add_option("--hand-finding", hand_finding,

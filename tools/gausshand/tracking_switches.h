@@ -18,7 +18,7 @@ struct TrackingSwitches {
   std::string online_scale = "on";         // TrackerOptions::online_scale.enabled
   std::string finger_lengths = "on";       // TrackerOptions::online_scale.finger_lengths
   std::string hand_finding = "on";         // SegmentationOptions::score_candidates
-  std::string remove_planes = "off";       // TrackerOptions::plane_removal (on: 2 planes)
+  std::string remove_planes = "on";        // TrackerOptions::plane_removal (on: 2 planes)
 
   // Adds --finger-resets, --contact-interval, --detection-reset, --online-scale,
   // --finger-lengths, --remove-planes and --hand-finding to `sub`.

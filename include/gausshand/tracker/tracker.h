@@ -182,17 +182,11 @@ struct TrackerOptions {
   DownsampleOptions downsample;
   OnlineScaleOptions online_scale;
   // Large planes (a table the forearm rests on, a wall or a body behind the hand) removed
-  // from the working frame before the hand is looked for (image/plane_removal.h). Off by
-  // default (max_planes = 0; PlaneRemovalOptions().max_planes = 2 turns it on): on the
-  // held-out hand-finding seeds it still costs one head scene 7 % and reports a hand on 3 of
-  // 900 frames without one (docs/tracking.md, "Stages"). What it removed is kept in
+  // from the working frame before the hand is looked for (image/plane_removal.h); on by
+  // default (max_planes = 0 turns it off). What it removed is kept in
   // Frame::removed_by_planes, so that hand finding can tell a cut along a removed plane from
-  // a forearm (HandEvidenceOptions::max_plane_contact).
-  PlaneRemovalOptions plane_removal = [] {
-    PlaneRemovalOptions o;
-    o.max_planes = 0;
-    return o;
-  }();
+  // a forearm (HandEvidenceOptions::max_plane_contact). docs/tracking.md, "Stages".
+  PlaneRemovalOptions plane_removal;
   bool IsValid(std::string* error) const;
 };
 
