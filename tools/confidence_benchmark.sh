@@ -38,18 +38,19 @@ scenes() {
   local m1=${MOTIONS[$((s % 6))]} m2=${MOTIONS[$(((s + 2) % 6))]} m3=${MOTIONS[$(((s + 4) % 6))]}
   local scale=$([ $((s % 2)) = 1 ] && echo 0.85 || echo 1.15)
   local other=$([ $((s % 2)) = 1 ] && echo cup || echo head)
-  echo "s${s}_none|--motion random --noise kinect1|"
-  echo "s${s}_nearbox|--motion $m1 --noise tof --clutter near-box|"
-  echo "s${s}_cup|--motion random --noise kinect1 --clutter cup|"
-  echo "s${s}_head|--motion $m2 --noise kinect1 --clutter head --hand-scale $scale|"
-  echo "s${s}_leap|--motion random --noise none --clutter table --mesh $LEAP|"
-  echo "s${s}_off|--motion $m3 --noise kinect1|--guidance off"
-  echo "s${s}_offcup|--motion random --noise tof --clutter cup --hand-scale 1.15|--guidance off"
-  echo "s${s}_nohand_all|--no-hand --noise kinect1 --clutter near-box,cup,head,table|"
-  echo "s${s}_nohand_wo|--no-hand --noise tof --clutter wall,object|"
-  echo "s${s}_nohand_$other|--no-hand --noise kinect1 --clutter $other|"
-  # Plane removal (off by default) leaves pieces of other objects that hand finding takes
-  # for a hand: poses fitted to objects.
+  echo "s${s}_none|--motion random --noise kinect1|--remove-planes off"
+  echo "s${s}_nearbox|--motion $m1 --noise tof --clutter near-box|--remove-planes off"
+  echo "s${s}_cup|--motion random --noise kinect1 --clutter cup|--remove-planes off"
+  echo "s${s}_head|--motion $m2 --noise kinect1 --clutter head --hand-scale $scale|--remove-planes off"
+  echo "s${s}_leap|--motion random --noise none --clutter table --mesh $LEAP|--remove-planes off"
+  echo "s${s}_off|--motion $m3 --noise kinect1|--guidance off --remove-planes off"
+  echo "s${s}_offcup|--motion random --noise tof --clutter cup --hand-scale 1.15|--guidance off --remove-planes off"
+  echo "s${s}_nohand_all|--no-hand --noise kinect1 --clutter near-box,cup,head,table|--remove-planes off"
+  echo "s${s}_nohand_wo|--no-hand --noise tof --clutter wall,object|--remove-planes off"
+  echo "s${s}_nohand_$other|--no-hand --noise kinect1 --clutter $other|--remove-planes off"
+  # The calibration was fitted when plane removal was off by default, so the sets above keep
+  # it off; with it on, what it leaves of other objects was taken for a hand: poses fitted
+  # to objects.
   echo "s${s}_planes|--motion random --noise kinect1 --clutter head,table|--remove-planes on"
   echo "s${s}_nohand_planes|--no-hand --noise kinect1 --clutter near-box,cup,head,table|--remove-planes on"
   echo "s${s}_nohand_planes_head|--no-hand --noise tof --clutter head|--remove-planes on"
