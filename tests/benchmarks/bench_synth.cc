@@ -78,17 +78,24 @@ void BM_PoseOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseOnly);
 
-void Noise(benchmark::State& state, NoiseModel model) {
-  Fixture f(true, true, "random");
+// Renders frame `t` of the `random` motion (with or without clutter) into *buffers, for
+// benchmarks of what follows rendering; false (the benchmark skipped) without the mesh.
+bool RenderOneFrame(bool clutter, int t, RenderBuffers* buffers, benchmark::State& state) {
+  Fixture f(true, clutter, "random");
   if (!f.ok) {
     state.SkipWithError("cannot load the hand mesh");
-    return;
+    return false;
   }
-  const Camera camera;
   PosedScene posed;
+  f.scene.Pose(f.motion.Sample(t).dofs, false, &posed);
+  f.scene.Render(Camera(), posed, nullptr, buffers);
+  return true;
+}
+
+void Noise(benchmark::State& state, NoiseModel model) {
   RenderBuffers buffers;
-  f.scene.Pose(f.motion.Sample(0).dofs, false, &posed);
-  f.scene.Render(camera, posed, nullptr, &buffers);
+  if (!RenderOneFrame(true, 0, &buffers, state)) return;
+  const Camera camera;
   SensorNoiseOptions o;
   o.model = model;
   int frame = 0;
@@ -127,16 +134,9 @@ BENCHMARK(BM_ColorView);
 // frames: the hand and forearm alone (no plane to remove) and with the wall, table and
 // objects (two planes removed). Each iteration copies the depth (about 0.02 ms) and removes.
 void PlaneRemoval(benchmark::State& state, bool clutter) {
-  Fixture f(true, clutter, "random");
-  if (!f.ok) {
-    state.SkipWithError("cannot load the hand mesh");
-    return;
-  }
-  const Camera camera;
-  PosedScene posed;
   RenderBuffers buffers;
-  f.scene.Pose(f.motion.Sample(30).dofs, false, &posed);
-  f.scene.Render(camera, posed, nullptr, &buffers);
+  if (!RenderOneFrame(clutter, 30, &buffers, state)) return;
+  const Camera camera;
   const PlaneRemovalOptions options;
   size_t planes = 0;
   for (auto _ : state) {
