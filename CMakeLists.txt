@@ -70,6 +70,11 @@ endfunction()
 # Modules, lowest first (docs/design.md, "Modules").
 set(GAUSSHAND_MODULE_DIRS core skeleton model image mesh projection energy optimizer forest detection
     tracker fitting gestures synth io)
+# Directory with shipped defaults (models/: hand models, forest, gesture files), compiled
+# into the core library (core/shipped_models.h) so that the library and the tools find them
+# without relative paths: the source tree first, the install tree as fallback.
+set(GAUSSHAND_SOURCE_MODELS_DIR ${PROJECT_SOURCE_DIR}/models)
+set(GAUSSHAND_INSTALL_MODELS_DIR ${CMAKE_INSTALL_FULL_DATADIR}/gausshand/models)
 foreach(m IN LISTS GAUSSHAND_MODULE_DIRS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})
@@ -96,10 +101,6 @@ install(FILES ${PROJECT_BINARY_DIR}/gausshandConfig.cmake
               ${PROJECT_BINARY_DIR}/gausshandConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gausshand)
 
-# Directory with shipped defaults, compiled into the tools so they find models/ without
-# relative paths: build tree first, install tree as fallback.
-set(GAUSSHAND_SOURCE_MODELS_DIR ${PROJECT_SOURCE_DIR}/models)
-set(GAUSSHAND_INSTALL_MODELS_DIR ${CMAKE_INSTALL_FULL_DATADIR}/gausshand/models)
 # Real data kept outside the repository (../shared/data); tests that need it skip when absent.
 if(DEFINED ENV{GAUSSHAND_SHARED_DATA_DIR})
   set(GAUSSHAND_SHARED_DATA_DIR $ENV{GAUSSHAND_SHARED_DATA_DIR})

@@ -933,19 +933,15 @@ namespace {
 // The tracker that gives a fit its starting poses, guided by FitOptions::forest when set.
 struct FitTracker {
   std::unique_ptr<Tracker> tracker;
-  std::unique_ptr<DetectionGuide> guide;
-  TrackResult Track(const Frame& frame) {
-    return guide ? GuidedTrack(tracker.get(), guide.get(), frame, nullptr) : tracker->Track(frame);
-  }
+  TrackResult Track(const Frame& frame) { return tracker->Track(frame); }
 };
 
 Status MakeFitTracker(const HandModel& model, const FitOptions& options, const Dofs* initial_pose,
                       FitTracker* out) {
-  GH_RETURN_IF_ERROR(Tracker::Create(model, options.tracker, &out->tracker));
+  TrackerOptions o = options.tracker;
+  o.guidance.enabled = options.forest != nullptr;
+  GH_RETURN_IF_ERROR(Tracker::Create(model, o, options.forest, &out->tracker));
   if (initial_pose != nullptr) GH_RETURN_IF_ERROR(out->tracker->Initialize(*initial_pose));
-  if (options.forest != nullptr)
-    GH_RETURN_IF_ERROR(DetectionGuide::Create(options.forest, Skeleton(model.skeleton),
-                                              options.guide, &out->guide));
   return Status::Ok();
 }
 

@@ -1,6 +1,7 @@
 // Detection-guided tracking speed (docs/tracking.md, docs/forest.md): per frame, the
-// detection guide alone (hand region, forest at stride 2, fingertips, IK) and the whole
-// guided step GuidedTrack (guide + Tracker::Track, loss detection), on 320x240 frames
+// detection guidance alone (hand region, forest at stride 2, fingertips, IK; the tracker's
+// internal DetectionGuide) and the whole frame Tracker::track (hand finding, guidance,
+// tracking, loss detection), on 320x240 frames
 // rendered from the shipped WebXR hand mesh (synth, no noise, with a forearm) along the
 // `fingerwave` and `random` motions, single core, starting with no pose. Arguments:
 // confident_interval (1 = the guide on every frame) and TrackerOptions::finger_resets.
@@ -17,9 +18,9 @@
 #include "gausshand/model/hand_model.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"
-#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
 #include "support/test_paths.h"
+#include "tracker/detection_guide.h"
 
 namespace gausshand {
 namespace {
@@ -86,15 +87,26 @@ void BM_GuideCompute(benchmark::State& state) {
     return;
   }
   std::unique_ptr<DetectionGuide> guide;
-  DetectionGuide::Create(d.forest, Skeleton(d.model.skeleton), DetectionGuideOptions(), &guide);
+  DetectionGuide::Create(d.forest, Skeleton(d.model.skeleton), GuidanceOptions(), &guide);
+  // The hands the tracker finds in the frames (found outside the timed loop).
+  TrackerOptions alone;
+  alone.guidance.enabled = false;
+  std::unique_ptr<Tracker> finder;
+  Tracker::Create(d.model, alone, &finder);
+  std::vector<std::vector<HandSegmentation>> hands(d.sequences.size());
+  for (size_t q = 0; q < d.sequences.size(); ++q)
+    for (const Frame& frame : d.sequences[q]) {
+      hands[q].emplace_back();
+      finder->FindHand(frame, &hands[q].back());
+    }
   size_t i = 0;
   double classify = 0, detect = 0, fit = 0;
   int n = 0;
   for (auto _ : state) {
-    const std::vector<Frame>& frames = d.sequences[(i / 60) % d.sequences.size()];
+    const size_t q = (i / 60) % d.sequences.size(), k = i++ % 60;
     TrackingGuidance guidance;
-    DetectionGuideSummary s;
-    guide->Compute(frames[i++ % 60], &guidance, &s);
+    GuidanceSummary s;
+    guide->Compute(d.sequences[q][k], hands[q][k], true, &guidance, &s);
     classify += s.classify_ms;
     detect += s.detect_ms;
     fit += s.fit_ms;
@@ -114,12 +126,10 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
     state.SkipWithError(d.error.c_str());
     return;
   }
-  DetectionGuideOptions o;
-  o.confident_interval = static_cast<int>(state.range(0));
   std::unique_ptr<Tracker> tracker;
-  std::unique_ptr<DetectionGuide> guide;
   size_t i = 0;
   TrackerOptions tracker_options;
+  tracker_options.guidance.confident_interval = static_cast<int>(state.range(0));
   tracker_options.finger_resets = state.range(1) != 0;
   tracker_options.contact_hypothesis_interval = static_cast<int>(state.range(2));
   double err = 0;
@@ -129,15 +139,13 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
     const size_t seq = (i / 60) % d.sequences.size(), k = i % 60;
     if (k == 0) {
       state.PauseTiming();
-      Tracker::Create(d.model, tracker_options, &tracker);
-      DetectionGuide::Create(d.forest, Skeleton(d.model.skeleton), o, &guide);
+      Tracker::Create(d.model, tracker_options, d.forest, &tracker);
       state.ResumeTiming();
     }
     ++i;
-    DetectionGuideSummary s;
-    const TrackResult r = GuidedTrack(tracker.get(), guide.get(), d.sequences[seq][k], &s);
+    const TrackResult r = tracker->track(d.sequences[seq][k]);
     state.PauseTiming();
-    guided += s.skipped ? 0 : 1;
+    guided += r.guidance.ran ? 1 : 0;
     cpu_ms.push_back(r.timing_ms.cpu_total);
     for (int f = 0; f < kNumFingers; ++f)
       err += (r.fingertips[f] - d.truth[seq][k].positions[FingertipJoints()[f]]).norm();
@@ -174,7 +182,9 @@ void BM_UnguidedTrackFrame(benchmark::State& state) {
     const size_t seq = (i / 60) % d.sequences.size(), k = i % 60;
     if (k == 0) {
       state.PauseTiming();
-      Tracker::Create(d.model, TrackerOptions(), &tracker);
+      TrackerOptions alone;
+      alone.guidance.enabled = false;
+      Tracker::Create(d.model, alone, &tracker);
       state.ResumeTiming();
     }
     ++i;

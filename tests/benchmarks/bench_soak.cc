@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   const double setup_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
   std::unique_ptr<Tracker> tracker;
-  TrackerOptions options;
+  TrackerOptions options = testing::TrackingAlone();
   options.segmentation = testing::NearestBlobOptions();  // restarts on the rendered hand after empty frames
   const Status created = Tracker::Create(seq.model, options, &tracker);
   if (!created.ok()) {

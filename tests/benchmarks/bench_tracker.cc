@@ -89,7 +89,7 @@ BENCHMARK(BM_Confidence)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 void BM_TrackFrame(benchmark::State& state) {
   const auto& s = Sequence(state.range(0) == 0 ? "sog" : "sag");
   std::unique_ptr<Tracker> tracker;
-  Tracker::Create(s.model, TrackerOptions(), &tracker);
+  Tracker::Create(s.model, testing::TrackingAlone(), &tracker);
   tracker->Initialize(s.truth[0]);
   size_t i = 0;
   double err = 0;

@@ -51,7 +51,7 @@ std::vector<Frame> MakeFrames(const HandModel& model, int k, int n) {
 Output RunTracker(const HandModel& model, const std::vector<Frame>& frames) {
   Output out;
   std::unique_ptr<Tracker> tracker;
-  const Status s = Tracker::Create(model, TrackerOptions(), &tracker);
+  const Status s = Tracker::Create(model, testing::TrackingAlone(), &tracker);
   if (!s.ok()) {
     ADD_FAILURE() << s.message();
     return out;
@@ -97,7 +97,7 @@ TEST(Determinism, SameInputSameOutput) {
   EXPECT_GT(tracked, 8) << "the sequence should mostly be tracked";
   // A tracker that is Reset() (pose) and ResetShape() (online scale) behaves like a new one.
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(model, testing::TrackingAlone(), &tracker).ok());
   for (const Frame& f : frames) tracker->Track(f);
   tracker->Reset();
   tracker->ResetShape();

@@ -56,7 +56,7 @@ class OddFrames : public ::testing::Test {
  protected:
   void SetUp() override {
     model_ = ShippedSog();
-    ASSERT_TRUE(Tracker::Create(model_, TrackerOptions(), &tracker_).ok());
+    ASSERT_TRUE(Tracker::Create(model_, testing::TrackingAlone(), &tracker_).ok());
     good_ = MakeFrame(HandDepth(Eigen::Vector3d(0.0, 0.06, 0.45)));
   }
 

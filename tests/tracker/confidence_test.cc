@@ -14,6 +14,7 @@
 
 #include "gausshand/tracker/tracker.h"
 #include "tracker/mesh_scene.h"
+#include "tracker/testing.h"
 
 namespace gausshand {
 namespace {
@@ -111,18 +112,18 @@ TEST(ConfidenceTest, InvalidOptionsAreRejectedWithTheField) {
     EXPECT_FALSE(o.IsValid(&error));
     return error;
   };
-  TrackerOptions o;
+  TrackerOptions o = testing::TrackingAlone();
   std::string error;
   ASSERT_TRUE(o.IsValid(&error)) << error;
   o.confidence.far_distance_m = 0.0;
   EXPECT_NE(message(o).find("far_distance_m"), std::string::npos);
-  o = TrackerOptions();
+  o = testing::TrackingAlone();
   o.confidence.weights[3] = std::nan("");
   EXPECT_NE(message(o).find("weights"), std::string::npos);
-  o = TrackerOptions();
+  o = testing::TrackingAlone();
   o.confidence.max_motion_mm = -1.0;
   EXPECT_NE(message(o).find("max_motion_mm"), std::string::npos);
-  o = TrackerOptions();
+  o = testing::TrackingAlone();
   o.lost_confidence = 1.5;
   EXPECT_NE(message(o).find("lost_confidence"), std::string::npos);
 }
@@ -137,7 +138,7 @@ TEST(ConfidenceTest, FitStartedAtTheTruthOnACleanFrameIsConfident) {
   const testing::MeshScene& s = GetScene();
   if (!s.ok) GTEST_SKIP() << "shipped models not available: " << s.error;
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth_dofs[0]).ok());
   for (size_t f = 0; f < s.frames.size(); ++f) {
     const TrackResult r = tracker->Track(s.frames[f]);
@@ -169,7 +170,7 @@ TEST(ConfidenceTest, PoseFittedToABoxIsNotConfident) {
   const testing::MeshScene& s = GetScene();
   if (!s.ok) GTEST_SKIP() << "shipped models not available: " << s.error;
   // Hand finding rejects the box; the nearest blob makes the tracker fit it anyway.
-  TrackerOptions options;
+  TrackerOptions options = testing::TrackingAlone();
   options.segmentation.score_candidates = false;
   std::unique_ptr<Tracker> tracker;
   ASSERT_TRUE(Tracker::Create(s.model, options, &tracker).ok());

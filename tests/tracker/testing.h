@@ -19,8 +19,17 @@
 #include "gausshand/image/segmentation.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
+#include "gausshand/tracker/tracker.h"
 
 namespace gausshand::testing {
+
+// The tracker's options for tracking alone (no detection guidance, no forest): the models
+// built here are not the shipped forest's hand.
+inline TrackerOptions TrackingAlone() {
+  TrackerOptions o;
+  o.guidance.enabled = false;
+  return o;
+}
 
 // Part of a bone (wrist/metacarpals: palm; proximal: base; intermediate/distal: tip).
 inline int PartOfBone(int bone) {

@@ -65,7 +65,7 @@ double TipErrorMm(const TrackResult& r, const HandModel& model, const Dofs& trut
 void CheckTracksSequence(bool iso) {
   const Sequence s = MakeSequence(iso, 24);
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
   double worst = 0, sum = 0;
   for (size_t f = 0; f < s.frames.size(); ++f) {
@@ -89,7 +89,7 @@ TEST(Tracker, TracksSyntheticSequenceSag) { CheckTracksSequence(false); }
 TEST(Tracker, ResultCarriesJointsAndConfidence) {
   const Sequence s = MakeSequence(true, 1);
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
   const TrackResult r = tracker->Track(s.frames[0]);
   ASSERT_TRUE(r.tracked);
@@ -107,7 +107,7 @@ TEST(Tracker, ResultCarriesJointsAndConfidence) {
 TEST(Tracker, EmptyFrameIsNotTrackedAndBadFrameIsAnError) {
   const HandModel model = testing::MakeTestSogModel();
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(model, testing::TrackingAlone(), &tracker).ok());
   Frame empty;
   empty.depth = DepthImage(empty.depth_camera.width, empty.depth_camera.height, 0.0f);
   TrackResult r = tracker->Track(empty);
@@ -126,15 +126,15 @@ TEST(Tracker, EmptyFrameIsNotTrackedAndBadFrameIsAnError) {
 
 TEST(Tracker, InvalidOptionsAndModelAreRejected) {
   std::unique_ptr<Tracker> tracker;
-  TrackerOptions o;
+  TrackerOptions o = testing::TrackingAlone();
   o.optimizer.max_evaluations = 0;
   Status s = Tracker::Create(testing::MakeTestSogModel(), o, &tracker);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("max_evaluations"), std::string::npos);
   HandModel empty = testing::MakeTestSogModel();
   empty.gaussians.clear();
-  EXPECT_FALSE(Tracker::Create(empty, TrackerOptions(), &tracker).ok());
-  ASSERT_TRUE(Tracker::Create(testing::MakeTestSogModel(), TrackerOptions(), &tracker).ok());
+  EXPECT_FALSE(Tracker::Create(empty, testing::TrackingAlone(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(testing::MakeTestSogModel(), testing::TrackingAlone(), &tracker).ok());
   Dofs nan = Dofs::Zero();
   nan[3] = std::nan("");
   EXPECT_FALSE(tracker->Initialize(nan).ok());
@@ -146,7 +146,7 @@ TEST(Tracker, StartsFromTheBlobWithoutAPose) {
   // The test model's fingers lie together and its forearm stub is short: no evidence for
   // hand finding (image/hand_evidence.h) to start on. This test is about the blob start,
   // so the nearest blob is the hand.
-  TrackerOptions o;
+  TrackerOptions o = testing::TrackingAlone();
   o.segmentation.score_candidates = false;
   ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
   EXPECT_FALSE(tracker->has_pose());
@@ -174,7 +174,7 @@ TEST(Tracker, TracksTheHandNotTheNearerBoxAndReportsNoHandWithTheBoxAlone) {
     for (int y = 170; y < f.depth.height; ++y)
       for (int x = 250; x < f.depth.width; ++x) f.depth.at(x, y) = 0.3f;  // a 10 x 10 cm box face at 0.3 m
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
   for (int i = 0; i < 2; ++i) {
     const TrackResult r = tracker->Track(frames[i]);
@@ -217,7 +217,7 @@ TEST(Tracker, StartsAlongTheBlobAxisWhenTheHandIsTurned) {
     Frame frame;
     frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/false);
     std::unique_ptr<Tracker> tracker;
-    TrackerOptions o;
+    TrackerOptions o = testing::TrackingAlone();
     o.segmentation.score_candidates = false;  // no forearm, fingers together: see above
     ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
     const TrackResult r = tracker->Track(frame);
@@ -240,7 +240,7 @@ TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
   vga.depth_camera.cy = 2 * s.frames[0].depth_camera.cy + 0.5;
   vga.depth = testing::RenderModelDepth(s.model, s.truth[0], vga.depth_camera, 1.3, /*forearm=*/true);
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
   const TrackResult r = tracker->Track(vga);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
@@ -255,7 +255,7 @@ TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
   EXPECT_NEAR(working.depth_camera.fx, s.frames[0].depth_camera.fx, 1e-12);
   EXPECT_NEAR(working.depth_camera.cx, s.frames[0].depth_camera.cx, 1e-12);
   // max_working_width = 0 keeps the input resolution.
-  TrackerOptions full;
+  TrackerOptions full = testing::TrackingAlone();
   full.max_working_width = 0;
   ASSERT_TRUE(Tracker::Create(s.model, full, &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
@@ -264,11 +264,11 @@ TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
   EXPECT_EQ(tracker->last_segmentation().mask.width, 640);
 }
 
-// With plane removal on, a frame reduced once (GuidedTrack's working frame) is not reduced
+// With plane removal on, a frame reduced once (a working frame given back) is not reduced
 // or plane-removed again by FindHand and Track; a frame that was not is.
 TEST(Tracker, PlaneRemovalRunsOncePerFrame) {
   const Sequence s = MakeSequence(true, 1);
-  TrackerOptions o;
+  TrackerOptions o = testing::TrackingAlone();
   o.plane_removal.max_planes = 2;
   Frame working, again;
   bool reduced = false;
@@ -332,7 +332,7 @@ TEST(Tracker, PerFingerHypothesesCurlAFingerLeftExtended) {
   wrong[9 + 4 * 4] = 0.05;
   double error_mm[2] = {0, 0};
   for (bool resets : {false, true}) {
-    TrackerOptions o;
+    TrackerOptions o = testing::TrackingAlone();
     o.finger_resets = resets;
     bool any_reset = false;
     error_mm[resets] = StillFrameTipErrorMm(model, o, truth, wrong, 4, &any_reset);
@@ -352,7 +352,7 @@ TEST(Tracker, ThumbProposalsUnfoldAThumbLeftAcrossThePalm) {
   wrong.segment<4>(6) << 1.05, -0.2, 1.2, 1.5;
   double error_mm[2] = {0, 0};
   for (bool proposals : {false, true}) {
-    TrackerOptions o;
+    TrackerOptions o = testing::TrackingAlone();
     if (!proposals) o.thumb_proposals.clear();
     bool any_reset = false;
     error_mm[proposals] = StillFrameTipErrorMm(model, o, truth, wrong, 0, &any_reset);
@@ -362,48 +362,46 @@ TEST(Tracker, ThumbProposalsUnfoldAThumbLeftAcrossThePalm) {
 }
 
 TEST(Tracker, FingerResetOptionsAreValidated) {
-  TrackerOptions o;
+  TrackerOptions o = testing::TrackingAlone();
   std::string error;
   EXPECT_TRUE(o.IsValid(&error)) << error;
   o.finger_refinements = 0;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("finger_refinements"), std::string::npos) << error;
-  o = TrackerOptions();
+  o = testing::TrackingAlone();
   o.finger_max_deficit = -1;
   EXPECT_FALSE(o.IsValid(&error));
-  o = TrackerOptions();
+  o = testing::TrackingAlone();
   o.finger_min_gain = std::nan("");
   EXPECT_FALSE(o.IsValid(&error));
-  o = TrackerOptions();
+  o = testing::TrackingAlone();
   o.thumb_proposals[0][2] = std::nan("");
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("thumb_proposals"), std::string::npos) << error;
-  o = TrackerOptions();
+  o = testing::TrackingAlone();
   o.online_scale.finger_coverage_weight = -1;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("finger_coverage_weight"), std::string::npos) << error;
 }
 
-TEST(Tracker, GuidanceHypothesisJoinsLateFusion) {
+TEST(Tracker, ExtraHypothesisJoinsLateFusion) {
   const Sequence s = MakeSequence(true, 1);
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
   Dofs wrong = s.truth[0];
   wrong[0] += 0.07;
   ASSERT_TRUE(tracker->Initialize(wrong).ok());
-  TrackingGuidance g;
-  g.hypotheses.push_back({s.truth[0], "detection"});
-  const TrackResult r = tracker->Track(s.frames[0], g);
-  EXPECT_EQ(r.best_hypothesis_source, "detection");
+  const TrackResult r = tracker->Track(s.frames[0], {{s.truth[0], "detector"}});
+  EXPECT_EQ(r.best_hypothesis_source, "detector");
   EXPECT_LT(TipErrorMm(r, s.model, s.truth[0]), 5.0);
-  // Disabled by options: reported, not silently ignored.
-  TrackerOptions o;
-  o.detection.use_hypotheses = false;
-  ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
+  // A non-finite extra pose is skipped, not optimized.
+  Dofs bad = s.truth[0];
+  bad[3] = NAN;
   ASSERT_TRUE(tracker->Initialize(wrong).ok());
-  const TrackResult r2 = tracker->Track(s.frames[0], g);
-  EXPECT_NE(r2.best_hypothesis_source, "detection");
-  EXPECT_NE(r2.message.find("ignored"), std::string::npos);
+  const TrackResult r2 = tracker->Track(s.frames[0], {{bad, "detector"}});
+  ASSERT_TRUE(r2.status.ok());
+  EXPECT_NE(r2.best_hypothesis_source, "detector");
+  EXPECT_TRUE(AllFinite(r2.dofs));
 }
 
 // The whole-hand contact hypothesis closes a ring (the index tip on the thumb tip, "ok")
@@ -440,7 +438,7 @@ TEST(Tracker, ContactHypothesisClosesARing) {
   frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/true);
   double error_mm[2] = {0, 0};
   for (int contact : {0, 1}) {
-    TrackerOptions o;
+    TrackerOptions o = testing::TrackingAlone();
     o.finger_resets = false;
     o.contact_hypothesis_interval = contact;
     TrackResult r;
@@ -452,11 +450,11 @@ TEST(Tracker, ContactHypothesisClosesARing) {
   EXPECT_GT(error_mm[0], 30.0) << "without the contact hypothesis the index should stay straight";
   EXPECT_LT(error_mm[1], 10.0) << "with it the index tip should be on the thumb tip";
 
-  TrackerOptions bad;
+  TrackerOptions bad = testing::TrackingAlone();
   bad.contact_hypothesis_interval = -1;
   std::unique_ptr<Tracker> tracker;
   EXPECT_FALSE(Tracker::Create(model, bad, &tracker).ok());
-  bad = TrackerOptions();
+  bad = testing::TrackingAlone();
   bad.max_optimized_start_hypotheses = 0;
   EXPECT_FALSE(Tracker::Create(model, bad, &tracker).ok());
 }
@@ -466,8 +464,8 @@ TEST(Tracker, ContactHypothesisClosesARing) {
 TEST(Tracker, HistoryRestoresTheTrack) {
   const Sequence s = MakeSequence(true, 5);
   std::unique_ptr<Tracker> a, b;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &a).ok());
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &b).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &a).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &b).ok());
   ASSERT_TRUE(a->Initialize(s.truth[0]).ok());
   ASSERT_TRUE(b->Initialize(s.truth[0]).ok());
   for (int f = 0; f < 3; ++f) {
@@ -510,7 +508,7 @@ TEST(Tracker, EstimatesTheHandScaleWhileTracking) {
     const HandModel truth_model = ScaleModel(s.model, scale);
     double error[2] = {0, 0};
     for (int pinned = 0; pinned < 2; ++pinned) {
-      TrackerOptions o;
+      TrackerOptions o = testing::TrackingAlone();
       o.online_scale.enabled = pinned == 0;
       std::unique_ptr<Tracker> tracker;
       ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
@@ -558,7 +556,7 @@ TEST(Tracker, EstimatesFingerLengthsWhileTracking) {
   double error[2] = {0, 0};
   std::array<double, kNumFingers> estimate{};
   for (int with_fingers = 0; with_fingers < 2; ++with_fingers) {
-    TrackerOptions o;
+    TrackerOptions o = testing::TrackingAlone();
     o.online_scale.finger_lengths = with_fingers == 1;
     std::unique_ptr<Tracker> tracker;
     ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
@@ -585,7 +583,7 @@ TEST(Tracker, EstimatesFingerLengthsWhileTracking) {
 TEST(Tracker, ScaleIsKeptByResetAndHistoryAndForgottenByResetShape) {
   const Sequence s = MakeSequence(true, 30, 0.85);
   std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
   ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
   for (const Frame& frame : s.frames) tracker->Track(frame);
   const double scale = tracker->hand_scale();
@@ -638,7 +636,7 @@ TEST(Tracker, OnlineScaleOptionsAreValidated) {
   std::unique_ptr<Tracker> tracker;
   const HandModel model = testing::MakeTestSogModel();
   auto rejected = [&](auto change) {
-    TrackerOptions o;
+    TrackerOptions o = testing::TrackingAlone();
     change(&o.online_scale);
     return !Tracker::Create(model, o, &tracker).ok();
   };
@@ -662,7 +660,7 @@ TEST(Tracker, DeterministicAndIndependentAcrossThreads) {
   const Sequence s = MakeSequence(true, 6);
   auto run = [&](std::vector<Dofs>* out) {
     std::unique_ptr<Tracker> tracker;
-    ASSERT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+    ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
     ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
     for (const Frame& f : s.frames) out->push_back(tracker->Track(f).dofs);
   };

@@ -6,16 +6,13 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "gausshand/core/shipped_models.h"
+
 namespace gausshand::cli {
 
-std::string ModelsDir() {
-  if (const char* env = std::getenv("GAUSSHAND_MODELS_DIR"); env && *env) return env;
-  std::error_code ec;
-  if (std::filesystem::is_directory(GAUSSHAND_SOURCE_MODELS_DIR, ec)) return GAUSSHAND_SOURCE_MODELS_DIR;
-  return GAUSSHAND_INSTALL_MODELS_DIR;
-}
+std::string ModelsDir() { return ShippedModelsDir(); }
 
-std::string DefaultModelPath(const std::string& file) { return ModelsDir() + "/" + file; }
+std::string DefaultModelPath(const std::string& file) { return ShippedModelPath(file); }
 
 void SetTrackedJoints(const HandJoints& joints, const Camera& depth_camera, TrackedHand* hand) {
   const Eigen::Quaterniond world_from_camera(depth_camera.world_from_camera.linear());

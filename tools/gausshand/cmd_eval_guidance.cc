@@ -2,7 +2,7 @@
 //   [--recovery-frames 10] [--recovered-mm 20] [--seed S] [--report FILE] [--warmup 5]
 //   [--interval N] [--trace FILE] [--pictures DIR]
 //
-// Measures detection-guided tracking (tracker/detection_guide.h) against plain
+// Measures detection-guided tracking (tracker/guidance.h) against plain
 // model-based tracking on sequences with ground truth, side by side:
 //  1. start-up: every sequence tracked from frame 0 with no initial pose; mean fingertip
 //     error (mm, over frames with a pose) and per-frame time (median, ms);
@@ -36,7 +36,6 @@
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
-#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
@@ -54,11 +53,11 @@ struct EvalGuidanceArgs {
   int max_frames = -1;
   std::string modes = "both";
   int stride = 2;  // forest classification stride of the guidance
-  int interval = -1;  // -1: DetectionGuideOptions default (confident_interval)
-  int max_hypotheses = -1;  // -1: DetectionGuideOptions default
-  bool fit_when_doubtful = DetectionGuideOptions().fit_only_when_doubtful;
+  int interval = -1;  // -1: GuidanceOptions default (confident_interval)
+  int max_hypotheses = -1;  // -1: GuidanceOptions default
+  bool fit_when_doubtful = GuidanceOptions().fit_only_when_doubtful;
   int warmup = 5;     // frames tracked (from the true pose) before the wrong pose is injected
-  int loss_frames = -1;  // -1: DetectionGuideOptions default
+  int loss_frames = -1;  // -1: GuidanceOptions default
   TrackingSwitches switches;  // --finger-resets, --contact-interval, --detection-reset
   std::string trace;     // JSON lines, one per recovery trial and frame
   std::string pictures;  // folder: a strip of frames per failed recovery trial (+ the first recovered)
@@ -105,17 +104,12 @@ struct ModeResult {
   std::vector<int> recovery_frame;  // per trial, -1 = not recovered
 };
 
-Status MakeTracker(const HandModel& model, const TrackingSwitches& switches,
-                   std::unique_ptr<Tracker>* tracker) {
-  TrackerOptions options;
-  switches.Apply(&options);
-  return Tracker::Create(model, options, tracker);
-}
-
-TrackResult Step(Tracker* tracker, DetectionGuide* guide, const Frame& frame,
-                 DetectionGuideSummary* summary = nullptr) {
-  if (guide) return GuidedTrack(tracker, guide, frame, summary);
-  return tracker->Track(frame);
+// A tracker with the command's options, guided or not; the forest is loaded once and shared.
+Status MakeTracker(const HandModel& model, const TrackerOptions& options, bool guided,
+                   const std::shared_ptr<const RandomForest>& forest, std::unique_ptr<Tracker>* tracker) {
+  TrackerOptions o = options;
+  o.guidance.enabled = guided;
+  return Tracker::Create(model, o, guided ? forest : nullptr, tracker);
 }
 
 double PoseTipErrorMm(const Skeleton& skeleton, const Dofs& dofs, const GroundTruthFrame& gt) {
@@ -131,7 +125,7 @@ double PoseTipErrorMm(const Skeleton& skeleton, const Dofs& dofs, const GroundTr
 // Gaussians (red, 1 sigma) and skeleton (yellow), the ground-truth skeleton (green) and
 // the detected fingertips (circles, thumb to little: magenta, orange, cyan, blue, white),
 // cropped around the ground truth and upscaled 2x.
-cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackResult& r, const DetectionGuide* guide,
+cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackResult& r, bool guided,
                       const GroundTruthFrame& gt, const std::string& caption) {
   const Camera& c = frame.depth_camera;
   const Eigen::Isometry3d camera_from_world = c.world_from_camera.inverse();
@@ -180,14 +174,15 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
     for (int j = 0; j < kNumJoints; ++j) joints[j] = c.world_from_camera * r.joints.positions[j];
     skeleton(joints, cv::Scalar(0, 220, 255));
   }
-  if (guide) {
+  if (guided) {
     const cv::Scalar colours[kNumFingers] = {cv::Scalar(230, 60, 230), cv::Scalar(0, 140, 255), cv::Scalar(230, 230, 0),
                                              cv::Scalar(255, 90, 40), cv::Scalar(255, 255, 255)};
     for (int f = 0; f < kNumFingers; ++f) {
-      const PartDetection& d = guide->last_detections().fingertips[f];
+      const PartDetection& d = r.guidance.detections.fingertips[f];
       if (d.found) cv::circle(img, pt(d.pixel), 7, colours[f], 2, cv::LINE_AA);
     }
-    if (guide->last_detections().palm.found) cv::drawMarker(img, pt(guide->last_detections().palm.pixel), cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 12, 2);
+    const PartDetection& palm = r.guidance.detections.palm;
+    if (palm.found) cv::drawMarker(img, pt(palm.pixel), cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 12, 2);
   }
   // Caption lines separated by '|'.
   std::stringstream lines(caption);
@@ -199,13 +194,14 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
 
 int RunEvalGuidance(const EvalGuidanceArgs& a) {
   const char* cmd = "eval-guidance";
-  DetectionGuideOptions guide_options;
+  TrackerOptions options;
+  a.switches.Apply(&options);
+  GuidanceOptions& guide_options = options.guidance;
   guide_options.classify.stride = a.stride;
   if (a.interval > 0) guide_options.confident_interval = a.interval;
   if (a.max_hypotheses > 0) guide_options.max_hypotheses = a.max_hypotheses;
   guide_options.fit_only_when_doubtful = a.fit_when_doubtful;
   if (a.loss_frames >= 0) guide_options.loss_frames = a.loss_frames;
-  a.switches.Apply(&guide_options);
   if (a.sequences.empty()) return Fail(cmd, Status::Error("no sequence given"));
   if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
     return Fail(cmd, Status::Error("--modes must be both, guided or unguided"));
@@ -257,17 +253,12 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
     // 1. Start-up without an initial pose.
     for (const LoadedSequence& s : seqs) {
       std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, a.switches, &tracker);
+      st = MakeTracker(s.model, options, guided, forest, &tracker);
       if (!st.ok()) return Fail(cmd, st);
-      std::unique_ptr<DetectionGuide> guide;
-      if (guided) {
-        st = DetectionGuide::Create(forest, Skeleton(s.model.skeleton), guide_options, &guide);
-        if (!st.ok()) return Fail(cmd, st);
-      }
       double sum = 0;
       int count = 0, without = 0;
       for (size_t i = 0; i < s.frames.size(); ++i) {
-        const TrackResult r = Step(tracker.get(), guide.get(), s.frames[i]);
+        const TrackResult r = tracker->Track(s.frames[i]);
         if (!r.status.ok()) return Fail(cmd, r.status.WithContext(s.folder));
         m.frame_ms.push_back(r.timing_ms.total);
         m.frame_cpu_ms.push_back(r.timing_ms.cpu_total);
@@ -324,13 +315,8 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         if (1e3 * e / kNumFingers > 2 * a.recovered_mm) break;
       }
       std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, a.switches, &tracker);
+      st = MakeTracker(s.model, options, guided, forest, &tracker);
       if (!st.ok()) return Fail(cmd, st);
-      std::unique_ptr<DetectionGuide> guide;
-      if (guided) {
-        st = DetectionGuide::Create(forest, skeleton, guide_options, &guide);
-        if (!st.ok()) return Fail(cmd, st);
-      }
       // Warm-up: the tracker (and the guide's schedule and loss state) run normally on the
       // frames before the injection, started from the true pose, as in a loss mid-sequence.
       if (a.warmup > 0) {
@@ -339,7 +325,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
           st = tracker->Initialize(s.gt[k0].hands[0].dofs);
           if (!st.ok()) return Fail(cmd, st);
           for (int j = k0; j < k; ++j) {
-            const TrackResult r = Step(tracker.get(), guide.get(), s.frames[j]);
+            const TrackResult r = tracker->Track(s.frames[j]);
             if (!r.status.ok()) return Fail(cmd, r.status.WithContext(s.folder));
           }
         }
@@ -349,15 +335,15 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
       int recovered_at = -1;
       std::vector<cv::Mat> panels;
       for (int j = 0; j < a.recovery_frames && k + j < n; ++j) {
-        DetectionGuideSummary gs;
-        const TrackResult r = Step(tracker.get(), guide.get(), s.frames[k + j], &gs);
+        const TrackResult r = tracker->Track(s.frames[k + j]);
+        const GuidanceSummary& gs = r.guidance;
         if (!r.status.ok()) return Fail(cmd, r.status.WithContext(s.folder));
         const double e = TipErrorMm(r, s.gt[k + j]);
         if (!a.pictures.empty()) {
           char caption[96];
           std::snprintf(caption, sizeof(caption), "%s+%d: %.0f mm|%s%s", j == 0 ? "wrong pose " : "", j, e,
                         r.best_hypothesis_source.c_str(), r.message.find("reset") != std::string::npos ? ", reset" : "");
-          panels.push_back(RecoveryPanel(s.frames[k + j], *tracker, r, guide.get(), s.gt[k + j], caption));
+          panels.push_back(RecoveryPanel(s.frames[k + j], *tracker, r, guided, s.gt[k + j], caption));
         }
         if (!a.trace.empty()) {
           const double he = gs.hypothesis ? PoseTipErrorMm(skeleton, gs.hypothesis_dofs, s.gt[k + j]) : -1.0;
@@ -374,13 +360,13 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
                   << 1e3 * (r.fingertips[f] - s.gt[k + j].hands[0].joints[FingertipJoints()[f]]).norm();
           trace << "], \"detected_tip_errors_mm\": [";
           for (int f = 0; f < kNumFingers; ++f) {
-            const PartDetection& d = guide ? guide->last_detections().fingertips[f] : PartDetection();
+            const PartDetection& d = gs.detections.fingertips[f];
             trace << (f ? ", " : "")
                   << (d.found ? 1e3 * (d.position_m - s.gt[k + j].hands[0].joints[FingertipJoints()[f]]).norm() : -1.0);
           }
           trace << "], \"detected_confidence\": [";
           for (int f = 0; f < kNumFingers; ++f)
-            trace << (f ? ", " : "") << (guide ? guide->last_detections().fingertips[f].confidence : 0.0);
+            trace << (f ? ", " : "") << gs.detections.fingertips[f].confidence;
           trace << "], \"message\": \"" << r.message << " | "
                 << gs.message << "\"}\n";
         }

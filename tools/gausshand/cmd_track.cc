@@ -28,7 +28,6 @@
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/projection/projection.h"
-#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
@@ -46,7 +45,7 @@ struct TrackCliOptions {
   std::string forest;
   int max_frames = -1;
   int max_evaluations = -1;
-  int guide_interval = -1;  // -1: DetectionGuideOptions::confident_interval's default
+  int guide_interval = -1;  // -1: GuidanceOptions::confident_interval's default
   std::string gestures = "on";  // on: gestures and events from the gesture models
   TrackingSwitches switches;  // --finger-resets, --contact-interval, --detection-reset
   GestureModelFiles gesture_files;
@@ -206,31 +205,20 @@ int RunTrack(const TrackCliOptions& o) {
   const Handedness wanted = handedness == "left" ? Handedness::kLeft : Handedness::kRight;
   if (model.skeleton.handedness != wanted) model = MirrorModel(model);
 
+  // The tracker with its detection guidance (docs/forest.md): part labels weight the
+  // similarity, a pose fitted to detected fingertips and palm competes with the temporal
+  // one, and disagreement between tracked and detected fingertips resets the track.
+  if (o.guidance != "on" && o.guidance != "off")
+    return Fail("track", Status::Error("--guidance must be on or off, not '" + o.guidance + "'"));
   TrackerOptions options;
   if (o.max_evaluations > 0) options.optimizer.max_evaluations = o.max_evaluations;
+  options.guidance.enabled = o.guidance == "on";
+  options.guidance.forest_path = o.forest;
+  if (o.guide_interval > 0) options.guidance.confident_interval = o.guide_interval;
   o.switches.Apply(&options);
   std::unique_ptr<Tracker> tracker;
   s = Tracker::Create(model, options, &tracker);
   if (!s.ok()) return Fail("track", s.WithContext(model_path));
-
-  // Detection guidance (docs/forest.md): part labels weight the similarity, a pose fitted
-  // to detected fingertips and palm competes with the temporal one, and disagreement
-  // between tracked and detected fingertips resets the tracker.
-  std::unique_ptr<DetectionGuide> guide;
-  std::shared_ptr<RandomForest> forest;
-  DetectionGuideOptions guide_options;
-  const std::string forest_path = o.forest.empty() ? DefaultModelPath("forest.bin") : o.forest;
-  if (o.guidance == "on") {
-    forest = std::make_shared<RandomForest>();
-    s = RandomForest::Load(forest_path, forest.get());
-    if (!s.ok()) return Fail("track", s);
-    if (o.guide_interval > 0) guide_options.confident_interval = o.guide_interval;
-    o.switches.Apply(&guide_options);
-    s = DetectionGuide::Create(forest, Skeleton(model.skeleton), guide_options, &guide);
-    if (!s.ok()) return Fail("track", s.WithContext(forest_path));
-  } else if (o.guidance != "off") {
-    return Fail("track", Status::Error("--guidance must be on or off, not '" + o.guidance + "'"));
-  }
 
   // Gestures above the pose (docs/gestures.md): rules + spotting, $1 and HMMs.
   std::unique_ptr<GestureEngine> gestures;
@@ -284,16 +272,11 @@ int RunTrack(const TrackCliOptions& o) {
     s = reader.ReadFrame(i, &frame);
     if (!s.ok()) return Fail("track", s);
     if (o.independent && i > 0) {
-      // A fresh start: nothing of the previous frames (pose, shape, guide state) carries over.
+      // A fresh start: nothing of the previous frames (pose, shape, guidance state) carries over.
       tracker->Reset();
       tracker->ResetShape();
-      if (guide) {
-        s = DetectionGuide::Create(forest, Skeleton(model.skeleton), guide_options, &guide);
-        if (!s.ok()) return Fail("track", s.WithContext(forest_path));
-      }
     }
-    const TrackResult r =
-        guide ? GuidedTrack(tracker.get(), guide.get(), frame, nullptr) : tracker->Track(frame);
+    const TrackResult r = tracker->track(frame);
     if (!r.status.ok()) return Fail("track", r.status.WithContext(reader.FramePath(0, i)));
     frame_ms.push_back(r.timing_ms.total);
     frame_cpu_ms.push_back(r.timing_ms.cpu_total);

@@ -44,10 +44,7 @@ void TrackingSwitches::Apply(TrackerOptions* options) const {
   options->online_scale.enabled = online_scale == "on";
   options->online_scale.finger_lengths = finger_lengths == "on";
   if (contact_interval >= 0) options->contact_hypothesis_interval = contact_interval;
-}
-
-void TrackingSwitches::Apply(DetectionGuideOptions* options) const {
-  options->reset_only_when_better = detection_reset == "better";
+  options->guidance.reset_only_when_better = detection_reset == "better";
 }
 
 }  // namespace gausshand::cli

@@ -6,7 +6,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
@@ -14,7 +13,7 @@ namespace gausshand::cli {
 struct TrackingSwitches {
   std::string finger_resets = "on";        // TrackerOptions::finger_resets
   int contact_interval = -1;               // -1: TrackerOptions::contact_hypothesis_interval's default
-  std::string detection_reset = "better";  // DetectionGuideOptions::reset_only_when_better
+  std::string detection_reset = "better";  // GuidanceOptions::reset_only_when_better
   std::string online_scale = "on";         // TrackerOptions::online_scale.enabled
   std::string finger_lengths = "on";       // TrackerOptions::online_scale.finger_lengths
   std::string hand_finding = "on";         // SegmentationOptions::score_candidates
@@ -24,7 +23,6 @@ struct TrackingSwitches {
   // --finger-lengths, --remove-planes and --hand-finding to `sub`.
   void Add(CLI::App* sub);
   void Apply(TrackerOptions* options) const;
-  void Apply(DetectionGuideOptions* options) const;
 };
 
 }  // namespace gausshand::cli

@@ -49,7 +49,6 @@
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
-#include "gausshand/tracker/detection_guide.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand {
@@ -104,11 +103,10 @@ struct FitOptions {
     o.online_scale.enabled = false;
     return o;
   }();
-  // Detection guidance of those trackings (null: the tracker alone): the forest's part
-  // labels and fingertip detections start the tracker and recover it (GuidedTrack), which a
-  // fit without an initial pose needs (docs/model_fitting.md).
+  // The forest of those trackings' detection guidance (tracker.guidance; null: the tracker
+  // alone): the forest's part labels and fingertip detections start the tracker and recover
+  // it, which a fit without an initial pose needs (docs/model_fitting.md).
   std::shared_ptr<const RandomForest> forest;
-  DetectionGuideOptions guide;
   int iterations = 12;  // joint shape + pose steps
   // Global scales tried before the joint steps (best cost wins); must include 1.
   std::vector<double> scale_candidates = {0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2, 1.25};

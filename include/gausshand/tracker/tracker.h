@@ -1,28 +1,31 @@
 // gausshand::Tracker: real-time articulated hand tracking from single depth frames, after
 // Sridhar et al., "Fast and Robust Hand Tracking Using Detection-Guided Optimization"
-// (CVPR 2015). One call per frame:
+// (CVPR 2015). The whole method is one call per frame, `tracker->track(frame)`:
 //
-//   depth -> hand segmentation (image/segmentation.h)
-//         -> quadtree of 2D depth Gaussians (image/quadtree.h)
-//         -> hypotheses: previous pose, constant-velocity prediction, caller-supplied poses
-//            (e.g. a detection-fitted pose), or, with no pose yet, a pose placed on the blob
-//         -> per hypothesis, maximize E(theta) (energy/energy.h) with a bounded budget
-//            (optimizer/optimizer.h); keep the best by energy (late fusion)
-//         -> per-finger hypotheses: each finger re-tried open, curled and as detected
-//            (TrackerOptions::finger_resets)
-//         -> TrackResult: 26 DOFs, 26 OpenXR joints (rotations, radii), fingertips,
-//            a confidence (tracker/confidence.h: the calibrated probability that the pose
-//            is a good fit of a hand), per-stage timing.
+//   depth -> working resolution and large planes removed (image/resample.h, plane_removal.h)
+//         -> hand finding: the best-scoring candidate region, not the nearest
+//            (image/segmentation.h), in the search window of the track's prediction
+//         -> detection guidance on that hand (tracker/guidance.h): the part forest, fingertip
+//            and palm detection, a pose fitted to them by IK
+//         -> quadtree of 2D depth Gaussians (image/quadtree.h) with part probabilities
+//         -> hypotheses: previous pose, constant-velocity prediction, detection fits, the
+//            caller's extra poses, or, with no pose yet, poses placed on the blob
+//         -> late fusion: the best by starting energy are optimized (energy/energy.h,
+//            optimizer/optimizer.h) with a bounded budget, the best final energy wins
+//         -> refinement: the contact hypothesis and per-finger hypotheses
+//         -> TrackResult: 26 DOFs, 26 OpenXR joints (rotations, radii), fingertips, a
+//            calibrated confidence (tracker/confidence.h), what the guidance did, timing
+//         -> state: pose history, loss handling (low confidence; detections that disagree
+//            with the track reset it), the hand's size estimated online.
 //
-// Detection guidance (issue 5) enters through TrackingGuidance: per-pixel part
-// probabilities weight the similarity's pairs by part agreement (options.detection), and
-// extra hypotheses join the late fusion. With no guidance the tracker runs purely
-// model-based; that is never silently different from what options say: a guidance field
-// that options disable is reported in TrackResult::message.
+// The guidance is built in: Tracker::Create loads the shipped forest (or the one in
+// TrackerOptions::guidance.forest_path); TrackerOptions::guidance.enabled = false tracks
+// purely model-based. No method needs to be called in a particular order.
 //
 // A Tracker holds per-sequence state (last poses) and work buffers: not thread-safe, but
-// separate instances share nothing and can run in separate threads. Deterministic: the
-// same frames in the same order give the same results.
+// separate instances share nothing mutable (a forest given to several is read only) and can
+// run in separate threads. Deterministic: the same frames in the same order give the same
+// results.
 #pragma once
 
 #include <array>
@@ -32,6 +35,7 @@
 
 #include "gausshand/core/status.h"
 #include "gausshand/energy/energy.h"
+#include "gausshand/forest/forest.h"
 #include "gausshand/image/image.h"
 #include "gausshand/image/plane_removal.h"
 #include "gausshand/image/quadtree.h"
@@ -42,18 +46,9 @@
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/skeleton/skeleton.h"
 #include "gausshand/tracker/confidence.h"
+#include "gausshand/tracker/guidance.h"
 
 namespace gausshand {
-
-// How detection guidance (TrackingGuidance) is used.
-struct DetectionGuidanceOptions {
-  // Weight part agreement into w_ij when guidance carries part probabilities
-  // (EnergyOptions::part_label_weight is then the mixing weight lambda).
-  bool use_part_probabilities = true;
-  // Optimize the guidance's hypotheses alongside the temporal ones.
-  bool use_hypotheses = true;
-  bool IsValid(std::string* error) const;
-};
 
 // Online estimation of the hand's size while tracking (docs/tracking.md, "Hand size"; the
 // online calibration of Tkach et al. 2017 reduced to one global scale). On every
@@ -109,7 +104,8 @@ struct TrackerOptions {
   QuadtreeOptions quadtree;
   EnergyOptions energy;
   OptimizerOptions optimizer;
-  DetectionGuidanceOptions detection;
+  // Detection guidance (tracker/guidance.h): on by default, with the shipped forest.
+  GuidanceOptions guidance;
   // Add the constant-velocity prediction (last pose + last motion) as a hypothesis, and use
   // it as E_smo's predicted pose (else the last pose).
   bool constant_velocity_hypothesis = true;
@@ -190,28 +186,15 @@ struct TrackerOptions {
   bool IsValid(std::string* error) const;
 };
 
-// The frame the tracker (and the detection guide) works on: `frame` itself (*working
-// untouched, *reduced = false) when it is within options.max_working_width and
+// The frame the tracker works on (hand finding, guidance and tracking alike): `frame` itself
+// (*working untouched, *reduced = false) when it is within options.max_working_width and
 // options.plane_removal is off; else a copy (*reduced = true, colour views not copied)
 // whose depth is reduced to the working resolution as described there and has its large
 // planes removed. A frame within max_working_width whose removed_by_planes has its depth's
-// size has been through plane removal already and is returned untouched too (GuidedTrack
-// reduces once and gives its working frame to FindHand and Track). Errors only for invalid
-// frames/options.
+// size has been through plane removal already and is returned untouched too (a working
+// frame given back is not reduced twice). Errors only for invalid frames/options.
 Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& options, Frame* working,
                                  bool* reduced);
-
-// Optional per-frame guidance from detection (issue 5: part classifier, fingertip/palm
-// detection and an IK fit). Everything is optional.
-struct TrackingGuidance {
-  // Full-image per-pixel part probabilities (image/quadtree.h), or null.
-  const PartProbabilityImage* part_probabilities = nullptr;
-  // Extra starting poses, e.g. one fitted to detected fingertips and palm.
-  std::vector<Hypothesis> hypotheses;
-  // The hand found in this frame by Tracker::FindHand (working-resolution pixels), so that
-  // the guidance and the tracker look at the same hand; null: Track finds it itself.
-  const HandSegmentation* segmentation = nullptr;
-};
 
 // Wall-clock milliseconds per stage, and the thread's CPU time of the whole call (equal to
 // `total` on an idle core; smaller when other processes share the core).
@@ -219,7 +202,7 @@ struct StageTimingMs {
   double segmentation = 0.0;
   double quadtree = 0.0;
   double optimization = 0.0;
-  double guidance = 0.0;  // detection guide (GuidedTrack: region, forest, detection, IK)
+  double guidance = 0.0;  // detection guidance (region, forest, detection, IK)
   double total = 0.0;
   double cpu_total = 0.0;
 };
@@ -242,6 +225,7 @@ struct TrackResult {
   int best_hypothesis = -1;
   std::string best_hypothesis_source;
   int evaluations = 0;        // energy evaluations over all hypotheses
+  GuidanceSummary guidance;   // what the detection guidance did on this frame
   // The scale of the model this frame was fitted with, relative to the model the tracker
   // was created with (OnlineScaleOptions), and whether this frame measured it.
   double hand_scale = 1.0;
@@ -280,28 +264,37 @@ struct TrackerHistory {
 
 class Tracker {
  public:
-  // Validates the model and options; on success *tracker holds a ready tracker.
+  // Validates the model and options and, with options.guidance.enabled, loads the forest
+  // (options.guidance.forest_path, or the shipped models/forest.bin); on success *tracker
+  // holds a ready tracker. Errors name the file or the option.
   static Status Create(const HandModel& model, const TrackerOptions& options,
                        std::unique_ptr<Tracker>* tracker);
+  // Same with a forest already loaded or trained (it may be shared by several trackers);
+  // options.guidance.forest_path is not read. Error when guidance is enabled and the forest
+  // is null or empty.
+  static Status Create(const HandModel& model, const TrackerOptions& options,
+                       std::shared_ptr<const RandomForest> forest, std::unique_ptr<Tracker>* tracker);
   ~Tracker();
   Tracker(const Tracker&) = delete;
   Tracker& operator=(const Tracker&) = delete;
 
-  // Tracks one frame (no guidance). Frames should come in time order.
-  TrackResult Track(const Frame& frame);
-  // Same, with detection guidance (see TrackingGuidance and options.detection).
-  TrackResult Track(const Frame& frame, const TrackingGuidance& guidance);
-  // Track(frame) under the lower-case name of the README's example.
+  // Tracks one frame: the whole method above. Frames should come in time order. A bad
+  // frame (wrong size, NaN) is an error in the result's status and changes no state; a
+  // frame without a hand is not an error (hand_found = false).
   TrackResult track(const Frame& frame) { return Track(frame); }
+  TrackResult Track(const Frame& frame);
+  // Same, with extra starting poses (e.g. from another detector) in the late fusion.
+  TrackResult Track(const Frame& frame, const std::vector<Hypothesis>& extra_hypotheses);
   // The hand finding Track does first (image/segmentation.h, docs/hand_finding.md): the
   // best-scoring candidate region of `frame` at the working resolution, with the wrist
   // hint and search window of the current track. Changes no tracking state. Errors only
   // for bad input; "no hand" is out->found = false.
   Status FindHand(const Frame& frame, HandSegmentation* out);
 
-  // Forgets the pose history: the next frame starts from the blob (or the guidance). The
-  // estimated hand size is kept (it is the same hand); ResetShape() forgets it too, so
-  // Reset() + ResetShape() make the tracker behave like a new one.
+  // Forgets the pose history and the guidance's loss and schedule state: the next frame
+  // starts from the blob and the detections. The estimated hand size is kept (it is the
+  // same hand); ResetShape() forgets it too, so Reset() + ResetShape() make the tracker
+  // behave like a new one.
   void Reset();
   void ResetShape();
   // The current online scale estimate (1 = the created model's size) and per-finger length

@@ -1,10 +1,11 @@
-// DetectionGuide and GuidedTrack on frames rendered from the shipped WebXR hand mesh
-// (synth, noise-free, with a forearm) with the shipped forest and SoG model: the tracker
-// started from a wrong pose recovers, loss detection fires when (and only when) the
-// tracked fingertips disagree with the detections, a frame with no hand gives
-// tracked = false without NaN, the schedule skips the guide (or its IK) only on a
-// confident track, and bad options and input are errors.
-#include "gausshand/tracker/detection_guide.h"
+// The Tracker's built-in detection guidance (tracker/guidance.h; the internal
+// DetectionGuide) on frames rendered from the shipped WebXR hand mesh (synth, noise-free,
+// with a forearm) with the shipped forest and SoG model: the tracker started from a wrong
+// pose recovers, loss detection fires when (and only when) the tracked fingertips disagree
+// with the detections, a frame with no hand gives tracked = false without NaN, the schedule
+// skips the guidance (or its IK) only on a confident track, and bad options and input are
+// errors.
+#include "gausshand/tracker/guidance.h"
 
 #include <gtest/gtest.h>
 
@@ -20,6 +21,7 @@
 #include "gausshand/synth/motion.h"
 #include "gausshand/tracker/tracker.h"
 #include "support/test_paths.h"
+#include "tracker/detection_guide.h"
 #include "tracker/mesh_scene.h"
 
 namespace gausshand {
@@ -56,16 +58,32 @@ double TipErrorMm(const TrackResult& r, const HandJoints& truth) {
   return 1e3 * e / kNumFingers;
 }
 
-std::unique_ptr<DetectionGuide> MakeGuide(const Scene& s, const DetectionGuideOptions& o = DetectionGuideOptions()) {
+std::unique_ptr<DetectionGuide> MakeGuide(const Scene& s, const GuidanceOptions& o = GuidanceOptions()) {
   std::unique_ptr<DetectionGuide> guide;
   EXPECT_TRUE(DetectionGuide::Create(s.forest, Skeleton(s.model.skeleton), o, &guide).ok());
   return guide;
 }
 
-std::unique_ptr<Tracker> MakeTracker(const Scene& s) {
+// A tracker with the guidance (options `o`) and the scene's forest; guided = false: tracking
+// alone.
+std::unique_ptr<Tracker> MakeTracker(const Scene& s, const GuidanceOptions& o = GuidanceOptions(), bool guided = true) {
+  TrackerOptions options;
+  options.guidance = o;
+  options.guidance.enabled = guided;
   std::unique_ptr<Tracker> tracker;
-  EXPECT_TRUE(Tracker::Create(s.model, TrackerOptions(), &tracker).ok());
+  EXPECT_TRUE(Tracker::Create(s.model, options, s.forest, &tracker).ok());
   return tracker;
+}
+
+// The guidance of frame `f` computed on the hand the tracker finds in it.
+Status ComputeGuidance(const Scene& s, const Frame& frame, DetectionGuide* guide, TrackingGuidance* guidance,
+                       GuidanceSummary* summary) {
+  auto finder = MakeTracker(s, GuidanceOptions(), false);
+  HandSegmentation hand;
+  GH_RETURN_IF_ERROR(finder->FindHand(frame, &hand));
+  *guidance = TrackingGuidance();
+  GuidanceSummary unused;
+  return guide->Compute(frame, hand, true, guidance, summary ? summary : &unused);
 }
 
 // The true pose turned by 150 degrees about an axis in the image plane, fingers curled.
@@ -85,8 +103,8 @@ TEST(DetectionGuide, ComputesDetectionsAndAHypothesis) {
   REQUIRE_SCENE(s);
   auto guide = MakeGuide(s);
   TrackingGuidance guidance;
-  DetectionGuideSummary summary;
-  ASSERT_TRUE(guide->Compute(s.frames[0], &guidance, &summary).ok());
+  GuidanceSummary summary;
+  ASSERT_TRUE(ComputeGuidance(s, s.frames[0], guide.get(), &guidance, &summary).ok());
   EXPECT_TRUE(summary.region_found);
   EXPECT_TRUE(summary.palm_found);
   EXPECT_GE(summary.num_fingertips, 3);
@@ -100,10 +118,10 @@ TEST(DetectionGuide, ComputesDetectionsAndAHypothesis) {
   EXPECT_LT((fitted.positions[kPalm] - s.truth[0].positions[kPalm]).norm(), 0.03);
 
   // More hypotheses: the IK's other local minima, each distinct from the ones before.
-  DetectionGuideOptions o;
+  GuidanceOptions o;
   o.max_hypotheses = 3;
   auto multi = MakeGuide(s, o);
-  ASSERT_TRUE(multi->Compute(s.frames[0], &guidance, &summary).ok());
+  ASSERT_TRUE(ComputeGuidance(s, s.frames[0], multi.get(), &guidance, &summary).ok());
   ASSERT_GE(guidance.hypotheses.size(), 1u);
   ASSERT_LE(guidance.hypotheses.size(), 3u);
   EXPECT_EQ(guidance.hypotheses[0].source, "detection");
@@ -120,33 +138,31 @@ TEST(DetectionGuide, ComputesDetectionsAndAHypothesis) {
     }
 }
 
-TEST(DetectionGuide, StartsWithoutAPose) {
+TEST(Guidance, StartsWithoutAPose) {
   REQUIRE_SCENE(s);
-  auto guide = MakeGuide(s);
   auto tracker = MakeTracker(s);
   TrackResult r;
   for (int f = 0; f < 4; ++f) {
-    r = GuidedTrack(tracker.get(), guide.get(), s.frames[f], nullptr);
+    r = tracker->track(s.frames[f]);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
   }
   EXPECT_TRUE(r.tracked);
   EXPECT_LT(TipErrorMm(r, s.truth[3]), 15.0);
 }
 
-TEST(DetectionGuide, RecoversFromAWrongPose) {
+TEST(Guidance, RecoversFromAWrongPose) {
   REQUIRE_SCENE(s);
   double guided_mm = 0, unguided_mm = 0;
   for (bool guided : {true, false}) {
-    auto guide = MakeGuide(s);
-    auto tracker = MakeTracker(s);
+    auto tracker = MakeTracker(s, GuidanceOptions(), guided);
     ASSERT_TRUE(tracker->Initialize(WrongPose(s.truth_dofs[0])).ok());
     TrackResult r;
     bool reset = false;
     for (int f = 0; f < 6; ++f) {
-      DetectionGuideSummary summary;
-      r = guided ? GuidedTrack(tracker.get(), guide.get(), s.frames[f], &summary) : tracker->Track(s.frames[f]);
+      r = tracker->track(s.frames[f]);
       ASSERT_TRUE(r.status.ok());
-      reset = reset || summary.reset;
+      EXPECT_EQ(r.guidance.ran, guided);
+      reset = reset || r.guidance.reset;
     }
     (guided ? guided_mm : unguided_mm) = TipErrorMm(r, s.truth[5]);
     if (guided) {
@@ -161,9 +177,9 @@ TEST(DetectionGuide, RecoversFromAWrongPose) {
 // without E_smo: with loss declared on every frame, a good track (started from the truth)
 // keeps its pose on frames where the detection restart ends lower, and stays accurate; with
 // reset_only_when_better off every declared loss resets the tracker.
-TEST(DetectionGuide, ResetReplacesTheTrackOnlyWhenBetter) {
+TEST(Guidance, ResetReplacesTheTrackOnlyWhenBetter) {
   REQUIRE_SCENE(s);
-  DetectionGuideOptions o;
+  GuidanceOptions o;
   o.loss_disagreement_m = 1e-6;  // any disagreement counts
   o.loss_frames = 1;
   o.min_agreement_points = 1;
@@ -171,12 +187,11 @@ TEST(DetectionGuide, ResetReplacesTheTrackOnlyWhenBetter) {
   double worst_mm = 0;
   for (bool only_when_better : {true, false}) {
     o.reset_only_when_better = only_when_better;
-    auto guide = MakeGuide(s, o);
-    auto tracker = MakeTracker(s);
+    auto tracker = MakeTracker(s, o);
     ASSERT_TRUE(tracker->Initialize(s.truth_dofs[0]).ok());
     for (size_t f = 0; f < s.frames.size(); ++f) {
-      DetectionGuideSummary summary;
-      const TrackResult r = GuidedTrack(tracker.get(), guide.get(), s.frames[f], &summary);
+      const TrackResult r = tracker->track(s.frames[f]);
+      const GuidanceSummary& summary = r.guidance;
       ASSERT_TRUE(r.status.ok()) << r.status.message();
       EXPECT_FALSE(summary.reset && summary.reset_rejected);
       if (only_when_better) {
@@ -199,17 +214,16 @@ TEST(DetectionGuide, ResetReplacesTheTrackOnlyWhenBetter) {
 
 // With the IK only on doubtful frames: a confident track gets no hypothesis, a wrong pose
 // still gets one (it is doubtful) and recovers.
-TEST(DetectionGuide, FitOnlyWhenDoubtful) {
+TEST(Guidance, FitOnlyWhenDoubtful) {
   REQUIRE_SCENE(s);
-  DetectionGuideOptions o;
+  GuidanceOptions o;
   o.fit_only_when_doubtful = true;
-  auto guide = MakeGuide(s, o);
-  auto tracker = MakeTracker(s);
+  auto tracker = MakeTracker(s, o);
   int with_hypothesis = 0;
   TrackResult r;
   for (int f = 0; f < 6; ++f) {
-    DetectionGuideSummary summary;
-    r = GuidedTrack(tracker.get(), guide.get(), s.frames[f], &summary);
+    r = tracker->track(s.frames[f]);
+    const GuidanceSummary& summary = r.guidance;
     ASSERT_TRUE(r.status.ok());
     if (f == 0) {
       EXPECT_TRUE(summary.hypothesis) << "no pose yet: the IK must run";
@@ -219,61 +233,57 @@ TEST(DetectionGuide, FitOnlyWhenDoubtful) {
   EXPECT_LT(with_hypothesis, 6);
   EXPECT_LT(TipErrorMm(r, s.truth[5]), 15.0);
 
-  auto guide2 = MakeGuide(s, o);
+  tracker->Reset();
   ASSERT_TRUE(tracker->Initialize(WrongPose(s.truth_dofs[6])).ok());
-  for (int f = 6; f < 12; ++f) r = GuidedTrack(tracker.get(), guide2.get(), s.frames[f], nullptr);
+  for (int f = 6; f < 12; ++f) r = tracker->track(s.frames[f]);
   EXPECT_LT(TipErrorMm(r, s.truth[11]), 15.0);
 }
 
 TEST(DetectionGuide, LossFiresOnDisagreementOnly) {
   REQUIRE_SCENE(s);
-  DetectionGuideOptions o;
+  GuidanceOptions o;
   o.loss_frames = 2;
   auto guide = MakeGuide(s, o);
   TrackingGuidance guidance;
-  ASSERT_TRUE(guide->Compute(s.frames[0], &guidance, nullptr).ok());
+  ASSERT_TRUE(ComputeGuidance(s, s.frames[0], guide.get(), &guidance, nullptr).ok());
   const HandDetections& det = guide->last_detections();
   ASSERT_TRUE(det.palm.found);
-  // A result that agrees with the detections: its fingertips and palm at the detected ones.
-  TrackResult agree;
-  agree.best_hypothesis = 0;
-  agree.tracked = true;
-  for (int f = 0; f < kNumFingers; ++f) agree.fingertips[f] = det.fingertips[f].position_m;
-  agree.joints.positions[kPalm] = det.palm.position_m;
-  TrackResult disagree = agree;
-  for (int f = 0; f < kNumFingers; ++f) disagree.fingertips[f] += Eigen::Vector3d(0.05, 0, 0);
-  disagree.joints.positions[kPalm] += Eigen::Vector3d(0.05, 0, 0);
+  // A pose that agrees with the detections: its fingertips and palm at the detected ones.
+  std::array<Eigen::Vector3d, kNumFingers> agree, disagree;
+  for (int f = 0; f < kNumFingers; ++f) {
+    agree[f] = det.fingertips[f].position_m;
+    disagree[f] = agree[f] + Eigen::Vector3d(0.05, 0, 0);
+  }
+  const Eigen::Vector3d palm = det.palm.position_m, far_palm = palm + Eigen::Vector3d(0.05, 0, 0);
 
-  EXPECT_FALSE(guide->UpdateLoss(agree));
-  EXPECT_FALSE(guide->UpdateLoss(agree));
-  EXPECT_FALSE(guide->UpdateLoss(disagree));  // one frame is not enough
-  EXPECT_FALSE(guide->UpdateLoss(agree));     // agreement clears the count
-  EXPECT_FALSE(guide->UpdateLoss(disagree));
-  EXPECT_TRUE(guide->UpdateLoss(disagree));   // two in a row
-  EXPECT_FALSE(guide->UpdateLoss(disagree));  // the count restarts after a reset
+  EXPECT_FALSE(guide->UpdateLoss(true, agree, palm));
+  EXPECT_FALSE(guide->UpdateLoss(true, agree, palm));
+  EXPECT_FALSE(guide->UpdateLoss(true, disagree, far_palm));  // one frame is not enough
+  EXPECT_FALSE(guide->UpdateLoss(true, agree, palm));         // agreement clears the count
+  EXPECT_FALSE(guide->UpdateLoss(true, disagree, far_palm));
+  EXPECT_TRUE(guide->UpdateLoss(true, disagree, far_palm));   // two in a row
+  EXPECT_FALSE(guide->UpdateLoss(true, disagree, far_palm));  // the count restarts after a reset
 
   // No pose at all is no evidence of loss.
-  TrackResult none;
-  EXPECT_FALSE(guide->UpdateLoss(none));
-  EXPECT_FALSE(guide->UpdateLoss(none));
+  EXPECT_FALSE(guide->UpdateLoss(false, disagree, far_palm));
+  EXPECT_FALSE(guide->UpdateLoss(false, disagree, far_palm));
 
   // Disabled.
-  DetectionGuideOptions off;
+  GuidanceOptions off;
   off.loss_frames = 0;
   auto quiet = MakeGuide(s, off);
-  ASSERT_TRUE(quiet->Compute(s.frames[0], &guidance, nullptr).ok());
-  for (int k = 0; k < 4; ++k) EXPECT_FALSE(quiet->UpdateLoss(disagree));
+  ASSERT_TRUE(ComputeGuidance(s, s.frames[0], quiet.get(), &guidance, nullptr).ok());
+  for (int k = 0; k < 4; ++k) EXPECT_FALSE(quiet->UpdateLoss(true, disagree, far_palm));
 }
 
-TEST(DetectionGuide, NoHandFrameIsNotTrackedAndHasNoNaN) {
+TEST(Guidance, NoHandFrameIsNotTrackedAndHasNoNaN) {
   REQUIRE_SCENE(s);
-  auto guide = MakeGuide(s);
   auto tracker = MakeTracker(s);
   Frame empty = s.frames[0];
   empty.depth.data.assign(empty.depth.data.size(), 0.0f);
   for (int k = 0; k < 3; ++k) {
-    DetectionGuideSummary summary;
-    const TrackResult r = GuidedTrack(tracker.get(), guide.get(), empty, &summary);
+    const TrackResult r = tracker->track(empty);
+    const GuidanceSummary& summary = r.guidance;
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     EXPECT_FALSE(r.tracked);
     EXPECT_FALSE(r.hand_found);
@@ -288,21 +298,21 @@ TEST(DetectionGuide, NoHandFrameIsNotTrackedAndHasNoNaN) {
   }
   // The hand appearing afterwards is picked up.
   TrackResult r;
-  for (int f = 0; f < 3; ++f) r = GuidedTrack(tracker.get(), guide.get(), s.frames[f], nullptr);
+  for (int f = 0; f < 3; ++f) r = tracker->track(s.frames[f]);
   EXPECT_TRUE(r.tracked);
   EXPECT_LT(TipErrorMm(r, s.truth[2]), 20.0);
 }
 
-TEST(DetectionGuide, ScheduleSkipsOnlyOnAConfidentTrack) {
+TEST(Guidance, ScheduleSkipsOnlyOnAConfidentTrack) {
   REQUIRE_SCENE(s);
-  DetectionGuideOptions o;
+  GuidanceOptions o;
   o.confident_interval = 3;
-  auto guide = MakeGuide(s, o);
-  auto tracker = MakeTracker(s);
+  auto tracker = MakeTracker(s, o);
   std::vector<bool> skipped;
   for (int f = 0; f < 9; ++f) {
-    DetectionGuideSummary summary;
-    const TrackResult r = GuidedTrack(tracker.get(), guide.get(), s.frames[f], &summary);
+    const TrackResult r = tracker->track(s.frames[f]);
+    const GuidanceSummary& summary = r.guidance;
+    EXPECT_NE(summary.ran, summary.skipped);
     ASSERT_TRUE(r.status.ok());
     skipped.push_back(summary.skipped);
     if (!summary.skipped) {
@@ -318,56 +328,60 @@ TEST(DetectionGuide, ScheduleSkipsOnlyOnAConfidentTrack) {
   EXPECT_LE(runs, 6);  // and skipped on a confident track
   // After a reset the guide runs again at once.
   tracker->Reset();
-  DetectionGuideSummary summary;
-  GuidedTrack(tracker.get(), guide.get(), s.frames[9], &summary);
-  EXPECT_FALSE(summary.skipped);
+  EXPECT_FALSE(tracker->track(s.frames[9]).guidance.skipped);
 
   // Interval 1: every frame.
-  DetectionGuideOptions every;
+  GuidanceOptions every;
   every.confident_interval = 1;
-  auto guide1 = MakeGuide(s, every);
-  auto tracker1 = MakeTracker(s);
-  for (int f = 0; f < 4; ++f) {
-    GuidedTrack(tracker1.get(), guide1.get(), s.frames[f], &summary);
-    EXPECT_FALSE(summary.skipped);
-  }
+  auto tracker1 = MakeTracker(s, every);
+  for (int f = 0; f < 4; ++f) EXPECT_FALSE(tracker1->track(s.frames[f]).guidance.skipped);
 }
 
-TEST(DetectionGuide, BadOptionsAndInputAreErrors) {
+TEST(Guidance, BadOptionsAndInputAreErrors) {
   REQUIRE_SCENE(s);
-  std::unique_ptr<DetectionGuide> guide;
-  const Skeleton skeleton(s.model.skeleton);
-  EXPECT_FALSE(DetectionGuide::Create(nullptr, skeleton, DetectionGuideOptions(), &guide).ok());
-  EXPECT_FALSE(DetectionGuide::Create(std::make_shared<RandomForest>(), skeleton, DetectionGuideOptions(), &guide).ok());
+  std::unique_ptr<Tracker> tracker;
+  TrackerOptions guided;
+  EXPECT_FALSE(Tracker::Create(s.model, guided, nullptr, &tracker).ok());
+  EXPECT_FALSE(Tracker::Create(s.model, guided, std::make_shared<RandomForest>(), &tracker).ok());
+  // A missing forest file is named.
+  guided.guidance.forest_path = "/nonexistent/forest.bin";
+  const Status missing = Tracker::Create(s.model, guided, &tracker);
+  EXPECT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("/nonexistent/forest.bin"), std::string::npos) << missing.message();
+  // Tracking alone needs no forest.
+  guided.guidance.enabled = false;
+  EXPECT_TRUE(Tracker::Create(s.model, guided, &tracker).ok());
   auto bad = [&](auto change) {
-    DetectionGuideOptions o;
-    change(&o);
+    TrackerOptions o;
+    change(&o.guidance);
     std::string error;
     EXPECT_FALSE(o.IsValid(&error));
     EXPECT_FALSE(error.empty());
-    EXPECT_FALSE(DetectionGuide::Create(s.forest, skeleton, o, &guide).ok());
+    EXPECT_FALSE(Tracker::Create(s.model, o, s.forest, &tracker).ok());
   };
-  bad([](DetectionGuideOptions* o) { o->loss_disagreement_m = 0; });
-  bad([](DetectionGuideOptions* o) { o->min_agreement_points = 0; });
-  bad([](DetectionGuideOptions* o) { o->min_agreement_confidence = 1.5; });
-  bad([](DetectionGuideOptions* o) { o->confident_interval = 0; });
-  bad([](DetectionGuideOptions* o) { o->min_fingertips = 6; });
-  bad([](DetectionGuideOptions* o) { o->max_fit_rms_m = -1; });
-  bad([](DetectionGuideOptions* o) { o->classify.stride = 0; });
-  bad([](DetectionGuideOptions* o) { o->max_hypotheses = 0; });
+  bad([](GuidanceOptions* o) { o->loss_disagreement_m = 0; });
+  bad([](GuidanceOptions* o) { o->min_agreement_points = 0; });
+  bad([](GuidanceOptions* o) { o->min_agreement_confidence = 1.5; });
+  bad([](GuidanceOptions* o) { o->confident_interval = 0; });
+  bad([](GuidanceOptions* o) { o->min_fingertips = 6; });
+  bad([](GuidanceOptions* o) { o->max_fit_rms_m = -1; });
+  bad([](GuidanceOptions* o) { o->classify.stride = 0; });
+  bad([](GuidanceOptions* o) { o->max_hypotheses = 0; });
 
-  // A depth image that does not match its camera is an error, in Compute and GuidedTrack.
+  // A depth image that does not match its camera is an error, in the guide and the tracker.
   auto g = MakeGuide(s);
-  auto tracker = MakeTracker(s);
+  tracker = MakeTracker(s);
   Frame wrong = s.frames[0];
   wrong.depth_camera.width = 160;
   TrackingGuidance guidance;
-  EXPECT_FALSE(g->Compute(wrong, &guidance, nullptr).ok());
-  EXPECT_FALSE(GuidedTrack(tracker.get(), g.get(), wrong, nullptr).status.ok());
+  GuidanceSummary summary;
+  HandSegmentation hand;
+  EXPECT_FALSE(g->Compute(wrong, hand, true, &guidance, &summary).ok());
+  EXPECT_FALSE(tracker->track(wrong).status.ok());
   // NaN depth is an error too (Frame::Validate), not a crash.
   Frame nan = s.frames[0];
   nan.depth.data[nan.depth.data.size() / 2] = NAN;
-  EXPECT_FALSE(GuidedTrack(tracker.get(), g.get(), nan, nullptr).status.ok());
+  EXPECT_FALSE(tracker->track(nan).status.ok());
 }
 
 }  // namespace
