@@ -27,6 +27,7 @@
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
+#include "gausshand/core/statistics.h"
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/joints.h"
@@ -103,19 +104,6 @@ void Finish(Cluster* c) {
     c->cov_bone += c->weights[i] * d * d.transpose();
   }
   c->cov_bone /= w;
-}
-
-// Weighted quantile of values.
-double Quantile(std::vector<std::pair<double, double>> vw, double q) {
-  std::sort(vw.begin(), vw.end());
-  double total = 0.0;
-  for (const auto& p : vw) total += p.second;
-  double acc = 0.0;
-  for (const auto& p : vw) {
-    acc += p.second;
-    if (acc >= q * total) return p.first;
-  }
-  return vw.back().first;
 }
 
 std::vector<Cluster> FingerClusters(const std::vector<Sample>& samples,
@@ -258,7 +246,7 @@ ModelGaussian Anisotropic(const Cluster& c) {
     std::vector<std::pair<double, double>> proj;
     for (size_t i = 0; i < c.points_bone.size(); ++i)
       proj.push_back({(c.points_bone[i] - c.mean_bone).dot(R.col(a)), c.weights[i]});
-    g.axes[a] = 0.5 * (Quantile(proj, 0.95) - Quantile(proj, 0.05));
+    g.axes[a] = 0.5 * (WeightedQuantile(proj, 0.95) - WeightedQuantile(proj, 0.05));
   }
   g.rotation = Eigen::Quaterniond(R).normalized();
   g.part = PartOfBone(c.bone);

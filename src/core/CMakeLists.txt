@@ -1,3 +1,3 @@
 gausshand_add_module(core
-  SOURCES status.cc rotation.cc file_util.cc
+  SOURCES status.cc rotation.cc file_util.cc statistics.cc
   DEPS Eigen3::Eigen)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "gausshand/core/file_util.h"
+#include "gausshand/core/statistics.h"
 #include "gausshand/skeleton/joints.h"
 #include "io/json_util.h"
 #include "io/plot.h"
@@ -173,10 +174,7 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
     double sum = 0;
     for (double e : evaluated_errors) sum += e;
     out.mean_fingertip_error_mm = sum / out.evaluated_frames;
-    std::vector<double> sorted = evaluated_errors;
-    std::sort(sorted.begin(), sorted.end());
-    const size_t n = sorted.size();
-    out.median_fingertip_error_mm = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+    out.median_fingertip_error_mm = Median(evaluated_errors);
     out.mean_joint_error_mm = joint_error_sum / out.evaluated_frames;
     for (int f = 0; f < kNumFingers; ++f) out.per_finger_error_mm[f] = finger_sum[f] / hands_evaluated;
     for (int k = 0; k < kNumJoints; ++k) out.per_joint_error_mm[k] = joint_sum[k] / hands_evaluated;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "gausshand/core/file_util.h"
+#include "gausshand/core/statistics.h"
 #include "io/json_util.h"
 
 namespace gausshand {
@@ -309,10 +310,7 @@ TrackSummary SummarizeFrameTimes(const std::vector<double>& frame_ms) {
   double sum = 0;
   for (double t : frame_ms) sum += t;
   s.mean_ms_per_frame = sum / frame_ms.size();
-  std::vector<double> sorted = frame_ms;
-  std::sort(sorted.begin(), sorted.end());
-  const size_t n = sorted.size();
-  s.median_ms_per_frame = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  s.median_ms_per_frame = Median(frame_ms);
   s.fps = s.mean_ms_per_frame > 0 ? 1000.0 / s.mean_ms_per_frame : 0.0;
   return s;
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "gausshand/core/statistics.h"
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/synth/hand_scene.h"
@@ -147,8 +148,7 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
   state.counters["tip_error_mm"] = 1000.0 * err / std::max(1, n);
   state.counters["guided_frames"] = static_cast<double>(guided) / std::max<size_t>(1, i);
   // Median of the tracking thread's CPU time per frame (TrackResult::timing_ms.cpu_total).
-  std::sort(cpu_ms.begin(), cpu_ms.end());
-  state.counters["cpu_median_ms"] = cpu_ms.empty() ? 0.0 : cpu_ms[cpu_ms.size() / 2];
+  state.counters["cpu_median_ms"] = cpu_ms.empty() ? 0.0 : Median(cpu_ms);
 }
 // Arguments: confident_interval, TrackerOptions::finger_resets (1 = on, the default),
 // TrackerOptions::contact_hypothesis_interval (4, the default; 0 = off).

@@ -23,6 +23,7 @@
 
 #include "bench_scene.h"
 #include "gausshand/core/file_util.h"
+#include "gausshand/core/statistics.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace {
@@ -36,13 +37,6 @@ void ReadMemoryKb(long* rss_kb, long* hwm_kb) {
     if (line.rfind("VmRSS:", 0) == 0) *rss_kb = std::atol(line.c_str() + 6);
     if (line.rfind("VmHWM:", 0) == 0) *hwm_kb = std::atol(line.c_str() + 6);
   }
-}
-
-double Percentile(std::vector<float> v, double p) {
-  if (v.empty()) return 0.0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p / 100.0 * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
 }
 
 bool AllFinite(const gausshand::TrackResult& r) {
@@ -142,8 +136,9 @@ int main(int argc, char** argv) {
   }
   double sum = 0;
   for (float t : frame_ms) sum += t;
-  const double p50 = Percentile(frame_ms, 50), p90 = Percentile(frame_ms, 90),
-               p99 = Percentile(frame_ms, 99), p999 = Percentile(frame_ms, 99.9);
+  const std::vector<double> ms(frame_ms.begin(), frame_ms.end());
+  const double p50 = gausshand::Median(ms), p90 = gausshand::Quantile(ms, 0.9),
+               p99 = gausshand::Quantile(ms, 0.99), p999 = gausshand::Quantile(ms, 0.999);
   const double max_ms = *std::max_element(frame_ms.begin(), frame_ms.end());
   std::printf("memory: set-up %ld kB, after 1000 frames %ld kB, end %ld kB (growth after warm-up "
               "%+ld kB); VmHWM end %ld kB\n",

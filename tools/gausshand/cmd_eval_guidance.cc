@@ -33,6 +33,7 @@
 #include "tracking_switches.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
+#include "gausshand/core/statistics.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
@@ -80,12 +81,6 @@ double TipErrorMm(const TrackResult& r, const GroundTruthFrame& gt) {
   return 1e3 * e / kNumFingers;
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
-}
-double Median(const std::vector<double>& v) { return Quantile(v, 0.5); }
 double Mean(const std::vector<double>& v) {
   double sum = 0;
   for (double x : v) sum += x;

@@ -22,6 +22,7 @@
 #include "gesture_cli_util.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
+#include "gausshand/core/statistics.h"
 #include "gausshand/detection/pose_fit.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/poses.h"
@@ -342,8 +343,7 @@ int RunTrack(const TrackCliOptions& o) {
   if (!s.ok()) return Fail("track", s);
   if (!o.quiet) {
     // CPU time of the tracking thread (guide included): what an idle core needs.
-    std::sort(frame_cpu_ms.begin(), frame_cpu_ms.end());
-    const double cpu_median = frame_cpu_ms.empty() ? 0.0 : frame_cpu_ms[frame_cpu_ms.size() / 2];
+    const double cpu_median = frame_cpu_ms.empty() ? 0.0 : Median(frame_cpu_ms);
     std::printf("tracked %d/%d frames, %.2f ms/frame mean, %.2f ms median (%.0f fps), %.2f ms CPU median -> %s\n",
                 tracked, frames, summary.mean_ms_per_frame, summary.median_ms_per_frame, summary.fps, cpu_median,
                 o.out.c_str());

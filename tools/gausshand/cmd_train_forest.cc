@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
+#include "gausshand/core/statistics.h"
 #include "gausshand/detection/fingertips.h"
 #include "gausshand/forest/forest.h"
 #include "gausshand/forest/hand_region.h"
@@ -176,12 +177,6 @@ Status Evaluate(const RandomForest& forest, const TrainForestArgs& a, const Hand
   return Status::Ok();
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 std::string Num(double v) {
   if (!std::isfinite(v)) return "null";
   char buf[64];
@@ -207,7 +202,7 @@ std::string FormatReport(const EvalResult& r, const TrainForestArgs& a) {
     << ",\n  \"fingertip_offset_along_finger_mm\": " << Num(r.tips_correct ? r.tip_along_finger_sum_mm / r.tips_correct : NAN)
     << ",\n  \"fingertip_offset_along_ray_mm\": " << Num(r.tips_correct ? r.tip_along_ray_sum_mm / r.tips_correct : NAN)
     << ",\n  \"palm_precision\": " << Num(r.palms_detected ? double(r.palms_correct) / r.palms_detected : NAN)
-    << ",\n  \"classify_median_ms\": " << Num(Median(r.classify_ms)) << "\n}\n";
+    << ",\n  \"classify_median_ms\": " << Num(r.classify_ms.empty() ? 0.0 : Median(r.classify_ms)) << "\n}\n";
   return j.str();
 }
 
@@ -239,7 +234,8 @@ void PrintEval(const EvalResult& r, const TrainForestArgs& a) {
     std::printf("palm at %.0f mm: precision %.1f %% (%d detections)\n", a.tip_threshold_mm,
                 100.0 * r.palms_correct / std::max(1, r.palms_detected), r.palms_detected);
   }
-  std::printf("classification (region + forest) median %.3f ms per frame\n", Median(r.classify_ms));
+  std::printf("classification (region + forest) median %.3f ms per frame\n",
+              r.classify_ms.empty() ? 0.0 : Median(r.classify_ms));
 }
 
 int RunTrainForest(const TrainForestArgs& a, const std::string& command_line) {
