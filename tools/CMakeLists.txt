@@ -27,7 +27,7 @@ set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)
 target_link_libraries(gausshand_cli PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(gausshand_cli PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gausshand_cli PRIVATE gausshand::gausshand CLI11::CLI11 gausshand_warnings
-                      opencv_core opencv_imgproc opencv_imgcodecs)
+                      nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(gausshand_cli PRIVATE
     GAUSSHAND_SOURCE_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}"
     GAUSSHAND_INSTALL_MODELS_DIR="${GAUSSHAND_INSTALL_MODELS_DIR}")

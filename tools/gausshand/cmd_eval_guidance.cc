@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -268,11 +269,19 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         m.frame_cpu_ms.push_back(r.timing_ms.cpu_total);
         const double e = TipErrorMm(r, s.gt[i]);
         if (!a.trace.empty())
-          trace << "{\"mode\": \"" << (guided ? "guided" : "unguided") << "\", \"trial\": -1, \"sequence\": \""
-                << s.folder << "\", \"frame\": " << i << ", \"error_mm\": " << (std::isfinite(e) ? e : -1.0)
-                << ", \"source\": \"" << r.best_hypothesis_source << "\", \"similarity\": " << r.energy.similarity
-                << ", \"energy\": " << r.energy.total << ", \"ms\": " << r.timing_ms.total
-                << ", \"cpu_ms\": " << r.timing_ms.cpu_total << ", \"guide_ms\": " << r.timing_ms.guidance << "}\n";
+          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"},
+                                          {"trial", -1},
+                                          {"sequence", s.folder},
+                                          {"frame", i},
+                                          {"error_mm", std::isfinite(e) ? e : -1.0},
+                                          {"source", r.best_hypothesis_source},
+                                          {"similarity", r.energy.similarity},
+                                          {"energy", r.energy.total},
+                                          {"ms", r.timing_ms.total},
+                                          {"cpu_ms", r.timing_ms.cpu_total},
+                                          {"guide_ms", r.timing_ms.guidance}}
+                       .dump()
+                << "\n";
         if (!r.hand_found || r.best_hypothesis < 0 || !std::isfinite(e)) {
           ++without;
           continue;
@@ -356,28 +365,36 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         }
         if (!a.trace.empty()) {
           const double he = gs.hypothesis ? PoseTipErrorMm(skeleton, gs.hypothesis_dofs, s.gt[k + j]) : -1.0;
-          trace << "{\"mode\": \"" << (guided ? "guided" : "unguided") << "\", \"trial\": " << t
-                << ", \"sequence\": \"" << s.folder << "\", \"frame\": " << k + j << ", \"step\": " << j
-                << ", \"error_mm\": " << (std::isfinite(e) ? e : -1.0) << ", \"source\": \""
-                << r.best_hypothesis_source << "\", \"similarity\": " << r.energy.similarity
-                << ", \"energy\": " << r.energy.total << ", \"fingertips\": " << gs.num_fingertips
-                << ", \"palm\": " << (gs.palm_found ? 1 : 0) << ", \"skipped\": " << (gs.skipped ? 1 : 0)
-                << ", \"hypothesis_error_mm\": " << he
-                << ", \"fit_rms_mm\": " << 1e3 * gs.fit_rms_m << ", \"tip_errors_mm\": [";
-          for (int f = 0; f < kNumFingers; ++f)
-            trace << (f ? ", " : "")
-                  << 1e3 * (r.fingertips[f] - s.gt[k + j].hands[0].joints[FingertipJoints()[f]]).norm();
-          trace << "], \"detected_tip_errors_mm\": [";
+          nlohmann::ordered_json tip_errors = nlohmann::ordered_json::array(),
+                                 detected_errors = nlohmann::ordered_json::array(),
+                                 detected_confidence = nlohmann::ordered_json::array();
           for (int f = 0; f < kNumFingers; ++f) {
+            const Eigen::Vector3d& truth = s.gt[k + j].hands[0].joints[FingertipJoints()[f]];
             const PartDetection& d = guide ? guide->last_detections().fingertips[f] : PartDetection();
-            trace << (f ? ", " : "")
-                  << (d.found ? 1e3 * (d.position_m - s.gt[k + j].hands[0].joints[FingertipJoints()[f]]).norm() : -1.0);
+            tip_errors.push_back(1e3 * (r.fingertips[f] - truth).norm());
+            detected_errors.push_back(d.found ? 1e3 * (d.position_m - truth).norm() : -1.0);
+            detected_confidence.push_back(guide ? d.confidence : 0.0);
           }
-          trace << "], \"detected_confidence\": [";
-          for (int f = 0; f < kNumFingers; ++f)
-            trace << (f ? ", " : "") << (guide ? guide->last_detections().fingertips[f].confidence : 0.0);
-          trace << "], \"message\": \"" << r.message << " | "
-                << gs.message << "\"}\n";
+          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"},
+                                          {"trial", t},
+                                          {"sequence", s.folder},
+                                          {"frame", k + j},
+                                          {"step", j},
+                                          {"error_mm", std::isfinite(e) ? e : -1.0},
+                                          {"source", r.best_hypothesis_source},
+                                          {"similarity", r.energy.similarity},
+                                          {"energy", r.energy.total},
+                                          {"fingertips", gs.num_fingertips},
+                                          {"palm", gs.palm_found ? 1 : 0},
+                                          {"skipped", gs.skipped ? 1 : 0},
+                                          {"hypothesis_error_mm", he},
+                                          {"fit_rms_mm", 1e3 * gs.fit_rms_m},
+                                          {"tip_errors_mm", tip_errors},
+                                          {"detected_tip_errors_mm", detected_errors},
+                                          {"detected_confidence", detected_confidence},
+                                          {"message", r.message + " | " + gs.message}}
+                       .dump()
+                << "\n";
         }
         if (r.best_hypothesis >= 0 && std::isfinite(e) && e < a.recovered_mm) {
           recovered_at = j;
@@ -433,23 +450,19 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
     if (!st.ok()) return Fail(cmd, st);
   }
   if (!a.report.empty()) {
-    std::ostringstream j;
-    j << "{\n";
-    for (size_t r = 0; r < results.size(); ++r) {
-      const ModeResult& m = results[r];
-      j << "  \"" << (m.name == "with guidance" ? "guided" : "unguided") << "\": {\"mean_fingertip_error_mm\": "
-        << m.all_mean_mm << ", \"median_ms_per_frame\": " << Median(m.frame_ms)
-        << ", \"median_cpu_ms_per_frame\": " << Median(m.frame_cpu_ms) << ", \"mean_cpu_ms_per_frame\": "
-        << Mean(m.frame_cpu_ms) << ", \"p90_cpu_ms_per_frame\": " << Quantile(m.frame_cpu_ms, 0.9)
-        << ", \"recovered\": " << m.recovered
-        << ", \"trials\": " << m.trials << ", \"per_sequence_mm\": [";
-      for (size_t i = 0; i < m.seq_mean_mm.size(); ++i) j << (i ? ", " : "") << m.seq_mean_mm[i];
-      j << "], \"recovery_frame\": [";
-      for (size_t i = 0; i < m.recovery_frame.size(); ++i) j << (i ? ", " : "") << m.recovery_frame[i];
-      j << "]}" << (r + 1 < results.size() ? "," : "") << "\n";
-    }
-    j << "}\n";
-    st = WriteFileAtomically(a.report, j.str());
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
+    for (const ModeResult& m : results)
+      j[m.name == "with guidance" ? "guided" : "unguided"] = {
+          {"mean_fingertip_error_mm", m.all_mean_mm},
+          {"median_ms_per_frame", Median(m.frame_ms)},
+          {"median_cpu_ms_per_frame", Median(m.frame_cpu_ms)},
+          {"mean_cpu_ms_per_frame", Mean(m.frame_cpu_ms)},
+          {"p90_cpu_ms_per_frame", Quantile(m.frame_cpu_ms, 0.9)},
+          {"recovered", m.recovered},
+          {"trials", m.trials},
+          {"per_sequence_mm", m.seq_mean_mm},
+          {"recovery_frame", m.recovery_frame}};
+    st = WriteFileAtomically(a.report, j.dump(2) + "\n");
     if (!st.ok()) return Fail(cmd, st);
   }
   return 0;

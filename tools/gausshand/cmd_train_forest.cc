@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/core/file_util.h"
@@ -177,33 +179,28 @@ Status Evaluate(const RandomForest& forest, const TrainForestArgs& a, const Hand
   return Status::Ok();
 }
 
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-
+// report.json (docs/forest.md): NaN (no frames of a kind) is written as null.
 std::string FormatReport(const EvalResult& r, const TrainForestArgs& a) {
-  std::ostringstream j;
-  const double prec = r.tips_detected ? double(r.tips_correct) / r.tips_detected : NAN;
-  const double rec = r.tips_visible ? double(r.tips_visible_found) / r.tips_visible : NAN;
-  j << "{\n  \"frames\": " << r.frames << ",\n  \"frames_without_region\": " << r.frames_without_region
-    << ",\n  \"overall_accuracy\": " << Num(r.confusion.OverallAccuracy(true))
-    << ",\n  \"hand_accuracy\": " << Num(r.confusion.OverallAccuracy(false)) << ",\n  \"part_accuracy\": {";
-  for (int p = 0; p < kNumParts; ++p)
-    j << (p ? ", " : "") << "\"" << PartNames()[p] << "\": " << Num(r.confusion.PartAccuracy(p));
-  j << "},\n  \"part_pixels\": {";
-  for (int p = 0; p < kNumParts; ++p) j << (p ? ", " : "") << "\"" << PartNames()[p] << "\": " << r.confusion.PartPixels(p);
-  j << "},\n  \"fingertip_threshold_mm\": " << Num(a.tip_threshold_mm) << ",\n  \"fingertip_precision\": " << Num(prec)
-    << ",\n  \"fingertip_recall_visible\": " << Num(rec)
-    << ",\n  \"fingertip_recall_all\": " << Num(r.tips_total ? double(r.tips_correct) / r.tips_total : NAN)
-    << ",\n  \"fingertip_mean_error_mm\": " << Num(r.tips_detected ? r.tip_error_sum_mm / r.tips_detected : NAN)
-    << ",\n  \"fingertip_offset_along_finger_mm\": " << Num(r.tips_correct ? r.tip_along_finger_sum_mm / r.tips_correct : NAN)
-    << ",\n  \"fingertip_offset_along_ray_mm\": " << Num(r.tips_correct ? r.tip_along_ray_sum_mm / r.tips_correct : NAN)
-    << ",\n  \"palm_precision\": " << Num(r.palms_detected ? double(r.palms_correct) / r.palms_detected : NAN)
-    << ",\n  \"classify_median_ms\": " << Num(r.classify_ms.empty() ? 0.0 : Median(r.classify_ms)) << "\n}\n";
-  return j.str();
+  const auto ratio = [](double num, double den) { return den ? num / den : NAN; };
+  nlohmann::ordered_json j;
+  j["frames"] = r.frames;
+  j["frames_without_region"] = r.frames_without_region;
+  j["overall_accuracy"] = r.confusion.OverallAccuracy(true);
+  j["hand_accuracy"] = r.confusion.OverallAccuracy(false);
+  nlohmann::ordered_json& accuracy = j["part_accuracy"] = nlohmann::ordered_json::object();
+  for (int p = 0; p < kNumParts; ++p) accuracy[PartNames()[p]] = r.confusion.PartAccuracy(p);
+  nlohmann::ordered_json& pixels = j["part_pixels"] = nlohmann::ordered_json::object();
+  for (int p = 0; p < kNumParts; ++p) pixels[PartNames()[p]] = r.confusion.PartPixels(p);
+  j["fingertip_threshold_mm"] = a.tip_threshold_mm;
+  j["fingertip_precision"] = ratio(r.tips_correct, r.tips_detected);
+  j["fingertip_recall_visible"] = ratio(r.tips_visible_found, r.tips_visible);
+  j["fingertip_recall_all"] = ratio(r.tips_correct, r.tips_total);
+  j["fingertip_mean_error_mm"] = ratio(r.tip_error_sum_mm, r.tips_detected);
+  j["fingertip_offset_along_finger_mm"] = ratio(r.tip_along_finger_sum_mm, r.tips_correct);
+  j["fingertip_offset_along_ray_mm"] = ratio(r.tip_along_ray_sum_mm, r.tips_correct);
+  j["palm_precision"] = ratio(r.palms_correct, r.palms_detected);
+  j["classify_median_ms"] = r.classify_ms.empty() ? 0.0 : Median(r.classify_ms);
+  return j.dump(2) + "\n";
 }
 
 void PrintEval(const EvalResult& r, const TrainForestArgs& a) {
