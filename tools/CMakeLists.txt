@@ -20,6 +20,7 @@ add_executable(gausshand_cli
   gausshand/cmd_track.cc
   gausshand/cmd_wrap_depth.cc
   gausshand/model_picture.cc
+  gausshand/overlay.cc
   gausshand/tracking_switches.cc
 )
 set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)
@@ -35,7 +36,7 @@ install(TARGETS gausshand_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Regenerates models/hand_sog.json and models/hand_sag.json from the WebXR hand mesh
 # (docs/model_format.md). Not installed: a developer tool.
-add_executable(gausshand_make_models make_models.cc gausshand/model_picture.cc)
+add_executable(gausshand_make_models make_models.cc gausshand/model_picture.cc gausshand/overlay.cc)
 target_include_directories(gausshand_make_models PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gausshand)
 target_link_libraries(gausshand_make_models PRIVATE gausshand::mesh gausshand::model gausshand_warnings
                       opencv_core opencv_imgproc opencv_imgcodecs)

@@ -14,12 +14,11 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
-#include "gausshand/core/file_util.h"
+#include "overlay.h"
 #include "gausshand/core/parts.h"
 #include "gausshand/detection/fingertips.h"
 #include "gausshand/forest/forest.h"
@@ -46,53 +45,42 @@ struct ClassifyArgs {
 
 // BGR colours of the 13 parts (background, forearm, palm, then base/tip per finger with
 // the tip a lighter shade of the finger's colour).
-const cv::Vec3b kPalette[kNumParts] = {
-    {60, 60, 60},    {140, 110, 90},  {200, 200, 200}, {0, 0, 200},   {120, 120, 255},
-    {0, 160, 0},     {120, 255, 120}, {200, 0, 0},     {255, 160, 100}, {0, 170, 200},
-    {120, 240, 255}, {170, 0, 170},   {255, 130, 255}};
+const std::array<cv::Vec3b, kNumParts> kPalette = {{{60, 60, 60},    {140, 110, 90},  {200, 200, 200},
+                                                    {0, 0, 200},     {120, 120, 255}, {0, 160, 0},
+                                                    {120, 255, 120}, {200, 0, 0},     {255, 160, 100},
+                                                    {0, 170, 200},   {120, 240, 255}, {170, 0, 170},
+                                                    {255, 130, 255}}};
 
-cv::Vec3b FingerColour(int finger) { return kPalette[TipPart(finger)]; }
-
-cv::Mat RenderLabels(const DepthImage& depth, const LabelImage& labels, const Image<uint8_t>* classified,
-                     double near_m, double band_m) {
-  cv::Mat img(depth.height, depth.width, CV_8UC3, cv::Scalar(0, 0, 0));
-  for (int y = 0; y < depth.height; ++y)
-    for (int x = 0; x < depth.width; ++x) {
-      const float d = depth.at(x, y);
-      if (!(d > 0)) continue;
-      const bool in = classified ? classified->at(x, y) != 0 : labels.at(x, y) != kPartBackground;
-      const double t = std::clamp((d - near_m) / band_m, 0.0, 1.0);
-      if (in) {
-        const double shade = 1.0 - 0.5 * t;
-        const cv::Vec3b c = kPalette[labels.at(x, y) < kNumParts ? labels.at(x, y) : 0];
-        img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uint8_t>(c[0] * shade), static_cast<uint8_t>(c[1] * shade),
-                                            static_cast<uint8_t>(c[2] * shade));
-      } else {
-        const uint8_t g = static_cast<uint8_t>(25 + 35 * (1.0 - std::clamp((d - near_m) / 1.0, 0.0, 1.0)));
-        img.at<cv::Vec3b>(y, x) = cv::Vec3b(g, g, g);
-      }
+// The part map (parts coloured, shaded over 0.2 m from the region's nearest depth) with the
+// detections (fingertips: circles in the finger's tip colour; palm: a cross) and a caption.
+cv::Mat RenderLabels(const DepthImage& depth, const LabelImage& labels, const Image<uint8_t>& labelled,
+                     double near_m, const HandDetections* det, const std::string& caption) {
+  OverlayPicture picture;
+  picture.depth = &depth;
+  picture.labels = &labels;
+  picture.labelled = &labelled;
+  picture.part_colours = &kPalette;
+  picture.near_m = near_m;
+  picture.band_m = 0.2;
+  picture.caption = caption;
+  if (det) {
+    OverlayLayer& detections = picture.layers.emplace_back();
+    detections.kind = OverlayLayer::Kind::kDetections;
+    detections.detections = *det;
+    for (int f = 0; f < kNumFingers; ++f) {
+      const cv::Vec3b c = kPalette[TipPart(f)];
+      detections.finger_colours[f] = cv::Scalar(c[0], c[1], c[2]);
     }
-  return img;
-}
-
-void DrawDetections(const HandDetections& det, cv::Mat* img) {
-  if (det.palm.found) {
-    const cv::Point p(static_cast<int>(det.palm.pixel.x()), static_cast<int>(det.palm.pixel.y()));
-    cv::drawMarker(*img, p, cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 12, 2);
+    detections.radius = 6;
+    detections.outlined = true;
+    detections.antialiased = false;
   }
-  for (int f = 0; f < kNumFingers; ++f) {
-    const PartDetection& t = det.fingertips[f];
-    if (!t.found) continue;
-    const cv::Point p(static_cast<int>(t.pixel.x()), static_cast<int>(t.pixel.y()));
-    const cv::Vec3b c = FingerColour(f);
-    cv::circle(*img, p, 6, cv::Scalar(255, 255, 255), 3);
-    cv::circle(*img, p, 6, cv::Scalar(c[0], c[1], c[2]), 2);
-  }
-}
-
-void Caption(const std::string& text, cv::Mat* img) {
-  cv::putText(*img, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 3);
-  cv::putText(*img, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1);
+  OverlayOptions options;
+  options.caption_origin = cv::Point(4, 14);
+  options.caption_font_scale = 0.4;
+  options.caption_outlined = true;
+  options.caption_antialiased = false;
+  return DrawOverlay(picture, options);
 }
 
 Status LoadInput(const ClassifyArgs& a, const std::string& input, DepthImage* depth, Camera* camera,
@@ -177,15 +165,9 @@ int RunClassify(const ClassifyArgs& a) {
         if (count[p]) std::printf(" %s %.0f%%", PartNames()[p].c_str(), 100.0 * count[p] / std::max(1, region.num_pixels));
       std::printf("\n");
     }
-    cv::Mat predicted = RenderLabels(depth, map.labels, &map.classified, region.nearest_depth_m, 0.2);
-    DrawDetections(det, &predicted);
-    Caption(name + " forest", &predicted);
-    if (a.with_truth && !labels.empty()) {
-      cv::Mat truth = RenderLabels(depth, labels, &region.mask, region.nearest_depth_m, 0.2);
-      Caption(name + " truth", &truth);
-      cells.push_back(truth);
-    }
-    cells.push_back(predicted);
+    if (a.with_truth && !labels.empty())
+      cells.push_back(RenderLabels(depth, labels, region.mask, region.nearest_depth_m, nullptr, name + " truth"));
+    cells.push_back(RenderLabels(depth, map.labels, map.classified, region.nearest_depth_m, &det, name + " forest"));
   }
   // Grid of cells, each resized to the first cell's size.
   const cv::Size size = cells.front().size();
@@ -198,9 +180,7 @@ int RunClassify(const ClassifyArgs& a) {
     c.copyTo(grid(cv::Rect(static_cast<int>(i % cols) * size.width, static_cast<int>(i / cols) * size.height,
                            size.width, size.height)));
   }
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", grid, png)) return Fail(cmd, Status::Error(a.out + ": PNG encoding failed"));
-  st = WriteFileAtomically(a.out, std::string(png.begin(), png.end()));
+  st = WritePng(a.out, grid);
   if (!st.ok()) return Fail(cmd, st);
   if (!a.quiet) std::printf("wrote %s\n", a.out.c_str());
   return 0;

@@ -7,11 +7,11 @@
 #include <sstream>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "overlay.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/gestures/dollar_eval.h"
 
@@ -69,9 +69,7 @@ Status PlotMatch(const std::string& path, const Stroke& raw, const Stroke& candi
   if (nl != std::string::npos)
     cv::putText(img, caption.substr(nl + 1), cv::Point(320, 40), cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) return Status::Error(path + ": cannot encode PNG");
-  return WriteFileAtomically(path, std::string(png.begin(), png.end()));
+  return WritePng(path, img);
 }
 
 int RunDollarEval(const DollarEvalCliOptions& o) {

@@ -26,11 +26,11 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "overlay.h"
 #include "tracking_switches.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
@@ -144,53 +144,42 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
   const int cx = gx1 > gx0 ? static_cast<int>(0.5 * (gx0 + gx1)) : w / 2;
   const int cy = gy1 > gy0 ? static_cast<int>(0.5 * (gy0 + gy1)) : h / 2;
   const int x0 = std::clamp(cx - side / 2, 0, std::max(0, w - side)), y0 = std::clamp(cy - side / 2, 0, std::max(0, h - side));
-  const int x1 = std::min(w, x0 + side), y1 = std::min(h, y0 + side);
-  const HandSegmentation& seg = tracker.last_segmentation();
-  const double znear = seg.found ? seg.near_depth_m : 0.3;
-  cv::Mat img(y1 - y0, x1 - x0, CV_8UC3);
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x) {
-      const float z = frame.depth.at(x, y);
-      int v = z > 0 ? std::clamp(static_cast<int>(230 - (z - znear) * 600), 30, 230) : 0;
-      const bool hand = seg.found && seg.mask.at(x, y);
-      img.at<cv::Vec3b>(y - y0, x - x0) = hand ? cv::Vec3b(v, v, v) : cv::Vec3b(v / 3, v / 3, v / 2);
-    }
-  cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
-  auto pt = [&](const Eigen::Vector2d& u) { return cv::Point2d(k * (u.x() + 0.5 - x0), k * (u.y() + 0.5 - y0)); };
-  auto px = [&](const Eigen::Vector3d& p) { return pt(c.Project(camera_from_world * p)); };
-  auto skeleton = [&](const std::array<Eigen::Vector3d, kNumJoints>& joints, const cv::Scalar& colour) {
-    for (int j = 2; j < kNumJoints; ++j) {
-      const bool first = j == 2 || j == 6 || j == 11 || j == 16 || j == 21;
-      cv::line(img, px(joints[first ? kWrist : j - 1]), px(joints[j]), colour, 2, cv::LINE_AA);
-    }
-  };
-  if (!gt.hands.empty()) skeleton(gt.hands[0].joints, cv::Scalar(60, 210, 60));
+  OverlayOptions options;
+  options.scale = k;
+  options.x_begin = x0;
+  options.y_begin = y0;
+  options.x_end = x0 + side;  // DrawOverlay clips the crop to the image
+  options.y_end = y0 + side;
+  options.caption_origin = cv::Point(4, 13);
+  options.caption_font_scale = 0.4;
+  OverlayPicture picture;
+  picture.depth = &frame.depth;
+  picture.segmentation = &tracker.last_segmentation();
+  picture.camera = &c;
+  picture.caption = caption;
+  if (!gt.hands.empty()) {
+    OverlayLayer& truth = picture.layers.emplace_back();
+    truth.kind = OverlayLayer::Kind::kSkeleton;
+    truth.colour = cv::Scalar(60, 210, 60);
+    truth.joints_in_world = gt.hands[0].joints;
+  }
   if (r.best_hypothesis >= 0) {
-    std::vector<Eigen::Vector2d> means;
-    std::vector<double> sigmas;
-    tracker.LastModelProjection(&means, &sigmas);
-    for (size_t i = 0; i < means.size(); ++i)
-      cv::circle(img, pt(means[i]), std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 1,
-                 cv::LINE_AA);
-    std::array<Eigen::Vector3d, kNumJoints> joints;
-    for (int j = 0; j < kNumJoints; ++j) joints[j] = c.world_from_camera * r.joints.positions[j];
-    skeleton(joints, cv::Scalar(0, 220, 255));
+    OverlayLayer& model = picture.layers.emplace_back();
+    model.colour = cv::Scalar(40, 40, 230);
+    tracker.LastModelProjection(&model.means_px, &model.sigmas_px);
+    OverlayLayer& skeleton = picture.layers.emplace_back();
+    skeleton.kind = OverlayLayer::Kind::kSkeleton;
+    skeleton.colour = cv::Scalar(0, 220, 255);
+    for (int j = 0; j < kNumJoints; ++j) skeleton.joints_in_world[j] = c.world_from_camera * r.joints.positions[j];
   }
   if (guide) {
-    const cv::Scalar colours[kNumFingers] = {cv::Scalar(230, 60, 230), cv::Scalar(0, 140, 255), cv::Scalar(230, 230, 0),
-                                             cv::Scalar(255, 90, 40), cv::Scalar(255, 255, 255)};
-    for (int f = 0; f < kNumFingers; ++f) {
-      const PartDetection& d = guide->last_detections().fingertips[f];
-      if (d.found) cv::circle(img, pt(d.pixel), 7, colours[f], 2, cv::LINE_AA);
-    }
-    if (guide->last_detections().palm.found) cv::drawMarker(img, pt(guide->last_detections().palm.pixel), cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 12, 2);
+    OverlayLayer& detections = picture.layers.emplace_back();
+    detections.kind = OverlayLayer::Kind::kDetections;
+    detections.detections = guide->last_detections();
+    detections.finger_colours = {cv::Scalar(230, 60, 230), cv::Scalar(0, 140, 255), cv::Scalar(230, 230, 0),
+                                 cv::Scalar(255, 90, 40), cv::Scalar(255, 255, 255)};
   }
-  // Caption lines separated by '|'.
-  std::stringstream lines(caption);
-  std::string line;
-  for (int y = 13; std::getline(lines, line, '|'); y += 14)
-    cv::putText(img, line, cv::Point(4, y), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  return img;
+  return DrawOverlay(picture, options);
 }
 
 int RunEvalGuidance(const EvalGuidanceArgs& a) {
@@ -420,12 +409,10 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         }
         cv::Mat strip;
         cv::vconcat(rows, strip);
-        std::vector<uchar> bytes;
         char name[96];
         std::snprintf(name, sizeof(name), "/%s_trial%02d_%s.png", guided ? "guided" : "unguided", t,
                       recovered_at >= 0 ? "recovered" : "failed");
-        if (!cv::imencode(".png", strip, bytes)) return Fail(cmd, Status::Error(a.pictures + name + ": PNG encoding failed"));
-        st = WriteFileAtomically(a.pictures + name, std::string(bytes.begin(), bytes.end()));
+        st = WritePng(a.pictures + name, strip);
         if (!st.ok()) return Fail(cmd, st);
       }
       ++m.trials;

@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "overlay.h"
 #include "gausshand/core/file_util.h"
 #include "gesture_cli_util.h"
 
@@ -88,9 +88,7 @@ Status Plot(const std::string& path, const std::string& gesture, const std::vect
   cv::putText(img, "frame", cv::Point(w / 2, h - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
   cv::putText(img, "1", cv::Point(30, Y(1) + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
   cv::putText(img, "0", cv::Point(30, Y(0) + 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0));
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) return Status::Error(path + ": cannot encode PNG");
-  return WriteFileAtomically(path, std::string(png.begin(), png.end()));
+  return WritePng(path, img);
 }
 
 int RunGestureEval(const GestureEvalCliOptions& o) {

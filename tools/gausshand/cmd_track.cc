@@ -13,11 +13,11 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "overlay.h"
 #include "tracking_switches.h"
 #include "gesture_cli_util.h"
 #include "gausshand/core/file_util.h"
@@ -102,56 +102,42 @@ Status WriteOverlay(const std::string& path, const Frame& input, const Tracker& 
   bool reduced = false;
   GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, tracker.options(), &working, &reduced));
   const Frame& frame = reduced ? working : input;
-  const int w = frame.depth.width, h = frame.depth.height, k = 3;
   const HandSegmentation& seg = tracker.last_segmentation();
-  int x0 = 0, y0 = 0, x1 = w, y1 = h;
+  OverlayOptions options;
+  options.scale = 3;
   if (seg.found) {
     const int m = 30;
-    x0 = std::max(0, seg.x_begin - m);
-    y0 = std::max(0, seg.y_begin - m);
-    x1 = std::min(w, seg.x_end + m);
-    y1 = std::min(h, seg.y_end + m);
+    options.x_begin = seg.x_begin - m;
+    options.y_begin = seg.y_begin - m;
+    options.x_end = seg.x_end + m;  // DrawOverlay clips the crop to the image
+    options.y_end = seg.y_end + m;
   }
-  const double znear = seg.found ? seg.near_depth_m : 0.3;
-  cv::Mat img(y1 - y0, x1 - x0, CV_8UC3);
-  for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
-      const float z = frame.depth.at(x, y);
-      int v = z > 0 ? static_cast<int>(230 - (z - znear) * 600) : 0;
-      v = std::clamp(v, 30, 230);
-      if (z <= 0) v = 0;
-      const bool hand = seg.found && seg.mask.at(x, y);
-      img.at<cv::Vec3b>(y - y0, x - x0) = hand ? cv::Vec3b(v, v, v) : cv::Vec3b(v / 3, v / 3, v / 2);
-    }
+  OverlayPicture picture;
+  picture.depth = &frame.depth;
+  picture.segmentation = &seg;
+  picture.camera = &frame.depth_camera;
+  OverlayLayer& image = picture.layers.emplace_back();
+  image.colour = cv::Scalar(60, 200, 60);
+  for (const ImageGaussian& g : tracker.last_image_gaussians().gaussians) {
+    image.means_px.push_back(g.mean_px);
+    image.sigmas_px.push_back(g.sigma_px);
   }
-  cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
-  auto pt = [&](const Eigen::Vector2d& u) { return cv::Point2d(k * (u.x() + 0.5 - x0), k * (u.y() + 0.5 - y0)); };
-  for (const ImageGaussian& g : tracker.last_image_gaussians().gaussians)
-    cv::circle(img, pt(g.mean_px), std::max(1, static_cast<int>(k * g.sigma_px)), cv::Scalar(60, 200, 60), 1,
-               cv::LINE_AA);
   if (draw_model && result.hand_found) {
-    std::vector<Eigen::Vector2d> means;
-    std::vector<double> sigmas;
-    tracker.LastModelProjection(&means, &sigmas);
-    for (size_t i = 0; i < means.size(); ++i)
-      cv::circle(img, pt(means[i]), std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 2,
-                 cv::LINE_AA);
-    const Camera& c = frame.depth_camera;
-    auto px = [&](int j) { return pt(c.Project(c.world_from_camera.inverse() * result.joints.positions[j])); };
-    for (int j = 2; j < kNumJoints; ++j) {
-      const bool first = j == 2 || j == 6 || j == 11 || j == 16 || j == 21;
-      cv::line(img, px(first ? kWrist : j - 1), px(j), cv::Scalar(0, 220, 255), 2, cv::LINE_AA);
-    }
+    OverlayLayer& model = picture.layers.emplace_back();
+    model.colour = cv::Scalar(40, 40, 230);
+    model.thickness = 2;
+    tracker.LastModelProjection(&model.means_px, &model.sigmas_px);
+    OverlayLayer& skeleton = picture.layers.emplace_back();
+    skeleton.kind = OverlayLayer::Kind::kSkeleton;
+    skeleton.colour = cv::Scalar(0, 220, 255);
+    skeleton.joints_in_world = result.joints.positions;
   }
   char text[160];
   std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %s  %.2f ms  %d image Gaussians", frame.index,
                 result.confidence, result.tracked ? "tracked" : "lost", result.timing_ms.total,
                 result.num_image_gaussians);
-  cv::putText(img, text, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
-              cv::LINE_AA);
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", img, bytes)) return Status::Error(path + ": PNG encoding failed");
-  return WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+  picture.caption = text;
+  return WritePng(path, DrawOverlay(picture, options));
 }
 
 // The hand-finding candidates of the last frame (docs/hand_finding.md): the depth at the
@@ -190,9 +176,7 @@ Status WriteCandidates(const std::string& path, const Frame& input, const Tracke
   std::snprintf(text, sizeof(text), "frame %d  %s", frame.index,
                 seg.found ? ("hand, score " + std::to_string(seg.hand_score).substr(0, 4)).c_str() : "no hand");
   cv::putText(img, text, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", img, bytes)) return Status::Error(path + ": PNG encoding failed");
-  return WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+  return WritePng(path, img);
 }
 
 int RunTrack(const TrackCliOptions& o) {

@@ -15,6 +15,7 @@
 #include "gausshand/core/parts.h"
 #include "gausshand/mesh/rasterizer.h"
 #include "gausshand/skeleton/joints.h"
+#include "overlay.h"
 
 namespace gausshand::cli {
 namespace {
@@ -49,14 +50,6 @@ std::vector<View> Views(Handedness h) {
   side.row(1) = Eigen::Vector3d(0, 0, 1);
   side.row(0) = side.row(1).cross(side.row(2));
   return {{front, "palm"}, {side, "thumb side"}};
-}
-
-// Parent of each OpenXR joint in the drawing (-1: none); the palm hangs off the wrist.
-int DrawParent(int joint) {
-  if (joint <= kWrist) return joint == kPalm ? kWrist : -1;
-  const bool thumb = joint <= kThumbTip;
-  const int first = thumb ? kThumbMetacarpal : kIndexMetacarpal + 5 * ((joint - kIndexMetacarpal) / 5);
-  return joint == first ? kWrist : joint - 1;
 }
 
 template <typename ToPx>
