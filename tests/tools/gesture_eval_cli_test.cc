@@ -76,6 +76,9 @@ TEST(GestureEvalCli, SeveralSequencesSumTheirCounts) {
   // One --pred for two --gt is an error naming the option.
   EXPECT_NE(RunCommand(cli + " gesture-eval --gt " + a + " --gt " + b + " --pred " + a + "/groundtruth.jsonl", &out), 0);
   EXPECT_NE(out.find("--pred"), std::string::npos) << out;
+  // So is an order that is not a positive integer.
+  EXPECT_NE(RunCommand(cli + " gesture-eval --gt " + a + " --orders 24,0", &out), 0);
+  EXPECT_NE(out.find("--orders: '0'"), std::string::npos) << out;
   fs::remove_all(dir);
 }
 

@@ -42,6 +42,8 @@ struct GestureEvalCliOptions {
   std::string plot_gesture = "open";
   std::string out;
   bool quiet = false;
+  // --pred counts and --orders; error names the flag.
+  bool IsValid(std::string* error) const;
 };
 
 struct Counts {
@@ -91,168 +93,167 @@ Status Plot(const std::string& path, const std::string& gesture, const std::vect
   return WritePng(path, img);
 }
 
-int RunGestureEval(const GestureEvalCliOptions& o) {
-  if (!o.pred.empty() && o.pred.size() != o.gt.size())
-    return Fail("gesture-eval", Status::Error("--pred: give one per --gt (" + std::to_string(o.gt.size()) +
-                                              " --gt, " + std::to_string(o.pred.size()) + " --pred)"));
-  std::vector<int> orders;
-  {
-    std::stringstream ss(o.orders);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      char* end = nullptr;
-      const long v = std::strtol(item.c_str(), &end, 10);
-      if (item.empty() || *end != '\0' || v < 1)
-        return Fail("gesture-eval", Status::Error("--orders: '" + item + "' is not a positive integer"));
-      orders.push_back(static_cast<int>(v));
-    }
+// The filter orders of --orders ("24,42,100").
+Status ParseOrders(const std::string& text, std::vector<int>* orders) {
+  orders->clear();
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 1)
+      return Status::Error("--orders: '" + item + "' is not a positive integer");
+    orders->push_back(static_cast<int>(v));
   }
-  // Counts are summed over the sequences; each sequence starts with fresh filters. The plot
-  // and the features CSV show the first sequence.
-  std::vector<std::map<std::string, Counts>> results(orders.size());
-  std::vector<std::vector<double>> plot_filtered(orders.size());
-  std::vector<bool> plot_raw;
-  std::vector<std::string> plot_labels;
-  std::vector<std::string> gesture_order;
-  std::string first_gt_path, first_pred_path;
-  for (size_t q = 0; q < o.gt.size(); ++q) {
-    std::vector<GroundTruthFrame> gt;
-    std::string gt_path = o.gt[q];
-    std::error_code ec;
-    if (std::filesystem::is_directory(gt_path, ec))
-      gt_path = (std::filesystem::path(gt_path) / "groundtruth.jsonl").string();
-    Status s = ReadGroundTruthJsonl(gt_path, &gt);
-    if (!s.ok()) return Fail("gesture-eval", s);
+  return Status::Ok();
+}
+
+bool GestureEvalCliOptions::IsValid(std::string* error) const {
+  if (!pred.empty() && pred.size() != gt.size()) {
+    *error = "--pred: give one per --gt (" + std::to_string(gt.size()) + " --gt, " + std::to_string(pred.size()) +
+             " --pred)";
+    return false;
+  }
+  std::vector<int> parsed;
+  const Status s = ParseOrders(orders, &parsed);
+  if (!s.ok()) *error = s.message();
+  return s.ok();
+}
+
+// One labelled sequence and, with --pred, its tracked poses.
+struct EvalSequence {
+  std::string gt_path, pred_path;  // the files
+  std::vector<GroundTruthFrame> gt;
+  std::map<int, PoseRecord> pred_by_frame;
+  std::vector<std::string> labels;  // per frame; empty: no gesture
+};
+
+Status LoadEvalSequence(const std::string& gt_arg, const std::string& pred_arg, EvalSequence* seq) {
+  std::error_code ec;
+  seq->gt_path = gt_arg;
+  if (std::filesystem::is_directory(gt_arg, ec)) seq->gt_path = (std::filesystem::path(gt_arg) / "groundtruth.jsonl").string();
+  GH_RETURN_IF_ERROR(ReadGroundTruthJsonl(seq->gt_path, &seq->gt));
+  seq->pred_path = pred_arg;
+  if (!pred_arg.empty()) {
+    if (std::filesystem::is_directory(pred_arg, ec))
+      seq->pred_path = (std::filesystem::path(pred_arg) / "poses.jsonl").string();
     std::vector<PoseRecord> pred;
-    std::string pred_path = o.pred.empty() ? std::string() : o.pred[q];
-    if (!pred_path.empty()) {
-      if (std::filesystem::is_directory(pred_path, ec))
-        pred_path = (std::filesystem::path(pred_path) / "poses.jsonl").string();
-      s = ReadPosesJsonl(pred_path, &pred);
-      if (!s.ok()) return Fail("gesture-eval", s);
-    }
-    if (q == 0) {
-      first_gt_path = gt_path;
-      first_pred_path = pred_path;
-    }
-    std::vector<std::string> labels(gt.size());
-    bool any_label = false;
-    for (size_t i = 0; i < gt.size(); ++i) {
-      if (gt[i].gesture) {
-        labels[i] = *gt[i].gesture;
-        any_label = any_label || !labels[i].empty();
-      }
-    }
-    if (!any_label)
-      return Fail("gesture-eval", Status::Error(gt_path + ": no frame has a \"gesture\" label"));
-    std::map<int, const PoseRecord*> by_frame;
-    for (const auto& r : pred) by_frame[r.frame] = &r;
-    if (q == 0) {
-      plot_raw.assign(gt.size(), false);
-      plot_labels = labels;
-    }
-    for (size_t k = 0; k < orders.size(); ++k) {
-      GestureEngineOptions eo;
-      eo.filter.order = orders[k];
-      eo.filter.on_threshold = o.on;
-      eo.filter.off_threshold = o.off;
-      eo.filter.start_window = o.start_window;
-      eo.exclusive_groups = o.groups == "on";
-      GestureModelFiles files = o.files;
-      files.templates = "none";
-      files.hmms = "none";
-      std::unique_ptr<GestureEngine> engine;
-      s = MakeGestureEngine(files, eo, &engine);
-      if (!s.ok()) return Fail("gesture-eval", s);
-      if (gesture_order.empty())
-        for (const auto& g : engine->rules().gestures) gesture_order.push_back(g.name);
-      auto& counts = results[k];
-      std::string previous_label;
-      std::set<std::string> hit_in_instance;
-      int frames_in_hold = 0;
-      const int start_window =
-          o.start_window == 0 ? orders[k] : std::min(orders[k], o.start_window);
-      const int latency = static_cast<int>(std::floor(o.on * start_window)) + 1;
-      const bool first = q == 0;
-      std::ostringstream csv;
-      for (size_t i = 0; i < gt.size(); ++i) {
-        std::vector<HandFrameInput> inputs;
-        if (pred_path.empty()) {
-          inputs = InputsFromGroundTruth(gt[i]);
-        } else {
-          auto it = by_frame.find(static_cast<int>(i));
-          if (it != by_frame.end()) inputs = InputsFromRecord(*it->second);
-        }
-        if (inputs.size() > 1) inputs.resize(1);  // the first hand is the labelled one
-        const GestureFrameOutput out = engine->ProcessFrame(static_cast<int>(i), i / 30.0, inputs);
-        const std::string& label = labels[i];
-        if (first && k == 0 && !o.features_csv.empty()) {
-          if (i == 0) {
-            csv << "frame,label,tracked";
-            for (const std::string& n : FeatureNames()) csv << "," << n;
-            csv << "\n";
-          }
-          const bool tracked = !out.hands.empty() && out.hands[0].tracked;
-          csv << i << "," << label << "," << (tracked ? 1 : 0);
-          for (size_t f = 0; f < FeatureNames().size(); ++f)
-            csv << "," << (tracked ? out.hands[0].features.values[f] : 0.0);
-          csv << "\n";
-        }
-        frames_in_hold = label == previous_label ? frames_in_hold + 1 : 0;
-        if (label != previous_label) {
-          hit_in_instance.clear();
-          if (!label.empty()) ++counts[label].instances;
-        }
-        const GestureState* plot_state = nullptr;
-        if (!out.hands.empty()) {
-          for (const GestureState& g : out.hands[0].gestures) {
-            Counts& c = counts[g.name];
-            if (g.name == label) {
-              ++c.held;
-              c.positive += g.active ? 1 : 0;
-              c.raw += g.detected ? 1 : 0;
-              if (frames_in_hold >= latency) {
-                ++c.settled_held;
-                c.settled_positive += g.active ? 1 : 0;
-              }
-              if (g.active && !hit_in_instance.count(label)) {
-                ++c.instances_hit;
-                hit_in_instance.insert(label);
-              }
-            } else if (g.active && !label.empty() && IsCount(g.name) == IsCount(label)) {
-              ++c.false_positive;
-            }
-            if (g.name == o.plot_gesture) plot_state = &g;
-          }
-        } else if (!label.empty()) {
-          ++counts[label].held;
-        }
-        if (first) {
-          plot_filtered[k].push_back(plot_state ? plot_state->spotting : 0.0);
-          if (plot_state) plot_raw[i] = plot_state->detected;
-        }
-        previous_label = label;
-      }
-      if (first && k == 0 && !o.features_csv.empty()) {
-        s = WriteFileAtomically(o.features_csv, csv.str());
-        if (!s.ok()) return Fail("gesture-eval", s);
-      }
+    GH_RETURN_IF_ERROR(ReadPosesJsonl(seq->pred_path, &pred));
+    for (PoseRecord& r : pred) seq->pred_by_frame[r.frame] = std::move(r);
+  }
+  seq->labels.assign(seq->gt.size(), std::string());
+  bool any_label = false;
+  for (size_t i = 0; i < seq->gt.size(); ++i) {
+    if (seq->gt[i].gesture) {
+      seq->labels[i] = *seq->gt[i].gesture;
+      any_label = any_label || !seq->labels[i].empty();
     }
   }
-  Status s;
-  // Table.
-  std::ostringstream t;
-  const std::string more =
-      o.gt.size() > 1 ? " and " + std::to_string(o.gt.size() - 1) + " more sequences, counts summed" : "";
-  t << "poses: "
-    << (first_pred_path.empty() ? "ground truth joints (" + first_gt_path + more + ")"
-                                : "tracked (" + first_pred_path + more + ")")
-    << ", filter on " << o.on << " off " << o.off << " start window "
-    << (o.start_window == 0 ? std::string("= N (plain FIR)") : std::to_string(o.start_window))
-    << ", exclusive groups " << o.groups << "\n\n";
+  if (!any_label) return Status::Error(seq->gt_path + ": no frame has a \"gesture\" label");
+  return Status::Ok();
+}
+
+// What the first sequence leaves for the plot: the filtered signal per order and the raw rule.
+struct PlotTrace {
+  std::vector<std::vector<double>> filtered;  // per order, per frame
+  std::vector<bool> raw;
+  std::vector<std::string> labels;
+};
+
+void WriteFeaturesCsvRow(size_t frame, const std::string& label, const GestureFrameOutput& out,
+                         std::ostringstream* csv) {
+  if (frame == 0) {
+    *csv << "frame,label,tracked";
+    for (const std::string& n : FeatureNames()) *csv << "," << n;
+    *csv << "\n";
+  }
+  const bool tracked = !out.hands.empty() && out.hands[0].tracked;
+  *csv << frame << "," << label << "," << (tracked ? 1 : 0);
+  for (size_t f = 0; f < FeatureNames().size(); ++f) *csv << "," << (tracked ? out.hands[0].features.values[f] : 0.0);
+  *csv << "\n";
+}
+
+// Runs a fresh gesture engine with filter order `order_index` over `seq` and adds to `counts`.
+// With `plot`, also records the plotted gesture's signal; with `csv`, the features per frame.
+Status CountSequence(const GestureEvalCliOptions& o, const EvalSequence& seq, const std::vector<int>& orders,
+                     size_t order_index, std::map<std::string, Counts>* counts, std::vector<std::string>* gesture_order,
+                     PlotTrace* plot, std::ostringstream* csv) {
+  const int order = orders[order_index];
+  GestureEngineOptions eo;
+  eo.filter.order = order;
+  eo.filter.on_threshold = o.on;
+  eo.filter.off_threshold = o.off;
+  eo.filter.start_window = o.start_window;
+  eo.exclusive_groups = o.groups == "on";
+  GestureModelFiles files = o.files;
+  files.templates = "none";
+  files.hmms = "none";
+  std::unique_ptr<GestureEngine> engine;
+  GH_RETURN_IF_ERROR(MakeGestureEngine(files, eo, &engine));
+  if (gesture_order->empty())
+    for (const auto& g : engine->rules().gestures) gesture_order->push_back(g.name);
+  std::string previous_label;
+  std::set<std::string> hit_in_instance;
+  int frames_in_hold = 0;
+  const int start_window = o.start_window == 0 ? order : std::min(order, o.start_window);
+  const int latency = static_cast<int>(std::floor(o.on * start_window)) + 1;
+  for (size_t i = 0; i < seq.gt.size(); ++i) {
+    std::vector<HandFrameInput> inputs;
+    if (seq.pred_path.empty()) {
+      inputs = InputsFromGroundTruth(seq.gt[i]);
+    } else {
+      auto it = seq.pred_by_frame.find(static_cast<int>(i));
+      if (it != seq.pred_by_frame.end()) inputs = InputsFromRecord(it->second);
+    }
+    if (inputs.size() > 1) inputs.resize(1);  // the first hand is the labelled one
+    const GestureFrameOutput out = engine->ProcessFrame(static_cast<int>(i), i / 30.0, inputs);
+    const std::string& label = seq.labels[i];
+    if (csv) WriteFeaturesCsvRow(i, label, out, csv);
+    frames_in_hold = label == previous_label ? frames_in_hold + 1 : 0;
+    if (label != previous_label) {
+      hit_in_instance.clear();
+      if (!label.empty()) ++(*counts)[label].instances;
+    }
+    const GestureState* plot_state = nullptr;
+    if (!out.hands.empty()) {
+      for (const GestureState& g : out.hands[0].gestures) {
+        Counts& c = (*counts)[g.name];
+        if (g.name == label) {
+          ++c.held;
+          c.positive += g.active ? 1 : 0;
+          c.raw += g.detected ? 1 : 0;
+          if (frames_in_hold >= latency) {
+            ++c.settled_held;
+            c.settled_positive += g.active ? 1 : 0;
+          }
+          if (g.active && !hit_in_instance.count(label)) {
+            ++c.instances_hit;
+            hit_in_instance.insert(label);
+          }
+        } else if (g.active && !label.empty() && IsCount(g.name) == IsCount(label)) {
+          ++c.false_positive;
+        }
+        if (g.name == o.plot_gesture) plot_state = &g;
+      }
+    } else if (!label.empty()) {
+      ++(*counts)[label].held;
+    }
+    if (plot) {
+      plot->filtered[order_index].push_back(plot_state ? plot_state->spotting : 0.0);
+      if (plot_state) plot->raw[i] = plot_state->detected;
+    }
+    previous_label = label;
+  }
+  return Status::Ok();
+}
+
+// The accuracy table: per gesture, frames held, the raw rule's ratio and per order the
+// positive frames, accuracy and accuracy after the start latency; then the averages.
+void FormatAccuracyTable(const std::vector<int>& orders, const std::vector<std::map<std::string, Counts>>& results,
+                         const std::vector<std::string>& gesture_order, std::ostringstream* out) {
+  std::ostringstream& t = *out;
   t << "| gesture | frames held | raw rule |";
-  for (int n : orders)
-    t << " N=" << n << " positive | N=" << n << " accuracy | N=" << n << " after latency |";
+  for (int n : orders) t << " N=" << n << " positive | N=" << n << " accuracy | N=" << n << " after latency |";
   t << "\n|---|---|---|";
   for (size_t k = 0; k < orders.size(); ++k) t << "---|---|---|";
   t << "\n";
@@ -262,14 +263,14 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
   int rows = 0;
   char buf[128];
   for (const std::string& g : gesture_order) {
-    const Counts& c0 = results[0][g];
+    const Counts& c0 = results[0].count(g) ? results[0].at(g) : Counts();
     if (c0.held == 0) continue;
     ++rows;
     std::snprintf(buf, sizeof(buf), "| %s | %d | %.1f %% |", g.c_str(), c0.held, 100.0 * c0.raw / c0.held);
     t << buf;
     raw_sum += static_cast<double>(c0.raw) / c0.held;
     for (size_t k = 0; k < orders.size(); ++k) {
-      const Counts& c = results[k][g];
+      const Counts& c = results[k].count(g) ? results[k].at(g) : Counts();
       const double acc = c.held > 0 ? static_cast<double>(c.positive) / c.held : 0.0;
       acc_sum[k] += acc;
       std::snprintf(buf, sizeof(buf), " %d | %.1f %% |", c.positive, 100.0 * acc);
@@ -299,29 +300,91 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
       t << " n/a |";
     }
   }
-  t << "\n\nHeld instances detected (a start during the hold) and false-positive frames (the "
-       "gesture on while another gesture of the same family - named or count - is labelled):\n\n";
+}
+
+// Held instances detected and false-positive frames per gesture and order.
+void FormatInstanceTable(const std::vector<int>& orders, const std::vector<std::map<std::string, Counts>>& results,
+                         const std::vector<std::string>& gesture_order, std::ostringstream* out) {
+  std::ostringstream& t = *out;
   t << "| gesture | instances |";
   for (int n : orders) t << " N=" << n << " detected | N=" << n << " false-positive frames |";
   t << "\n|---|---|";
   for (size_t k = 0; k < orders.size(); ++k) t << "---|---|";
   t << "\n";
   for (const std::string& g : gesture_order) {
-    const Counts& c0 = results[0][g];
-    if (c0.held == 0) continue;
-    t << "| " << g << " | " << c0.instances << " |";
-    for (size_t k = 0; k < orders.size(); ++k)
-      t << " " << results[k][g].instances_hit << " | " << results[k][g].false_positive << " |";
+    if (!results[0].count(g) || results[0].at(g).held == 0) continue;
+    t << "| " << g << " | " << results[0].at(g).instances << " |";
+    for (size_t k = 0; k < orders.size(); ++k) {
+      const Counts& c = results[k].count(g) ? results[k].at(g) : Counts();
+      t << " " << c.instances_hit << " | " << c.false_positive << " |";
+    }
     t << "\n";
   }
-  if (!o.quiet) std::fputs(t.str().c_str(), stdout);
+}
+
+std::string FormatReport(const GestureEvalCliOptions& o, const std::vector<int>& orders,
+                         const std::vector<std::map<std::string, Counts>>& results,
+                         const std::vector<std::string>& gesture_order, const EvalSequence& first) {
+  std::ostringstream t;
+  const std::string more =
+      o.gt.size() > 1 ? " and " + std::to_string(o.gt.size() - 1) + " more sequences, counts summed" : "";
+  t << "poses: "
+    << (first.pred_path.empty() ? "ground truth joints (" + first.gt_path + more + ")"
+                                : "tracked (" + first.pred_path + more + ")")
+    << ", filter on " << o.on << " off " << o.off << " start window "
+    << (o.start_window == 0 ? std::string("= N (plain FIR)") : std::to_string(o.start_window))
+    << ", exclusive groups " << o.groups << "\n\n";
+  FormatAccuracyTable(orders, results, gesture_order, &t);
+  t << "\n\nHeld instances detected (a start during the hold) and false-positive frames (the "
+       "gesture on while another gesture of the same family - named or count - is labelled):\n\n";
+  FormatInstanceTable(orders, results, gesture_order, &t);
+  return t.str();
+}
+
+int RunGestureEval(const GestureEvalCliOptions& o) {
+  const char* cmd = "gesture-eval";
+  std::string error;
+  if (!o.IsValid(&error)) return Fail(cmd, Status::Error(error));
+  std::vector<int> orders;
+  Status s = ParseOrders(o.orders, &orders);
+  if (!s.ok()) return Fail(cmd, s);
+  // Counts are summed over the sequences; each sequence starts with fresh filters. The plot
+  // and the features CSV show the first sequence.
+  std::vector<std::map<std::string, Counts>> results(orders.size());
+  std::vector<std::string> gesture_order;
+  PlotTrace plot;
+  plot.filtered.resize(orders.size());
+  EvalSequence first;
+  for (size_t q = 0; q < o.gt.size(); ++q) {
+    EvalSequence seq;
+    s = LoadEvalSequence(o.gt[q], o.pred.empty() ? std::string() : o.pred[q], &seq);
+    if (!s.ok()) return Fail(cmd, s);
+    if (q == 0) {
+      plot.raw.assign(seq.gt.size(), false);
+      plot.labels = seq.labels;
+    }
+    for (size_t k = 0; k < orders.size(); ++k) {
+      std::ostringstream csv;
+      const bool write_csv = q == 0 && k == 0 && !o.features_csv.empty();
+      s = CountSequence(o, seq, orders, k, &results[k], &gesture_order, q == 0 ? &plot : nullptr,
+                        write_csv ? &csv : nullptr);
+      if (!s.ok()) return Fail(cmd, s);
+      if (write_csv) {
+        s = WriteFileAtomically(o.features_csv, csv.str());
+        if (!s.ok()) return Fail(cmd, s);
+      }
+    }
+    if (q == 0) first = std::move(seq);
+  }
+  const std::string table = FormatReport(o, orders, results, gesture_order, first);
+  if (!o.quiet) std::fputs(table.c_str(), stdout);
   if (!o.out.empty()) {
-    s = WriteFileAtomically(o.out, t.str());
-    if (!s.ok()) return Fail("gesture-eval", s);
+    s = WriteFileAtomically(o.out, table);
+    if (!s.ok()) return Fail(cmd, s);
   }
   if (!o.plot.empty()) {
-    s = Plot(o.plot, o.plot_gesture, plot_labels, plot_raw, plot_filtered, orders, o.on, o.off);
-    if (!s.ok()) return Fail("gesture-eval", s);
+    s = Plot(o.plot, o.plot_gesture, plot.labels, plot.raw, plot.filtered, orders, o.on, o.off);
+    if (!s.ok()) return Fail(cmd, s);
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
   return 0;
