@@ -101,7 +101,9 @@ bool DollarEvalOptions::IsValid(std::string* error) const {
   for (int e : templates_per_gesture)
     if (e < 1) return fail("templates_per_gesture entries must be >= 1");
   if (repetitions < 1) return fail("repetitions must be >= 1");
-  return dollar.IsValid(error);
+  std::string e;
+  if (!dollar.IsValid(&e)) return fail("dollar." + e);
+  return true;
 }
 
 DollarEvalReport EvaluateDollarUserDependent(const std::vector<DollarLogSample>& samples,

@@ -152,7 +152,7 @@ bool DynamicSpottingOptions::IsValid(std::string* error) const {
   if (pre_roll_symbols < 0) return fail("pre_roll_symbols must be >= 0");
   if (end_rest_symbols < 1) return fail("end_rest_symbols must be >= 1");
   if (min_active_symbols < 1) return fail("min_active_symbols must be >= 1");
-  if (max_symbols < min_active_symbols + 1) return fail("max_symbols too small");
+  if (max_symbols < min_active_symbols + 1) return fail("max_symbols must be > min_active_symbols");
   if (!std::isfinite(min_margin)) return fail("min_margin must be finite");
   return true;
 }
@@ -442,8 +442,13 @@ bool RobotTrainingOptions::IsValid(std::string* error) const {
   };
   if (train_per_command < 1) return fail("train_per_command must be >= 1");
   if (test_per_command < 0) return fail("test_per_command must be >= 0");
-  if (states < 1 || out_degree < 1) return fail("states and out_degree must be >= 1");
-  return train.IsValid(error) && symbols.IsValid(error) && spotting.IsValid(error);
+  if (states < 1) return fail("states must be >= 1");
+  if (out_degree < 1) return fail("out_degree must be >= 1");
+  std::string e;
+  if (!train.IsValid(&e)) return fail("train." + e);
+  if (!symbols.IsValid(&e)) return fail("symbols." + e);
+  if (!spotting.IsValid(&e)) return fail("spotting." + e);
+  return true;
 }
 
 std::vector<DynamicRecognition> RecognizeDynamicStream(const DynamicGestureModelSet& set,

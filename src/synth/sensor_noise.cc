@@ -169,6 +169,8 @@ bool SensorNoiseOptions::IsValid(std::string* error) const {
 void ApplySensorNoise(const SensorNoiseOptions& options, const Camera& camera, uint64_t seed,
                       int frame, DepthImage* depth) {
   GH_CHECK(depth != nullptr, "depth is null");
+  std::string error;
+  GH_CHECK(options.IsValid(&error), "sensor noise options: " + error);
   GH_CHECK(depth->width == camera.width && depth->height == camera.height,
            "depth size differs from the camera");
   SynthRandom rng(SynthRandom::Mix(seed, 0x6e6f697365ull + static_cast<uint64_t>(frame)));

@@ -31,11 +31,11 @@ bool SynthOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (out_folder.empty()) return fail("no output folder");
-  if (mesh_path.empty()) return fail("no hand mesh path");
+  if (out_folder.empty()) return fail("out_folder: no output folder");
+  if (mesh_path.empty()) return fail("mesh_path: no hand mesh path");
   if (frames < 1 || frames > 10000000) return fail("frames must be in 1..10000000");
   if (!(fps > 0.0 && fps <= 1000.0)) return fail("fps must be in (0, 1000]");
-  if (color_cameras < 0 || color_cameras > 16) return fail("cameras must be in 0..16");
+  if (color_cameras < 0 || color_cameras > 16) return fail("color_cameras must be in 0..16");
   std::string e;
   if (!depth_camera.IsValid(&e)) return fail("depth camera: " + e);
   if (!noise.IsValid(&e)) return fail("noise: " + e);

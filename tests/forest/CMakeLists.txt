@@ -1,1 +1,1 @@
-gausshand_add_test(forest_test SOURCES forest_test.cc DEPS gausshand::forest)
+gausshand_add_test(forest_test SOURCES forest_test.cc options_test.cc DEPS gausshand::forest)

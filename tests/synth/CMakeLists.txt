@@ -4,4 +4,5 @@ gausshand_add_test(synth_test
     hand_scene_test.cc
     motion_test.cc
     synthesizer_test.cc
+    options_test.cc
   DEPS gausshand::synth gausshand::io)

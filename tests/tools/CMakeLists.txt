@@ -15,3 +15,6 @@ add_dependencies(gesture_eval_cli_test gausshand_cli)
 gausshand_add_test(fit_model_cli_test SOURCES fit_model_cli_test.cc
                    DEPS gausshand::fitting gausshand::synth gausshand::model gausshand::io)
 add_dependencies(fit_model_cli_test gausshand_cli)
+
+gausshand_add_test(cli_options_test SOURCES cli_options_test.cc)
+add_dependencies(cli_options_test gausshand_cli)

@@ -41,7 +41,18 @@ struct ClassifyArgs {
   int downsample = 1;
   int columns = 4;
   bool quiet = false;
+  // Inputs given, --out, --downsample and --columns in range; error names the flag.
+  bool IsValid(std::string* error) const;
 };
+
+bool ClassifyArgs::IsValid(std::string* error) const {
+  if (inputs.empty()) *error = "no input given";
+  else if (out.empty()) *error = "--out PNG is required";
+  else if (downsample < 1 || downsample > 8) *error = "--downsample must be in 1..8";
+  else if (columns < 1) *error = "--columns must be >= 1";
+  else return true;
+  return false;
+}
 
 // BGR colours of the 13 parts (background, forearm, palm, then base/tip per finger with
 // the tip a lighter shade of the finger's colour).
@@ -122,10 +133,8 @@ Status LoadInput(const ClassifyArgs& a, const std::string& input, DepthImage* de
 
 int RunClassify(const ClassifyArgs& a) {
   const char* cmd = "classify";
-  if (a.inputs.empty()) return Fail(cmd, Status::Error("no input given"));
-  if (a.out.empty()) return Fail(cmd, Status::Error("--out PNG is required"));
-  if (a.downsample < 1 || a.downsample > 8) return Fail(cmd, Status::Error("--downsample must be in 1..8"));
-  if (a.columns < 1) return Fail(cmd, Status::Error("--columns must be >= 1"));
+  std::string error;
+  if (!a.IsValid(&error)) return Fail(cmd, Status::Error(error));
   const std::string path = a.forest.empty() ? DefaultModelPath("forest.bin") : a.forest;
   RandomForest forest;
   Status st = RandomForest::Load(path, &forest);

@@ -11,6 +11,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "gesture_cli_util.h"
 #include "overlay.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/gestures/dollar_eval.h"
@@ -76,20 +77,12 @@ int RunDollarEval(const DollarEvalCliOptions& o) {
   DollarEvalOptions options;
   options.repetitions = o.repetitions;
   options.seed = o.seed;
-  options.templates_per_gesture.clear();
-  std::stringstream ss(o.templates);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v < 1)
-      return Fail("dollar-eval", Status::Error("--templates: '" + item + "' is not a positive integer"));
-    options.templates_per_gesture.push_back(static_cast<int>(v));
-  }
+  Status s = ParsePositiveInts("--templates", o.templates, &options.templates_per_gesture);
+  if (!s.ok()) return Fail("dollar-eval", s);
   std::string error;
   if (!options.IsValid(&error)) return Fail("dollar-eval", Status::Error(error));
   std::vector<DollarLogSample> samples;
-  Status s = LoadDollarLogs(o.data, &samples);
+  s = LoadDollarLogs(o.data, &samples);
   if (!s.ok()) return Fail("dollar-eval", s);
   const DollarEvalReport report = EvaluateDollarUserDependent(samples, options);
   std::ostringstream t;

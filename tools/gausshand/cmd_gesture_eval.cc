@@ -93,21 +93,6 @@ Status Plot(const std::string& path, const std::string& gesture, const std::vect
   return WritePng(path, img);
 }
 
-// The filter orders of --orders ("24,42,100").
-Status ParseOrders(const std::string& text, std::vector<int>* orders) {
-  orders->clear();
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v < 1)
-      return Status::Error("--orders: '" + item + "' is not a positive integer");
-    orders->push_back(static_cast<int>(v));
-  }
-  return Status::Ok();
-}
-
 bool GestureEvalCliOptions::IsValid(std::string* error) const {
   if (!pred.empty() && pred.size() != gt.size()) {
     *error = "--pred: give one per --gt (" + std::to_string(gt.size()) + " --gt, " + std::to_string(pred.size()) +
@@ -115,7 +100,7 @@ bool GestureEvalCliOptions::IsValid(std::string* error) const {
     return false;
   }
   std::vector<int> parsed;
-  const Status s = ParseOrders(orders, &parsed);
+  const Status s = ParsePositiveInts("--orders", orders, &parsed);
   if (!s.ok()) *error = s.message();
   return s.ok();
 }
@@ -346,7 +331,7 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
   std::string error;
   if (!o.IsValid(&error)) return Fail(cmd, Status::Error(error));
   std::vector<int> orders;
-  Status s = ParseOrders(o.orders, &orders);
+  Status s = ParsePositiveInts("--orders", o.orders, &orders);
   if (!s.ok()) return Fail(cmd, s);
   // Counts are summed over the sequences; each sequence starts with fresh filters. The plot
   // and the features CSV show the first sequence.

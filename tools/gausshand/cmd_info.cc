@@ -28,6 +28,12 @@ struct InfoOptions {
   bool skeleton = false;
   std::string mesh_path;  // empty: the shipped mesh of the model's handedness
   bool quiet = false;
+  // --pose is rest or fist; error names the flag.
+  bool IsValid(std::string* error) const {
+    if (pose == "rest" || pose == "fist") return true;
+    *error = "--pose: must be rest or fist, is \"" + pose + "\"";
+    return false;
+  }
 };
 
 constexpr double kRadToDeg = 180.0 / M_PI;
@@ -45,12 +51,12 @@ void Appendf(std::string* out, const char* format, ...) {
 }
 
 int RunInfo(const InfoOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) return Fail("info", Status::Error(error));
   const std::string path = o.model_path.empty() ? DefaultModelPath("hand_sog.json") : o.model_path;
   HandModel model;
   Status s = LoadHandModel(path, &model);
   if (!s.ok()) return Fail("info", s);
-  if (o.pose != "rest" && o.pose != "fist")
-    return Fail("info", Status::Error("--pose: must be rest or fist, is \"" + o.pose + "\""));
 
   std::string text;
   if (!o.quiet) {

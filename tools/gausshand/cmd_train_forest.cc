@@ -52,6 +52,8 @@ struct TrainForestArgs {
   int stride = 1;
   double tip_threshold_mm = 20.0;
   bool quiet = false;
+  // The flags' combinations and ranges; error names the flag.
+  bool IsValid(std::string* error) const;
 };
 
 Status LoadTrainingImages(const TrainForestArgs& a, const HandRegionOptions& region_options, int margin_px,
@@ -235,11 +237,19 @@ void PrintEval(const EvalResult& r, const TrainForestArgs& a) {
               r.classify_ms.empty() ? 0.0 : Median(r.classify_ms));
 }
 
+bool TrainForestArgs::IsValid(std::string* error) const {
+  if (data.empty() && eval.empty()) *error = "give --data SEQ... to train and/or --eval SEQ...";
+  else if (!data.empty() && out.empty()) *error = "--out FILE is required with --data";
+  else if (frame_step < 1) *error = "--frame-step must be >= 1";
+  else if (eval_frame_step < 1) *error = "--eval-frame-step must be >= 1";
+  else return true;
+  return false;
+}
+
 int RunTrainForest(const TrainForestArgs& a, const std::string& command_line) {
   const char* cmd = "train-forest";
-  if (a.data.empty() && a.eval.empty()) return Fail(cmd, Status::Error("give --data SEQ... to train and/or --eval SEQ..."));
-  if (!a.data.empty() && a.out.empty()) return Fail(cmd, Status::Error("--out FILE is required with --data"));
-  if (a.frame_step < 1 || a.eval_frame_step < 1) return Fail(cmd, Status::Error("--frame-step must be >= 1"));
+  std::string error;
+  if (!a.IsValid(&error)) return Fail(cmd, Status::Error(error));
   const HandRegionOptions region_options;
   RandomForest forest;
   if (!a.data.empty()) {

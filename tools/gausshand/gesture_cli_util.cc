@@ -1,5 +1,9 @@
 #include "gesture_cli_util.h"
 
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
 #include "cli_common.h"
 
 namespace gausshand::cli {
@@ -78,6 +82,20 @@ void AnnotateRecord(const GestureFrameOutput& output, PoseRecord* record) {
   record->events.clear();
   for (const GestureEngineEvent& e : output.events)
     record->events.push_back({GestureEventTypeName(e.type), e.name, e.hand, e.score});
+}
+
+Status ParsePositiveInts(const std::string& flag, const std::string& text, std::vector<int>* values) {
+  values->clear();
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 1 || v > std::numeric_limits<int>::max())
+      return Status::Error(flag + ": '" + item + "' is not a positive integer");
+    values->push_back(static_cast<int>(v));
+  }
+  return Status::Ok();
 }
 
 }  // namespace gausshand::cli

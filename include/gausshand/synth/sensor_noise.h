@@ -53,7 +53,8 @@ struct SensorNoiseOptions {
 };
 
 // Applies the noise model in place to `depth` (metres, 0 = invalid) seen by `camera`
-// (for the disparity focal length). Precondition: depth has the camera's size.
+// (for the disparity focal length). Preconditions: depth has the camera's size and the
+// options are valid (IsValid).
 void ApplySensorNoise(const SensorNoiseOptions& options, const Camera& camera, uint64_t seed,
                       int frame, DepthImage* depth);
 
