@@ -258,19 +258,14 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         m.frame_cpu_ms.push_back(r.timing_ms.cpu_total);
         const double e = TipErrorMm(r, s.gt[i]);
         if (!a.trace.empty())
-          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"},
-                                          {"trial", -1},
-                                          {"sequence", s.folder},
-                                          {"frame", i},
+          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"}, {"trial", -1},
+                                          {"sequence", s.folder}, {"frame", i},
                                           {"error_mm", std::isfinite(e) ? e : -1.0},
-                                          {"source", r.best_hypothesis_source},
-                                          {"similarity", r.energy.similarity},
-                                          {"energy", r.energy.total},
-                                          {"ms", r.timing_ms.total},
-                                          {"cpu_ms", r.timing_ms.cpu_total},
-                                          {"guide_ms", r.timing_ms.guidance}}
-                       .dump()
-                << "\n";
+                                          {"source", r.best_hypothesis_source}, {"similarity", r.energy.similarity},
+                                          {"energy", r.energy.total}, {"ms", r.timing_ms.total},
+                                          {"cpu_ms", r.timing_ms.cpu_total}, {"guide_ms", r.timing_ms.guidance}}
+                           .dump()
+                    << "\n";
         if (!r.hand_found || r.best_hypothesis < 0 || !std::isfinite(e)) {
           ++without;
           continue;
@@ -354,9 +349,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         }
         if (!a.trace.empty()) {
           const double he = gs.hypothesis ? PoseTipErrorMm(skeleton, gs.hypothesis_dofs, s.gt[k + j]) : -1.0;
-          nlohmann::ordered_json tip_errors = nlohmann::ordered_json::array(),
-                                 detected_errors = nlohmann::ordered_json::array(),
-                                 detected_confidence = nlohmann::ordered_json::array();
+          std::vector<double> tip_errors, detected_errors, detected_confidence;
           for (int f = 0; f < kNumFingers; ++f) {
             const Eigen::Vector3d& truth = s.gt[k + j].hands[0].joints[FingertipJoints()[f]];
             const PartDetection& d = guide ? guide->last_detections().fingertips[f] : PartDetection();
@@ -364,26 +357,18 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
             detected_errors.push_back(d.found ? 1e3 * (d.position_m - truth).norm() : -1.0);
             detected_confidence.push_back(guide ? d.confidence : 0.0);
           }
-          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"},
-                                          {"trial", t},
-                                          {"sequence", s.folder},
-                                          {"frame", k + j},
-                                          {"step", j},
+          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"}, {"trial", t},
+                                          {"sequence", s.folder}, {"frame", k + j}, {"step", j},
                                           {"error_mm", std::isfinite(e) ? e : -1.0},
-                                          {"source", r.best_hypothesis_source},
-                                          {"similarity", r.energy.similarity},
-                                          {"energy", r.energy.total},
-                                          {"fingertips", gs.num_fingertips},
-                                          {"palm", gs.palm_found ? 1 : 0},
-                                          {"skipped", gs.skipped ? 1 : 0},
-                                          {"hypothesis_error_mm", he},
-                                          {"fit_rms_mm", 1e3 * gs.fit_rms_m},
-                                          {"tip_errors_mm", tip_errors},
-                                          {"detected_tip_errors_mm", detected_errors},
+                                          {"source", r.best_hypothesis_source}, {"similarity", r.energy.similarity},
+                                          {"energy", r.energy.total}, {"fingertips", gs.num_fingertips},
+                                          {"palm", gs.palm_found ? 1 : 0}, {"skipped", gs.skipped ? 1 : 0},
+                                          {"hypothesis_error_mm", he}, {"fit_rms_mm", 1e3 * gs.fit_rms_m},
+                                          {"tip_errors_mm", tip_errors}, {"detected_tip_errors_mm", detected_errors},
                                           {"detected_confidence", detected_confidence},
                                           {"message", r.message + " | " + gs.message}}
-                       .dump()
-                << "\n";
+                           .dump()
+                    << "\n";
         }
         if (r.best_hypothesis >= 0 && std::isfinite(e) && e < a.recovered_mm) {
           recovered_at = j;
