@@ -7,11 +7,12 @@
 #include <sstream>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "gesture_cli_util.h"
+#include "overlay.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/gestures/dollar_eval.h"
 
@@ -69,29 +70,19 @@ Status PlotMatch(const std::string& path, const Stroke& raw, const Stroke& candi
   if (nl != std::string::npos)
     cv::putText(img, caption.substr(nl + 1), cv::Point(320, 40), cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) return Status::Error(path + ": cannot encode PNG");
-  return WriteFileAtomically(path, std::string(png.begin(), png.end()));
+  return WritePng(path, img);
 }
 
 int RunDollarEval(const DollarEvalCliOptions& o) {
   DollarEvalOptions options;
   options.repetitions = o.repetitions;
   options.seed = o.seed;
-  options.templates_per_gesture.clear();
-  std::stringstream ss(o.templates);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v < 1)
-      return Fail("dollar-eval", Status::Error("--templates: '" + item + "' is not a positive integer"));
-    options.templates_per_gesture.push_back(static_cast<int>(v));
-  }
+  Status s = ParsePositiveInts("--templates", o.templates, &options.templates_per_gesture);
+  if (!s.ok()) return Fail("dollar-eval", s);
   std::string error;
   if (!options.IsValid(&error)) return Fail("dollar-eval", Status::Error(error));
   std::vector<DollarLogSample> samples;
-  Status s = LoadDollarLogs(o.data, &samples);
+  s = LoadDollarLogs(o.data, &samples);
   if (!s.ok()) return Fail("dollar-eval", s);
   const DollarEvalReport report = EvaluateDollarUserDependent(samples, options);
   std::ostringstream t;

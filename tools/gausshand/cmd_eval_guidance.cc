@@ -24,15 +24,17 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "overlay.h"
 #include "tracking_switches.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
+#include "gausshand/core/statistics.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
@@ -79,12 +81,6 @@ double TipErrorMm(const TrackResult& r, const GroundTruthFrame& gt) {
   return 1e3 * e / kNumFingers;
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
-}
-double Median(const std::vector<double>& v) { return Quantile(v, 0.5); }
 double Mean(const std::vector<double>& v) {
   double sum = 0;
   for (double x : v) sum += x;
@@ -142,54 +138,42 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
   const int cx = gx1 > gx0 ? static_cast<int>(0.5 * (gx0 + gx1)) : w / 2;
   const int cy = gy1 > gy0 ? static_cast<int>(0.5 * (gy0 + gy1)) : h / 2;
   const int x0 = std::clamp(cx - side / 2, 0, std::max(0, w - side)), y0 = std::clamp(cy - side / 2, 0, std::max(0, h - side));
-  const int x1 = std::min(w, x0 + side), y1 = std::min(h, y0 + side);
-  const HandSegmentation& seg = tracker.last_segmentation();
-  const double znear = seg.found ? seg.near_depth_m : 0.3;
-  cv::Mat img(y1 - y0, x1 - x0, CV_8UC3);
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x) {
-      const float z = frame.depth.at(x, y);
-      int v = z > 0 ? std::clamp(static_cast<int>(230 - (z - znear) * 600), 30, 230) : 0;
-      const bool hand = seg.found && seg.mask.at(x, y);
-      img.at<cv::Vec3b>(y - y0, x - x0) = hand ? cv::Vec3b(v, v, v) : cv::Vec3b(v / 3, v / 3, v / 2);
-    }
-  cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
-  auto pt = [&](const Eigen::Vector2d& u) { return cv::Point2d(k * (u.x() + 0.5 - x0), k * (u.y() + 0.5 - y0)); };
-  auto px = [&](const Eigen::Vector3d& p) { return pt(c.Project(camera_from_world * p)); };
-  auto skeleton = [&](const std::array<Eigen::Vector3d, kNumJoints>& joints, const cv::Scalar& colour) {
-    for (int j = 2; j < kNumJoints; ++j) {
-      const bool first = j == 2 || j == 6 || j == 11 || j == 16 || j == 21;
-      cv::line(img, px(joints[first ? kWrist : j - 1]), px(joints[j]), colour, 2, cv::LINE_AA);
-    }
-  };
-  if (!gt.hands.empty()) skeleton(gt.hands[0].joints, cv::Scalar(60, 210, 60));
+  OverlayOptions options;
+  options.scale = k;
+  options.x_begin = x0;
+  options.y_begin = y0;
+  options.x_end = x0 + side;  // DrawOverlay clips the crop to the image
+  options.y_end = y0 + side;
+  options.caption_origin = cv::Point(4, 13);
+  options.caption_font_scale = 0.4;
+  OverlayPicture picture;
+  picture.depth = &frame.depth;
+  picture.segmentation = &tracker.last_segmentation();
+  picture.camera = &c;
+  picture.caption = caption;
+  if (!gt.hands.empty()) {
+    OverlayLayer& truth = picture.layers.emplace_back();
+    truth.kind = OverlayLayer::Kind::kSkeleton;
+    truth.colour = cv::Scalar(60, 210, 60);
+    truth.joints_in_world = gt.hands[0].joints;
+  }
   if (r.best_hypothesis >= 0) {
-    std::vector<Eigen::Vector2d> means;
-    std::vector<double> sigmas;
-    tracker.LastModelProjection(&means, &sigmas);
-    for (size_t i = 0; i < means.size(); ++i)
-      cv::circle(img, pt(means[i]), std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 1,
-                 cv::LINE_AA);
-    std::array<Eigen::Vector3d, kNumJoints> joints;
-    for (int j = 0; j < kNumJoints; ++j) joints[j] = c.world_from_camera * r.joints.positions[j];
-    skeleton(joints, cv::Scalar(0, 220, 255));
+    OverlayLayer& model = picture.layers.emplace_back();
+    model.colour = cv::Scalar(40, 40, 230);
+    tracker.LastModelProjection(&model.means_px, &model.sigmas_px);
+    OverlayLayer& skeleton = picture.layers.emplace_back();
+    skeleton.kind = OverlayLayer::Kind::kSkeleton;
+    skeleton.colour = cv::Scalar(0, 220, 255);
+    for (int j = 0; j < kNumJoints; ++j) skeleton.joints_in_world[j] = c.world_from_camera * r.joints.positions[j];
   }
   if (guided) {
-    const cv::Scalar colours[kNumFingers] = {cv::Scalar(230, 60, 230), cv::Scalar(0, 140, 255), cv::Scalar(230, 230, 0),
-                                             cv::Scalar(255, 90, 40), cv::Scalar(255, 255, 255)};
-    for (int f = 0; f < kNumFingers; ++f) {
-      const PartDetection& d = r.guidance.detections.fingertips[f];
-      if (d.found) cv::circle(img, pt(d.pixel), 7, colours[f], 2, cv::LINE_AA);
-    }
-    const PartDetection& palm = r.guidance.detections.palm;
-    if (palm.found) cv::drawMarker(img, pt(palm.pixel), cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 12, 2);
+    OverlayLayer& detections = picture.layers.emplace_back();
+    detections.kind = OverlayLayer::Kind::kDetections;
+    detections.detections = r.guidance.detections;
+    detections.finger_colours = {cv::Scalar(230, 60, 230), cv::Scalar(0, 140, 255), cv::Scalar(230, 230, 0),
+                                 cv::Scalar(255, 90, 40), cv::Scalar(255, 255, 255)};
   }
-  // Caption lines separated by '|'.
-  std::stringstream lines(caption);
-  std::string line;
-  for (int y = 13; std::getline(lines, line, '|'); y += 14)
-    cv::putText(img, line, cv::Point(4, y), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  return img;
+  return DrawOverlay(picture, options);
 }
 
 int RunEvalGuidance(const EvalGuidanceArgs& a) {
@@ -264,11 +248,14 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         m.frame_cpu_ms.push_back(r.timing_ms.cpu_total);
         const double e = TipErrorMm(r, s.gt[i]);
         if (!a.trace.empty())
-          trace << "{\"mode\": \"" << (guided ? "guided" : "unguided") << "\", \"trial\": -1, \"sequence\": \""
-                << s.folder << "\", \"frame\": " << i << ", \"error_mm\": " << (std::isfinite(e) ? e : -1.0)
-                << ", \"source\": \"" << r.best_hypothesis_source << "\", \"similarity\": " << r.energy.similarity
-                << ", \"energy\": " << r.energy.total << ", \"ms\": " << r.timing_ms.total
-                << ", \"cpu_ms\": " << r.timing_ms.cpu_total << ", \"guide_ms\": " << r.timing_ms.guidance << "}\n";
+          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"}, {"trial", -1},
+                                          {"sequence", s.folder}, {"frame", i},
+                                          {"error_mm", std::isfinite(e) ? e : -1.0},
+                                          {"source", r.best_hypothesis_source}, {"similarity", r.energy.similarity},
+                                          {"energy", r.energy.total}, {"ms", r.timing_ms.total},
+                                          {"cpu_ms", r.timing_ms.cpu_total}, {"guide_ms", r.timing_ms.guidance}}
+                           .dump()
+                    << "\n";
         if (!r.hand_found || r.best_hypothesis < 0 || !std::isfinite(e)) {
           ++without;
           continue;
@@ -347,28 +334,26 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         }
         if (!a.trace.empty()) {
           const double he = gs.hypothesis ? PoseTipErrorMm(skeleton, gs.hypothesis_dofs, s.gt[k + j]) : -1.0;
-          trace << "{\"mode\": \"" << (guided ? "guided" : "unguided") << "\", \"trial\": " << t
-                << ", \"sequence\": \"" << s.folder << "\", \"frame\": " << k + j << ", \"step\": " << j
-                << ", \"error_mm\": " << (std::isfinite(e) ? e : -1.0) << ", \"source\": \""
-                << r.best_hypothesis_source << "\", \"similarity\": " << r.energy.similarity
-                << ", \"energy\": " << r.energy.total << ", \"fingertips\": " << gs.num_fingertips
-                << ", \"palm\": " << (gs.palm_found ? 1 : 0) << ", \"skipped\": " << (gs.skipped ? 1 : 0)
-                << ", \"hypothesis_error_mm\": " << he
-                << ", \"fit_rms_mm\": " << 1e3 * gs.fit_rms_m << ", \"tip_errors_mm\": [";
-          for (int f = 0; f < kNumFingers; ++f)
-            trace << (f ? ", " : "")
-                  << 1e3 * (r.fingertips[f] - s.gt[k + j].hands[0].joints[FingertipJoints()[f]]).norm();
-          trace << "], \"detected_tip_errors_mm\": [";
+          std::vector<double> tip_errors, detected_errors, detected_confidence;
           for (int f = 0; f < kNumFingers; ++f) {
+            const Eigen::Vector3d& truth = s.gt[k + j].hands[0].joints[FingertipJoints()[f]];
             const PartDetection& d = gs.detections.fingertips[f];
-            trace << (f ? ", " : "")
-                  << (d.found ? 1e3 * (d.position_m - s.gt[k + j].hands[0].joints[FingertipJoints()[f]]).norm() : -1.0);
+            tip_errors.push_back(1e3 * (r.fingertips[f] - truth).norm());
+            detected_errors.push_back(d.found ? 1e3 * (d.position_m - truth).norm() : -1.0);
+            detected_confidence.push_back(d.confidence);
           }
-          trace << "], \"detected_confidence\": [";
-          for (int f = 0; f < kNumFingers; ++f)
-            trace << (f ? ", " : "") << gs.detections.fingertips[f].confidence;
-          trace << "], \"message\": \"" << r.message << " | "
-                << gs.message << "\"}\n";
+          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"}, {"trial", t},
+                                          {"sequence", s.folder}, {"frame", k + j}, {"step", j},
+                                          {"error_mm", std::isfinite(e) ? e : -1.0},
+                                          {"source", r.best_hypothesis_source}, {"similarity", r.energy.similarity},
+                                          {"energy", r.energy.total}, {"fingertips", gs.num_fingertips},
+                                          {"palm", gs.palm_found ? 1 : 0}, {"skipped", gs.skipped ? 1 : 0},
+                                          {"hypothesis_error_mm", he}, {"fit_rms_mm", 1e3 * gs.fit_rms_m},
+                                          {"tip_errors_mm", tip_errors}, {"detected_tip_errors_mm", detected_errors},
+                                          {"detected_confidence", detected_confidence},
+                                          {"message", r.message + " | " + gs.message}}
+                           .dump()
+                    << "\n";
         }
         if (r.best_hypothesis >= 0 && std::isfinite(e) && e < a.recovered_mm) {
           recovered_at = j;
@@ -394,12 +379,10 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
         }
         cv::Mat strip;
         cv::vconcat(rows, strip);
-        std::vector<uchar> bytes;
         char name[96];
         std::snprintf(name, sizeof(name), "/%s_trial%02d_%s.png", guided ? "guided" : "unguided", t,
                       recovered_at >= 0 ? "recovered" : "failed");
-        if (!cv::imencode(".png", strip, bytes)) return Fail(cmd, Status::Error(a.pictures + name + ": PNG encoding failed"));
-        st = WriteFileAtomically(a.pictures + name, std::string(bytes.begin(), bytes.end()));
+        st = WritePng(a.pictures + name, strip);
         if (!st.ok()) return Fail(cmd, st);
       }
       ++m.trials;
@@ -424,23 +407,19 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
     if (!st.ok()) return Fail(cmd, st);
   }
   if (!a.report.empty()) {
-    std::ostringstream j;
-    j << "{\n";
-    for (size_t r = 0; r < results.size(); ++r) {
-      const ModeResult& m = results[r];
-      j << "  \"" << (m.name == "with guidance" ? "guided" : "unguided") << "\": {\"mean_fingertip_error_mm\": "
-        << m.all_mean_mm << ", \"median_ms_per_frame\": " << Median(m.frame_ms)
-        << ", \"median_cpu_ms_per_frame\": " << Median(m.frame_cpu_ms) << ", \"mean_cpu_ms_per_frame\": "
-        << Mean(m.frame_cpu_ms) << ", \"p90_cpu_ms_per_frame\": " << Quantile(m.frame_cpu_ms, 0.9)
-        << ", \"recovered\": " << m.recovered
-        << ", \"trials\": " << m.trials << ", \"per_sequence_mm\": [";
-      for (size_t i = 0; i < m.seq_mean_mm.size(); ++i) j << (i ? ", " : "") << m.seq_mean_mm[i];
-      j << "], \"recovery_frame\": [";
-      for (size_t i = 0; i < m.recovery_frame.size(); ++i) j << (i ? ", " : "") << m.recovery_frame[i];
-      j << "]}" << (r + 1 < results.size() ? "," : "") << "\n";
-    }
-    j << "}\n";
-    st = WriteFileAtomically(a.report, j.str());
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
+    for (const ModeResult& m : results)
+      j[m.name == "with guidance" ? "guided" : "unguided"] = {
+          {"mean_fingertip_error_mm", m.all_mean_mm},
+          {"median_ms_per_frame", Median(m.frame_ms)},
+          {"median_cpu_ms_per_frame", Median(m.frame_cpu_ms)},
+          {"mean_cpu_ms_per_frame", Mean(m.frame_cpu_ms)},
+          {"p90_cpu_ms_per_frame", Quantile(m.frame_cpu_ms, 0.9)},
+          {"recovered", m.recovered},
+          {"trials", m.trials},
+          {"per_sequence_mm", m.seq_mean_mm},
+          {"recovery_frame", m.recovery_frame}};
+    st = WriteFileAtomically(a.report, j.dump(2) + "\n");
     if (!st.ok()) return Fail(cmd, st);
   }
   return 0;
