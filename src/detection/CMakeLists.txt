@@ -2,4 +2,4 @@ gausshand_add_module(detection
   SOURCES
     fingertips.cc
     pose_fit.cc
-  DEPS gausshand::forest gausshand::skeleton)
+  DEPS gausshand::forest gausshand::skeleton gausshand::optimizer)

@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 
 #include "gausshand/core/rotation.h"
+#include "gausshand/optimizer/least_squares.h"
 
 namespace gausshand {
 
@@ -61,21 +62,83 @@ PointTarget JointTarget(const Skeleton& skeleton, int joint, const Eigen::Vector
 
 namespace {
 
-double Cost(const Skeleton& skeleton, const std::vector<PointTarget>& targets, const PoseFitOptions& o,
-            const Dofs& dofs, PoseKinematics* kin, double* sum_sq_m2) {
-  skeleton.Compute(dofs, kin);
-  double c = 0, sq = 0;
-  for (const PointTarget& t : targets) {
-    const double e2 = (kin->world_from_bone[t.bone] * t.point_in_bone - t.target_m).squaredNorm();
-    c += t.weight * e2;
-    sq += e2;
+// A pose and its forward kinematics (the problem's parameters, so that the kinematics of an
+// accepted candidate are not computed again).
+struct PosedDofs {
+  Dofs dofs = Dofs::Zero();
+  PoseKinematics kin;
+};
+
+// sum_t w_t |T_bone(t) p_t - target_t|^2 + prior_weight sum_{k >= 6} (theta_k - prior_k)^2,
+// on the 26 DOFs, rotations stepped as left increments (ApplyStep), finger DOFs clamped into
+// their limits when `respect_limits`.
+class PointFitProblem : public LeastSquaresProblem<PosedDofs, kNumDofs> {
+ public:
+  PointFitProblem(const Skeleton& skeleton, const std::vector<PointTarget>& targets,
+                  const PoseFitOptions& options)
+      : skeleton_(skeleton), targets_(targets), options_(options) {}
+
+  // The cost at x (x.kin computed); *sum_sq_m2: the unweighted sum of squared distances.
+  double Cost(const PosedDofs& x, double* sum_sq_m2) const {
+    double c = 0, sq = 0;
+    for (const PointTarget& t : targets_) {
+      const double e2 = (x.kin.world_from_bone[t.bone] * t.point_in_bone - t.target_m).squaredNorm();
+      c += t.weight * e2;
+      sq += e2;
+    }
+    for (int i = 6; i < kNumDofs; ++i)
+      c += options_.prior_weight * (x.dofs[i] - options_.prior[i]) * (x.dofs[i] - options_.prior[i]);
+    if (sum_sq_m2) *sum_sq_m2 = sq;
+    return c;
   }
-  for (int i = 6; i < kNumDofs; ++i) c += o.prior_weight * (dofs[i] - o.prior[i]) * (dofs[i] - o.prior[i]);
-  if (sum_sq_m2) *sum_sq_m2 = sq;
-  return c;
-}
+
+  double Linearize(const PosedDofs& x, NormalEquations* eq) override {
+    eq->A.setZero();
+    eq->g.setZero();
+    for (const PointTarget& t : targets_) {
+      const Eigen::Vector3d p = x.kin.world_from_bone[t.bone] * t.point_in_bone;
+      skeleton_.PointJacobian(x.kin, t.bone, p, &jp_);
+      eq->A.noalias() += t.weight * jp_.transpose() * jp_;
+      eq->g.noalias() += t.weight * jp_.transpose() * (p - t.target_m);
+    }
+    for (int i = 6; i < kNumDofs; ++i) {
+      eq->A(i, i) += options_.prior_weight;
+      eq->g[i] += options_.prior_weight * (x.dofs[i] - options_.prior[i]);
+    }
+    return Cost(x, nullptr);
+  }
+  double Evaluate(const PosedDofs& x) override { return Cost(x, nullptr); }
+  bool Plus(const PosedDofs& x, const Vector& delta, PosedDofs* out) override {
+    out->dofs = ApplyStep(x.dofs, delta);
+    if (options_.respect_limits) out->dofs = skeleton_.Clamp(out->dofs);
+    skeleton_.Compute(out->dofs, &out->kin);
+    return true;
+  }
+
+ private:
+  const Skeleton& skeleton_;
+  const std::vector<PointTarget>& targets_;
+  const PoseFitOptions& options_;
+  Eigen::Matrix<double, 3, kNumDofs> jp_;
+};
 
 }  // namespace
+
+LeastSquaresOptions PoseFitOptions::Solver() const {
+  LeastSquaresOptions o;
+  o.max_iterations = max_iterations;
+  o.max_attempts = 10;
+  o.initial_damping = initial_lambda;
+  o.damping_increase = 4;
+  o.damping_increase_invalid = 10;
+  o.damping_decrease = 1;
+  o.damping_decrease_divisor = 3;
+  o.min_damping = 1e-12;
+  o.damping_form = DampingForm::kMarquardt;
+  o.diagonal_floor = 1e-9;
+  o.function_tolerance = function_tolerance;
+  return o;
+}
 
 Status FitPoseToPoints(const Skeleton& skeleton, const std::vector<PointTarget>& targets,
                        const PoseFitOptions& options, Dofs* pose, PoseFitSummary* summary) {
@@ -88,63 +151,22 @@ Status FitPoseToPoints(const Skeleton& skeleton, const std::vector<PointTarget>&
     if (!t.point_in_bone.allFinite() || !t.target_m.allFinite() || !(t.weight >= 0))
       return Status::Error("pose fit: target is not finite or has a negative weight");
   }
+  PointFitProblem problem(skeleton, targets, options);
+  PosedDofs x;
+  x.dofs = options.respect_limits ? skeleton.Clamp(*pose) : *pose;
+  skeleton.Compute(x.dofs, &x.kin);
+  LeastSquaresSummary ls;
+  GH_RETURN_IF_ERROR(MinimizeLeastSquares(options.Solver(), &problem, &x, &ls));
   PoseFitSummary s;
-  Dofs x = options.respect_limits ? skeleton.Clamp(*pose) : *pose;
-  PoseKinematics kin;
-  double cost = Cost(skeleton, targets, options, x, &kin, nullptr);
-  s.initial_cost = cost;
-  double lambda = options.initial_lambda;
-  Eigen::Matrix<double, 3, kNumDofs> Jp;
-  for (int it = 0; it < options.max_iterations; ++it) {
-    s.iterations = it + 1;
-    Eigen::Matrix<double, kNumDofs, kNumDofs> H = Eigen::Matrix<double, kNumDofs, kNumDofs>::Zero();
-    Dofs g = Dofs::Zero();
-    for (const PointTarget& t : targets) {
-      const Eigen::Vector3d p = kin.world_from_bone[t.bone] * t.point_in_bone;
-      skeleton.PointJacobian(kin, t.bone, p, &Jp);
-      H.noalias() += t.weight * Jp.transpose() * Jp;
-      g.noalias() += t.weight * Jp.transpose() * (p - t.target_m);
-    }
-    for (int i = 6; i < kNumDofs; ++i) {
-      H(i, i) += options.prior_weight;
-      g[i] += options.prior_weight * (x[i] - options.prior[i]);
-    }
-    bool accepted = false;
-    for (int attempt = 0; attempt < 10 && !accepted; ++attempt) {
-      Eigen::Matrix<double, kNumDofs, kNumDofs> A = H;
-      for (int i = 0; i < kNumDofs; ++i) A(i, i) += lambda * (H(i, i) + 1e-9);
-      const Dofs step = A.ldlt().solve(-g);
-      if (!AllFinite(step)) {
-        lambda *= 10;
-        continue;
-      }
-      Dofs candidate = ApplyStep(x, step);
-      if (options.respect_limits) candidate = skeleton.Clamp(candidate);
-      PoseKinematics cand_kin;
-      const double c = Cost(skeleton, targets, options, candidate, &cand_kin, nullptr);
-      if (c < cost) {
-        const double decrease = (cost - c) / std::max(cost, 1e-300);
-        x = candidate;
-        kin = cand_kin;
-        cost = c;
-        lambda = std::max(lambda / 3, 1e-12);
-        accepted = true;
-        if (decrease < options.function_tolerance) s.converged = true;
-      } else {
-        lambda *= 4;
-      }
-    }
-    if (!accepted) {
-      s.converged = true;  // no step decreases the cost: a (local) minimum
-      break;
-    }
-    if (s.converged) break;
-  }
+  s.iterations = ls.iterations;
+  s.initial_cost = ls.initial_cost;
   double sq = 0;
-  s.final_cost = Cost(skeleton, targets, options, x, &kin, &sq);
+  s.final_cost = problem.Cost(x, &sq);
   s.rms_error_m = std::sqrt(sq / targets.size());
+  s.termination = ls.termination;
+  s.converged = ls.converged();
   s.message = s.converged ? "converged" : "iteration limit reached";
-  *pose = x;
+  *pose = x.dofs;
   if (summary) *summary = s;
   return Status::Ok();
 }

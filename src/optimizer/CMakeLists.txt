@@ -1,3 +1,5 @@
 gausshand_add_module(optimizer
-  SOURCES optimizer.cc
+  SOURCES
+    least_squares.cc
+    optimizer.cc
   DEPS gausshand::energy)

@@ -4,5 +4,5 @@ gausshand_add_module(synth
     motion.cc
     sensor_noise.cc
     synthesizer.cc
-  DEPS gausshand::skeleton gausshand::image gausshand::mesh gausshand::io
+  DEPS gausshand::skeleton gausshand::image gausshand::mesh gausshand::io gausshand::optimizer
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_core opencv_imgproc)

@@ -9,6 +9,7 @@
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
+#include "gausshand/optimizer/least_squares.h"
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/synth/sensor_noise.h"
 
@@ -48,45 +49,91 @@ void SetThumb(const double a[4], Dofs* d) {
   for (int i = 0; i < 4; ++i) (*d)[6 + i] = a[i] * kDeg;
 }
 
-// Damped Gauss-Newton inverse kinematics: moves the DOFs in `free` so that the thumb tip
-// reaches `target_wrist` (a fixed point in the wrist frame) or, when target_finger > 0, that
-// finger's tip; a prior keeps the DOFs near their start; limits are enforced by clamping.
-void SolveThumbContact(const Skeleton& skeleton, const std::vector<int>& free, int target_finger,
-                       const Eigen::Vector3d& target_wrist, Dofs* dofs) {
-  const Dofs start = *dofs;
-  const DofLimits& limits = skeleton.definition().limits;
-  PoseKinematics kin;
-  Eigen::Matrix<double, 3, kNumDofs> J_thumb, J_target;
-  const int n = static_cast<int>(free.size());
-  constexpr double kPrior = 2e-4;  // (m/rad)^2: millimetres matter more than degrees
-  for (int it = 0; it < 60; ++it) {
-    skeleton.Compute(*dofs, &kin);
-    const Eigen::Vector3d tip = skeleton.Fingertip(kin, 0);
-    skeleton.PointJacobian(kin, DistalBone(0), tip, &J_thumb);
-    Eigen::Vector3d target = target_wrist;
-    J_target.setZero();
-    if (target_finger > 0) {
-      target = skeleton.Fingertip(kin, target_finger);
-      skeleton.PointJacobian(kin, DistalBone(target_finger), target, &J_target);
-    }
-    const Eigen::Vector3d r = tip - target;
+// The thumb tip's offset from `target_wrist` (a fixed point in the wrist frame) or, when
+// target_finger > 0, from that finger's tip, over the DOFs in `free`, with a prior
+// kPrior |q - q_start|^2 that keeps them near their start ((m/rad)^2: millimetres matter
+// more than degrees); Plus clamps into the limits.
+class ThumbContactProblem : public LeastSquaresProblem<Dofs> {
+ public:
+  static constexpr double kPrior = 2e-4;
+  ThumbContactProblem(const Skeleton& skeleton, const std::vector<int>& free, int target_finger,
+                      const Eigen::Vector3d& target_wrist, const Dofs& start)
+      : skeleton_(skeleton),
+        free_(free),
+        target_finger_(target_finger),
+        target_wrist_(target_wrist),
+        start_(start) {}
+
+  int NumTangent() const override { return static_cast<int>(free_.size()); }
+  double Linearize(const Dofs& dofs, NormalEquations* eq) override {
+    const Eigen::Vector3d r = Residual(dofs, true);
+    const int n = NumTangent();
     Eigen::MatrixXd J(3, n);
     Eigen::VectorXd q(n), q0(n);
     for (int i = 0; i < n; ++i) {
-      J.col(i) = J_thumb.col(free[i]) - J_target.col(free[i]);
-      q[i] = (*dofs)[free[i]];
-      q0[i] = start[free[i]];
+      J.col(i) = j_thumb_.col(free_[i]) - j_target_.col(free_[i]);
+      q[i] = dofs[free_[i]];
+      q0[i] = start_[free_[i]];
     }
-    const Eigen::MatrixXd H = J.transpose() * J + kPrior * Eigen::MatrixXd::Identity(n, n) +
-                              1e-6 * Eigen::MatrixXd::Identity(n, n);
-    const Eigen::VectorXd g = J.transpose() * r + kPrior * (q - q0);
-    const Eigen::VectorXd step = -H.ldlt().solve(g);
-    for (int i = 0; i < n; ++i) {
-      const int k = free[i];
-      (*dofs)[k] = std::clamp((*dofs)[k] + step[i], limits.lower[k], limits.upper[k]);
-    }
-    if (step.norm() < 1e-7) break;
+    eq->A = J.transpose() * J + kPrior * Eigen::MatrixXd::Identity(n, n);
+    eq->g = J.transpose() * r + kPrior * (q - q0);
+    return r.squaredNorm() + kPrior * (q - q0).squaredNorm();
   }
+  double Evaluate(const Dofs& dofs) override {
+    double prior = 0;
+    for (int k : free_) prior += (dofs[k] - start_[k]) * (dofs[k] - start_[k]);
+    return Residual(dofs, false).squaredNorm() + kPrior * prior;
+  }
+  bool Plus(const Dofs& dofs, const Eigen::VectorXd& step, Dofs* out) override {
+    const DofLimits& limits = skeleton_.definition().limits;
+    *out = dofs;
+    for (size_t i = 0; i < free_.size(); ++i) {
+      const int k = free_[i];
+      (*out)[k] = std::clamp(dofs[k] + step[i], limits.lower[k], limits.upper[k]);
+    }
+    return true;
+  }
+
+ private:
+  // Thumb tip minus target; with `jacobians`, their point Jacobians into j_thumb_, j_target_.
+  Eigen::Vector3d Residual(const Dofs& dofs, bool jacobians) {
+    skeleton_.Compute(dofs, &kin_);
+    const Eigen::Vector3d tip = skeleton_.Fingertip(kin_, 0);
+    if (jacobians) skeleton_.PointJacobian(kin_, DistalBone(0), tip, &j_thumb_);
+    Eigen::Vector3d target = target_wrist_;
+    if (jacobians) j_target_.setZero();
+    if (target_finger_ > 0) {
+      target = skeleton_.Fingertip(kin_, target_finger_);
+      if (jacobians)
+        skeleton_.PointJacobian(kin_, DistalBone(target_finger_), target, &j_target_);
+    }
+    return tip - target;
+  }
+
+  const Skeleton& skeleton_;
+  const std::vector<int>& free_;
+  const int target_finger_;
+  const Eigen::Vector3d target_wrist_;
+  const Dofs start_;
+  PoseKinematics kin_;
+  Eigen::Matrix<double, 3, kNumDofs> j_thumb_, j_target_;
+};
+
+// Damped Gauss-Newton inverse kinematics (ThumbContactProblem): every step is taken (a
+// fixed Levenberg damping of 1e-6), at most 60, until a step is shorter than 1e-7.
+void SolveThumbContact(const Skeleton& skeleton, const std::vector<int>& free, int target_finger,
+                       const Eigen::Vector3d& target_wrist, Dofs* dofs) {
+  ThumbContactProblem problem(skeleton, free, target_finger, target_wrist, *dofs);
+  LeastSquaresOptions o;
+  o.max_iterations = 60;
+  o.max_attempts = 1;
+  o.monotonic = false;
+  o.damping_form = DampingForm::kLevenberg;
+  o.initial_damping = 1e-6;
+  o.parameter_tolerance = 1e-7;
+  LeastSquaresSummary summary;
+  const Status status = MinimizeLeastSquares(o, &problem, dofs, &summary);
+  GH_CHECK(status.ok(), status.message());
 }
 
 // Fingertip-independent points of a pose in the wrist frame.

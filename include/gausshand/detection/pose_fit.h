@@ -19,6 +19,7 @@
 
 #include "gausshand/core/status.h"
 #include "gausshand/detection/fingertips.h"
+#include "gausshand/optimizer/least_squares.h"
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/skeleton/skeleton.h"
 
@@ -48,6 +49,10 @@ struct PoseFitOptions {
   double function_tolerance = 1e-10;
 
   bool IsValid(std::string* error) const;
+  // The schedule of the damped least-squares loop (optimizer/least_squares.h) these
+  // options give: Marquardt damping lambda (A_kk + 1e-9) from initial_lambda, x4 after a
+  // rejected step, /3 (at least 1e-12) after an accepted one, 10 attempts per iteration.
+  LeastSquaresOptions Solver() const;
 };
 
 struct PoseFitSummary {
@@ -56,8 +61,9 @@ struct PoseFitSummary {
   double final_cost = 0.0;
   // Root mean square distance between the points and their targets (metres), unweighted.
   double rms_error_m = 0.0;
-  bool converged = false;
-  std::string message;
+  bool converged = false;  // stopped by the tolerance or at a local minimum
+  LeastSquaresTermination termination = LeastSquaresTermination::kMaxIterations;
+  std::string message;     // "converged" or "iteration limit reached"
 };
 
 // Refines `pose` (in: start, out: result) so the targets' points match. Error for invalid
