@@ -135,8 +135,8 @@ class LeastSquaresProblem {
   virtual double Evaluate(const Parameters& x) = 0;
   // x (+) delta into *out; false when delta does not give a valid point.
   virtual bool Plus(const Parameters& x, const Vector& delta, Parameters* out) = 0;
-  // Called after every iteration (records, progress).
-  virtual void OnIteration(const LeastSquaresIteration& /*iteration*/) {}
+  // Called after every iteration with the parameters it ended at (records, progress).
+  virtual void OnIteration(const Parameters& /*x*/, const LeastSquaresIteration& /*iteration*/) {}
 };
 
 // Minimizes problem's cost from *x; *x is the result. An error only for invalid options.
@@ -217,7 +217,7 @@ Status MinimizeLeastSquares(const LeastSquaresOptions& options,
     }
     report.cost = cost;
     report.damping = damping;
-    problem->OnIteration(report);
+    problem->OnIteration(*x, report);
     if (!report.accepted) {
       s.termination = LeastSquaresTermination::kNoImprovingStep;
       stopped = true;
