@@ -137,6 +137,12 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
                     const PointFrame& pf, const FitOptions& o, std::vector<WorldGaussian>* work,
                     Eigen::VectorXd* r);
 
+// Signed distance (metres) of x from the 1-sigma surface of g, measured along the ray from
+// its centre: |q| - sigma for a sphere; |q| (1 - 1 / m), m = sqrt(q^T S^-1 q) (the Mahalanobis
+// norm, `information` = S^-1) for an ellipsoid. Negative inside.
+double SurfaceDistance(const WorldGaussian& g, double radius, const Eigen::Matrix3d& information,
+                       const Eigen::Vector3d& x);
+
 // ---- fit_solver.cc ----
 
 // The prepared data of a fit and its costs: per frame with a hand its points (`data`), the
@@ -222,6 +228,10 @@ Status SearchScale(FitContext* fit, HandShape* shape, double* current,
                    std::vector<ScaleCandidate>* searched, FitSummary* out);
 
 // ---- model_fitting.cc ----
+
+// `model` as an anisotropic model (spheres as ellipsoids with three equal axes) whose
+// Gaussians on the palm bones are replaced by `palm`.
+HandModel WithPalmSurface(const HandModel& model, const std::vector<ModelGaussian>& palm);
 
 // The tracker that gives a fit its starting poses, guided by FitOptions::forest when set.
 struct FitTracker {

@@ -57,10 +57,6 @@ bool FitOptions::IsValid(std::string* error) const {
   return true;
 }
 
-namespace {
-
-// `model` as an anisotropic model (spheres as ellipsoids with three equal axes) whose
-// Gaussians on the palm bones are replaced by `palm`.
 HandModel WithPalmSurface(const HandModel& model, const std::vector<ModelGaussian>& palm) {
   HandModel out = model;
   out.kind = GaussianKind::kAnisotropic;
@@ -76,8 +72,6 @@ HandModel WithPalmSurface(const HandModel& model, const std::vector<ModelGaussia
   out.gaussians.insert(out.gaussians.end(), palm.begin(), palm.end());
   return out;
 }
-
-}  // namespace
 
 Status PalmSurfaceFromModel(const HandModel& model, std::vector<ModelGaussian>* palm) {
   GH_CHECK(palm != nullptr, "output is null");

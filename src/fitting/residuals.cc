@@ -51,127 +51,113 @@ double FreeSpaceDistance(const PointFrame& pf, const Eigen::Vector3d& q, double 
   return e;
 }
 
-// Signed distance (metres) of x from the 1-sigma surface of g, measured along the ray from
-// its centre: |q| - sigma for a sphere; |q| (1 - 1 / m), m = sqrt(q^T S^-1 q) (the Mahalanobis
-// norm, `information` = S^-1) for an ellipsoid. Negative inside.
-double SurfaceDistance(const WorldGaussian& g, double radius, const Eigen::Matrix3d& information,
-                       const Eigen::Vector3d& x) {
-  const Eigen::Vector3d q = x - g.mean;
-  if (g.sigma > 0) return q.norm() - radius;
-  const double m = std::sqrt(q.dot(information * q));
-  if (m < 1e-9) return -radius;
-  return q.norm() * (1.0 - 1.0 / m);
+
+// Template surface (FitOptions::surface_mesh): each point's distance to its triangle (plane,
+// plus the offset beyond its border), and the visible vertices beyond the silhouette (the
+// correspondences of the last refresh). Sizes *r for the frame; returns where the
+// fingertip residuals start.
+size_t SurfaceResiduals(const HandModel& model, const PoseKinematics& kin, const PointFrame& pf,
+                        const FitOptions& o, Eigen::VectorXd* r) {
+  const size_t np = pf.points.size();
+  const size_t nv = pf.num_visible;
+  r->resize(np + nv + kNumFingers + kNumCurlResiduals + kNumDofs);
+  std::vector<Eigen::Vector3d> x;
+  PoseSurfaceVertices(*pf.surface, model, kin, pf.posed, &x, nullptr);
+  const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
+  for (size_t k = 0; k < np; ++k) {
+    double d = 0;
+    if (k < pf.point_triangle.size() && pf.point_triangle[k][0] >= 0) {
+      const auto& v = pf.point_triangle[k];
+      const Eigen::Vector3d& b = pf.point_barycentric[k];
+      const Eigen::Vector3d foot = b[0] * x[v[0]] + b[1] * x[v[1]] + b[2] * x[v[2]];
+      const Eigen::Vector3d normal = (x[v[1]] - x[v[0]]).cross(x[v[2]] - x[v[0]]).normalized();
+      // The distance to the triangle's plane (the skin may slide under the point), plus
+      // how far the point lies beyond the triangle's border, less a tolerance: data past
+      // the end of a too short or curled finger must not hide in the plane's extension.
+      if (normal.allFinite()) {
+        d = normal.dot(pf.points[k] - foot);
+        const double beyond = (pf.points[k] - foot - d * normal).norm();
+        const double excess = std::max(0.0, beyond - o.surface_border_tolerance_m);
+        d = std::copysign(std::sqrt(d * d + excess * excess), d);
+      }
+    }
+    (*r)[k] = wp * Robust(d, o.robust_scale_m);
+  }
+  // Silhouette only: the depth gap of a vertex near a finger's rim, where the depth rises
+  // steeply towards the edge, is overestimated by the bilinear depth (a convex function
+  // interpolated linearly), so every rim vertex paid for lying on the skin and the fit
+  // shrank the hand (control: scale 0.980 with the gap, 0.991 without, started at 1); the
+  // data term already holds the skin to the observed depth.
+  const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(nv, 1)));
+  for (size_t j = 0; j < nv; ++j)
+    (*r)[np + j] = wm * Robust(FreeSpaceDistance(pf, x[j], x[j].z(), false), o.robust_scale_m);
+  return np + nv;
 }
 
-}  // namespace
-
-// Residuals of one frame for a posed model: points to the nearest 1-sigma sphere
-// (data -> model), and model Gaussians' front surfaces in observed free space
-// (model -> data), both robust, normalised so that the sum of squares is a mean.
-void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs& dofs,
-                    const PointFrame& pf, const FitOptions& o, std::vector<WorldGaussian>* work,
-                    Eigen::VectorXd* r) {
-  PoseKinematics kin;
-  skeleton.Compute(dofs, &kin);
-  PoseGaussians(model, kin, work);
-  const std::vector<WorldGaussian>& g = *work;
+// The model's Gaussians: each point's distance to the nearest 1-sigma surface, and samples
+// of the Gaussians' surfaces in observed free space. Sizes *r for the frame; returns where
+// the fingertip residuals start.
+size_t GaussianResiduals(const std::vector<WorldGaussian>& g, const std::vector<double>& radius,
+                         const PointFrame& pf, const FitOptions& o, Eigen::VectorXd* r) {
   const size_t np = pf.points.size(), ng = g.size();
-  std::vector<double> radius(ng);
+  r->resize(np + ng * (1 + std::max(0, o.silhouette_samples)) + kNumFingers + kNumCurlResiduals +
+            kNumDofs);
+  std::vector<Eigen::Matrix3d> information(ng);
   for (size_t i = 0; i < ng; ++i)
-    radius[i] = g[i].sigma > 0 ? g[i].sigma : std::sqrt(g[i].covariance.trace() / 3.0);
-  size_t tip0 = 0;
-  if (pf.surface != nullptr) {
-    // Template surface: each point's distance to its triangle (plane, plus the offset beyond
-    // its border), and the visible vertices beyond the silhouette (the correspondences of the
-    // last refresh).
-    const size_t nv = pf.num_visible;
-    r->resize(np + nv + kNumFingers + kNumCurlResiduals + kNumDofs);
-    std::vector<Eigen::Vector3d> x;
-    PoseSurfaceVertices(*pf.surface, model, kin, pf.posed, &x, nullptr);
-    const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
-    for (size_t k = 0; k < np; ++k) {
-      double d = 0;
-      if (k < pf.point_triangle.size() && pf.point_triangle[k][0] >= 0) {
-        const auto& v = pf.point_triangle[k];
-        const Eigen::Vector3d& b = pf.point_barycentric[k];
-        const Eigen::Vector3d foot = b[0] * x[v[0]] + b[1] * x[v[1]] + b[2] * x[v[2]];
-        const Eigen::Vector3d normal = (x[v[1]] - x[v[0]]).cross(x[v[2]] - x[v[0]]).normalized();
-        // The distance to the triangle's plane (the skin may slide under the point), plus
-        // how far the point lies beyond the triangle's border, less a tolerance: data past
-        // the end of a too short or curled finger must not hide in the plane's extension.
-        if (normal.allFinite()) {
-          d = normal.dot(pf.points[k] - foot);
-          const double beyond = (pf.points[k] - foot - d * normal).norm();
-          const double excess = std::max(0.0, beyond - o.surface_border_tolerance_m);
-          d = std::copysign(std::sqrt(d * d + excess * excess), d);
-        }
-      }
-      (*r)[k] = wp * Robust(d, o.robust_scale_m);
-    }
-    // Silhouette only: the depth gap of a vertex near a finger's rim, where the depth rises
-    // steeply towards the edge, is overestimated by the bilinear depth (a convex function
-    // interpolated linearly), so every rim vertex paid for lying on the skin and the fit
-    // shrank the hand (control: scale 0.980 with the gap, 0.991 without, started at 1); the
-    // data term already holds the skin to the observed depth.
-    const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(nv, 1)));
-    for (size_t j = 0; j < nv; ++j)
-      (*r)[np + j] = wm * Robust(FreeSpaceDistance(pf, x[j], x[j].z(), false), o.robust_scale_m);
-    tip0 = np + nv;
-  } else {
-    r->resize(np + ng * (1 + std::max(0, o.silhouette_samples)) + kNumFingers + kNumCurlResiduals +
-              kNumDofs);
-    std::vector<Eigen::Matrix3d> information(ng);
+    if (!(g[i].sigma > 0)) information[i] = g[i].covariance.inverse();
+  const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
+  for (size_t k = 0; k < np; ++k) {
+    double best = 1e9;
     for (size_t i = 0; i < ng; ++i)
-      if (!(g[i].sigma > 0)) information[i] = g[i].covariance.inverse();
-    const double wp = 1.0 / std::sqrt(double(std::max<size_t>(np, 1)));
-    for (size_t k = 0; k < np; ++k) {
-      double best = 1e9;
-      for (size_t i = 0; i < ng; ++i)
-        best = std::min(best, SurfaceDistance(g[i], radius[i], information[i], pf.points[k]));
-      (*r)[k] = wp * Robust(best, o.robust_scale_m);
-    }
-    // Model -> data: samples of each Gaussian's visible 1-sigma sphere (its front point and
-    // `silhouette_samples` points on its outline as seen from the camera) that land where the
-    // camera sees free space: over non-hand pixels (distance to the silhouette) or in front of
-    // the observed surface (depth gap). Outline samples make a too long or too thick model
-    // cost as much as a too short one (whose data points are left unexplained).
-    const int ns = 1 + std::max(0, o.silhouette_samples);
-    const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(ng * ns, 1)));
-    for (size_t i = 0; i < ng; ++i) {
-      const Eigen::Vector3d& m = g[i].mean;
-      // Anisotropic: the outline of the ellipsoid seen along the optical axis (the 2x2 x-y
-      // block's ellipse, at the conditional depth) and its front-most point; for a sphere
-      // both reduce to the isotropic samples.
-      Eigen::Matrix2d outline = radius[i] * Eigen::Matrix2d::Identity();
-      Eigen::Vector2d depth_slope = Eigen::Vector2d::Zero();
-      double half_depth = radius[i];
-      if (!(g[i].sigma > 0)) {
-        const Eigen::Matrix3d& c = g[i].covariance;
-        const Eigen::Matrix2d cxy = c.topLeftCorner<2, 2>();
-        outline = cxy.llt().matrixL();
-        depth_slope = cxy.inverse() * c.block<2, 1>(0, 2);
-        half_depth = std::sqrt(c(2, 2));
-      }
-      for (int k = 0; k < ns; ++k) {
-        double e = 0;
-        if (m.z() > 0.05) {
-          Eigen::Vector3d q = m;
-          double front = m.z() - half_depth;
-          if (k > 0) {
-            const double t = 2.0 * M_PI * (k - 1) / (ns - 1);
-            const Eigen::Vector2d dxy = outline * Eigen::Vector2d(std::cos(t), std::sin(t));
-            q += Eigen::Vector3d(dxy.x(), dxy.y(), depth_slope.dot(dxy));
-            front = q.z();
-          }
-          e = FreeSpaceDistance(pf, q, front);
-        }
-        (*r)[np + i * ns + k] = wm * Robust(e, o.robust_scale_m);
-      }
-    }
-    tip0 = np + ng * ns;
+      best = std::min(best, SurfaceDistance(g[i], radius[i], information[i], pf.points[k]));
+    (*r)[k] = wp * Robust(best, o.robust_scale_m);
   }
-  // Fingertips: the model tip's offset from the data tip along the projected base -> tip
-  // (metres at the tip's depth); positive when the model's finger is too long.
+  // Model -> data: samples of each Gaussian's visible 1-sigma sphere (its front point and
+  // `silhouette_samples` points on its outline as seen from the camera) that land where the
+  // camera sees free space: over non-hand pixels (distance to the silhouette) or in front of
+  // the observed surface (depth gap). Outline samples make a too long or too thick model
+  // cost as much as a too short one (whose data points are left unexplained).
+  const int ns = 1 + std::max(0, o.silhouette_samples);
+  const double wm = std::sqrt(o.model_to_data_weight / double(std::max<size_t>(ng * ns, 1)));
+  for (size_t i = 0; i < ng; ++i) {
+    const Eigen::Vector3d& m = g[i].mean;
+    // Anisotropic: the outline of the ellipsoid seen along the optical axis (the 2x2 x-y
+    // block's ellipse, at the conditional depth) and its front-most point; for a sphere
+    // both reduce to the isotropic samples.
+    Eigen::Matrix2d outline = radius[i] * Eigen::Matrix2d::Identity();
+    Eigen::Vector2d depth_slope = Eigen::Vector2d::Zero();
+    double half_depth = radius[i];
+    if (!(g[i].sigma > 0)) {
+      const Eigen::Matrix3d& c = g[i].covariance;
+      const Eigen::Matrix2d cxy = c.topLeftCorner<2, 2>();
+      outline = cxy.llt().matrixL();
+      depth_slope = cxy.inverse() * c.block<2, 1>(0, 2);
+      half_depth = std::sqrt(c(2, 2));
+    }
+    for (int k = 0; k < ns; ++k) {
+      double e = 0;
+      if (m.z() > 0.05) {
+        Eigen::Vector3d q = m;
+        double front = m.z() - half_depth;
+        if (k > 0) {
+          const double t = 2.0 * M_PI * (k - 1) / (ns - 1);
+          const Eigen::Vector2d dxy = outline * Eigen::Vector2d(std::cos(t), std::sin(t));
+          q += Eigen::Vector3d(dxy.x(), dxy.y(), depth_slope.dot(dxy));
+          front = q.z();
+        }
+        e = FreeSpaceDistance(pf, q, front);
+      }
+      (*r)[np + i * ns + k] = wm * Robust(e, o.robust_scale_m);
+    }
+  }
+  return np + ng * ns;
+}
+
+// Fingertips: the model tip's offset from the data tip along the projected base -> tip
+// (metres at the tip's depth); positive when the model's finger is too long.
+void TipResiduals(const Skeleton& skeleton, const PoseKinematics& kin,
+                  const std::vector<WorldGaussian>& g, const std::vector<double>& radius,
+                  const PointFrame& pf, const FitOptions& o, size_t tip0, Eigen::VectorXd* r) {
   const double wt = std::sqrt(o.tip_weight / kNumFingers);
   for (int f = 0; f < kNumFingers; ++f) {
     double e = 0;
@@ -187,6 +173,11 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
     }
     (*r)[tip0 + f] = wt * Robust(e, o.robust_scale_m);
   }
+}
+
+// The pose's own residuals, at the end of *r: joint limits and the curl prior.
+void PoseResiduals(const Skeleton& skeleton, const Dofs& dofs, const FitOptions& o,
+                   Eigen::VectorXd* r) {
   // Joint limits as soft residuals (clamping would break the Gauss-Newton model).
   const DofLimits& lim = skeleton.definition().limits;
   const double wl = std::sqrt(o.limit_weight);
@@ -205,6 +196,35 @@ void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs
     (*r)[c0 + 2 * f] = wu * (tau > 0 ? Robust(dofs[pip], tau) : dofs[pip]);
     (*r)[c0 + 2 * f + 1] = wu * (tau > 0 ? Robust(dofs[dip], tau) : dofs[dip]);
   }
+}
+
+}  // namespace
+
+double SurfaceDistance(const WorldGaussian& g, double radius, const Eigen::Matrix3d& information,
+                       const Eigen::Vector3d& x) {
+  const Eigen::Vector3d q = x - g.mean;
+  if (g.sigma > 0) return q.norm() - radius;
+  const double m = std::sqrt(q.dot(information * q));
+  if (m < 1e-9) return -radius;
+  return q.norm() * (1.0 - 1.0 / m);
+}
+
+// Residuals of one frame for a posed model (fitting_internal.h): data -> model,
+// model -> data, fingertips, then the pose's limits and curl prior.
+void FrameResiduals(const HandModel& model, const Skeleton& skeleton, const Dofs& dofs,
+                    const PointFrame& pf, const FitOptions& o, std::vector<WorldGaussian>* work,
+                    Eigen::VectorXd* r) {
+  PoseKinematics kin;
+  skeleton.Compute(dofs, &kin);
+  PoseGaussians(model, kin, work);
+  const std::vector<WorldGaussian>& g = *work;
+  std::vector<double> radius(g.size());
+  for (size_t i = 0; i < g.size(); ++i)
+    radius[i] = g[i].sigma > 0 ? g[i].sigma : std::sqrt(g[i].covariance.trace() / 3.0);
+  const size_t tip0 = pf.surface != nullptr ? SurfaceResiduals(model, kin, pf, o, r)
+                                            : GaussianResiduals(g, radius, pf, o, r);
+  TipResiduals(skeleton, kin, g, radius, pf, o, tip0, r);
+  PoseResiduals(skeleton, dofs, o, r);
 }
 
 }  // namespace gausshand

@@ -125,5 +125,57 @@ TEST(PoseFitTest, RejectsTooFewDetectionsAndBadInput) {
   EXPECT_FALSE(FitPoseToPoints(skeleton, {JointTarget(skeleton, 0, Eigen::Vector3d::Zero())}, PoseFitOptions(), &pose, nullptr).ok());
 }
 
+TEST(PoseFitTest, OptionsValidity) {
+  std::string error;
+  EXPECT_TRUE(PoseFitOptions().IsValid(&error)) << error;
+  EXPECT_TRUE(DetectionFitOptions().IsValid(&error)) << error;
+  EXPECT_TRUE(PoseFitOptions().Solver().IsValid(&error)) << error;
+  PoseFitOptions o;
+  o.max_iterations = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("max_iterations"), std::string::npos);
+  o = PoseFitOptions();
+  o.initial_lambda = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  o = PoseFitOptions();
+  o.prior[7] = std::nan("");
+  EXPECT_FALSE(o.IsValid(&error));
+  DetectionFitOptions d;
+  d.palm_weight = -1;
+  EXPECT_FALSE(d.IsValid(&error));
+  d = DetectionFitOptions();
+  d.min_points = 0;
+  EXPECT_FALSE(d.IsValid(&error));
+  d = DetectionFitOptions();
+  d.fit.function_tolerance = -1;
+  EXPECT_FALSE(d.IsValid(&error));
+}
+
+TEST(PoseFitTest, SummaryNamesTheTermination) {
+  const Skeleton skeleton(DefaultRightHandDefinition());
+  Dofs truth = Dofs::Zero();
+  truth.segment<3>(0) = Eigen::Vector3d(0.01, 0.02, 0.4);
+  PoseKinematics kin;
+  skeleton.Compute(truth, &kin);
+  const HandJoints joints = ComputeJoints(skeleton, kin, DefaultJointRadii());
+  std::vector<PointTarget> targets;
+  for (int j : {0, 1, 5, 10, 15, 20, 25}) targets.push_back(JointTarget(skeleton, j, joints.positions[j]));
+  Dofs pose = Dofs::Zero();
+  pose.segment<3>(0) = Eigen::Vector3d(0, 0, 0.38);
+  PoseFitSummary s;
+  ASSERT_TRUE(FitPoseToPoints(skeleton, targets, PoseFitOptions(), &pose, &s).ok());
+  EXPECT_TRUE(s.converged);
+  EXPECT_NE(s.termination, LeastSquaresTermination::kMaxIterations);
+  EXPECT_EQ(s.message, "converged");
+  EXPECT_LT(s.rms_error_m, 1e-3);
+  PoseFitOptions one;
+  one.max_iterations = 1;
+  pose = Dofs::Zero();
+  pose.segment<3>(0) = Eigen::Vector3d(0, 0, 0.38);
+  ASSERT_TRUE(FitPoseToPoints(skeleton, targets, one, &pose, &s).ok());
+  EXPECT_EQ(s.termination, LeastSquaresTermination::kMaxIterations);
+  EXPECT_EQ(s.message, "iteration limit reached");
+}
+
 }  // namespace
 }  // namespace gausshand

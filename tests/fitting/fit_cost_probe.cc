@@ -14,12 +14,12 @@
 // (search_pooled_starts), passes (search_passes), interp (search_interpolate), save (write the
 // fitted model to this path), lenprior, sizeprior, iters, siters (joint steps per scale candidate),
 // cands (scale candidates, colon-separated), path (LM steps per path point; 0: no path). It
-// includes the implementation file to reach its internal functions.
+// reaches the fitting module's internal functions through fitting/fitting_internal.h.
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
-#include "fitting/model_fitting.cc"
+#include "fitting/fitting_internal.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/sequence.h"
 #include "support/test_paths.h"

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "gausshand/skeleton/joints.h"
@@ -164,6 +165,27 @@ TEST(MotionTest, RejectsUnknownMotion) {
   const Status s = MotionGenerator::Create(skeleton, o, &g);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("juggle"), std::string::npos);
+}
+
+TEST(MotionTest, OptionsValidity) {
+  std::string error;
+  EXPECT_TRUE(MotionOptions().IsValid(&error)) << error;
+  MotionOptions o;
+  o.motion = "no_such_motion";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("no_such_motion"), std::string::npos);
+  o = MotionOptions();
+  o.fps = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  o = MotionOptions();
+  o.gesture_hold_max_s = 0.5;  // below the minimum
+  EXPECT_FALSE(o.IsValid(&error));
+  o = MotionOptions();
+  o.centre_m.z() = 0.1;
+  EXPECT_FALSE(o.IsValid(&error));
+  o = MotionOptions();
+  o.pose_bank.push_back(Dofs::Constant(std::nan("")));
+  EXPECT_FALSE(o.IsValid(&error));
 }
 
 }  // namespace
