@@ -69,7 +69,7 @@ endfunction()
 
 # Modules, lowest first (docs/design.md, "Modules").
 set(GAUSSHAND_MODULE_DIRS core skeleton model image mesh projection energy optimizer forest detection
-    tracker fitting gestures synth io)
+    tracker fitting gestures synth io eval)
 foreach(m IN LISTS GAUSSHAND_MODULE_DIRS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})

@@ -4,10 +4,6 @@ gausshand_add_module(io
     sequence.cc
     groundtruth.cc
     poses.cc
-    evaluation.cc
-    plot.cc
-    roc.cc
-    fit_quality.cc
     gltf_export.cc
     gltf_reader.cc
     gltf_render.cc

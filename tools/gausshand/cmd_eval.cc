@@ -19,9 +19,9 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/core/file_util.h"
-#include "gausshand/io/evaluation.h"
-#include "gausshand/io/fit_quality.h"
-#include "gausshand/io/roc.h"
+#include "gausshand/eval/evaluation.h"
+#include "gausshand/eval/fit_quality.h"
+#include "gausshand/eval/roc.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/tracker/tracker.h"
 

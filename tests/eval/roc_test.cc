@@ -1,6 +1,6 @@
 // io/roc.h: ROC curves and AUC of known scores (ties count half), the operating point's
 // counts, the labelling of tracked frames, and the plot.
-#include "gausshand/io/roc.h"
+#include "gausshand/eval/roc.h"
 
 #include <cmath>
 
@@ -8,7 +8,7 @@
 
 #include "gausshand/io/png.h"
 #include "gausshand/skeleton/joints.h"
-#include "io_test_util.h"
+#include "io/io_test_util.h"
 
 namespace gausshand {
 namespace {

@@ -1,4 +1,4 @@
-// Line plots as PNG (internal to io): axes with a grid and ticks, axis labels, a title,
+// Line plots as PNG (internal to eval): axes with a grid and ticks, axis labels, a title,
 // curves with optional markers and a legend box in the bottom right corner, drawn with
 // OpenCV. The one plotting routine of the project: the error curves of evaluation.h and
 // the ROC curves of roc.h use it.
@@ -11,7 +11,7 @@
 
 #include "gausshand/core/status.h"
 
-namespace gausshand::io_internal {
+namespace gausshand::eval_internal {
 
 // The plot area's horizontal margins together (pixels): the plot is width - kPlotMarginX
 // pixels wide, one column per pixel.
@@ -41,4 +41,4 @@ Status WriteLinePlotPng(const std::string& path, const PlotAxes& axes, const std
 // "10" for 10, "0.5" for 0.5 (a tick label or a JSON key).
 std::string FormatTick(double value);
 
-}  // namespace gausshand::io_internal
+}  // namespace gausshand::eval_internal

@@ -1,4 +1,4 @@
-#include "gausshand/io/roc.h"
+#include "gausshand/eval/roc.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <numeric>
 
 #include "gausshand/skeleton/joints.h"
-#include "io/plot.h"
+#include "eval/plot.h"
 
 namespace gausshand {
 
@@ -115,15 +115,15 @@ Status WriteRocPng(const std::string& path, const std::string& title, const std:
                    int height) {
   if (curves.empty() || curves.size() != labels.size() || (!points.empty() && points.size() != curves.size()))
     return Status::Error(path + ": need one label (and one operating point, if any) per ROC curve");
-  io_internal::PlotAxes axes;
+  eval_internal::PlotAxes axes;
   axes.title = title;
   axes.x_label = "false-positive rate";
   axes.y_label = "true-positive rate";
   axes.diagonal = true;
-  std::vector<io_internal::PlotCurve> plotted;
+  std::vector<eval_internal::PlotCurve> plotted;
   for (size_t k = 0; k < curves.size(); ++k) {
     if (curves[k] == nullptr) return Status::Error(path + ": a ROC curve is null");
-    io_internal::PlotCurve p;
+    eval_internal::PlotCurve p;
     for (size_t i = 0; i < curves[k]->tpr.size(); ++i) p.points.emplace_back(curves[k]->fpr[i], curves[k]->tpr[i]);
     char legend[240];
     if (points.empty()) {
@@ -136,7 +136,7 @@ Status WriteRocPng(const std::string& path, const std::string& title, const std:
     p.legend = legend;
     plotted.push_back(std::move(p));
   }
-  return io_internal::WriteLinePlotPng(path, axes, plotted, width, height);
+  return eval_internal::WriteLinePlotPng(path, axes, plotted, width, height);
 }
 
 }  // namespace gausshand

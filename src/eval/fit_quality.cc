@@ -1,4 +1,4 @@
-#include "gausshand/io/fit_quality.h"
+#include "gausshand/eval/fit_quality.h"
 
 #include <algorithm>
 #include <cmath>

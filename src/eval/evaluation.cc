@@ -1,4 +1,4 @@
-#include "gausshand/io/evaluation.h"
+#include "gausshand/eval/evaluation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,15 +7,17 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "gausshand/core/file_util.h"
 #include "gausshand/skeleton/joints.h"
-#include "io/json_util.h"
-#include "io/plot.h"
+#include "eval/plot.h"
 
 namespace gausshand {
 namespace {
 
-using io_internal::Json;
+// ordered_json keeps the documented key order of report.json (docs/sequences.md, "gausshand eval").
+using Json = nlohmann::ordered_json;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const char* const kFingerNames[kNumFingers] = {"thumb", "index", "middle", "ring", "little"};
@@ -36,7 +38,7 @@ std::string PredictedGesture(const TrackedHand* hand) {
   return best == nullptr ? "" : best->name;
 }
 
-std::string ThresholdKey(double mm) { return io_internal::FormatTick(mm); }
+std::string ThresholdKey(double mm) { return eval_internal::FormatTick(mm); }
 
 Json NumberOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
@@ -224,7 +226,8 @@ std::string EvalReportToJson(const EvalReport& report) {
   Json joints = Json::object();
   for (int k = 0; k < kNumJoints; ++k) joints[JointNames()[k]] = NumberOrNull(report.per_joint_error_mm[k]);
   j["per_joint_error_mm"] = std::move(joints);
-  return io_internal::Dump(j, 2) + "\n";
+  // Invalid UTF-8 in a gesture label is replaced by U+FFFD instead of throwing.
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
 Status WriteEvalReport(const std::string& path, const EvalReport& report) {
@@ -287,7 +290,7 @@ Status WriteErrorCurvesPng(const std::string& path, const std::vector<const Eval
                            const std::vector<std::string>& labels, int width, int height) {
   if (reports.empty() || reports.size() != labels.size())
     return Status::Error(path + ": need one label per report and at least one report");
-  io_internal::PlotAxes axes;
+  eval_internal::PlotAxes axes;
   axes.title = "Frames with mean fingertip error within threshold";
   axes.x_label = "error threshold (mm)";
   axes.y_label = "fraction of frames";
@@ -300,11 +303,11 @@ Status WriteErrorCurvesPng(const std::string& path, const std::vector<const Eval
   axes.x_step = axes.x_max >= 50 ? 10.0 : axes.x_max / 10.0;
   // The curves: the exact fraction of frames within x, one sample per pixel column of the
   // plot (from the per-frame errors), with markers at each report's thresholds.
-  const int plot_w = width - io_internal::kPlotMarginX;
-  std::vector<io_internal::PlotCurve> curves;
+  const int plot_w = width - eval_internal::kPlotMarginX;
+  std::vector<eval_internal::PlotCurve> curves;
   for (size_t r = 0; r < reports.size(); ++r) {
     const EvalReport& report = *reports[r];
-    io_internal::PlotCurve curve;
+    eval_internal::PlotCurve curve;
     const double denominator = std::max<size_t>(1, report.frame_fingertip_error_mm.size());
     for (int column = 0; column <= std::max(1, plot_w); ++column) {
       const double mm = axes.x_max * column / std::max(1, plot_w);
@@ -324,7 +327,7 @@ Status WriteErrorCurvesPng(const std::string& path, const std::vector<const Eval
     curve.legend = legend;
     curves.push_back(std::move(curve));
   }
-  return io_internal::WriteLinePlotPng(path, axes, curves, width, height);
+  return eval_internal::WriteLinePlotPng(path, axes, curves, width, height);
 }
 
 }  // namespace gausshand

@@ -1,4 +1,4 @@
-#include "io/plot.h"
+#include "eval/plot.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,7 +9,7 @@
 
 #include "gausshand/core/file_util.h"
 
-namespace gausshand::io_internal {
+namespace gausshand::eval_internal {
 
 std::string FormatTick(double value) {
   char buffer[32];
@@ -115,4 +115,4 @@ Status WriteLinePlotPng(const std::string& path, const PlotAxes& axes, const std
   return WriteFileAtomically(path, std::string(buffer.begin(), buffer.end()));
 }
 
-}  // namespace gausshand::io_internal
+}  // namespace gausshand::eval_internal

@@ -1,4 +1,4 @@
-#include "gausshand/io/evaluation.h"
+#include "gausshand/eval/evaluation.h"
 
 #include <cmath>
 #include <filesystem>
@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gausshand/io/png.h"
-#include "io_test_util.h"
+#include "io/io_test_util.h"
 
 namespace gausshand {
 namespace {
