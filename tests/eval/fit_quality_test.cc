@@ -1,4 +1,4 @@
-// Fit quality without ground truth (io/fit_quality.h): known answers on a depth frame
+// Fit quality without ground truth (eval/fit_quality.h): known answers on a depth frame
 // ray-cast from the sphere mesh itself, a shifted and a missing hand, bad input, and the
 // report's JSON.
 #include "gausshand/eval/fit_quality.h"

@@ -1,4 +1,4 @@
-// io/roc.h: ROC curves and AUC of known scores (ties count half), the operating point's
+// eval/roc.h: ROC curves and AUC of known scores (ties count half), the operating point's
 // counts, the labelling of tracked frames, and the plot.
 #include "gausshand/eval/roc.h"
 

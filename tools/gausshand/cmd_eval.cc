@@ -1,11 +1,11 @@
 // gausshand eval --gt SEQ --pred DIR/poses.jsonl [--out report.json] [--plot curve.png]:
-// scores tracker output against a sequence's ground truth (io/evaluation.h) and prints the
+// scores tracker output against a sequence's ground truth (eval/evaluation.h) and prints the
 // error table.
 // gausshand eval --fit-quality --seq SEQ --pred DIR/poses.jsonl [--out report.json]: fit
-// quality without ground truth, E3D and E2D per frame and overall (io/fit_quality.h).
+// quality without ground truth, E3D and E2D per frame and overall (eval/fit_quality.h).
 // gausshand eval --roc --gt SEQ --pred DIR/poses.jsonl (or --roc-list FILE, lines "SEQ POSES",
 // pooled) [--plot roc.png] [--out roc.json] [--fit-confidence]: the ROC of the confidence
-// (io/roc.h, docs/hand_finding.md "Confidence").
+// (eval/roc.h, docs/hand_finding.md "Confidence").
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
