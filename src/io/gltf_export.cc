@@ -12,13 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "gausshand/core/file_util.h"
-#include "io/base64.h"
 #include "io/json_util.h"
 
 namespace gausshand {
 namespace {
 
-using io_internal::Base64Encode;
 using io_internal::Json;
 
 constexpr int kFloat = 5126;
@@ -27,17 +25,30 @@ constexpr int kUnsignedShort = 5123;
 constexpr int kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962;
 constexpr int kElementArrayBuffer = 34963;
+// Base64 (RFC 4648) for the data URI of a .gltf buffer.
+constexpr char kBase64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+std::string Base64Encode(const std::string& in) {
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const uint32_t v = (uint8_t(in[i]) << 16) | (uint8_t(in[i + 1]) << 8) | uint8_t(in[i + 2]);
+    for (int k = 3; k >= 0; --k) out.push_back(kBase64[(v >> (6 * k)) & 63]);
+  }
+  if (i < in.size()) {
+    uint32_t v = uint8_t(in[i]) << 16;
+    if (i + 1 < in.size()) v |= uint8_t(in[i + 1]) << 8;
+    out.push_back(kBase64[(v >> 18) & 63]);
+    out.push_back(kBase64[(v >> 12) & 63]);
+    out.push_back(i + 1 < in.size() ? kBase64[(v >> 6) & 63] : '=');
+    out.push_back('=');
+  }
+  return out;
+}
+
 constexpr char kCameraNodeName[] = "gausshand_camera";
 constexpr char kMeshNodeName[] = "gausshand_hand_surface";
-
-// Node of OpenXR joint j in the tree (wrist is the root of the joint tree).
-constexpr std::array<int, kNumJoints> kJointParent = {
-    kWrist, -1,                                                         // palm, wrist
-    kWrist, kThumbMetacarpal, kThumbProximal, kThumbDistal,             // thumb
-    kWrist, kIndexMetacarpal, kIndexProximal, kIndexIntermediate, kIndexDistal,
-    kWrist, kMiddleMetacarpal, kMiddleProximal, kMiddleIntermediate, kMiddleDistal,
-    kWrist, kRingMetacarpal, kRingProximal, kRingIntermediate, kRingDistal,
-    kWrist, kLittleMetacarpal, kLittleProximal, kLittleIntermediate, kLittleDistal};
 
 Eigen::Isometry3d MakeIsometry(const Eigen::Vector3d& t, const Eigen::Quaterniond& q) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -289,7 +300,7 @@ std::array<Eigen::Isometry3d, kNumJoints> LocalTransforms(const HandJoints& join
   for (int j = 0; j < kNumJoints; ++j)
     global[j] = MakeIsometry(joints.positions[j], joints.orientations[j]);
   for (int j = 0; j < kNumJoints; ++j) {
-    const int p = kJointParent[j];
+    const int p = GltfJointParent(j);
     local[j] = p < 0 ? global[j] : global[p].inverse() * global[j];
   }
   return local;
@@ -335,30 +346,6 @@ bool GltfExportOptions::IsValid(std::string* error) const {
   if (!mesh_color.allFinite() || mesh_color.minCoeff() < 0 || mesh_color.maxCoeff() > 1)
     return fail("mesh_color must be in [0, 1]");
   return true;
-}
-
-const std::array<std::string, kNumJoints>& GltfJointNodeNames() {
-  static const std::array<std::string, kNumJoints> names = [] {
-    std::array<std::string, kNumJoints> n;
-    for (int j = 0; j < kNumJoints; ++j) {
-      std::string upper = JointNames()[j];
-      for (char& c : upper) c = static_cast<char>(std::toupper(c));
-      n[j] = "XR_HAND_JOINT_" + upper + "_EXT";
-    }
-    return n;
-  }();
-  return names;
-}
-
-int GltfJointParent(int joint) {
-  GH_CHECK(joint >= 0 && joint < kNumJoints, "joint index out of range");
-  return kJointParent[joint];
-}
-
-Eigen::Isometry3d GltfFromCamera() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  return T;
 }
 
 Status GltfFramesFromPoses(const std::vector<PoseRecord>& records, int hand_id,
@@ -464,7 +451,7 @@ void AddAssetAndJointNodes(const HandModel& model, const HandJoints& first_track
     Json node = {{"name", GltfJointNodeNames()[j]}};
     Json children = Json::array();
     for (int c = 0; c < kNumJoints; ++c)
-      if (kJointParent[c] == j) children.push_back(1 + c);
+      if (GltfJointParent(c) == j) children.push_back(1 + c);
     if (!children.empty()) node["children"] = children;
     node["translation"] = Vec(first_local[j].translation());
     node["rotation"] = Quat(Eigen::Quaterniond(first_local[j].linear()).normalized());

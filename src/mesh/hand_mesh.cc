@@ -2,15 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <exception>
 #include <limits>
 #include <map>
 #include <utility>
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/skeleton/joints.h"
-#include "mesh/tinygltf_config.h"
+#include "mesh/gltf_document.h"
 
 namespace gausshand {
 namespace {
@@ -59,111 +57,6 @@ double RigidFrame(const Eigen::Matrix4d& global, Eigen::Isometry3d* frame) {
   frame->translation() = global.topRightCorner<3, 1>();
   return s;
 }
-
-// Reads accessor `index` as `count` x `components` floats (normalised integers become
-// [0, 1]; plain integers keep their value). Checks every bound against the buffer.
-bool ReadAccessor(const tinygltf::Model& model, int index, int components,
-                  std::vector<float>* out, size_t* count, std::string* error) {
-  if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
-    *error = "accessor " + std::to_string(index) + " does not exist";
-    return false;
-  }
-  const tinygltf::Accessor& a = model.accessors[index];
-  const std::string name = "accessor " + std::to_string(index);
-  if (a.sparse.isSparse) {
-    *error = name + ": sparse accessors are not supported";
-    return false;
-  }
-  if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)) != components) {
-    *error = name + ": expected " + std::to_string(components) + " components";
-    return false;
-  }
-  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model.bufferViews.size())) {
-    *error = name + ": missing buffer view";
-    return false;
-  }
-  const tinygltf::BufferView& view = model.bufferViews[a.bufferView];
-  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) {
-    *error = name + ": missing buffer";
-    return false;
-  }
-  const std::vector<unsigned char>& data = model.buffers[view.buffer].data;
-  const int comp_size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-  const int stride = a.ByteStride(view);
-  if (comp_size <= 0 || stride <= 0) {
-    *error = name + ": bad component type or stride";
-    return false;
-  }
-  const size_t elem = static_cast<size_t>(comp_size) * components;
-  // Offsets and lengths come from the file as 64-bit numbers: compare by subtraction so
-  // that no sum can wrap around.
-  if (a.count == 0 || a.count > (1u << 24) || view.byteOffset > data.size() ||
-      view.byteLength > data.size() - view.byteOffset || a.byteOffset > view.byteLength ||
-      (a.count - 1) * stride + elem > view.byteLength - a.byteOffset) {
-    *error = name + ": data runs past the end of its buffer";
-    return false;
-  }
-  const size_t begin = view.byteOffset + a.byteOffset;
-  out->resize(a.count * components);
-  for (size_t i = 0; i < a.count; ++i) {
-    const unsigned char* p = data.data() + begin + i * stride;
-    for (int c = 0; c < components; ++c) {
-      const unsigned char* q = p + c * comp_size;
-      float v = 0.0f;
-      switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, q, 4); break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-          v = a.normalized ? *q / 255.0f : static_cast<float>(*q);
-          break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-          uint16_t s;
-          std::memcpy(&s, q, 2);
-          v = a.normalized ? s / 65535.0f : static_cast<float>(s);
-          break;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-          uint32_t s;
-          std::memcpy(&s, q, 4);
-          v = static_cast<float>(s);
-          break;
-        }
-        default:
-          *error = name + ": unsupported component type " + std::to_string(a.componentType);
-          return false;
-      }
-      (*out)[i * components + c] = v;
-    }
-  }
-  *count = a.count;
-  return true;
-}
-
-bool ImageLoaderStub(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                     const unsigned char*, int, void*) {
-  return true;  // textures are not needed
-}
-
-// tinygltf converts the JSON to its own Value type recursively, so a hostile file nested a
-// hundred thousand levels deep overflows the stack; glTF itself needs fewer than 20 levels.
-bool JsonNestingWithin(const char* data, size_t size, int max_depth) {
-  int depth = 0;
-  bool in_string = false;
-  for (size_t i = 0; i < size; ++i) {
-    const char c = data[i];
-    if (in_string) {
-      if (c == '\\') ++i;
-      else if (c == '"') in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > max_depth) return false;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return true;
-}
-constexpr int kMaxJsonNesting = 64;
 
 }  // namespace
 
@@ -346,230 +239,240 @@ Status BuildRestFrames(const MeshRig& rig, const std::vector<Eigen::Isometry3d>&
   return Status::Ok();
 }
 
-Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
-  std::string bytes;
-  GH_RETURN_IF_ERROR(ReadFile(path, &bytes));
-  auto fail = [&](const std::string& what) { return Status::Error(path + ": " + what); };
-
-  tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(&ImageLoaderStub, nullptr);
-  tinygltf::Model model;
-  std::string err, warn;
-  bool ok = false;
-  const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
-  if (binary) {
-    if (bytes.size() < 20) return fail("truncated glb header");
-    uint32_t total = 0;
-    std::memcpy(&total, bytes.data() + 8, 4);
-    if (total > bytes.size()) return fail("truncated glb (header says " + std::to_string(total) +
-                                          " bytes, file has " + std::to_string(bytes.size()) + ")");
-    uint32_t json_bytes = 0;
-    std::memcpy(&json_bytes, bytes.data() + 12, 4);
-    if (!JsonNestingWithin(bytes.data() + 20, std::min<size_t>(json_bytes, bytes.size() - 20),
-                           kMaxJsonNesting))
-      return fail("JSON nested deeper than " + std::to_string(kMaxJsonNesting) + " levels");
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
-                                     reinterpret_cast<const unsigned char*>(bytes.data()),
-                                     static_cast<unsigned int>(bytes.size()), "");
-  } else if (!bytes.empty() && bytes.find('{') != std::string::npos &&
-             bytes.find_first_not_of(" \t\r\n") == bytes.find('{')) {
-    if (!JsonNestingWithin(bytes.data(), bytes.size(), kMaxJsonNesting))
-      return fail("JSON nested deeper than " + std::to_string(kMaxJsonNesting) + " levels");
-    const size_t slash = path.find_last_of('/');
-    const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(),
-                                    static_cast<unsigned int>(bytes.size()), base);
-  } else {
-    return fail("not a glTF file (no glb magic and not JSON)");
-  }
-  if (!ok) {
-    std::string e = err.empty() ? "glTF parse error" : err;
-    std::replace(e.begin(), e.end(), '\n', ' ');
-    return fail("cannot read glTF: " + e);
-  }
-  if (model.skins.empty()) return fail("no skin (a rigged hand mesh is needed)");
-  const tinygltf::Skin& skin = model.skins[0];
-
-  // Global node transforms through the node hierarchy (affine: an armature may be scaled).
+// Global transforms of all nodes through the hierarchy (affine: an armature may be
+// scaled). Resolved without recursion so that a deep hierarchy cannot overflow the stack;
+// LoadGltfDocument has checked that it has no cycle.
+Status GlobalTransforms(const std::string& path, const tinygltf::Model& model,
+                        std::vector<Eigen::Matrix4d>* global) {
   const int num_nodes = static_cast<int>(model.nodes.size());
-  for (size_t s = 0; s < skin.joints.size(); ++s)
-    if (skin.joints[s] < 0 || skin.joints[s] >= num_nodes)
-      return fail("skin joint " + std::to_string(s) + " names a missing node");
   std::vector<int> parent(num_nodes, -1);
   for (int n = 0; n < num_nodes; ++n)
-    for (int c : model.nodes[n].children) {
-      if (c < 0 || c >= num_nodes || parent[c] >= 0) return fail("bad node hierarchy");
-      parent[c] = n;
-    }
-  std::vector<Eigen::Matrix4d> global(num_nodes);
+    for (int c : model.nodes[n].children) parent[c] = n;
+  global->assign(num_nodes, Eigen::Matrix4d::Identity());
   std::vector<char> done(num_nodes, 0);
   std::vector<int> chain;  // a node and its unresolved ancestors, the node first
   for (int n = 0; n < num_nodes; ++n) {
     chain.clear();
-    for (int a = n; a >= 0 && !done[a]; a = parent[a]) {
-      // A parent chain longer than the node count must revisit a node: a cycle. (Walking
-      // the chain iteratively keeps a deep hierarchy from overflowing the stack.)
-      if (static_cast<int>(chain.size()) >= num_nodes) return fail("node hierarchy has a cycle");
-      chain.push_back(a);
-    }
+    for (int a = n; a >= 0 && !done[a]; a = parent[a]) chain.push_back(a);
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       const int a = *it;
       const Eigen::Matrix4d local = NodeLocal(model.nodes[a]);
-      global[a] = parent[a] >= 0 ? Eigen::Matrix4d(global[parent[a]] * local) : local;
-      if (!global[a].allFinite())
-        return fail("node " + std::to_string(a) + " has a non-finite transform");
+      (*global)[a] = parent[a] >= 0 ? Eigen::Matrix4d((*global)[parent[a]] * local) : local;
+      if (!(*global)[a].allFinite())
+        return Status::Error(path + ": node " + std::to_string(a) + " has a non-finite transform");
       done[a] = 1;
     }
   }
+  return Status::Ok();
+}
 
-  // The rig: which skin joint drives which gausshand bone, and the rest frames.
+// The rig of skin 0 (which skin joint drives which gausshand bone) and the rest frames of
+// `out` in the wrist frame, from the joints' global transforms; `wrist_from_file` takes
+// the file's frame to the wrist frame.
+Status BuildRig(const std::string& path, const tinygltf::Model& model,
+                const std::vector<Eigen::Matrix4d>& global, MeshRig* rig,
+                std::vector<std::string>* joint_names, Eigen::Isometry3d* wrist_from_file,
+                HandMesh* out) {
+  const tinygltf::Skin& skin = model.skins[0];
   std::vector<Eigen::Isometry3d> joint_frame(skin.joints.size());
   double joint_scale = -1.0;
   for (size_t s = 0; s < skin.joints.size(); ++s) {
     const double sc = RigidFrame(global[skin.joints[s]], &joint_frame[s]);
     if (!(sc > 0.0) || (joint_scale > 0.0 && std::abs(sc / joint_scale - 1.0) > 1e-3))
-      return fail("joint \"" + model.nodes[skin.joints[s]].name +
-                  "\" is sheared or scaled differently from the other joints (hand mesh "
-                  "joints must be rigid; one uniform armature scale is allowed)");
+      return Status::Error(path + ": joint \"" + model.nodes[skin.joints[s]].name +
+                           "\" is sheared or scaled differently from the other joints (hand mesh "
+                           "joints must be rigid; one uniform armature scale is allowed)");
     joint_scale = sc;
   }
-  std::vector<std::string> joint_names(skin.joints.size());
-  for (size_t s = 0; s < skin.joints.size(); ++s) joint_names[s] = model.nodes[skin.joints[s]].name;
-  MeshRig rig;
-  GH_RETURN_IF_ERROR(MatchRig(joint_names, &rig).WithContext(path));
-  HandMesh out;
-  GH_RETURN_IF_ERROR(BuildRestFrames(rig, joint_frame, &out).WithContext(path));
-  const Eigen::Isometry3d wrist_from_world = out.rest_world_from_bone[0].inverse();
-  for (int b = 0; b < kNumBones; ++b) out.rest_world_from_bone[b] = wrist_from_world * out.rest_world_from_bone[b];
-  for (auto& t : out.rest_fingertips) t = wrist_from_world * t;
+  joint_names->resize(skin.joints.size());
+  for (size_t s = 0; s < skin.joints.size(); ++s) (*joint_names)[s] = model.nodes[skin.joints[s]].name;
+  GH_RETURN_IF_ERROR(MatchRig(*joint_names, rig).WithContext(path));
+  GH_RETURN_IF_ERROR(BuildRestFrames(*rig, joint_frame, out).WithContext(path));
+  *wrist_from_file = out->rest_world_from_bone[0].inverse();
+  for (int b = 0; b < kNumBones; ++b) out->rest_world_from_bone[b] = *wrist_from_file * out->rest_world_from_bone[b];
+  for (auto& t : out->rest_fingertips) t = *wrist_from_file * t;
+  return Status::Ok();
+}
 
-  // The skinned mesh node.
-  int mesh_node = -1;
-  for (int n = 0; n < num_nodes; ++n)
-    if (model.nodes[n].skin == 0 && model.nodes[n].mesh >= 0) mesh_node = n;
-  if (mesh_node < 0) return fail("no node uses the skin with a mesh");
-  if (model.nodes[mesh_node].mesh >= static_cast<int>(model.meshes.size()))
-    return fail("node " + std::to_string(mesh_node) + " uses mesh " +
-                std::to_string(model.nodes[mesh_node].mesh) + ", which does not exist");
-  const tinygltf::Mesh& gmesh = model.meshes[model.nodes[mesh_node].mesh];
-
-  // Inverse bind matrices (identity when absent, as the spec says).
+// Skinning matrix of each joint of skin 0 at the file's pose: global(joint) * inverse bind
+// (identity when the skin has none, as the spec says).
+Status SkinningMatrices(const std::string& path, const tinygltf::Model& model,
+                        const std::vector<Eigen::Matrix4d>& global,
+                        std::vector<Eigen::Matrix4d>* skinning) {
+  const tinygltf::Skin& skin = model.skins[0];
   std::vector<Eigen::Matrix4d> inverse_bind(skin.joints.size(), Eigen::Matrix4d::Identity());
   if (skin.inverseBindMatrices >= 0) {
     std::vector<float> ibm;
-    size_t count = 0;
-    if (!ReadAccessor(model, skin.inverseBindMatrices, 16, &ibm, &count, &err))
-      return fail("inverse bind matrices: " + err);
-    if (count != skin.joints.size()) return fail("inverse bind matrices: count differs from joints");
-    for (size_t s = 0; s < count; ++s)
+    GH_RETURN_IF_ERROR(mesh_internal::ReadGltfAccessor(path, model, skin.inverseBindMatrices,
+                                                       "skins[0].inverseBindMatrices", 16, &ibm));
+    if (ibm.size() != 16 * skin.joints.size())
+      return Status::Error(path + ": skins[0].inverseBindMatrices: count differs from joints");
+    for (size_t s = 0; s < skin.joints.size(); ++s)
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) inverse_bind[s](r, c) = ibm[16 * s + 4 * c + r];
   }
-  // Skinning matrix of each skin joint at the file's pose: global(joint) * inverse_bind.
-  std::vector<Eigen::Matrix4d> skinning(skin.joints.size());
-  for (size_t s = 0; s < skin.joints.size(); ++s)
-    skinning[s] = global[skin.joints[s]] * inverse_bind[s];
+  skinning->resize(skin.joints.size());
+  for (size_t s = 0; s < skin.joints.size(); ++s) (*skinning)[s] = global[skin.joints[s]] * inverse_bind[s];
+  return Status::Ok();
+}
 
-  for (size_t pi = 0; pi < gmesh.primitives.size(); ++pi) {
-    const tinygltf::Primitive& prim = gmesh.primitives[pi];
-    const std::string pname = "mesh primitive " + std::to_string(pi);
-    if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES)
-      return fail(pname + ": only triangle lists are supported");
-    auto attr = [&](const char* key) {
-      auto it = prim.attributes.find(key);
-      return it == prim.attributes.end() ? -1 : it->second;
-    };
-    if (attr("POSITION") < 0) return fail(pname + ": no POSITION");
-    if (attr("JOINTS_0") < 0 || attr("WEIGHTS_0") < 0)
-      return fail(pname + ": no JOINTS_0/WEIGHTS_0 (mesh is not skinned)");
-    std::vector<float> pos, nrm, uv, joints, weights;
-    size_t n = 0, n2 = 0;
-    if (!ReadAccessor(model, attr("POSITION"), 3, &pos, &n, &err)) return fail(pname + ": POSITION: " + err);
-    if (!ReadAccessor(model, attr("JOINTS_0"), 4, &joints, &n2, &err) || n2 != n)
-      return fail(pname + ": JOINTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
-    if (!ReadAccessor(model, attr("WEIGHTS_0"), 4, &weights, &n2, &err) || n2 != n)
-      return fail(pname + ": WEIGHTS_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
-    const bool have_normals = attr("NORMAL") >= 0;
-    if (have_normals && (!ReadAccessor(model, attr("NORMAL"), 3, &nrm, &n2, &err) || n2 != n))
-      return fail(pname + ": NORMAL: " + (n2 != n ? std::string("count differs from POSITION") : err));
-    const bool have_uv = attr("TEXCOORD_0") >= 0;
-    if (have_uv && (!ReadAccessor(model, attr("TEXCOORD_0"), 2, &uv, &n2, &err) || n2 != n))
-      return fail(pname + ": TEXCOORD_0: " + (n2 != n ? std::string("count differs from POSITION") : err));
+// The vertex attributes of one primitive (NORMAL and TEXCOORD_0 empty when absent).
+struct PrimitiveData {
+  size_t count = 0;
+  std::vector<float> positions, normals, uvs, joints, weights;
+};
 
-    const int base = static_cast<int>(out.positions.size());
-    for (size_t v = 0; v < n; ++v) {
-      const Eigen::Vector4d p(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2], 1.0);
-      if (!p.allFinite()) return fail(pname + ": POSITION " + std::to_string(v) + " is not finite");
-      Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-      std::map<int, double> per_bone;
-      double wsum = 0.0;
-      for (int k = 0; k < 4; ++k) {
-        const double w = weights[4 * v + k];
-        if (!std::isfinite(w) || w < 0.0) return fail(pname + ": WEIGHTS_0 " + std::to_string(v) + " is negative or not finite");
-        if (w == 0.0) continue;
-        const double sj = joints[4 * v + k];
-        if (!(sj >= 0.0 && sj < static_cast<double>(skin.joints.size())))
-          return fail(pname + ": JOINTS_0 " + std::to_string(v) + " names a missing joint");
-        const int s = static_cast<int>(sj);
-        M += w * skinning[s];
-        wsum += w;
-        if (rig.bone_of_skin_joint[s] < 0)
-          return fail(pname + ": vertex " + std::to_string(v) + " is weighted to joint \"" +
-                      joint_names[s] + "\", which is not a hand joint");
-        per_bone[rig.bone_of_skin_joint[s]] += w;
-      }
-      if (wsum <= 1e-6) return fail(pname + ": vertex " + std::to_string(v) + " has no skin weight");
-      M /= wsum;
-      const Eigen::Vector3d x = wrist_from_world * (M * p).head<3>();
-      if (!x.cast<float>().allFinite())
-        return fail(pname + ": vertex " + std::to_string(v) + " is not finite after skinning");
-      out.positions.push_back(x.cast<float>());
-      if (have_normals) {
-        Eigen::Vector3d nv = wrist_from_world.linear() * M.topLeftCorner<3, 3>() *
-                             Eigen::Vector3d(nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]);
-        if (nv.norm() > 1e-12) nv.normalize();
-        out.normals.push_back(nv.cast<float>());
-      } else {
-        out.normals.push_back(Eigen::Vector3f::Zero());
-      }
-      out.uvs.push_back(have_uv ? Eigen::Vector2f(uv[2 * v], uv[2 * v + 1]) : Eigen::Vector2f::Zero());
-      // Up to four gausshand bones, heaviest first, renormalised.
-      std::vector<std::pair<double, int>> bw;
-      for (const auto& [bone, w] : per_bone) bw.push_back({w, bone});
-      std::sort(bw.begin(), bw.end(), [](const auto& a, const auto& b) {
-        return a.first != b.first ? a.first > b.first : a.second < b.second;
-      });
-      std::array<int, 4> bones{0, 0, 0, 0};
-      std::array<float, 4> ws{0, 0, 0, 0};
-      double total = 0.0;
-      for (size_t k = 0; k < bw.size() && k < 4; ++k) total += bw[k].first;
-      for (size_t k = 0; k < bw.size() && k < 4; ++k) {
-        bones[k] = bw[k].second;
-        ws[k] = static_cast<float>(bw[k].first / total);
-      }
-      out.bones.push_back(bones);
-      out.weights.push_back(ws);
-    }
+Status ReadPrimitiveData(const std::string& path, const tinygltf::Model& model,
+                         const tinygltf::Primitive& prim, const std::string& pname,
+                         PrimitiveData* data) {
+  if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES)
+    return Status::Error(path + ": " + pname + ": only triangle lists are supported");
+  auto attr = [&](const char* key) {
+    auto it = prim.attributes.find(key);
+    return it == prim.attributes.end() ? -1 : it->second;
+  };
+  if (attr("POSITION") < 0) return Status::Error(path + ": " + pname + ": no POSITION");
+  if (attr("JOINTS_0") < 0 || attr("WEIGHTS_0") < 0)
+    return Status::Error(path + ": " + pname + ": no JOINTS_0/WEIGHTS_0 (mesh is not skinned)");
+  auto read = [&](const char* key, int components, std::vector<float>* out) -> Status {
+    const std::string field = pname + ".attributes." + key;
+    GH_RETURN_IF_ERROR(mesh_internal::ReadGltfAccessor(path, model, attr(key), field, components, out));
+    if (out->size() != data->count * components)
+      return Status::Error(path + ": " + field + ": count differs from POSITION");
+    return Status::Ok();
+  };
+  GH_RETURN_IF_ERROR(mesh_internal::ReadGltfAccessor(path, model, attr("POSITION"),
+                                                     pname + ".attributes.POSITION", 3, &data->positions));
+  data->count = data->positions.size() / 3;
+  GH_RETURN_IF_ERROR(read("JOINTS_0", 4, &data->joints));
+  GH_RETURN_IF_ERROR(read("WEIGHTS_0", 4, &data->weights));
+  if (attr("NORMAL") >= 0) GH_RETURN_IF_ERROR(read("NORMAL", 3, &data->normals));
+  if (attr("TEXCOORD_0") >= 0) GH_RETURN_IF_ERROR(read("TEXCOORD_0", 2, &data->uvs));
+  return Status::Ok();
+}
 
-    std::vector<float> idx;
-    if (prim.indices >= 0) {
-      if (!ReadAccessor(model, prim.indices, 1, &idx, &n2, &err)) return fail(pname + ": indices: " + err);
-    } else {
-      idx.resize(n);
-      for (size_t v = 0; v < n; ++v) idx[v] = static_cast<float>(v);
-    }
-    if (idx.size() % 3 != 0) return fail(pname + ": index count is not a multiple of 3");
-    for (size_t t = 0; t < idx.size(); t += 3) {
-      std::array<int, 3> tri;
-      for (int k = 0; k < 3; ++k) {
-        const double i = idx[t + k];
-        if (i < 0 || i >= static_cast<double>(n)) return fail(pname + ": index out of range");
-        tri[k] = base + static_cast<int>(i);
-      }
-      out.triangles.push_back(tri);
-    }
+// What the vertices of a primitive are skinned with.
+struct SkinContext {
+  const std::vector<Eigen::Matrix4d>& skinning;
+  const MeshRig& rig;
+  const std::vector<std::string>& joint_names;
+  Eigen::Isometry3d wrist_from_file;
+};
+
+// Adds vertex v of a primitive to `out`: skinned to the file's pose, in the wrist frame,
+// with up to four gausshand bones, heaviest first, renormalised.
+Status AddVertex(const std::string& where, const PrimitiveData& data, size_t v,
+                 const SkinContext& skin, HandMesh* out) {
+  const Eigen::Vector4d p(data.positions[3 * v], data.positions[3 * v + 1], data.positions[3 * v + 2], 1.0);
+  if (!p.allFinite()) return Status::Error(where + ": POSITION " + std::to_string(v) + " is not finite");
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  std::map<int, double> per_bone;
+  double wsum = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const double w = data.weights[4 * v + k];
+    if (!std::isfinite(w) || w < 0.0)
+      return Status::Error(where + ": WEIGHTS_0 " + std::to_string(v) + " is negative or not finite");
+    if (w == 0.0) continue;
+    const double sj = data.joints[4 * v + k];
+    if (!(sj >= 0.0 && sj < static_cast<double>(skin.skinning.size())))
+      return Status::Error(where + ": JOINTS_0 " + std::to_string(v) + " names a missing joint");
+    const int s = static_cast<int>(sj);
+    M += w * skin.skinning[s];
+    wsum += w;
+    if (skin.rig.bone_of_skin_joint[s] < 0)
+      return Status::Error(where + ": vertex " + std::to_string(v) + " is weighted to joint \"" +
+                           skin.joint_names[s] + "\", which is not a hand joint");
+    per_bone[skin.rig.bone_of_skin_joint[s]] += w;
   }
-  if (out.positions.empty() || out.triangles.empty()) return fail("mesh has no triangles");
+  if (wsum <= 1e-6) return Status::Error(where + ": vertex " + std::to_string(v) + " has no skin weight");
+  M /= wsum;
+  const Eigen::Vector3d x = skin.wrist_from_file * (M * p).head<3>();
+  if (!x.cast<float>().allFinite())
+    return Status::Error(where + ": vertex " + std::to_string(v) + " is not finite after skinning");
+  out->positions.push_back(x.cast<float>());
+  if (!data.normals.empty()) {
+    Eigen::Vector3d nv = skin.wrist_from_file.linear() * M.topLeftCorner<3, 3>() *
+                         Eigen::Vector3d(data.normals[3 * v], data.normals[3 * v + 1], data.normals[3 * v + 2]);
+    if (nv.norm() > 1e-12) nv.normalize();
+    out->normals.push_back(nv.cast<float>());
+  } else {
+    out->normals.push_back(Eigen::Vector3f::Zero());
+  }
+  out->uvs.push_back(!data.uvs.empty() ? Eigen::Vector2f(data.uvs[2 * v], data.uvs[2 * v + 1])
+                                       : Eigen::Vector2f::Zero());
+  std::vector<std::pair<double, int>> bw;
+  for (const auto& [bone, w] : per_bone) bw.push_back({w, bone});
+  std::sort(bw.begin(), bw.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  std::array<int, 4> bones{0, 0, 0, 0};
+  std::array<float, 4> ws{0, 0, 0, 0};
+  double total = 0.0;
+  for (size_t k = 0; k < bw.size() && k < 4; ++k) total += bw[k].first;
+  for (size_t k = 0; k < bw.size() && k < 4; ++k) {
+    bones[k] = bw[k].second;
+    ws[k] = static_cast<float>(bw[k].first / total);
+  }
+  out->bones.push_back(bones);
+  out->weights.push_back(ws);
+  return Status::Ok();
+}
+
+// The triangles of a primitive whose vertices start at `base` in `out`.
+Status AddTriangles(const std::string& path, const tinygltf::Model& model,
+                    const tinygltf::Primitive& prim, const std::string& pname, size_t count,
+                    int base, HandMesh* out) {
+  std::vector<float> idx;
+  if (prim.indices >= 0) {
+    GH_RETURN_IF_ERROR(mesh_internal::ReadGltfAccessor(path, model, prim.indices, pname + ".indices", 1, &idx));
+  } else {
+    idx.resize(count);
+    for (size_t v = 0; v < count; ++v) idx[v] = static_cast<float>(v);
+  }
+  if (idx.size() % 3 != 0) return Status::Error(path + ": " + pname + ": index count is not a multiple of 3");
+  for (size_t t = 0; t < idx.size(); t += 3) {
+    std::array<int, 3> tri;
+    for (int k = 0; k < 3; ++k) {
+      const double i = idx[t + k];
+      if (i < 0 || i >= static_cast<double>(count)) return Status::Error(path + ": " + pname + ": index out of range");
+      tri[k] = base + static_cast<int>(i);
+    }
+    out->triangles.push_back(tri);
+  }
+  return Status::Ok();
+}
+
+Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
+  tinygltf::Model model;
+  GH_RETURN_IF_ERROR(mesh_internal::LoadGltfDocument(path, &model));
+  if (model.skins.empty()) return Status::Error(path + ": no skin (a rigged hand mesh is needed)");
+  std::vector<Eigen::Matrix4d> global;
+  GH_RETURN_IF_ERROR(GlobalTransforms(path, model, &global));
+  MeshRig rig;
+  std::vector<std::string> joint_names;
+  Eigen::Isometry3d wrist_from_file;
+  HandMesh out;
+  GH_RETURN_IF_ERROR(BuildRig(path, model, global, &rig, &joint_names, &wrist_from_file, &out));
+
+  int mesh_node = -1;  // the (last) node that uses the skin with a mesh
+  for (int n = 0; n < static_cast<int>(model.nodes.size()); ++n)
+    if (model.nodes[n].skin == 0 && model.nodes[n].mesh >= 0) mesh_node = n;
+  if (mesh_node < 0) return Status::Error(path + ": no node uses the skin with a mesh");
+  const int mesh_index = model.nodes[mesh_node].mesh;
+  std::vector<Eigen::Matrix4d> skinning;
+  GH_RETURN_IF_ERROR(SkinningMatrices(path, model, global, &skinning));
+  const SkinContext skin{skinning, rig, joint_names, wrist_from_file};
+  const std::vector<tinygltf::Primitive>& primitives = model.meshes[mesh_index].primitives;
+  for (size_t pi = 0; pi < primitives.size(); ++pi) {
+    const std::string pname = "meshes[" + std::to_string(mesh_index) + "].primitives[" + std::to_string(pi) + "]";
+    PrimitiveData data;
+    GH_RETURN_IF_ERROR(ReadPrimitiveData(path, model, primitives[pi], pname, &data));
+    const int base = static_cast<int>(out.positions.size());
+    for (size_t v = 0; v < data.count; ++v)
+      GH_RETURN_IF_ERROR(AddVertex(path + ": " + pname, data, v, skin, &out));
+    GH_RETURN_IF_ERROR(AddTriangles(path, model, primitives[pi], pname, data.count, base, &out));
+  }
+  if (out.positions.empty() || out.triangles.empty()) return Status::Error(path + ": mesh has no triangles");
   // The skin's tip joints sit inside the finger (about 12 mm short of its end in the WebXR
   // hand); gausshand's fingertips are the ends of the fingers (docs/skeleton.md).
   out.rest_fingertips = SkinFingerEnds(out);
@@ -581,13 +484,7 @@ Status LoadHandMeshUnguarded(const std::string& path, HandMesh* mesh) {
 
 Status LoadHandMesh(const std::string& path, HandMesh* mesh) {
   GH_CHECK(mesh != nullptr, "mesh output is null");
-  // tinygltf reports most problems through its error string, but its JSON layer throws on
-  // some malformed input, and a huge declared buffer can exhaust memory.
-  try {
-    return LoadHandMeshUnguarded(path, mesh);
-  } catch (const std::exception& e) {
-    return Status::Error(path + ": cannot read glTF: " + e.what());
-  }
+  return mesh_internal::ReadGltfWithoutThrowing(path, [&] { return LoadHandMeshUnguarded(path, mesh); });
 }
 
 void SkinMesh(const HandMesh& mesh, const PoseKinematics& kinematics,

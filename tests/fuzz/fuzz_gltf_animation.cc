@@ -1,4 +1,4 @@
-// libFuzzer harness: the glTF reader of exported hand animations (ReadGltfHandAnimation;
+// libFuzzer harness: the glTF reader of hand animations (ReadGltfHandAnimation, tinygltf;
 // binary .glb when the input starts with the GLB magic, else JSON .gltf). A read
 // animation must have one joint set per key, finite key times and finite transforms.
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <string>
 
 #include "fuzz/fuzz_util.h"
-#include "gausshand/io/gltf_export.h"
+#include "gausshand/mesh/gltf_animation.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;

@@ -318,7 +318,7 @@ TEST(GltfExport, ReaderRejectsMalformedFiles) {
     EXPECT_NE(s.message().find(path), std::string::npos) << s.message();
     EXPECT_NE(s.message().find(field), std::string::npos) << s.message();
   };
-  expect_error(glb.substr(0, glb.size() / 2), "GLB header");  // truncated
+  expect_error(glb.substr(0, glb.size() / 2), "truncated glb");
   expect_error("{not json", "(top level)");
   std::string renamed = gltf;
   const size_t at = renamed.find("XR_HAND_JOINT_RING_TIP_EXT");

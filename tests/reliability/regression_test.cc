@@ -188,15 +188,27 @@ TEST(Regression, HandMeshBadIndicesAndHugeOffsetsAreErrors) {
   ASSERT_TRUE(write_glb(doc, dir + "/mesh_index.glb").ok());
   Status s = LoadHandMesh(dir + "/mesh_index.glb", &mesh);
   EXPECT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("mesh_index.glb: node " + std::to_string(mesh_node) + " uses mesh 99, which does not exist"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("mesh_index.glb: nodes[" + std::to_string(mesh_node) +
+                             "].mesh 99 out of range (1 meshes)"),
+            std::string::npos)
+      << s.message();
 
   doc = good;
   doc["bufferViews"][0]["byteOffset"] = 18446744073709551000ull;  // wraps when added
   ASSERT_TRUE(write_glb(doc, dir + "/mesh_offset.glb").ok());
   s = LoadHandMesh(dir + "/mesh_offset.glb", &mesh);
   EXPECT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("mesh_offset.glb: mesh primitive 0: POSITION: accessor 0: data runs "
-                             "past the end of its buffer"),
+  EXPECT_NE(s.message().find("mesh_offset.glb: bufferViews[0].byteOffset: must be a non-negative "
+                             "integer below 2^31"),
+            std::string::npos)
+      << s.message();
+  // In range as a number, past the end of the buffer as bytes: named after tinygltf read it.
+  doc = good;
+  doc["bufferViews"][0]["byteOffset"] = 2147483000;
+  ASSERT_TRUE(write_glb(doc, dir + "/mesh_offset_far.glb").ok());
+  s = LoadHandMesh(dir + "/mesh_offset_far.glb", &mesh);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("mesh_offset_far.glb: bufferViews[0]: bytes 2147483000.."),
             std::string::npos)
       << s.message();
 }

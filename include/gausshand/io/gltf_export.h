@@ -1,4 +1,5 @@
-// glTF 2.0 export of tracked hand poses, and a reader for what it writes.
+// glTF 2.0 export of tracked hand poses (read back with ReadGltfHandAnimation,
+// gausshand/mesh/gltf_animation.h, which this header includes).
 //
 // ExportGltf writes one animated hand: a node per OpenXR XR_EXT_hand_tracking joint (26,
 // named by their XrHandJointEXT enumerants, "XR_HAND_JOINT_PALM_EXT" ...), arranged as a
@@ -30,6 +31,7 @@
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/image.h"
+#include "gausshand/mesh/gltf_animation.h"
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/model/hand_model.h"
@@ -74,15 +76,6 @@ struct GltfExportSummary {
   size_t bytes = 0;         // file size
 };
 
-// glTF node names of the 26 joints, OpenXR order: the XrHandJointEXT enumerant names
-// ("XR_HAND_JOINT_PALM_EXT", "XR_HAND_JOINT_WRIST_EXT", ..., "XR_HAND_JOINT_LITTLE_TIP_EXT").
-const std::array<std::string, kNumJoints>& GltfJointNodeNames();
-// Parent joint of joint j in the exported tree: -1 for the wrist; palm and metacarpals hang
-// from the wrist; every other joint from the previous joint of its finger.
-int GltfJointParent(int joint);
-// The fixed rotation from camera (OpenCV) axes to glTF axes: 180 degrees about x.
-Eigen::Isometry3d GltfFromCamera();
-
 // Joint frames of the tracked hand `hand_id` in poses.jsonl records (docs/sequences.md): a frame
 // is tracked when it holds that hand with "tracked": true. Joint positions and rotations
 // are taken as written; a record without "joint_rotations" (all 26 identity) but with
@@ -104,38 +97,6 @@ Status BuildGltf(const HandModel& model, const HandMesh* mesh,
 Status ExportGltf(const std::string& path, const HandModel& model, const HandMesh* mesh,
                   const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
                   GltfExportSummary* summary);
-
-// What ReadGltfHandAnimation recovers from a file written by ExportGltf (or any glTF whose
-// joint nodes carry the names above and whose scene root holds the axis change).
-struct GltfHandAnimation {
-  std::vector<double> times_s;  // animation key times
-  // Per key, per OpenXR joint: the joint's pose in the camera frame (scene transform with
-  // the axis change undone: camera_from_joint = GltfFromCamera()^-1 * scene_from_joint).
-  std::vector<std::array<Eigen::Isometry3d, kNumJoints>> camera_from_joint;
-  std::array<double, kNumJoints> joint_radii{};  // from node extras, 0 when absent
-  // Skinned surface (empty for skeleton-only files): bind-space vertices, skin joints as
-  // OpenXR joint indices, inverse bind matrices per OpenXR joint.
-  std::vector<Eigen::Vector3f> positions;
-  std::vector<Eigen::Vector3f> normals;
-  std::vector<Eigen::Vector3f> colors;  // per vertex, linear RGB (material colour if none)
-  std::vector<std::array<int, 3>> triangles;
-  std::vector<std::array<int, 4>> skin_joints;
-  std::vector<std::array<float, 4>> skin_weights;
-  std::array<Eigen::Matrix4d, kNumJoints> inverse_bind;
-
-  bool has_surface() const { return !triangles.empty(); }
-  // Joint positions (camera frame, metres) at key k.
-  std::array<Eigen::Vector3d, kNumJoints> JointPositions(int key) const;
-  // Linear-blend-skinned vertices and normals at key k, camera frame.
-  void SkinnedSurface(int key, std::vector<Eigen::Vector3f>* positions,
-                      std::vector<Eigen::Vector3f>* normals) const;
-};
-
-// Reads a .glb or .gltf (embedded data URIs only), finds the 26 joint nodes by name,
-// evaluates the animation at each of its key times (LINEAR/STEP samplers on translation,
-// rotation and scale) and composes node transforms from the scene root. Errors name the
-// file and the field ("hand.glb: accessors[4].count: exceeds its buffer view").
-Status ReadGltfHandAnimation(const std::string& path, GltfHandAnimation* animation);
 
 // Renders key `key` of an animation as seen from the depth camera's position but zoomed to
 // frame the hand (a pinhole with the image size of `*image`, which must be non-empty):
