@@ -65,6 +65,130 @@ bool EvalOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// Matches every ground-truth hand of `gt` to a distinct tracked hand of `record` (the
+// closest by mean joint distance, of the same handedness when the options say so).
+// Returns whether every hand found one; `matched` holds null for those that did not.
+bool MatchHands(const GroundTruthFrame& gt, const PoseRecord* record, const EvalOptions& options,
+                std::vector<const TrackedHand*>* matched) {
+  matched->assign(gt.hands.size(), nullptr);
+  if (record == nullptr) return false;
+  bool all_matched = true;
+  std::vector<bool> used(record->hands.size(), false);
+  for (size_t h = 0; h < gt.hands.size(); ++h) {
+    double best = kInf;
+    int best_index = -1;
+    for (size_t p = 0; p < record->hands.size(); ++p) {
+      const TrackedHand& candidate = record->hands[p];
+      if (used[p] || !candidate.tracked) continue;
+      if (options.match_handedness && candidate.handedness != gt.hands[h].handedness) continue;
+      const double d = MeanJointDistance(candidate.joints, gt.hands[h].joints);
+      if (d < best) {
+        best = d;
+        best_index = static_cast<int>(p);
+      }
+    }
+    if (best_index < 0) {
+      all_matched = false;
+    } else {
+      used[best_index] = true;
+      (*matched)[h] = &record->hands[best_index];
+    }
+  }
+  return all_matched;
+}
+
+// Counts the gesture label of `gt` (when it has one) as right or wrong: the prediction is
+// that of the hand matched to the first ground-truth hand, or of the first tracked hand
+// when the ground truth has none.
+void ScoreGestureLabel(const GroundTruthFrame& gt, const PoseRecord* record,
+                       const std::vector<const TrackedHand*>& matched, EvalReport* out) {
+  if (!gt.gesture.has_value()) return;
+  const TrackedHand* hand = nullptr;
+  if (!gt.hands.empty()) {
+    hand = matched[0];
+  } else if (record != nullptr) {
+    for (const TrackedHand& p : record->hands)
+      if (p.tracked) {
+        hand = &p;
+        break;
+      }
+  }
+  ++out->gesture_frames;
+  const bool correct = PredictedGesture(hand) == *gt.gesture;
+  if (correct) ++out->gesture_correct;
+  EvalReport::LabelCount& count = out->gesture_by_label[gt.gesture->empty() ? "none" : *gt.gesture];
+  ++count.frames;
+  if (correct) ++count.correct;
+}
+
+// Sums over the evaluated frames, turned into the report's means by Summarize.
+struct ErrorSums {
+  std::vector<double> frame_errors_mm;  // fingertip error of each evaluated frame
+  double joint_error_mm = 0;            // sum of the frames' mean joint errors
+  std::array<double, kNumFingers> finger_mm{};
+  std::array<double, kNumJoints> joint_mm{};
+  int hands = 0;
+};
+
+// Adds a frame whose hands are all matched; returns its fingertip error (mm).
+double AddMatchedFrame(const GroundTruthFrame& gt, const std::vector<const TrackedHand*>& matched,
+                       ErrorSums* sums) {
+  const auto& tips = FingertipJoints();
+  double tip_sum = 0, joint_frame_sum = 0;
+  for (size_t h = 0; h < gt.hands.size(); ++h) {
+    const auto& g = gt.hands[h].joints;
+    const auto& p = matched[h]->joints;
+    for (int f = 0; f < kNumFingers; ++f) {
+      const double d_mm = 1000.0 * (p[tips[f]] - g[tips[f]]).norm();
+      tip_sum += d_mm;
+      sums->finger_mm[f] += d_mm;
+    }
+    for (int k = 0; k < kNumJoints; ++k) {
+      const double d_mm = 1000.0 * (p[k] - g[k]).norm();
+      joint_frame_sum += d_mm;
+      sums->joint_mm[k] += d_mm;
+    }
+    ++sums->hands;
+  }
+  const double frame_tip_mm = tip_sum / (kNumFingers * gt.hands.size());
+  sums->frame_errors_mm.push_back(frame_tip_mm);
+  sums->joint_error_mm += joint_frame_sum / (kNumJoints * gt.hands.size());
+  return frame_tip_mm;
+}
+
+// The means, the median, the fraction-below curve and the gesture accuracy.
+void Summarize(const ErrorSums& sums, EvalReport* out) {
+  out->evaluated_frames = static_cast<int>(sums.frame_errors_mm.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (out->evaluated_frames > 0) {
+    double sum = 0;
+    for (double e : sums.frame_errors_mm) sum += e;
+    out->mean_fingertip_error_mm = sum / out->evaluated_frames;
+    std::vector<double> sorted = sums.frame_errors_mm;
+    std::sort(sorted.begin(), sorted.end());
+    const size_t n = sorted.size();
+    out->median_fingertip_error_mm = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+    out->mean_joint_error_mm = sums.joint_error_mm / out->evaluated_frames;
+    for (int f = 0; f < kNumFingers; ++f) out->per_finger_error_mm[f] = sums.finger_mm[f] / sums.hands;
+    for (int k = 0; k < kNumJoints; ++k) out->per_joint_error_mm[k] = sums.joint_mm[k] / sums.hands;
+  } else {
+    out->mean_fingertip_error_mm = out->median_fingertip_error_mm = out->mean_joint_error_mm = nan;
+    out->per_finger_error_mm.fill(nan);
+    out->per_joint_error_mm.fill(nan);
+  }
+  for (double t : out->thresholds_mm) {
+    int below = 0;
+    for (double e : out->frame_fingertip_error_mm) below += e <= t ? 1 : 0;
+    out->fraction_below.push_back(out->frames > 0 ? static_cast<double>(below) / out->frames : 0.0);
+  }
+  if (out->gesture_frames > 0)
+    out->gesture_accuracy = static_cast<double>(out->gesture_correct) / out->gesture_frames;
+}
+
+}  // namespace
+
 Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
                 const std::vector<PoseRecord>& predictions, const EvalOptions& options,
                 EvalReport* report) {
@@ -77,61 +201,13 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
   }
   EvalReport out;
   out.thresholds_mm = options.thresholds_mm;
-  const auto& tips = FingertipJoints();
-  std::vector<double> evaluated_errors;
-  double joint_error_sum = 0;
-  std::array<double, kNumFingers> finger_sum{};
-  std::array<double, kNumJoints> joint_sum{};
-  int hands_evaluated = 0;
-
+  ErrorSums sums;
+  std::vector<const TrackedHand*> matched;
   for (const GroundTruthFrame& gt : ground_truth) {
     const auto it = by_frame.find(gt.frame);
     const PoseRecord* record = it == by_frame.end() ? nullptr : it->second;
-    // Match every ground-truth hand to a distinct tracked predicted hand.
-    std::vector<const TrackedHand*> matched(gt.hands.size(), nullptr);
-    bool all_matched = record != nullptr;
-    if (record != nullptr) {
-      std::vector<bool> used(record->hands.size(), false);
-      for (size_t h = 0; h < gt.hands.size(); ++h) {
-        double best = kInf;
-        int best_index = -1;
-        for (size_t p = 0; p < record->hands.size(); ++p) {
-          const TrackedHand& candidate = record->hands[p];
-          if (used[p] || !candidate.tracked) continue;
-          if (options.match_handedness && candidate.handedness != gt.hands[h].handedness) continue;
-          const double d = MeanJointDistance(candidate.joints, gt.hands[h].joints);
-          if (d < best) {
-            best = d;
-            best_index = static_cast<int>(p);
-          }
-        }
-        if (best_index < 0) {
-          all_matched = false;
-        } else {
-          used[best_index] = true;
-          matched[h] = &record->hands[best_index];
-        }
-      }
-    }
-    // Gesture label.
-    if (gt.gesture.has_value()) {
-      const TrackedHand* hand = nullptr;
-      if (!gt.hands.empty()) {
-        hand = matched[0];
-      } else if (record != nullptr) {
-        for (const TrackedHand& p : record->hands)
-          if (p.tracked) {
-            hand = &p;
-            break;
-          }
-      }
-      ++out.gesture_frames;
-      const bool correct = PredictedGesture(hand) == *gt.gesture;
-      if (correct) ++out.gesture_correct;
-      EvalReport::LabelCount& count = out.gesture_by_label[gt.gesture->empty() ? "none" : *gt.gesture];
-      ++count.frames;
-      if (correct) ++count.correct;
-    }
+    const bool all_matched = MatchHands(gt, record, options, &matched);
+    ScoreGestureLabel(gt, record, matched, &out);
     if (gt.hands.empty()) {
       ++out.frames_without_hand;
       if (record != nullptr && std::any_of(record->hands.begin(), record->hands.end(),
@@ -147,53 +223,9 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
       out.frame_fingertip_error_mm.push_back(kInf);
       continue;
     }
-    double tip_sum = 0, joint_frame_sum = 0;
-    for (size_t h = 0; h < gt.hands.size(); ++h) {
-      const auto& g = gt.hands[h].joints;
-      const auto& p = matched[h]->joints;
-      for (int f = 0; f < kNumFingers; ++f) {
-        const double d_mm = 1000.0 * (p[tips[f]] - g[tips[f]]).norm();
-        tip_sum += d_mm;
-        finger_sum[f] += d_mm;
-      }
-      for (int k = 0; k < kNumJoints; ++k) {
-        const double d_mm = 1000.0 * (p[k] - g[k]).norm();
-        joint_frame_sum += d_mm;
-        joint_sum[k] += d_mm;
-      }
-      ++hands_evaluated;
-    }
-    const double frame_tip_mm = tip_sum / (kNumFingers * gt.hands.size());
-    out.frame_fingertip_error_mm.push_back(frame_tip_mm);
-    evaluated_errors.push_back(frame_tip_mm);
-    joint_error_sum += joint_frame_sum / (kNumJoints * gt.hands.size());
+    out.frame_fingertip_error_mm.push_back(AddMatchedFrame(gt, matched, &sums));
   }
-
-  out.evaluated_frames = static_cast<int>(evaluated_errors.size());
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (out.evaluated_frames > 0) {
-    double sum = 0;
-    for (double e : evaluated_errors) sum += e;
-    out.mean_fingertip_error_mm = sum / out.evaluated_frames;
-    std::vector<double> sorted = evaluated_errors;
-    std::sort(sorted.begin(), sorted.end());
-    const size_t n = sorted.size();
-    out.median_fingertip_error_mm = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
-    out.mean_joint_error_mm = joint_error_sum / out.evaluated_frames;
-    for (int f = 0; f < kNumFingers; ++f) out.per_finger_error_mm[f] = finger_sum[f] / hands_evaluated;
-    for (int k = 0; k < kNumJoints; ++k) out.per_joint_error_mm[k] = joint_sum[k] / hands_evaluated;
-  } else {
-    out.mean_fingertip_error_mm = out.median_fingertip_error_mm = out.mean_joint_error_mm = nan;
-    out.per_finger_error_mm.fill(nan);
-    out.per_joint_error_mm.fill(nan);
-  }
-  for (double t : out.thresholds_mm) {
-    int below = 0;
-    for (double e : out.frame_fingertip_error_mm) below += e <= t ? 1 : 0;
-    out.fraction_below.push_back(out.frames > 0 ? static_cast<double>(below) / out.frames : 0.0);
-  }
-  if (out.gesture_frames > 0)
-    out.gesture_accuracy = static_cast<double>(out.gesture_correct) / out.gesture_frames;
+  Summarize(sums, &out);
   *report = std::move(out);
   return Status::Ok();
 }

@@ -152,43 +152,174 @@ std::vector<RocSet> RocSets(const std::vector<ConfidenceSample>& samples,
   return sets;
 }
 
-int RunRoc(const EvalCliOptions& o) {
-  std::vector<std::pair<std::string, std::string>> pairs;
-  if (!o.roc_list.empty()) {
-    std::string text;
-    Status s = ReadFile(o.roc_list, &text);
-    if (!s.ok()) return Fail("eval", s);
-    std::istringstream lines(text);
-    std::string line;
-    int number = 0;
-    while (std::getline(lines, line)) {
-      ++number;
-      std::istringstream words(line);
-      std::string seq, pred, extra;
-      if (!(words >> seq) || seq[0] == '#') continue;
-      if (!(words >> pred) || (words >> extra))
-        return Fail("eval", Status::Error(o.roc_list + ":" + std::to_string(number) + ": need \"SEQ POSES\""));
-      pairs.emplace_back(seq, pred);
-    }
-    if (pairs.empty()) return Fail("eval", Status::Error(o.roc_list + ": no \"SEQ POSES\" lines"));
-  } else {
+// The (sequence, poses) pairs to pool: the lines "SEQ POSES" of --roc-list, or --gt/--pred.
+Status ReadRocPairs(const EvalCliOptions& o, std::vector<std::pair<std::string, std::string>>* pairs) {
+  if (o.roc_list.empty()) {
     if (o.gt.empty() || o.pred.empty())
-      return Fail("eval", Status::Error("--roc needs --gt SEQ --pred POSES or --roc-list FILE"));
-    pairs.emplace_back(o.gt, o.pred);
+      return Status::Error("--roc needs --gt SEQ --pred POSES or --roc-list FILE");
+    pairs->emplace_back(o.gt, o.pred);
+    return Status::Ok();
   }
-  if (!(o.min_tpr > 0 && o.min_tpr <= 1)) return Fail("eval", Status::Error("--min-tpr must be in (0, 1]"));
-  std::vector<ConfidenceSample> samples;
+  std::string text;
+  GH_RETURN_IF_ERROR(ReadFile(o.roc_list, &text));
+  std::istringstream lines(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    std::istringstream words(line);
+    std::string seq, pred, extra;
+    if (!(words >> seq) || seq[0] == '#') continue;
+    if (!(words >> pred) || (words >> extra))
+      return Status::Error(o.roc_list + ":" + std::to_string(number) + ": need \"SEQ POSES\"");
+    pairs->emplace_back(seq, pred);
+  }
+  if (pairs->empty()) return Status::Error(o.roc_list + ": no \"SEQ POSES\" lines");
+  return Status::Ok();
+}
+
+// The labelled confidence samples of every pair, pooled in order.
+Status CollectConfidenceSamples(const std::vector<std::pair<std::string, std::string>>& pairs,
+                                std::vector<ConfidenceSample>* samples) {
   for (const auto& [seq, pred] : pairs) {
     std::vector<GroundTruthFrame> gt;
-    Status s = LoadGroundTruth(seq, &gt);
+    GH_RETURN_IF_ERROR(LoadGroundTruth(seq, &gt));
     std::vector<PoseRecord> predictions;
     const std::string pred_path = PosesPath(pred);
-    if (s.ok()) s = ReadPosesJsonl(pred_path, &predictions);
+    GH_RETURN_IF_ERROR(ReadPosesJsonl(pred_path, &predictions));
     std::vector<ConfidenceSample> part;
-    if (s.ok()) s = LabelConfidenceSamples(gt, predictions, ConfidenceSampleOptions(), &part).WithContext(pred_path);
-    if (!s.ok()) return Fail("eval", s);
-    samples.insert(samples.end(), part.begin(), part.end());
+    GH_RETURN_IF_ERROR(
+        LabelConfidenceSamples(gt, predictions, ConfidenceSampleOptions(), &part).WithContext(pred_path));
+    samples->insert(samples->end(), part.begin(), part.end());
   }
+  return Status::Ok();
+}
+
+// Refits the logistic confidence on the reported poses (--fit-confidence), picks the
+// highest threshold that keeps min_tpr of the good poses, and prints the fit and other
+// operating points.
+Status RefitConfidence(const EvalCliOptions& o, const std::vector<ConfidenceSample>& samples,
+                       const std::vector<ConfidenceCues>& cues, ConfidenceOptions* fitted,
+                       double* fitted_threshold) {
+  std::vector<std::array<double, kNumConfidenceFeatures>> features;
+  std::vector<bool> labels;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!samples[i].reported) continue;
+    features.push_back(ConfidenceFeatures(cues[i], *fitted));
+    labels.push_back(samples[i].good);
+  }
+  ConfidenceFitSummary summary;
+  GH_RETURN_IF_ERROR(FitConfidenceModel(features, labels, ConfidenceFitOptions(), fitted, &summary));
+  // The threshold: the highest that keeps min_tpr of the good poses.
+  std::vector<double> good_scores;
+  for (size_t i = 0; i < samples.size(); ++i)
+    if (samples[i].reported && samples[i].good) good_scores.push_back(ConfidenceFromCues(cues[i], *fitted));
+  std::sort(good_scores.begin(), good_scores.end());
+  const size_t lost = static_cast<size_t>(std::floor((1.0 - o.min_tpr) * good_scores.size()));
+  *fitted_threshold = good_scores.empty() ? 0.5 : good_scores[std::min(lost, good_scores.size() - 1)];
+  std::printf("logistic fit on %zu poses (%s, %d iterations, mean log-likelihood %.4f):\n", features.size(),
+              summary.message.c_str(), summary.iterations, summary.log_likelihood);
+  std::printf("  bias = %.4f;\n  weights = {", fitted->bias);
+  for (int k = 0; k < kNumConfidenceFeatures; ++k)
+    std::printf("%s%.4f", k ? ", " : "", fitted->weights[k]);
+  std::printf("};  // ");
+  for (int k = 0; k < kNumConfidenceFeatures; ++k) std::printf("%s%s", k ? ", " : "", ConfidenceFeatureNames()[k]);
+  std::printf("\n  threshold keeping %.1f %% of the good poses: %.4f\n", 100 * o.min_tpr, *fitted_threshold);
+  // Other operating points of the refitted confidence, over all poses.
+  std::vector<double> all_scores;
+  std::vector<bool> all_labels;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!samples[i].reported) continue;
+    all_scores.push_back(ConfidenceFromCues(cues[i], *fitted));
+    all_labels.push_back(samples[i].good);
+  }
+  for (double tpr : {0.95, 0.98, 0.99, 0.995, 0.999}) {
+    const size_t k = std::min(good_scores.size() - 1, static_cast<size_t>(std::floor((1.0 - tpr) * good_scores.size())));
+    const RocOperatingPoint p = RocAtThreshold(all_scores, all_labels, good_scores[k]);
+    std::printf("  TPR %.3f: threshold %.4f, FPR %.4f (%d of %d bad poses kept)\n", p.tpr, p.threshold, p.fpr,
+                p.false_positives, p.false_positives + p.true_negatives);
+  }
+  return Status::Ok();
+}
+
+void PrintSampleCounts(const std::vector<ConfidenceSample>& samples, size_t sequences) {
+  int hand = 0, reported_hand = 0, good = 0, nohand_reported = 0, nohand_tracked = 0, hand_tracked = 0;
+  for (const ConfidenceSample& s : samples) {
+    hand += s.hand;
+    reported_hand += s.hand && s.reported;
+    good += s.good;
+    hand_tracked += s.hand && s.tracked;
+    nohand_reported += !s.hand && s.reported;
+    nohand_tracked += !s.hand && s.tracked;
+  }
+  std::printf("%zu frames from %zu sequences: %d with a hand (%d with a pose: %d good < 20 mm, %d bad; %d "
+              "tracked), %zu without (%d with a pose, %d tracked)\n",
+              samples.size(), sequences, hand, reported_hand, good, reported_hand - good, hand_tracked,
+              samples.size() - hand, nohand_reported, nohand_tracked);
+}
+
+// A confidence score to judge, with its operating threshold.
+struct RocScore {
+  std::string name;
+  std::function<double(const ConfidenceSample&)> score;
+  double threshold;
+};
+
+// The ROC curves and operating points of every score on every set, as printed, drawn and
+// written to --out.
+struct RocResults {
+  std::vector<RocCurve> curves;
+  std::vector<std::string> labels;
+  std::vector<RocOperatingPoint> points;
+  std::string json;
+};
+
+RocResults ComputeRocTable(const std::vector<ConfidenceSample>& samples, const std::vector<RocScore>& scores) {
+  RocResults r;
+  r.curves.reserve(scores.size() * 3);
+  r.json = "{\"frames\": " + std::to_string(samples.size()) + ", \"scores\": [";
+  std::printf("%-26s %-22s %7s %9s %7s %7s\n", "score", "set", "AUC", "threshold", "TPR", "FPR");
+  for (size_t k = 0; k < scores.size(); ++k) {
+    const std::vector<RocSet> sets = RocSets(samples, scores[k].score);
+    r.json += std::string(k ? ", " : "") + "{\"score\": \"" + scores[k].name + "\", \"threshold\": " +
+              std::to_string(scores[k].threshold) + ", \"sets\": [";
+    for (size_t j = 0; j < sets.size(); ++j) {
+      RocCurve curve;
+      const Status s = ComputeRoc(sets[j].scores, sets[j].labels, &curve);
+      const RocOperatingPoint p = RocAtThreshold(sets[j].scores, sets[j].labels, scores[k].threshold);
+      char line[256];
+      std::snprintf(line, sizeof(line), "{\"set\": \"%s\", \"auc\": %s, \"tpr\": %s, \"fpr\": %s, "
+                    "\"positives\": %d, \"negatives\": %d}",
+                    sets[j].name, s.ok() ? std::to_string(curve.auc).c_str() : "null",
+                    std::isfinite(p.tpr) ? std::to_string(p.tpr).c_str() : "null",
+                    std::isfinite(p.fpr) ? std::to_string(p.fpr).c_str() : "null",
+                    p.true_positives + p.false_negatives, p.false_positives + p.true_negatives);
+      r.json += std::string(j ? ", " : "") + line;
+      if (!s.ok()) {
+        std::printf("%-26s %-22s %7s %9.4f %7.4f %7.4f  (%s)\n", scores[k].name.c_str(), sets[j].name, "-",
+                    scores[k].threshold, p.tpr, p.fpr, s.message().c_str());
+        continue;
+      }
+      std::printf("%-26s %-22s %7.4f %9.4f %7.4f %7.4f  (%d+ / %d-)\n", scores[k].name.c_str(), sets[j].name,
+                  curve.auc, scores[k].threshold, p.tpr, p.fpr, curve.positives, curve.negatives);
+      r.curves.push_back(std::move(curve));
+      r.labels.push_back(scores[k].name + ", " + sets[j].name);
+      r.points.push_back(p);
+    }
+    r.json += "]}";
+  }
+  r.json += "]}\n";
+  return r;
+}
+
+int RunRoc(const EvalCliOptions& o) {
+  std::vector<std::pair<std::string, std::string>> pairs;
+  Status status = ReadRocPairs(o, &pairs);
+  if (!status.ok()) return Fail("eval", status);
+  if (!(o.min_tpr > 0 && o.min_tpr <= 1)) return Fail("eval", Status::Error("--min-tpr must be in (0, 1]"));
+  std::vector<ConfidenceSample> samples;
+  status = CollectConfidenceSamples(pairs, &samples);
+  if (!status.ok()) return Fail("eval", status);
   const TrackerOptions tracker_options;
   // The cues of every reported pose (poses.jsonl's confidence_cues).
   std::vector<ConfidenceCues> cues(samples.size());
@@ -204,66 +335,12 @@ int RunRoc(const EvalCliOptions& o) {
   ConfidenceOptions fitted = tracker_options.confidence;
   double fitted_threshold = o.threshold;
   if (o.fit_confidence) {
-    std::vector<std::array<double, kNumConfidenceFeatures>> features;
-    std::vector<bool> labels;
-    for (size_t i = 0; i < samples.size(); ++i) {
-      if (!samples[i].reported) continue;
-      features.push_back(ConfidenceFeatures(cues[i], fitted));
-      labels.push_back(samples[i].good);
-    }
-    ConfidenceFitSummary summary;
-    const Status s = FitConfidenceModel(features, labels, ConfidenceFitOptions(), &fitted, &summary);
-    if (!s.ok()) return Fail("eval", s);
-    // The threshold: the highest that keeps min_tpr of the good poses.
-    std::vector<double> good_scores;
-    for (size_t i = 0; i < samples.size(); ++i)
-      if (samples[i].reported && samples[i].good) good_scores.push_back(ConfidenceFromCues(cues[i], fitted));
-    std::sort(good_scores.begin(), good_scores.end());
-    const size_t lost = static_cast<size_t>(std::floor((1.0 - o.min_tpr) * good_scores.size()));
-    fitted_threshold = good_scores.empty() ? 0.5 : good_scores[std::min(lost, good_scores.size() - 1)];
-    std::printf("logistic fit on %zu poses (%s, %d iterations, mean log-likelihood %.4f):\n", features.size(),
-                summary.message.c_str(), summary.iterations, summary.log_likelihood);
-    std::printf("  bias = %.4f;\n  weights = {", fitted.bias);
-    for (int k = 0; k < kNumConfidenceFeatures; ++k)
-      std::printf("%s%.4f", k ? ", " : "", fitted.weights[k]);
-    std::printf("};  // ");
-    for (int k = 0; k < kNumConfidenceFeatures; ++k) std::printf("%s%s", k ? ", " : "", ConfidenceFeatureNames()[k]);
-    std::printf("\n  threshold keeping %.1f %% of the good poses: %.4f\n", 100 * o.min_tpr, fitted_threshold);
-    // Other operating points of the refitted confidence, over all poses.
-    std::vector<double> all_scores;
-    std::vector<bool> all_labels;
-    for (size_t i = 0; i < samples.size(); ++i) {
-      if (!samples[i].reported) continue;
-      all_scores.push_back(ConfidenceFromCues(cues[i], fitted));
-      all_labels.push_back(samples[i].good);
-    }
-    for (double tpr : {0.95, 0.98, 0.99, 0.995, 0.999}) {
-      const size_t k = std::min(good_scores.size() - 1, static_cast<size_t>(std::floor((1.0 - tpr) * good_scores.size())));
-      const RocOperatingPoint p = RocAtThreshold(all_scores, all_labels, good_scores[k]);
-      std::printf("  TPR %.3f: threshold %.4f, FPR %.4f (%d of %d bad poses kept)\n", p.tpr, p.threshold, p.fpr,
-                  p.false_positives, p.false_positives + p.true_negatives);
-    }
+    status = RefitConfidence(o, samples, cues, &fitted, &fitted_threshold);
+    if (!status.ok()) return Fail("eval", status);
   }
-  int hand = 0, reported_hand = 0, good = 0, nohand_reported = 0, nohand_tracked = 0, hand_tracked = 0;
-  for (const ConfidenceSample& s : samples) {
-    hand += s.hand;
-    reported_hand += s.hand && s.reported;
-    good += s.good;
-    hand_tracked += s.hand && s.tracked;
-    nohand_reported += !s.hand && s.reported;
-    nohand_tracked += !s.hand && s.tracked;
-  }
-  std::printf("%zu frames from %zu sequences: %d with a hand (%d with a pose: %d good < 20 mm, %d bad; %d "
-              "tracked), %zu without (%d with a pose, %d tracked)\n",
-              samples.size(), pairs.size(), hand, reported_hand, good, reported_hand - good, hand_tracked,
-              samples.size() - hand, nohand_reported, nohand_tracked);
+  PrintSampleCounts(samples, pairs.size());
 
-  struct Score {
-    std::string name;
-    std::function<double(const ConfidenceSample&)> score;
-    double threshold;
-  };
-  std::vector<Score> scores;
+  std::vector<RocScore> scores;
   if (have_cues)
     scores.push_back({"similarity (before)",
                       [&](const ConfidenceSample& s) {
@@ -276,52 +353,17 @@ int RunRoc(const EvalCliOptions& o) {
     scores.push_back({"refitted",
                       [&](const ConfidenceSample& s) { return ConfidenceFromCues(cues[&s - samples.data()], fitted); },
                       fitted_threshold});
-  std::vector<RocCurve> curves;
-  std::vector<std::string> labels;
-  std::vector<RocOperatingPoint> points;
-  curves.reserve(scores.size() * 3);
-  std::string json = "{\"frames\": " + std::to_string(samples.size()) + ", \"scores\": [";
-  std::printf("%-26s %-22s %7s %9s %7s %7s\n", "score", "set", "AUC", "threshold", "TPR", "FPR");
-  for (size_t k = 0; k < scores.size(); ++k) {
-    const std::vector<RocSet> sets = RocSets(samples, scores[k].score);
-    json += std::string(k ? ", " : "") + "{\"score\": \"" + scores[k].name + "\", \"threshold\": " +
-            std::to_string(scores[k].threshold) + ", \"sets\": [";
-    for (size_t j = 0; j < sets.size(); ++j) {
-      RocCurve curve;
-      const Status s = ComputeRoc(sets[j].scores, sets[j].labels, &curve);
-      const RocOperatingPoint p = RocAtThreshold(sets[j].scores, sets[j].labels, scores[k].threshold);
-      char line[256];
-      std::snprintf(line, sizeof(line), "{\"set\": \"%s\", \"auc\": %s, \"tpr\": %s, \"fpr\": %s, "
-                    "\"positives\": %d, \"negatives\": %d}",
-                    sets[j].name, s.ok() ? std::to_string(curve.auc).c_str() : "null",
-                    std::isfinite(p.tpr) ? std::to_string(p.tpr).c_str() : "null",
-                    std::isfinite(p.fpr) ? std::to_string(p.fpr).c_str() : "null",
-                    p.true_positives + p.false_negatives, p.false_positives + p.true_negatives);
-      json += std::string(j ? ", " : "") + line;
-      if (!s.ok()) {
-        std::printf("%-26s %-22s %7s %9.4f %7.4f %7.4f  (%s)\n", scores[k].name.c_str(), sets[j].name, "-",
-                    scores[k].threshold, p.tpr, p.fpr, s.message().c_str());
-        continue;
-      }
-      std::printf("%-26s %-22s %7.4f %9.4f %7.4f %7.4f  (%d+ / %d-)\n", scores[k].name.c_str(), sets[j].name,
-                  curve.auc, scores[k].threshold, p.tpr, p.fpr, curve.positives, curve.negatives);
-      curves.push_back(std::move(curve));
-      labels.push_back(scores[k].name + ", " + sets[j].name);
-      points.push_back(p);
-    }
-    json += "]}";
-  }
-  json += "]}\n";
+  const RocResults results = ComputeRocTable(samples, scores);
   if (!o.out.empty()) {
-    const Status s = WriteFileAtomically(o.out, json);
+    const Status s = WriteFileAtomically(o.out, results.json);
     if (!s.ok()) return Fail("eval", s);
     if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
   }
   if (!o.plot.empty()) {
     std::vector<const RocCurve*> drawn;
-    for (const RocCurve& c : curves) drawn.push_back(&c);
-    const Status s = WriteRocPng(o.plot, o.label.empty() ? "ROC of the confidence" : o.label, drawn, labels,
-                                 points, 900, 640);
+    for (const RocCurve& c : results.curves) drawn.push_back(&c);
+    const Status s = WriteRocPng(o.plot, o.label.empty() ? "ROC of the confidence" : o.label, drawn,
+                                 results.labels, results.points, 900, 640);
     if (!s.ok()) return Fail("eval", s);
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
