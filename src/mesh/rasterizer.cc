@@ -163,6 +163,7 @@ bool RasterOptions::IsValid(std::string* error) const {
 int64_t RasterizeMesh(const Camera& camera, const RasterOptions& options, const RasterMesh& mesh,
                       RasterTarget* target) {
   GH_CHECK(target != nullptr, "raster target is null");
+  GH_CHECK(options.IsValid(nullptr), "raster options are invalid (near_m must be positive)");
   GH_CHECK(mesh.vertices_in_camera && mesh.triangles && mesh.triangle_labels, "mesh is incomplete");
   GH_CHECK(target->depth.width == camera.width && target->depth.height == camera.height,
            "raster target size differs from the camera");

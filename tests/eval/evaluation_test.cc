@@ -224,5 +224,23 @@ TEST(Evaluate, DuplicateFramesAreAnError) {
   EXPECT_FALSE(Evaluate(gt, pred, EvalOptions(), &report).ok());
 }
 
+TEST(Evaluate, OptionsAreValidated) {
+  std::string error;
+  EXPECT_TRUE(EvalOptions().IsValid(&error)) << error;
+  const std::vector<std::vector<double>> bad_thresholds = {
+      {}, {10, 10}, {20, 10}, {-5, 10}, {0, 10}, {10, std::nan("")}};
+  for (const std::vector<double>& t : bad_thresholds) {
+    EvalOptions options;
+    options.thresholds_mm = t;
+    error.clear();
+    EXPECT_FALSE(options.IsValid(&error)) << t.size();
+    EXPECT_NE(error.find("thresholds_mm"), std::string::npos) << error;
+    EvalReport report;
+    const Status s = Evaluate({}, {}, options, &report);
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("evaluation options: thresholds_mm"), std::string::npos) << s.message();
+  }
+}
+
 }  // namespace
 }  // namespace gausshand

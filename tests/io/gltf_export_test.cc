@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <random>
 
 #include "gausshand/core/file_util.h"
@@ -332,6 +333,40 @@ TEST(GltfExport, ReaderRejectsMalformedFiles) {
   expect_error(bad_count, "count");
   EXPECT_FALSE(ReadGltfHandAnimation(TempPath("missing.glb"), &a).ok());
   std::filesystem::remove(path);
+}
+
+TEST(GltfExport, OptionsAreValidated) {
+  std::string error;
+  EXPECT_TRUE(GltfExportOptions().IsValid(&error)) << error;
+  struct Case {
+    const char* field;
+    std::function<void(GltfExportOptions*)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"gaussian_radius_sigmas", [](GltfExportOptions* o) { o->gaussian_radius_sigmas = 0; }},
+      {"gaussian_radius_sigmas", [](GltfExportOptions* o) { o->gaussian_radius_sigmas = 5.5; }},
+      {"gaussian_radius_sigmas", [](GltfExportOptions* o) { o->gaussian_radius_sigmas = std::nan(""); }},
+      {"ellipsoid_segments", [](GltfExportOptions* o) { o->ellipsoid_segments = 5; }},
+      {"ellipsoid_segments", [](GltfExportOptions* o) { o->ellipsoid_segments = 65; }},
+      {"animation_name", [](GltfExportOptions* o) { o->animation_name.clear(); }},
+      {"mesh_color", [](GltfExportOptions* o) { o->mesh_color.x() = 1.5; }},
+      {"mesh_color", [](GltfExportOptions* o) { o->mesh_color.y() = -0.1; }},
+      {"mesh_color", [](GltfExportOptions* o) { o->mesh_color.z() = std::nan(""); }},
+  };
+  const HandModel model = TestModel(GaussianKind::kIsotropic);
+  const Sequence seq = MakeSequence(model, 2, {});
+  for (const Case& c : cases) {
+    GltfExportOptions options;
+    c.mutate(&options);
+    error.clear();
+    EXPECT_FALSE(options.IsValid(&error)) << c.field;
+    EXPECT_NE(error.find(c.field), std::string::npos) << error;
+    std::string bytes;
+    const Status s = BuildGltf(model, nullptr, seq.frames, options, true, &bytes, nullptr);
+    EXPECT_FALSE(s.ok()) << c.field;
+    EXPECT_NE(s.message().find(std::string("export options: ") + c.field), std::string::npos)
+        << s.message();
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "gausshand/io/png.h"
 #include "io_test_util.h"
@@ -403,6 +404,34 @@ TEST(Sr305, WrapAndReadInMetres) {
   options.camera.height = 240;
   s = WrapDepthFolder(input, options, tmp / "bad");
   ExpectErrorMentions(s, {"30.png", "expected 320x240"});
+}
+
+TEST(WrapDepth, OptionsAreValidated) {
+  WrapDepthOptions good;
+  std::string error;
+  EXPECT_TRUE(good.IsValid(&error)) << error;
+  struct Case {
+    const char* field;
+    std::function<void(WrapDepthOptions*)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"camera", [](WrapDepthOptions* o) { o->camera.kind = CameraKind::kColor; }},
+      {"f", [](WrapDepthOptions* o) { o->camera.fx = 0; }},
+      {"fps", [](WrapDepthOptions* o) { o->fps = 0; }},
+      {"fps", [](WrapDepthOptions* o) { o->fps = std::nan(""); }},
+      {"handedness", [](WrapDepthOptions* o) { o->handedness = "both"; }},
+  };
+  for (const Case& c : cases) {
+    WrapDepthOptions options;
+    c.mutate(&options);
+    error.clear();
+    EXPECT_FALSE(options.IsValid(&error)) << c.field;
+    EXPECT_NE(error.find(c.field), std::string::npos) << error;
+    int n = 0;
+    const Status s = WrapDepthFolder("/nonexistent", options, "/nonexistent/out", &n);
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("wrap options: "), std::string::npos) << s.message();
+  }
 }
 
 }  // namespace

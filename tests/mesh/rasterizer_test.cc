@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace gausshand {
 namespace {
@@ -182,6 +184,21 @@ TEST(RasterizerTest, NearerSurfaceWinsAndNearPlaneClips) {
   t2.Reset(c.width, c.height, false, false);
   EXPECT_GT(RasterizeMesh(c, RasterOptions(), crossing.Mesh(), &t2), 0);
   for (float z : t2.depth.data) EXPECT_TRUE(z == 0.0f || (z >= 0.02f - 1e-6f && z <= 0.3f + 1e-5f));
+}
+
+TEST(RasterizerTest, OptionsAreValidated) {
+  std::string error;
+  EXPECT_TRUE(RasterOptions().IsValid(&error)) << error;
+  for (double near_m : {0.0, -0.01, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    RasterOptions options;
+    options.near_m = near_m;
+    error.clear();
+    EXPECT_FALSE(options.IsValid(&error)) << near_m;
+    EXPECT_NE(error.find("near_m"), std::string::npos) << error;
+  }
+  RasterOptions bad;
+  bad.near_m = 0.0;
+  EXPECT_FALSE(bad.IsValid(nullptr));  // a null error is allowed
 }
 
 }  // namespace

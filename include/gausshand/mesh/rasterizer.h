@@ -49,9 +49,9 @@ struct RasterMesh {
 };
 
 // Draws `mesh` into `target` with a z-test against what is already there (nearer wins;
-// equal depth keeps the earlier surface). Preconditions: target was Reset() to the camera's
-// size; labels has one entry per triangle; the attribute (if given) one per vertex; all
-// indices in range. Returns the number of pixels written (including overwritten ones).
+// equal depth keeps the earlier surface). Preconditions: options.IsValid(); target was
+// Reset() to the camera's size; labels has one entry per triangle; the attribute (if
+// given) one per vertex; all indices in range. Returns the number of pixels written (including overwritten ones).
 int64_t RasterizeMesh(const Camera& camera, const RasterOptions& options, const RasterMesh& mesh,
                       RasterTarget* target);
 
