@@ -401,8 +401,9 @@ Status GltfError(const std::string& path, const std::string& field, const std::s
 template <typename T>
 Status ReadGltfAccessor(const std::string& path, const tinygltf::Model& model, int index,
                         const std::string& field, int components, std::vector<T>* out) {
-  GH_CHECK(index >= 0 && index < static_cast<int>(model.accessors.size()),
-           "accessor index not checked");
+  // LoadGltfDocument checked every index the file gives; -1 is an optional member absent.
+  if (index < 0 || index >= static_cast<int>(model.accessors.size()))
+    return GltfError(path, field, "missing");
   const tinygltf::Accessor& a = model.accessors[index];
   const std::string name = "accessors[" + std::to_string(index) + "]";
   const int width = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));

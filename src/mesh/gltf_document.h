@@ -28,11 +28,6 @@ Status GltfError(const std::string& path, const std::string& field, const std::s
 // resolved relative to the file's folder. Textures are never decoded.
 Status LoadGltfDocument(const std::string& path, tinygltf::Model* model);
 
-// Reads accessor `index` (checked by LoadGltfDocument) as count * components values of T:
-// normalised integers become [0, 1] (unsigned) or [-1, 1] (signed), computed in T; other
-// integers keep their value. Errors (named after `field`, the member that refers to the
-// accessor) when its number of components differs from `components`, when it is sparse or
-// when a value is not finite. An accessor without a buffer view reads as zeros.
 // Runs `read` (a loader built on LoadGltfDocument) and turns an exception into an error
 // naming the file: the last line of defence, e.g. for memory exhausted by a huge declared
 // buffer or tinygltf's JSON layer throwing on some malformed input.
@@ -45,6 +40,12 @@ Status ReadGltfWithoutThrowing(const std::string& path, Read&& read) {
   }
 }
 
+// Reads accessor `index` (checked by LoadGltfDocument; -1 gives "FIELD: missing") as
+// count * components values of T: normalised integers become [0, 1] (unsigned) or [-1, 1]
+// (signed), computed in T; other integers keep their value. Errors (named after `field`,
+// the member that refers to the accessor) when its number of components differs from
+// `components` (0: any), when it is sparse or when a value is not finite. An accessor
+// without a buffer view reads as zeros.
 template <typename T>
 Status ReadGltfAccessor(const std::string& path, const tinygltf::Model& model, int index,
                         const std::string& field, int components, std::vector<T>* out);
