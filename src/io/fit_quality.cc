@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "gausshand/skeleton/frames.h"
+
 namespace gausshand {
 namespace {
 
@@ -104,9 +106,8 @@ Status EvaluateFitQuality(const Frame& frame, const PoseRecord& record,
     return Status::Ok();
   }
   const Camera& camera = frame.depth_camera;
-  const Eigen::Isometry3d camera_from_world = camera.world_from_camera.inverse();
-  std::array<Eigen::Vector3d, kNumJoints> joints;
-  for (int j = 0; j < kNumJoints; ++j) joints[j] = camera_from_world * hand->joints[j];
+  // poses.jsonl is in the world frame; the depth points are in the camera's.
+  const JointPositions joints = JointPositionsToCamera(camera.world_from_camera, hand->joints);
 
   // The data: the hand blob, the forearm cut at the tracked wrist.
   WristHint hint;

@@ -7,17 +7,6 @@
 namespace gausshand {
 namespace {
 
-bool IsIdentity(const Eigen::Isometry3d& T) { return T.matrix().isIdentity(0.0); }
-
-// Camera-frame mean (and rotation camera_from_world when not the identity).
-Eigen::Vector3d ToCamera(const Camera& camera, const Eigen::Vector3d& x, bool* identity,
-                         Eigen::Matrix3d* camera_from_world_rotation) {
-  *identity = IsIdentity(camera.world_from_camera);
-  if (*identity) return x;
-  *camera_from_world_rotation = camera.world_from_camera.linear().transpose();
-  return *camera_from_world_rotation * (x - camera.world_from_camera.translation());
-}
-
 Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Camera& camera, const Eigen::Vector3d& m) {
   const double iz = 1.0 / m.z();
   Eigen::Matrix<double, 2, 3> J;
@@ -29,9 +18,7 @@ Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Camera& camera, const Eigen
 
 ProjectedGaussian ProjectGaussian(const Camera& camera, const WorldGaussian& g, GaussianKind kind) {
   ProjectedGaussian p;
-  bool identity;
-  Eigen::Matrix3d Rcw;
-  const Eigen::Vector3d m = ToCamera(camera, g.mean, &identity, &Rcw);
+  const Eigen::Vector3d& m = g.mean;  // in the camera's frame (no world_from_camera)
   if (!(m.z() >= kMinProjectionDepthM)) return p;
   p.visible = true;
   const double iz = 1.0 / m.z();
@@ -42,7 +29,7 @@ ProjectedGaussian ProjectGaussian(const Camera& camera, const WorldGaussian& g, 
     p.covariance_px2 = p.sigma_px * p.sigma_px * Eigen::Matrix2d::Identity();
     p.depth_m = m.z() - g.sigma;
   } else {
-    const Eigen::Matrix3d Sc = identity ? g.covariance : Eigen::Matrix3d(Rcw * g.covariance * Rcw.transpose());
+    const Eigen::Matrix3d& Sc = g.covariance;
     const Eigen::Matrix<double, 2, 3> J = ProjectionJacobian(camera, m);
     p.covariance_px2 = J * Sc * J.transpose();
     p.sigma_px = std::sqrt(0.5 * p.covariance_px2.trace());
@@ -55,9 +42,7 @@ void BackpropagateProjection(const Camera& camera, const WorldGaussian& g, Gauss
                              const ProjectionGradient& up, Eigen::Vector3d* d_mean,
                              Eigen::Matrix3d* d_covariance) {
   GH_CHECK(d_mean != nullptr && d_covariance != nullptr, "outputs are null");
-  bool identity;
-  Eigen::Matrix3d Rcw;
-  const Eigen::Vector3d m = ToCamera(camera, g.mean, &identity, &Rcw);
+  const Eigen::Vector3d& m = g.mean;
   GH_CHECK(m.z() >= kMinProjectionDepthM, "backpropagation through an invisible Gaussian");
   const double iz = 1.0 / m.z(), iz2 = iz * iz;
   const Eigen::Matrix<double, 2, 3> J = ProjectionJacobian(camera, m);
@@ -70,7 +55,7 @@ void BackpropagateProjection(const Camera& camera, const WorldGaussian& g, Gauss
     const double d_sigma2d = 2.0 * sigma2d * up.covariance.trace();
     dm.z() += d_sigma2d * (-f * g.sigma * iz2);
   } else {
-    const Eigen::Matrix3d Sc = identity ? g.covariance : Eigen::Matrix3d(Rcw * g.covariance * Rcw.transpose());
+    const Eigen::Matrix3d& Sc = g.covariance;
     const Eigen::Matrix2d& G = up.covariance;
     dS = J.transpose() * G * J;
     const double szz = std::sqrt(std::max(Sc(2, 2), 1e-18));
@@ -86,13 +71,15 @@ void BackpropagateProjection(const Camera& camera, const WorldGaussian& g, Gauss
         2 * camera.fy * m.y() * iz2 * iz;
     dm.z() += 2.0 * (dJ * B).trace();
   }
-  if (identity) {
-    *d_mean = dm;
-    *d_covariance = dS;
-  } else {
-    *d_mean = Rcw.transpose() * dm;
-    *d_covariance = Rcw.transpose() * dS * Rcw;
-  }
+  *d_mean = dm;
+  *d_covariance = dS;
+}
+
+WorldGaussian MoveGaussian(const Eigen::Isometry3d& b_from_a, const WorldGaussian& g_in_a) {
+  WorldGaussian g = g_in_a;
+  g.mean = b_from_a * g_in_a.mean;
+  g.covariance = b_from_a.linear() * g_in_a.covariance * b_from_a.linear().transpose();
+  return g;
 }
 
 }  // namespace gausshand

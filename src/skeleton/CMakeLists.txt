@@ -1,3 +1,3 @@
 gausshand_add_module(skeleton
-  SOURCES skeleton.cc joints.cc
+  SOURCES skeleton.cc joints.cc frames.cc
   DEPS gausshand::core)

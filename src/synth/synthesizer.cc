@@ -11,6 +11,7 @@
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/sequence.h"
+#include "gausshand/skeleton/frames.h"
 
 namespace gausshand {
 namespace {
@@ -23,6 +24,16 @@ constexpr uint8_t kPalette[kNumParts][3] = {
     {0, 0, 0},       {120, 120, 120}, {230, 200, 60},  {220, 60, 60},  {255, 150, 150},
     {60, 180, 60},   {150, 240, 150}, {60, 90, 220},   {150, 180, 255}, {200, 80, 200},
     {240, 170, 240}, {40, 190, 200},  {160, 240, 240}};
+
+// The scene is posed in front of the depth camera, where the motions are defined, and moved
+// with the camera into the world: a camera pose moves the whole rig (hand, forearm,
+// clutter), so the depth images are those of the identity camera up to float rounding.
+void MoveSceneToWorld(const Eigen::Isometry3d& world_from_camera, PosedScene* posed) {
+  const Eigen::Isometry3f T = world_from_camera.cast<float>();
+  for (Eigen::Vector3f& v : posed->vertices) v = T * v;
+  for (Eigen::Vector3f& n : posed->normals) n = T.linear() * n;
+  posed->joints = HandJointsToWorld(world_from_camera, posed->joints);
+}
 
 }  // namespace
 
@@ -120,12 +131,14 @@ Status SynthesizeSequence(const SynthOptions& options,
   Camera depth_camera = options.depth_camera;
   depth_camera.name = "depth";
   depth_camera.kind = CameraKind::kDepth;
-  depth_camera.world_from_camera = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d world_from_depth = depth_camera.world_from_camera;
+  const bool camera_moved = !world_from_depth.matrix().isIdentity(0.0);
   info.cameras = {depth_camera};
   info.frame_patterns = {DefaultFramePattern(depth_camera)};
-  const std::vector<Camera> color =
-      ColorCameraRing(depth_camera, options.color_cameras, scene_options.anchor_m, 0.5);
-  for (const Camera& c : color) {
+  // The ring is placed around the hand in front of the depth camera, and moves with it.
+  std::vector<Camera> color = ColorCameraRing(depth_camera, options.color_cameras, scene_options.anchor_m, 0.5);
+  for (Camera& c : color) {
+    if (camera_moved) c.world_from_camera = world_from_depth * c.world_from_camera;
     info.cameras.push_back(c);
     info.frame_patterns.push_back(DefaultFramePattern(c));
   }
@@ -141,8 +154,9 @@ Status SynthesizeSequence(const SynthOptions& options,
   for (int i = 0; i < options.frames; ++i) {
     const auto frame_start = std::chrono::steady_clock::now();
     const MotionSample sample = motion.Sample(i);
-    scene.Pose(sample.dofs, !color.empty(), &posed);
-    scene.Render(depth_camera, posed, nullptr, &buffers);
+    scene.Pose(sample.dofs, !color.empty(), &posed);  // in the depth camera's frame
+    if (camera_moved) MoveSceneToWorld(world_from_depth, &posed);
+    scene.Render(depth_camera, posed, nullptr, &buffers);  // the world seen by the camera
     DepthImage& depth = buffers.raster.depth;
     LabelImage& labels = buffers.raster.labels;
     ApplySensorNoise(options.noise, depth_camera, options.seed, i, &depth);
@@ -163,7 +177,7 @@ Status SynthesizeSequence(const SynthOptions& options,
       hand.handedness = HandednessName(options.scene.handedness);
       hand.joints = posed.joints.positions;
       hand.has_dofs = true;
-      hand.dofs = sample.dofs;
+      hand.dofs = DofsToWorld(world_from_depth, sample.dofs);
       g.hands.push_back(hand);
       g.gesture = sample.gesture;
     }

@@ -99,7 +99,7 @@ void MeasureFitCues(const HandModel& model, const PoseKinematics& kinematics, co
   // Data far from the model: image Gaussians' 3D points against the model's spheres.
   double far = 0.0, total = 0.0;
   for (const ImageGaussian& ig : image.gaussians) {
-    const Eigen::Vector3d p = camera.world_from_camera * camera.Unproject(ig.mean_px.x(), ig.mean_px.y(), ig.depth_m);
+    const Eigen::Vector3d p = camera.Unproject(ig.mean_px.x(), ig.mean_px.y(), ig.depth_m);
     bool near = false;
     for (size_t i = 0; i < world.size() && !near; ++i) near = (p - world[i].mean).squaredNorm() <= reach2[i];
     total += ig.pixel_count;

@@ -649,15 +649,13 @@ Status Tracker::Impl::Segment(const Frame& frame, const Dofs& predicted, HandSeg
     const HandJoints joints = ComputeJoints(skeleton, kin, model.joint_radii);
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : joints.positions) centre += p;
-    hint.hand_centre_m = frame.depth_camera.world_from_camera.inverse() * (centre / kNumJoints);
+    hint.hand_centre_m = centre / kNumJoints;  // the pose is in the depth camera's frame
     if (options.search_window_margin_px > 0) {
       // The predicted joints' image box, widened by the margin.
       const Camera& c = frame.depth_camera;
-      const Eigen::Isometry3d camera_from_world = c.world_from_camera.inverse();
       double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
       use_window = true;
-      for (const Eigen::Vector3d& p : joints.positions) {
-        const Eigen::Vector3d q = camera_from_world * p;
+      for (const Eigen::Vector3d& q : joints.positions) {
         if (q.z() < kMinProjectionDepthM) {
           use_window = false;
           break;

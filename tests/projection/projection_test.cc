@@ -53,8 +53,8 @@ double Scalar(const ProjectedGaussian& p, const ProjectionGradient& w) {
   return w.mean.dot(p.mean_px) + (w.covariance.cwiseProduct(p.covariance_px2)).sum() + w.depth * p.depth_m;
 }
 
-void CheckBackprop(bool iso, bool rotated) {
-  const Camera c = TestCamera(rotated);
+void CheckBackprop(bool iso) {
+  const Camera c = TestCamera(false);
   const GaussianKind kind = iso ? GaussianKind::kIsotropic : GaussianKind::kAnisotropic;
   const WorldGaussian g = TestGaussian(iso);
   ProjectionGradient w;
@@ -94,16 +94,32 @@ void CheckBackprop(bool iso, bool rotated) {
   }
 }
 
-TEST(Projection, IsotropicBackpropMatchesFiniteDifferences) { CheckBackprop(true, false); }
-TEST(Projection, IsotropicBackpropRotatedCamera) { CheckBackprop(true, true); }
-TEST(Projection, AnisotropicBackpropMatchesFiniteDifferences) { CheckBackprop(false, false); }
-TEST(Projection, AnisotropicBackpropRotatedCamera) { CheckBackprop(false, true); }
+TEST(Projection, IsotropicBackpropMatchesFiniteDifferences) { CheckBackprop(true); }
+TEST(Projection, AnisotropicBackpropMatchesFiniteDifferences) { CheckBackprop(false); }
 
-// The first-order projection against the moments of projected samples.
+// The Gaussian is in the camera's own frame: the camera's pose in the world does not move
+// its projection (the tracker's pose is in the depth camera's frame, docs/design.md).
+TEST(Projection, CameraPoseIsNotApplied) {
+  for (const bool iso : {true, false}) {
+    const GaussianKind kind = iso ? GaussianKind::kIsotropic : GaussianKind::kAnisotropic;
+    const WorldGaussian g = TestGaussian(iso);
+    const ProjectedGaussian a = ProjectGaussian(TestCamera(false), g, kind);
+    const ProjectedGaussian b = ProjectGaussian(TestCamera(true), g, kind);
+    EXPECT_EQ(a.mean_px, b.mean_px);
+    EXPECT_EQ(a.covariance_px2, b.covariance_px2);
+    EXPECT_EQ(a.depth_m, b.depth_m);
+  }
+}
+
+// The first-order projection against the moments of projected samples, in a colour camera
+// placed elsewhere: the depth-frame Gaussian is moved by CameraFromDepth first.
 TEST(Projection, AnisotropicAgreesWithSampling) {
-  const Camera c = TestCamera(true);
+  const Camera depth = TestCamera(false);
+  Camera c = TestCamera(true);
+  c.kind = CameraKind::kColor;
+  const Eigen::Isometry3d camera_from_depth = CameraFromDepth(depth, c);
   const WorldGaussian g = TestGaussian(false);
-  const ProjectedGaussian p = ProjectGaussian(c, g, GaussianKind::kAnisotropic);
+  const ProjectedGaussian p = ProjectGaussian(c, MoveGaussian(camera_from_depth, g), GaussianKind::kAnisotropic);
   std::mt19937 rng(7);
   std::normal_distribution<double> n01;
   const Eigen::Matrix3d L = g.covariance.llt().matrixL();
@@ -112,7 +128,7 @@ TEST(Projection, AnisotropicAgreesWithSampling) {
   Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
   for (int s = 0; s < n; ++s) {
     const Eigen::Vector3d x = g.mean + L * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
-    const Eigen::Vector3d xc = c.world_from_camera.inverse() * x;
+    const Eigen::Vector3d xc = c.world_from_camera.inverse() * (depth.world_from_camera * x);
     const Eigen::Vector2d u = c.Project(xc);
     mean += u;
     second += u * u.transpose();

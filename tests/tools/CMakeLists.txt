@@ -15,3 +15,7 @@ add_dependencies(gesture_eval_cli_test gausshand_cli)
 gausshand_add_test(fit_model_cli_test SOURCES fit_model_cli_test.cc
                    DEPS gausshand::fitting gausshand::synth gausshand::model gausshand::io)
 add_dependencies(fit_model_cli_test gausshand_cli)
+
+gausshand_add_test(frames_cli_test SOURCES frames_cli_test.cc
+                   DEPS gausshand::io gausshand::model gausshand::skeleton nlohmann_json::nlohmann_json)
+add_dependencies(frames_cli_test gausshand_cli)

@@ -2,9 +2,13 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
+
+#include "gausshand/skeleton/frames.h"
 
 namespace gausshand::cli {
 
@@ -17,13 +21,39 @@ std::string ModelsDir() {
 
 std::string DefaultModelPath(const std::string& file) { return ModelsDir() + "/" + file; }
 
-void SetTrackedJoints(const HandJoints& joints, const Camera& depth_camera, TrackedHand* hand) {
-  const Eigen::Quaterniond world_from_camera(depth_camera.world_from_camera.linear());
+void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
+                    const Camera& depth_camera, TrackedHand* hand) {
+  const Eigen::Isometry3d& world_from_camera = depth_camera.world_from_camera;
+  hand->dofs = DofsToWorld(world_from_camera, dofs_in_camera);
+  const HandJoints joints = HandJointsToWorld(world_from_camera, joints_in_camera);
   for (int j = 0; j < kNumJoints; ++j) {
-    hand->joints[j] = depth_camera.world_from_camera * joints.positions[j];
-    hand->joint_rotations[j] = (world_from_camera * joints.orientations[j]).normalized();
+    hand->joints[j] = joints.positions[j];
+    hand->joint_rotations[j] = joints.orientations[j].normalized();
     hand->joint_radii[j] = joints.radii[j];
   }
+}
+
+void GroundTruthToDepthCamera(const Camera& depth_camera, std::vector<GroundTruthFrame>* frames) {
+  const Eigen::Isometry3d& world_from_camera = depth_camera.world_from_camera;
+  for (GroundTruthFrame& frame : *frames)
+    for (GroundTruthHand& hand : frame.hands) {
+      hand.joints = JointPositionsToCamera(world_from_camera, hand.joints);
+      if (hand.has_dofs) hand.dofs = DofsToCamera(world_from_camera, hand.dofs);
+    }
+}
+
+Status ParseNumberList(const std::string& flag, const std::string& text, std::vector<double>* values) {
+  values->clear();
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(x))
+      return Status::Error(flag + ": '" + item + "' is not a number");
+    values->push_back(x);
+  }
+  return Status::Ok();
 }
 
 int Fail(const std::string& command, const Status& status) {

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/camera.h"
+#include "gausshand/io/groundtruth.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/skeleton/joints.h"
 
@@ -20,9 +22,19 @@ std::string DefaultModelPath(const std::string& file);
 // Prints "gausshand <command>: <message>" to stderr and returns exit code 1.
 int Fail(const std::string& command, const Status& status);
 
-// Sets `hand`'s joints, rotations and radii from a pose's joints in the depth camera's frame,
-// moved into the world frame by the camera's pose, as poses.jsonl stores them.
-void SetTrackedJoints(const HandJoints& joints, const Camera& depth_camera, TrackedHand* hand);
+// Sets `hand`'s DOFs, joints, rotations (unit quaternions) and radii from a pose in the
+// depth camera's frame (the tracker's), moved into the sequence's world frame by the depth
+// camera's world_from_camera, as poses.jsonl stores them (skeleton/frames.h).
+void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
+                    const Camera& depth_camera, TrackedHand* hand);
+
+// Ground truth as read (the sequence's world frame) moved into the depth camera's frame, to
+// start or score the tracker, detections and fits: joints and DOFs of every hand.
+void GroundTruthToDepthCamera(const Camera& depth_camera, std::vector<GroundTruthFrame>* frames);
+
+// Comma-separated finite numbers ("0.1,2,-3") of the option `flag`; an error naming the
+// flag and the item that is not a number.
+Status ParseNumberList(const std::string& flag, const std::string& text, std::vector<double>* values);
 
 // A one-line progress bar on stderr, drawn only when stderr is a terminal and not quiet.
 class Progress {

@@ -133,12 +133,11 @@ double PoseTipErrorMm(const Skeleton& skeleton, const Dofs& dofs, const GroundTr
 // cropped around the ground truth and upscaled 2x.
 cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackResult& r, const DetectionGuide* guide,
                       const GroundTruthFrame& gt, const std::string& caption) {
-  const Camera& c = frame.depth_camera;
-  const Eigen::Isometry3d camera_from_world = c.world_from_camera.inverse();
+  const Camera& c = frame.depth_camera;  // gt and r both in its frame
   double gx0 = 1e9, gy0 = 1e9, gx1 = -1e9, gy1 = -1e9;
   if (!gt.hands.empty())
     for (const Eigen::Vector3d& p : gt.hands[0].joints) {
-      const Eigen::Vector2d u = c.Project(camera_from_world * p);
+      const Eigen::Vector2d u = c.Project(p);
       gx0 = std::min(gx0, u.x());
       gy0 = std::min(gy0, u.y());
       gx1 = std::max(gx1, u.x());
@@ -161,7 +160,7 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
     }
   cv::resize(img, img, cv::Size(), k, k, cv::INTER_NEAREST);
   auto pt = [&](const Eigen::Vector2d& u) { return cv::Point2d(k * (u.x() + 0.5 - x0), k * (u.y() + 0.5 - y0)); };
-  auto px = [&](const Eigen::Vector3d& p) { return pt(c.Project(camera_from_world * p)); };
+  auto px = [&](const Eigen::Vector3d& p) { return pt(c.Project(p)); };
   auto skeleton = [&](const std::array<Eigen::Vector3d, kNumJoints>& joints, const cv::Scalar& colour) {
     for (int j = 2; j < kNumJoints; ++j) {
       const bool first = j == 2 || j == 6 || j == 11 || j == 16 || j == 21;
@@ -176,9 +175,7 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
     for (size_t i = 0; i < means.size(); ++i)
       cv::circle(img, pt(means[i]), std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 1,
                  cv::LINE_AA);
-    std::array<Eigen::Vector3d, kNumJoints> joints;
-    for (int j = 0; j < kNumJoints; ++j) joints[j] = c.world_from_camera * r.joints.positions[j];
-    skeleton(joints, cv::Scalar(0, 220, 255));
+    skeleton(r.joints.positions, cv::Scalar(0, 220, 255));
   }
   if (guide) {
     const cv::Scalar colours[kNumFingers] = {cv::Scalar(230, 60, 230), cv::Scalar(0, 140, 255), cv::Scalar(230, 230, 0),
@@ -231,6 +228,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
     if (s.model.skeleton.handedness != wanted) s.model = MirrorModel(s.model);
     st = reader.ReadGroundTruth(&s.gt);
     if (!st.ok()) return Fail(cmd, st);
+    GroundTruthToDepthCamera(reader.info().depth_camera(), &s.gt);  // the tracker's frame
     const int n = a.max_frames > 0 ? std::min(a.max_frames, reader.frame_count()) : reader.frame_count();
     s.frames.resize(n);
     for (int i = 0; i < n; ++i) {

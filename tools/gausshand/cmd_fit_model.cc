@@ -64,11 +64,10 @@ std::vector<PoseRecord> FittedPoseRecords(const std::vector<Frame>& frames,
     hand.handedness = HandednessName(summary.model.skeleton.handedness);
     hand.tracked = k < summary.tracked.size() && summary.tracked[k];
     hand.confidence = hand.tracked ? 1.0 : 0.0;
-    hand.dofs = summary.poses[k];
     PoseKinematics kinematics;
-    skeleton.Compute(hand.dofs, &kinematics);
-    SetTrackedJoints(ComputeJoints(skeleton, kinematics, summary.model.joint_radii),
-                     frames[k].depth_camera, &hand);
+    skeleton.Compute(summary.poses[k], &kinematics);
+    SetTrackedPose(summary.poses[k], ComputeJoints(skeleton, kinematics, summary.model.joint_radii),
+                   frames[k].depth_camera, &hand);
     r.hands.push_back(hand);
     records.push_back(std::move(r));
   }
@@ -170,6 +169,7 @@ int RunFitModel(const FitModelFlags& f) {
     std::vector<GroundTruthFrame> gt;
     s = reader.ReadGroundTruth(&gt);
     if (!s.ok()) return Fail(cmd, s);
+    GroundTruthToDepthCamera(reader.info().depth_camera(), &gt);  // the fit's frame
     if (gt.empty() || gt[0].hands.empty() || !gt[0].hands[0].has_dofs)
       return Fail(cmd,
                   Status::Error(f.sequence + "/groundtruth.jsonl: frame 0 has no hand with dofs"));

@@ -1,15 +1,17 @@
 // gausshand synth --out SEQ --motion NAME --frames N --seed S [...]: renders a synthetic
 // sequence (skinned WebXR hand mesh, z-buffer rasterizer, sensor noise) with ground truth.
 // See docs/synth.md.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/core/file_util.h"
+#include "gausshand/core/rotation.h"
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/png.h"
 #include "gausshand/synth/synthesizer.h"
@@ -25,6 +27,7 @@ struct SynthCliOptions {
   int width = 320, height = 240;
   double fx = 0, fy = 0, cx = -1, cy = -1;  // 0 / -1: Dexter 1 intrinsics scaled to the size
   double depth_unit_m = 0.0001;
+  std::string camera_pose;  // "X,Y,Z,RX,RY,RZ": world_from_camera of the depth camera
   std::string noise = "none";
   double hand_scale = 1.0;
   std::string finger_scale = "1,1,1,1,1";
@@ -48,22 +51,23 @@ struct SynthCliOptions {
 };
 
 Status ParseFingerScales(const std::string& text, std::array<double, kNumFingers>* out) {
-  std::stringstream ss(text);
-  std::string item;
-  int n = 0;
-  while (std::getline(ss, item, ',')) {
-    if (n >= kNumFingers) break;
-    try {
-      size_t used = 0;
-      (*out)[n] = std::stod(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      return Status::Error("--finger-scale: '" + item + "' is not a number");
-    }
-    ++n;
-  }
-  if (n != kNumFingers || std::getline(ss, item))
+  std::vector<double> v;
+  GH_RETURN_IF_ERROR(ParseNumberList("--finger-scale", text, &v));
+  if (v.size() != kNumFingers)
     return Status::Error("--finger-scale: need 5 comma-separated factors (thumb,index,middle,ring,little)");
+  std::copy(v.begin(), v.end(), out->begin());
+  return Status::Ok();
+}
+
+// "X,Y,Z,RX,RY,RZ" (metres, rotation vector in radians) -> world_from_camera.
+Status ParseCameraPose(const std::string& text, Eigen::Isometry3d* world_from_camera) {
+  std::vector<double> v;
+  GH_RETURN_IF_ERROR(ParseNumberList("--camera-pose", text, &v));
+  if (v.size() != 6) return Status::Error("--camera-pose: need X,Y,Z,RX,RY,RZ (metres, rotation vector in radians)");
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  T.linear() = ExpSO3(Eigen::Vector3d(v[3], v[4], v[5]));
+  *world_from_camera = T;
   return Status::Ok();
 }
 
@@ -80,6 +84,7 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
   c.cx = o.cx >= 0 ? o.cx : o.width / 2.0;
   c.cy = o.cy >= 0 ? o.cy : o.height / 2.0;
   c.depth_unit_m = o.depth_unit_m;
+  if (!o.camera_pose.empty()) GH_RETURN_IF_ERROR(ParseCameraPose(o.camera_pose, &c.world_from_camera));
   GH_RETURN_IF_ERROR(ParseNoiseModel(o.noise, &s->noise.model).WithContext("--noise"));
   s->scene.hand_scale = o.hand_scale;
   GH_RETURN_IF_ERROR(ParseFingerScales(o.finger_scale, &s->scene.finger_scales));
@@ -208,6 +213,9 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--cx", o->cx, "Principal point x (px); default width / 2");
   sub->add_option("--cy", o->cy, "Principal point y (px); default height / 2");
   sub->add_option("--depth-unit", o->depth_unit_m, "Metres per depth PNG unit")->capture_default_str();
+  sub->add_option("--camera-pose", o->camera_pose,
+                  "Depth camera's pose in the world X,Y,Z,RX,RY,RZ (metres, rotation vector in radians); the "
+                  "scene moves with it, ground truth is in the world frame (default: identity)");
   sub->add_option("--noise", o->noise, "Sensor noise: none, kinect1, tof")->capture_default_str();
   sub->add_option("--hand-scale", o->hand_scale, "Uniform hand scale")->capture_default_str();
   sub->add_option("--finger-scale", o->finger_scale, "Phalanx length factors thumb,index,middle,ring,little")

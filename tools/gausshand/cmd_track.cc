@@ -136,7 +136,7 @@ Status WriteOverlay(const std::string& path, const Frame& input, const Tracker& 
       cv::circle(img, pt(means[i]), std::max(1, static_cast<int>(k * sigmas[i])), cv::Scalar(40, 40, 230), 2,
                  cv::LINE_AA);
     const Camera& c = frame.depth_camera;
-    auto px = [&](int j) { return pt(c.Project(c.world_from_camera.inverse() * result.joints.positions[j])); };
+    auto px = [&](int j) { return pt(c.Project(result.joints.positions[j])); };  // depth camera frame
     for (int j = 2; j < kNumJoints; ++j) {
       const bool first = j == 2 || j == 6 || j == 11 || j == 16 || j == 21;
       cv::line(img, px(first ? kWrist : j - 1), px(j), cv::Scalar(0, 220, 255), 2, cv::LINE_AA);
@@ -246,6 +246,7 @@ int RunTrack(const TrackCliOptions& o) {
     std::vector<GroundTruthFrame> gt;
     s = reader.ReadGroundTruth(&gt);
     if (!s.ok()) return Fail("track", s);
+    GroundTruthToDepthCamera(reader.info().depth_camera(), &gt);  // the tracker's frame
     if (gt.empty() || gt[0].hands.empty())
       return Fail("track", Status::Error(reader.folder() + "/groundtruth.jsonl: frame 0 has no hand"));
     const GroundTruthHand& hand = gt[0].hands[0];
@@ -307,8 +308,7 @@ int RunTrack(const TrackCliOptions& o) {
       hand.tracked = r.tracked;
       hand.confidence = r.confidence;
       hand.confidence_cues = ConfidenceCuesToMap(r.confidence_cues);
-      hand.dofs = r.dofs;
-      SetTrackedJoints(r.joints, frame.depth_camera, &hand);
+      SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
       record.hands.push_back(hand);
       tracked += r.tracked;
     }

@@ -116,8 +116,9 @@ Status Evaluate(const RandomForest& forest, const TrainForestArgs& a, const Hand
   for (size_t s = 0; s < readers.size(); ++s) {
     const SequenceReader& r = readers[s];
     std::vector<GroundTruthFrame> gt;
-    if (r.HasGroundTruth()) GH_RETURN_IF_ERROR(r.ReadGroundTruth(&gt));
     const Camera& camera = r.info().depth_camera();
+    if (r.HasGroundTruth()) GH_RETURN_IF_ERROR(r.ReadGroundTruth(&gt));
+    GroundTruthToDepthCamera(camera, &gt);  // the detections' frame
     for (int i = 0; i < r.frame_count(); i += a.eval_frame_step) {
       DepthImage depth;
       LabelImage labels;

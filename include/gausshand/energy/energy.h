@@ -36,6 +36,10 @@
 // left-multiplied increment of ApplyStep), by the chain rule through the projection and
 // Skeleton::PointJacobian; tests check each against central finite differences.
 //
+// Frames: the DOFs, the posed model Gaussians and the image Gaussians' 3D points are all in
+// the depth camera's frame (the camera given to SetFrame); its world_from_camera is not
+// applied (docs/design.md, "Conventions"; skeleton/frames.h).
+//
 // An Energy keeps preallocated work buffers: it is not thread-safe, use one per thread.
 #pragma once
 

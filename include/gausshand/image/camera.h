@@ -1,6 +1,9 @@
 // Pinhole camera: intrinsics and pose. Camera frame follows OpenCV (+x right, +y down,
-// +z forward into the scene). `world_from_camera` maps camera coordinates to the world
-// frame, which for sequences is the frame of the first (depth) camera.
+// +z forward into the scene). `world_from_camera` maps camera coordinates to the sequence's
+// world frame (sequence.json; docs/sequences.md), in which groundtruth.jsonl and poses.jsonl
+// are written. The tracker works in the depth camera's frame and never applies it: the
+// conversions of poses and joints between the two frames are skeleton/frames.h's, and a
+// colour camera sees depth-camera-frame points through CameraFromDepth below.
 #pragma once
 
 #include <string>
@@ -35,5 +38,11 @@ struct Camera {
   }
   bool IsValid(std::string* error) const;
 };
+
+// camera_from_depth = camera.world_from_camera^-1 * depth_camera.world_from_camera: maps
+// points in the depth camera's frame (the tracker's) into `camera`'s frame.
+inline Eigen::Isometry3d CameraFromDepth(const Camera& depth_camera, const Camera& camera) {
+  return camera.world_from_camera.inverse() * depth_camera.world_from_camera;
+}
 
 }  // namespace gausshand

@@ -17,7 +17,8 @@
 //
 // The hand's depth points are the segmentation (image/segmentation.h) of the frame with the
 // forearm cut at the tracked wrist: the blob found is the data's own, not the tracked pose's,
-// so a pose fitted to the wrong object scores badly.
+// so a pose fitted to the wrong object scores badly. The record's joints (world frame, as
+// poses.jsonl) are moved into the depth camera's frame first (skeleton/frames.h).
 #pragma once
 
 #include <array>
@@ -40,7 +41,7 @@ struct FitQualityOptions {
   bool IsValid(std::string* error) const;
 };
 
-// A sphere of the sampled hand surface (world frame).
+// A sphere of the sampled hand surface (in the frame of the joints it was sampled from).
 struct SurfaceSphere {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double radius = 0.0;

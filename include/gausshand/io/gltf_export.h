@@ -9,8 +9,9 @@
 // key per frame at the frame's time (seconds). Frames where the hand is not tracked hold
 // the last tracked pose (before the first tracked frame: the first tracked pose).
 //
-// Axes. Joint data are in the depth camera's frame (OpenCV: +x right, +y down, +z
-// forward). glTF is right-handed with +y up and +z towards the viewer, so the joint tree
+// Axes. Joint data are in the frame of poses.jsonl, the sequence's world frame (the depth
+// camera's, OpenCV: +x right, +y down, +z forward, when its world_from_camera is the
+// identity; "camera" below means that frame). glTF is right-handed with +y up and +z towards the viewer, so the joint tree
 // hangs under one root node, "gausshand_camera", whose rotation is 180 degrees about x
 // (quaternion [1, 0, 0, 0]): scene = (x, -y, -z) of camera. Inside that node every
 // transform is in camera coordinates, so the wrist node's local transform is the wrist's
@@ -109,8 +110,9 @@ Status ExportGltf(const std::string& path, const HandModel& model, const HandMes
 // joint nodes carry the names above and whose scene root holds the axis change).
 struct GltfHandAnimation {
   std::vector<double> times_s;  // animation key times
-  // Per key, per OpenXR joint: the joint's pose in the camera frame (scene transform with
-  // the axis change undone: camera_from_joint = GltfFromCamera()^-1 * scene_from_joint).
+  // Per key, per OpenXR joint: the joint's pose in the frame of the poses.jsonl it was
+  // exported from (the world frame; "camera" = the frame before the axis change:
+  // camera_from_joint = GltfFromCamera()^-1 * scene_from_joint).
   std::vector<std::array<Eigen::Isometry3d, kNumJoints>> camera_from_joint;
   std::array<double, kNumJoints> joint_radii{};  // from node extras, 0 when absent
   // Skinned surface (empty for skeleton-only files): bind-space vertices, skin joints as

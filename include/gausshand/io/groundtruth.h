@@ -1,7 +1,10 @@
 // Ground truth of a sequence: `groundtruth.jsonl`, one JSON object per frame, line i for
 // frame i (docs/sequences.md, "Layout"). Each frame lists the hands in view with their 26
-// OpenXR joints (metres, frame of the sequence's first camera), optionally the 26 skeleton
-// DOFs that generated them, and optionally the static gesture held in the frame.
+// OpenXR joints, optionally the 26 skeleton DOFs that generated them, and optionally the
+// static gesture held in the frame. Joints and DOFs are in the sequence's WORLD frame
+// (sequence.json; docs/design.md, "Conventions"), not the depth camera's: to compare with or
+// start the tracker, move them by skeleton/frames.h's ...ToCamera with the depth camera's
+// world_from_camera.
 #pragma once
 
 #include <array>
@@ -19,9 +22,9 @@ namespace gausshand {
 
 struct GroundTruthHand {
   std::string handedness = "right";  // "right" | "left"
-  std::array<Eigen::Vector3d, kNumJoints> joints;  // metres, first camera's frame
+  std::array<Eigen::Vector3d, kNumJoints> joints;  // metres, world frame
   bool has_dofs = false;
-  Dofs dofs = Dofs::Zero();  // valid when has_dofs
+  Dofs dofs = Dofs::Zero();  // valid when has_dofs; the wrist (DOFs 0-5) in the world frame
 
   GroundTruthHand() { joints.fill(Eigen::Vector3d::Zero()); }
 };

@@ -1,6 +1,9 @@
 // Tracker output: `poses.jsonl` (docs/sequences.md "poses.jsonl"), one JSON object per input
 // frame in frame order, and `summary.json` of `gausshand track`. A frame with no hand
-// tracked has "hands": [] or "tracked": false; it is never missing.
+// tracked has "hands": [] or "tracked": false; it is never missing. Poses in the file are in
+// the sequence's WORLD frame (as groundtruth.jsonl), while the tracker's TrackResult is in
+// the depth camera's frame: writers convert with skeleton/frames.h (docs/design.md,
+// "Conventions").
 //
 // PosesWriter streams records to `path.tmp` and renames it to `path` on Close(), so a
 // crashed or interrupted run never leaves a truncated poses.jsonl in place of a good one.
@@ -35,9 +38,9 @@ struct TrackedHand {
   std::string handedness = "right";  // "right" | "left"
   bool tracked = true;
   double confidence = 0.0;  // 0..1
-  Dofs dofs = Dofs::Zero();
-  std::array<Eigen::Vector3d, kNumJoints> joints;               // metres, camera frame
-  std::array<Eigen::Quaterniond, kNumJoints> joint_rotations;   // OpenXR axes, unit
+  Dofs dofs = Dofs::Zero();  // the wrist (DOFs 0-5) in the world frame
+  std::array<Eigen::Vector3d, kNumJoints> joints;               // metres, world frame
+  std::array<Eigen::Quaterniond, kNumJoints> joint_rotations;   // OpenXR axes, unit, world frame
   std::array<double, kNumJoints> joint_radii{};                 // metres
   std::vector<GestureScore> gestures;
   // Optional "confidence_cues": what the confidence was computed from (tracker/confidence.h,

@@ -55,8 +55,10 @@ std::string SerializeHandModel(const HandModel& model);
 
 // A model Gaussian placed in the world by a pose: what projection and the energy consume.
 struct WorldGaussian {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // metres, world (camera) frame
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // metres^2, world frame
+  // "World" = the frame of the pose (the skeleton's root frame): for the tracker the depth
+  // camera's frame (skeleton/frames.h), not the sequence's world frame.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // metres, the pose's frame
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // metres^2, the pose's frame
   double sigma = 0.0;  // isotropic models: the standard deviation (metres); else 0
   int part = 2;        // hand-part id (core/parts.h)
   int bone = 0;        // skeleton bone it rides on

@@ -2,7 +2,13 @@
 // (docs/design.md "Projection"), and the back-propagation of gradients through
 // it, which the energy uses to differentiate with respect to the 3D mean and covariance.
 //
-// With the camera-frame mean m = (X, Y, Z) (x_in_camera = camera_from_world * mean):
+// Frames (docs/design.md, "Conventions"; skeleton/frames.h): the Gaussian is given in the
+// frame of the camera it is projected into, and `camera.world_from_camera` is not used. The
+// tracker's pose, and so its posed Gaussians, are in the depth camera's frame, so the depth
+// view projects them as they are. A colour camera sees them after
+// MoveGaussian(CameraFromDepth(depth_camera, colour_camera), g) (image/camera.h).
+//
+// With the camera-frame mean m = (X, Y, Z):
 // - isotropic (SoG, S = s^2 I; Sridhar et al. ICCV 2013): 2D mean (fx X/Z + cx, fy Y/Z + cy),
 //   2D sigma f s / Z with f = sqrt(fx fy), depth Z - s (the front surface);
 // - anisotropic (SAG; Sridhar et al. 3DV 2014): we use the first-order (Jacobian, "EWA")
@@ -15,6 +21,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "gausshand/image/camera.h"
 #include "gausshand/model/hand_model.h"
@@ -40,17 +47,21 @@ struct ProjectionGradient {
   double depth = 0.0;
 };
 
-// Projects `g` (world frame) into `camera`. `kind` selects the formula above (isotropic
-// uses g.sigma, anisotropic g.covariance).
+// Projects `g` (in `camera`'s frame) into `camera`. `kind` selects the formula above
+// (isotropic uses g.sigma, anisotropic g.covariance).
 ProjectedGaussian ProjectGaussian(const Camera& camera, const WorldGaussian& g, GaussianKind kind);
 
 // Chain rule through ProjectGaussian: given the gradient `upstream` of a scalar with respect
-// to the projected outputs, returns its gradient with respect to the world mean (3) and, for
-// anisotropic Gaussians, the world covariance as the symmetric matrix H with
+// to the projected outputs, returns its gradient with respect to the mean (3) and, for
+// anisotropic Gaussians, the covariance (both in `camera`'s frame) as the symmetric matrix H with
 // d(scalar) = trace(H d(covariance)) (zero for isotropic, whose projection ignores it).
 // Precondition: the projection was visible.
 void BackpropagateProjection(const Camera& camera, const WorldGaussian& g, GaussianKind kind,
                              const ProjectionGradient& upstream, Eigen::Vector3d* d_mean,
                              Eigen::Matrix3d* d_covariance);
+
+// `g_in_a` moved into frame b: mean b_from_a * mean, covariance R C R^T (sigma, part and
+// bone unchanged), e.g. from the depth camera's frame into a colour camera's.
+WorldGaussian MoveGaussian(const Eigen::Isometry3d& b_from_a, const WorldGaussian& g_in_a);
 
 }  // namespace gausshand

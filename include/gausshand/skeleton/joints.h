@@ -40,8 +40,10 @@ const std::array<std::string, kNumJoints>& JointNames();
 const std::array<int, kNumFingers>& FingertipJoints();
 
 struct HandJoints {
-  std::array<Eigen::Vector3d, kNumJoints> positions;       // metres, camera frame
-  std::array<Eigen::Quaterniond, kNumJoints> orientations;  // OpenXR axes, camera frame
+  // In the frame of the pose they were computed from (skeleton.h, DOFs 0-2): the depth
+  // camera's for the tracker; skeleton/frames.h moves them to the world frame of the files.
+  std::array<Eigen::Vector3d, kNumJoints> positions;       // metres
+  std::array<Eigen::Quaterniond, kNumJoints> orientations;  // OpenXR axes
   std::array<double, kNumJoints> radii{};                   // metres
 };
 

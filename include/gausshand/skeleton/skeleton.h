@@ -2,7 +2,9 @@
 // analytic Jacobians of points attached to bones.
 //
 // Pose vector `dofs` (26 entries; docs/skeleton.md, "26 degrees of freedom"):
-//   0-2  wrist translation in the camera frame (metres)
+//   0-2  wrist translation (metres) in the frame of the pose: the depth camera's for the
+//        tracker and everything computed from a depth frame, the sequence's world frame in
+//        groundtruth.jsonl and poses.jsonl (skeleton/frames.h converts)
 //   3-5  global rotation as a rotation vector (axis * angle, radians). Solvers step it with
 //        a left-multiplied increment R <- exp(delta) R; Jacobians are with respect to delta.
 //   6-9  thumb: CMC flexion, CMC abduction, MCP flexion, IP flexion

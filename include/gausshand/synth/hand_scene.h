@@ -87,7 +87,8 @@ SkeletonDefinition RetargetDefinition(const SkeletonDefinition& base, double han
 // Part id (core/parts.h) of skeleton bone b.
 int PartOfBone(int bone);
 
-// Geometry of one posed frame in the world (= depth camera) frame.
+// Geometry of one posed frame, in the frame of the DOFs it was posed with (clutter: the
+// same frame; synth poses in the depth camera's frame and moves the scene into the world).
 struct PosedScene {
   std::vector<Eigen::Vector3f> vertices;  // hand mesh, then forearm, then clutter
   std::vector<Eigen::Vector3f> normals;   // unit, same order

@@ -3,6 +3,12 @@
 // sensor noise is applied, and the frames, part labels and ground truth (26 OpenXR joints,
 // 26 DOFs, the gesture for `gestures`) are written as a sequence folder (docs/sequences.md) with
 // io/sequence.h's SequenceWriter.
+//
+// Frames: the motion is generated in front of the depth camera (its frame). The depth
+// camera is placed in the world at `depth_camera.world_from_camera` (identity by default,
+// then world = depth camera frame) and the posed scene moves with it, so the images do not
+// depend on the camera pose (up to float rounding) while the ground truth, the colour
+// cameras and sequence.json are in the world frame (docs/synth.md, "Camera pose").
 #pragma once
 
 #include <cstdint>
@@ -31,7 +37,9 @@ struct SynthOptions {
   int frames = 100;
   uint64_t seed = 0;
   double fps = 30.0;
-  Camera depth_camera;                // defaults: 320x240, Dexter 1 intrinsics
+  // Defaults: 320x240, Dexter 1 intrinsics, identity pose. `world_from_camera` places the
+  // camera (and the scene in front of it) in the world frame of the ground truth.
+  Camera depth_camera;
   SensorNoiseOptions noise;
   HandSceneOptions scene;             // handedness, scales, forearm, clutter
   int color_cameras = 0;              // colour cameras on a ring around the hand
@@ -56,7 +64,9 @@ struct SynthSummary {
 // Colour cameras on a ring of radius `radius_m` around `centre_m`, in front of the hand:
 // azimuths spread over +-75 degrees about the depth camera's view direction, elevations
 // alternating +15 / -10 degrees, each looking at the centre with image "down" close to the
-// world +y. Intrinsics copied from `like`; names "cam1", "cam2", ...
+// depth camera's +y. `centre_m` and the returned poses are in the depth camera's frame
+// (SynthesizeSequence moves them into the world). Intrinsics copied from `like`; names
+// "cam1", "cam2", ...
 std::vector<Camera> ColorCameraRing(const Camera& like, int count, const Eigen::Vector3d& centre_m,
                                     double radius_m);
 
@@ -68,8 +78,8 @@ struct SynthFrame {
   const LabelImage* labels = nullptr;   // 0 where depth is invalid
   const std::vector<Camera>* color_cameras = nullptr;
   const std::vector<ColorImage>* colors = nullptr;
-  const HandJoints* joints = nullptr;   // ground truth, world (= depth camera) frame; null: no hand drawn
-  const MotionSample* sample = nullptr; // DOFs and gesture label
+  const HandJoints* joints = nullptr;   // ground truth, world frame; null: no hand drawn
+  const MotionSample* sample = nullptr; // DOFs (depth camera frame) and gesture label
 };
 
 // Renders and writes the sequence. `on_frame` (may be empty) is called after each frame is

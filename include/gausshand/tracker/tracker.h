@@ -234,9 +234,12 @@ struct TrackResult {
   double confidence = 0.0;
   ConfidenceCues confidence_cues;
   double similarity_confidence = 0.0;  // SimilarityConfidence of the final pose
-  Dofs dofs = Dofs::Zero();
-  HandJoints joints;          // 26 OpenXR joints, camera frame
-  std::array<Eigen::Vector3d, kNumFingers> fingertips;  // thumb first, camera frame
+  // Every pose, joint and point here is in the DEPTH CAMERA's frame (frame.depth_camera),
+  // not the sequence's world frame: the tracker never applies world_from_camera. Files are
+  // in the world frame; skeleton/frames.h converts (docs/design.md, "Conventions").
+  Dofs dofs = Dofs::Zero();   // wrist position and rotation in the depth camera's frame
+  HandJoints joints;          // 26 OpenXR joints, depth camera frame
+  std::array<Eigen::Vector3d, kNumFingers> fingertips;  // thumb first, depth camera frame
   EnergyTerms energy;         // terms at the final pose
   int num_image_gaussians = 0;
   int best_hypothesis = -1;
@@ -308,8 +311,9 @@ class Tracker {
   // factors (1 = the created model's finger at that scale).
   double hand_scale() const;
   std::array<double, kNumFingers> finger_lengths() const;
-  // Sets the current pose (e.g. from ground truth or a detection fit); the next frame
-  // starts from it. Error when the pose is not finite.
+  // Sets the current pose (depth camera frame; ground truth from a file is moved there by
+  // skeleton/frames.h's DofsToCamera) or a detection fit; the next frame starts from it.
+  // Error when the pose is not finite.
   Status Initialize(const Dofs& dofs);
   bool has_pose() const;
   TrackerHistory history() const;
