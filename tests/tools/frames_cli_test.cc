@@ -4,6 +4,8 @@
 // the camera pose; track (from ground truth and started by itself), eval (also
 // --fit-quality), fit-model and export-gltf must give the same figures on both, with every
 // file in the world frame.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,7 +50,8 @@ nlohmann::json ReadJson(const fs::path& path) {
 class FramesCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::path(::testing::TempDir()) / "gausshand_frames_cli";
+    // One folder per process: ctest runs each test of the suite as its own process, in parallel.
+    dir_ = fs::path(::testing::TempDir()) / ("gausshand_frames_cli_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     const std::string synth = Cli() + " synth --motion random --frames 16 --seed 4 --quiet --out ";
     std::string out;
