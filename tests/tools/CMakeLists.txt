@@ -18,3 +18,6 @@ add_dependencies(fit_model_cli_test gausshand_cli)
 
 gausshand_add_test(cli_options_test SOURCES cli_options_test.cc)
 add_dependencies(cli_options_test gausshand_cli)
+gausshand_add_test(frames_cli_test SOURCES frames_cli_test.cc
+                   DEPS gausshand::io gausshand::model gausshand::skeleton nlohmann_json::nlohmann_json)
+add_dependencies(frames_cli_test gausshand_cli)

@@ -123,12 +123,11 @@ double PoseTipErrorMm(const Skeleton& skeleton, const Dofs& dofs, const GroundTr
 // cropped around the ground truth and upscaled 2x.
 cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackResult& r, bool guided,
                       const GroundTruthFrame& gt, const std::string& caption) {
-  const Camera& c = frame.depth_camera;
-  const Eigen::Isometry3d camera_from_world = c.world_from_camera.inverse();
+  const Camera& c = frame.depth_camera;  // gt and r both in its frame
   double gx0 = 1e9, gy0 = 1e9, gx1 = -1e9, gy1 = -1e9;
   if (!gt.hands.empty())
     for (const Eigen::Vector3d& p : gt.hands[0].joints) {
-      const Eigen::Vector2d u = c.Project(camera_from_world * p);
+      const Eigen::Vector2d u = c.Project(p);
       gx0 = std::min(gx0, u.x());
       gy0 = std::min(gy0, u.y());
       gx1 = std::max(gx1, u.x());
@@ -155,7 +154,7 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
     OverlayLayer& truth = picture.layers.emplace_back();
     truth.kind = OverlayLayer::Kind::kSkeleton;
     truth.colour = cv::Scalar(60, 210, 60);
-    truth.joints_in_world = gt.hands[0].joints;
+    truth.joints = gt.hands[0].joints;  // converted to the depth camera frame at load
   }
   if (r.best_hypothesis >= 0) {
     OverlayLayer& model = picture.layers.emplace_back();
@@ -164,7 +163,7 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
     OverlayLayer& skeleton = picture.layers.emplace_back();
     skeleton.kind = OverlayLayer::Kind::kSkeleton;
     skeleton.colour = cv::Scalar(0, 220, 255);
-    for (int j = 0; j < kNumJoints; ++j) skeleton.joints_in_world[j] = c.world_from_camera * r.joints.positions[j];
+    skeleton.joints = r.joints.positions;
   }
   if (guided) {
     OverlayLayer& detections = picture.layers.emplace_back();
@@ -211,6 +210,7 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
     if (s.model.skeleton.handedness != wanted) s.model = MirrorModel(s.model);
     st = reader.ReadGroundTruth(&s.gt);
     if (!st.ok()) return Fail(cmd, st);
+    GroundTruthToDepthCamera(reader.info().depth_camera(), &s.gt);  // the tracker's frame
     const int n = a.max_frames > 0 ? std::min(a.max_frames, reader.frame_count()) : reader.frame_count();
     s.frames.resize(n);
     for (int i = 0; i < n; ++i) {

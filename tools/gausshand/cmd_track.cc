@@ -129,7 +129,7 @@ Status WriteOverlay(const std::string& path, const Frame& input, const Tracker& 
     OverlayLayer& skeleton = picture.layers.emplace_back();
     skeleton.kind = OverlayLayer::Kind::kSkeleton;
     skeleton.colour = cv::Scalar(0, 220, 255);
-    skeleton.joints_in_world = result.joints.positions;
+    skeleton.joints = result.joints.positions;
   }
   char text[160];
   std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %s  %.2f ms  %d image Gaussians", frame.index,
@@ -219,6 +219,7 @@ int RunTrack(const TrackCliOptions& o) {
     std::vector<GroundTruthFrame> gt;
     s = reader.ReadGroundTruth(&gt);
     if (!s.ok()) return Fail("track", s);
+    GroundTruthToDepthCamera(reader.info().depth_camera(), &gt);  // the tracker's frame
     if (gt.empty() || gt[0].hands.empty())
       return Fail("track", Status::Error(reader.folder() + "/groundtruth.jsonl: frame 0 has no hand"));
     const GroundTruthHand& hand = gt[0].hands[0];
@@ -275,8 +276,7 @@ int RunTrack(const TrackCliOptions& o) {
       hand.tracked = r.tracked;
       hand.confidence = r.confidence;
       hand.confidence_cues = ConfidenceCuesToMap(r.confidence_cues);
-      hand.dofs = r.dofs;
-      SetTrackedJoints(r.joints, frame.depth_camera, &hand);
+      SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
       record.hands.push_back(hand);
       tracked += r.tracked;
     }

@@ -92,8 +92,7 @@ cv::Mat DrawOverlay(const OverlayPicture& p, const OverlayOptions& o) {
         break;
       case OverlayLayer::Kind::kSkeleton: {
         const Camera& c = *p.camera;
-        const Eigen::Isometry3d camera_from_world = c.world_from_camera.inverse();
-        auto px = [&](int j) { return pt(c.Project(camera_from_world * layer.joints_in_world[j])); };
+        auto px = [&](int j) { return pt(c.Project(layer.joints[j])); };
         for (int j = kThumbMetacarpal; j < kNumJoints; ++j)
           cv::line(img, px(DrawParent(j)), px(j), layer.colour, 2, cv::LINE_AA);
         break;

@@ -38,8 +38,8 @@ struct OverlayLayer {
   std::vector<Eigen::Vector2d> means_px;
   std::vector<double> sigmas_px;
   // kSkeleton: the bones from the wrist to the tips (DrawParent; the palm joint is not
-  // drawn), joints in the world frame, projected by OverlayPicture::camera.
-  std::array<Eigen::Vector3d, kNumJoints> joints_in_world{};
+  // drawn), joints in the depth camera's frame (TrackResult::joints), projected by OverlayPicture::camera.
+  std::array<Eigen::Vector3d, kNumJoints> joints{};
   // kDetections: a circle per detected fingertip in its finger's colour, a white cross on
   // the palm.
   HandDetections detections;

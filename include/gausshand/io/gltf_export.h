@@ -10,8 +10,9 @@
 // key per frame at the frame's time (seconds). Frames where the hand is not tracked hold
 // the last tracked pose (before the first tracked frame: the first tracked pose).
 //
-// Axes. Joint data are in the depth camera's frame (OpenCV: +x right, +y down, +z
-// forward). glTF is right-handed with +y up and +z towards the viewer, so the joint tree
+// Axes. Joint data are in the frame of poses.jsonl, the sequence's world frame (the depth
+// camera's, OpenCV: +x right, +y down, +z forward, when its world_from_camera is the
+// identity; "camera" below means that frame). glTF is right-handed with +y up and +z towards the viewer, so the joint tree
 // hangs under one root node, "gausshand_camera", whose rotation is 180 degrees about x
 // (quaternion [1, 0, 0, 0]): scene = (x, -y, -z) of camera. Inside that node every
 // transform is in camera coordinates, so the wrist node's local transform is the wrist's
