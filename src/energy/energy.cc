@@ -99,9 +99,9 @@ struct Energy::Impl {
   Camera camera_copy;              // SetFrame's camera (copied: the caller's may not outlive the frame)
   const Camera* camera = nullptr;  // &camera_copy once SetFrame was called
   const ImageGaussians* image = nullptr;
+  // The prediction of the deprecated SetPrediction / three-argument Evaluate.
   bool has_prediction = false;
   Dofs predicted = Dofs::Zero();
-  Eigen::Matrix3d predicted_rotation = Eigen::Matrix3d::Identity();
   // Distance transform window.
   int wx0 = 0, wy0 = 0, ww = 0, wh = 0;
   bool has_silhouette = false;
@@ -115,147 +115,546 @@ struct Energy::Impl {
   double grid_x0 = 0, grid_y0 = 0, grid_max_variance = 0;
   int grid_w = 0, grid_h = 0;
   std::vector<int> grid_start, grid_items, grid_cell;
-
-  void BuildGrid() {
-    const std::vector<ImageGaussian>& img = image->gaussians;
-    const int m = static_cast<int>(img.size());
-    grid_w = grid_h = 0;
-    grid_start.assign(1, 0);
-    grid_items.clear();
-    if (m == 0) return;
-    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
-    grid_max_variance = 0;
-    for (const ImageGaussian& q : img) {
-      x0 = std::min(x0, q.mean_px.x());
-      y0 = std::min(y0, q.mean_px.y());
-      x1 = std::max(x1, q.mean_px.x());
-      y1 = std::max(y1, q.mean_px.y());
-      grid_max_variance = std::max(grid_max_variance, q.sigma_px * q.sigma_px);
-    }
-    grid_x0 = x0;
-    grid_y0 = y0;
-    grid_w = static_cast<int>((x1 - x0) / kGridCellPx) + 1;
-    grid_h = static_cast<int>((y1 - y0) / kGridCellPx) + 1;
-    grid_start.assign(static_cast<size_t>(grid_w) * grid_h + 1, 0);
-    grid_cell.resize(m);
-    for (int j = 0; j < m; ++j) {
-      const int cx = std::min(grid_w - 1, static_cast<int>((img[j].mean_px.x() - x0) / kGridCellPx));
-      const int cy = std::min(grid_h - 1, static_cast<int>((img[j].mean_px.y() - y0) / kGridCellPx));
-      grid_cell[j] = cy * grid_w + cx;
-      ++grid_start[grid_cell[j] + 1];
-    }
-    for (size_t c = 1; c < grid_start.size(); ++c) grid_start[c] += grid_start[c - 1];
-    grid_items.resize(m);
-    std::vector<int>& fill = grid_fill;
-    fill.assign(grid_start.begin(), grid_start.end() - 1);
-    for (int j = 0; j < m; ++j) grid_items[fill[grid_cell[j]]++] = j;
-  }
   std::vector<int> grid_fill;
 
-  // Buffers.
+  // Buffers of one evaluation.
   PoseKinematics kin;
   std::vector<WorldGaussian> world;
   std::vector<ProjectedGaussian> projected;
+  int visible = 0;  // visible projected Gaussians
   std::vector<Pair> pairs;
   std::vector<double> image_sum;
   std::vector<double> model_sum, model_ratio, model_self, model_slope, image_slope;
+  // dE/d(projected mean, covariance, depth), then dE/d(world mean, covariance).
+  std::vector<ProjectionGradient> d_proj;
   std::vector<Eigen::Vector3d> d_mean;
   std::vector<Eigen::Matrix3d> d_cov;
-  std::vector<ProjectionGradient> d_proj;
 
-  Impl(const HandModel& m, const EnergyOptions& o) : model(m), skeleton(m.skeleton), options(o) {
-    isotropic = model.kind == GaussianKind::kIsotropic;
-    for (int b = 0; b < kNumBones; ++b) {
-      chain_dofs[b] = {3, 4, 5};
-      for (int k = 6; k < kNumDofs; ++k) {
-        for (int a = b; a > 0; a = BoneParent(a))
-          if (BoneOfDof(k) == a) chain_dofs[b].push_back(k);
+  Impl(const HandModel& m, const EnergyOptions& o);
+
+  void BuildGrid();
+  void BuildDistanceTransform(const HandSegmentation& seg);
+  double Distance(double x, double y, Eigen::Vector2d* grad) const;
+
+  // Evaluate, in the order it runs: each term adds its gradient to d_proj (image terms),
+  // d_mean / d_cov (3D terms) or the DOF gradient (pose terms).
+  double Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms);
+  void PoseAndProject(const Dofs& dofs);
+  void CollectPairs(bool do_sim, bool do_cov, bool want_grad);
+  double Similarity(bool want_grad);
+  double Coverage(bool want_grad);
+  double EmptySpace(bool want_grad);
+  void BackpropagateProjections();
+  double Collision(bool want_grad);
+  void GaussianGradientsToDofs(Dofs* gradient) const;
+  double Limits(const Dofs& dofs, Dofs* gradient) const;
+  double Coupling(const Dofs& dofs, Dofs* gradient) const;
+  double Smoothness(const Dofs& dofs, const Dofs& prediction, Dofs* gradient) const;
+};
+
+Energy::Impl::Impl(const HandModel& m, const EnergyOptions& o) : model(m), skeleton(m.skeleton), options(o) {
+  isotropic = model.kind == GaussianKind::kIsotropic;
+  for (int b = 0; b < kNumBones; ++b) {
+    chain_dofs[b] = {3, 4, 5};
+    for (int k = 6; k < kNumDofs; ++k) {
+      for (int a = b; a > 0; a = BoneParent(a))
+        if (BoneOfDof(k) == a) chain_dofs[b].push_back(k);
+    }
+  }
+  const int n = static_cast<int>(model.gaussians.size());
+  collision_finger.resize(n);
+  for (int i = 0; i < n; ++i) collision_finger[i] = CollisionFingerOfBone(model.gaussians[i].bone);
+  for (int p = 0; p < n; ++p)
+    for (int q = p + 1; q < n; ++q)
+      if (collision_finger[p] >= 0 && collision_finger[q] >= 0 && collision_finger[p] != collision_finger[q])
+        collision_pairs.emplace_back(p, q);
+  world.reserve(n);
+  projected.resize(n);
+  d_mean.resize(n);
+  d_cov.resize(n);
+  d_proj.resize(n);
+  model_sum.resize(n);
+  model_ratio.resize(n);
+  model_self.resize(n);
+  model_slope.resize(n);
+}
+
+void Energy::Impl::BuildGrid() {
+  const std::vector<ImageGaussian>& img = image->gaussians;
+  const int m = static_cast<int>(img.size());
+  grid_w = grid_h = 0;
+  grid_start.assign(1, 0);
+  grid_items.clear();
+  if (m == 0) return;
+  double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+  grid_max_variance = 0;
+  for (const ImageGaussian& q : img) {
+    x0 = std::min(x0, q.mean_px.x());
+    y0 = std::min(y0, q.mean_px.y());
+    x1 = std::max(x1, q.mean_px.x());
+    y1 = std::max(y1, q.mean_px.y());
+    grid_max_variance = std::max(grid_max_variance, q.sigma_px * q.sigma_px);
+  }
+  grid_x0 = x0;
+  grid_y0 = y0;
+  grid_w = static_cast<int>((x1 - x0) / kGridCellPx) + 1;
+  grid_h = static_cast<int>((y1 - y0) / kGridCellPx) + 1;
+  grid_start.assign(static_cast<size_t>(grid_w) * grid_h + 1, 0);
+  grid_cell.resize(m);
+  for (int j = 0; j < m; ++j) {
+    const int cx = std::min(grid_w - 1, static_cast<int>((img[j].mean_px.x() - x0) / kGridCellPx));
+    const int cy = std::min(grid_h - 1, static_cast<int>((img[j].mean_px.y() - y0) / kGridCellPx));
+    grid_cell[j] = cy * grid_w + cx;
+    ++grid_start[grid_cell[j] + 1];
+  }
+  for (size_t c = 1; c < grid_start.size(); ++c) grid_start[c] += grid_start[c - 1];
+  grid_items.resize(m);
+  std::vector<int>& fill = grid_fill;
+  fill.assign(grid_start.begin(), grid_start.end() - 1);
+  for (int j = 0; j < m; ++j) grid_items[fill[grid_cell[j]]++] = j;
+}
+
+void Energy::Impl::BuildDistanceTransform(const HandSegmentation& seg) {
+  has_silhouette = seg.found;
+  if (!seg.found) return;
+  const int margin = static_cast<int>(std::ceil(options.empty_space_cap_px)) + 2;
+  wx0 = std::max(0, seg.x_begin - margin);
+  wy0 = std::max(0, seg.y_begin - margin);
+  const int wx1 = std::min(seg.mask.width, seg.x_end + margin);
+  const int wy1 = std::min(seg.mask.height, seg.y_end + margin);
+  ww = wx1 - wx0;
+  wh = wy1 - wy0;
+  const float inf = 1e10f;
+  dt.resize(static_cast<size_t>(ww) * wh);
+  for (int y = 0; y < wh; ++y)
+    for (int x = 0; x < ww; ++x)
+      dt[static_cast<size_t>(y) * ww + x] = seg.mask.at(wx0 + x, wy0 + y) ? 0.0f : inf;
+  const int nmax = std::max(ww, wh);
+  dt_f.resize(nmax);
+  dt_d.resize(nmax);
+  dt_z.resize(nmax + 1);
+  dt_v.resize(nmax);
+  double* f = dt_f.data();
+  double* d = dt_d.data();
+  for (int x = 0; x < ww; ++x) {
+    for (int y = 0; y < wh; ++y) f[y] = dt[static_cast<size_t>(y) * ww + x];
+    DistanceTransform1D(f, wh, d, dt_v.data(), dt_z.data());
+    for (int y = 0; y < wh; ++y) dt[static_cast<size_t>(y) * ww + x] = d[y];
+  }
+  for (int y = 0; y < wh; ++y) {
+    float* row = &dt[static_cast<size_t>(y) * ww];
+    std::copy(row, row + ww, f);
+    DistanceTransform1D(f, ww, d, dt_v.data(), dt_z.data());
+    for (int x = 0; x < ww; ++x) row[x] = static_cast<float>(std::sqrt(d[x]));
+  }
+}
+
+inline double Energy::Impl::Distance(double x, double y, Eigen::Vector2d* grad) const {
+  const double cap = options.empty_space_cap_px;
+  if (!has_silhouette) {
+    if (grad) grad->setZero();
+    return cap;
+  }
+  double lx = x - wx0, ly = y - wy0;
+  // Outside the window the distance exceeds the cap: report cap + distance to the window.
+  const double cx = std::clamp(lx, 0.0, static_cast<double>(ww - 1));
+  const double cy = std::clamp(ly, 0.0, static_cast<double>(wh - 1));
+  if (cx != lx || cy != ly) {
+    const Eigen::Vector2d off(lx - cx, ly - cy);
+    const double n = off.norm();
+    if (grad) *grad = off / n;
+    return cap + n;
+  }
+  const int x0 = std::min(static_cast<int>(lx), ww - 2 < 0 ? 0 : ww - 2);
+  const int y0 = std::min(static_cast<int>(ly), wh - 2 < 0 ? 0 : wh - 2);
+  const int x1 = std::min(x0 + 1, ww - 1), y1 = std::min(y0 + 1, wh - 1);
+  const double fx = lx - x0, fy = ly - y0;
+  auto at = [&](int xx, int yy) { return static_cast<double>(dt[static_cast<size_t>(yy) * ww + xx]); };
+  const double v00 = at(x0, y0), v10 = at(x1, y0), v01 = at(x0, y1), v11 = at(x1, y1);
+  if (grad) {
+    (*grad)(0) = (1 - fy) * (v10 - v00) + fy * (v11 - v01);
+    (*grad)(1) = (1 - fx) * (v01 - v00) + fx * (v11 - v10);
+  }
+  return (1 - fy) * ((1 - fx) * v00 + fx * v10) + fy * ((1 - fx) * v01 + fx * v11);
+}
+
+// The pose's model Gaussians in the world and in the image; clears the gradient buffers.
+void Energy::Impl::PoseAndProject(const Dofs& dofs) {
+  skeleton.Compute(dofs, &kin);
+  PoseGaussians(model, kin, &world);
+  const int n = static_cast<int>(world.size());
+  visible = 0;
+  for (int i = 0; i < n; ++i) {
+    projected[i] = ProjectGaussian(*camera, world[i], model.kind);
+    visible += projected[i].visible;
+    d_proj[i] = ProjectionGradient();
+    d_mean[i].setZero();
+  }
+}
+
+// The model/image pairs within the pruning radius (E_sim and E_cov share them): for each
+// visible model Gaussian i, the image Gaussians of the grid cells within the radius, with
+// D_ij (times the part factor), its derivatives and both depth weights; image_sum[j] =
+// sum_i w_ij D_ij and model_sum[i] = sum_j w'_ij D_ij.
+void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
+  const EnergyOptions& o = options;
+  const std::vector<ImageGaussian>& img = image->gaussians;
+  const bool use_parts = !image->part_probabilities.empty() && o.part_label_weight > 0;
+  const double k2 = o.prune_sigmas * o.prune_sigmas;
+  const double inv_r = 1.0 / o.depth_radius_m;
+  const int n = static_cast<int>(world.size());
+  for (int i = 0; i < n; ++i) {
+    const ProjectedGaussian& p = projected[i];
+    if (!p.visible) continue;
+    const Eigen::Matrix2d& S = p.covariance_px2;
+    const double a = S(0, 0), b = S(0, 1), c = S(1, 1);
+    const double lmax = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+    const double det_s = a * c - b * b;
+    if (!(det_s > 0)) continue;
+    const int part_i = model.gaussians[i].part;
+    const double reach = std::sqrt(k2 * (lmax + grid_max_variance));
+    const int cx0 = std::max(0, static_cast<int>(std::floor((p.mean_px.x() - reach - grid_x0) / kGridCellPx)));
+    const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - grid_y0) / kGridCellPx)));
+    const int cx1 = std::min(grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - grid_x0) / kGridCellPx)));
+    const int cy1 = std::min(grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - grid_y0) / kGridCellPx)));
+    for (int cy = cy0; cy <= cy1; ++cy)
+    for (int cx = cx0; cx <= cx1; ++cx)
+    for (int idx = grid_start[cy * grid_w + cx]; idx < grid_start[cy * grid_w + cx + 1]; ++idx) {
+      const int j = grid_items[idx];
+      const ImageGaussian& q = img[j];
+      const double vj = q.sigma_px * q.sigma_px;
+      const Eigen::Vector2d d = p.mean_px - q.mean_px;
+      const double r2 = d.squaredNorm();
+      if (r2 > k2 * (lmax + vj)) continue;
+      // Two-sided depth weight phi(|d_i - d_j| / r); one-sided phi(max(0, d_j - d_i) / r)
+      // (a model Gaussian behind the observed surface may be occluded).
+      const double xd = (p.depth_m - q.depth_m) * inv_r;
+      double dphi = 0, dphic = 0;
+      const double w = do_sim ? Wendland(std::abs(xd), &dphi) : 0.0;
+      const double wc = do_cov ? (xd >= 0 ? 1.0 : Wendland(-xd, &dphic)) : 0.0;
+      if (w <= 0 && wc <= 0) continue;
+      double part_factor = 1.0;
+      if (use_parts)
+        part_factor = (1.0 - o.part_label_weight) + o.part_label_weight * image->part_probabilities[j][part_i];
+      Pair pr;
+      pr.i = i;
+      pr.j = j;
+      if (isotropic) {
+        // S = v_i I: D = 2 pi v_i v_j / V exp(-r2 / (2 V)), V = v_i + v_j.
+        const double vi = a, V = vi + vj, iV = 1.0 / V;
+        pr.d = part_factor * 2.0 * M_PI * vi * vj * iV * std::exp(-0.5 * r2 * iV);
+        if (want_grad) {
+          pr.d_mean = -pr.d * iV * d;
+          const double g = pr.d * 0.5 * (1.0 / vi - iV + 0.5 * r2 * iV * iV);
+          pr.d_cov << g, 0.0, 0.0, g;
+        }
+      } else {
+        const double A00 = a + vj, A11 = c + vj, A01 = b;
+        const double inv_det = 1.0 / (A00 * A11 - A01 * A01);
+        Eigen::Matrix2d Ainv;
+        Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
+        const Eigen::Vector2d Ad = Ainv * d;
+        const double qf = d.dot(Ad);
+        if (qf > k2) continue;
+        pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
+        if (want_grad) {
+          pr.d_mean = -pr.d * Ad;
+          Eigen::Matrix2d Sinv;
+          Sinv << c / det_s, -b / det_s, -b / det_s, a / det_s;
+          pr.d_cov = pr.d * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
+        }
+      }
+      pr.w = w;
+      pr.wc = wc;
+      if (want_grad) {
+        pr.dw = dphi * (xd >= 0 ? 1.0 : -1.0) * inv_r;
+        pr.dwc = xd >= 0 ? 0.0 : -dphic * inv_r;
+      }
+      image_sum[j] += pr.w * pr.d;
+      model_sum[i] += pr.wc * pr.d;
+      pairs.push_back(pr);
+    }
+  }
+}
+
+// E_sim = sum_j clamp(image_sum[j], D_jj) / self_overlap.
+double Energy::Impl::Similarity(bool want_grad) {
+  const EnergyOptions& o = options;
+  const std::vector<ImageGaussian>& img = image->gaussians;
+  const int m = static_cast<int>(img.size());
+  // Clamp min(x, D_jj), or the soft clamp D_jj (1 - exp(-x / D_jj)); image_slope[j] is
+  // its derivative with respect to x.
+  double sim = 0.0;
+  image_slope.resize(m);
+  for (int j = 0; j < m; ++j) {
+    const double djj = M_PI * img[j].sigma_px * img[j].sigma_px;
+    if (o.soft_clamp) {
+      const double e = std::exp(-image_sum[j] / djj);
+      sim += djj * (1.0 - e);
+      image_slope[j] = e;
+    } else {
+      sim += std::min(image_sum[j], djj);
+      image_slope[j] = image_sum[j] < djj ? 1.0 : 0.0;
+    }
+  }
+  const double norm = 1.0 / image->self_overlap;
+  if (want_grad) {
+    const double scale = o.similarity_weight * norm;
+    for (const Pair& pr : pairs) {
+      if (pr.w <= 0 || image_slope[pr.j] == 0.0) continue;
+      const double s2 = scale * image_slope[pr.j];
+      ProjectionGradient& g = d_proj[pr.i];
+      g.mean += s2 * pr.w * pr.d_mean;
+      g.covariance += s2 * pr.w * pr.d_cov;
+      g.depth += s2 * pr.d * pr.dw;
+    }
+  }
+  return sim * norm;
+}
+
+// E_cov = mean over visible model Gaussians of min(sum_j w'_ij D_ij / D_ii, 1),
+// D_ii = pi sqrt(|S_i|) (self-overlap of the projected model Gaussian).
+double Energy::Impl::Coverage(bool want_grad) {
+  const EnergyOptions& o = options;
+  const int n = static_cast<int>(world.size());
+  double cov = 0.0;
+  for (int i = 0; i < n; ++i) {
+    model_ratio[i] = 0.0;
+    model_slope[i] = 0.0;
+    if (!projected[i].visible) continue;
+    const double dii = M_PI * std::sqrt(projected[i].covariance_px2.determinant());
+    model_self[i] = dii;
+    model_ratio[i] = model_sum[i] / dii;
+    if (o.soft_clamp) {
+      const double e = std::exp(-model_ratio[i]);
+      cov += 1.0 - e;
+      model_slope[i] = e;
+    } else {
+      cov += std::min(model_ratio[i], 1.0);
+      model_slope[i] = model_ratio[i] < 1.0 ? 1.0 : 0.0;
+    }
+  }
+  const double inv_vis = visible > 0 ? 1.0 / visible : 0.0;
+  if (want_grad && visible > 0) {
+    const double scale = o.coverage_weight * inv_vis;
+    for (const Pair& pr : pairs) {
+      if (pr.wc <= 0 || model_slope[pr.i] == 0.0) continue;
+      const double s2 = scale * model_slope[pr.i] / model_self[pr.i];
+      ProjectionGradient& g = d_proj[pr.i];
+      g.mean += s2 * pr.wc * pr.d_mean;
+      g.covariance += s2 * pr.wc * pr.d_cov;
+      g.depth += s2 * pr.d * pr.dwc;
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!projected[i].visible || model_slope[i] == 0.0 || model_ratio[i] <= 0.0) continue;
+      // d(A / D_ii) / dS from D_ii: -(A / D_ii^2) * 0.5 D_ii S^-1 = -(ratio / 2) S^-1.
+      d_proj[i].covariance -=
+          scale * model_slope[i] * 0.5 * model_ratio[i] * projected[i].covariance_px2.inverse();
+    }
+  }
+  return cov * inv_vis;
+}
+
+// E_emp = mean over visible model Gaussians of (min(D(mu_i), cap) / sigma_i)^2.
+double Energy::Impl::EmptySpace(bool want_grad) {
+  const EnergyOptions& o = options;
+  const int n = static_cast<int>(world.size());
+  double sum = 0.0;
+  const double inv_n = visible > 0 ? 1.0 / visible : 0.0;
+  for (int i = 0; i < n; ++i) {
+    const ProjectedGaussian& p = projected[i];
+    if (!p.visible) continue;
+    Eigen::Vector2d dgrad = Eigen::Vector2d::Zero();
+    double dist = Distance(p.mean_px.x(), p.mean_px.y(), want_grad ? &dgrad : nullptr);
+    bool capped = false;
+    if (dist >= o.empty_space_cap_px) {
+      dist = o.empty_space_cap_px;
+      capped = true;
+    }
+    if (dist <= 0) continue;
+    const double x = dist / p.sigma_px;
+    sum += x * x;
+    if (want_grad) {
+      const double s = -o.empty_space_weight * inv_n;
+      ProjectionGradient& g = d_proj[i];
+      if (!capped) g.mean += s * (2.0 * x / p.sigma_px) * dgrad;
+      // sigma = sqrt(trace(S) / 2): d sigma / dS = I / (4 sigma).
+      const double d_sigma = s * (-2.0 * x * x / p.sigma_px);
+      g.covariance += d_sigma / (4.0 * p.sigma_px) * Eigen::Matrix2d::Identity();
+    }
+  }
+  return sum * inv_n;
+}
+
+// d_proj (image terms) -> d_mean, d_cov (world means and covariances).
+void Energy::Impl::BackpropagateProjections() {
+  const int n = static_cast<int>(world.size());
+  for (int i = 0; i < n; ++i) {
+    d_cov[i].setZero();
+    if (!projected[i].visible) continue;
+    const ProjectionGradient& g = d_proj[i];
+    if (g.mean.isZero(0) && g.covariance.isZero(0) && g.depth == 0) continue;
+    BackpropagateProjection(*camera, world[i], model.kind, g, &d_mean[i], &d_cov[i]);
+  }
+}
+
+// E_col over the pairs of Gaussians on different fingers; the gradient goes to d_mean, d_cov.
+double Energy::Impl::Collision(bool want_grad) {
+  const EnergyOptions& o = options;
+  double sum = 0.0;
+  for (const auto& [p, q] : collision_pairs) {
+    // Collision radius of each Gaussian along the line joining the two means,
+    // sigma(u) = sqrt(u^T S u) (the sigma itself for isotropic ones): an elongated finger
+    // Gaussian reaches far along its bone but little towards the neighbouring finger.
+    const Eigen::Vector3d d = world[p].mean - world[q].mean;
+    const double r2 = d.squaredNorm();
+    const double r = std::sqrt(r2);
+    Eigen::Vector3d u = Eigen::Vector3d::UnitX();
+    if (r > 1e-12) u = d / r;
+    double sp = world[p].sigma, sq = world[q].sigma;
+    Eigen::Vector3d Sp_u = Eigen::Vector3d::Zero(), Sq_u = Eigen::Vector3d::Zero();
+    if (!isotropic) {
+      Sp_u = world[p].covariance * u;
+      Sq_u = world[q].covariance * u;
+      sp = std::sqrt(std::max(u.dot(Sp_u), 1e-18));
+      sq = std::sqrt(std::max(u.dot(Sq_u), 1e-18));
+    }
+    const double reach = o.collision_sigmas * (sp + sq);
+    if (r2 >= reach * reach) continue;
+    const double pen = (reach - r) / reach;  // penetration as a fraction of the reach
+    sum += pen * pen;
+    if (want_grad && r > 1e-12) {
+      // pen = 1 - r / reach: d(-w_col pen^2) = -w_col 2 pen (-dr / reach + r dreach / reach^2).
+      const double c = o.collision_weight * 2.0 * pen;
+      const Eigen::Vector3d g = c / reach * u;  // through r
+      d_mean[p] += g;
+      d_mean[q] -= g;
+      if (!isotropic) {
+        // Through reach = k (sigma_p(u) + sigma_q(u)): d sigma(u)/d d = (I - u u^T) S u /
+        // (r sigma), d sigma / d S = u u^T / (2 sigma).
+        const double b = -c * r / (reach * reach) * o.collision_sigmas;
+        const Eigen::Vector3d v = Sp_u / sp + Sq_u / sq;
+        const Eigen::Vector3d d_reach_d_d = (v - u * u.dot(v)) / r;
+        d_mean[p] += b * d_reach_d_d;
+        d_mean[q] -= b * d_reach_d_d;
+        const Eigen::Matrix3d uu = u * u.transpose();
+        d_cov[p] += b / (2.0 * sp) * uu;
+        d_cov[q] += b / (2.0 * sq) * uu;
       }
     }
-    const int n = static_cast<int>(model.gaussians.size());
-    collision_finger.resize(n);
-    for (int i = 0; i < n; ++i) collision_finger[i] = CollisionFingerOfBone(model.gaussians[i].bone);
-    for (int p = 0; p < n; ++p)
-      for (int q = p + 1; q < n; ++q)
-        if (collision_finger[p] >= 0 && collision_finger[q] >= 0 && collision_finger[p] != collision_finger[q])
-          collision_pairs.emplace_back(p, q);
-    world.reserve(n);
-    projected.resize(n);
-    d_mean.resize(n);
-    d_cov.resize(n);
-    d_proj.resize(n);
-    model_sum.resize(n);
-    model_ratio.resize(n);
-    model_self.resize(n);
-    model_slope.resize(n);
   }
+  return sum;
+}
 
-  void BuildDistanceTransform(const HandSegmentation& seg) {
-    has_silhouette = seg.found;
-    if (!seg.found) return;
-    const int margin = static_cast<int>(std::ceil(options.empty_space_cap_px)) + 2;
-    wx0 = std::max(0, seg.x_begin - margin);
-    wy0 = std::max(0, seg.y_begin - margin);
-    const int wx1 = std::min(seg.mask.width, seg.x_end + margin);
-    const int wy1 = std::min(seg.mask.height, seg.y_end + margin);
-    ww = wx1 - wx0;
-    wh = wy1 - wy0;
-    const float inf = 1e10f;
-    dt.resize(static_cast<size_t>(ww) * wh);
-    for (int y = 0; y < wh; ++y)
-      for (int x = 0; x < ww; ++x)
-        dt[static_cast<size_t>(y) * ww + x] = seg.mask.at(wx0 + x, wy0 + y) ? 0.0f : inf;
-    const int nmax = std::max(ww, wh);
-    dt_f.resize(nmax);
-    dt_d.resize(nmax);
-    dt_z.resize(nmax + 1);
-    dt_v.resize(nmax);
-    double* f = dt_f.data();
-    double* d = dt_d.data();
-    for (int x = 0; x < ww; ++x) {
-      for (int y = 0; y < wh; ++y) f[y] = dt[static_cast<size_t>(y) * ww + x];
-      DistanceTransform1D(f, wh, d, dt_v.data(), dt_z.data());
-      for (int y = 0; y < wh; ++y) dt[static_cast<size_t>(y) * ww + x] = d[y];
+// d_mean, d_cov -> *gradient (overwritten) through the skeleton's Jacobians.
+void Energy::Impl::GaussianGradientsToDofs(Dofs* gradient) const {
+  const int n = static_cast<int>(world.size());
+  gradient->setZero();
+  Eigen::Matrix<double, 3, kNumDofs> J;
+  for (int i = 0; i < n; ++i) {
+    const bool has_mean = !d_mean[i].isZero(0);
+    const bool has_cov = !isotropic && !d_cov[i].isZero(0);
+    if (!has_mean && !has_cov) continue;
+    const int bone = model.gaussians[i].bone;
+    if (has_mean) {
+      skeleton.PointJacobian(kin, bone, world[i].mean, &J);
+      *gradient += J.transpose() * d_mean[i];
     }
-    for (int y = 0; y < wh; ++y) {
-      float* row = &dt[static_cast<size_t>(y) * ww];
-      std::copy(row, row + ww, f);
-      DistanceTransform1D(f, ww, d, dt_v.data(), dt_z.data());
-      for (int x = 0; x < ww; ++x) row[x] = static_cast<float>(std::sqrt(d[x]));
+    if (has_cov) {
+      // d Sigma / d theta_k = [w_k] Sigma - Sigma [w_k]; trace(H (.)) = w_k . vee(Sigma H - H Sigma).
+      const Eigen::Matrix3d M = world[i].covariance * d_cov[i] - d_cov[i] * world[i].covariance;
+      const Eigen::Vector3d v(M(1, 2) - M(2, 1), M(2, 0) - M(0, 2), M(0, 1) - M(1, 0));
+      for (int k : chain_dofs[bone]) (*gradient)[k] += kin.axis_world[k].dot(v);
     }
   }
+}
 
-  double Distance(double x, double y, Eigen::Vector2d* grad) const {
-    const double cap = options.empty_space_cap_px;
-    if (!has_silhouette) {
-      if (grad) grad->setZero();
-      return cap;
+// E_lim; subtracts w_lim dE_lim from *gradient when non-null.
+double Energy::Impl::Limits(const Dofs& dofs, Dofs* gradient) const {
+  Dofs g;
+  const double limits = skeleton.LimitViolation(dofs, gradient ? &g : nullptr);
+  if (gradient) *gradient -= options.limit_weight * g;
+  return limits;
+}
+
+// E_cpl: DIP ~ kappa PIP.
+double Energy::Impl::Coupling(const Dofs& dofs, Dofs* gradient) const {
+  const EnergyOptions& o = options;
+  double sum = 0.0;
+  for (int f = 1; f < kNumFingers; ++f) {
+    const int pip = FingerDof(f, 2), dip = FingerDof(f, 3);
+    const double r = dofs[dip] - o.dip_pip_ratio * dofs[pip];
+    sum += r * r;
+    if (gradient) {
+      (*gradient)[dip] -= o.coupling_weight * 2.0 * r;
+      (*gradient)[pip] += o.coupling_weight * 2.0 * r * o.dip_pip_ratio;
     }
-    double lx = x - wx0, ly = y - wy0;
-    // Outside the window the distance exceeds the cap: report cap + distance to the window.
-    const double cx = std::clamp(lx, 0.0, static_cast<double>(ww - 1));
-    const double cy = std::clamp(ly, 0.0, static_cast<double>(wh - 1));
-    if (cx != lx || cy != ly) {
-      const Eigen::Vector2d off(lx - cx, ly - cy);
-      const double n = off.norm();
-      if (grad) *grad = off / n;
-      return cap + n;
-    }
-    const int x0 = std::min(static_cast<int>(lx), ww - 2 < 0 ? 0 : ww - 2);
-    const int y0 = std::min(static_cast<int>(ly), wh - 2 < 0 ? 0 : wh - 2);
-    const int x1 = std::min(x0 + 1, ww - 1), y1 = std::min(y0 + 1, wh - 1);
-    const double fx = lx - x0, fy = ly - y0;
-    auto at = [&](int xx, int yy) { return static_cast<double>(dt[static_cast<size_t>(yy) * ww + xx]); };
-    const double v00 = at(x0, y0), v10 = at(x1, y0), v01 = at(x0, y1), v11 = at(x1, y1);
-    if (grad) {
-      (*grad)(0) = (1 - fy) * (v10 - v00) + fy * (v11 - v01);
-      (*grad)(1) = (1 - fx) * (v01 - v00) + fx * (v11 - v10);
-    }
-    return (1 - fy) * ((1 - fx) * v00 + fx * v10) + fy * ((1 - fx) * v01 + fx * v11);
   }
+  return sum;
+}
 
-  double Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms);
-};
+// E_smo against `prediction`.
+double Energy::Impl::Smoothness(const Dofs& dofs, const Dofs& prediction, Dofs* gradient) const {
+  const EnergyOptions& o = options;
+  const double it2 = 1.0 / (o.smoothness_translation_m * o.smoothness_translation_m);
+  const double ir2 = 1.0 / (o.smoothness_rotation * o.smoothness_rotation);
+  const double if2 = 1.0 / (o.smoothness_finger_rad * o.smoothness_finger_rad);
+  const Eigen::Vector3d dt3 = dofs.head<3>() - prediction.head<3>();
+  const Eigen::Matrix3d R = ExpSO3(dofs.segment<3>(3));
+  const Eigen::Matrix3d predicted_rotation = ExpSO3(prediction.segment<3>(3));
+  const double rot = (R - predicted_rotation).squaredNorm();
+  double fing = 0.0;
+  for (int k = 6; k < kNumDofs; ++k) fing += (dofs[k] - prediction[k]) * (dofs[k] - prediction[k]);
+  if (gradient) {
+    const double w = o.smoothness_weight;
+    gradient->head<3>() -= w * 2.0 * it2 * dt3;
+    // d/d delta |exp(delta) R - Rp|^2 = -2 vee-part of M = R Rp^T (see docs/tracking.md).
+    const Eigen::Matrix3d M = R * predicted_rotation.transpose();
+    const Eigen::Vector3d v(M(1, 2) - M(2, 1), M(2, 0) - M(0, 2), M(0, 1) - M(1, 0));
+    gradient->segment<3>(3) -= w * ir2 * (-2.0) * v;
+    for (int k = 6; k < kNumDofs; ++k) (*gradient)[k] -= w * 2.0 * if2 * (dofs[k] - prediction[k]);
+  }
+  return dt3.squaredNorm() * it2 + rot * ir2 + fing * if2;
+}
+
+// The assembly: pose and project, then the terms in the order their gradients flow (image
+// terms, back through the projection, 3D terms, to the DOFs, then the DOF-space terms).
+double Energy::Impl::Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms) {
+  GH_CHECK(camera != nullptr && image != nullptr, "Energy::SetFrame was not called");
+  const EnergyOptions& o = options;
+  const bool want_grad = gradient != nullptr;
+  PoseAndProject(dofs);
+  EnergyTerms t;
+
+  const int n = static_cast<int>(world.size());
+  const int m = static_cast<int>(image->gaussians.size());
+  GH_CHECK(image->part_probabilities.empty() || static_cast<int>(image->part_probabilities.size()) == m,
+           "part probabilities do not match the image Gaussians");
+  image_sum.assign(m, 0.0);
+  model_sum.assign(n, 0.0);
+  pairs.clear();
+  const bool do_sim = o.similarity_weight > 0 && m > 0 && image->self_overlap > 0;
+  const bool do_cov = o.coverage_weight > 0;
+  if ((do_sim || do_cov) && m > 0) {
+    CollectPairs(do_sim, do_cov, want_grad);
+    t.pairs = static_cast<int>(pairs.size());
+  }
+  if (do_sim) t.similarity = Similarity(want_grad);
+  if (do_cov) t.coverage = Coverage(want_grad);
+  if (o.empty_space_weight > 0) t.empty_space = EmptySpace(want_grad);
+  if (want_grad) BackpropagateProjections();
+  if (o.collision_weight > 0) t.collision = Collision(want_grad);
+  if (want_grad) GaussianGradientsToDofs(gradient);
+  if (o.limit_weight > 0) t.limits = Limits(dofs, gradient);
+  if (o.coupling_weight > 0) t.coupling = Coupling(dofs, gradient);
+  if (o.smoothness_weight > 0 && prediction != nullptr) t.smoothness = Smoothness(dofs, *prediction, gradient);
+
+  t.total = o.similarity_weight * t.similarity + o.coverage_weight * t.coverage - o.limit_weight * t.limits -
+            o.collision_weight * t.collision - o.smoothness_weight * t.smoothness -
+            o.empty_space_weight * t.empty_space - o.coupling_weight * t.coupling;
+  if (terms) *terms = t;
+  return t.total;
+}
 
 Energy::Energy(const HandModel& model, const EnergyOptions& options) {
   std::string error;
@@ -274,23 +673,26 @@ void Energy::set_options(const EnergyOptions& options) {
   impl_->options = options;
 }
 
-void Energy::SetFrame(const Camera& camera, const ImageGaussians& image,
-                      const HandSegmentation& segmentation, const Dofs* predicted) {
+void Energy::SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation) {
   impl_->camera_copy = camera;
   impl_->camera = &impl_->camera_copy;
   impl_->image = &image;
-  SetPrediction(predicted);
   impl_->BuildDistanceTransform(segmentation);
   impl_->BuildGrid();
 }
 
+void Energy::SetFrame(const Camera& camera, const ImageGaussians& image,
+                      const HandSegmentation& segmentation, const Dofs* predicted) {
+  SetFrame(camera, image, segmentation);
+  SetPrediction(predicted);
+}
+
 void Energy::SetPrediction(const Dofs* predicted) {
   impl_->has_prediction = predicted != nullptr;
-  if (predicted) {
-    impl_->predicted = *predicted;
-    impl_->predicted_rotation = ExpSO3(predicted->segment<3>(3));
-  }
+  if (predicted) impl_->predicted = *predicted;
 }
+
+const Dofs* Energy::prediction() const { return impl_->has_prediction ? &impl_->predicted : nullptr; }
 
 double Energy::SilhouetteDistance(double x, double y, Eigen::Vector2d* gradient) const {
   return impl_->Distance(x, y, gradient);
@@ -309,347 +711,12 @@ void Energy::LastProjection(std::vector<Eigen::Vector2d>* means_px, std::vector<
   }
 }
 
-double Energy::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms) {
-  return impl_->Evaluate(dofs, gradient, terms);
+double Energy::Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms) {
+  return impl_->Evaluate(dofs, prediction, gradient, terms);
 }
 
-double Energy::Impl::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms) {
-  GH_CHECK(camera != nullptr && image != nullptr, "Energy::SetFrame was not called");
-  const EnergyOptions& o = options;
-  const bool want_grad = gradient != nullptr;
-  skeleton.Compute(dofs, &kin);
-  PoseGaussians(model, kin, &world);
-  const int n = static_cast<int>(world.size());
-  const GaussianKind kind = model.kind;
-  for (int i = 0; i < n; ++i) {
-    projected[i] = ProjectGaussian(*camera, world[i], kind);
-    d_proj[i] = ProjectionGradient();
-    d_mean[i].setZero();
-  }
-  EnergyTerms t;
-
-  // --- E_sim and E_cov ------------------------------------------------------------------
-  const std::vector<ImageGaussian>& img = image->gaussians;
-  const int m = static_cast<int>(img.size());
-  const bool use_parts = !image->part_probabilities.empty() && o.part_label_weight > 0;
-  GH_CHECK(image->part_probabilities.empty() || static_cast<int>(image->part_probabilities.size()) == m,
-           "part probabilities do not match the image Gaussians");
-  image_sum.assign(m, 0.0);
-  model_sum.assign(n, 0.0);
-  pairs.clear();
-  const double k2 = o.prune_sigmas * o.prune_sigmas;
-  const double inv_r = 1.0 / o.depth_radius_m;
-  const bool do_sim = o.similarity_weight > 0 && m > 0 && image->self_overlap > 0;
-  const bool do_cov = o.coverage_weight > 0;
-  if ((do_sim || do_cov) && m > 0) {
-    for (int i = 0; i < n; ++i) {
-      const ProjectedGaussian& p = projected[i];
-      if (!p.visible) continue;
-      const Eigen::Matrix2d& S = p.covariance_px2;
-      const double a = S(0, 0), b = S(0, 1), c = S(1, 1);
-      const double lmax = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
-      const double det_s = a * c - b * b;
-      if (!(det_s > 0)) continue;
-      const int part_i = model.gaussians[i].part;
-      // Candidate image Gaussians from the grid cells within the pruning radius.
-      const double reach = std::sqrt(k2 * (lmax + grid_max_variance));
-      const int cx0 = std::max(0, static_cast<int>(std::floor((p.mean_px.x() - reach - grid_x0) / kGridCellPx)));
-      const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - grid_y0) / kGridCellPx)));
-      const int cx1 = std::min(grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - grid_x0) / kGridCellPx)));
-      const int cy1 = std::min(grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - grid_y0) / kGridCellPx)));
-      for (int cy = cy0; cy <= cy1; ++cy)
-      for (int cx = cx0; cx <= cx1; ++cx)
-      for (int idx = grid_start[cy * grid_w + cx]; idx < grid_start[cy * grid_w + cx + 1]; ++idx) {
-        const int j = grid_items[idx];
-        const ImageGaussian& q = img[j];
-        const double vj = q.sigma_px * q.sigma_px;
-        const Eigen::Vector2d d = p.mean_px - q.mean_px;
-        const double r2 = d.squaredNorm();
-        if (r2 > k2 * (lmax + vj)) continue;
-        // Two-sided depth weight phi(|d_i - d_j| / r); one-sided phi(max(0, d_j - d_i) / r)
-        // (a model Gaussian behind the observed surface may be occluded).
-        const double xd = (p.depth_m - q.depth_m) * inv_r;
-        double dphi = 0, dphic = 0;
-        const double w = do_sim ? Wendland(std::abs(xd), &dphi) : 0.0;
-        const double wc = do_cov ? (xd >= 0 ? 1.0 : Wendland(-xd, &dphic)) : 0.0;
-        if (w <= 0 && wc <= 0) continue;
-        double part_factor = 1.0;
-        if (use_parts)
-          part_factor = (1.0 - o.part_label_weight) + o.part_label_weight * image->part_probabilities[j][part_i];
-        Pair pr;
-        pr.i = i;
-        pr.j = j;
-        if (isotropic) {
-          // S = v_i I: D = 2 pi v_i v_j / V exp(-r2 / (2 V)), V = v_i + v_j.
-          const double vi = a, V = vi + vj, iV = 1.0 / V;
-          pr.d = part_factor * 2.0 * M_PI * vi * vj * iV * std::exp(-0.5 * r2 * iV);
-          if (want_grad) {
-            pr.d_mean = -pr.d * iV * d;
-            const double g = pr.d * 0.5 * (1.0 / vi - iV + 0.5 * r2 * iV * iV);
-            pr.d_cov << g, 0.0, 0.0, g;
-          }
-        } else {
-          const double A00 = a + vj, A11 = c + vj, A01 = b;
-          const double inv_det = 1.0 / (A00 * A11 - A01 * A01);
-          Eigen::Matrix2d Ainv;
-          Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
-          const Eigen::Vector2d Ad = Ainv * d;
-          const double qf = d.dot(Ad);
-          if (qf > k2) continue;
-          pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
-          if (want_grad) {
-            pr.d_mean = -pr.d * Ad;
-            Eigen::Matrix2d Sinv;
-            Sinv << c / det_s, -b / det_s, -b / det_s, a / det_s;
-            pr.d_cov = pr.d * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
-          }
-        }
-        pr.w = w;
-        pr.wc = wc;
-        if (want_grad) {
-          pr.dw = dphi * (xd >= 0 ? 1.0 : -1.0) * inv_r;
-          pr.dwc = xd >= 0 ? 0.0 : -dphic * inv_r;
-        }
-        image_sum[j] += pr.w * pr.d;
-        model_sum[i] += pr.wc * pr.d;
-        pairs.push_back(pr);
-      }
-    }
-    t.pairs = static_cast<int>(pairs.size());
-  }
-  if (do_sim) {
-    // Clamp min(x, D_jj), or the soft clamp D_jj (1 - exp(-x / D_jj)); image_slope[j] is
-    // its derivative with respect to x.
-    double sim = 0.0;
-    image_slope.resize(m);
-    for (int j = 0; j < m; ++j) {
-      const double djj = M_PI * img[j].sigma_px * img[j].sigma_px;
-      if (o.soft_clamp) {
-        const double e = std::exp(-image_sum[j] / djj);
-        sim += djj * (1.0 - e);
-        image_slope[j] = e;
-      } else {
-        sim += std::min(image_sum[j], djj);
-        image_slope[j] = image_sum[j] < djj ? 1.0 : 0.0;
-      }
-    }
-    const double norm = 1.0 / image->self_overlap;
-    t.similarity = sim * norm;
-    if (want_grad) {
-      const double scale = o.similarity_weight * norm;
-      for (const Pair& pr : pairs) {
-        if (pr.w <= 0 || image_slope[pr.j] == 0.0) continue;
-        const double s2 = scale * image_slope[pr.j];
-        ProjectionGradient& g = d_proj[pr.i];
-        g.mean += s2 * pr.w * pr.d_mean;
-        g.covariance += s2 * pr.w * pr.d_cov;
-        g.depth += s2 * pr.d * pr.dw;
-      }
-    }
-  }
-  if (do_cov) {
-    // E_cov = mean over visible model Gaussians of min(sum_j w'_ij D_ij / D_ii, 1),
-    // D_ii = pi sqrt(|S_i|) (self-overlap of the projected model Gaussian).
-    int visible = 0;
-    for (int i = 0; i < n; ++i) visible += projected[i].visible;
-    double cov = 0.0;
-    for (int i = 0; i < n; ++i) {
-      model_ratio[i] = 0.0;
-      model_slope[i] = 0.0;
-      if (!projected[i].visible) continue;
-      const double dii = M_PI * std::sqrt(projected[i].covariance_px2.determinant());
-      model_self[i] = dii;
-      model_ratio[i] = model_sum[i] / dii;
-      if (o.soft_clamp) {
-        const double e = std::exp(-model_ratio[i]);
-        cov += 1.0 - e;
-        model_slope[i] = e;
-      } else {
-        cov += std::min(model_ratio[i], 1.0);
-        model_slope[i] = model_ratio[i] < 1.0 ? 1.0 : 0.0;
-      }
-    }
-    const double inv_vis = visible > 0 ? 1.0 / visible : 0.0;
-    t.coverage = cov * inv_vis;
-    if (want_grad && visible > 0) {
-      const double scale = o.coverage_weight * inv_vis;
-      for (const Pair& pr : pairs) {
-        if (pr.wc <= 0 || model_slope[pr.i] == 0.0) continue;
-        const double s2 = scale * model_slope[pr.i] / model_self[pr.i];
-        ProjectionGradient& g = d_proj[pr.i];
-        g.mean += s2 * pr.wc * pr.d_mean;
-        g.covariance += s2 * pr.wc * pr.d_cov;
-        g.depth += s2 * pr.d * pr.dwc;
-      }
-      for (int i = 0; i < n; ++i) {
-        if (!projected[i].visible || model_slope[i] == 0.0 || model_ratio[i] <= 0.0) continue;
-        // d(A / D_ii) / dS from D_ii: -(A / D_ii^2) * 0.5 D_ii S^-1 = -(ratio / 2) S^-1.
-        d_proj[i].covariance -=
-            scale * model_slope[i] * 0.5 * model_ratio[i] * projected[i].covariance_px2.inverse();
-      }
-    }
-  }
-
-  // --- E_emp -----------------------------------------------------------------------------
-  if (o.empty_space_weight > 0) {
-    int visible = 0;
-    for (int i = 0; i < n; ++i) visible += projected[i].visible;
-    double sum = 0.0;
-    const double inv_n = visible > 0 ? 1.0 / visible : 0.0;
-    for (int i = 0; i < n; ++i) {
-      const ProjectedGaussian& p = projected[i];
-      if (!p.visible) continue;
-      Eigen::Vector2d dgrad = Eigen::Vector2d::Zero();
-      double dist = Distance(p.mean_px.x(), p.mean_px.y(), want_grad ? &dgrad : nullptr);
-      bool capped = false;
-      if (dist >= o.empty_space_cap_px) {
-        dist = o.empty_space_cap_px;
-        capped = true;
-      }
-      if (dist <= 0) continue;
-      const double x = dist / p.sigma_px;
-      sum += x * x;
-      if (want_grad) {
-        const double s = -o.empty_space_weight * inv_n;
-        ProjectionGradient& g = d_proj[i];
-        if (!capped) g.mean += s * (2.0 * x / p.sigma_px) * dgrad;
-        // sigma = sqrt(trace(S) / 2): d sigma / dS = I / (4 sigma).
-        const double d_sigma = s * (-2.0 * x * x / p.sigma_px);
-        g.covariance += d_sigma / (4.0 * p.sigma_px) * Eigen::Matrix2d::Identity();
-      }
-    }
-    t.empty_space = sum * inv_n;
-  }
-
-  // Back through the projection.
-  if (want_grad) {
-    for (int i = 0; i < n; ++i) {
-      d_cov[i].setZero();
-      if (!projected[i].visible) continue;
-      const ProjectionGradient& g = d_proj[i];
-      if (g.mean.isZero(0) && g.covariance.isZero(0) && g.depth == 0) continue;
-      BackpropagateProjection(*camera, world[i], kind, g, &d_mean[i], &d_cov[i]);
-    }
-  }
-
-  // --- E_col -----------------------------------------------------------------------------
-  if (o.collision_weight > 0) {
-    double sum = 0.0;
-    for (const auto& [p, q] : collision_pairs) {
-      // Collision radius of each Gaussian along the line joining the two means,
-      // sigma(u) = sqrt(u^T S u) (the sigma itself for isotropic ones): an elongated finger
-      // Gaussian reaches far along its bone but little towards the neighbouring finger.
-      const Eigen::Vector3d d = world[p].mean - world[q].mean;
-      const double r2 = d.squaredNorm();
-      const double r = std::sqrt(r2);
-      Eigen::Vector3d u = Eigen::Vector3d::UnitX();
-      if (r > 1e-12) u = d / r;
-      double sp = world[p].sigma, sq = world[q].sigma;
-      Eigen::Vector3d Sp_u = Eigen::Vector3d::Zero(), Sq_u = Eigen::Vector3d::Zero();
-      if (!isotropic) {
-        Sp_u = world[p].covariance * u;
-        Sq_u = world[q].covariance * u;
-        sp = std::sqrt(std::max(u.dot(Sp_u), 1e-18));
-        sq = std::sqrt(std::max(u.dot(Sq_u), 1e-18));
-      }
-      const double reach = o.collision_sigmas * (sp + sq);
-      if (r2 >= reach * reach) continue;
-      const double pen = (reach - r) / reach;  // penetration as a fraction of the reach
-      sum += pen * pen;
-      if (want_grad && r > 1e-12) {
-        // pen = 1 - r / reach: d(-w_col pen^2) = -w_col 2 pen (-dr / reach + r dreach / reach^2).
-        const double c = o.collision_weight * 2.0 * pen;
-        const Eigen::Vector3d g = c / reach * u;  // through r
-        d_mean[p] += g;
-        d_mean[q] -= g;
-        if (!isotropic) {
-          // Through reach = k (sigma_p(u) + sigma_q(u)): d sigma(u)/d d = (I - u u^T) S u /
-          // (r sigma), d sigma / d S = u u^T / (2 sigma).
-          const double b = -c * r / (reach * reach) * o.collision_sigmas;
-          const Eigen::Vector3d v = Sp_u / sp + Sq_u / sq;
-          const Eigen::Vector3d d_reach_d_d = (v - u * u.dot(v)) / r;
-          d_mean[p] += b * d_reach_d_d;
-          d_mean[q] -= b * d_reach_d_d;
-          const Eigen::Matrix3d uu = u * u.transpose();
-          d_cov[p] += b / (2.0 * sp) * uu;
-          d_cov[q] += b / (2.0 * sq) * uu;
-        }
-      }
-    }
-    t.collision = sum;
-  }
-
-  // Means and covariances -> DOFs.
-  if (want_grad) {
-    gradient->setZero();
-    Eigen::Matrix<double, 3, kNumDofs> J;
-    for (int i = 0; i < n; ++i) {
-      const bool has_mean = !d_mean[i].isZero(0);
-      const bool has_cov = !isotropic && !d_cov[i].isZero(0);
-      if (!has_mean && !has_cov) continue;
-      const int bone = model.gaussians[i].bone;
-      if (has_mean) {
-        skeleton.PointJacobian(kin, bone, world[i].mean, &J);
-        *gradient += J.transpose() * d_mean[i];
-      }
-      if (has_cov) {
-        // d Sigma / d theta_k = [w_k] Sigma - Sigma [w_k]; trace(H (.)) = w_k . vee(Sigma H - H Sigma).
-        const Eigen::Matrix3d M = world[i].covariance * d_cov[i] - d_cov[i] * world[i].covariance;
-        const Eigen::Vector3d v(M(1, 2) - M(2, 1), M(2, 0) - M(0, 2), M(0, 1) - M(1, 0));
-        for (int k : chain_dofs[bone]) (*gradient)[k] += kin.axis_world[k].dot(v);
-      }
-    }
-  }
-
-  // --- E_lim -----------------------------------------------------------------------------
-  if (o.limit_weight > 0) {
-    Dofs g;
-    t.limits = skeleton.LimitViolation(dofs, want_grad ? &g : nullptr);
-    if (want_grad) *gradient -= o.limit_weight * g;
-  }
-
-  // --- E_cpl: DIP ~ kappa PIP ------------------------------------------------------------
-  if (o.coupling_weight > 0) {
-    double sum = 0.0;
-    for (int f = 1; f < kNumFingers; ++f) {
-      const int pip = FingerDof(f, 2), dip = FingerDof(f, 3);
-      const double r = dofs[dip] - o.dip_pip_ratio * dofs[pip];
-      sum += r * r;
-      if (want_grad) {
-        (*gradient)[dip] -= o.coupling_weight * 2.0 * r;
-        (*gradient)[pip] += o.coupling_weight * 2.0 * r * o.dip_pip_ratio;
-      }
-    }
-    t.coupling = sum;
-  }
-
-  // --- E_smo -----------------------------------------------------------------------------
-  if (o.smoothness_weight > 0 && has_prediction) {
-    const double it2 = 1.0 / (o.smoothness_translation_m * o.smoothness_translation_m);
-    const double ir2 = 1.0 / (o.smoothness_rotation * o.smoothness_rotation);
-    const double if2 = 1.0 / (o.smoothness_finger_rad * o.smoothness_finger_rad);
-    const Eigen::Vector3d dt3 = dofs.head<3>() - predicted.head<3>();
-    const Eigen::Matrix3d R = ExpSO3(dofs.segment<3>(3));
-    const double rot = (R - predicted_rotation).squaredNorm();
-    double fing = 0.0;
-    for (int k = 6; k < kNumDofs; ++k) fing += (dofs[k] - predicted[k]) * (dofs[k] - predicted[k]);
-    t.smoothness = dt3.squaredNorm() * it2 + rot * ir2 + fing * if2;
-    if (want_grad) {
-      const double w = o.smoothness_weight;
-      gradient->head<3>() -= w * 2.0 * it2 * dt3;
-      // d/d delta |exp(delta) R - Rp|^2 = -2 vee-part of M = R Rp^T (see docs/tracking.md).
-      const Eigen::Matrix3d M = R * predicted_rotation.transpose();
-      const Eigen::Vector3d v(M(1, 2) - M(2, 1), M(2, 0) - M(0, 2), M(0, 1) - M(1, 0));
-      gradient->segment<3>(3) -= w * ir2 * (-2.0) * v;
-      for (int k = 6; k < kNumDofs; ++k) (*gradient)[k] -= w * 2.0 * if2 * (dofs[k] - predicted[k]);
-    }
-  }
-
-  t.total = o.similarity_weight * t.similarity + o.coverage_weight * t.coverage - o.limit_weight * t.limits -
-            o.collision_weight * t.collision - o.smoothness_weight * t.smoothness -
-            o.empty_space_weight * t.empty_space - o.coupling_weight * t.coupling;
-  if (terms) *terms = t;
-  return t.total;
+double Energy::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms) {
+  return Evaluate(dofs, prediction(), gradient, terms);
 }
 
 }  // namespace gausshand

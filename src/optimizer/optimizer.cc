@@ -43,7 +43,8 @@ bool OptimizerOptions::IsValid(std::string* error) const {
   return true;
 }
 
-OptimizationSummary MaximizeEnergy(const OptimizerOptions& o, const Dofs& initial, Energy* energy) {
+OptimizationSummary MaximizeEnergy(const OptimizerOptions& o, const Dofs& initial, const Dofs* prediction,
+                                   Energy* energy) {
   GH_CHECK(energy != nullptr, "energy is null");
   std::string error;
   GH_CHECK(o.IsValid(&error), error);
@@ -53,7 +54,7 @@ OptimizationSummary MaximizeEnergy(const OptimizerOptions& o, const Dofs& initia
   Dofs x = o.clamp_to_limits ? skeleton.Clamp(initial) : initial;
   Dofs g;
   EnergyTerms terms;
-  double e = energy->Evaluate(x, &g, &terms);
+  double e = energy->Evaluate(x, prediction, &g, &terms);
   s.evaluations = 1;
   s.initial_energy = e;
   const Dofs D = MeanMobility(*energy, x);
@@ -100,7 +101,7 @@ OptimizationSummary MaximizeEnergy(const OptimizerOptions& o, const Dofs& initia
     if (o.clamp_to_limits) x_new = skeleton.Clamp(x_new);
     Dofs g_new;
     EnergyTerms terms_new;
-    const double e_new = energy->Evaluate(x_new, &g_new, &terms_new);
+    const double e_new = energy->Evaluate(x_new, prediction, &g_new, &terms_new);
     ++s.evaluations;
     if (e_new > e) {
       const Dofs h_new = -inv_sqrt_d.cwiseProduct(g_new);
@@ -135,15 +136,27 @@ OptimizationSummary MaximizeEnergy(const OptimizerOptions& o, const Dofs& initia
   return s;
 }
 
+OptimizationSummary MaximizeEnergy(const OptimizerOptions& options, const Dofs& initial, Energy* energy) {
+  GH_CHECK(energy != nullptr, "energy is null");
+  return MaximizeEnergy(options, initial, energy->prediction(), energy);
+}
+
 FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
-                                 const std::vector<Hypothesis>& hypotheses, Energy* energy) {
+                                 const std::vector<Hypothesis>& hypotheses, const Dofs* prediction,
+                                 Energy* energy) {
   FusionSummary f;
   f.results.reserve(hypotheses.size());
   for (size_t k = 0; k < hypotheses.size(); ++k) {
-    f.results.push_back(MaximizeEnergy(options, hypotheses[k].dofs, energy));
+    f.results.push_back(MaximizeEnergy(options, hypotheses[k].dofs, prediction, energy));
     if (f.best < 0 || f.results.back().energy > f.results[f.best].energy) f.best = static_cast<int>(k);
   }
   return f;
+}
+
+FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
+                                 const std::vector<Hypothesis>& hypotheses, Energy* energy) {
+  GH_CHECK(energy != nullptr, "energy is null");
+  return OptimizeHypotheses(options, hypotheses, energy->prediction(), energy);
 }
 
 }  // namespace gausshand

@@ -28,11 +28,12 @@ Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& r) {
 
 class NegativeEnergy : public ceres::FirstOrderFunction {
  public:
-  explicit NegativeEnergy(Energy* energy) : energy_(energy) {}
+  // E_smo against `prediction` (null: none), which must outlive the function.
+  NegativeEnergy(Energy* energy, const Dofs* prediction) : energy_(energy), prediction_(prediction) {}
   bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
     const Dofs x = Eigen::Map<const Dofs>(parameters);
     Dofs g;
-    *cost = -energy_->Evaluate(x, gradient ? &g : nullptr, nullptr);
+    *cost = -energy_->Evaluate(x, prediction_, gradient ? &g : nullptr, nullptr);
     if (gradient) {
       g.segment<3>(3) = LeftJacobian(x.segment<3>(3)).transpose() * g.segment<3>(3);
       Eigen::Map<Dofs> out(gradient);
@@ -44,6 +45,7 @@ class NegativeEnergy : public ceres::FirstOrderFunction {
 
  private:
   Energy* energy_;
+  const Dofs* prediction_;
 };
 
 struct Frames {
@@ -86,16 +88,17 @@ struct SolveResult {
 // Frame i (>= 1) from the previous frame's true pose, with E_smo against it.
 SolveResult SolveOurs(Energy* energy, int i) {
   const Frames& f = GetFrames();
-  energy->SetFrame(f.seq.frames[i].depth_camera, f.img[i], f.seg[i], &f.seq.truth[i - 1]);
-  const OptimizationSummary s = MaximizeEnergy(OptimizerOptions(), f.seq.truth[i - 1], energy);
+  energy->SetFrame(f.seq.frames[i].depth_camera, f.img[i], f.seg[i]);
+  const OptimizationSummary s = MaximizeEnergy(OptimizerOptions(), f.seq.truth[i - 1], &f.seq.truth[i - 1], energy);
   return {s.dofs, s.energy, s.evaluations};
 }
 
 SolveResult SolveCeres(Energy* energy, int i, int max_iterations) {
   const Frames& f = GetFrames();
-  energy->SetFrame(f.seq.frames[i].depth_camera, f.img[i], f.seg[i], &f.seq.truth[i - 1]);
+  energy->SetFrame(f.seq.frames[i].depth_camera, f.img[i], f.seg[i]);
+  const Dofs* prediction = &f.seq.truth[i - 1];
   Dofs x = f.seq.truth[i - 1];
-  ceres::GradientProblem problem(new NegativeEnergy(energy));
+  ceres::GradientProblem problem(new NegativeEnergy(energy, prediction));
   ceres::GradientProblemSolver::Options options;
   options.line_search_direction_type = ceres::LBFGS;
   options.max_num_iterations = max_iterations;
@@ -105,7 +108,7 @@ SolveResult SolveCeres(Energy* energy, int i, int max_iterations) {
   options.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(options, problem, x.data(), &summary);
-  return {x, energy->Evaluate(x, nullptr, nullptr),
+  return {x, energy->Evaluate(x, prediction, nullptr, nullptr),
           summary.num_cost_evaluations + summary.num_gradient_evaluations};
 }
 

@@ -47,10 +47,10 @@ void BM_EnergyAndGradient(benchmark::State& state) {
   ImageGaussians img;
   FirstFrameData(s, &seg, &img);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.frames[0].depth_camera, img, seg, &s.truth[0]);
+  energy.SetFrame(s.frames[0].depth_camera, img, seg);
   Dofs g;
   EnergyTerms t;
-  for (auto _ : state) benchmark::DoNotOptimize(energy.Evaluate(s.truth[0], &g, &t));
+  for (auto _ : state) benchmark::DoNotOptimize(energy.Evaluate(s.truth[0], &s.truth[0], &g, &t));
   state.counters["pairs"] = t.pairs;
   state.SetLabel(state.range(0) == 0 ? "sog" : "sag");
 }

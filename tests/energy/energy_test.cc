@@ -50,13 +50,16 @@ EnergyOptions Only(const std::string& term) {
   return o;
 }
 
-void CheckGradient(bool iso, const std::string& term, Dofs at) {
+// The analytic gradient at `at` against central differences; E_smo against the true pose
+// when `with_prediction`, else off.
+void CheckGradient(bool iso, const std::string& term, Dofs at, bool with_prediction = true) {
   Scene s = MakeScene(iso);
   Energy energy(s.model, Only(term));
-  energy.SetFrame(s.camera, s.image, s.segmentation, &s.truth);
+  energy.SetFrame(s.camera, s.image, s.segmentation);
+  const Dofs* prediction = with_prediction ? &s.truth : nullptr;
   Dofs g;
   EnergyTerms terms;
-  const double e = energy.Evaluate(at, &g, &terms);
+  const double e = energy.Evaluate(at, prediction, &g, &terms);
   EXPECT_NE(e, 0.0) << term << " is inactive at the test pose";
   const double h = 1e-6;
   double scale = g.cwiseAbs().maxCoeff();
@@ -64,8 +67,8 @@ void CheckGradient(bool iso, const std::string& term, Dofs at) {
   for (int k = 0; k < kNumDofs; ++k) {
     Dofs step = Dofs::Zero();
     step[k] = h;
-    const double ep = energy.Evaluate(ApplyStep(at, step), nullptr, nullptr);
-    const double em = energy.Evaluate(ApplyStep(at, -step), nullptr, nullptr);
+    const double ep = energy.Evaluate(ApplyStep(at, step), prediction, nullptr, nullptr);
+    const double em = energy.Evaluate(ApplyStep(at, -step), prediction, nullptr, nullptr);
     const double fd = (ep - em) / (2 * h);
     EXPECT_NEAR(g[k], fd, 2e-4 * scale + 1e-3 * std::abs(fd)) << term << " dof " << DofNames()[k];
   }
@@ -120,8 +123,8 @@ TEST(Energy, AnisotropicCollisionUsesExtentTowardsTheOther) {
   for (int k = 6; k < kNumDofs; ++k) flat[k] = 0.0;
   EnergyTerms terms;
   Energy along(s.model, Only("collision"));
-  along.SetFrame(s.camera, s.image, s.segmentation, nullptr);
-  along.Evaluate(flat, nullptr, &terms);
+  along.SetFrame(s.camera, s.image, s.segmentation);
+  along.Evaluate(flat, nullptr, nullptr, &terms);
   EXPECT_EQ(terms.collision, 0.0);
 
   HandModel sideways = s.model;
@@ -130,8 +133,8 @@ TEST(Energy, AnisotropicCollisionUsesExtentTowardsTheOther) {
     if (g.bone == kIndexProximal)
       g.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
   Energy across(sideways, Only("collision"));
-  across.SetFrame(s.camera, s.image, s.segmentation, nullptr);
-  across.Evaluate(flat, nullptr, &terms);
+  across.SetFrame(s.camera, s.image, s.segmentation);
+  across.Evaluate(flat, nullptr, nullptr, &terms);
   EXPECT_GT(terms.collision, 0.01);
 }
 TEST(Energy, LimitGradient) {
@@ -153,15 +156,75 @@ TEST(Energy, TotalGradient) {
   Scene s = MakeScene(true);
   CheckGradient(true, "all", Perturbed(s.truth));
 }
+TEST(Energy, TotalGradientWithoutPrediction) {
+  for (bool iso : {true, false}) {
+    Scene s = MakeScene(iso);
+    CheckGradient(iso, "all", Perturbed(s.truth), /*with_prediction=*/false);
+  }
+}
+
+// The prediction is an argument: null switches E_smo off, another prediction moves the
+// energy and its gradient by exactly the term's, and the frame's data are untouched.
+TEST(Energy, PredictionArgument) {
+  Scene s = MakeScene(true);
+  Energy energy(s.model, EnergyOptions());
+  energy.SetFrame(s.camera, s.image, s.segmentation);
+  const Dofs at = Perturbed(s.truth);
+  Dofs g_none, g_truth, g_zero;
+  EnergyTerms t_none, t_truth, t_zero;
+  const double e_none = energy.Evaluate(at, nullptr, &g_none, &t_none);
+  const double e_truth = energy.Evaluate(at, &s.truth, &g_truth, &t_truth);
+  const Dofs origin = Dofs::Zero();
+  const double e_zero = energy.Evaluate(at, &origin, &g_zero, &t_zero);
+  EXPECT_EQ(t_none.smoothness, 0.0);
+  EXPECT_GT(t_truth.smoothness, 0.0);
+  EXPECT_GT(t_zero.smoothness, t_truth.smoothness);  // the origin is further from `at`
+  EXPECT_EQ(t_none.similarity, t_truth.similarity);
+  EXPECT_EQ(t_none.coverage, t_zero.coverage);
+  const double w = EnergyOptions().smoothness_weight;
+  EXPECT_NEAR(e_none - e_truth, w * t_truth.smoothness, 1e-12);
+  EXPECT_NEAR(e_none - e_zero, w * t_zero.smoothness, 1e-12);
+  EXPECT_GT((g_truth - g_none).norm(), 0.0);
+  // Evaluating without a prediction again gives the first result exactly (no state kept).
+  Dofs g_again;
+  EXPECT_EQ(energy.Evaluate(at, nullptr, &g_again, nullptr), e_none);
+  EXPECT_EQ(g_again, g_none);
+}
+TEST(Energy, SmoothnessIsOffWithoutPrediction) {
+  Scene s = MakeScene(true);
+  Energy energy(s.model, Only("smoothness"));
+  energy.SetFrame(s.camera, s.image, s.segmentation);
+  Dofs g;
+  EXPECT_EQ(energy.Evaluate(Perturbed(s.truth), nullptr, &g, nullptr), 0.0);
+  EXPECT_EQ(g, Dofs::Zero());
+}
+
+// deprecated API (removed once src/tracker/tracker.cc is converted): SetPrediction and the
+// three-argument Evaluate give exactly the new Evaluate with that prediction.
+TEST(Energy, DeprecatedSetPredictionForwards) {
+  Scene s = MakeScene(false);
+  Energy energy(s.model, EnergyOptions());
+  energy.SetFrame(s.camera, s.image, s.segmentation, &s.truth);
+  const Dofs at = Perturbed(s.truth);
+  Dofs g_old, g_new;
+  ASSERT_NE(energy.prediction(), nullptr);
+  EXPECT_EQ(*energy.prediction(), s.truth);
+  EXPECT_EQ(energy.Evaluate(at, &g_old, nullptr), energy.Evaluate(at, &s.truth, &g_new, nullptr));
+  EXPECT_EQ(g_old, g_new);
+  energy.SetPrediction(nullptr);
+  EXPECT_EQ(energy.prediction(), nullptr);
+  EXPECT_EQ(energy.Evaluate(at, &g_old, nullptr), energy.Evaluate(at, nullptr, &g_new, nullptr));
+  EXPECT_EQ(g_old, g_new);
+}
 
 TEST(Energy, TruthScoresHigherThanPerturbed) {
   for (bool iso : {true, false}) {
     Scene s = MakeScene(iso);
     Energy energy(s.model, EnergyOptions());
-    energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+    energy.SetFrame(s.camera, s.image, s.segmentation);
     EnergyTerms t_true, t_pert;
-    const double e_true = energy.Evaluate(s.truth, nullptr, &t_true);
-    const double e_pert = energy.Evaluate(Perturbed(s.truth), nullptr, &t_pert);
+    const double e_true = energy.Evaluate(s.truth, nullptr, nullptr, &t_true);
+    const double e_pert = energy.Evaluate(Perturbed(s.truth), nullptr, nullptr, &t_pert);
     EXPECT_GT(e_true, e_pert) << (iso ? "sog" : "sag");
     EXPECT_GT(t_true.similarity, 0.4);
     EXPECT_LT(t_true.similarity, 1.0 + 1e-12);
@@ -190,9 +253,9 @@ TEST(Energy, OverlapMatchesDesignFormulaForOnePair) {
   EnergyOptions o = Only("similarity");
   o.soft_clamp = false;
   Energy energy(m, o);
-  energy.SetFrame(c, img, seg, nullptr);
+  energy.SetFrame(c, img, seg);
   EnergyTerms t;
-  energy.Evaluate(d, nullptr, &t);
+  energy.Evaluate(d, nullptr, nullptr, &t);
   const double si = std::sqrt(c.fx * c.fy) * 0.01 / 0.5, sj = 2.0;
   const double vi = si * si, vj = sj * sj;
   const double D = 2 * M_PI * vi * vj / (vi + vj) * std::exp(-13.0 / (2 * (vi + vj)));
@@ -202,7 +265,7 @@ TEST(Energy, OverlapMatchesDesignFormulaForOnePair) {
 TEST(Energy, SilhouetteDistanceIsEuclidean) {
   Scene s = MakeScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  energy.SetFrame(s.camera, s.image, s.segmentation);
   // Brute force at a few pixels.
   for (int y = s.segmentation.y_begin - 10; y < s.segmentation.y_end + 10; y += 7) {
     for (int x = s.segmentation.x_begin - 10; x < s.segmentation.x_end + 10; x += 11) {

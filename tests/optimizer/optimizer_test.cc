@@ -49,11 +49,11 @@ Dofs Perturbed(const Dofs& d) {
 void CheckRecovers(bool iso) {
   Scene s = MakeScene(iso);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  energy.SetFrame(s.camera, s.image, s.segmentation);
   const Dofs start = Perturbed(s.truth);
   OptimizerOptions o;
   o.max_evaluations = 200;
-  const OptimizationSummary r = MaximizeEnergy(o, start, &energy);
+  const OptimizationSummary r = MaximizeEnergy(o, start, nullptr, &energy);
   const double before = MeanTipErrorM(s.model, start, s.truth);
   const double after = MeanTipErrorM(s.model, r.dofs, s.truth);
   EXPECT_GT(r.energy, r.initial_energy);
@@ -69,11 +69,11 @@ TEST(Optimizer, RecoversPerturbedPoseSag) { CheckRecovers(false); }
 TEST(Optimizer, DeterministicAndBudgeted) {
   Scene s = MakeScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  energy.SetFrame(s.camera, s.image, s.segmentation);
   OptimizerOptions o;
   o.max_evaluations = 17;
-  const OptimizationSummary a = MaximizeEnergy(o, Perturbed(s.truth), &energy);
-  const OptimizationSummary b = MaximizeEnergy(o, Perturbed(s.truth), &energy);
+  const OptimizationSummary a = MaximizeEnergy(o, Perturbed(s.truth), nullptr, &energy);
+  const OptimizationSummary b = MaximizeEnergy(o, Perturbed(s.truth), nullptr, &energy);
   EXPECT_EQ(a.dofs, b.dofs);
   EXPECT_EQ(a.energy, b.energy);
   EXPECT_LE(a.evaluations, 17);
@@ -82,16 +82,32 @@ TEST(Optimizer, DeterministicAndBudgeted) {
 TEST(Optimizer, LateFusionKeepsTheBest) {
   Scene s = MakeScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation, nullptr);
+  energy.SetFrame(s.camera, s.image, s.segmentation);
   Dofs far = s.truth;
   far[0] += 0.08;  // far off the hand
   std::vector<Hypothesis> hyps = {{far, "far"}, {Perturbed(s.truth), "near"}};
   OptimizerOptions o;
   o.max_evaluations = 30;
-  const FusionSummary f = OptimizeHypotheses(o, hyps, &energy);
+  const FusionSummary f = OptimizeHypotheses(o, hyps, nullptr, &energy);
   ASSERT_EQ(f.results.size(), 2u);
   EXPECT_EQ(f.best, 1);
   EXPECT_GE(f.results[1].energy, f.results[0].energy);
+}
+
+// deprecated MaximizeEnergy / OptimizeHypotheses without a prediction use the energy's
+// SetPrediction one: the same result as passing it.
+TEST(Optimizer, PredictionArgumentMatchesDeprecatedForms) {
+  Scene s = MakeScene(true);
+  Energy energy(s.model, EnergyOptions());
+  energy.SetFrame(s.camera, s.image, s.segmentation, &s.truth);
+  OptimizerOptions o;
+  o.max_evaluations = 12;
+  const OptimizationSummary a = MaximizeEnergy(o, Perturbed(s.truth), &s.truth, &energy);
+  EXPECT_EQ(MaximizeEnergy(o, Perturbed(s.truth), &energy).dofs, a.dofs);
+  EXPECT_GT(a.terms.smoothness, 0.0);
+  const FusionSummary f = OptimizeHypotheses(o, {{Perturbed(s.truth), "near"}}, &energy);
+  EXPECT_EQ(f.results[0].dofs, a.dofs);
+  EXPECT_NE(MaximizeEnergy(o, Perturbed(s.truth), nullptr, &energy).dofs, a.dofs);
 }
 
 TEST(Optimizer, OptionsValidation) {

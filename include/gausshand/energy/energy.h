@@ -102,17 +102,28 @@ class Energy {
 
   // Sets the frame's data: the camera (copied), the image Gaussians (referenced, must outlive the
   // Evaluate calls and not change before the next SetFrame; a spatial grid over them is
-  // built here), the segmentation (its mask gives E_emp's distance transform, computed
-  // here) and the predicted pose for E_smo (null: no smoothness term).
+  // built here) and the segmentation (its mask gives E_emp's distance transform, computed
+  // here).
+  void SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation);
+
+  // E(dofs) with E_smo against `prediction` (null: no smoothness term); with `gradient`,
+  // dE/d(dofs) (rotation: left increment). `terms` may be null. Precondition: SetFrame was
+  // called. No allocation once buffers have grown.
+  double Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms);
+
+  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
+  // SetFrame(camera, image, segmentation), then SetPrediction(predicted).
   void SetFrame(const Camera& camera, const ImageGaussians& image,
                 const HandSegmentation& segmentation, const Dofs* predicted);
-
-  // Replaces only the predicted pose of E_smo (null: no smoothness term); the frame's data
-  // stay. Cheap: for scoring hypotheses against their own prediction.
+  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
+  // Stores the prediction (copied; null: none) that the three-argument Evaluate and the
+  // prediction-less MaximizeEnergy / OptimizeHypotheses (optimizer/optimizer.h) use.
   void SetPrediction(const Dofs* predicted);
-
-  // E(dofs); with `gradient`, dE/d(dofs) (rotation: left increment). `terms` may be null.
-  // Precondition: SetFrame was called. No allocation once buffers have grown.
+  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
+  // The stored prediction (null when none); valid until the next SetPrediction.
+  const Dofs* prediction() const;
+  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
+  // Evaluate(dofs, prediction(), gradient, terms).
   double Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms);
 
   // The posed and projected model Gaussians of the last Evaluate (for overlays).

@@ -43,7 +43,13 @@ struct OptimizationSummary {
   int accepted_steps = 0;
 };
 
-// Maximizes energy->Evaluate from `initial`. Precondition: energy->SetFrame was called.
+// Maximizes energy->Evaluate(., prediction, ., .) from `initial`; `prediction` is the pose
+// E_smo pulls towards (null: no smoothness term). Precondition: energy->SetFrame was called.
+OptimizationSummary MaximizeEnergy(const OptimizerOptions& options, const Dofs& initial,
+                                   const Dofs* prediction, Energy* energy);
+
+// deprecated: the lead removes it after converting src/tracker/tracker.cc.
+// MaximizeEnergy(options, initial, energy->prediction(), energy).
 OptimizationSummary MaximizeEnergy(const OptimizerOptions& options, const Dofs& initial,
                                    Energy* energy);
 
@@ -58,8 +64,14 @@ struct FusionSummary {
   std::vector<OptimizationSummary> results;  // one per hypothesis, same order
 };
 
-// Optimizes every hypothesis and keeps the one with the highest final energy (ties: the
-// earlier one).
+// Optimizes every hypothesis (MaximizeEnergy, all against the same `prediction`, null: no
+// E_smo) and keeps the one with the highest final energy (ties: the earlier one).
+FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
+                                 const std::vector<Hypothesis>& hypotheses, const Dofs* prediction,
+                                 Energy* energy);
+
+// deprecated: the lead removes it after converting src/tracker/tracker.cc.
+// OptimizeHypotheses(options, hypotheses, energy->prediction(), energy).
 FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
                                  const std::vector<Hypothesis>& hypotheses, Energy* energy);
 
