@@ -23,6 +23,19 @@ struct GestureEngine::HandState {
 
 namespace {
 constexpr size_t kMaxTraceFrames = 1200;
+
+GestureEngineEvent MakeEvent(GestureEventType type, const std::string& name, int hand, int frame, double time_s,
+                             double score) {
+  GestureEngineEvent e;
+  e.type = type;
+  e.name = name;
+  e.hand = hand;
+  e.frame = frame;
+  e.time_s = time_s;
+  e.score = score;
+  return e;
+}
+
 }  // namespace
 
 const char* GestureEventTypeName(GestureEventType type) {
@@ -113,101 +126,90 @@ void GestureEngine::Emit(const GestureEngineEvent& event, GestureFrameOutput* ou
   for (const auto& cb : event_callbacks_) cb(event);
 }
 
-GestureFrameOutput GestureEngine::ProcessFrame(int frame, double time_s,
-                                               const std::vector<HandFrameInput>& hands) {
-  GestureFrameOutput out;
-  out.frame = frame;
-  out.time_s = time_s;
-  std::set<int> seen;
+// Recognizes the recorded stroke of a hand whose trajectory gesture just ended.
+void GestureEngine::FinishTrace(HandState& st, int hand, int frame, double time_s, GestureFrameOutput* out) {
+  st.recording = false;
+  Stroke stroke;
+  for (const auto& p : st.trace)
+    if (p.frame >= st.record_from_frame && p.detected) stroke.push_back(p.point);
+  double length = 0.0;
+  for (size_t i = 1; i < stroke.size(); ++i) length += (stroke[i] - stroke[i - 1]).norm();
+  if (static_cast<int>(stroke.size()) < options_.min_trajectory_points || length < options_.min_trajectory_length)
+    return;
+  const DollarResult r = dollar_->Recognize(stroke);
+  if (!r.name.empty() && r.score >= options_.min_trajectory_score)
+    Emit(MakeEvent(GestureEventType::kTrajectory, r.name, hand, frame, time_s, r.score), out);
+}
+
+void GestureEngine::StepFilters(HandState& st, int hand, const std::vector<RuleScore>& scores, int frame,
+                                double time_s, HandGestureOutput* ho, GestureFrameOutput* out) {
   const int num_rules = static_cast<int>(rules_.gestures.size());
   // The start test's window: the stroke is recorded from this many frames before a start.
   const int start_latency_frames =
       options_.filter.start_window == 0
           ? options_.filter.order
           : std::min(options_.filter.order, options_.filter.start_window);
-  auto make_event = [&](GestureEventType type, const std::string& name, int hand, double score) {
-    GestureEngineEvent e;
-    e.type = type;
-    e.name = name;
-    e.hand = hand;
-    e.frame = frame;
-    e.time_s = time_s;
-    e.score = score;
-    return e;
-  };
-  // Recognizes the recorded stroke of a hand whose trajectory gesture just ended.
-  auto finish_trace = [&](HandState& st, int hand) {
-    st.recording = false;
-    Stroke stroke;
-    for (const auto& p : st.trace)
-      if (p.frame >= st.record_from_frame && p.detected) stroke.push_back(p.point);
-    double length = 0.0;
-    for (size_t i = 1; i < stroke.size(); ++i) length += (stroke[i] - stroke[i - 1]).norm();
-    if (static_cast<int>(stroke.size()) < options_.min_trajectory_points ||
-        length < options_.min_trajectory_length)
-      return;
-    const DollarResult r = dollar_->Recognize(stroke);
-    if (!r.name.empty() && r.score >= options_.min_trajectory_score)
-      Emit(make_event(GestureEventType::kTrajectory, r.name, hand, r.score), &out);
-  };
-
-  auto step_filters = [&](HandState& st, int hand, const std::vector<RuleScore>& scores,
-                          HandGestureOutput* ho) {
-    std::vector<SpottingTransition> transitions(num_rules);
+  std::vector<SpottingTransition> transitions(num_rules);
+  for (int g = 0; g < num_rules; ++g) {
+    const bool detected = g < static_cast<int>(scores.size()) && scores[g].active;
+    transitions[g] = st.filters[g].Push(detected);
+  }
+  if (options_.exclusive_groups) {
+    // A start ends the other gestures of its group that are on (when two of a group
+    // start in the same frame, the first in rule order wins).
     for (int g = 0; g < num_rules; ++g) {
-      const bool detected = g < static_cast<int>(scores.size()) && scores[g].active;
-      transitions[g] = st.filters[g].Push(detected);
-    }
-    if (options_.exclusive_groups) {
-      // A start ends the other gestures of its group that are on (when two of a group
-      // start in the same frame, the first in rule order wins).
-      for (int g = 0; g < num_rules; ++g) {
-        if (transitions[g] != SpottingTransition::kStart || rules_.gestures[g].group.empty())
+      if (transitions[g] != SpottingTransition::kStart || rules_.gestures[g].group.empty())
+        continue;
+      for (int o = 0; o < num_rules; ++o) {
+        if (o == g || rules_.gestures[o].group != rules_.gestures[g].group ||
+            !st.filters[o].active())
           continue;
-        for (int o = 0; o < num_rules; ++o) {
-          if (o == g || rules_.gestures[o].group != rules_.gestures[g].group ||
-              !st.filters[o].active())
-            continue;
-          st.filters[o].ForceEnd();
-          transitions[o] = transitions[o] == SpottingTransition::kStart ? SpottingTransition::kNone
-                                                                       : SpottingTransition::kEnd;
-        }
+        st.filters[o].ForceEnd();
+        transitions[o] = transitions[o] == SpottingTransition::kStart ? SpottingTransition::kNone
+                                                                     : SpottingTransition::kEnd;
       }
     }
-    // Ends first, so that a frame reads "end A, start B".
-    for (int g = 0; g < num_rules; ++g) {
-      if (transitions[g] != SpottingTransition::kEnd) continue;
-      if (g == trajectory_rule_ && dollar_ && st.recording) finish_trace(st, hand);
-      Emit(make_event(GestureEventType::kEnd, rules_.gestures[g].name, hand,
-                      st.filters[g].decision_value()),
-           &out);
-    }
-    for (int g = 0; g < num_rules; ++g) {
-      const bool detected = g < static_cast<int>(scores.size()) && scores[g].active;
-      const SpottingTransition tr = transitions[g];
-      GestureState gs;
-      gs.name = rules_.gestures[g].name;
-      gs.rule_score = g < static_cast<int>(scores.size()) ? scores[g].score : 0.0;
-      gs.detected = detected;
-      gs.filtered = st.filters[g].value();
-      gs.spotting = st.filters[g].decision_value();
-      gs.active = st.filters[g].active();
-      ho->gestures.push_back(gs);
-      if (tr == SpottingTransition::kStart) {
-        Emit(make_event(GestureEventType::kStart, gs.name, hand, gs.spotting), &out);
-        if (g == trajectory_rule_ && dollar_) {
-          st.recording = true;
-          st.record_from_frame = frame - start_latency_frames;
-        }
+  }
+  // Ends first, so that a frame reads "end A, start B".
+  for (int g = 0; g < num_rules; ++g) {
+    if (transitions[g] != SpottingTransition::kEnd) continue;
+    if (g == trajectory_rule_ && dollar_ && st.recording) FinishTrace(st, hand, frame, time_s, out);
+    Emit(MakeEvent(GestureEventType::kEnd, rules_.gestures[g].name, hand, frame, time_s,
+                   st.filters[g].decision_value()),
+         out);
+  }
+  for (int g = 0; g < num_rules; ++g) {
+    const bool detected = g < static_cast<int>(scores.size()) && scores[g].active;
+    const SpottingTransition tr = transitions[g];
+    GestureState gs;
+    gs.name = rules_.gestures[g].name;
+    gs.rule_score = g < static_cast<int>(scores.size()) ? scores[g].score : 0.0;
+    gs.detected = detected;
+    gs.filtered = st.filters[g].value();
+    gs.spotting = st.filters[g].decision_value();
+    gs.active = st.filters[g].active();
+    ho->gestures.push_back(gs);
+    if (tr == SpottingTransition::kStart) {
+      Emit(MakeEvent(GestureEventType::kStart, gs.name, hand, frame, time_s, gs.spotting), out);
+      if (g == trajectory_rule_ && dollar_) {
+        st.recording = true;
+        st.record_from_frame = frame - start_latency_frames;
       }
     }
-    if (!st.recording) {
-      while (static_cast<int>(st.trace.size()) > options_.filter.order) st.trace.pop_front();
-    } else {
-      while (st.trace.size() > kMaxTraceFrames) st.trace.pop_front();
-    }
-  };
+  }
+  if (!st.recording) {
+    while (static_cast<int>(st.trace.size()) > options_.filter.order) st.trace.pop_front();
+  } else {
+    while (st.trace.size() > kMaxTraceFrames) st.trace.pop_front();
+  }
+}
 
+GestureFrameOutput GestureEngine::ProcessFrame(int frame, double time_s,
+                                               const std::vector<HandFrameInput>& hands) {
+  GestureFrameOutput out;
+  out.frame = frame;
+  out.time_s = time_s;
+  std::set<int> seen;
   for (const HandFrameInput& in : hands) {
     if (!seen.insert(in.id).second) continue;  // a duplicate id: first one wins
     HandState& st = StateFor(in.id, in.handedness);
@@ -226,13 +228,13 @@ GestureFrameOutput GestureEngine::ProcessFrame(int frame, double time_s,
                             scores[trajectory_rule_].active});
       }
     }
-    step_filters(st, in.id, scores, &ho);
+    StepFilters(st, in.id, scores, frame, time_s, &ho, &out);
     if (ho.tracked && dynamic_ && st.spotter) {
       const int shape = ShapeIndex(dynamic_->symbols, rules_, scores);
       DynamicSegment seg;
       if (st.spotter->Push(frame, time_s, shape, PalmCentroid(in.joints), &seg)) {
         const DynamicRecognition r = ClassifyDynamicSegment(*dynamic_, seg.symbols);
-        if (r.accepted) Emit(make_event(GestureEventType::kDynamic, r.name, in.id, r.score), &out);
+        if (r.accepted) Emit(MakeEvent(GestureEventType::kDynamic, r.name, in.id, frame, time_s, r.score), &out);
       }
     }
     out.hands.push_back(std::move(ho));
@@ -241,7 +243,7 @@ GestureFrameOutput GestureEngine::ProcessFrame(int frame, double time_s,
     if (seen.count(id)) continue;
     HandGestureOutput ho;
     ho.id = id;
-    step_filters(*st, id, {}, &ho);
+    StepFilters(*st, id, {}, frame, time_s, &ho, &out);
     out.hands.push_back(std::move(ho));
   }
   for (const auto& cb : frame_callbacks_) cb(out);
@@ -255,34 +257,15 @@ std::vector<GestureEngineEvent> GestureEngine::Finish(int frame, double time_s) 
   for (auto& [id, st] : hands_) {
     for (size_t g = 0; g < st->filters.size(); ++g) {
       if (!st->filters[g].active()) continue;
-      if (static_cast<int>(g) == trajectory_rule_ && dollar_ && st->recording) {
-        st->recording = false;
-        Stroke stroke;
-        for (const auto& p : st->trace)
-          if (p.frame >= st->record_from_frame && p.detected) stroke.push_back(p.point);
-        double length = 0.0;
-        for (size_t i = 1; i < stroke.size(); ++i) length += (stroke[i] - stroke[i - 1]).norm();
-        if (static_cast<int>(stroke.size()) >= options_.min_trajectory_points &&
-            length >= options_.min_trajectory_length) {
-          const DollarResult r = dollar_->Recognize(stroke);
-          if (!r.name.empty() && r.score >= options_.min_trajectory_score) {
-            GestureEngineEvent e{GestureEventType::kTrajectory, r.name, id, frame, time_s, r.score};
-            Emit(e, &out);
-          }
-        }
-      }
-      GestureEngineEvent e{GestureEventType::kEnd, rules_.gestures[g].name, id, frame, time_s, 0.0};
-      Emit(e, &out);
+      if (static_cast<int>(g) == trajectory_rule_ && dollar_ && st->recording) FinishTrace(*st, id, frame, time_s, &out);
+      Emit(MakeEvent(GestureEventType::kEnd, rules_.gestures[g].name, id, frame, time_s, 0.0), &out);
       st->filters[g].Reset();
     }
     if (dynamic_ && st->spotter) {
       DynamicSegment seg;
       if (st->spotter->Flush(&seg)) {
         const DynamicRecognition r = ClassifyDynamicSegment(*dynamic_, seg.symbols);
-        if (r.accepted) {
-          GestureEngineEvent e{GestureEventType::kDynamic, r.name, id, frame, time_s, r.score};
-          Emit(e, &out);
-        }
+        if (r.accepted) Emit(MakeEvent(GestureEventType::kDynamic, r.name, id, frame, time_s, r.score), &out);
       }
     }
   }

@@ -51,16 +51,16 @@ std::string HandEvidence::Describe() const {
   return line;
 }
 
-void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
-                                const std::vector<int>& pixels, int step, int removed_pixels,
-                                const Eigen::Vector3d* expected_centre_m,
-                                const HandEvidenceOptions& options, HandEvidence* evidence,
-                                const DepthImage* removed_by_planes) {
-  GH_CHECK(evidence != nullptr && !pixels.empty(), "hand evidence: no pixels or no output");
-  GH_CHECK(step == 1 || step == 2, "hand evidence: step must be 1 or 2");
+namespace {
+
+constexpr int kInside = std::numeric_limits<int>::max() / 2;  // a grid cell inside the region
+
+// The size measurements of the region (pixel count, area, centroid, border contact,
+// forearm fraction) into *s; its pixel box and mean depth.
+void MeasureRegion(const DepthImage& depth, const Camera& camera, const std::vector<int>& pixels, int step,
+                   int removed_pixels, HandEvidence* s, int box[4], double* z_mean) {
   const int w = depth.width, h = depth.height;
-  HandEvidence s;
-  s.pixel_count = static_cast<int>(pixels.size()) * step * step;
+  s->pixel_count = static_cast<int>(pixels.size()) * step * step;
   int x0 = w, y0 = h, x1 = -1, y1 = -1, border = 0;
   double area = 0, z_sum = 0;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -79,51 +79,113 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
     sum += Eigen::Vector3d((x - camera.cx) * z * inv_fx, (y - camera.cy) * z * inv_fy, z);
   }
   const double n = static_cast<double>(pixels.size());
-  const double z_mean = z_sum / n;
-  s.area_m2 = area * step * step;
-  s.centroid_m = sum / n;
+  *z_mean = z_sum / n;
+  s->area_m2 = area * step * step;
+  s->centroid_m = sum / n;
   // Border pixels per pixel of half perimeter (with step 2 each sample stands for two).
-  s.border_contact = border * step / static_cast<double>((x1 - x0 + step) + (y1 - y0 + step));
-  s.forearm_fraction = removed_pixels / (n + removed_pixels);
+  s->border_contact = border * step / static_cast<double>((x1 - x0 + step) + (y1 - y0 + step));
+  s->forearm_fraction = removed_pixels / (n + removed_pixels);
+  box[0] = x0;
+  box[1] = y0;
+  box[2] = x1;
+  box[3] = y1;
+}
+
+// The score of measured evidence within the limits.
+double Score(const HandEvidence& s, const HandEvidenceOptions& options) {
+  const double b =
+      std::clamp((s.border_contact - options.border_contact_free) / options.border_contact_span, 0.0, 1.0);
+  return options.finger_weight * std::min(s.fingers, options.max_counted_fingers) +
+         (s.forearm_fraction >= options.min_forearm_fraction && s.forearm_fraction <= options.max_forearm_fraction &&
+                  s.plane_contact <= options.max_plane_contact
+              ? options.forearm_weight
+              : 0.0) +
+         options.continuity_weight * s.continuity - options.border_weight * b;
+}
+
+}  // namespace
+
+void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
+                                const std::vector<int>& pixels, int step, int removed_pixels,
+                                const Eigen::Vector3d* expected_centre_m,
+                                const HandEvidenceOptions& options, HandEvidence* evidence,
+                                const DepthImage* removed_by_planes) {
+  GH_CHECK(evidence != nullptr && !pixels.empty(), "hand evidence: no pixels or no output");
+  GH_CHECK(step == 1 || step == 2, "hand evidence: step must be 1 or 2");
+  const int w = depth.width;
+  HandEvidence s;
+  int box[4];
+  double z_mean = 0.0;
+  MeasureRegion(depth, camera, pixels, step, removed_pixels, &s, box, &z_mean);
+  const int x0 = box[0], y0 = box[1], x1 = box[2], y1 = box[3];
 
   // 2x2 grid over the bounding box with a one-cell empty margin; chamfer 3-4 distances.
   const int gw = (x1 - x0) / 2 + 3, gh = (y1 - y0) / 2 + 3;
-  constexpr int kInside = std::numeric_limits<int>::max() / 2;
   grid_.assign(static_cast<size_t>(gw) * gh, 0);
   for (int p : pixels) {
     const int y = p / w, x = p - y * w;
     grid_[static_cast<size_t>((y - y0) / 2 + 1) * gw + (x - x0) / 2 + 1] = kInside;
   }
-  // Plane contact: outline cells (a 4-neighbour cell outside the region) with a pixel
-  // removed by a plane within 2 pixels and plane_contact_jump_m in depth of the cell's.
-  if (removed_by_planes != nullptr) {
-    int outline = 0, contact = 0;
-    for (int gy = 1; gy < gh - 1; ++gy)
-      for (int gx = 1; gx < gw - 1; ++gx) {
-        const size_t i = static_cast<size_t>(gy) * gw + gx;
-        if (!grid_[i] || (grid_[i - 1] && grid_[i + 1] && grid_[i - gw] && grid_[i + gw])) continue;
-        ++outline;
-        const int px = x0 + 2 * (gx - 1), py = y0 + 2 * (gy - 1);
-        // The cell's depth: one of its region pixels (a cell holds up to 2x2).
-        float zc = 0.0f;
-        for (int k = 0; k < 4 && zc <= 0.0f; ++k) {
-          const int x = px + (k & 1), y = py + (k >> 1);
-          if (x < w && y < h) zc = depth.data[static_cast<size_t>(y) * w + x];
-        }
-        const float jump = static_cast<float>(options.plane_contact_jump_m);
-        bool touches = false;
-        for (int y = std::max(0, py - 2); y <= std::min(h - 1, py + 3) && !touches; ++y)
-          for (int x = std::max(0, px - 2); x <= std::min(w - 1, px + 3); ++x) {
-            const float zr = removed_by_planes->data[static_cast<size_t>(y) * w + x];
-            if (zr > 0.0f && std::abs(zr - zc) <= jump) {
-              touches = true;
-              break;
-            }
-          }
-        contact += touches;
-      }
-    s.plane_contact = outline > 0 ? static_cast<double>(contact) / outline : 0.0;
+  if (removed_by_planes != nullptr)
+    s.plane_contact = PlaneContact(depth, *removed_by_planes, x0, y0, gw, gh, options.plane_contact_jump_m);
+  int best = 0;
+  const int best_cell = CloseAndChamfer(gw, gh, &best);
+  const double focal = 0.5 * (camera.fx + camera.fy);
+  const double cell_m = 2.0 * z_mean / focal;
+  s.palm_radius_m = best / 3.0 * cell_m;
+  const int pcx = best_cell % gw, pcy = best_cell / gw;
+  s.palm_centre_m =
+      camera.Unproject(x0 + 2.0 * (pcx - 1) + 0.5, y0 + 2.0 * (pcy - 1) + 0.5, z_mean);
+
+  s.within_limits = s.area_m2 >= options.min_area_m2 && s.area_m2 <= options.max_area_m2 &&
+                    s.palm_radius_m >= options.min_palm_radius_m &&
+                    s.palm_radius_m <= options.max_palm_radius_m;
+  if (!s.within_limits) {
+    s.score = -std::numeric_limits<double>::infinity();
+    *evidence = s;
+    return;
   }
+  s.fingers = CountFingers(s.palm_radius_m, pcx, pcy, gw, gh, cell_m, options);
+  if (expected_centre_m != nullptr) {
+    const double d2 = (s.centroid_m - *expected_centre_m).squaredNorm();
+    s.continuity = std::exp(-0.5 * d2 / (options.continuity_sigma_m * options.continuity_sigma_m));
+  }
+  s.score = Score(s, options);
+  *evidence = s;
+}
+
+double HandEvidenceMeter::PlaneContact(const DepthImage& depth, const DepthImage& removed_by_planes, int x0, int y0,
+                                       int gw, int gh, double plane_contact_jump_m) const {
+  const int w = depth.width, h = depth.height;
+  int outline = 0, contact = 0;
+  for (int gy = 1; gy < gh - 1; ++gy)
+    for (int gx = 1; gx < gw - 1; ++gx) {
+      const size_t i = static_cast<size_t>(gy) * gw + gx;
+      if (!grid_[i] || (grid_[i - 1] && grid_[i + 1] && grid_[i - gw] && grid_[i + gw])) continue;
+      ++outline;
+      const int px = x0 + 2 * (gx - 1), py = y0 + 2 * (gy - 1);
+      // The cell's depth: one of its region pixels (a cell holds up to 2x2).
+      float zc = 0.0f;
+      for (int k = 0; k < 4 && zc <= 0.0f; ++k) {
+        const int x = px + (k & 1), y = py + (k >> 1);
+        if (x < w && y < h) zc = depth.data[static_cast<size_t>(y) * w + x];
+      }
+      const float jump = static_cast<float>(plane_contact_jump_m);
+      bool touches = false;
+      for (int y = std::max(0, py - 2); y <= std::min(h - 1, py + 3) && !touches; ++y)
+        for (int x = std::max(0, px - 2); x <= std::min(w - 1, px + 3); ++x) {
+          const float zr = removed_by_planes.data[static_cast<size_t>(y) * w + x];
+          if (zr > 0.0f && std::abs(zr - zc) <= jump) {
+            touches = true;
+            break;
+          }
+        }
+      contact += touches;
+    }
+  return outline > 0 ? static_cast<double>(contact) / outline : 0.0;
+}
+
+int HandEvidenceMeter::CloseAndChamfer(int gw, int gh, int* best_distance) {
   // Closing (3x3 dilation, then erosion) fills one-cell holes and cracks: missing depth
   // inside the hand (sensor dropouts, gaps between rendered blobs) is not an edge.
   closed_.assign(grid_.size(), 0);
@@ -162,29 +224,19 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
         best_cell = static_cast<int>(i);
       }
     }
-  const double focal = 0.5 * (camera.fx + camera.fy);
-  const double cell_m = 2.0 * z_mean / focal;
-  s.palm_radius_m = best / 3.0 * cell_m;
-  const int pcx = best_cell % gw, pcy = best_cell / gw;
-  s.palm_centre_m =
-      camera.Unproject(x0 + 2.0 * (pcx - 1) + 0.5, y0 + 2.0 * (pcy - 1) + 0.5, z_mean);
+  *best_distance = best;
+  return best_cell;
+}
 
-  s.within_limits = s.area_m2 >= options.min_area_m2 && s.area_m2 <= options.max_area_m2 &&
-                    s.palm_radius_m >= options.min_palm_radius_m &&
-                    s.palm_radius_m <= options.max_palm_radius_m;
-  if (!s.within_limits) {
-    s.score = -std::numeric_limits<double>::infinity();
-    *evidence = s;
-    return;
-  }
+int HandEvidenceMeter::CountFingers(double palm_radius_m, int pcx, int pcy, int gw, int gh, double cell_m,
+                                    const HandEvidenceOptions& options) {
   // Fingers: narrow arcs of the region on circles about the palm centre, at radii from
   // palm_disc_factor palm radii outwards in steps of finger_ring_step palm radii; a finger
   // crosses several circles, a corner of a box or a cup one at most.
   const int num_rings = options.finger_rings;
   ring_counts_.assign(num_rings, 0);
   for (int k = 0; k < num_rings; ++k) {
-    const double radius_m =
-        s.palm_radius_m * (options.palm_disc_factor + options.finger_ring_step * k);
+    const double radius_m = palm_radius_m * (options.palm_disc_factor + options.finger_ring_step * k);
     const double radius_cells = radius_m / cell_m;
     const int samples = std::max(16, static_cast<int>(std::ceil(2.0 * M_PI * radius_cells * 2.0)));
     const double step_m = 2.0 * M_PI * radius_m / samples;
@@ -220,26 +272,10 @@ void HandEvidenceMeter::Measure(const DepthImage& depth, const Camera& camera,
   }
   // A finger crosses finger_min_rings neighbouring circles.
   const int span = options.finger_min_rings;
+  int fingers = 0;
   for (int k = 0; k + span <= num_rings; ++k)
-    s.fingers = std::max(
-        s.fingers, *std::min_element(ring_counts_.begin() + k, ring_counts_.begin() + k + span));
-
-  if (expected_centre_m != nullptr) {
-    const double d2 = (s.centroid_m - *expected_centre_m).squaredNorm();
-    s.continuity = std::exp(-0.5 * d2 / (options.continuity_sigma_m * options.continuity_sigma_m));
-  }
-  {
-    const double b = std::clamp(
-        (s.border_contact - options.border_contact_free) / options.border_contact_span, 0.0, 1.0);
-    s.score = options.finger_weight * std::min(s.fingers, options.max_counted_fingers) +
-              (s.forearm_fraction >= options.min_forearm_fraction &&
-                       s.forearm_fraction <= options.max_forearm_fraction &&
-                       s.plane_contact <= options.max_plane_contact
-                   ? options.forearm_weight
-                   : 0.0) +
-              options.continuity_weight * s.continuity - options.border_weight * b;
-  }
-  *evidence = s;
+    fingers = std::max(fingers, *std::min_element(ring_counts_.begin() + k, ring_counts_.begin() + k + span));
+  return fingers;
 }
 
 }  // namespace gausshand

@@ -32,13 +32,10 @@ bool SegmentationOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
-                              const SegmentationOptions& options, const WristHint* wrist_hint,
-                              HandSegmentation* out, const PixelWindow* window,
-                              const DepthImage* removed_by_planes) {
-  GH_CHECK(out != nullptr, "segmentation output is null");
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error(error);
+namespace {
+
+// Errors for a depth image that does not match the camera or the removed-plane image.
+Status CheckSegmentationInput(const DepthImage& depth, const Camera& camera, const DepthImage* removed_by_planes) {
   if (depth.width != camera.width || depth.height != camera.height ||
       depth.data.size() != static_cast<size_t>(depth.width) * depth.height || depth.empty())
     return Status::Error("segmentation: depth image " + std::to_string(depth.width) + "x" +
@@ -49,14 +46,84 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     return Status::Error("segmentation: the removed-plane image is " + std::to_string(removed_by_planes->width) +
                          "x" + std::to_string(removed_by_planes->height) + ", the depth image " +
                          std::to_string(depth.width) + "x" + std::to_string(depth.height));
+  return Status::Ok();
+}
+
+// Sets `mask` to a w x h image of zeros, reusing its buffer.
+void ClearMask(int w, int h, Image<uint8_t>* mask) {
+  if (mask->width != w || mask->height != h) *mask = Image<uint8_t>(w, h, 0);
+  else std::fill(mask->data.begin(), mask->data.end(), 0);
+}
+
+}  // namespace
+
+Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
+                              const SegmentationOptions& options, const WristHint* wrist_hint,
+                              HandSegmentation* out, const PixelWindow* window,
+                              const DepthImage* removed_by_planes) {
+  GH_CHECK(out != nullptr, "segmentation output is null");
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  GH_RETURN_IF_ERROR(CheckSegmentationInput(depth, camera, removed_by_planes));
   const int w = depth.width, h = depth.height, n = w * h;
   out->found = false;
   out->message.clear();
   out->forearm_cut = false;
-  if (out->mask.width != w || out->mask.height != h) out->mask = Image<uint8_t>(w, h, 0);
-  else std::fill(out->mask.data.begin(), out->mask.data.end(), 0);
+  ClearMask(w, h, &out->mask);
   out->pixel_count = 0;
 
+  LabelComponents(depth, camera, options, window);
+  SelectCandidates(depth, options);
+  if (candidate_order_.empty() && window != nullptr) {
+    return Segment(depth, camera, options, wrist_hint, out, nullptr, removed_by_planes);  // retry on the whole frame
+  }
+  out->candidates.clear();
+  out->hand_score = 0.0;
+  if (candidate_order_.empty()) {
+    out->message = "no blob of at least " + std::to_string(options.min_blob_pixels) +
+                   " valid pixels within [" + std::to_string(options.min_depth_m) + ", " +
+                   std::to_string(options.max_depth_m) + "] m";
+    return Status::Ok();
+  }
+  // Scoring looks at every 2nd pixel in x and y (the evidence is in metres); the chosen
+  // candidate is then built again from all its pixels.
+  const int step = options.score_candidates ? 2 : 1;
+  if (step > 1 && even_pixel_.size() != static_cast<size_t>(n)) {
+    even_pixel_.assign(n, 0);
+    for (int y = 0; y < h; y += 2)
+      for (int x = 0; x < w; x += 2) even_pixel_[static_cast<size_t>(y) * w + x] = 1;
+  }
+  double best_score = -std::numeric_limits<double>::infinity();
+  bool best_cut = false;
+  int best_component = -1;
+  const int best = ChooseCandidate(depth, camera, options, wrist_hint, step, removed_by_planes, out, &best_score,
+                                   &best_cut, &best_component);
+  if (best < 0 || (options.score_candidates && best_score < options.min_hand_score)) {
+    if (window != nullptr) return Segment(depth, camera, options, wrist_hint, out, nullptr, removed_by_planes);
+    out->hand_score = best >= 0 ? best_score : 0.0;
+    out->message = best < 0 ? std::string("no candidate left after the forearm cut")
+                            : "no candidate looks like a hand (best " + out->candidates[best].evidence.Describe() +
+                                  "; needs " + std::to_string(options.min_hand_score) + ")";
+    return Status::Ok();
+  }
+  if (step > 1) {
+    bool too_big = false;
+    best_cut = BuildCandidate(depth, camera, options, wrist_hint, best_component, candidate_near_[best_component], 1,
+                              &too_big);
+    best_pixels_.swap(kept_pixels_);
+    best_region_pixels_.swap(mask_pixels_);
+  }
+  out->candidates[best].chosen = true;
+  out->hand_score = options.score_candidates ? best_score : 0.0;
+  out->near_depth_m = out->candidates[best].near_depth_m;
+  out->forearm_cut = best_cut;
+  WriteHand(depth, camera, options, out);
+  return Status::Ok();
+}
+
+void HandSegmenter::LabelComponents(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                                    const PixelWindow* window) {
+  const int w = depth.width, h = depth.height, n = w * h;
   const float zlo = static_cast<float>(options.min_depth_m), zhi = static_cast<float>(options.max_depth_m);
   const float jump = static_cast<float>(options.jump_m);
   labels_.assign(n, -1);
@@ -68,8 +135,6 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   order_.clear();
   stack_.reserve(n);
   order_.reserve(n);
-  // Connected components of valid depth (4-neighbours, depth jump below jump_m), inside
-  // the search window.
   int wx0 = 0, wy0 = 0, wx1 = w, wy1 = h;
   if (window != nullptr) {
     wx0 = std::clamp(window->x_begin, 0, w);
@@ -117,7 +182,9 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
     component_box_.push_back(box);
   }
   component_begin_.push_back(static_cast<int>(order_.size()));
-  // Candidates: sizeable components, with their robust nearest depth, nearest first.
+}
+
+void HandSegmenter::SelectCandidates(const DepthImage& depth, const SegmentationOptions& options) {
   candidate_order_.clear();
   candidate_near_.assign(component_size_.size(), 0.0f);
   // Robust nearest depth of component c; big blobs (walls, bodies) from a subsample.
@@ -149,35 +216,17 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   }
   std::stable_sort(candidate_order_.begin(), candidate_order_.end(),
                    [&](int a, int b) { return candidate_near_[a] < candidate_near_[b]; });
-  if (candidate_order_.empty() && window != nullptr) {
-    return Segment(depth, camera, options, wrist_hint, out, nullptr, removed_by_planes);  // retry on the whole frame
-  }
-  out->candidates.clear();
-  out->hand_score = 0.0;
-  if (candidate_order_.empty()) {
-    out->message = "no blob of at least " + std::to_string(options.min_blob_pixels) +
-                   " valid pixels within [" + std::to_string(options.min_depth_m) + ", " +
-                   std::to_string(options.max_depth_m) + "] m";
-    return Status::Ok();
-  }
+}
+
+int HandSegmenter::ChooseCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                                   const WristHint* wrist_hint, int step, const DepthImage* removed_by_planes,
+                                   HandSegmentation* out, double* best_score, bool* best_cut, int* best_component) {
   Eigen::Vector3d expected_centre = Eigen::Vector3d::Zero();
   if (wrist_hint != nullptr)
     expected_centre = wrist_hint->hand_centre_m ? *wrist_hint->hand_centre_m
                                                 : wrist_hint->wrist_m + options.hint_centre_offset_m *
                                                                             wrist_hint->direction.normalized();
-  // Each candidate is built and scored; the best is kept (nearest first, so ties go to the
-  // nearer one). Without scoring, the nearest is the hand.
-  // Scoring looks at every 2nd pixel in x and y (the evidence is in metres); the chosen
-  // candidate is then built again from all its pixels.
-  const int step = options.score_candidates ? 2 : 1;
-  if (step > 1 && even_pixel_.size() != static_cast<size_t>(n)) {
-    even_pixel_.assign(n, 0);
-    for (int y = 0; y < h; y += 2)
-      for (int x = 0; x < w; x += 2) even_pixel_[static_cast<size_t>(y) * w + x] = 1;
-  }
-  int best = -1, best_component = -1;
-  double best_score = -std::numeric_limits<double>::infinity();
-  bool best_cut = false;
+  int best = -1;
   for (int c : candidate_order_) {
     bool too_big = false;
     const bool cut = BuildCandidate(depth, camera, options, wrist_hint, c, candidate_near_[c], step, &too_big);
@@ -193,62 +242,52 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
       meter_.Measure(depth, camera, kept_pixels_, step, removed, wrist_hint ? &expected_centre : nullptr,
                      options.evidence, &candidate.evidence, removed_by_planes);
     }
-    int x0 = w, y0 = h, x1 = -1, y1 = -1;
-    if (too_big) {  // the box of its blobs (many pixels)
-      for (size_t k = 0; k < keep_.size(); ++k) {
-        if (!keep_[k]) continue;
-        x0 = std::min(x0, component_box_[k][0]);
-        y0 = std::min(y0, component_box_[k][1]);
-        x1 = std::max(x1, component_box_[k][2]);
-        y1 = std::max(y1, component_box_[k][3]);
-      }
-    } else {
-      for (int p : kept_pixels_) {
-        const int y = p / w, x = p - y * w;
-        x0 = std::min(x0, x);
-        x1 = std::max(x1, x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-      }
-    }
-    candidate.x_begin = x0;
-    candidate.y_begin = y0;
-    candidate.x_end = x1 + 1;
-    candidate.y_end = y1 + 1;
+    SetCandidateBox(depth.width, depth.height, too_big, &candidate);
     const double score = candidate.evidence.score;
-    const bool better = options.score_candidates ? (best < 0 || score > best_score) : best < 0;
+    const bool better = options.score_candidates ? (best < 0 || score > *best_score) : best < 0;
     out->candidates.push_back(candidate);
     if (better) {
       best = static_cast<int>(out->candidates.size()) - 1;
-      best_score = score;
-      best_cut = cut;
-      best_component = c;
+      *best_score = score;
+      *best_cut = cut;
+      *best_component = c;
       best_pixels_.swap(kept_pixels_);
       best_region_pixels_.swap(mask_pixels_);
     }
     if (!options.score_candidates) break;
   }
-  if (best < 0 || (options.score_candidates && best_score < options.min_hand_score)) {
-    if (window != nullptr) return Segment(depth, camera, options, wrist_hint, out, nullptr, removed_by_planes);
-    out->hand_score = best >= 0 ? best_score : 0.0;
-    out->message = best < 0 ? std::string("no candidate left after the forearm cut")
-                            : "no candidate looks like a hand (best " + out->candidates[best].evidence.Describe() +
-                                  "; needs " + std::to_string(options.min_hand_score) + ")";
-    return Status::Ok();
+  return best;
+}
+
+void HandSegmenter::SetCandidateBox(int w, int h, bool too_big, HandCandidate* candidate) const {
+  int x0 = w, y0 = h, x1 = -1, y1 = -1;
+  if (too_big) {  // the box of its blobs (many pixels)
+    for (size_t k = 0; k < keep_.size(); ++k) {
+      if (!keep_[k]) continue;
+      x0 = std::min(x0, component_box_[k][0]);
+      y0 = std::min(y0, component_box_[k][1]);
+      x1 = std::max(x1, component_box_[k][2]);
+      y1 = std::max(y1, component_box_[k][3]);
+    }
+  } else {
+    for (int p : kept_pixels_) {
+      const int y = p / w, x = p - y * w;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
   }
-  if (step > 1) {
-    bool too_big = false;
-    best_cut = BuildCandidate(depth, camera, options, wrist_hint, best_component, candidate_near_[best_component], 1,
-                              &too_big);
-    best_pixels_.swap(kept_pixels_);
-    best_region_pixels_.swap(mask_pixels_);
-  }
-  out->candidates[best].chosen = true;
-  out->hand_score = options.score_candidates ? best_score : 0.0;
-  out->near_depth_m = out->candidates[best].near_depth_m;
-  out->forearm_cut = best_cut;
-  if (out->region_mask.width != w || out->region_mask.height != h) out->region_mask = Image<uint8_t>(w, h, 0);
-  else std::fill(out->region_mask.data.begin(), out->region_mask.data.end(), 0);
+  candidate->x_begin = x0;
+  candidate->y_begin = y0;
+  candidate->x_end = x1 + 1;
+  candidate->y_end = y1 + 1;
+}
+
+void HandSegmenter::WriteHand(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                              HandSegmentation* out) const {
+  const int w = depth.width, h = depth.height;
+  ClearMask(w, h, &out->region_mask);
   for (int p : best_region_pixels_) out->region_mask.data[p] = 1;
   // Bounding box, count and centroid of the hand.
   int x0 = w, y0 = h, x1 = -1, y1 = -1;
@@ -267,7 +306,7 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   if (count < std::max(1, options.min_blob_pixels / 4)) {
     std::fill(out->mask.data.begin(), out->mask.data.end(), 0);
     out->message = "hand blob has only " + std::to_string(count) + " pixels after the forearm cut";
-    return Status::Ok();
+    return;
   }
   out->x_begin = x0;
   out->y_begin = y0;
@@ -275,7 +314,6 @@ Status HandSegmenter::Segment(const DepthImage& depth, const Camera& camera,
   out->y_end = y1 + 1;
   out->centroid_m = sum / count;
   out->found = true;
-  return Status::Ok();
 }
 
 bool HandSegmenter::BuildCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,

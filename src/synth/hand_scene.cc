@@ -249,14 +249,25 @@ Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, 
       RetargetDefinition(MeshSkeletonDefinition(mesh), options.hand_scale, options.finger_scales);
   const bool mirror = options.handedness == Handedness::kLeft;
   s.skeleton_ = Skeleton(mirror ? MirrorDefinition(right) : right);
-  const Eigen::Vector3f S = mirror ? Eigen::Vector3f(-1, 1, 1) : Eigen::Vector3f(1, 1, 1);
+  GH_RETURN_IF_ERROR(s.AddSkin(mesh, mirror));
+  GH_RETURN_IF_ERROR(s.AddHandTriangles(mesh, mirror));
+  const int forearm_base = static_cast<int>(nv);
+  if (options.forearm) s.AddForearm(mirror, forearm_base);
+  s.AddClutter(forearm_base + static_cast<int>(s.forearm_vertices_.size()));
+  if (!options.draw_hand) s.DropHandTriangles();
+  *scene = std::move(s);
+  return Status::Ok();
+}
 
-  // Influences: vertex in each bone's rest frame (of the mesh), scaled by the bone's factor,
-  // then mirrored (S o for the mirrored rest frames).
-  s.num_hand_vertices_ = static_cast<int>(nv);
-  s.influence_begin_.assign(nv + 1, 0);
+// Influences: vertex in each bone's rest frame (of the mesh), scaled by the bone's factor,
+// then mirrored (S o for the mirrored rest frames).
+Status HandScene::AddSkin(const HandMesh& mesh, bool mirror) {
+  const size_t nv = mesh.positions.size();
+  const Eigen::Vector3f S = mirror ? Eigen::Vector3f(-1, 1, 1) : Eigen::Vector3f(1, 1, 1);
+  num_hand_vertices_ = static_cast<int>(nv);
+  influence_begin_.assign(nv + 1, 0);
   for (size_t i = 0; i < nv; ++i) {
-    s.influence_begin_[i] = static_cast<int>(s.influences_.size());
+    influence_begin_[i] = static_cast<int>(influences_.size());
     const Eigen::Vector3d p = mesh.positions[i].cast<double>();
     const Eigen::Vector3d nn =
         mesh.normals.empty() ? Eigen::Vector3d(Eigen::Vector3d::UnitZ()) : Eigen::Vector3d(mesh.normals[i].cast<double>());
@@ -266,25 +277,29 @@ Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, 
       if (!(w > 1e-6f)) continue;
       const int b = mesh.bones[i][k];
       if (b < 0 || b >= kNumBones) return Status::Error("hand mesh: vertex " + std::to_string(i) + " has bone out of range");
-      const double factor = options.hand_scale * (IsPhalanxBone(b) ? options.finger_scales[FingerOfBone(b)] : 1.0);
+      const double factor = options_.hand_scale * (IsPhalanxBone(b) ? options_.finger_scales[FingerOfBone(b)] : 1.0);
       const Eigen::Isometry3d bone_from_mesh = mesh.rest_world_from_bone[b].inverse();
       Influence inf;
       inf.bone = b;
       inf.weight = w;
       inf.offset = (bone_from_mesh * p * factor).cast<float>().cwiseProduct(S);
       inf.normal = (bone_from_mesh.linear() * nn).cast<float>().cwiseProduct(S);
-      s.influences_.push_back(inf);
+      influences_.push_back(inf);
       total += w;
     }
     if (!(total > 0.0f)) return Status::Error("hand mesh: vertex " + std::to_string(i) + " has no skin weight");
-    for (int j = s.influence_begin_[i]; j < static_cast<int>(s.influences_.size()); ++j)
-      s.influences_[j].weight /= total;
+    for (int j = influence_begin_[i]; j < static_cast<int>(influences_.size()); ++j)
+      influences_[j].weight /= total;
   }
-  s.influence_begin_[nv] = static_cast<int>(s.influences_.size());
+  influence_begin_[nv] = static_cast<int>(influences_.size());
+  return Status::Ok();
+}
 
-  // Hand triangles and their labels (dominant bone of the three vertices). Triangles of
-  // the wrist bone beyond the wrist joint (rest z > 0, towards the elbow) are forearm.
-  s.num_hand_triangles_ = static_cast<int>(mesh.triangles.size());
+// Hand triangles and their labels (dominant bone of the three vertices). Triangles of
+// the wrist bone beyond the wrist joint (rest z > 0, towards the elbow) are forearm.
+Status HandScene::AddHandTriangles(const HandMesh& mesh, bool mirror) {
+  const size_t nv = mesh.positions.size();
+  num_hand_triangles_ = static_cast<int>(mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
     std::array<float, kNumBones> sum{};
     for (int k = 0; k < 3; ++k) {
@@ -295,68 +310,70 @@ Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, 
     int label = PartOfBone(bone);
     const float centroid_z = (mesh.positions[t[0]].z() + mesh.positions[t[1]].z() + mesh.positions[t[2]].z()) / 3.0f;
     if (bone == 0 && centroid_z > 0.0f) label = kPartForearm;
-    s.triangles_.push_back(mirror ? std::array<int, 3>{t[0], t[2], t[1]} : t);
-    s.triangle_labels_.push_back(static_cast<uint8_t>(label));
-    s.triangle_materials_.push_back(kSkin);
+    triangles_.push_back(mirror ? std::array<int, 3>{t[0], t[2], t[1]} : t);
+    triangle_labels_.push_back(static_cast<uint8_t>(label));
+    triangle_materials_.push_back(kSkin);
   }
+  return Status::Ok();
+}
 
-  const int forearm_base = static_cast<int>(nv);
-  if (options.forearm) {
-    std::vector<std::array<int, 3>> tris;
-    MakeForearm(options.forearm_length_m, options.hand_scale, mirror, &s.forearm_vertices_,
-                &s.forearm_normals_, &tris, forearm_base);
-    for (const auto& t : tris) {
-      s.triangles_.push_back(mirror ? std::array<int, 3>{t[0], t[2], t[1]} : t);
-      s.triangle_labels_.push_back(kPartForearm);
-      s.triangle_materials_.push_back(kSkin);
-    }
+void HandScene::AddForearm(bool mirror, int forearm_base) {
+  std::vector<std::array<int, 3>> tris;
+  MakeForearm(options_.forearm_length_m, options_.hand_scale, mirror, &forearm_vertices_,
+              &forearm_normals_, &tris, forearm_base);
+  for (const auto& t : tris) {
+    triangles_.push_back(mirror ? std::array<int, 3>{t[0], t[2], t[1]} : t);
+    triangle_labels_.push_back(kPartForearm);
+    triangle_materials_.push_back(kSkin);
   }
+}
 
-  const int clutter_base = forearm_base + static_cast<int>(s.forearm_vertices_.size());
-  const Eigen::Vector3f a = options.anchor_m.cast<float>();
-  SynthRandom rng(SynthRandom::Mix(options.seed, 0x636c7574ull));
+// Background objects (kPartBackground) after the hand and forearm vertices.
+void HandScene::AddClutter(int clutter_base) {
+  const Eigen::Vector3f a = options_.anchor_m.cast<float>();
+  SynthRandom rng(SynthRandom::Mix(options_.seed, 0x636c7574ull));
   auto add = [&](Material m, auto&& build) {
     std::vector<std::array<int, 3>> tris;
     build(&tris);
     for (const auto& t : tris) {
-      s.triangles_.push_back(t);
-      s.triangle_labels_.push_back(kPartBackground);
-      s.triangle_materials_.push_back(m);
+      triangles_.push_back(t);
+      triangle_labels_.push_back(kPartBackground);
+      triangle_materials_.push_back(m);
     }
   };
-  if (options.clutter.wall) {
+  if (options_.clutter.wall) {
     const float z = a.z() + 0.25f + static_cast<float>(rng.Uniform(0.0, 0.1));
     add(kWall, [&](std::vector<std::array<int, 3>>* tris) {
       AddGrid(Eigen::Vector3f(-2.5f, -2.5f, z), Eigen::Vector3f(5.0f, 0, 0), Eigen::Vector3f(0, 5.0f, 0), 4, 4,
-              &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+              &clutter_vertices_, &clutter_normals_, tris, clutter_base);
     });
   }
-  if (options.clutter.table) {
+  if (options_.clutter.table) {
     const float y = a.y() + 0.14f + static_cast<float>(rng.Uniform(0.0, 0.04));
     add(kTable, [&](std::vector<std::array<int, 3>>* tris) {
       AddGrid(Eigen::Vector3f(-2.0f, y, 0.1f), Eigen::Vector3f(4.0f, 0, 0), Eigen::Vector3f(0, 0, 2.5f), 8, 8,
-              &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+              &clutter_vertices_, &clutter_normals_, tris, clutter_base);
     });
   }
-  if (options.clutter.object) {
+  if (options_.clutter.object) {
     const float side = rng.Uniform() < 0.5 ? -1.0f : 1.0f;
     const Eigen::Vector3f box_centre = a + Eigen::Vector3f(side * 0.15f, 0.07f, 0.06f + static_cast<float>(rng.Uniform(0, 0.05)));
     const Eigen::Matrix3f R =
         Eigen::AngleAxisf(static_cast<float>(rng.Uniform(0.0, 1.5)), Eigen::Vector3f::UnitY()).toRotationMatrix() *
         Eigen::AngleAxisf(0.3f, Eigen::Vector3f::UnitX()).toRotationMatrix();
     add(kBox, [&](std::vector<std::array<int, 3>>* tris) {
-      AddBox(box_centre, Eigen::Vector3f::Constant(0.035f), R, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+      AddBox(box_centre, Eigen::Vector3f::Constant(0.035f), R, &clutter_vertices_, &clutter_normals_, tris, clutter_base);
     });
     const Eigen::Vector3f sphere_centre = a + Eigen::Vector3f(-side * 0.16f, -0.03f, 0.1f);
     add(kSphere, [&](std::vector<std::array<int, 3>>* tris) {
-      AddSphere(sphere_centre, 0.04f, 12, 20, &s.clutter_vertices_, &s.clutter_normals_, tris,
+      AddSphere(sphere_centre, 0.04f, 12, 20, &clutter_vertices_, &clutter_normals_, tris,
                 clutter_base);
     });
   }
   // The objects below draw their own random numbers (a stream per kind), so adding one
   // leaves the others where they were.
-  if (options.clutter.near_box) {
-    SynthRandom r(SynthRandom::Mix(options.seed, 0x6e626f78ull));
+  if (options_.clutter.near_box) {
+    SynthRandom r(SynthRandom::Mix(options_.seed, 0x6e626f78ull));
     const float half = 0.05f;
     const float front_z = static_cast<float>(r.Uniform(0.30, 0.34));
     const Eigen::Matrix3f R =
@@ -366,49 +383,48 @@ Status HandScene::Create(const HandMesh& mesh, const HandSceneOptions& options, 
     const Eigen::Vector3f centre(front_z * static_cast<float>(r.Uniform(0.60, 0.72)),
                                  front_z * static_cast<float>(r.Uniform(0.44, 0.52)), front_z + half);
     add(kBox, [&](std::vector<std::array<int, 3>>* tris) {
-      AddBox(centre, Eigen::Vector3f::Constant(half), R, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+      AddBox(centre, Eigen::Vector3f::Constant(half), R, &clutter_vertices_, &clutter_normals_, tris, clutter_base);
     });
   }
-  if (options.clutter.cup) {
-    SynthRandom r(SynthRandom::Mix(options.seed, 0x63757070ull));
+  if (options_.clutter.cup) {
+    SynthRandom r(SynthRandom::Mix(options_.seed, 0x63757070ull));
     const float radius = static_cast<float>(r.Uniform(0.035, 0.045));
     const float height = static_cast<float>(r.Uniform(0.10, 0.12));
     const Eigen::Vector3f base = a + Eigen::Vector3f(static_cast<float>(r.Uniform(-0.05, 0.05)),
                                                      0.17f + static_cast<float>(r.Uniform(0.0, 0.03)),
                                                      -static_cast<float>(r.Uniform(0.06, 0.10)));
     add(kCup, [&](std::vector<std::array<int, 3>>* tris) {
-      AddCylinder(base, radius, height, 24, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+      AddCylinder(base, radius, height, 24, &clutter_vertices_, &clutter_normals_, tris, clutter_base);
     });
   }
-  if (options.clutter.head) {
-    SynthRandom r(SynthRandom::Mix(options.seed, 0x68656164ull));
+  if (options_.clutter.head) {
+    SynthRandom r(SynthRandom::Mix(options_.seed, 0x68656164ull));
     const float side = r.Uniform() < 0.5 ? -1.0f : 1.0f;
     const float behind = static_cast<float>(r.Uniform(0.25, 0.35));
     const float radius = static_cast<float>(r.Uniform(0.09, 0.10));
     const Eigen::Vector3f head_centre =
         a + Eigen::Vector3f(side * static_cast<float>(r.Uniform(0.14, 0.20)), -0.06f, behind + radius);
     add(kHead, [&](std::vector<std::array<int, 3>>* tris) {
-      AddSphere(head_centre, radius, 14, 24, &s.clutter_vertices_, &s.clutter_normals_, tris, clutter_base);
+      AddSphere(head_centre, radius, 14, 24, &clutter_vertices_, &clutter_normals_, tris, clutter_base);
     });
     // Torso below the head (the neck gap is left open), a little farther back.
     const Eigen::Vector3f torso_half(0.18f, 0.25f, 0.10f);
     const Eigen::Vector3f torso_centre = head_centre + Eigen::Vector3f(0, radius + 0.03f + torso_half.y(), 0.04f);
     add(kHead, [&](std::vector<std::array<int, 3>>* tris) {
-      AddBox(torso_centre, torso_half, Eigen::Matrix3f::Identity(), &s.clutter_vertices_, &s.clutter_normals_, tris,
+      AddBox(torso_centre, torso_half, Eigen::Matrix3f::Identity(), &clutter_vertices_, &clutter_normals_, tris,
              clutter_base);
     });
   }
-  if (!options.draw_hand) {
-    // Clutter only: drop the hand and forearm triangles (their vertices stay, unused).
-    size_t first_clutter = 0;
-    while (first_clutter < s.triangle_materials_.size() && s.triangle_materials_[first_clutter] == kSkin) ++first_clutter;
-    s.triangles_.erase(s.triangles_.begin(), s.triangles_.begin() + first_clutter);
-    s.triangle_labels_.erase(s.triangle_labels_.begin(), s.triangle_labels_.begin() + first_clutter);
-    s.triangle_materials_.erase(s.triangle_materials_.begin(), s.triangle_materials_.begin() + first_clutter);
-    s.num_hand_triangles_ = 0;
-  }
-  *scene = std::move(s);
-  return Status::Ok();
+}
+
+// Clutter only: drop the hand and forearm triangles (their vertices stay, unused).
+void HandScene::DropHandTriangles() {
+  size_t first_clutter = 0;
+  while (first_clutter < triangle_materials_.size() && triangle_materials_[first_clutter] == kSkin) ++first_clutter;
+  triangles_.erase(triangles_.begin(), triangles_.begin() + first_clutter);
+  triangle_labels_.erase(triangle_labels_.begin(), triangle_labels_.begin() + first_clutter);
+  triangle_materials_.erase(triangle_materials_.begin(), triangle_materials_.begin() + first_clutter);
+  num_hand_triangles_ = 0;
 }
 
 void HandScene::Pose(const Dofs& dofs, bool with_normals, PosedScene* posed) const {

@@ -85,5 +85,31 @@ TEST(Quadtree, PartProbabilitiesAreAveraged) {
   EXPECT_FALSE(AttachPartProbabilities(p, seg, &g).ok());
 }
 
+// Each rule of QuadtreeOptions::IsValid rejects its field by name; the defaults pass.
+TEST(Quadtree, OptionsValidation) {
+  std::string error;
+  EXPECT_TRUE(QuadtreeOptions().IsValid(&error)) << error;
+  auto rejects = [](const QuadtreeOptions& o, const std::string& field) {
+    std::string e;
+    EXPECT_FALSE(o.IsValid(&e)) << field;
+    EXPECT_NE(e.find(field), std::string::npos) << e;
+  };
+  QuadtreeOptions o;
+  o.max_cell_px = 12;  // not a power of two
+  rejects(o, "max_cell_px");
+  o = QuadtreeOptions();
+  o.min_cell_px = 32;  // above max_cell_px
+  rejects(o, "min_cell_px");
+  o = QuadtreeOptions();
+  o.max_depth_spread_m = 0.0;
+  rejects(o, "max_depth_spread_m");
+  o = QuadtreeOptions();
+  o.min_valid_fraction = 1.5;
+  rejects(o, "min_valid_fraction");
+  o = QuadtreeOptions();
+  o.sigma_scale = 4.0;
+  rejects(o, "sigma_scale");
+}
+
 }  // namespace
 }  // namespace gausshand

@@ -109,5 +109,19 @@ TEST(Resample, BadInputIsAnError) {
   EXPECT_FALSE(DownsampleDepth(d, cam, 2, bad, &out, &out_cam).ok());
 }
 
+// Each rule of DownsampleOptions::IsValid rejects its field by name; the defaults pass.
+TEST(Resample, OptionsValidation) {
+  std::string error;
+  EXPECT_TRUE(DownsampleOptions().IsValid(&error)) << error;
+  DownsampleOptions o;
+  o.edge_m = 0.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("edge_m"), std::string::npos) << error;
+  o = DownsampleOptions();
+  o.min_valid_fraction = 1.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("min_valid_fraction"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace gausshand

@@ -132,6 +132,12 @@ class GestureEngine {
   struct HandState;
   HandState& StateFor(int id, Handedness handedness);
   void Emit(const GestureEngineEvent& event, GestureFrameOutput* out);
+  // ProcessFrame's steps: the spotting filters of one hand for this frame's rule scores
+  // (empty: the hand is not seen), their events and states; the recognition of the
+  // recorded stroke when its trajectory gesture ends.
+  void StepFilters(HandState& st, int hand, const std::vector<RuleScore>& scores, int frame, double time_s,
+                   HandGestureOutput* ho, GestureFrameOutput* out);
+  void FinishTrace(HandState& st, int hand, int frame, double time_s, GestureFrameOutput* out);
 
   RuleSet rules_;
   GestureEngineOptions options_;

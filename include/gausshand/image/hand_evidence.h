@@ -112,6 +112,19 @@ class HandEvidenceMeter {
   std::vector<int> closed_;           // the grid dilated by one cell (for the closing)
   std::vector<int> ring_counts_;      // finger crossings per circle
   std::vector<uint8_t> ring_inside_;  // samples of one circle inside the region
+
+  // Measure's steps on grid_ (gw x gh cells of 2x2 pixels from pixel (x0, y0), one empty
+  // cell of margin). Plane contact: the fraction of outline cells (a 4-neighbour cell
+  // outside the region) with a pixel removed by a plane within 2 pixels and
+  // plane_contact_jump_m in depth of the cell's.
+  double PlaneContact(const DepthImage& depth, const DepthImage& removed_by_planes, int x0, int y0, int gw, int gh,
+                      double plane_contact_jump_m) const;
+  // Closes grid_ and turns it into chamfer 3-4 distances to the outside; returns the cell
+  // farthest from it (the palm centre) and its distance in *best_distance.
+  int CloseAndChamfer(int gw, int gh, int* best_distance);
+  // The fingers: arcs crossing finger_min_rings neighbouring circles about cell (pcx, pcy).
+  int CountFingers(double palm_radius_m, int pcx, int pcy, int gw, int gh, double cell_m,
+                   const HandEvidenceOptions& options);
 };
 
 }  // namespace gausshand

@@ -162,6 +162,26 @@ class HandSegmenter {
   bool BuildCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
                       const WristHint* wrist_hint, int c, float near, int step, bool* too_big);
   bool CutForearm(const DepthImage& depth, const SegmentationOptions& options, const WristHint* wrist_hint);
+
+  // Segment's steps, in order. Connected components of valid depth (4-neighbours, depth
+  // jump below jump_m) inside the window (null: the whole image).
+  void LabelComponents(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                       const PixelWindow* window);
+  // The sizeable components with their robust nearest depth (candidate_near_), nearest
+  // first in candidate_order_ (only the nearest without scoring).
+  void SelectCandidates(const DepthImage& depth, const SegmentationOptions& options);
+  // Builds and scores each candidate (appended to out->candidates), keeping the best in
+  // best_pixels_ / best_region_pixels_ (nearest first, so ties go to the nearer one; without
+  // scoring, the nearest). Returns its index in out->candidates, or -1.
+  int ChooseCandidate(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                      const WristHint* wrist_hint, int step, const DepthImage* removed_by_planes,
+                      HandSegmentation* out, double* best_score, bool* best_cut, int* best_component);
+  // The pixel box of the candidate just built (of its blobs when too big).
+  void SetCandidateBox(int w, int h, bool too_big, HandCandidate* candidate) const;
+  // The chosen candidate's masks, box, count and centroid into *out (found unless too few
+  // pixels are left).
+  void WriteHand(const DepthImage& depth, const Camera& camera, const SegmentationOptions& options,
+                 HandSegmentation* out) const;
 };
 
 // Convenience: one-shot segmentation with a temporary HandSegmenter.

@@ -149,6 +149,13 @@ class HandScene {
   std::vector<std::array<int, 3>> triangles_;  // all geometry
   std::vector<uint8_t> triangle_labels_;
   std::vector<uint8_t> triangle_materials_;  // 0 skin, 1 wall, 2 table, 3 box, 4 sphere, 5 cup, 6 head
+
+  // Create's steps, in order (options_ and skeleton_ set).
+  Status AddSkin(const HandMesh& mesh, bool mirror);
+  Status AddHandTriangles(const HandMesh& mesh, bool mirror);
+  void AddForearm(bool mirror, int forearm_base);
+  void AddClutter(int clutter_base);
+  void DropHandTriangles();
 };
 
 }  // namespace gausshand
