@@ -99,9 +99,6 @@ struct Energy::Impl {
   Camera camera_copy;              // SetFrame's camera (copied: the caller's may not outlive the frame)
   const Camera* camera = nullptr;  // &camera_copy once SetFrame was called
   const ImageGaussians* image = nullptr;
-  // The prediction of the deprecated SetPrediction / three-argument Evaluate.
-  bool has_prediction = false;
-  Dofs predicted = Dofs::Zero();
   // Distance transform window.
   int wx0 = 0, wy0 = 0, ww = 0, wh = 0;
   bool has_silhouette = false;
@@ -681,19 +678,6 @@ void Energy::SetFrame(const Camera& camera, const ImageGaussians& image, const H
   impl_->BuildGrid();
 }
 
-void Energy::SetFrame(const Camera& camera, const ImageGaussians& image,
-                      const HandSegmentation& segmentation, const Dofs* predicted) {
-  SetFrame(camera, image, segmentation);
-  SetPrediction(predicted);
-}
-
-void Energy::SetPrediction(const Dofs* predicted) {
-  impl_->has_prediction = predicted != nullptr;
-  if (predicted) impl_->predicted = *predicted;
-}
-
-const Dofs* Energy::prediction() const { return impl_->has_prediction ? &impl_->predicted : nullptr; }
-
 double Energy::SilhouetteDistance(double x, double y, Eigen::Vector2d* gradient) const {
   return impl_->Distance(x, y, gradient);
 }
@@ -713,10 +697,6 @@ void Energy::LastProjection(std::vector<Eigen::Vector2d>* means_px, std::vector<
 
 double Energy::Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms) {
   return impl_->Evaluate(dofs, prediction, gradient, terms);
-}
-
-double Energy::Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms) {
-  return Evaluate(dofs, prediction(), gradient, terms);
 }
 
 }  // namespace gausshand

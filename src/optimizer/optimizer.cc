@@ -136,11 +136,6 @@ OptimizationSummary MaximizeEnergy(const OptimizerOptions& o, const Dofs& initia
   return s;
 }
 
-OptimizationSummary MaximizeEnergy(const OptimizerOptions& options, const Dofs& initial, Energy* energy) {
-  GH_CHECK(energy != nullptr, "energy is null");
-  return MaximizeEnergy(options, initial, energy->prediction(), energy);
-}
-
 FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
                                  const std::vector<Hypothesis>& hypotheses, const Dofs* prediction,
                                  Energy* energy) {
@@ -151,12 +146,6 @@ FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
     if (f.best < 0 || f.results.back().energy > f.results[f.best].energy) f.best = static_cast<int>(k);
   }
   return f;
-}
-
-FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
-                                 const std::vector<Hypothesis>& hypotheses, Energy* energy) {
-  GH_CHECK(energy != nullptr, "energy is null");
-  return OptimizeHypotheses(options, hypotheses, energy->prediction(), energy);
 }
 
 }  // namespace gausshand

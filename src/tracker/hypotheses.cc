@@ -200,7 +200,7 @@ OptimizationSummary Tracker::Impl::Fuse(std::vector<Hypothesis>* hypotheses, con
   if (static_cast<int>(hypotheses->size()) > max_optimized) {
     // Keep the best starting energies (stable order on ties).
     std::vector<double> start(hypotheses->size());
-    for (size_t k = 0; k < hypotheses->size(); ++k) start[k] = Score((*hypotheses)[k].dofs, prediction.get());
+    for (size_t k = 0; k < hypotheses->size(); ++k) start[k] = energy->Evaluate((*hypotheses)[k].dofs, prediction.get(), nullptr, nullptr);
     std::vector<int> order(hypotheses->size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return start[a] > start[b]; });
@@ -208,22 +208,11 @@ OptimizationSummary Tracker::Impl::Fuse(std::vector<Hypothesis>* hypotheses, con
     for (int k = 0; k < max_optimized; ++k) kept.push_back((*hypotheses)[order[k]]);
     hypotheses->swap(kept);
   }
-  energy->SetPrediction(prediction.get());
-  const FusionSummary fusion = OptimizeHypotheses(options.optimizer, *hypotheses, energy.get());
+  const FusionSummary fusion = OptimizeHypotheses(options.optimizer, *hypotheses, prediction.get(), energy.get());
   r->best_hypothesis = fusion.best;
   r->best_hypothesis_source = (*hypotheses)[fusion.best].source;
   for (const OptimizationSummary& s : fusion.results) r->evaluations += s.evaluations;
   return fusion.results[fusion.best];
-}
-
-double Tracker::Impl::Score(const Dofs& dofs, const Dofs* prediction) {
-  energy->SetPrediction(prediction);
-  return energy->Evaluate(dofs, nullptr, nullptr);
-}
-
-OptimizationSummary Tracker::Impl::Maximize(const OptimizerOptions& o, const Dofs& start, const Dofs* prediction) {
-  energy->SetPrediction(prediction);
-  return MaximizeEnergy(o, start, energy.get());
 }
 
 }  // namespace gausshand

@@ -80,7 +80,7 @@ void Tracker::Impl::SetModelShape(double scale, const std::array<double, kNumFin
   if (guide) guide->SetSkeleton(skeleton);  // the IK fits the tracked hand's size
   energy = std::make_unique<Energy>(model, options.energy);
   // The new energy gets the last frame's data, which LastModelProjection evaluates.
-  if (has_frame) energy->SetFrame(frame_camera, image, segmentation, nullptr);
+  if (has_frame) energy->SetFrame(frame_camera, image, segmentation);
   scale_energy_lo.reset();
   scale_energy_mid.reset();
   finger_energy_mid.reset();
@@ -103,8 +103,8 @@ bool Tracker::Impl::RefineCandidates(const Frame& frame, const Dofs starts[3], E
   OptimizerOptions refine = options.optimizer;
   refine.max_evaluations = options.online_scale.refine_evaluations;
   for (int k = 0; k < 3; ++k) {
-    energies[k]->SetFrame(frame.depth_camera, image, segmentation, nullptr);
-    const OptimizationSummary s = MaximizeEnergy(refine, starts[k], energies[k]);
+    energies[k]->SetFrame(frame.depth_camera, image, segmentation);
+    const OptimizationSummary s = MaximizeEnergy(refine, starts[k], nullptr, energies[k]);
     *evaluations += s.evaluations;
     if (!std::isfinite(s.energy)) return false;
     e[k] = s.energy;

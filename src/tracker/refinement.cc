@@ -20,7 +20,7 @@ void Tracker::Impl::TryContact(const Prediction& prediction, OptimizationSummary
   Dofs p = prediction.dofs;
   p.segment<4>(FingerDof(0)) = contact.segment<4>(FingerDof(0));
   p.segment<4>(FingerDof(finger)) = contact.segment<4>(FingerDof(finger));
-  const OptimizationSummary c = Maximize(options.optimizer, contact, &p);
+  const OptimizationSummary c = MaximizeEnergy(options.optimizer, contact, &p, energy.get());
   r->evaluations += c.evaluations;
   if (c.energy > best->energy + options.finger_min_gain) {
     *best = c;
@@ -42,7 +42,7 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Predict
     // nothing and the data decide.
     Dofs p = predicted ? *predicted : Dofs::Zero();
     p.segment<4>(FingerDof(f)) = c.segment<4>(FingerDof(f));
-    const double e = Score(c, predicted ? &p : nullptr);
+    const double e = energy->Evaluate(c, predicted ? &p : nullptr, nullptr, nullptr);
     ++r->evaluations;
     candidates.push_back({c, p, e});
   };
@@ -107,7 +107,8 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Predict
     for (int k = 0; k < n; ++k) {
       const Candidate& c = candidates[order[k]];
       if (c.energy < best->energy - options.finger_max_deficit) break;
-      const OptimizationSummary refined = Maximize(refine, c.dofs, predicted ? &c.prediction : nullptr);
+      const OptimizationSummary refined =
+          MaximizeEnergy(refine, c.dofs, predicted ? &c.prediction : nullptr, energy.get());
       r->evaluations += refined.evaluations;
       if (refined.energy > e_win) {
         e_win = refined.energy;

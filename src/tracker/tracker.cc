@@ -223,7 +223,7 @@ void Tracker::LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
   sigmas_px->clear();
   if (!impl_->has_result) return;
   std::vector<double> depths;
-  impl_->Score(impl_->result_dofs, nullptr);
+  impl_->energy->Evaluate(impl_->result_dofs, nullptr, nullptr, nullptr);
   impl_->energy->LastProjection(means_px, sigmas_px, &depths);
 }
 
@@ -426,7 +426,7 @@ TrackResult Tracker::Impl::TrackHand(const Frame& frame, const TrackingGuidance&
 
   // Hypotheses, late fusion, refinement.
   t = std::chrono::steady_clock::now();
-  energy->SetFrame(frame.depth_camera, image, segmentation, prediction.get());
+  energy->SetFrame(frame.depth_camera, image, segmentation);
   frame_camera = frame.depth_camera;
   has_frame = true;
   std::vector<Hypothesis> hypotheses = MakeHypotheses(prediction, guidance);

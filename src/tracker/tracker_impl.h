@@ -115,11 +115,6 @@ struct Tracker::Impl {
   void Describe(const Frame& frame, const OptimizationSummary& best, TrackResult* r);
   void UpdateState(const Frame& frame, TrackResult* r);
 
-  // The energy at `dofs` with E_smo pulling towards `prediction` (null: no E_smo), and its
-  // maximization from `start`.
-  double Score(const Dofs& dofs, const Dofs* prediction);
-  OptimizationSummary Maximize(const OptimizerOptions& o, const Dofs& start, const Dofs* prediction);
-
   // Online scale (online_scale.cc).
   void SetModelShape(double scale, const std::array<double, kNumFingers>& fingers);
   EnergyOptions ScaleEnergyOptions(double coverage_weight) const;

@@ -199,24 +199,6 @@ TEST(Energy, SmoothnessIsOffWithoutPrediction) {
   EXPECT_EQ(g, Dofs::Zero());
 }
 
-// deprecated API (removed once src/tracker/tracker.cc is converted): SetPrediction and the
-// three-argument Evaluate give exactly the new Evaluate with that prediction.
-TEST(Energy, DeprecatedSetPredictionForwards) {
-  Scene s = MakeScene(false);
-  Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation, &s.truth);
-  const Dofs at = Perturbed(s.truth);
-  Dofs g_old, g_new;
-  ASSERT_NE(energy.prediction(), nullptr);
-  EXPECT_EQ(*energy.prediction(), s.truth);
-  EXPECT_EQ(energy.Evaluate(at, &g_old, nullptr), energy.Evaluate(at, &s.truth, &g_new, nullptr));
-  EXPECT_EQ(g_old, g_new);
-  energy.SetPrediction(nullptr);
-  EXPECT_EQ(energy.prediction(), nullptr);
-  EXPECT_EQ(energy.Evaluate(at, &g_old, nullptr), energy.Evaluate(at, nullptr, &g_new, nullptr));
-  EXPECT_EQ(g_old, g_new);
-}
-
 TEST(Energy, TruthScoresHigherThanPerturbed) {
   for (bool iso : {true, false}) {
     Scene s = MakeScene(iso);

@@ -94,22 +94,6 @@ TEST(Optimizer, LateFusionKeepsTheBest) {
   EXPECT_GE(f.results[1].energy, f.results[0].energy);
 }
 
-// deprecated MaximizeEnergy / OptimizeHypotheses without a prediction use the energy's
-// SetPrediction one: the same result as passing it.
-TEST(Optimizer, PredictionArgumentMatchesDeprecatedForms) {
-  Scene s = MakeScene(true);
-  Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation, &s.truth);
-  OptimizerOptions o;
-  o.max_evaluations = 12;
-  const OptimizationSummary a = MaximizeEnergy(o, Perturbed(s.truth), &s.truth, &energy);
-  EXPECT_EQ(MaximizeEnergy(o, Perturbed(s.truth), &energy).dofs, a.dofs);
-  EXPECT_GT(a.terms.smoothness, 0.0);
-  const FusionSummary f = OptimizeHypotheses(o, {{Perturbed(s.truth), "near"}}, &energy);
-  EXPECT_EQ(f.results[0].dofs, a.dofs);
-  EXPECT_NE(MaximizeEnergy(o, Perturbed(s.truth), nullptr, &energy).dofs, a.dofs);
-}
-
 TEST(Optimizer, OptionsValidation) {
   OptimizerOptions o;
   std::string error;

@@ -175,223 +175,213 @@ cv::Mat RecoveryPanel(const Frame& frame, const Tracker& tracker, const TrackRes
   return DrawOverlay(picture, options);
 }
 
-int RunEvalGuidance(const EvalGuidanceArgs& a) {
-  const char* cmd = "eval-guidance";
+// What every step of the command shares: its arguments, the tracker options, the forest
+// (loaded once) and the trace being written.
+struct EvalContext {
+  const EvalGuidanceArgs& a;
   TrackerOptions options;
-  a.switches.Apply(&options);
-  GuidanceOptions& guide_options = options.guidance;
-  guide_options.classify.stride = a.stride;
-  if (a.interval > 0) guide_options.confident_interval = a.interval;
-  if (a.max_hypotheses > 0) guide_options.max_hypotheses = a.max_hypotheses;
-  guide_options.fit_only_when_doubtful = a.fit_when_doubtful;
-  if (a.loss_frames >= 0) guide_options.loss_frames = a.loss_frames;
-  if (a.sequences.empty()) return Fail(cmd, Status::Error("no sequence given"));
-  if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
-    return Fail(cmd, Status::Error("--modes must be both, guided or unguided"));
-  const std::string forest_path = a.forest.empty() ? DefaultModelPath("forest.bin") : a.forest;
-  auto forest = std::make_shared<RandomForest>();
-  Status st = RandomForest::Load(forest_path, forest.get());
-  if (!st.ok()) return Fail(cmd, st);
-  const std::string model_path = a.model.empty() ? DefaultModelPath("hand_sog.json") : a.model;
-  HandModel right;
-  st = LoadHandModel(model_path, &right);
-  if (!st.ok()) return Fail(cmd, st);
+  std::shared_ptr<RandomForest> forest;
+  std::ostringstream trace;
+  explicit EvalContext(const EvalGuidanceArgs& args) : a(args) {}
+};
 
-  std::vector<LoadedSequence> seqs;
+// The sequences with their frames, ground truth (in the tracker's frame) and the model
+// mirrored to each one's hand.
+Status LoadSequences(const EvalGuidanceArgs& a, const HandModel& right, std::vector<LoadedSequence>* seqs) {
   for (const std::string& folder : a.sequences) {
     SequenceReader reader;
-    st = reader.Open(folder);
-    if (!st.ok()) return Fail(cmd, st);
-    if (!reader.HasGroundTruth()) return Fail(cmd, Status::Error(folder + ": no groundtruth.jsonl"));
+    GH_RETURN_IF_ERROR(reader.Open(folder));
+    if (!reader.HasGroundTruth()) return Status::Error(folder + ": no groundtruth.jsonl");
     LoadedSequence s;
     s.folder = folder;
     s.model = right;
     const Handedness wanted = reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
     if (s.model.skeleton.handedness != wanted) s.model = MirrorModel(s.model);
-    st = reader.ReadGroundTruth(&s.gt);
-    if (!st.ok()) return Fail(cmd, st);
+    GH_RETURN_IF_ERROR(reader.ReadGroundTruth(&s.gt));
     GroundTruthToDepthCamera(reader.info().depth_camera(), &s.gt);  // the tracker's frame
     const int n = a.max_frames > 0 ? std::min(a.max_frames, reader.frame_count()) : reader.frame_count();
     s.frames.resize(n);
-    for (int i = 0; i < n; ++i) {
-      st = reader.ReadFrame(i, &s.frames[i]);
-      if (!st.ok()) return Fail(cmd, st);
-    }
-    seqs.push_back(std::move(s));
+    for (int i = 0; i < n; ++i) GH_RETURN_IF_ERROR(reader.ReadFrame(i, &s.frames[i]));
+    seqs->push_back(std::move(s));
   }
+  return Status::Ok();
+}
 
-  std::vector<bool> guided_modes;
-  if (a.modes != "guided") guided_modes.push_back(false);
-  if (a.modes != "unguided") guided_modes.push_back(true);
-  std::vector<ModeResult> results;
-  std::ostringstream trace;
-  bool wrote_recovered[2] = {false, false};
-  if (!a.pictures.empty()) {
-    st = CreateDirectories(a.pictures);
-    if (!st.ok()) return Fail(cmd, st);
-  }
-  for (bool guided : guided_modes) {
-    ModeResult m;
-    m.name = guided ? "with guidance" : "without guidance";
-    double sum_all = 0;
-    // 1. Start-up without an initial pose.
-    for (const LoadedSequence& s : seqs) {
-      std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, options, guided, forest, &tracker);
-      if (!st.ok()) return Fail(cmd, st);
-      double sum = 0;
-      int count = 0, without = 0;
-      for (size_t i = 0; i < s.frames.size(); ++i) {
-        const TrackResult r = tracker->Track(s.frames[i]);
-        if (!r.status.ok()) return Fail(cmd, r.status.WithContext(s.folder));
-        m.frame_ms.push_back(r.timing_ms.total);
-        m.frame_cpu_ms.push_back(r.timing_ms.cpu_total);
-        const double e = TipErrorMm(r, s.gt[i]);
-        if (!a.trace.empty())
-          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"}, {"trial", -1},
-                                          {"sequence", s.folder}, {"frame", i},
-                                          {"error_mm", std::isfinite(e) ? e : -1.0},
-                                          {"source", r.best_hypothesis_source}, {"similarity", r.energy.similarity},
-                                          {"energy", r.energy.total}, {"ms", r.timing_ms.total},
-                                          {"cpu_ms", r.timing_ms.cpu_total}, {"guide_ms", r.timing_ms.guidance}}
-                           .dump()
-                    << "\n";
-        if (!r.hand_found || r.best_hypothesis < 0 || !std::isfinite(e)) {
-          ++without;
-          continue;
-        }
-        sum += e;
-        ++count;
+// 1. Start-up: each sequence tracked from its first frame without an initial pose.
+Status RunStartUp(EvalContext* c, const std::vector<LoadedSequence>& seqs, bool guided, ModeResult* m) {
+  double sum_all = 0;
+  for (const LoadedSequence& s : seqs) {
+    std::unique_ptr<Tracker> tracker;
+    GH_RETURN_IF_ERROR(MakeTracker(s.model, c->options, guided, c->forest, &tracker));
+    double sum = 0;
+    int count = 0, without = 0;
+    for (size_t i = 0; i < s.frames.size(); ++i) {
+      const TrackResult r = tracker->Track(s.frames[i]);
+      if (!r.status.ok()) return r.status.WithContext(s.folder);
+      m->frame_ms.push_back(r.timing_ms.total);
+      m->frame_cpu_ms.push_back(r.timing_ms.cpu_total);
+      const double e = TipErrorMm(r, s.gt[i]);
+      if (!c->a.trace.empty())
+        c->trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"}, {"trial", -1},
+                                           {"sequence", s.folder}, {"frame", i},
+                                           {"error_mm", std::isfinite(e) ? e : -1.0},
+                                           {"source", r.best_hypothesis_source}, {"similarity", r.energy.similarity},
+                                           {"energy", r.energy.total}, {"ms", r.timing_ms.total},
+                                           {"cpu_ms", r.timing_ms.cpu_total}, {"guide_ms", r.timing_ms.guidance}}
+                        .dump()
+                 << "\n";
+      if (!r.hand_found || r.best_hypothesis < 0 || !std::isfinite(e)) {
+        ++without;
+        continue;
       }
-      m.seq_mean_mm.push_back(count ? sum / count : NAN);
-      m.seq_frames_without_pose.push_back(without);
-      sum_all += sum;
-      m.all_frames += count;
-      if (!a.quiet)
-        std::printf("[%s] %s: mean fingertip error %.1f mm over %d frames (%d without a pose)\n", m.name.c_str(),
-                    s.folder.c_str(), count ? sum / count : NAN, count, without);
+      sum += e;
+      ++count;
     }
-    m.all_mean_mm = m.all_frames ? sum_all / m.all_frames : NAN;
-
-    // 2. Recovery from a forced wrong pose.
-    std::mt19937_64 rng(a.seed);
-    std::uniform_real_distribution<double> U(0.0, 1.0);
-    for (int t = 0; t < a.trials; ++t) {
-      const LoadedSequence& s = seqs[t % seqs.size()];
-      const int n = static_cast<int>(s.frames.size());
-      if (n < a.recovery_frames + 4) return Fail(cmd, Status::Error(s.folder + ": too few frames for a recovery trial"));
-      const int lo = n / 4, hi = std::max(lo, n - a.recovery_frames - 1);
-      const int k = lo + static_cast<int>(U(rng) * (hi - lo));
-      const Skeleton skeleton(s.model.skeleton);
-      const GroundTruthFrame& g = s.gt[k];
-      if (g.hands.empty()) continue;
-      Dofs truth = g.hands[0].has_dofs ? g.hands[0].dofs : Dofs::Zero();
-      Dofs wrong;
-      for (int attempt = 0; attempt < 100; ++attempt) {
-        wrong = truth;
-        const Eigen::Vector3d axis = Eigen::Vector3d(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5).normalized();
-        const double angle = (45.0 + 135.0 * U(rng)) * M_PI / 180.0;
-        wrong.segment<3>(3) = LeftIncrement(truth.segment<3>(3), axis * angle);
-        for (int c = 0; c < 3; ++c) wrong[c] += 0.04 * (U(rng) - 0.5);
-        const DofLimits& lim = skeleton.definition().limits;
-        for (int d = 6; d < kNumDofs; ++d) wrong[d] = lim.lower[d] + (lim.upper[d] - lim.lower[d]) * U(rng);
-        const HandJoints j = ComputeJoints(skeleton, wrong);
-        double e = 0;
-        for (int f = 0; f < kNumFingers; ++f)
-          e += (j.positions[FingertipJoints()[f]] - g.hands[0].joints[FingertipJoints()[f]]).norm();
-        if (1e3 * e / kNumFingers > 2 * a.recovered_mm) break;
-      }
-      std::unique_ptr<Tracker> tracker;
-      st = MakeTracker(s.model, options, guided, forest, &tracker);
-      if (!st.ok()) return Fail(cmd, st);
-      // Warm-up: the tracker (and the guide's schedule and loss state) run normally on the
-      // frames before the injection, started from the true pose, as in a loss mid-sequence.
-      if (a.warmup > 0) {
-        const int k0 = std::max(0, k - a.warmup);
-        if (!s.gt[k0].hands.empty() && s.gt[k0].hands[0].has_dofs) {
-          st = tracker->Initialize(s.gt[k0].hands[0].dofs);
-          if (!st.ok()) return Fail(cmd, st);
-          for (int j = k0; j < k; ++j) {
-            const TrackResult r = tracker->Track(s.frames[j]);
-            if (!r.status.ok()) return Fail(cmd, r.status.WithContext(s.folder));
-          }
-        }
-      }
-      st = tracker->Initialize(wrong);
-      if (!st.ok()) return Fail(cmd, st);
-      int recovered_at = -1;
-      std::vector<cv::Mat> panels;
-      for (int j = 0; j < a.recovery_frames && k + j < n; ++j) {
-        const TrackResult r = tracker->Track(s.frames[k + j]);
-        const GuidanceSummary& gs = r.guidance;
-        if (!r.status.ok()) return Fail(cmd, r.status.WithContext(s.folder));
-        const double e = TipErrorMm(r, s.gt[k + j]);
-        if (!a.pictures.empty()) {
-          char caption[96];
-          std::snprintf(caption, sizeof(caption), "%s+%d: %.0f mm|%s%s", j == 0 ? "wrong pose " : "", j, e,
-                        r.best_hypothesis_source.c_str(), r.message.find("reset") != std::string::npos ? ", reset" : "");
-          panels.push_back(RecoveryPanel(s.frames[k + j], *tracker, r, guided, s.gt[k + j], caption));
-        }
-        if (!a.trace.empty()) {
-          const double he = gs.hypothesis ? PoseTipErrorMm(skeleton, gs.hypothesis_dofs, s.gt[k + j]) : -1.0;
-          std::vector<double> tip_errors, detected_errors, detected_confidence;
-          for (int f = 0; f < kNumFingers; ++f) {
-            const Eigen::Vector3d& truth = s.gt[k + j].hands[0].joints[FingertipJoints()[f]];
-            const PartDetection& d = gs.detections.fingertips[f];
-            tip_errors.push_back(1e3 * (r.fingertips[f] - truth).norm());
-            detected_errors.push_back(d.found ? 1e3 * (d.position_m - truth).norm() : -1.0);
-            detected_confidence.push_back(d.confidence);
-          }
-          trace << nlohmann::ordered_json{{"mode", guided ? "guided" : "unguided"}, {"trial", t},
-                                          {"sequence", s.folder}, {"frame", k + j}, {"step", j},
-                                          {"error_mm", std::isfinite(e) ? e : -1.0},
-                                          {"source", r.best_hypothesis_source}, {"similarity", r.energy.similarity},
-                                          {"energy", r.energy.total}, {"fingertips", gs.num_fingertips},
-                                          {"palm", gs.palm_found ? 1 : 0}, {"skipped", gs.skipped ? 1 : 0},
-                                          {"hypothesis_error_mm", he}, {"fit_rms_mm", 1e3 * gs.fit_rms_m},
-                                          {"tip_errors_mm", tip_errors}, {"detected_tip_errors_mm", detected_errors},
-                                          {"detected_confidence", detected_confidence},
-                                          {"message", r.message + " | " + gs.message}}
-                           .dump()
-                    << "\n";
-        }
-        if (r.best_hypothesis >= 0 && std::isfinite(e) && e < a.recovered_mm) {
-          recovered_at = j;
-          break;
-        }
-      }
-      const bool listed = std::find(a.picture_trials.begin(), a.picture_trials.end(), t) != a.picture_trials.end();
-      if (!a.pictures.empty() && !panels.empty() && (recovered_at < 0 || !wrote_recovered[guided] || listed)) {
-        if (recovered_at >= 0 && !listed) wrote_recovered[guided] = true;
-        // The injected frame, the next one and the last (recovered or not), side by side.
-        std::vector<cv::Mat> chosen = {panels.front()};
-        if (panels.size() > 2) chosen.push_back(panels[1]);
-        if (panels.size() > 1) chosen.push_back(panels.back());
-        panels.swap(chosen);
-        const int cols = 5;
-        while (panels.size() % cols != 0 && panels.size() > cols)
-          panels.push_back(cv::Mat::zeros(panels[0].size(), panels[0].type()));
-        std::vector<cv::Mat> rows;
-        for (size_t p0 = 0; p0 < panels.size(); p0 += cols) {
-          cv::Mat row;
-          cv::hconcat(std::vector<cv::Mat>(panels.begin() + p0, panels.begin() + std::min(panels.size(), p0 + cols)), row);
-          rows.push_back(row);
-        }
-        cv::Mat strip;
-        cv::vconcat(rows, strip);
-        char name[96];
-        std::snprintf(name, sizeof(name), "/%s_trial%02d_%s.png", guided ? "guided" : "unguided", t,
-                      recovered_at >= 0 ? "recovered" : "failed");
-        st = WritePng(a.pictures + name, strip);
-        if (!st.ok()) return Fail(cmd, st);
-      }
-      ++m.trials;
-      if (recovered_at >= 0) ++m.recovered;
-      m.recovery_frame.push_back(recovered_at);
-    }
-    results.push_back(m);
+    m->seq_mean_mm.push_back(count ? sum / count : NAN);
+    m->seq_frames_without_pose.push_back(without);
+    sum_all += sum;
+    m->all_frames += count;
+    if (!c->a.quiet)
+      std::printf("[%s] %s: mean fingertip error %.1f mm over %d frames (%d without a pose)\n", m->name.c_str(),
+                  s.folder.c_str(), count ? sum / count : NAN, count, without);
   }
+  m->all_mean_mm = m->all_frames ? sum_all / m->all_frames : NAN;
+  return Status::Ok();
+}
 
+// A wrong pose for a recovery trial: the true one turned by 45-180 degrees about a random
+// axis, moved by up to 2 cm, the fingers at random within their limits, with fingertips on
+// average more than twice `recovered_mm` from the truth (up to 100 draws).
+Dofs DrawWrongPose(const Skeleton& skeleton, const GroundTruthHand& truth_hand, double recovered_mm,
+                   std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const Dofs truth = truth_hand.has_dofs ? truth_hand.dofs : Dofs::Zero();
+  Dofs wrong;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    wrong = truth;
+    const Eigen::Vector3d axis = Eigen::Vector3d(U(*rng) - 0.5, U(*rng) - 0.5, U(*rng) - 0.5).normalized();
+    const double angle = (45.0 + 135.0 * U(*rng)) * M_PI / 180.0;
+    wrong.segment<3>(3) = LeftIncrement(truth.segment<3>(3), axis * angle);
+    for (int c = 0; c < 3; ++c) wrong[c] += 0.04 * (U(*rng) - 0.5);
+    const DofLimits& lim = skeleton.definition().limits;
+    for (int d = 6; d < kNumDofs; ++d) wrong[d] = lim.lower[d] + (lim.upper[d] - lim.lower[d]) * U(*rng);
+    const HandJoints j = ComputeJoints(skeleton, wrong);
+    double e = 0;
+    for (int f = 0; f < kNumFingers; ++f)
+      e += (j.positions[FingertipJoints()[f]] - truth_hand.joints[FingertipJoints()[f]]).norm();
+    if (1e3 * e / kNumFingers > 2 * recovered_mm) break;
+  }
+  return wrong;
+}
+
+// The trace record of one recovery frame.
+nlohmann::ordered_json RecoveryRecord(bool guided, int t, const LoadedSequence& s, int frame, int step, double e,
+                                      const Skeleton& skeleton, const TrackResult& r) {
+  const GuidanceSummary& gs = r.guidance;
+  const double he = gs.hypothesis ? PoseTipErrorMm(skeleton, gs.hypothesis_dofs, s.gt[frame]) : -1.0;
+  std::vector<double> tip_errors, detected_errors, detected_confidence;
+  for (int f = 0; f < kNumFingers; ++f) {
+    const Eigen::Vector3d& truth = s.gt[frame].hands[0].joints[FingertipJoints()[f]];
+    const PartDetection& d = gs.detections.fingertips[f];
+    tip_errors.push_back(1e3 * (r.fingertips[f] - truth).norm());
+    detected_errors.push_back(d.found ? 1e3 * (d.position_m - truth).norm() : -1.0);
+    detected_confidence.push_back(d.confidence);
+  }
+  return {{"mode", guided ? "guided" : "unguided"}, {"trial", t}, {"sequence", s.folder}, {"frame", frame},
+          {"step", step}, {"error_mm", std::isfinite(e) ? e : -1.0}, {"source", r.best_hypothesis_source},
+          {"similarity", r.energy.similarity}, {"energy", r.energy.total}, {"fingertips", gs.num_fingertips},
+          {"palm", gs.palm_found ? 1 : 0}, {"skipped", gs.skipped ? 1 : 0}, {"hypothesis_error_mm", he},
+          {"fit_rms_mm", 1e3 * gs.fit_rms_m}, {"tip_errors_mm", tip_errors},
+          {"detected_tip_errors_mm", detected_errors}, {"detected_confidence", detected_confidence},
+          {"message", r.message + " | " + gs.message}};
+}
+
+// The injected frame, the next one and the last (recovered or not) of a trial, side by side.
+Status WriteRecoveryStrip(const std::string& folder, bool guided, int t, int recovered_at,
+                          std::vector<cv::Mat> panels) {
+  std::vector<cv::Mat> chosen = {panels.front()};
+  if (panels.size() > 2) chosen.push_back(panels[1]);
+  if (panels.size() > 1) chosen.push_back(panels.back());
+  cv::Mat strip;
+  cv::hconcat(chosen, strip);
+  char name[96];
+  std::snprintf(name, sizeof(name), "/%s_trial%02d_%s.png", guided ? "guided" : "unguided", t,
+                recovered_at >= 0 ? "recovered" : "failed");
+  return WritePng(folder + name, strip);
+}
+
+// One recovery trial on sequence s from frame k: warm-up from the true pose, the wrong pose
+// injected, tracked until the error falls below recovered_mm (*recovered_at: the step, or -1).
+Status RunRecoveryTrial(EvalContext* c, const LoadedSequence& s, bool guided, int t, int k, const Dofs& wrong,
+                        int* recovered_at, std::vector<cv::Mat>* panels) {
+  const EvalGuidanceArgs& a = c->a;
+  std::unique_ptr<Tracker> tracker;
+  GH_RETURN_IF_ERROR(MakeTracker(s.model, c->options, guided, c->forest, &tracker));
+  // Warm-up: the tracker (and the guidance's schedule and loss state) run normally on the
+  // frames before the injection, started from the true pose, as in a loss mid-sequence.
+  const int k0 = std::max(0, k - a.warmup);
+  if (a.warmup > 0 && !s.gt[k0].hands.empty() && s.gt[k0].hands[0].has_dofs) {
+    GH_RETURN_IF_ERROR(tracker->Initialize(s.gt[k0].hands[0].dofs));
+    for (int j = k0; j < k; ++j) {
+      const TrackResult r = tracker->Track(s.frames[j]);
+      if (!r.status.ok()) return r.status.WithContext(s.folder);
+    }
+  }
+  GH_RETURN_IF_ERROR(tracker->Initialize(wrong));
+  const Skeleton skeleton(s.model.skeleton);
+  const int n = static_cast<int>(s.frames.size());
+  *recovered_at = -1;
+  for (int j = 0; j < a.recovery_frames && k + j < n; ++j) {
+    const TrackResult r = tracker->Track(s.frames[k + j]);
+    if (!r.status.ok()) return r.status.WithContext(s.folder);
+    const double e = TipErrorMm(r, s.gt[k + j]);
+    if (!a.pictures.empty()) {
+      char caption[96];
+      std::snprintf(caption, sizeof(caption), "%s+%d: %.0f mm|%s%s", j == 0 ? "wrong pose " : "", j, e,
+                    r.best_hypothesis_source.c_str(), r.message.find("reset") != std::string::npos ? ", reset" : "");
+      panels->push_back(RecoveryPanel(s.frames[k + j], *tracker, r, guided, s.gt[k + j], caption));
+    }
+    if (!a.trace.empty()) c->trace << RecoveryRecord(guided, t, s, k + j, j, e, skeleton, r).dump() << "\n";
+    if (r.best_hypothesis >= 0 && std::isfinite(e) && e < a.recovered_mm) {
+      *recovered_at = j;
+      break;
+    }
+  }
+  return Status::Ok();
+}
+
+// 2. Recovery from a forced wrong pose: a.trials trials over the sequences in turn, each at
+// a random frame in the sequence's middle half; strips of failed trials (and the first
+// recovered one, and those listed) drawn into a.pictures.
+Status RunRecovery(EvalContext* c, const std::vector<LoadedSequence>& seqs, bool guided, bool* wrote_recovered,
+                   ModeResult* m) {
+  const EvalGuidanceArgs& a = c->a;
+  std::mt19937_64 rng(a.seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int t = 0; t < a.trials; ++t) {
+    const LoadedSequence& s = seqs[t % seqs.size()];
+    const int n = static_cast<int>(s.frames.size());
+    if (n < a.recovery_frames + 4) return Status::Error(s.folder + ": too few frames for a recovery trial");
+    const int lo = n / 4, hi = std::max(lo, n - a.recovery_frames - 1);
+    const int k = lo + static_cast<int>(U(rng) * (hi - lo));
+    if (s.gt[k].hands.empty()) continue;
+    const Dofs wrong = DrawWrongPose(Skeleton(s.model.skeleton), s.gt[k].hands[0], a.recovered_mm, &rng);
+    int recovered_at = -1;
+    std::vector<cv::Mat> panels;
+    GH_RETURN_IF_ERROR(RunRecoveryTrial(c, s, guided, t, k, wrong, &recovered_at, &panels));
+    const bool listed = std::find(a.picture_trials.begin(), a.picture_trials.end(), t) != a.picture_trials.end();
+    if (!a.pictures.empty() && !panels.empty() && (recovered_at < 0 || !*wrote_recovered || listed)) {
+      if (recovered_at >= 0 && !listed) *wrote_recovered = true;
+      GH_RETURN_IF_ERROR(WriteRecoveryStrip(a.pictures, guided, t, recovered_at, std::move(panels)));
+    }
+    ++m->trials;
+    if (recovered_at >= 0) ++m->recovered;
+    m->recovery_frame.push_back(recovered_at);
+  }
+  return Status::Ok();
+}
+
+void PrintResults(const std::vector<LoadedSequence>& seqs, const std::vector<ModeResult>& results) {
   std::printf("\n%-20s %14s %14s %14s %18s\n", "", "mean tip (mm)", "median ms", "median CPU ms", "recovered");
   for (const ModeResult& m : results)
     std::printf("%-20s %14.1f %14.2f %14.2f %11d/%d (%.0f %%)\n", m.name.c_str(), m.all_mean_mm, Median(m.frame_ms),
@@ -399,30 +389,66 @@ int RunEvalGuidance(const EvalGuidanceArgs& a) {
   std::printf("\nper sequence, mean fingertip error (mm) with no initial pose:\n");
   for (size_t i = 0; i < seqs.size(); ++i) {
     std::printf("  %-40s", seqs[i].folder.c_str());
-    for (const ModeResult& m : results) std::printf(" %s %6.1f", m.name == "with guidance" ? "guided" : "unguided", m.seq_mean_mm[i]);
+    for (const ModeResult& m : results)
+      std::printf(" %s %6.1f", m.name == "with guidance" ? "guided" : "unguided", m.seq_mean_mm[i]);
     std::printf("\n");
   }
-  if (!a.trace.empty()) {
-    st = WriteFileAtomically(a.trace, trace.str());
-    if (!st.ok()) return Fail(cmd, st);
+}
+
+Status WriteReport(const std::string& path, const std::vector<ModeResult>& results) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const ModeResult& m : results)
+    j[m.name == "with guidance" ? "guided" : "unguided"] = {{"mean_fingertip_error_mm", m.all_mean_mm},
+                                                            {"median_ms_per_frame", Median(m.frame_ms)},
+                                                            {"median_cpu_ms_per_frame", Median(m.frame_cpu_ms)},
+                                                            {"mean_cpu_ms_per_frame", Mean(m.frame_cpu_ms)},
+                                                            {"p90_cpu_ms_per_frame", Quantile(m.frame_cpu_ms, 0.9)},
+                                                            {"recovered", m.recovered},
+                                                            {"trials", m.trials},
+                                                            {"per_sequence_mm", m.seq_mean_mm},
+                                                            {"recovery_frame", m.recovery_frame}};
+  return WriteFileAtomically(path, j.dump(2) + "\n");
+}
+
+Status EvalGuidance(const EvalGuidanceArgs& a) {
+  EvalContext c(a);
+  a.switches.Apply(&c.options);
+  GuidanceOptions& guide_options = c.options.guidance;
+  guide_options.classify.stride = a.stride;
+  if (a.interval > 0) guide_options.confident_interval = a.interval;
+  if (a.max_hypotheses > 0) guide_options.max_hypotheses = a.max_hypotheses;
+  guide_options.fit_only_when_doubtful = a.fit_when_doubtful;
+  if (a.loss_frames >= 0) guide_options.loss_frames = a.loss_frames;
+  if (a.sequences.empty()) return Status::Error("no sequence given");
+  if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
+    return Status::Error("--modes must be both, guided or unguided");
+  c.forest = std::make_shared<RandomForest>();
+  GH_RETURN_IF_ERROR(RandomForest::Load(a.forest.empty() ? DefaultModelPath("forest.bin") : a.forest, c.forest.get()));
+  HandModel right;
+  GH_RETURN_IF_ERROR(LoadHandModel(a.model.empty() ? DefaultModelPath("hand_sog.json") : a.model, &right));
+  std::vector<LoadedSequence> seqs;
+  GH_RETURN_IF_ERROR(LoadSequences(a, right, &seqs));
+  if (!a.pictures.empty()) GH_RETURN_IF_ERROR(CreateDirectories(a.pictures));
+
+  std::vector<ModeResult> results;
+  bool wrote_recovered[2] = {false, false};
+  for (bool guided : {false, true}) {
+    if ((guided && a.modes == "unguided") || (!guided && a.modes == "guided")) continue;
+    ModeResult m;
+    m.name = guided ? "with guidance" : "without guidance";
+    GH_RETURN_IF_ERROR(RunStartUp(&c, seqs, guided, &m));
+    GH_RETURN_IF_ERROR(RunRecovery(&c, seqs, guided, &wrote_recovered[guided], &m));
+    results.push_back(m);
   }
-  if (!a.report.empty()) {
-    nlohmann::ordered_json j = nlohmann::ordered_json::object();
-    for (const ModeResult& m : results)
-      j[m.name == "with guidance" ? "guided" : "unguided"] = {
-          {"mean_fingertip_error_mm", m.all_mean_mm},
-          {"median_ms_per_frame", Median(m.frame_ms)},
-          {"median_cpu_ms_per_frame", Median(m.frame_cpu_ms)},
-          {"mean_cpu_ms_per_frame", Mean(m.frame_cpu_ms)},
-          {"p90_cpu_ms_per_frame", Quantile(m.frame_cpu_ms, 0.9)},
-          {"recovered", m.recovered},
-          {"trials", m.trials},
-          {"per_sequence_mm", m.seq_mean_mm},
-          {"recovery_frame", m.recovery_frame}};
-    st = WriteFileAtomically(a.report, j.dump(2) + "\n");
-    if (!st.ok()) return Fail(cmd, st);
-  }
-  return 0;
+  PrintResults(seqs, results);
+  if (!a.trace.empty()) GH_RETURN_IF_ERROR(WriteFileAtomically(a.trace, c.trace.str()));
+  if (!a.report.empty()) GH_RETURN_IF_ERROR(WriteReport(a.report, results));
+  return Status::Ok();
+}
+
+int RunEvalGuidance(const EvalGuidanceArgs& a) {
+  const Status s = EvalGuidance(a);
+  return s.ok() ? 0 : Fail("eval-guidance", s);
 }
 
 }  // namespace

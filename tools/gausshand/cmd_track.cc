@@ -178,77 +178,116 @@ Status WriteCandidates(const std::string& path, const Frame& input, const Tracke
   return WritePng(path, img);
 }
 
-int RunTrack(const TrackCliOptions& o) {
-  SequenceReader reader;
-  Status s = reader.Open(o.sequence);
-  if (!s.ok()) return Fail("track", s);
+// The model for the sequence's hand (mirrored for a left hand) and a tracker with the
+// command's options: detection guidance (docs/forest.md) unless --guidance off.
+Status MakeTracker(const TrackCliOptions& o, const SequenceReader& reader, HandModel* model,
+                   std::unique_ptr<Tracker>* tracker) {
   const std::string model_path = o.model.empty() ? DefaultModelPath("hand_sog.json") : o.model;
-  HandModel model;
-  s = LoadHandModel(model_path, &model);
-  if (!s.ok()) return Fail("track", s);
-  const std::string& handedness = reader.info().handedness;
-  const Handedness wanted = handedness == "left" ? Handedness::kLeft : Handedness::kRight;
-  if (model.skeleton.handedness != wanted) model = MirrorModel(model);
-
-  // The tracker with its detection guidance (docs/forest.md): part labels weight the
-  // similarity, a pose fitted to detected fingertips and palm competes with the temporal
-  // one, and disagreement between tracked and detected fingertips resets the track.
+  GH_RETURN_IF_ERROR(LoadHandModel(model_path, model));
+  const Handedness wanted = reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+  if (model->skeleton.handedness != wanted) *model = MirrorModel(*model);
   if (o.guidance != "on" && o.guidance != "off")
-    return Fail("track", Status::Error("--guidance must be on or off, not '" + o.guidance + "'"));
+    return Status::Error("--guidance must be on or off, not '" + o.guidance + "'");
   TrackerOptions options;
   if (o.max_evaluations > 0) options.optimizer.max_evaluations = o.max_evaluations;
   options.guidance.enabled = o.guidance == "on";
   options.guidance.forest_path = o.forest;
   if (o.guide_interval > 0) options.guidance.confident_interval = o.guide_interval;
   o.switches.Apply(&options);
-  std::unique_ptr<Tracker> tracker;
-  s = Tracker::Create(model, options, &tracker);
-  if (!s.ok()) return Fail("track", s.WithContext(model_path));
+  return Tracker::Create(*model, options, tracker).WithContext(model_path);
+}
 
+// --init-pose-from-gt: frame 0's ground-truth pose, in the tracker's (depth camera) frame.
+Status InitializeFromGroundTruth(const SequenceReader& reader, const HandModel& model, Tracker* tracker) {
+  std::vector<GroundTruthFrame> gt;
+  GH_RETURN_IF_ERROR(reader.ReadGroundTruth(&gt));
+  GroundTruthToDepthCamera(reader.info().depth_camera(), &gt);
+  if (gt.empty() || gt[0].hands.empty())
+    return Status::Error(reader.folder() + "/groundtruth.jsonl: frame 0 has no hand");
+  const GroundTruthHand& hand = gt[0].hands[0];
+  Dofs init = hand.dofs;
+  if (!hand.has_dofs)
+    GH_RETURN_IF_ERROR(PoseFromJoints(Skeleton(model.skeleton), hand.joints, &init)
+                           .WithContext(reader.folder() + "/groundtruth.jsonl: frame 0"));
+  return tracker->Initialize(init);
+}
+
+// One line of poses.jsonl: the hand (in the world frame) when one was found, and the timing.
+PoseRecord RecordOf(int i, const Frame& frame, const HandModel& model, const TrackResult& r) {
+  PoseRecord record;
+  record.frame = i;
+  record.time_s = frame.time_s;
+  if (r.hand_found) {
+    TrackedHand hand;
+    hand.id = 0;
+    hand.handedness = HandednessName(model.skeleton.handedness);
+    hand.tracked = r.tracked;
+    hand.confidence = r.confidence;
+    hand.confidence_cues = ConfidenceCuesToMap(r.confidence_cues);
+    SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
+    record.hands.push_back(hand);
+  }
+  record.timing_ms = {{"total", r.timing_ms.total},
+                      {"cpu", r.timing_ms.cpu_total},
+                      {"segmentation", r.timing_ms.segmentation},
+                      {"quadtree", r.timing_ms.quadtree},
+                      {"optimization", r.timing_ms.optimization},
+                      {"guidance", r.timing_ms.guidance}};
+  return record;
+}
+
+// DIR/candidates/NNNNNN.png and DIR/overlay/NNNNNN.png of frame i, as asked.
+Status WritePictures(const TrackCliOptions& o, int i, const Frame& frame, const Tracker& tracker,
+                     const TrackResult& r) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d.png", i);
+  const std::filesystem::path out_dir(o.out);
+  if (o.candidates) GH_RETURN_IF_ERROR(WriteCandidates((out_dir / "candidates" / name).string(), frame, tracker));
+  if (o.overlay) GH_RETURN_IF_ERROR(WriteOverlay((out_dir / "overlay" / name).string(), frame, tracker, r));
+  return Status::Ok();
+}
+
+Status CreateOutputFolders(const TrackCliOptions& o) {
+  GH_RETURN_IF_ERROR(CreateDirectories(o.out));
+  const std::filesystem::path out_dir(o.out);
+  if (o.candidates) GH_RETURN_IF_ERROR(CreateDirectories((out_dir / "candidates").string()));
+  if (o.overlay) GH_RETURN_IF_ERROR(CreateDirectories((out_dir / "overlay").string()));
+  return Status::Ok();
+}
+
+void PrintSummary(const TrackCliOptions& o, const Tracker& tracker, int tracked, int frames,
+                  const TrackSummary& summary, const std::vector<double>& frame_cpu_ms) {
+  // CPU time of the tracking thread (guidance included): what an idle core needs.
+  const double cpu_median = frame_cpu_ms.empty() ? 0.0 : Median(frame_cpu_ms);
+  std::printf("tracked %d/%d frames, %.2f ms/frame mean, %.2f ms median (%.0f fps), %.2f ms CPU median -> %s\n",
+              tracked, frames, summary.mean_ms_per_frame, summary.median_ms_per_frame, summary.fps, cpu_median,
+              o.out.c_str());
+  const std::array<double, kNumFingers> fingers = tracker.finger_lengths();
+  std::printf("hand scale %.3f (relative to the model%s); finger lengths %.3f %.3f %.3f %.3f %.3f\n",
+              tracker.hand_scale(), tracker.options().online_scale.enabled ? ", estimated online" : ", pinned",
+              fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
+}
+
+int RunTrack(const TrackCliOptions& o) {
+  SequenceReader reader;
+  Status s = reader.Open(o.sequence);
+  if (!s.ok()) return Fail("track", s);
+  HandModel model;
+  std::unique_ptr<Tracker> tracker;
+  s = MakeTracker(o, reader, &model, &tracker);
+  if (!s.ok()) return Fail("track", s);
   // Gestures above the pose (docs/gestures.md): rules + spotting, $1 and HMMs.
   std::unique_ptr<GestureEngine> gestures;
-  if (o.gestures == "on") {
-    s = MakeGestureEngine(o.gesture_files, GestureEngineOptions(), &gestures);
-    if (!s.ok()) return Fail("track", s);
-  } else if (o.gestures != "off") {
+  if (o.gestures != "on" && o.gestures != "off")
     return Fail("track", Status::Error("--gestures must be on or off, not '" + o.gestures + "'"));
-  }
+  if (o.gestures == "on") s = MakeGestureEngine(o.gesture_files, GestureEngineOptions(), &gestures);
+  if (s.ok() && o.init_from_gt) s = InitializeFromGroundTruth(reader, model, tracker.get());
+  if (s.ok()) s = CreateOutputFolders(o);
+  PosesWriter writer;
+  if (s.ok()) s = writer.Open((std::filesystem::path(o.out) / "poses.jsonl").string());
+  if (!s.ok()) return Fail("track", s);
 
   const int frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
-  if (o.init_from_gt) {
-    std::vector<GroundTruthFrame> gt;
-    s = reader.ReadGroundTruth(&gt);
-    if (!s.ok()) return Fail("track", s);
-    GroundTruthToDepthCamera(reader.info().depth_camera(), &gt);  // the tracker's frame
-    if (gt.empty() || gt[0].hands.empty())
-      return Fail("track", Status::Error(reader.folder() + "/groundtruth.jsonl: frame 0 has no hand"));
-    const GroundTruthHand& hand = gt[0].hands[0];
-    Dofs init;
-    if (hand.has_dofs) {
-      init = hand.dofs;
-    } else {
-      s = PoseFromJoints(Skeleton(model.skeleton), hand.joints, &init);
-      if (!s.ok()) return Fail("track", s.WithContext(reader.folder() + "/groundtruth.jsonl: frame 0"));
-    }
-    s = tracker->Initialize(init);
-    if (!s.ok()) return Fail("track", s);
-  }
-
-  s = CreateDirectories(o.out);
-  if (!s.ok()) return Fail("track", s);
-  const std::filesystem::path out_dir(o.out);
-  if (o.candidates) {
-    s = CreateDirectories((out_dir / "candidates").string());
-    if (!s.ok()) return Fail("track", s);
-  }
-  if (o.overlay) {
-    s = CreateDirectories((out_dir / "overlay").string());
-    if (!s.ok()) return Fail("track", s);
-  }
-  PosesWriter writer;
-  s = writer.Open((out_dir / "poses.jsonl").string());
-  if (!s.ok()) return Fail("track", s);
-
   Progress progress("track", frames, o.quiet);
   std::vector<double> frame_ms, frame_cpu_ms;
   frame_ms.reserve(frames);
@@ -266,59 +305,20 @@ int RunTrack(const TrackCliOptions& o) {
     if (!r.status.ok()) return Fail("track", r.status.WithContext(reader.FramePath(0, i)));
     frame_ms.push_back(r.timing_ms.total);
     frame_cpu_ms.push_back(r.timing_ms.cpu_total);
-    PoseRecord record;
-    record.frame = i;
-    record.time_s = frame.time_s;
-    if (r.hand_found) {
-      TrackedHand hand;
-      hand.id = 0;
-      hand.handedness = HandednessName(model.skeleton.handedness);
-      hand.tracked = r.tracked;
-      hand.confidence = r.confidence;
-      hand.confidence_cues = ConfidenceCuesToMap(r.confidence_cues);
-      SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
-      record.hands.push_back(hand);
-      tracked += r.tracked;
-    }
-    record.timing_ms = {{"total", r.timing_ms.total},
-                        {"cpu", r.timing_ms.cpu_total},
-                        {"segmentation", r.timing_ms.segmentation},
-                        {"quadtree", r.timing_ms.quadtree},
-                        {"optimization", r.timing_ms.optimization},
-                        {"guidance", r.timing_ms.guidance}};
+    tracked += r.hand_found && r.tracked;
+    PoseRecord record = RecordOf(i, frame, model, r);
     if (gestures) AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s, InputsFromRecord(record)), &record);
     s = writer.Append(record);
+    if (s.ok()) s = WritePictures(o, i, frame, *tracker, r);
     if (!s.ok()) return Fail("track", s);
-    if (o.candidates) {
-      char name[32];
-      std::snprintf(name, sizeof(name), "%06d.png", i);
-      s = WriteCandidates((out_dir / "candidates" / name).string(), frame, *tracker);
-      if (!s.ok()) return Fail("track", s);
-    }
-    if (o.overlay) {
-      char name[32];
-      std::snprintf(name, sizeof(name), "%06d.png", i);
-      s = WriteOverlay((out_dir / "overlay" / name).string(), frame, *tracker, r);
-      if (!s.ok()) return Fail("track", s);
-    }
     progress.Update(i + 1);
   }
   s = writer.Close();
   if (!s.ok()) return Fail("track", s);
   const TrackSummary summary = SummarizeFrameTimes(frame_ms);
-  s = WriteTrackSummary((out_dir / "summary.json").string(), summary);
+  s = WriteTrackSummary((std::filesystem::path(o.out) / "summary.json").string(), summary);
   if (!s.ok()) return Fail("track", s);
-  if (!o.quiet) {
-    // CPU time of the tracking thread (guide included): what an idle core needs.
-    const double cpu_median = frame_cpu_ms.empty() ? 0.0 : Median(frame_cpu_ms);
-    std::printf("tracked %d/%d frames, %.2f ms/frame mean, %.2f ms median (%.0f fps), %.2f ms CPU median -> %s\n",
-                tracked, frames, summary.mean_ms_per_frame, summary.median_ms_per_frame, summary.fps, cpu_median,
-                o.out.c_str());
-    const std::array<double, kNumFingers> fingers = tracker->finger_lengths();
-    std::printf("hand scale %.3f (relative to the model%s); finger lengths %.3f %.3f %.3f %.3f %.3f\n",
-                tracker->hand_scale(), tracker->options().online_scale.enabled ? ", estimated online" : ", pinned",
-                fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
-  }
+  if (!o.quiet) PrintSummary(o, *tracker, tracked, frames, summary, frame_cpu_ms);
   return 0;
 }
 

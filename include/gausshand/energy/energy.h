@@ -115,21 +115,6 @@ class Energy {
   // called. No allocation once buffers have grown.
   double Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms);
 
-  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
-  // SetFrame(camera, image, segmentation), then SetPrediction(predicted).
-  void SetFrame(const Camera& camera, const ImageGaussians& image,
-                const HandSegmentation& segmentation, const Dofs* predicted);
-  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
-  // Stores the prediction (copied; null: none) that the three-argument Evaluate and the
-  // prediction-less MaximizeEnergy / OptimizeHypotheses (optimizer/optimizer.h) use.
-  void SetPrediction(const Dofs* predicted);
-  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
-  // The stored prediction (null when none); valid until the next SetPrediction.
-  const Dofs* prediction() const;
-  // deprecated: the lead removes it after converting src/tracker/tracker.cc.
-  // Evaluate(dofs, prediction(), gradient, terms).
-  double Evaluate(const Dofs& dofs, Dofs* gradient, EnergyTerms* terms);
-
   // The posed and projected model Gaussians of the last Evaluate (for overlays).
   void LastProjection(std::vector<Eigen::Vector2d>* means_px, std::vector<double>* sigmas_px,
                       std::vector<double>* depths_m) const;

@@ -48,11 +48,6 @@ struct OptimizationSummary {
 OptimizationSummary MaximizeEnergy(const OptimizerOptions& options, const Dofs& initial,
                                    const Dofs* prediction, Energy* energy);
 
-// deprecated: the lead removes it after converting src/tracker/tracker.cc.
-// MaximizeEnergy(options, initial, energy->prediction(), energy).
-OptimizationSummary MaximizeEnergy(const OptimizerOptions& options, const Dofs& initial,
-                                   Energy* energy);
-
 // A starting pose and where it came from ("previous", "constant_velocity", "detection", ...).
 struct Hypothesis {
   Dofs dofs = Dofs::Zero();
@@ -70,9 +65,5 @@ FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
                                  const std::vector<Hypothesis>& hypotheses, const Dofs* prediction,
                                  Energy* energy);
 
-// deprecated: the lead removes it after converting src/tracker/tracker.cc.
-// OptimizeHypotheses(options, hypotheses, energy->prediction(), energy).
-FusionSummary OptimizeHypotheses(const OptimizerOptions& options,
-                                 const std::vector<Hypothesis>& hypotheses, Energy* energy);
 
 }  // namespace gausshand
