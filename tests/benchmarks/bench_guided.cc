@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_check.h"
 #include "gausshand/core/statistics.h"
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
@@ -88,17 +89,18 @@ void BM_GuideCompute(benchmark::State& state) {
     return;
   }
   std::unique_ptr<DetectionGuide> guide;
-  DetectionGuide::Create(d.forest, Skeleton(d.model.skeleton), GuidanceOptions(), &guide);
+  bench::RequireOk(
+      DetectionGuide::Create(d.forest, Skeleton(d.model.skeleton), GuidanceOptions(), &guide));
   // The hands the tracker finds in the frames (found outside the timed loop).
   TrackerOptions alone;
   alone.guidance.enabled = false;
   std::unique_ptr<Tracker> finder;
-  Tracker::Create(d.model, alone, &finder);
+  bench::RequireOk(Tracker::Create(d.model, alone, &finder));
   std::vector<std::vector<HandSegmentation>> hands(d.sequences.size());
   for (size_t q = 0; q < d.sequences.size(); ++q)
     for (const Frame& frame : d.sequences[q]) {
       hands[q].emplace_back();
-      finder->FindHand(frame, &hands[q].back());
+      bench::RequireOk(finder->FindHand(frame, &hands[q].back()));
     }
   size_t i = 0;
   double classify = 0, detect = 0, fit = 0;
@@ -107,7 +109,7 @@ void BM_GuideCompute(benchmark::State& state) {
     const size_t q = (i / 60) % d.sequences.size(), k = i++ % 60;
     TrackingGuidance guidance;
     GuidanceSummary s;
-    guide->Compute(d.sequences[q][k], hands[q][k], true, &guidance, &s);
+    bench::RequireOk(guide->Compute(d.sequences[q][k], hands[q][k], true, &guidance, &s));
     classify += s.classify_ms;
     detect += s.detect_ms;
     fit += s.fit_ms;
@@ -140,7 +142,7 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
     const size_t seq = (i / 60) % d.sequences.size(), k = i % 60;
     if (k == 0) {
       state.PauseTiming();
-      Tracker::Create(d.model, tracker_options, d.forest, &tracker);
+      bench::RequireOk(Tracker::Create(d.model, tracker_options, d.forest, &tracker));
       state.ResumeTiming();
     }
     ++i;
@@ -184,7 +186,7 @@ void BM_UnguidedTrackFrame(benchmark::State& state) {
       state.PauseTiming();
       TrackerOptions alone;
       alone.guidance.enabled = false;
-      Tracker::Create(d.model, alone, &tracker);
+      bench::RequireOk(Tracker::Create(d.model, alone, &tracker));
       state.ResumeTiming();
     }
     ++i;

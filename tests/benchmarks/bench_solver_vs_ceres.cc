@@ -5,12 +5,13 @@
 // SO(3)). Prints final energy, fingertip error and time per frame for both, and the ratios;
 // then runs the Google benchmarks of the two.
 //   build/tests/benchmarks/bench_solver_vs_ceres
-#include <chrono>
-#include <cstdio>
-
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
 
+#include <chrono>
+#include <cstdio>
+
+#include "bench_check.h"
 #include "bench_scene.h"
 #include "gausshand/core/rotation.h"
 
@@ -61,8 +62,8 @@ const Frames& GetFrames() {
     out.seg.resize(out.seq.frames.size());
     out.img.resize(out.seq.frames.size());
     for (size_t i = 0; i < out.seq.frames.size(); ++i) {
-      SegmentHand(out.seq.frames[i].depth, out.seq.frames[i].depth_camera, testing::NearestBlobOptions(), nullptr,
-                  &out.seg[i]);
+      bench::RequireOk(SegmentHand(out.seq.frames[i].depth, out.seq.frames[i].depth_camera,
+                                   testing::NearestBlobOptions(), nullptr, &out.seg[i]));
       DecomposeDepth(out.seq.frames[i].depth, out.seg[i], QuadtreeOptions(), &out.img[i]);
     }
     return out;

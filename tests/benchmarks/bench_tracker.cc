@@ -2,6 +2,7 @@
 //   build/tests/benchmarks/bench_tracker [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include "bench_check.h"
 #include "bench_scene.h"
 
 namespace gausshand {
@@ -15,7 +16,8 @@ const bench::BenchSequence& Sequence(const std::string& model) {
 
 // The first frame's hand (the nearest blob) and its image Gaussians.
 void FirstFrameData(const bench::BenchSequence& s, HandSegmentation* seg, ImageGaussians* img) {
-  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, testing::NearestBlobOptions(), nullptr, seg);
+  bench::RequireOk(SegmentHand(s.frames[0].depth, s.frames[0].depth_camera,
+                               testing::NearestBlobOptions(), nullptr, seg));
   DecomposeDepth(s.frames[0].depth, *seg, QuadtreeOptions(), img);
 }
 
@@ -34,7 +36,8 @@ BENCHMARK(BM_Segmentation)->Unit(benchmark::kMicrosecond);
 void BM_Quadtree(benchmark::State& state) {
   const auto& s = Sequence("sog");
   HandSegmentation seg;
-  SegmentHand(s.frames[0].depth, s.frames[0].depth_camera, testing::NearestBlobOptions(), nullptr, &seg);
+  bench::RequireOk(SegmentHand(s.frames[0].depth, s.frames[0].depth_camera,
+                               testing::NearestBlobOptions(), nullptr, &seg));
   ImageGaussians img;
   for (auto _ : state) DecomposeDepth(s.frames[0].depth, seg, QuadtreeOptions(), &img);
   state.counters["gaussians"] = static_cast<double>(img.gaussians.size());
@@ -89,15 +92,15 @@ BENCHMARK(BM_Confidence)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 void BM_TrackFrame(benchmark::State& state) {
   const auto& s = Sequence(state.range(0) == 0 ? "sog" : "sag");
   std::unique_ptr<Tracker> tracker;
-  Tracker::Create(s.model, testing::TrackingAlone(), &tracker);
-  tracker->Initialize(s.truth[0]);
+  bench::RequireOk(Tracker::Create(s.model, testing::TrackingAlone(), &tracker));
+  bench::RequireOk(tracker->Initialize(s.truth[0]));
   size_t i = 0;
   double err = 0;
   int n = 0;
   for (auto _ : state) {
     if (i % s.frames.size() == 0) {
       state.PauseTiming();
-      tracker->Initialize(s.truth[0]);
+      bench::RequireOk(tracker->Initialize(s.truth[0]));
       state.ResumeTiming();
     }
     const size_t k = i++ % s.frames.size();

@@ -9,7 +9,7 @@
 
 namespace gausshand {
 
-class Status {
+class [[nodiscard]] Status {
  public:
   Status() = default;
   static Status Ok() { return Status(); }
