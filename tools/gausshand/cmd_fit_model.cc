@@ -122,70 +122,46 @@ void PrintBones(const HandModel& initial, const HandModel& fitted, const HandMod
                 worst, kNumLengthBones);
 }
 
-int RunFitModel(const FitModelFlags& f) {
-  const char* cmd = "fit-model";
-  const std::string base_path =
-      f.model_path.empty() ? DefaultModelPath("hand_sog.json") : f.model_path;
-  HandModel base;
-  Status s = LoadHandModel(base_path, &base);
-  if (!s.ok()) return Fail(cmd, s);
+// --proportions: the base model with a shape applied, no fit.
+Status WriteProportions(const FitModelFlags& f, const HandModel& base, const std::string& base_path) {
+  HandShape shape;
+  GH_RETURN_IF_ERROR(ParseProportions(f.proportions, &shape));
+  HandModel model = ApplyHandShape(base, shape);
+  model.name = base.name + "_proportions_" + f.proportions;
+  GH_RETURN_IF_ERROR(SaveHandModel(f.out_path, model));
+  if (!f.quiet)
+    std::printf("wrote %s: %s with proportions %s\n", f.out_path.c_str(), base_path.c_str(), f.proportions.c_str());
+  return Status::Ok();
+}
 
-  if (!f.proportions.empty()) {
-    HandShape shape;
-    s = ParseProportions(f.proportions, &shape);
-    if (!s.ok()) return Fail(cmd, s);
-    HandModel model = ApplyHandShape(base, shape);
-    model.name = base.name + "_proportions_" + f.proportions;
-    s = SaveHandModel(f.out_path, model);
-    if (!s.ok()) return Fail(cmd, s);
-    if (!f.quiet)
-      std::printf("wrote %s: %s with proportions %s\n", f.out_path.c_str(), base_path.c_str(),
-                  f.proportions.c_str());
-    return 0;
-  }
-  if (f.sequence.empty()) return Fail(cmd, Status::Error("SEQ is required (or --proportions)"));
-  if (f.max_frames < 2 || f.stride < 1)
-    return Fail(cmd, Status::Error("--frames must be >= 2 and --stride >= 1"));
-
-  SequenceReader reader;
-  s = reader.Open(f.sequence);
-  if (!s.ok()) return Fail(cmd, s);
-  // A left-hand sequence is fitted with the mirrored model (and its mesh), as gausshand
-  // track tracks it.
-  const Handedness wanted =
-      reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
-  if (base.skeleton.handedness != wanted) base = MirrorModel(base);
-  std::vector<Frame> frames;
-  for (int i = 0; i < reader.frame_count() && static_cast<int>(frames.size()) < f.max_frames;
-       i += f.stride) {
+// The frames to fit (every --stride-th, up to --frames) and, with --init-pose-from-gt, frame
+// 0's pose in the fit's (depth camera) frame.
+Status ReadFitData(const FitModelFlags& f, const SequenceReader& reader, std::vector<Frame>* frames,
+                   Dofs* initial_pose, bool* have_pose) {
+  for (int i = 0; i < reader.frame_count() && static_cast<int>(frames->size()) < f.max_frames; i += f.stride) {
     Frame frame;
-    s = reader.ReadFrame(i, &frame);
-    if (!s.ok()) return Fail(cmd, s);
-    frames.push_back(std::move(frame));
+    GH_RETURN_IF_ERROR(reader.ReadFrame(i, &frame));
+    frames->push_back(std::move(frame));
   }
-  Dofs initial_pose;
-  bool have_pose = false;
-  if (f.init_from_gt) {
-    std::vector<GroundTruthFrame> gt;
-    s = reader.ReadGroundTruth(&gt);
-    if (!s.ok()) return Fail(cmd, s);
-    GroundTruthToDepthCamera(reader.info().depth_camera(), &gt);  // the fit's frame
-    if (gt.empty() || gt[0].hands.empty() || !gt[0].hands[0].has_dofs)
-      return Fail(cmd,
-                  Status::Error(f.sequence + "/groundtruth.jsonl: frame 0 has no hand with dofs"));
-    initial_pose = gt[0].hands[0].dofs;
-    have_pose = true;
-  }
-  HandModel truth;
-  if (!f.compare_path.empty()) {
-    s = LoadHandModel(f.compare_path, &truth);
-    if (!s.ok()) return Fail(cmd, s);
-  }
-  FitOptions options;
-  options.iterations = f.iterations;
-  options.fit_sizes = !f.no_sizes;
+  *have_pose = false;
+  if (!f.init_from_gt) return Status::Ok();
+  std::vector<GroundTruthFrame> gt;
+  GH_RETURN_IF_ERROR(reader.ReadGroundTruth(&gt));
+  GroundTruthToDepthCamera(reader.info().depth_camera(), &gt);
+  if (gt.empty() || gt[0].hands.empty() || !gt[0].hands[0].has_dofs)
+    return Status::Error(f.sequence + "/groundtruth.jsonl: frame 0 has no hand with dofs");
+  *initial_pose = gt[0].hands[0].dofs;
+  *have_pose = true;
+  return Status::Ok();
+}
+
+// The fit's options from the flags: the skin cost and fingertip reference from the mesh, the
+// forest for guided starting poses, the palm surface and the weights.
+Status MakeFitOptions(const FitModelFlags& f, const HandModel& base, bool have_pose, FitOptions* options) {
+  options->iterations = f.iterations;
+  options->fit_sizes = !f.no_sizes;
   if (f.guidance != "on" && f.guidance != "off" && f.guidance != "auto")
-    return Fail(cmd, Status::Error("--guidance must be auto, on or off, not '" + f.guidance + "'"));
+    return Status::Error("--guidance must be auto, on or off, not '" + f.guidance + "'");
   // The mesh the model was built from: the skin of the cost (unless --gaussian-cost) and the
   // reference of --mesh-tips; loaded once for both.
   const bool skin = !f.gaussian_cost && f.palm_surface_path.empty();
@@ -193,8 +169,7 @@ int RunFitModel(const FitModelFlags& f) {
       f.mesh_path.empty() ? DefaultHandMeshPath(ModelsDir(), Handedness::kRight) : f.mesh_path;
   HandMesh mesh;
   if (skin || f.mesh_tips) {
-    s = LoadHandMesh(mesh_path, &mesh);
-    if (!s.ok()) return Fail(cmd, s.WithContext(mesh_path));
+    GH_RETURN_IF_ERROR(LoadHandMesh(mesh_path, &mesh).WithContext(mesh_path));
     // The other hand's mesh is mirrored, as gausshand synth renders a left hand.
     if (mesh.handedness != base.skeleton.handedness) mesh = MirrorHandMesh(mesh);
   }
@@ -202,75 +177,98 @@ int RunFitModel(const FitModelFlags& f) {
     // The fingertip term compares the silhouette's end with the skin's tip, which lies
     // beyond the distal Gaussians' 1-sigma spheres: measured on the mesh the model was
     // built from (docs/model_fitting.md).
-    s = MeasureTipSurface(base, mesh, &options.tip_surface_sigmas);
-    if (!s.ok()) return Fail(cmd, s.WithContext(mesh_path));
+    GH_RETURN_IF_ERROR(MeasureTipSurface(base, mesh, &options->tip_surface_sigmas).WithContext(mesh_path));
     if (!f.quiet) {
-      std::printf("fingertip surface from %s (sigmas beyond the distal Gaussians):",
-                  mesh_path.c_str());
-      for (double k : options.tip_surface_sigmas) std::printf(" %.2f", k);
+      std::printf("fingertip surface from %s (sigmas beyond the distal Gaussians):", mesh_path.c_str());
+      for (double k : options->tip_surface_sigmas) std::printf(" %.2f", k);
       std::printf("\n");
     }
   }
   if (skin) {
     // The cost on the skin, skinned with the shape; the skin's outline bounds the fingers,
     // so the fingertip term is off unless asked for.
-    options.surface_mesh = std::move(mesh);
-    options.tip_weight = 0.0;
+    options->surface_mesh = std::move(mesh);
+    options->tip_weight = 0.0;
   }
   // Detection guidance for the starting poses: needed when the tracker starts by itself.
   if (f.guidance == "on" || (f.guidance == "auto" && !have_pose)) {
-    const std::string forest_path = f.forest.empty() ? DefaultModelPath("forest.bin") : f.forest;
     auto forest = std::make_shared<RandomForest>();
-    s = RandomForest::Load(forest_path, forest.get());
-    if (!s.ok()) return Fail(cmd, s);
-    options.forest = forest;
+    GH_RETURN_IF_ERROR(RandomForest::Load(f.forest.empty() ? DefaultModelPath("forest.bin") : f.forest, forest.get()));
+    options->forest = forest;
   }
-  if (f.surface_forearm_m >= 0) options.surface_forearm_m = f.surface_forearm_m;
-  if (f.tip_weight >= 0) options.tip_weight = f.tip_weight;
-  if (f.curl_prior >= 0) options.curl_prior_weight = f.curl_prior;
-  if (f.curl_scale >= 0) options.curl_prior_scale_rad = f.curl_scale;
+  if (f.surface_forearm_m >= 0) options->surface_forearm_m = f.surface_forearm_m;
+  if (f.tip_weight >= 0) options->tip_weight = f.tip_weight;
+  if (f.curl_prior >= 0) options->curl_prior_weight = f.curl_prior;
+  if (f.curl_scale >= 0) options->curl_prior_scale_rad = f.curl_scale;
   if (!f.palm_surface_path.empty()) {
     HandModel surface;
-    s = LoadHandModel(f.palm_surface_path, &surface);
-    if (s.ok()) s = PalmSurfaceFromModel(surface, &options.palm_surface);
-    if (!s.ok()) return Fail(cmd, s.WithContext(f.palm_surface_path));
+    Status s = LoadHandModel(f.palm_surface_path, &surface);
+    if (s.ok()) s = PalmSurfaceFromModel(surface, &options->palm_surface);
+    if (!s.ok()) return s.WithContext(f.palm_surface_path);
   }
+  return Status::Ok();
+}
+
+void PrintFit(const FitModelFlags& f, const std::string& base_path, const HandModel& base, const HandModel* truth,
+              size_t frames, const FitOptions& options, const FitSummary& summary) {
+  std::printf("fitted %s to %zu frames of %s in %.1f s (%d energy evaluations): %s\n", base_path.c_str(), frames,
+              f.sequence.c_str(), summary.seconds, summary.energy_evaluations, summary.message.c_str());
+  std::printf("objective %.6g -> %.6g; scale %.4f\n", summary.initial_objective, summary.final_objective,
+              summary.shape.scale);
+  if (!summary.search_costs.empty()) {
+    std::printf("scale search (candidate: cost):");
+    for (size_t i = 0; i < summary.search_costs.size() && i < options.scale_candidates.size(); ++i)
+      std::printf(" %.3g: %.4g", options.scale_candidates[i], summary.search_costs[i]);
+    std::printf("\n");
+  }
+  for (size_t i = 0; i < summary.iterations.size(); ++i)
+    std::printf("  iteration %zu: objective %.6g, step %.4f, scale %.4f\n", i + 1, summary.iterations[i].objective,
+                summary.iterations[i].step, summary.iterations[i].scale);
+  std::printf("finger factors (thumb..little):");
+  for (double g : summary.shape.finger_factors) std::printf(" %.3f", g);
+  std::printf("\n");
+  std::printf("size factors (palm, thumb..little):");
+  for (double g : summary.shape.size_factors) std::printf(" %.3f", g);
+  std::printf("\n");
+  PrintBones(base, summary.model, truth);
+  std::printf("wrote %s\n", f.out_path.c_str());
+}
+
+Status FitModel(const FitModelFlags& f) {
+  const std::string base_path = f.model_path.empty() ? DefaultModelPath("hand_sog.json") : f.model_path;
+  HandModel base;
+  GH_RETURN_IF_ERROR(LoadHandModel(base_path, &base));
+  if (!f.proportions.empty()) return WriteProportions(f, base, base_path);
+  if (f.sequence.empty()) return Status::Error("SEQ is required (or --proportions)");
+  if (f.max_frames < 2 || f.stride < 1) return Status::Error("--frames must be >= 2 and --stride >= 1");
+
+  SequenceReader reader;
+  GH_RETURN_IF_ERROR(reader.Open(f.sequence));
+  // A left-hand sequence is fitted with the mirrored model (and its mesh), as gausshand
+  // track tracks it.
+  const Handedness wanted = reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+  if (base.skeleton.handedness != wanted) base = MirrorModel(base);
+  std::vector<Frame> frames;
+  Dofs initial_pose;
+  bool have_pose = false;
+  GH_RETURN_IF_ERROR(ReadFitData(f, reader, &frames, &initial_pose, &have_pose));
+  HandModel truth;
+  if (!f.compare_path.empty()) GH_RETURN_IF_ERROR(LoadHandModel(f.compare_path, &truth));
+  FitOptions options;
+  GH_RETURN_IF_ERROR(MakeFitOptions(f, base, have_pose, &options));
   FitSummary summary;
-  s = FitHandModel(frames, base, have_pose ? &initial_pose : nullptr, options, &summary);
-  if (!s.ok()) return Fail(cmd, s.WithContext(f.sequence));
-  s = SaveHandModel(f.out_path, summary.model);
-  if (!s.ok()) return Fail(cmd, s);
-  if (!f.poses_out.empty()) {
-    s = WritePosesJsonl(f.poses_out, FittedPoseRecords(frames, summary));
-    if (!s.ok()) return Fail(cmd, s);
-  }
-  if (!f.quiet) {
-    std::printf("fitted %s to %zu frames of %s in %.1f s (%d energy evaluations): %s\n",
-                base_path.c_str(), frames.size(), f.sequence.c_str(), summary.seconds,
-                summary.energy_evaluations, summary.message.c_str());
-    std::printf("objective %.6g -> %.6g; scale %.4f\n", summary.initial_objective,
-                summary.final_objective, summary.shape.scale);
-    if (!summary.search_costs.empty()) {
-      std::printf("scale search (candidate: cost):");
-      for (size_t i = 0; i < summary.search_costs.size() && i < options.scale_candidates.size();
-           ++i)
-        std::printf(" %.3g: %.4g", options.scale_candidates[i], summary.search_costs[i]);
-      std::printf("\n");
-    }
-    for (size_t i = 0; i < summary.iterations.size(); ++i)
-      std::printf("  iteration %zu: objective %.6g, step %.4f, scale %.4f\n", i + 1,
-                  summary.iterations[i].objective, summary.iterations[i].step,
-                  summary.iterations[i].scale);
-    std::printf("finger factors (thumb..little):");
-    for (double g : summary.shape.finger_factors) std::printf(" %.3f", g);
-    std::printf("\n");
-    std::printf("size factors (palm, thumb..little):");
-    for (double g : summary.shape.size_factors) std::printf(" %.3f", g);
-    std::printf("\n");
-    PrintBones(base, summary.model, f.compare_path.empty() ? nullptr : &truth);
-    std::printf("wrote %s\n", f.out_path.c_str());
-  }
-  return 0;
+  GH_RETURN_IF_ERROR(
+      FitHandModel(frames, base, have_pose ? &initial_pose : nullptr, options, &summary).WithContext(f.sequence));
+  GH_RETURN_IF_ERROR(SaveHandModel(f.out_path, summary.model));
+  if (!f.poses_out.empty()) GH_RETURN_IF_ERROR(WritePosesJsonl(f.poses_out, FittedPoseRecords(frames, summary)));
+  if (!f.quiet)
+    PrintFit(f, base_path, base, f.compare_path.empty() ? nullptr : &truth, frames.size(), options, summary);
+  return Status::Ok();
+}
+
+int RunFitModel(const FitModelFlags& f) {
+  const Status s = FitModel(f);
+  return s.ok() ? 0 : Fail("fit-model", s);
 }
 
 }  // namespace
