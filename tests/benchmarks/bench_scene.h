@@ -25,19 +25,11 @@ inline BenchSequence MakeBenchSequence(const std::string& model_file, int n) {
   if (!LoadHandModel(path, &s.model).ok()) s.model = testing::MakeTestSogModel();
   const Dofs base = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
   for (int f = 0; f < n; ++f) {
-    const double t = f / 30.0;
-    Dofs d = base;
-    d[0] += 0.03 * std::sin(2.0 * t);
-    d[2] += 0.02 * std::sin(1.3 * t);
-    d.segment<3>(3) = LeftIncrement(base.segment<3>(3), Eigen::Vector3d(0.0, 0.25 * std::sin(1.5 * t), 0.1 * t));
-    for (int k = 1; k < kNumFingers; ++k) {
-      d[6 + 4 * k] += 0.5 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
-      d[8 + 4 * k] += 0.4 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
-    }
+    const Dofs d = testing::WavingPose(base, f);
     s.truth.push_back(d);
     Frame frame;
     frame.index = f;
-    frame.time_s = t;
+    frame.time_s = f / 30.0;
     frame.depth = testing::RenderModelDepth(s.model, d, frame.depth_camera, 1.3, /*forearm=*/true);
     s.frames.push_back(frame);
   }

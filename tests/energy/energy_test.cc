@@ -7,23 +7,11 @@
 namespace gausshand {
 namespace {
 
-struct Scene {
-  Camera camera;
-  HandModel model;
-  Dofs truth;
-  DepthImage depth;
-  HandSegmentation segmentation;
-  ImageGaussians image;
-};
+using Scene = testing::RenderedScene;
 
 Scene MakeScene(bool iso) {
-  Scene s;
-  s.model = iso ? testing::MakeTestSogModel() : testing::MakeTestSagModel();
-  s.truth = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
-  s.depth = testing::RenderModelDepth(s.model, s.truth, s.camera);
-  EXPECT_TRUE(SegmentHand(s.depth, s.camera, testing::NearestBlobOptions(), nullptr, &s.segmentation).ok());
-  EXPECT_TRUE(s.segmentation.found);
-  DecomposeDepth(s.depth, s.segmentation, QuadtreeOptions(), &s.image);
+  Scene s = testing::MakeRenderedScene(iso);
+  EXPECT_TRUE(s.ok);
   return s;
 }
 

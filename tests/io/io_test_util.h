@@ -6,8 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+
+#include "gausshand/core/status.h"
 
 namespace gausshand::testing {
 
@@ -43,6 +46,12 @@ inline void WriteText(const std::string& path, const std::string& text) {
 inline std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// Expects `s` to be an error whose message contains each of `parts`.
+inline void ExpectErrorMentions(const Status& s, const std::vector<std::string>& parts) {
+  ASSERT_FALSE(s.ok()) << "expected an error";
+  for (const std::string& p : parts) EXPECT_NE(s.message().find(p), std::string::npos) << s.message();
 }
 
 }  // namespace gausshand::testing

@@ -14,14 +14,10 @@
 namespace gausshand {
 namespace {
 
+using testing::ExpectErrorMentions;
 using testing::ReadText;
 using testing::TempFolder;
 using testing::WriteText;
-
-void ExpectErrorMentions(const Status& s, const std::vector<std::string>& parts) {
-  ASSERT_FALSE(s.ok()) << "expected an error";
-  for (const std::string& p : parts) EXPECT_NE(s.message().find(p), std::string::npos) << s.message();
-}
 
 SequenceInfo TwoCameraInfo() {
   SequenceInfo info;

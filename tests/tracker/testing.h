@@ -16,6 +16,7 @@
 #include "gausshand/core/rotation.h"
 #include "gausshand/image/camera.h"
 #include "gausshand/image/image.h"
+#include "gausshand/image/quadtree.h"
 #include "gausshand/image/segmentation.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
@@ -212,6 +213,44 @@ inline DepthImage RenderModelDepth(const HandModel& model, const Dofs& dofs, con
     }
   }
   return depth;
+}
+
+// A model rendered by RenderModelDepth at the facing pose 45 cm away, segmented and
+// decomposed into image Gaussians: one frame of data for the energy and optimizer tests.
+// ok = false when the segmentation found no hand.
+struct RenderedScene {
+  Camera camera;
+  HandModel model;
+  Dofs truth;
+  DepthImage depth;
+  HandSegmentation segmentation;
+  ImageGaussians image;
+  bool ok = false;
+};
+
+inline RenderedScene MakeRenderedScene(bool iso) {
+  RenderedScene s;
+  s.model = iso ? MakeTestSogModel() : MakeTestSagModel();
+  s.truth = FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  s.depth = RenderModelDepth(s.model, s.truth, s.camera);
+  s.ok = SegmentHand(s.depth, s.camera, NearestBlobOptions(), nullptr, &s.segmentation).ok() && s.segmentation.found;
+  DecomposeDepth(s.depth, s.segmentation, QuadtreeOptions(), &s.image);
+  return s;
+}
+
+// The tests' and benchmarks' waving motion at frame f (30 fps) from `base`: the hand sways
+// and turns, the fingers flex and relax in turn.
+inline Dofs WavingPose(const Dofs& base, int f) {
+  const double t = f / 30.0;
+  Dofs d = base;
+  d[0] += 0.03 * std::sin(2.0 * t);
+  d[2] += 0.02 * std::sin(1.3 * t);
+  d.segment<3>(3) = LeftIncrement(base.segment<3>(3), Eigen::Vector3d(0.0, 0.25 * std::sin(1.5 * t), 0.1 * t));
+  for (int k = 1; k < kNumFingers; ++k) {
+    d[FingerDof(k, 0)] += 0.5 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
+    d[FingerDof(k, 2)] += 0.4 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
+  }
+  return d;
 }
 
 }  // namespace gausshand::testing
