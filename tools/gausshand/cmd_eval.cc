@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/core/file_util.h"
@@ -271,30 +273,30 @@ struct RocResults {
   std::vector<RocCurve> curves;
   std::vector<std::string> labels;
   std::vector<RocOperatingPoint> points;
-  std::string json;
+  nlohmann::ordered_json json;  // --out
 };
 
 RocResults ComputeRocTable(const std::vector<ConfidenceSample>& samples, const std::vector<RocScore>& scores) {
   RocResults r;
   r.curves.reserve(scores.size() * 3);
-  r.json = "{\"frames\": " + std::to_string(samples.size()) + ", \"scores\": [";
+  r.json = {{"frames", samples.size()}, {"scores", nlohmann::ordered_json::array()}};
+  // A value or null (JSON has no NaN).
+  auto number = [](bool valid, double v) { return valid && std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
   std::printf("%-26s %-22s %7s %9s %7s %7s\n", "score", "set", "AUC", "threshold", "TPR", "FPR");
   for (size_t k = 0; k < scores.size(); ++k) {
     const std::vector<RocSet> sets = RocSets(samples, scores[k].score);
-    r.json += std::string(k ? ", " : "") + "{\"score\": \"" + scores[k].name + "\", \"threshold\": " +
-              std::to_string(scores[k].threshold) + ", \"sets\": [";
+    nlohmann::ordered_json score = {
+        {"score", scores[k].name}, {"threshold", scores[k].threshold}, {"sets", nlohmann::ordered_json::array()}};
     for (size_t j = 0; j < sets.size(); ++j) {
       RocCurve curve;
       const Status s = ComputeRoc(sets[j].scores, sets[j].labels, &curve);
       const RocOperatingPoint p = RocAtThreshold(sets[j].scores, sets[j].labels, scores[k].threshold);
-      char line[256];
-      std::snprintf(line, sizeof(line), "{\"set\": \"%s\", \"auc\": %s, \"tpr\": %s, \"fpr\": %s, "
-                    "\"positives\": %d, \"negatives\": %d}",
-                    sets[j].name, s.ok() ? std::to_string(curve.auc).c_str() : "null",
-                    std::isfinite(p.tpr) ? std::to_string(p.tpr).c_str() : "null",
-                    std::isfinite(p.fpr) ? std::to_string(p.fpr).c_str() : "null",
-                    p.true_positives + p.false_negatives, p.false_positives + p.true_negatives);
-      r.json += std::string(j ? ", " : "") + line;
+      score["sets"].push_back({{"set", sets[j].name},
+                               {"auc", number(s.ok(), curve.auc)},
+                               {"tpr", number(true, p.tpr)},
+                               {"fpr", number(true, p.fpr)},
+                               {"positives", p.true_positives + p.false_negatives},
+                               {"negatives", p.false_positives + p.true_negatives}});
       if (!s.ok()) {
         std::printf("%-26s %-22s %7s %9.4f %7.4f %7.4f  (%s)\n", scores[k].name.c_str(), sets[j].name, "-",
                     scores[k].threshold, p.tpr, p.fpr, s.message().c_str());
@@ -306,9 +308,8 @@ RocResults ComputeRocTable(const std::vector<ConfidenceSample>& samples, const s
       r.labels.push_back(scores[k].name + ", " + sets[j].name);
       r.points.push_back(p);
     }
-    r.json += "]}";
+    r.json["scores"].push_back(std::move(score));
   }
-  r.json += "]}\n";
   return r;
 }
 
@@ -355,7 +356,7 @@ int RunRoc(const EvalCliOptions& o) {
                       fitted_threshold});
   const RocResults results = ComputeRocTable(samples, scores);
   if (!o.out.empty()) {
-    const Status s = WriteFileAtomically(o.out, results.json);
+    const Status s = WriteFileAtomically(o.out, results.json.dump(2) + "\n");
     if (!s.ok()) return Fail("eval", s);
     if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
   }
