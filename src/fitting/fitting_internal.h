@@ -234,12 +234,7 @@ Status SearchScale(FitContext* fit, HandShape* shape, double* current,
 HandModel WithPalmSurface(const HandModel& model, const std::vector<ModelGaussian>& palm);
 
 // The tracker that gives a fit its starting poses, guided by FitOptions::forest when set.
-struct FitTracker {
-  std::unique_ptr<Tracker> tracker;
-  TrackResult Track(const Frame& frame) { return tracker->Track(frame); }
-};
-
 Status MakeFitTracker(const HandModel& model, const FitOptions& options, const Dofs* initial_pose,
-                      FitTracker* out);
+                      std::unique_ptr<Tracker>* out);
 
 }  // namespace gausshand

@@ -85,11 +85,11 @@ Status PalmSurfaceFromModel(const HandModel& model, std::vector<ModelGaussian>* 
 }
 
 Status MakeFitTracker(const HandModel& model, const FitOptions& options, const Dofs* initial_pose,
-                      FitTracker* out) {
+                      std::unique_ptr<Tracker>* out) {
   TrackerOptions o = options.tracker;
   o.guidance.enabled = options.forest != nullptr;
-  GH_RETURN_IF_ERROR(Tracker::Create(model, o, options.forest, &out->tracker));
-  if (initial_pose != nullptr) GH_RETURN_IF_ERROR(out->tracker->Initialize(*initial_pose));
+  GH_RETURN_IF_ERROR(Tracker::Create(model, o, options.forest, out));
+  if (initial_pose != nullptr) GH_RETURN_IF_ERROR((*out)->Initialize(*initial_pose));
   return Status::Ok();
 }
 
@@ -158,7 +158,7 @@ Status FrameData(FitContext* fit, int i, const Dofs& dofs, PointFrame* pf, bool*
 Status PrepareFitData(FitContext* fit, FitSummary* out) {
   const FitOptions& options = fit->options;
   const std::vector<Frame>& frames = fit->frames;
-  FitTracker tracker;
+  std::unique_ptr<Tracker> tracker;
   GH_RETURN_IF_ERROR(MakeFitTracker(fit->initial, options, fit->initial_pose, &tracker));
   const Skeleton initial_skeleton(fit->initial.skeleton);
   fit->data.reserve(frames.size());
@@ -166,7 +166,7 @@ Status PrepareFitData(FitContext* fit, FitSummary* out) {
   out->tracked.assign(frames.size(), false);
   fit->point_options = DataSegmentationOptions(fit->initial, options);
   for (size_t i = 0; i < frames.size(); ++i) {
-    const TrackResult r = tracker.Track(frames[i]);
+    const TrackResult r = tracker->Track(frames[i]);
     if (!r.status.ok()) return r.status.WithContext("frame " + std::to_string(i));
     out->poses[i] = r.dofs;
     if (!r.hand_found) continue;

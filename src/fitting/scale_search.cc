@@ -42,12 +42,12 @@ class ScaleSearch {
     for (double scale : options_.scale_candidates) {
       HandShape candidate = search_base;
       candidate.scale = scale;
-      FitTracker t;
+      std::unique_ptr<Tracker> t;
       GH_RETURN_IF_ERROR(MakeFitTracker(ApplyHandShape(fit_.initial, candidate), options_,
                                         fit_.initial_pose, &t));
       int next = 0;
       for (size_t i = 0; i < fit_.frames.size() && next < n_; ++i) {
-        const TrackResult r = t.Track(fit_.frames[i]);
+        const TrackResult r = t->Track(fit_.frames[i]);
         if (static_cast<int>(i) != fit_.frame_of_data[next]) continue;
         fit_.poses[next] = r.hand_found ? r.dofs : tracked_poses[next];
         ++next;
