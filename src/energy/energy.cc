@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "gausshand/core/parts.h"
 #include "gausshand/core/rotation.h"
@@ -63,6 +64,33 @@ struct Pair {
   double wc = 0.0, dwc = 0.0;  // one-sided weight (E_cov) and its derivative
 };
 
+// What SetFrame computes from a frame, once for every energy that shares it (ShareFrame):
+// the camera, the image Gaussians (referenced), the silhouette's distance transform in a
+// window around the hand, and a uniform grid over the image Gaussians' means.
+struct EnergyFrame {
+  Camera camera;  // copied: the caller's may not outlive the frame
+  const ImageGaussians* image = nullptr;
+  double cap_px = 0.0;  // EnergyOptions::empty_space_cap_px it was built for (the window's margin)
+  // Distance transform window.
+  int wx0 = 0, wy0 = 0, ww = 0, wh = 0;
+  bool has_silhouette = false;
+  std::vector<float> dt;
+  std::vector<double> dt_f, dt_d, dt_z;  // scratch of the 1D transforms
+  std::vector<int> dt_v;
+
+  // Uniform grid over the image Gaussians' means (CSR: items of cell c are
+  // grid_items[grid_start[c] .. grid_start[c + 1])).
+  static constexpr double kGridCellPx = 8.0;
+  double grid_x0 = 0, grid_y0 = 0, grid_max_variance = 0;
+  int grid_w = 0, grid_h = 0;
+  std::vector<int> grid_start, grid_items, grid_cell;
+  std::vector<int> grid_fill;
+
+  void BuildGrid();
+  void BuildDistanceTransform(const HandSegmentation& seg);
+  double Distance(double x, double y, double cap, Eigen::Vector2d* grad) const;
+};
+
 }  // namespace
 
 bool EnergyOptions::IsValid(std::string* error) const {
@@ -95,24 +123,10 @@ struct Energy::Impl {
   std::vector<int> collision_finger;  // per model Gaussian
   std::vector<std::pair<int, int>> collision_pairs;
 
-  // Frame.
-  Camera camera_copy;              // SetFrame's camera (copied: the caller's may not outlive the frame)
-  const Camera* camera = nullptr;  // &camera_copy once SetFrame was called
-  const ImageGaussians* image = nullptr;
-  // Distance transform window.
-  int wx0 = 0, wy0 = 0, ww = 0, wh = 0;
-  bool has_silhouette = false;
-  std::vector<float> dt;
-  std::vector<double> dt_f, dt_d, dt_z;
-  std::vector<int> dt_v;
-
-  // Uniform grid over the image Gaussians' means (CSR: items of cell c are
-  // grid_items[grid_start[c] .. grid_start[c + 1])).
-  static constexpr double kGridCellPx = 8.0;
-  double grid_x0 = 0, grid_y0 = 0, grid_max_variance = 0;
-  int grid_w = 0, grid_h = 0;
-  std::vector<int> grid_start, grid_items, grid_cell;
-  std::vector<int> grid_fill;
+  // The frame (SetFrame), shared with other energies by ShareFrame; null before SetFrame.
+  std::shared_ptr<EnergyFrame> frame;
+  const Camera* camera = nullptr;         // &frame->camera
+  const ImageGaussians* image = nullptr;  // frame->image
 
   // Buffers of one evaluation.
   PoseKinematics kin;
@@ -129,9 +143,9 @@ struct Energy::Impl {
 
   Impl(const HandModel& m, const EnergyOptions& o);
 
-  void BuildGrid();
-  void BuildDistanceTransform(const HandSegmentation& seg);
-  double Distance(double x, double y, Eigen::Vector2d* grad) const;
+  double Distance(double x, double y, Eigen::Vector2d* grad) const {
+    return frame->Distance(x, y, options.empty_space_cap_px, grad);
+  }
 
   // Evaluate, in the order it runs: each term adds its gradient to d_proj (image terms),
   // d_mean / d_cov (3D terms) or the DOF gradient (pose terms).
@@ -176,7 +190,7 @@ Energy::Impl::Impl(const HandModel& m, const EnergyOptions& o) : model(m), skele
   model_slope.resize(n);
 }
 
-void Energy::Impl::BuildGrid() {
+void EnergyFrame::BuildGrid() {
   const std::vector<ImageGaussian>& img = image->gaussians;
   const int m = static_cast<int>(img.size());
   grid_w = grid_h = 0;
@@ -211,10 +225,10 @@ void Energy::Impl::BuildGrid() {
   for (int j = 0; j < m; ++j) grid_items[fill[grid_cell[j]]++] = j;
 }
 
-void Energy::Impl::BuildDistanceTransform(const HandSegmentation& seg) {
+void EnergyFrame::BuildDistanceTransform(const HandSegmentation& seg) {
   has_silhouette = seg.found;
   if (!seg.found) return;
-  const int margin = static_cast<int>(std::ceil(options.empty_space_cap_px)) + 2;
+  const int margin = static_cast<int>(std::ceil(cap_px)) + 2;
   wx0 = std::max(0, seg.x_begin - margin);
   wy0 = std::max(0, seg.y_begin - margin);
   const int wx1 = std::min(seg.mask.width, seg.x_end + margin);
@@ -246,8 +260,7 @@ void Energy::Impl::BuildDistanceTransform(const HandSegmentation& seg) {
   }
 }
 
-inline double Energy::Impl::Distance(double x, double y, Eigen::Vector2d* grad) const {
-  const double cap = options.empty_space_cap_px;
+inline double EnergyFrame::Distance(double x, double y, double cap, Eigen::Vector2d* grad) const {
   if (!has_silhouette) {
     if (grad) grad->setZero();
     return cap;
@@ -295,6 +308,7 @@ void Energy::Impl::PoseAndProject(const Dofs& dofs) {
 // sum_i w_ij D_ij and model_sum[i] = sum_j w'_ij D_ij.
 void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
   const EnergyOptions& o = options;
+  const EnergyFrame& fr = *frame;
   const std::vector<ImageGaussian>& img = image->gaussians;
   const bool use_parts = !image->part_probabilities.empty() && o.part_label_weight > 0;
   const double k2 = o.prune_sigmas * o.prune_sigmas;
@@ -309,15 +323,15 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
     const double det_s = a * c - b * b;
     if (!(det_s > 0)) continue;
     const int part_i = model.gaussians[i].part;
-    const double reach = std::sqrt(k2 * (lmax + grid_max_variance));
-    const int cx0 = std::max(0, static_cast<int>(std::floor((p.mean_px.x() - reach - grid_x0) / kGridCellPx)));
-    const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - grid_y0) / kGridCellPx)));
-    const int cx1 = std::min(grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - grid_x0) / kGridCellPx)));
-    const int cy1 = std::min(grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - grid_y0) / kGridCellPx)));
+    const double reach = std::sqrt(k2 * (lmax + fr.grid_max_variance));
+    const int cx0 = std::max(0, static_cast<int>(std::floor((p.mean_px.x() - reach - fr.grid_x0) / fr.kGridCellPx)));
+    const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - fr.grid_y0) / fr.kGridCellPx)));
+    const int cx1 = std::min(fr.grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - fr.grid_x0) / fr.kGridCellPx)));
+    const int cy1 = std::min(fr.grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - fr.grid_y0) / fr.kGridCellPx)));
     for (int cy = cy0; cy <= cy1; ++cy)
     for (int cx = cx0; cx <= cx1; ++cx)
-    for (int idx = grid_start[cy * grid_w + cx]; idx < grid_start[cy * grid_w + cx + 1]; ++idx) {
-      const int j = grid_items[idx];
+    for (int idx = fr.grid_start[cy * fr.grid_w + cx]; idx < fr.grid_start[cy * fr.grid_w + cx + 1]; ++idx) {
+      const int j = fr.grid_items[idx];
       const ImageGaussian& q = img[j];
       const double vj = q.sigma_px * q.sigma_px;
       const Eigen::Vector2d d = p.mean_px - q.mean_px;
@@ -671,11 +685,27 @@ void Energy::set_options(const EnergyOptions& options) {
 }
 
 void Energy::SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation) {
-  impl_->camera_copy = camera;
-  impl_->camera = &impl_->camera_copy;
-  impl_->image = &image;
-  impl_->BuildDistanceTransform(segmentation);
-  impl_->BuildGrid();
+  Impl& m = *impl_;
+  // The buffers are reused unless another energy still shares them.
+  if (!m.frame || m.frame.use_count() > 1) m.frame = std::make_shared<EnergyFrame>();
+  EnergyFrame& f = *m.frame;
+  f.camera = camera;
+  f.image = &image;
+  f.cap_px = m.options.empty_space_cap_px;
+  f.BuildDistanceTransform(segmentation);
+  f.BuildGrid();
+  m.camera = &f.camera;
+  m.image = f.image;
+}
+
+void Energy::ShareFrame(const Energy& source) {
+  const Impl& from = *source.impl_;
+  GH_CHECK(from.frame != nullptr, "ShareFrame: the source energy has no frame");
+  GH_CHECK(from.frame->cap_px == impl_->options.empty_space_cap_px,
+           "ShareFrame: the energies' empty_space_cap_px differ");
+  impl_->frame = from.frame;
+  impl_->camera = &from.frame->camera;
+  impl_->image = from.frame->image;
 }
 
 double Energy::SilhouetteDistance(double x, double y, Eigen::Vector2d* gradient) const {

@@ -45,17 +45,17 @@ bool OnlineScaleOptions::IsValid(std::string* error) const {
   return true;
 }
 
-void Tracker::Impl::UpdateShape(const Frame& frame, TrackResult* r) {
+void Tracker::Impl::UpdateShape(TrackResult* r) {
   const OnlineScaleOptions& so = options.online_scale;
   if (!so.enabled || !r->tracked || r->similarity_confidence < so.min_confidence ||
       ++scale.frames_since_measurement < so.interval)
     return;
   scale.frames_since_measurement = 0;
   if (so.finger_lengths && scale.finger_next && scale.averaged >= so.min_averaged) {
-    r->scale_measured = MeasureFinger(frame, r->dofs, scale.next_finger, &r->evaluations);
+    r->scale_measured = MeasureFinger(r->dofs, scale.next_finger, &r->evaluations);
     scale.next_finger = (scale.next_finger + 1) % kNumFingers;
   } else {
-    r->scale_measured = MeasureScale(frame, r->dofs, &r->evaluations);
+    r->scale_measured = MeasureScale(r->dofs, &r->evaluations);
   }
   scale.finger_next = !scale.finger_next;
   bool rebuild = std::abs(scale.hand_scale / model_scale - 1.0) > so.rebuild_change;
@@ -78,9 +78,10 @@ void Tracker::Impl::SetModelShape(double scale, const std::array<double, kNumFin
   model_fingers = fingers;
   skeleton = Skeleton(model.skeleton);
   if (guide) guide->SetSkeleton(skeleton);  // the IK fits the tracked hand's size
-  energy = std::make_unique<Energy>(model, options.energy);
+  auto rebuilt = std::make_unique<Energy>(model, options.energy);
   // The new energy gets the last frame's data, which LastModelProjection evaluates.
-  if (has_frame) energy->SetFrame(frame_camera, image, segmentation);
+  if (has_frame) rebuilt->ShareFrame(*energy);
+  energy = std::move(rebuilt);
   scale_energy_lo.reset();
   scale_energy_mid.reset();
   finger_energy_mid.reset();
@@ -98,12 +99,12 @@ EnergyOptions Tracker::Impl::ScaleEnergyOptions(double coverage_weight) const {
 // Refines each of three candidate shapes (energies[k] from starts[k]) alike: refine_evaluations
 // each, without E_smo, whose prediction was made with the current shape; their final
 // energies in e. False when one is not finite.
-bool Tracker::Impl::RefineCandidates(const Frame& frame, const Dofs starts[3], Energy* const energies[3],
+bool Tracker::Impl::RefineCandidates(const Dofs starts[3], Energy* const energies[3],
                                      int* evaluations, double e[3]) {
   OptimizerOptions refine = options.optimizer;
   refine.max_evaluations = options.online_scale.refine_evaluations;
   for (int k = 0; k < 3; ++k) {
-    energies[k]->SetFrame(frame.depth_camera, image, segmentation);
+    energies[k]->ShareFrame(*energy);  // this frame's data, computed once by TrackHand
     const OptimizationSummary s = MaximizeEnergy(refine, starts[k], nullptr, energies[k]);
     *evaluations += s.evaluations;
     if (!std::isfinite(s.energy)) return false;
@@ -114,7 +115,7 @@ bool Tracker::Impl::RefineCandidates(const Frame& frame, const Dofs starts[3], E
 
 // One measurement of the hand's scale on this frame (OnlineScaleOptions); false when the
 // energies give none.
-bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations) {
+bool Tracker::Impl::MeasureScale(const Dofs& pose, int* evaluations) {
   const OnlineScaleOptions& o = options.online_scale;
   if (!scale_energy_lo) {
     const EnergyOptions eo = ScaleEnergyOptions(o.coverage_weight);
@@ -126,7 +127,7 @@ bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* eval
   Energy* energies[3] = {scale_energy_lo.get(), scale_energy_mid.get(), scale_energy_hi.get()};
   const Dofs starts[3] = {tracker_internal::RescaleAboutPalm(skeleton, pose, 1.0 - o.step), pose,
                           tracker_internal::RescaleAboutPalm(skeleton, pose, 1.0 + o.step)};
-  if (!RefineCandidates(frame, starts, energies, evaluations, e)) return false;
+  if (!RefineCandidates(starts, energies, evaluations, e)) return false;
   // Vertex of the parabola through (-1, e0), (0, e1), (1, e2). Inside the bracket it is
   // one measurement, weighted by the parabola's curvature: the energy's information about
   // the scale in this pose (an open hand says more about the hand's length than a fist).
@@ -160,7 +161,7 @@ bool Tracker::Impl::MeasureScale(const Frame& frame, const Dofs& pose, int* eval
 
 // One measurement of finger f's length on this frame (OnlineScaleOptions::finger_lengths);
 // false when the energies give none (no curvature: the finger's length is not seen).
-bool Tracker::Impl::MeasureFinger(const Frame& frame, const Dofs& pose, int f, int* evaluations) {
+bool Tracker::Impl::MeasureFinger(const Dofs& pose, int f, int* evaluations) {
   const OnlineScaleOptions& o = options.online_scale;
   const EnergyOptions eo = ScaleEnergyOptions(o.finger_coverage_weight);
   if (!finger_energy_mid) finger_energy_mid = std::make_unique<Energy>(model, eo);
@@ -169,7 +170,7 @@ bool Tracker::Impl::MeasureFinger(const Frame& frame, const Dofs& pose, int f, i
   Energy* energies[3] = {&shorter, finger_energy_mid.get(), &longer};
   double e[3];
   const Dofs starts[3] = {pose, pose, pose};
-  if (!RefineCandidates(frame, starts, energies, evaluations, e)) return false;
+  if (!RefineCandidates(starts, energies, evaluations, e)) return false;
   const double curvature = e[0] - 2.0 * e[1] + e[2];
   if (!(curvature < 0.0)) return false;
   const double x = std::clamp((e[0] - e[2]) / (2.0 * curvature), -1.0, 1.0);

@@ -304,18 +304,20 @@ TrackResult Tracker::Impl::Track(const Frame& input, const std::vector<Hypothesi
     r.message = s.message();
     return r;
   };
+  StageTimingMs timing;
+  tracker_internal::StageClock clock;
   Status s = input.Validate();
   if (!s.ok()) return fail(s);
   bool reduced = false;
   s = ReduceToWorkingResolution(input, options, &working, &reduced);
   if (!s.ok()) return fail(s);
   const Frame& frame = reduced ? working : input;
+  clock.Lap(&timing.reduction);
 
   // 1. Hand finding: the best-scoring candidate region, in the prediction's search window.
-  const auto t_find = std::chrono::steady_clock::now();
   s = Segment(frame, Predict(), &segmentation);
-  const double find_ms = MsSince(t_find);
   if (!s.ok()) return fail(s);
+  clock.Lap(&timing.segmentation);
 
   // 2. Detection guidance on that hand (part probabilities, detection hypotheses).
   TrackingGuidance guidance;
@@ -338,8 +340,10 @@ TrackResult Tracker::Impl::Track(const Frame& input, const std::vector<Hypothesi
                           summary.ran);
   }
   r.guidance = summary;
+  // TrackHand timed its own stages (in r.timing_ms); the guidance and the reset are timed here.
+  r.timing_ms.reduction = timing.reduction;
+  r.timing_ms.segmentation = timing.segmentation;
   r.timing_ms.guidance = summary.total_ms;
-  r.timing_ms.segmentation = find_ms;
   r.timing_ms.total = MsSince(t0);
   r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
   return r;
@@ -376,6 +380,8 @@ void Tracker::Impl::HandleDisagreement(const Frame& frame, bool fitted, Tracking
   if (!summary->hypothesis) return;
   auto note = [summary](const std::string& m) { summary->message += (summary->message.empty() ? "" : "; ") + m; };
   const TrackerHistory kept = History();
+  const StageTimingMs timing = r->timing_ms;
+  tracker_internal::StageClock clock;
   ResetState();
   TrackResult reset = TrackHand(frame, *guidance);
   const double w = options.energy.smoothness_weight;
@@ -393,6 +399,9 @@ void Tracker::Impl::HandleDisagreement(const Frame& frame, bool fitted, Tracking
     summary->reset_rejected = true;
     note("reset by detection disagreement rejected (lower energy)");
   }
+  // The stages are the tracked frame's; the reset's whole TrackHand is one stage of its own.
+  r->timing_ms = timing;
+  clock.Lap(&r->timing_ms.reset);
 }
 
 TrackResult Tracker::Impl::TrackHand(const Frame& frame, const TrackingGuidance& guidance) {
@@ -412,7 +421,8 @@ TrackResult Tracker::Impl::TrackHand(const Frame& frame, const TrackingGuidance&
   }
 
   // Image Gaussians (the quadtree), with the guidance's part probabilities.
-  auto t = std::chrono::steady_clock::now();
+  tracker_internal::StageClock clock;
+  StageTimingMs& timing = r.timing_ms;
   DecomposeDepth(frame.depth, segmentation, options.quadtree, &image);
   if (guidance.part_probabilities != nullptr) {
     r.status = AttachPartProbabilities(*guidance.part_probabilities, segmentation, &image);
@@ -421,24 +431,27 @@ TrackResult Tracker::Impl::TrackHand(const Frame& frame, const TrackingGuidance&
       return r;
     }
   }
-  r.timing_ms.quadtree = MsSince(t);
   r.num_image_gaussians = static_cast<int>(image.gaussians.size());
+  clock.Lap(&timing.quadtree);
 
   // Hypotheses, late fusion, refinement.
-  t = std::chrono::steady_clock::now();
   energy->SetFrame(frame.depth_camera, image, segmentation);
-  frame_camera = frame.depth_camera;
   has_frame = true;
+  clock.Lap(&timing.energy_setup);
   std::vector<Hypothesis> hypotheses = MakeHypotheses(prediction, guidance);
   OptimizationSummary best = Fuse(&hypotheses, prediction, &r);
-  r.timing_ms.optimization = MsSince(t);
+  clock.Lap(&timing.optimization);
   ++frame_counter;
   TryContact(prediction, &best, &r);
+  clock.Lap(&timing.contact);
   if (options.finger_resets) RetryFingers(guidance, prediction, &best, &r);
+  clock.Lap(&timing.fingers);
 
   // The result, then the state the next frame starts from.
   Describe(frame, best, &r);
-  UpdateState(frame, &r);
+  clock.Lap(&timing.confidence);
+  UpdateState(&r);
+  clock.Lap(&timing.shape);
   r.timing_ms.total = MsSince(t0);
   r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
   return r;
@@ -475,14 +488,14 @@ void Tracker::Impl::Describe(const Frame& frame, const OptimizationSummary& best
 }
 
 // The pose history, the online shape and the loss count after a fitted frame.
-void Tracker::Impl::UpdateState(const Frame& frame, TrackResult* r) {
+void Tracker::Impl::UpdateState(TrackResult* r) {
   previous = last;
   has_previous = has_pose;
   last = r->dofs;
   has_pose = true;
   r->tracked = r->confidence >= options.lost_confidence;
   r->hand_scale = model_scale;
-  UpdateShape(frame, r);
+  UpdateShape(r);
   if (r->tracked) {
     lost_frames = 0;
   } else {

@@ -25,6 +25,19 @@ double ThreadCpuMs();
 inline double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
+// Consecutive stages timed with one clock read between them: Lap(&stage) adds the time since
+// the last lap (or the start) to `stage`.
+class StageClock {
+ public:
+  void Lap(double* stage_ms) {
+    const auto now = std::chrono::steady_clock::now();
+    *stage_ms += std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 // last + (last - previous); rotation R_last R_prev^T R_last.
 Dofs ConstantVelocity(const Dofs& last, const Dofs& previous);
@@ -75,7 +88,6 @@ struct Tracker::Impl {
   OnlineScaleState scale;
   double model_scale = 1.0;
   std::array<double, kNumFingers> model_fingers{1.0, 1.0, 1.0, 1.0, 1.0};  // finger factors built in
-  Camera frame_camera;     // the camera of the last frame given to energy->SetFrame
   bool has_frame = false;  // energy has a frame (LastModelProjection evaluates it)
   std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi, finger_energy_mid;
 
@@ -113,18 +125,18 @@ struct Tracker::Impl {
   void RetryFingers(const TrackingGuidance& guidance, const Prediction& prediction, OptimizationSummary* best,
                     TrackResult* r);
   void Describe(const Frame& frame, const OptimizationSummary& best, TrackResult* r);
-  void UpdateState(const Frame& frame, TrackResult* r);
+  void UpdateState(TrackResult* r);
 
   // Online scale (online_scale.cc).
   void SetModelShape(double scale, const std::array<double, kNumFingers>& fingers);
   EnergyOptions ScaleEnergyOptions(double coverage_weight) const;
-  bool RefineCandidates(const Frame& frame, const Dofs starts[3], Energy* const energies[3], int* evaluations,
+  bool RefineCandidates(const Dofs starts[3], Energy* const energies[3], int* evaluations,
                         double e[3]);
-  bool MeasureScale(const Frame& frame, const Dofs& pose, int* evaluations);
-  bool MeasureFinger(const Frame& frame, const Dofs& pose, int finger, int* evaluations);
+  bool MeasureScale(const Dofs& pose, int* evaluations);
+  bool MeasureFinger(const Dofs& pose, int finger, int* evaluations);
   // A measurement on this frame when its schedule says so, and the model rebuilt when the
   // estimate has moved.
-  void UpdateShape(const Frame& frame, TrackResult* r);
+  void UpdateShape(TrackResult* r);
 };
 
 }  // namespace gausshand

@@ -1,1 +1,2 @@
 gausshand_add_test(energy_test SOURCES energy_test.cc DEPS gausshand::energy)
+gausshand_add_test(energy_share_frame_test SOURCES share_frame_test.cc DEPS gausshand::energy)

@@ -109,6 +109,12 @@ class Energy {
   // built here) and the segmentation (its mask gives E_emp's distance transform, computed
   // here).
   void SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation);
+  // The frame `source` was given by its last SetFrame (camera, image Gaussians, distance
+  // transform and grid, shared, not computed again): for several energies on one frame, e.g.
+  // models of other sizes. Holds until this energy's next SetFrame or ShareFrame; `source`
+  // may change frames meanwhile. Preconditions (checked): source has a frame, and both have
+  // the same EnergyOptions::empty_space_cap_px (the distance transform's window depends on it).
+  void ShareFrame(const Energy& source);
 
   // E(dofs) with E_smo against `prediction` (null: no smoothness term); with `gradient`,
   // dE/d(dofs) (rotation: left increment). `terms` may be null. Precondition: SetFrame was

@@ -196,13 +196,22 @@ struct TrackerOptions {
 Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& options, Frame* working,
                                  bool* reduced);
 
-// Wall-clock milliseconds per stage, and the thread's CPU time of the whole call (equal to
-// `total` on an idle core; smaller when other processes share the core).
+// Wall-clock milliseconds per stage of Tracker::track, in the order they run, and the
+// thread's CPU time of the whole call (equal to `total` on an idle core; smaller when other
+// processes share the core). The stages sum to `total` but for bookkeeping between them
+// (a few microseconds). docs/performance.md has the profile they make.
 struct StageTimingMs {
-  double segmentation = 0.0;
-  double quadtree = 0.0;
-  double optimization = 0.0;
-  double guidance = 0.0;  // detection guidance (region, forest, detection, IK)
+  double reduction = 0.0;     // validation, working resolution and large-plane removal
+  double segmentation = 0.0;  // hand finding (candidate regions, scores, forearm cut)
+  double guidance = 0.0;      // detection guidance: GuidanceSummary splits it (classify, detect, fit)
+  double quadtree = 0.0;      // image Gaussians (and the part probabilities attached to them)
+  double energy_setup = 0.0;  // the energy's frame: silhouette distance transform and pair grid
+  double optimization = 0.0;  // hypotheses, their optimization and the late fusion
+  double contact = 0.0;       // the whole-hand contact hypothesis (when scheduled)
+  double fingers = 0.0;       // the per-finger hypotheses (TrackerOptions::finger_resets)
+  double confidence = 0.0;    // the result's joints and the calibrated confidence's cues
+  double shape = 0.0;         // the online hand scale and finger lengths (when scheduled)
+  double reset = 0.0;         // the reset by detection disagreement (when it happens)
   double total = 0.0;
   double cpu_total = 0.0;
 };
