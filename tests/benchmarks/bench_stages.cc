@@ -102,6 +102,7 @@ void BM_Stages(benchmark::State& state) {
   std::vector<double> total, cpu, gestures;
   std::map<std::string, double> stage_sum, guide_sum;
   int guided = 0, tracked = 0, n = 0;
+  double evaluations = 0, image_gaussians = 0;
   for (auto _ : state) {
     std::unique_ptr<Tracker> tracker;
     bench::RequireOk(Tracker::Create(model, TrackerOptions(), &tracker));
@@ -122,6 +123,8 @@ void BM_Stages(benchmark::State& state) {
       guide_sum["fit"] += r.guidance.fit_ms;
       guided += r.guidance.ran;
       tracked += r.tracked;
+      evaluations += r.evaluations;
+      image_gaussians += r.num_image_gaussians;
       ++n;
     }
   }
@@ -135,6 +138,8 @@ void BM_Stages(benchmark::State& state) {
   state.counters["gestures_ms"] = gesture_sum / n;
   state.counters["guided_share"] = static_cast<double>(guided) / n;
   state.counters["tracked_share"] = static_cast<double>(tracked) / n;
+  state.counters["evaluations"] = evaluations / n;
+  state.counters["image_gaussians"] = image_gaussians / n;
 }
 BENCHMARK(BM_Stages)->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond)->Iterations(1);
 
