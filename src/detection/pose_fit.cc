@@ -1,6 +1,7 @@
 #include "gausshand/detection/pose_fit.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -69,6 +70,22 @@ struct PosedDofs {
   PoseKinematics kin;
 };
 
+// The columns of a point Jacobian on bone b that can be non-zero, ascending: the translation,
+// the global rotation and the DOFs of the bone's chain (at most 10 of the 26).
+const std::array<std::vector<int>, kNumBones>& MovingDofs() {
+  static const std::array<std::vector<int>, kNumBones> table = [] {
+    std::array<std::vector<int>, kNumBones> t;
+    for (int b = 0; b < kNumBones; ++b) {
+      t[b] = {0, 1, 2, 3, 4, 5};
+      for (int k = 6; k < kNumDofs; ++k)
+        for (int a = b; a > 0; a = BoneParent(a))
+          if (BoneOfDof(k) == a) t[b].push_back(k);
+    }
+    return t;
+  }();
+  return table;
+}
+
 // sum_t w_t |T_bone(t) p_t - target_t|^2 + prior_weight sum_{k >= 6} (theta_k - prior_k)^2,
 // on the 26 DOFs, rotations stepped as left increments (ApplyStep), finger DOFs clamped into
 // their limits when `respect_limits`.
@@ -95,12 +112,22 @@ class PointFitProblem : public LeastSquaresProblem<PosedDofs, kNumDofs> {
   double Linearize(const PosedDofs& x, NormalEquations* eq) override {
     eq->A.setZero();
     eq->g.setZero();
+    // A += w J^T J and g += w J^T r over the Jacobian's non-zero columns only (the upper
+    // triangle, mirrored below): a tenth of the dense product's work.
     for (const PointTarget& t : targets_) {
       const Eigen::Vector3d p = x.kin.world_from_bone[t.bone] * t.point_in_bone;
       skeleton_.PointJacobian(x.kin, t.bone, p, &jp_);
-      eq->A.noalias() += t.weight * jp_.transpose() * jp_;
-      eq->g.noalias() += t.weight * jp_.transpose() * (p - t.target_m);
+      const Eigen::Vector3d r = p - t.target_m;
+      const std::vector<int>& cols = MovingDofs()[t.bone];
+      for (size_t a = 0; a < cols.size(); ++a) {
+        const int i = cols[a];
+        const Eigen::Vector3d wj = t.weight * jp_.col(i);
+        eq->g[i] += wj.dot(r);
+        for (size_t b = a; b < cols.size(); ++b) eq->A(i, cols[b]) += wj.dot(jp_.col(cols[b]));
+      }
     }
+    for (int i = 0; i < kNumDofs; ++i)
+      for (int j = 0; j < i; ++j) eq->A(i, j) = eq->A(j, i);
     for (int i = 6; i < kNumDofs; ++i) {
       eq->A(i, i) += options_.prior_weight;
       eq->g[i] += options_.prior_weight * (x.dofs[i] - options_.prior[i]);

@@ -85,6 +85,14 @@ struct EnergyFrame {
   int grid_w = 0, grid_h = 0;
   std::vector<int> grid_start, grid_items, grid_cell;
   std::vector<int> grid_fill;
+  // The image Gaussians in grid order (grid_items), packed for the pair search: mean, variance
+  // sigma^2 and depth, read one after the other.
+  struct Item {
+    Eigen::Vector2d mean_px;
+    double variance_px2;
+    double depth_m;
+  };
+  std::vector<Item> grid_packed;
 
   void BuildGrid();
   void BuildDistanceTransform(const HandSegmentation& seg);
@@ -223,6 +231,11 @@ void EnergyFrame::BuildGrid() {
   std::vector<int>& fill = grid_fill;
   fill.assign(grid_start.begin(), grid_start.end() - 1);
   for (int j = 0; j < m; ++j) grid_items[fill[grid_cell[j]]++] = j;
+  grid_packed.resize(m);
+  for (int k = 0; k < m; ++k) {
+    const ImageGaussian& q = img[grid_items[k]];
+    grid_packed[k] = {q.mean_px, q.sigma_px * q.sigma_px, q.depth_m};
+  }
 }
 
 void EnergyFrame::BuildDistanceTransform(const HandSegmentation& seg) {
@@ -309,7 +322,6 @@ void Energy::Impl::PoseAndProject(const Dofs& dofs) {
 void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
   const EnergyOptions& o = options;
   const EnergyFrame& fr = *frame;
-  const std::vector<ImageGaussian>& img = image->gaussians;
   const bool use_parts = !image->part_probabilities.empty() && o.part_label_weight > 0;
   const double k2 = o.prune_sigmas * o.prune_sigmas;
   const double inv_r = 1.0 / o.depth_radius_m;
@@ -329,14 +341,15 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
     const int cx1 = std::min(fr.grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - fr.grid_x0) / fr.kGridCellPx)));
     const int cy1 = std::min(fr.grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - fr.grid_y0) / fr.kGridCellPx)));
     for (int cy = cy0; cy <= cy1; ++cy)
-    for (int cx = cx0; cx <= cx1; ++cx)
-    for (int idx = fr.grid_start[cy * fr.grid_w + cx]; idx < fr.grid_start[cy * fr.grid_w + cx + 1]; ++idx) {
-      const int j = fr.grid_items[idx];
-      const ImageGaussian& q = img[j];
-      const double vj = q.sigma_px * q.sigma_px;
+    for (int cx = cx0; cx <= cx1; ++cx) {
+    const int cell = cy * fr.grid_w + cx, begin = fr.grid_start[cell], end = fr.grid_start[cell + 1];
+    for (int idx = begin; idx < end; ++idx) {
+      const EnergyFrame::Item& q = fr.grid_packed[idx];
+      const double vj = q.variance_px2;
       const Eigen::Vector2d d = p.mean_px - q.mean_px;
       const double r2 = d.squaredNorm();
       if (r2 > k2 * (lmax + vj)) continue;
+      const int j = fr.grid_items[idx];
       // Two-sided depth weight phi(|d_i - d_j| / r); one-sided phi(max(0, d_j - d_i) / r)
       // (a model Gaussian behind the observed surface may be occluded).
       const double xd = (p.depth_m - q.depth_m) * inv_r;
@@ -347,7 +360,7 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
       double part_factor = 1.0;
       if (use_parts)
         part_factor = (1.0 - o.part_label_weight) + o.part_label_weight * image->part_probabilities[j][part_i];
-      Pair pr;
+      Pair& pr = pairs.emplace_back();
       pr.i = i;
       pr.j = j;
       if (isotropic) {
@@ -366,7 +379,10 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
         Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
         const Eigen::Vector2d Ad = Ainv * d;
         const double qf = d.dot(Ad);
-        if (qf > k2) continue;
+        if (qf > k2) {
+          pairs.pop_back();
+          continue;
+        }
         pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
         if (want_grad) {
           pr.d_mean = -pr.d * Ad;
@@ -383,7 +399,7 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
       }
       image_sum[j] += pr.w * pr.d;
       model_sum[i] += pr.wc * pr.d;
-      pairs.push_back(pr);
+    }
     }
   }
 }

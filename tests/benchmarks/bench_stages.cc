@@ -103,6 +103,7 @@ void BM_Stages(benchmark::State& state) {
   std::map<std::string, double> stage_sum, guide_sum;
   int guided = 0, tracked = 0, n = 0;
   double evaluations = 0, image_gaussians = 0;
+  int finger_wins = 0, contact_wins = 0;
   for (auto _ : state) {
     std::unique_ptr<Tracker> tracker;
     bench::RequireOk(Tracker::Create(model, TrackerOptions(), &tracker));
@@ -124,6 +125,8 @@ void BM_Stages(benchmark::State& state) {
       guided += r.guidance.ran;
       tracked += r.tracked;
       evaluations += r.evaluations;
+      finger_wins += r.best_hypothesis_source.find("+finger_reset") != std::string::npos;
+      contact_wins += r.best_hypothesis_source.find("+contact") != std::string::npos;
       image_gaussians += r.num_image_gaussians;
       ++n;
     }
@@ -139,6 +142,9 @@ void BM_Stages(benchmark::State& state) {
   state.counters["guided_share"] = static_cast<double>(guided) / n;
   state.counters["tracked_share"] = static_cast<double>(tracked) / n;
   state.counters["evaluations"] = evaluations / n;
+  // How often the refinement stages replaced the fused pose.
+  state.counters["fingers_won_share"] = static_cast<double>(finger_wins) / n;
+  state.counters["contact_won_share"] = static_cast<double>(contact_wins) / n;
   state.counters["image_gaussians"] = image_gaussians / n;
 }
 BENCHMARK(BM_Stages)->Arg(320)->Arg(640)->Unit(benchmark::kMillisecond)->Iterations(1);
