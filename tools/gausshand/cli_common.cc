@@ -5,18 +5,46 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
+#include <limits>
 #include <sstream>
 
-#include "gausshand/skeleton/frames.h"
-
 #include "gausshand/core/shipped_models.h"
+#include "gausshand/skeleton/frames.h"
 
 namespace gausshand::cli {
 
 std::string ModelsDir() { return ShippedModelsDir(); }
 
 std::string DefaultModelPath(const std::string& file) { return ShippedModelPath(file); }
+
+std::string PathOrShipped(const std::string& path, const std::string& file) {
+  return path.empty() ? DefaultModelPath(file) : path;
+}
+
+int Fail(const std::string& command, const Status& status) {
+  std::fprintf(stderr, "gausshand %s: %s\n", command.c_str(), status.message().c_str());
+  return 1;
+}
+
+std::string CommandLine(const CLI::App& sub) {
+  std::string line = "gausshand " + sub.get_name();
+  for (const std::string& s : sub.remaining()) line += " " + s;
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->count() == 0 || opt->get_name() == "--help") continue;
+    line += " " + opt->get_name();
+    if (opt->get_type_size() != 0)
+      for (const std::string& r : opt->results()) line += " " + r;
+  }
+  return line;
+}
+
+Handedness HandednessNamed(const std::string& name) {
+  return name == "left" ? Handedness::kLeft : Handedness::kRight;
+}
+
+void MatchSequenceHand(const SequenceInfo& info, HandModel* model) {
+  if (model->skeleton.handedness != HandednessNamed(info.handedness)) *model = MirrorModel(*model);
+}
 
 void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
                     const Camera& depth_camera, TrackedHand* hand) {
@@ -39,23 +67,40 @@ void GroundTruthToDepthCamera(const Camera& depth_camera, std::vector<GroundTrut
     }
 }
 
-Status ParseNumberList(const std::string& flag, const std::string& text, std::vector<double>* values) {
-  values->clear();
+std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> items;
   std::stringstream ss(text);
   std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(x))
-      return Status::Error(flag + ": '" + item + "' is not a number");
+  while (std::getline(ss, item, ',')) items.push_back(item);
+  return items;
+}
+
+bool ParseFiniteNumber(const std::string& text, double* value) {
+  char* end = nullptr;
+  *value = std::strtod(text.c_str(), &end);
+  return !text.empty() && *end == '\0' && std::isfinite(*value);
+}
+
+Status ParseNumberList(const std::string& flag, const std::string& text, std::vector<double>* values) {
+  values->clear();
+  for (const std::string& item : SplitCommas(text)) {
+    double x = 0;
+    if (!ParseFiniteNumber(item, &x)) return Status::Error(flag + ": '" + item + "' is not a number");
     values->push_back(x);
   }
   return Status::Ok();
 }
 
-int Fail(const std::string& command, const Status& status) {
-  std::fprintf(stderr, "gausshand %s: %s\n", command.c_str(), status.message().c_str());
-  return 1;
+Status ParsePositiveInts(const std::string& flag, const std::string& text, std::vector<int>* values) {
+  values->clear();
+  for (const std::string& item : SplitCommas(text)) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 1 || v > std::numeric_limits<int>::max())
+      return Status::Error(flag + ": '" + item + "' is not a positive integer");
+    values->push_back(static_cast<int>(v));
+  }
+  return Status::Ok();
 }
 
 Progress::Progress(const std::string& label, int total, bool quiet)

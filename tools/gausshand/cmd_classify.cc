@@ -131,14 +131,11 @@ Status LoadInput(const ClassifyArgs& a, const std::string& input, DepthImage* de
   return Status::Ok();
 }
 
-int RunClassify(const ClassifyArgs& a) {
-  const char* cmd = "classify";
+Status RunClassify(const ClassifyArgs& a) {
   std::string error;
-  if (!a.IsValid(&error)) return Fail(cmd, Status::Error(error));
-  const std::string path = a.forest.empty() ? DefaultModelPath("forest.bin") : a.forest;
+  if (!a.IsValid(&error)) return Status::Error(error);
   RandomForest forest;
-  Status st = RandomForest::Load(path, &forest);
-  if (!st.ok()) return Fail(cmd, st);
+  GH_RETURN_IF_ERROR(RandomForest::Load(PathOrShipped(a.forest, "forest.bin"), &forest));
 
   std::vector<cv::Mat> cells;
   for (const std::string& input : a.inputs) {
@@ -146,19 +143,15 @@ int RunClassify(const ClassifyArgs& a) {
     Camera camera;
     LabelImage labels;
     std::string name;
-    st = LoadInput(a, input, &depth, &camera, &labels, &name);
-    if (!st.ok()) return Fail(cmd, st);
+    GH_RETURN_IF_ERROR(LoadInput(a, input, &depth, &camera, &labels, &name));
     HandRegion region;
     const auto t0 = std::chrono::steady_clock::now();
-    st = FindHandRegion(depth, camera, HandRegionOptions(), &region);
-    if (!st.ok()) return Fail(cmd, st.WithContext(input));
+    GH_RETURN_IF_ERROR(FindHandRegion(depth, camera, HandRegionOptions(), &region).WithContext(input));
     PartMap map;
-    st = forest.Classify(depth, camera, region, ClassifyOptions(), &map);
-    if (!st.ok()) return Fail(cmd, st.WithContext(input));
+    GH_RETURN_IF_ERROR(forest.Classify(depth, camera, region, ClassifyOptions(), &map).WithContext(input));
     const auto t1 = std::chrono::steady_clock::now();
     HandDetections det;
-    st = DetectHandParts(depth, camera, map, FingertipDetectionOptions(), &det);
-    if (!st.ok()) return Fail(cmd, st.WithContext(input));
+    GH_RETURN_IF_ERROR(DetectHandParts(depth, camera, map, FingertipDetectionOptions(), &det).WithContext(input));
     const auto t2 = std::chrono::steady_clock::now();
     if (!a.quiet) {
       std::array<int, kNumParts> count{};
@@ -189,17 +182,12 @@ int RunClassify(const ClassifyArgs& a) {
     c.copyTo(grid(cv::Rect(static_cast<int>(i % cols) * size.width, static_cast<int>(i / cols) * size.height,
                            size.width, size.height)));
   }
-  st = WritePng(a.out, grid);
-  if (!st.ok()) return Fail(cmd, st);
+  GH_RETURN_IF_ERROR(WritePng(a.out, grid));
   if (!a.quiet) std::printf("wrote %s\n", a.out.c_str());
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddClassifyCommand(CLI::App* app, int* exit_code) {
-  auto args = std::make_shared<ClassifyArgs>();
-  CLI::App* sub = app->add_subcommand("classify", "Hand-part map and fingertips of depth frames, as a picture");
+void AddClassifyFlags(CLI::App* sub, ClassifyArgs* args) {
   sub->add_option("inputs", args->inputs, "Sequence folders or 16-bit depth PNGs")->required();
   sub->add_option("--out", args->out, "PNG to write")->required();
   sub->add_option("--forest", args->forest, "Forest file (default: models/forest.bin)");
@@ -213,8 +201,14 @@ void AddClassifyCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--downsample", args->downsample, "Average NxN blocks first (e.g. 2: 640x480 -> 320x240)")
       ->capture_default_str();
   sub->add_option("--columns", args->columns, "Cells per row of the picture")->capture_default_str();
-  sub->add_flag("--quiet", args->quiet, "No output except errors");
-  sub->callback([args, exit_code]() { *exit_code = RunClassify(*args); });
+}
+
+}  // namespace
+
+void AddClassifyCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"classify", "Hand-part map and fingertips of depth frames, as a picture", "No output except errors"},
+             AddClassifyFlags, RunClassify);
 }
 
 }  // namespace gausshand::cli

@@ -73,17 +73,15 @@ Status PlotMatch(const std::string& path, const Stroke& raw, const Stroke& candi
   return WritePng(path, img);
 }
 
-int RunDollarEval(const DollarEvalCliOptions& o) {
+Status RunDollarEval(const DollarEvalCliOptions& o) {
   DollarEvalOptions options;
   options.repetitions = o.repetitions;
   options.seed = o.seed;
-  Status s = ParsePositiveInts("--templates", o.templates, &options.templates_per_gesture);
-  if (!s.ok()) return Fail("dollar-eval", s);
+  GH_RETURN_IF_ERROR(ParsePositiveInts("--templates", o.templates, &options.templates_per_gesture));
   std::string error;
-  if (!options.IsValid(&error)) return Fail("dollar-eval", Status::Error(error));
+  if (!options.IsValid(&error)) return Status::Error(error);
   std::vector<DollarLogSample> samples;
-  s = LoadDollarLogs(o.data, &samples);
-  if (!s.ok()) return Fail("dollar-eval", s);
+  GH_RETURN_IF_ERROR(LoadDollarLogs(o.data, &samples));
   const DollarEvalReport report = EvaluateDollarUserDependent(samples, options);
   std::ostringstream t;
   t << "$1 unistroke recognizer (Wobbrock, Wilson, Li, UIST 2007), user-dependent: " << samples.size()
@@ -91,10 +89,7 @@ int RunDollarEval(const DollarEvalCliOptions& o) {
     << " random draws per subject, speed and template count; one test per gesture per draw\n\n"
     << report.Table();
   if (!o.quiet) std::fputs(t.str().c_str(), stdout);
-  if (!o.out.empty()) {
-    s = WriteFileAtomically(o.out, t.str());
-    if (!s.ok()) return Fail("dollar-eval", s);
-  }
+  if (!o.out.empty()) GH_RETURN_IF_ERROR(WriteFileAtomically(o.out, t.str()));
   if (!o.plot.empty()) {
     // One template per gesture (first repetition of each, same subject and speed as the
     // plotted sample), then the plotted sample recognized against them.
@@ -103,7 +98,7 @@ int RunDollarEval(const DollarEvalCliOptions& o) {
       if (x.path.size() >= o.plot_sample.size() &&
           x.path.compare(x.path.size() - o.plot_sample.size(), o.plot_sample.size(), o.plot_sample) == 0)
         target = &x;
-    if (!target) return Fail("dollar-eval", Status::Error("--plot: sample " + o.plot_sample + " not found"));
+    if (!target) return Status::Error("--plot: sample " + o.plot_sample + " not found");
     DollarRecognizer recognizer;
     std::map<std::string, bool> have;
     for (const auto& x : samples) {
@@ -126,20 +121,13 @@ int RunDollarEval(const DollarEvalCliOptions& o) {
     std::snprintf(caption, sizeof(caption),
                   "normalized candidate (blue), matched template (green)\n%s -> '%s', score %.3f",
                   target->gesture.c_str(), r.name.c_str(), r.score);
-    s = PlotMatch(o.plot, target->points, candidate, matched, caption);
-    if (!s.ok()) return Fail("dollar-eval", s);
+    GH_RETURN_IF_ERROR(PlotMatch(o.plot, target->points, candidate, matched, caption));
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddDollarEvalCommand(CLI::App* app, int* exit_code) {
-  auto o = std::make_shared<DollarEvalCliOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "dollar-eval", "Accuracy of the $1 unistroke recognizer on the $1 paper's logs "
-                     "(user-dependent, per subject; Wobbrock et al. UIST 2007)");
+void AddDollarEvalFlags(CLI::App* sub, DollarEvalCliOptions* o) {
   sub->add_option("--data", o->data, "Folder of the $1 XML logs (sXX/speed/*.xml)")->capture_default_str();
   sub->add_option("--repetitions", o->repetitions, "Random draws per subject, speed and E")
       ->capture_default_str();
@@ -149,8 +137,17 @@ void AddDollarEvalCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--out", o->out, "Write the table (Markdown)");
   sub->add_option("--plot", o->plot, "Write a PNG of one stroke and its matched template");
   sub->add_option("--plot-sample", o->plot_sample, "Log file (path suffix) to plot")->capture_default_str();
-  sub->add_flag("--quiet", o->quiet, "Print only errors");
-  sub->callback([o, exit_code]() { *exit_code = RunDollarEval(*o); });
+}
+
+}  // namespace
+
+void AddDollarEvalCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"dollar-eval",
+              "Accuracy of the $1 unistroke recognizer on the $1 paper's logs (user-dependent, "
+              "per subject; Wobbrock et al. UIST 2007)",
+              "Print only errors"},
+             AddDollarEvalFlags, RunDollarEval);
 }
 
 }  // namespace gausshand::cli

@@ -78,15 +78,13 @@ std::string DefaultLabel(const std::string& poses_path) {
   return label.empty() || label == "." ? "gausshand" : label;
 }
 
-int RunFitQuality(const EvalCliOptions& o) {
-  if (o.seq.empty()) return Fail("eval", Status::Error("--fit-quality needs --seq SEQ (the tracked sequence)"));
+Status RunFitQuality(const EvalCliOptions& o) {
+  if (o.seq.empty()) return Status::Error("--fit-quality needs --seq SEQ (the tracked sequence)");
   SequenceReader reader;
-  Status s = reader.Open(o.seq);
-  if (!s.ok()) return Fail("eval", s);
+  GH_RETURN_IF_ERROR(reader.Open(o.seq));
   const std::string pred_path = PosesPath(o.pred);
   std::vector<PoseRecord> predictions;
-  s = ReadPosesJsonl(pred_path, &predictions);
-  if (!s.ok()) return Fail("eval", s);
+  GH_RETURN_IF_ERROR(ReadPosesJsonl(pred_path, &predictions));
   FitQualityOptions options;
   FitQualityReport report;
   size_t next = 0;
@@ -98,9 +96,8 @@ int RunFitQuality(const EvalCliOptions& o) {
       f.note = "no record in " + pred_path;
     } else {
       Frame frame;
-      s = reader.ReadFrame(i, &frame);
-      if (s.ok()) s = EvaluateFitQuality(frame, predictions[next], options, &f);
-      if (!s.ok()) return Fail("eval", s);
+      GH_RETURN_IF_ERROR(reader.ReadFrame(i, &frame));
+      GH_RETURN_IF_ERROR(EvaluateFitQuality(frame, predictions[next], options, &f));
     }
     report.frames.push_back(f);
   }
@@ -122,11 +119,10 @@ int RunFitQuality(const EvalCliOptions& o) {
                 report.mean_e2d_model_to_data_px, report.mean_e2d_data_to_model_px);
   }
   if (!o.out.empty()) {
-    s = WriteFileAtomically(o.out, FitQualityReportJson(report));
-    if (!s.ok()) return Fail("eval", s);
+    GH_RETURN_IF_ERROR(WriteFileAtomically(o.out, FitQualityReportJson(report)));
     if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
 // The three questions the confidence answers (docs/hand_finding.md, "Confidence"), as
@@ -313,14 +309,12 @@ RocResults ComputeRocTable(const std::vector<ConfidenceSample>& samples, const s
   return r;
 }
 
-int RunRoc(const EvalCliOptions& o) {
+Status RunRoc(const EvalCliOptions& o) {
   std::vector<std::pair<std::string, std::string>> pairs;
-  Status status = ReadRocPairs(o, &pairs);
-  if (!status.ok()) return Fail("eval", status);
-  if (!(o.min_tpr > 0 && o.min_tpr <= 1)) return Fail("eval", Status::Error("--min-tpr must be in (0, 1]"));
+  GH_RETURN_IF_ERROR(ReadRocPairs(o, &pairs));
+  if (!(o.min_tpr > 0 && o.min_tpr <= 1)) return Status::Error("--min-tpr must be in (0, 1]");
   std::vector<ConfidenceSample> samples;
-  status = CollectConfidenceSamples(pairs, &samples);
-  if (!status.ok()) return Fail("eval", status);
+  GH_RETURN_IF_ERROR(CollectConfidenceSamples(pairs, &samples));
   const TrackerOptions tracker_options;
   // The cues of every reported pose (poses.jsonl's confidence_cues).
   std::vector<ConfidenceCues> cues(samples.size());
@@ -329,16 +323,13 @@ int RunRoc(const EvalCliOptions& o) {
     if (!samples[i].reported) continue;
     const Status s = ConfidenceCuesFromMap(samples[i].cues, &cues[i]);
     if (!s.ok()) {
-      if (o.fit_confidence) return Fail("eval", s.WithContext("frame " + std::to_string(samples[i].frame)));
+      if (o.fit_confidence) return s.WithContext("frame " + std::to_string(samples[i].frame));
       have_cues = false;
     }
   }
   ConfidenceOptions fitted = tracker_options.confidence;
   double fitted_threshold = o.threshold;
-  if (o.fit_confidence) {
-    status = RefitConfidence(o, samples, cues, &fitted, &fitted_threshold);
-    if (!status.ok()) return Fail("eval", status);
-  }
+  if (o.fit_confidence) GH_RETURN_IF_ERROR(RefitConfidence(o, samples, cues, &fitted, &fitted_threshold));
   PrintSampleCounts(samples, pairs.size());
 
   std::vector<RocScore> scores;
@@ -356,42 +347,36 @@ int RunRoc(const EvalCliOptions& o) {
                       fitted_threshold});
   const RocResults results = ComputeRocTable(samples, scores);
   if (!o.out.empty()) {
-    const Status s = WriteFileAtomically(o.out, results.json.dump(2) + "\n");
-    if (!s.ok()) return Fail("eval", s);
+    GH_RETURN_IF_ERROR(WriteFileAtomically(o.out, results.json.dump(2) + "\n"));
     if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
   }
   if (!o.plot.empty()) {
     std::vector<const RocCurve*> drawn;
     for (const RocCurve& c : results.curves) drawn.push_back(&c);
-    const Status s = WriteRocPng(o.plot, o.label.empty() ? "ROC of the confidence" : o.label, drawn,
-                                 results.labels, results.points, 900, 640);
-    if (!s.ok()) return Fail("eval", s);
+    GH_RETURN_IF_ERROR(WriteRocPng(o.plot, o.label.empty() ? "ROC of the confidence" : o.label, drawn,
+                                   results.labels, results.points, 900, 640));
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
-int RunEval(const EvalCliOptions& o) {
+Status RunEval(const EvalCliOptions& o) {
   if (o.roc) return RunRoc(o);
   if (o.fit_quality) return RunFitQuality(o);
-  if (o.gt.empty()) return Fail("eval", Status::Error("--gt SEQ is required (or --fit-quality --seq SEQ)"));
+  if (o.gt.empty()) return Status::Error("--gt SEQ is required (or --fit-quality --seq SEQ)");
   std::vector<GroundTruthFrame> gt;
-  Status s = LoadGroundTruth(o.gt, &gt);
-  if (!s.ok()) return Fail("eval", s);
-  if (o.pred.empty()) return Fail("eval", Status::Error("--pred POSES is required"));
+  GH_RETURN_IF_ERROR(LoadGroundTruth(o.gt, &gt));
+  if (o.pred.empty()) return Status::Error("--pred POSES is required");
   const std::string pred_path = PosesPath(o.pred);
   if (!o.compare_labels.empty() && o.compare_labels.size() != o.compare.size())
-    return Fail("eval", Status::Error("--compare-label: give one per --compare (" +
-                                      std::to_string(o.compare.size()) + ")"));
+    return Status::Error("--compare-label: give one per --compare (" + std::to_string(o.compare.size()) + ")");
   std::vector<PoseRecord> predictions;
-  s = ReadPosesJsonl(pred_path, &predictions);
-  if (!s.ok()) return Fail("eval", s);
+  GH_RETURN_IF_ERROR(ReadPosesJsonl(pred_path, &predictions));
 
   EvalOptions options;
   options.match_handedness = !o.any_handedness;
   EvalReport report;
-  s = Evaluate(gt, predictions, options, &report);
-  if (!s.ok()) return Fail("eval", s.WithContext(pred_path));
+  GH_RETURN_IF_ERROR(Evaluate(gt, predictions, options, &report).WithContext(pred_path));
 
   int extra = 0;
   for (const PoseRecord& r : predictions) extra += r.frame >= static_cast<int>(gt.size()) ? 1 : 0;
@@ -401,8 +386,7 @@ int RunEval(const EvalCliOptions& o) {
     std::fputs(FormatEvalTable(report).c_str(), stdout);
   }
   if (!o.out.empty()) {
-    s = WriteEvalReport(o.out, report);
-    if (!s.ok()) return Fail("eval", s);
+    GH_RETURN_IF_ERROR(WriteEvalReport(o.out, report));
     if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
   }
   // Extra curves: the same ground truth against other predictions.
@@ -412,9 +396,8 @@ int RunEval(const EvalCliOptions& o) {
   for (size_t c = 0; c < o.compare.size(); ++c) {
     const std::string path = PosesPath(o.compare[c]);
     std::vector<PoseRecord> records;
-    s = ReadPosesJsonl(path, &records);
-    if (s.ok()) s = Evaluate(gt, records, options, &others[c]).WithContext(path);
-    if (!s.ok()) return Fail("eval", s);
+    GH_RETURN_IF_ERROR(ReadPosesJsonl(path, &records));
+    GH_RETURN_IF_ERROR(Evaluate(gt, records, options, &others[c]).WithContext(path));
     curves.push_back(&others[c]);
     labels.push_back(o.compare_labels.empty() ? DefaultLabel(path) : o.compare_labels[c]);
     if (!o.quiet)
@@ -423,20 +406,13 @@ int RunEval(const EvalCliOptions& o) {
                   others[c].median_fingertip_error_mm, others[c].failed_frames, others[c].frames, path.c_str());
   }
   if (!o.plot.empty()) {
-    s = WriteErrorCurvesPng(o.plot, curves, labels);
-    if (!s.ok()) return Fail("eval", s);
+    GH_RETURN_IF_ERROR(WriteErrorCurvesPng(o.plot, curves, labels));
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddEvalCommand(CLI::App* app, int* exit_code) {
-  auto opts = std::make_shared<EvalCliOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "eval", "Score tracked poses against ground truth: fingertip/joint errors in mm, "
-              "fraction of frames within 10..100 mm, failures, gesture accuracy");
+void AddEvalFlags(CLI::App* sub, EvalCliOptions* opts) {
   sub->add_option("--gt", opts->gt, "Sequence folder with groundtruth.jsonl (or the .jsonl itself)");
   sub->add_option("--pred", opts->pred, "poses.jsonl written by `gausshand track` (or its folder)");
   sub->add_option("--out", opts->out, "Write the report as JSON (report.json)");
@@ -465,8 +441,17 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
                 "--roc: fit the logistic confidence to the samples (ConfidenceOptions) and choose the "
                 "threshold keeping --min-tpr of the good poses");
   sub->add_option("--min-tpr", opts->min_tpr, "--fit-confidence: true-positive rate to keep (default 0.99)");
-  sub->add_flag("--quiet", opts->quiet, "Print only errors");
-  sub->callback([opts, exit_code]() { *exit_code = RunEval(*opts); });
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"eval",
+              "Score tracked poses against ground truth: fingertip/joint errors in mm, fraction of "
+              "frames within 10..100 mm, failures, gesture accuracy",
+              "Print only errors"},
+             AddEvalFlags, RunEval);
 }
 
 }  // namespace gausshand::cli

@@ -195,8 +195,7 @@ Status LoadSequences(const EvalGuidanceArgs& a, const HandModel& right, std::vec
     LoadedSequence s;
     s.folder = folder;
     s.model = right;
-    const Handedness wanted = reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
-    if (s.model.skeleton.handedness != wanted) s.model = MirrorModel(s.model);
+    MatchSequenceHand(reader.info(), &s.model);
     GH_RETURN_IF_ERROR(reader.ReadGroundTruth(&s.gt));
     GroundTruthToDepthCamera(reader.info().depth_camera(), &s.gt);  // the tracker's frame
     const int n = a.max_frames > 0 ? std::min(a.max_frames, reader.frame_count()) : reader.frame_count();
@@ -423,9 +422,9 @@ Status EvalGuidance(const EvalGuidanceArgs& a) {
   if (a.modes != "both" && a.modes != "guided" && a.modes != "unguided")
     return Status::Error("--modes must be both, guided or unguided");
   c.forest = std::make_shared<RandomForest>();
-  GH_RETURN_IF_ERROR(RandomForest::Load(a.forest.empty() ? DefaultModelPath("forest.bin") : a.forest, c.forest.get()));
+  GH_RETURN_IF_ERROR(RandomForest::Load(PathOrShipped(a.forest, "forest.bin"), c.forest.get()));
   HandModel right;
-  GH_RETURN_IF_ERROR(LoadHandModel(a.model.empty() ? DefaultModelPath("hand_sog.json") : a.model, &right));
+  GH_RETURN_IF_ERROR(LoadHandModel(PathOrShipped(a.model, "hand_sog.json"), &right));
   std::vector<LoadedSequence> seqs;
   GH_RETURN_IF_ERROR(LoadSequences(a, right, &seqs));
   if (!a.pictures.empty()) GH_RETURN_IF_ERROR(CreateDirectories(a.pictures));
@@ -446,17 +445,7 @@ Status EvalGuidance(const EvalGuidanceArgs& a) {
   return Status::Ok();
 }
 
-int RunEvalGuidance(const EvalGuidanceArgs& a) {
-  const Status s = EvalGuidance(a);
-  return s.ok() ? 0 : Fail("eval-guidance", s);
-}
-
-}  // namespace
-
-void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
-  auto args = std::make_shared<EvalGuidanceArgs>();
-  CLI::App* sub = app->add_subcommand(
-      "eval-guidance", "Start-up without an initial pose and recovery from wrong poses, with and without detection guidance");
+void AddEvalGuidanceFlags(CLI::App* sub, EvalGuidanceArgs* args) {
   sub->add_option("sequences", args->sequences, "Sequence folders with groundtruth.jsonl")->required();
   sub->add_option("--forest", args->forest, "Forest file (default: models/forest.bin)");
   sub->add_option("--model", args->model, "Hand model (default: models/hand_sog.json)");
@@ -481,8 +470,16 @@ void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
                   "Folder for pictures (injected, next and last frame) of failed recovery trials and the first recovered one");
   sub->add_option("--picture-trials", args->picture_trials, "Trials to draw in any case (with --pictures)");
   sub->add_option("--trace", args->trace, "Write every recovery trial's frames as JSON lines");
-  sub->add_flag("--quiet", args->quiet, "Print only the summary");
-  sub->callback([args, exit_code]() { *exit_code = RunEvalGuidance(*args); });
+}
+
+}  // namespace
+
+void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"eval-guidance",
+              "Start-up without an initial pose and recovery from wrong poses, with and without detection guidance",
+              "Print only the summary"},
+             AddEvalGuidanceFlags, EvalGuidance);
 }
 
 }  // namespace gausshand::cli

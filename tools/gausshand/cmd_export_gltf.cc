@@ -32,36 +32,29 @@ struct ExportGltfFlags {
   bool quiet = false;
 };
 
-int RunExportGltf(const ExportGltfFlags& f) {
-  const char* cmd = "export-gltf";
+Status RunExportGltf(const ExportGltfFlags& f) {
   GltfExportOptions options;
   if (f.skeleton_only) options.surface = GltfSurface::kSkeletonOnly;
   else if (f.surface == "mesh") options.surface = GltfSurface::kMesh;
   else if (f.surface == "gaussians") options.surface = GltfSurface::kGaussians;
-  else return Fail(cmd, Status::Error("--surface: must be mesh or gaussians, is \"" + f.surface + "\""));
+  else return Status::Error("--surface: must be mesh or gaussians, is \"" + f.surface + "\"");
 
   std::vector<PoseRecord> records;
-  Status s = ReadPosesJsonl(f.poses_path, &records);
-  if (!s.ok()) return Fail(cmd, s);
-  const std::string model_path = f.model_path.empty() ? DefaultModelPath("hand_sog.json") : f.model_path;
+  GH_RETURN_IF_ERROR(ReadPosesJsonl(f.poses_path, &records));
   HandModel model;
-  s = LoadHandModel(model_path, &model);
-  if (!s.ok()) return Fail(cmd, s);
+  GH_RETURN_IF_ERROR(LoadHandModel(PathOrShipped(f.model_path, "hand_sog.json"), &model));
 
   std::vector<GltfPoseFrame> frames;
-  s = GltfFramesFromPoses(records, f.hand_id, &model, &frames);
-  if (!s.ok()) return Fail(cmd, s.WithContext(f.poses_path));
+  GH_RETURN_IF_ERROR(GltfFramesFromPoses(records, f.hand_id, &model, &frames).WithContext(f.poses_path));
 
   HandMesh mesh;
   if (options.surface == GltfSurface::kMesh) {
     const std::string mesh_path =
         f.mesh_path.empty() ? DefaultHandMeshPath(ModelsDir(), model.skeleton.handedness) : f.mesh_path;
-    s = LoadHandMesh(mesh_path, &mesh);
-    if (!s.ok()) return Fail(cmd, s);
+    GH_RETURN_IF_ERROR(LoadHandMesh(mesh_path, &mesh));
   }
   GltfExportSummary summary;
-  s = ExportGltf(f.out_path, model, &mesh, frames, options, &summary);
-  if (!s.ok()) return Fail(cmd, s);
+  GH_RETURN_IF_ERROR(ExportGltf(f.out_path, model, &mesh, frames, options, &summary));
   if (!f.quiet) {
     std::printf("wrote %s: %d frames (%d tracked, %d holding the last pose), %.3f s, %d vertices, "
                 "%d triangles, %zu bytes\n",
@@ -70,50 +63,48 @@ int RunExportGltf(const ExportGltfFlags& f) {
   }
   if (!f.preview_path.empty()) {
     GltfHandAnimation animation;
-    s = ReadGltfHandAnimation(f.out_path, &animation);
-    if (!s.ok()) return Fail(cmd, s);
+    GH_RETURN_IF_ERROR(ReadGltfHandAnimation(f.out_path, &animation));
     const int keys = static_cast<int>(animation.times_s.size());
     const int key = f.preview_key < 0 ? keys / 2 : f.preview_key;
     if (key >= keys)
-      return Fail(cmd, Status::Error("--preview-key: " + std::to_string(key) + " but the file has " +
-                                     std::to_string(keys) + " keys"));
+      return Status::Error("--preview-key: " + std::to_string(key) + " but the file has " + std::to_string(keys) +
+                           " keys");
     if (f.preview_width < 16 || f.preview_height < 16 || f.preview_width > 4096 || f.preview_height > 4096)
-      return Fail(cmd, Status::Error("--preview-width/--preview-height: must be in 16..4096"));
+      return Status::Error("--preview-width/--preview-height: must be in 16..4096");
     ColorImage image(f.preview_width, f.preview_height);
     RenderGltfHandFrame(animation, key, options.surface == GltfSurface::kSkeletonOnly, &image);
-    s = WriteColorPng(f.preview_path, image);
-    if (!s.ok()) return Fail(cmd, s);
+    GH_RETURN_IF_ERROR(WriteColorPng(f.preview_path, image));
     if (!f.quiet)
       std::printf("preview %s: key %d at %.3f s (read back from %s)\n", f.preview_path.c_str(), key,
                   animation.times_s[key], f.out_path.c_str());
   }
-  return 0;
+  return Status::Ok();
+}
+
+void AddExportGltfFlags(CLI::App* sub, ExportGltfFlags* f) {
+  sub->add_option("poses", f->poses_path, "poses.jsonl written by gausshand track")->required();
+  sub->add_option("--model", f->model_path,
+                  "hand model JSON giving the rest (bind) pose and Gaussians (default: models/hand_sog.json)");
+  sub->add_option("--out", f->out_path, "output .glb (binary) or .gltf (JSON, embedded buffer)")->required();
+  sub->add_option("--surface", f->surface,
+                  "skinned surface: mesh (the WebXR hand mesh) or gaussians (one ellipsoid per Gaussian)");
+  sub->add_flag("--skeleton-only", f->skeleton_only, "joint nodes and animation only, no surface");
+  sub->add_option("--mesh", f->mesh_path,
+                  "skinned hand mesh .glb (default: models/webxr-generic-hand/<handedness>.glb)");
+  sub->add_option("--hand", f->hand_id, "hand id in poses.jsonl to export (default 0)");
+  sub->add_option("--preview", f->preview_path, "also render one key of the written file (read back) to this PNG");
+  sub->add_option("--preview-key", f->preview_key, "animation key to render (default: the middle)");
+  sub->add_option("--preview-width", f->preview_width, "preview width in pixels (default 480)");
+  sub->add_option("--preview-height", f->preview_height, "preview height in pixels (default 360)");
 }
 
 }  // namespace
 
 void AddExportGltfCommand(CLI::App* app, int* exit_code) {
-  auto flags = std::make_shared<ExportGltfFlags>();
-  CLI::App* sub = app->add_subcommand(
-      "export-gltf", "Export tracked poses (poses.jsonl) as an animated, skinned glTF 2.0 hand");
-  sub->add_option("poses", flags->poses_path, "poses.jsonl written by gausshand track")->required();
-  sub->add_option("--model", flags->model_path,
-                  "hand model JSON giving the rest (bind) pose and Gaussians (default: models/hand_sog.json)");
-  sub->add_option("--out", flags->out_path, "output .glb (binary) or .gltf (JSON, embedded buffer)")
-      ->required();
-  sub->add_option("--surface", flags->surface,
-                  "skinned surface: mesh (the WebXR hand mesh) or gaussians (one ellipsoid per Gaussian)");
-  sub->add_flag("--skeleton-only", flags->skeleton_only, "joint nodes and animation only, no surface");
-  sub->add_option("--mesh", flags->mesh_path,
-                  "skinned hand mesh .glb (default: models/webxr-generic-hand/<handedness>.glb)");
-  sub->add_option("--hand", flags->hand_id, "hand id in poses.jsonl to export (default 0)");
-  sub->add_option("--preview", flags->preview_path,
-                  "also render one key of the written file (read back) to this PNG");
-  sub->add_option("--preview-key", flags->preview_key, "animation key to render (default: the middle)");
-  sub->add_option("--preview-width", flags->preview_width, "preview width in pixels (default 480)");
-  sub->add_option("--preview-height", flags->preview_height, "preview height in pixels (default 360)");
-  sub->add_flag("--quiet", flags->quiet, "print nothing on success");
-  sub->callback([flags, exit_code] { *exit_code = RunExportGltf(*flags); });
+  AddCommand(app, exit_code,
+             {"export-gltf", "Export tracked poses (poses.jsonl) as an animated, skinned glTF 2.0 hand",
+              "print nothing on success"},
+             AddExportGltfFlags, RunExportGltf);
 }
 
 }  // namespace gausshand::cli

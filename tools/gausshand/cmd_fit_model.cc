@@ -77,14 +77,10 @@ std::vector<PoseRecord> FittedPoseRecords(const std::vector<Frame>& frames,
 // "S,T,I,M,R,L" (scale and phalanx factors thumb..little, as gausshand synth's
 // --hand-scale / --finger-scale) -> a shape.
 Status ParseProportions(const std::string& text, HandShape* shape) {
-  std::stringstream ss(text);
-  std::string item;
   std::vector<double> v;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(x))
-      return Status::Error("--proportions: \"" + item + "\" is not a number");
+  for (const std::string& item : SplitCommas(text)) {
+    double x = 0;
+    if (!ParseFiniteNumber(item, &x)) return Status::Error("--proportions: \"" + item + "\" is not a number");
     v.push_back(x);
   }
   if (v.size() != 1 && v.size() != 6)
@@ -193,7 +189,7 @@ Status MakeFitOptions(const FitModelFlags& f, const HandModel& base, bool have_p
   // Detection guidance for the starting poses: needed when the tracker starts by itself.
   if (f.guidance == "on" || (f.guidance == "auto" && !have_pose)) {
     auto forest = std::make_shared<RandomForest>();
-    GH_RETURN_IF_ERROR(RandomForest::Load(f.forest.empty() ? DefaultModelPath("forest.bin") : f.forest, forest.get()));
+    GH_RETURN_IF_ERROR(RandomForest::Load(PathOrShipped(f.forest, "forest.bin"), forest.get()));
     options->forest = forest;
   }
   if (f.surface_forearm_m >= 0) options->surface_forearm_m = f.surface_forearm_m;
@@ -235,7 +231,7 @@ void PrintFit(const FitModelFlags& f, const std::string& base_path, const HandMo
 }
 
 Status FitModel(const FitModelFlags& f) {
-  const std::string base_path = f.model_path.empty() ? DefaultModelPath("hand_sog.json") : f.model_path;
+  const std::string base_path = PathOrShipped(f.model_path, "hand_sog.json");
   HandModel base;
   GH_RETURN_IF_ERROR(LoadHandModel(base_path, &base));
   if (!f.proportions.empty()) return WriteProportions(f, base, base_path);
@@ -246,8 +242,7 @@ Status FitModel(const FitModelFlags& f) {
   GH_RETURN_IF_ERROR(reader.Open(f.sequence));
   // A left-hand sequence is fitted with the mirrored model (and its mesh), as gausshand
   // track tracks it.
-  const Handedness wanted = reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
-  if (base.skeleton.handedness != wanted) base = MirrorModel(base);
+  MatchSequenceHand(reader.info(), &base);
   std::vector<Frame> frames;
   Dofs initial_pose;
   bool have_pose = false;
@@ -266,18 +261,7 @@ Status FitModel(const FitModelFlags& f) {
   return Status::Ok();
 }
 
-int RunFitModel(const FitModelFlags& f) {
-  const Status s = FitModel(f);
-  return s.ok() ? 0 : Fail("fit-model", s);
-}
-
-}  // namespace
-
-void AddFitModelCommand(CLI::App* app, int* exit_code) {
-  auto flags = std::make_shared<FitModelFlags>();
-  CLI::App* sub = app->add_subcommand(
-      "fit-model",
-      "Fit a user-specific hand model (scale, bone lengths, Gaussian sizes) to a depth sequence");
+void AddFitModelFlags(CLI::App* sub, FitModelFlags* flags) {
   sub->add_option("sequence", flags->sequence,
                   "sequence folder of one user's hand (open hand and a few poses)");
   sub->add_option("--out", flags->out_path, "fitted model JSON")->required();
@@ -325,8 +309,16 @@ void AddFitModelCommand(CLI::App* app, int* exit_code) {
       "--proportions", flags->proportions,
       "no fitting: write the model with SCALE[,THUMB,INDEX,MIDDLE,RING,LITTLE] proportions "
       "(as gausshand synth --hand-scale/--finger-scale)");
-  sub->add_flag("--quiet", flags->quiet, "print nothing on success");
-  sub->callback([flags, exit_code] { *exit_code = RunFitModel(*flags); });
+}
+
+}  // namespace
+
+void AddFitModelCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"fit-model",
+              "Fit a user-specific hand model (scale, bone lengths, Gaussian sizes) to a depth sequence",
+              "print nothing on success"},
+             AddFitModelFlags, FitModel);
 }
 
 }  // namespace gausshand::cli

@@ -326,13 +326,11 @@ std::string FormatReport(const GestureEvalCliOptions& o, const std::vector<int>&
   return t.str();
 }
 
-int RunGestureEval(const GestureEvalCliOptions& o) {
-  const char* cmd = "gesture-eval";
+Status RunGestureEval(const GestureEvalCliOptions& o) {
   std::string error;
-  if (!o.IsValid(&error)) return Fail(cmd, Status::Error(error));
+  if (!o.IsValid(&error)) return Status::Error(error);
   std::vector<int> orders;
-  Status s = ParsePositiveInts("--orders", o.orders, &orders);
-  if (!s.ok()) return Fail(cmd, s);
+  GH_RETURN_IF_ERROR(ParsePositiveInts("--orders", o.orders, &orders));
   // Counts are summed over the sequences; each sequence starts with fresh filters. The plot
   // and the features CSV show the first sequence.
   std::vector<std::map<std::string, Counts>> results(orders.size());
@@ -342,8 +340,7 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
   EvalSequence first;
   for (size_t q = 0; q < o.gt.size(); ++q) {
     EvalSequence seq;
-    s = LoadEvalSequence(o.gt[q], o.pred.empty() ? std::string() : o.pred[q], &seq);
-    if (!s.ok()) return Fail(cmd, s);
+    GH_RETURN_IF_ERROR(LoadEvalSequence(o.gt[q], o.pred.empty() ? std::string() : o.pred[q], &seq));
     if (q == 0) {
       plot.raw.assign(seq.gt.size(), false);
       plot.labels = seq.labels;
@@ -351,37 +348,23 @@ int RunGestureEval(const GestureEvalCliOptions& o) {
     for (size_t k = 0; k < orders.size(); ++k) {
       std::ostringstream csv;
       const bool write_csv = q == 0 && k == 0 && !o.features_csv.empty();
-      s = CountSequence(o, seq, orders, k, &results[k], &gesture_order, q == 0 ? &plot : nullptr,
-                        write_csv ? &csv : nullptr);
-      if (!s.ok()) return Fail(cmd, s);
-      if (write_csv) {
-        s = WriteFileAtomically(o.features_csv, csv.str());
-        if (!s.ok()) return Fail(cmd, s);
-      }
+      GH_RETURN_IF_ERROR(CountSequence(o, seq, orders, k, &results[k], &gesture_order,
+                                       q == 0 ? &plot : nullptr, write_csv ? &csv : nullptr));
+      if (write_csv) GH_RETURN_IF_ERROR(WriteFileAtomically(o.features_csv, csv.str()));
     }
     if (q == 0) first = std::move(seq);
   }
   const std::string table = FormatReport(o, orders, results, gesture_order, first);
   if (!o.quiet) std::fputs(table.c_str(), stdout);
-  if (!o.out.empty()) {
-    s = WriteFileAtomically(o.out, table);
-    if (!s.ok()) return Fail(cmd, s);
-  }
+  if (!o.out.empty()) GH_RETURN_IF_ERROR(WriteFileAtomically(o.out, table));
   if (!o.plot.empty()) {
-    s = Plot(o.plot, o.plot_gesture, plot.labels, plot.raw, plot.filtered, orders, o.on, o.off);
-    if (!s.ok()) return Fail(cmd, s);
+    GH_RETURN_IF_ERROR(Plot(o.plot, o.plot_gesture, plot.labels, plot.raw, plot.filtered, orders, o.on, o.off));
     if (!o.quiet) std::printf("wrote %s\n", o.plot.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddGestureEvalCommand(CLI::App* app, int* exit_code) {
-  auto o = std::make_shared<GestureEvalCliOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "gesture-eval", "Static gesture table against ground-truth labels: frames held, positive "
-                      "detections and accuracy per FIR order (tracked or ground-truth poses)");
+void AddGestureEvalFlags(CLI::App* sub, GestureEvalCliOptions* o) {
   sub->add_option("--gt", o->gt,
                   "Sequence folder with a labelled groundtruth.jsonl (or the file); repeat for several "
                   "sequences: the table sums their counts")
@@ -408,8 +391,17 @@ void AddGestureEvalCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--plot", o->plot, "Write a PNG of one gesture's raw and filtered signal");
   sub->add_option("--plot-gesture", o->plot_gesture, "Gesture to plot")->capture_default_str();
   sub->add_option("--out", o->out, "Write the tables (Markdown)");
-  sub->add_flag("--quiet", o->quiet, "Print only errors");
-  sub->callback([o, exit_code]() { *exit_code = RunGestureEval(*o); });
+}
+
+}  // namespace
+
+void AddGestureEvalCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"gesture-eval",
+              "Static gesture table against ground-truth labels: frames held, positive detections "
+              "and accuracy per FIR order (tracked or ground-truth poses)",
+              "Print only errors"},
+             AddGestureEvalFlags, RunGestureEval);
 }
 
 }  // namespace gausshand::cli

@@ -29,21 +29,19 @@ struct GesturesCliOptions {
   bool quiet = false;
 };
 
-int RunGestures(GesturesCliOptions o) {
-  o.engine.exclusive_groups = o.groups == "on";
+Status RunGestures(const GesturesCliOptions& o) {
+  GestureEngineOptions engine_options = o.engine;
+  engine_options.exclusive_groups = o.groups == "on";
   std::vector<PoseRecord> records;
-  Status s = ReadPosesJsonl(o.poses, &records);
-  if (!s.ok()) return Fail("gestures", s);
+  GH_RETURN_IF_ERROR(ReadPosesJsonl(o.poses, &records));
   std::unique_ptr<GestureEngine> engine;
-  s = MakeGestureEngine(o.files, o.engine, &engine);
-  if (!s.ok()) return Fail("gestures", s);
+  GH_RETURN_IF_ERROR(MakeGestureEngine(o.files, engine_options, &engine));
   OscSender osc;
   if (!o.osc.empty()) {
     std::string host;
     int port = 0;
-    s = ParseHostPort(o.osc, &host, &port);
-    if (s.ok()) s = osc.Open(host, port);
-    if (!s.ok()) return Fail("gestures", s);
+    GH_RETURN_IF_ERROR(ParseHostPort(o.osc, &host, &port));
+    GH_RETURN_IF_ERROR(osc.Open(host, port));
   }
   std::map<std::string, int> counts;
   Progress progress("gestures", static_cast<int>(records.size()), o.quiet);
@@ -58,17 +56,13 @@ int RunGestures(GesturesCliOptions o) {
     AnnotateRecord(out, &r);
     for (const auto& e : out.events) ++counts[std::string(GestureEventTypeName(e.type)) + " " + e.name];
     if (osc.is_open()) {
-      s = osc.SendFrame(out, inputs);
-      if (!s.ok()) return Fail("gestures", s);
+      GH_RETURN_IF_ERROR(osc.SendFrame(out, inputs));
       if (o.osc_rate > 0)
         std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(1e6 / o.osc_rate)));
     }
     progress.Update(static_cast<int>(i + 1));
   }
-  if (!o.out.empty()) {
-    s = WritePosesJsonl(o.out, records);
-    if (!s.ok()) return Fail("gestures", s);
-  }
+  if (!o.out.empty()) GH_RETURN_IF_ERROR(WritePosesJsonl(o.out, records));
   if (!o.quiet) {
     std::printf("%zu frames, filter order %d (on %.2f, off %.2f, start window %d)\n",
                 records.size(), o.engine.filter.order, o.engine.filter.on_threshold,
@@ -76,16 +70,10 @@ int RunGestures(GesturesCliOptions o) {
     for (const auto& [k, v] : counts) std::printf("  %-40s %d\n", k.c_str(), v);
     if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddGesturesCommand(CLI::App* app, int* exit_code) {
-  auto o = std::make_shared<GesturesCliOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "gestures", "Static, trajectory ($1) and dynamic (HMM) gestures and start/end events "
-                  "from tracked poses; writes annotated poses.jsonl, optionally streams OSC");
+void AddGesturesFlags(CLI::App* sub, GesturesCliOptions* o) {
   sub->add_option("poses", o->poses, "poses.jsonl written by `gausshand track`")->required();
   sub->add_option("--out", o->out, "Write poses.jsonl with \"gestures\" and \"events\"");
   sub->add_option("--rules", o->files.rules, "Gesture rules (default: models/gestures/rules.json)");
@@ -111,8 +99,17 @@ void AddGesturesCommand(CLI::App* app, int* exit_code) {
                   "Static gesture held while tracing a $1 stroke")->capture_default_str();
   sub->add_option("--osc", o->osc, "Send Open Sound Control to host:port over UDP");
   sub->add_option("--osc-rate", o->osc_rate, "Frames per second when streaming OSC (0: no pacing)");
-  sub->add_flag("--quiet", o->quiet, "Print only errors");
-  sub->callback([o, exit_code]() { *exit_code = RunGestures(*o); });
+}
+
+}  // namespace
+
+void AddGesturesCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"gestures",
+              "Static, trajectory ($1) and dynamic (HMM) gestures and start/end events from "
+              "tracked poses; writes annotated poses.jsonl, optionally streams OSC",
+              "Print only errors"},
+             AddGesturesFlags, RunGestures);
 }
 
 }  // namespace gausshand::cli

@@ -50,13 +50,12 @@ void Appendf(std::string* out, const char* format, ...) {
   if (n > 0) out->append(buffer, std::min<size_t>(static_cast<size_t>(n), sizeof(buffer) - 1));
 }
 
-int RunInfo(const InfoOptions& o) {
+Status RunInfo(const InfoOptions& o) {
   std::string error;
-  if (!o.IsValid(&error)) return Fail("info", Status::Error(error));
-  const std::string path = o.model_path.empty() ? DefaultModelPath("hand_sog.json") : o.model_path;
+  if (!o.IsValid(&error)) return Status::Error(error);
+  const std::string path = PathOrShipped(o.model_path, "hand_sog.json");
   HandModel model;
-  Status s = LoadHandModel(path, &model);
-  if (!s.ok()) return Fail("info", s);
+  GH_RETURN_IF_ERROR(LoadHandModel(path, &model));
 
   std::string text;
   if (!o.quiet) {
@@ -113,15 +112,14 @@ int RunInfo(const InfoOptions& o) {
                                       ? DefaultHandMeshPath(ModelsDir(), model.skeleton.handedness)
                                       : o.mesh_path;
     mesh = std::make_unique<HandMesh>();
-    s = LoadHandMesh(mesh_path, mesh.get());
+    const Status s = LoadHandMesh(mesh_path, mesh.get());
     if (!s.ok()) {
-      if (o.compare_mesh) return Fail("info", s);
+      if (o.compare_mesh) return s;
       std::fprintf(stderr, "gausshand info: %s (picture without the mesh)\n", s.message().c_str());
       mesh.reset();
     } else if (mesh->handedness != model.skeleton.handedness) {
-      return Fail("info", Status::Error(mesh_path + ": a " + HandednessName(mesh->handedness) +
-                                        " hand mesh for a " +
-                                        HandednessName(model.skeleton.handedness) + " model"));
+      return Status::Error(mesh_path + ": a " + HandednessName(mesh->handedness) + " hand mesh for a " +
+                           HandednessName(model.skeleton.handedness) + " model");
     }
     if (o.compare_mesh && mesh) {
       const ModelMeshFit rest = CompareModelToMesh(model, *mesh, Dofs::Zero());
@@ -142,9 +140,8 @@ int RunInfo(const InfoOptions& o) {
     popt.skeleton = o.skeleton;
     popt.title = o.skeleton ? model.name + ", 26 joints, axes X red Y green Z blue, " + o.pose
                             : model.name + ", " + std::to_string(model.gaussians.size()) + " Gaussians, " + o.pose;
-    s = WriteModelPicture(o.picture_path, model, mesh.get(),
-                          o.pose == "fist" ? FistPose(model) : Dofs::Zero(), popt);
-    if (!s.ok()) return Fail("info", s);
+    GH_RETURN_IF_ERROR(WriteModelPicture(o.picture_path, model, mesh.get(),
+                                         o.pose == "fist" ? FistPose(model) : Dofs::Zero(), popt));
     if (!o.quiet) Appendf(&text, "\nwrote %s\n", o.picture_path.c_str());
   }
   // One write(2): the whole summary fits a pipe's buffer, so a reader that stops early
@@ -156,28 +153,27 @@ int RunInfo(const InfoOptions& o) {
     if (n <= 0) break;
     done += static_cast<size_t>(n);
   }
-  return 0;
+  return Status::Ok();
+}
+
+void AddInfoFlags(CLI::App* sub, InfoOptions* o) {
+  sub->add_option("model", o->model_path, "Hand model JSON (default: the shipped models/hand_sog.json)");
+  sub->add_option("--picture", o->picture_path, "Write a PNG of the model's Gaussians over the WebXR hand mesh");
+  sub->add_option("--pose", o->pose, "Pose of the picture: rest or fist")->capture_default_str();
+  sub->add_flag("--skeleton", o->skeleton,
+                "--picture draws the skeleton (bones, 26 joints, local axes) instead of the Gaussians");
+  sub->add_flag("--compare-mesh", o->compare_mesh, "Report joint distances and coverage against the hand mesh");
+  sub->add_option("--mesh", o->mesh_path,
+                  "Hand mesh (.glb) for --picture/--compare-mesh (default: the shipped WebXR hand)");
 }
 
 }  // namespace
 
 void AddInfoCommand(CLI::App* app, int* exit_code) {
-  auto opts = std::make_shared<InfoOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "info", "Describe a hand model file: DOFs with limits, bones, Gaussians");
-  sub->add_option("model", opts->model_path,
-                  "Hand model JSON (default: the shipped models/hand_sog.json)");
-  sub->add_option("--picture", opts->picture_path,
-                  "Write a PNG of the model's Gaussians over the WebXR hand mesh");
-  sub->add_option("--pose", opts->pose, "Pose of the picture: rest or fist")->capture_default_str();
-  sub->add_flag("--skeleton", opts->skeleton,
-                "--picture draws the skeleton (bones, 26 joints, local axes) instead of the Gaussians");
-  sub->add_flag("--compare-mesh", opts->compare_mesh,
-                "Report joint distances and coverage against the hand mesh");
-  sub->add_option("--mesh", opts->mesh_path,
-                  "Hand mesh (.glb) for --picture/--compare-mesh (default: the shipped WebXR hand)");
-  sub->add_flag("--quiet", opts->quiet, "Print only the comparison (if asked) and errors");
-  sub->callback([opts, exit_code]() { *exit_code = RunInfo(*opts); });
+  AddCommand(app, exit_code,
+             {"info", "Describe a hand model file: DOFs with limits, bones, Gaussians",
+              "Print only the comparison (if asked) and errors"},
+             AddInfoFlags, RunInfo);
 }
 
 }  // namespace gausshand::cli

@@ -144,21 +144,18 @@ ColorImage PreviewTile(const SynthFrame& f, const ColorImage* real, double near_
   return out;
 }
 
-int RunSynth(const SynthCliOptions& o) {
+Status RunSynth(const SynthCliOptions& o) {
   SynthOptions options;
-  Status s = MakeOptions(o, &options);
-  if (!s.ok()) return Fail("synth", s);
+  GH_RETURN_IF_ERROR(MakeOptions(o, &options));
   ColorImage real_tile;
   bool have_real = false;
   if (!o.preview.empty()) {
     if (!(o.preview_far_m > o.preview_near_m))
-      return Fail("synth", Status::Error("--preview-far must be larger than --preview-near"));
-    s = CreateDirectories(o.preview);
-    if (!s.ok()) return Fail("synth", s);
+      return Status::Error("--preview-far must be larger than --preview-near");
+    GH_RETURN_IF_ERROR(CreateDirectories(o.preview));
     if (!o.preview_real.empty()) {
       DepthImage real;
-      s = ReadDepthPng(o.preview_real, o.preview_real_unit_m, &real);
-      if (!s.ok()) return Fail("synth", s);
+      GH_RETURN_IF_ERROR(ReadDepthPng(o.preview_real, o.preview_real_unit_m, &real));
       // Nearest-neighbour resample to the synthetic size, then colourise the same way.
       DepthImage resized(options.depth_camera.width, options.depth_camera.height);
       for (int y = 0; y < resized.height; ++y)
@@ -182,9 +179,8 @@ int RunSynth(const SynthCliOptions& o) {
     if (!w.ok() && preview_status.ok()) preview_status = w;
   };
   SynthSummary summary;
-  s = SynthesizeSequence(options, on_frame, &summary);
-  if (!s.ok()) return Fail("synth", s);
-  if (!preview_status.ok()) return Fail("synth", preview_status);
+  GH_RETURN_IF_ERROR(SynthesizeSequence(options, on_frame, &summary));
+  GH_RETURN_IF_ERROR(preview_status);
   if (!o.quiet) {
     std::printf("wrote %s: %d frames (%s, %s noise, %s hand), %.1f s total, render %.2f ms/frame, "
                 "%.0f hand pixels/frame\n",
@@ -192,14 +188,10 @@ int RunSynth(const SynthCliOptions& o) {
                 summary.seconds, 1000.0 * summary.render_seconds / summary.frames, summary.mean_hand_pixels);
     if (!summary.pose_source.empty()) std::printf("poses from %s\n", summary.pose_source.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddSynthCommand(CLI::App* app, int* exit_code) {
-  auto o = std::make_shared<SynthCliOptions>();
-  CLI::App* sub = app->add_subcommand("synth", "Render a synthetic depth sequence with ground truth");
+void AddSynthFlags(CLI::App* sub, SynthCliOptions* o) {
   sub->add_option("--out", o->out, "Output sequence folder")->required();
   std::string motions;
   for (const auto& m : MotionNames()) motions += (motions.empty() ? "" : ", ") + m;
@@ -247,8 +239,14 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--preview-real", o->preview_real, "A real 16-bit depth PNG shown beside the previews");
   sub->add_option("--preview-real-unit", o->preview_real_unit_m, "Metres per unit of --preview-real")
       ->capture_default_str();
-  sub->add_flag("--quiet", o->quiet, "No progress bar or summary");
-  sub->callback([o, exit_code]() { *exit_code = RunSynth(*o); });
+}
+
+}  // namespace
+
+void AddSynthCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"synth", "Render a synthetic depth sequence with ground truth", "No progress bar or summary"},
+             AddSynthFlags, RunSynth);
 }
 
 }  // namespace gausshand::cli

@@ -182,10 +182,9 @@ Status WriteCandidates(const std::string& path, const Frame& input, const Tracke
 // command's options: detection guidance (docs/forest.md) unless --guidance off.
 Status MakeTracker(const TrackCliOptions& o, const SequenceReader& reader, HandModel* model,
                    std::unique_ptr<Tracker>* tracker) {
-  const std::string model_path = o.model.empty() ? DefaultModelPath("hand_sog.json") : o.model;
+  const std::string model_path = PathOrShipped(o.model, "hand_sog.json");
   GH_RETURN_IF_ERROR(LoadHandModel(model_path, model));
-  const Handedness wanted = reader.info().handedness == "left" ? Handedness::kLeft : Handedness::kRight;
-  if (model->skeleton.handedness != wanted) *model = MirrorModel(*model);
+  MatchSequenceHand(reader.info(), model);
   if (o.guidance != "on" && o.guidance != "off")
     return Status::Error("--guidance must be on or off, not '" + o.guidance + "'");
   TrackerOptions options;
@@ -268,24 +267,21 @@ void PrintSummary(const TrackCliOptions& o, const Tracker& tracker, int tracked,
               fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
 }
 
-int RunTrack(const TrackCliOptions& o) {
+Status RunTrack(const TrackCliOptions& o) {
   SequenceReader reader;
-  Status s = reader.Open(o.sequence);
-  if (!s.ok()) return Fail("track", s);
+  GH_RETURN_IF_ERROR(reader.Open(o.sequence));
   HandModel model;
   std::unique_ptr<Tracker> tracker;
-  s = MakeTracker(o, reader, &model, &tracker);
-  if (!s.ok()) return Fail("track", s);
+  GH_RETURN_IF_ERROR(MakeTracker(o, reader, &model, &tracker));
   // Gestures above the pose (docs/gestures.md): rules + spotting, $1 and HMMs.
   std::unique_ptr<GestureEngine> gestures;
   if (o.gestures != "on" && o.gestures != "off")
-    return Fail("track", Status::Error("--gestures must be on or off, not '" + o.gestures + "'"));
-  if (o.gestures == "on") s = MakeGestureEngine(o.gesture_files, GestureEngineOptions(), &gestures);
-  if (s.ok() && o.init_from_gt) s = InitializeFromGroundTruth(reader, model, tracker.get());
-  if (s.ok()) s = CreateOutputFolders(o);
+    return Status::Error("--gestures must be on or off, not '" + o.gestures + "'");
+  if (o.gestures == "on") GH_RETURN_IF_ERROR(MakeGestureEngine(o.gesture_files, GestureEngineOptions(), &gestures));
+  if (o.init_from_gt) GH_RETURN_IF_ERROR(InitializeFromGroundTruth(reader, model, tracker.get()));
+  GH_RETURN_IF_ERROR(CreateOutputFolders(o));
   PosesWriter writer;
-  if (s.ok()) s = writer.Open((std::filesystem::path(o.out) / "poses.jsonl").string());
-  if (!s.ok()) return Fail("track", s);
+  GH_RETURN_IF_ERROR(writer.Open((std::filesystem::path(o.out) / "poses.jsonl").string()));
 
   const int frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
   Progress progress("track", frames, o.quiet);
@@ -294,40 +290,31 @@ int RunTrack(const TrackCliOptions& o) {
   int tracked = 0;
   Frame frame;
   for (int i = 0; i < frames; ++i) {
-    s = reader.ReadFrame(i, &frame);
-    if (!s.ok()) return Fail("track", s);
+    GH_RETURN_IF_ERROR(reader.ReadFrame(i, &frame));
     if (o.independent && i > 0) {
       // A fresh start: nothing of the previous frames (pose, shape, guidance state) carries over.
       tracker->Reset();
       tracker->ResetShape();
     }
     const TrackResult r = tracker->track(frame);
-    if (!r.status.ok()) return Fail("track", r.status.WithContext(reader.FramePath(0, i)));
+    if (!r.status.ok()) return r.status.WithContext(reader.FramePath(0, i));
     frame_ms.push_back(r.timing_ms.total);
     frame_cpu_ms.push_back(r.timing_ms.cpu_total);
     tracked += r.hand_found && r.tracked;
     PoseRecord record = RecordOf(i, frame, model, r);
     if (gestures) AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s, InputsFromRecord(record)), &record);
-    s = writer.Append(record);
-    if (s.ok()) s = WritePictures(o, i, frame, *tracker, r);
-    if (!s.ok()) return Fail("track", s);
+    GH_RETURN_IF_ERROR(writer.Append(record));
+    GH_RETURN_IF_ERROR(WritePictures(o, i, frame, *tracker, r));
     progress.Update(i + 1);
   }
-  s = writer.Close();
-  if (!s.ok()) return Fail("track", s);
+  GH_RETURN_IF_ERROR(writer.Close());
   const TrackSummary summary = SummarizeFrameTimes(frame_ms);
-  s = WriteTrackSummary((std::filesystem::path(o.out) / "summary.json").string(), summary);
-  if (!s.ok()) return Fail("track", s);
+  GH_RETURN_IF_ERROR(WriteTrackSummary((std::filesystem::path(o.out) / "summary.json").string(), summary));
   if (!o.quiet) PrintSummary(o, *tracker, tracked, frames, summary, frame_cpu_ms);
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddTrackCommand(CLI::App* app, int* exit_code) {
-  auto opts = std::make_shared<TrackCliOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "track", "Track the hand through a sequence folder: writes DIR/poses.jsonl and DIR/summary.json");
+void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
   sub->add_option("SEQ", opts->sequence, "Sequence folder (sequence.json, depth/...)")->required();
   sub->add_option("--out", opts->out, "Output folder")->required();
   sub->add_option("--model", opts->model, "Hand model file (default: the shipped models/hand_sog.json)");
@@ -356,8 +343,15 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
   sub->add_option("--evaluations", opts->max_evaluations,
                   "Energy evaluations per hypothesis and frame (default: TrackerOptions)");
-  sub->add_flag("--quiet", opts->quiet, "Print only errors");
-  sub->callback([opts, exit_code]() { *exit_code = RunTrack(*opts); });
+}
+
+}  // namespace
+
+void AddTrackCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"track", "Track the hand through a sequence folder: writes DIR/poses.jsonl and DIR/summary.json",
+              "Print only errors"},
+             AddTrackFlags, RunTrack);
 }
 
 }  // namespace gausshand::cli

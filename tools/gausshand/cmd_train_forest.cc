@@ -52,6 +52,7 @@ struct TrainForestArgs {
   int stride = 1;
   double tip_threshold_mm = 20.0;
   bool quiet = false;
+  const CLI::App* sub = nullptr;  // the parsed subcommand: its command line goes into the forest
   // The flags' combinations and ranges; error names the flag.
   bool IsValid(std::string* error) const;
 };
@@ -247,10 +248,9 @@ bool TrainForestArgs::IsValid(std::string* error) const {
   return false;
 }
 
-int RunTrainForest(const TrainForestArgs& a, const std::string& command_line) {
-  const char* cmd = "train-forest";
+Status RunTrainForest(const TrainForestArgs& a) {
   std::string error;
-  if (!a.IsValid(&error)) return Fail(cmd, Status::Error(error));
+  if (!a.IsValid(&error)) return Status::Error(error);
   const HandRegionOptions region_options;
   RandomForest forest;
   if (!a.data.empty()) {
@@ -266,50 +266,38 @@ int RunTrainForest(const TrainForestArgs& a, const std::string& command_line) {
     o.seed = a.seed;
     o.num_threads = a.threads;
     std::string error;
-    if (!o.IsValid(&error)) return Fail(cmd, Status::Error(error));
+    if (!o.IsValid(&error)) return Status::Error(error);
     std::vector<ForestTrainingImage> images;
     int skipped = 0;
     // Crop to the region's box: probes outside it read background anyway (no margin needed).
-    Status st = LoadTrainingImages(a, region_options, 0, &images, &skipped);
-    if (!st.ok()) return Fail(cmd, st);
-    if (images.empty()) return Fail(cmd, Status::Error("no training frame has a hand region"));
+    GH_RETURN_IF_ERROR(LoadTrainingImages(a, region_options, 0, &images, &skipped));
+    if (images.empty()) return Status::Error("no training frame has a hand region");
     if (!a.quiet) std::printf("training on %zu frames (%d skipped without a hand region)\n", images.size(), skipped);
     ForestMetadata metadata;
-    metadata.description = "gausshand forest trained by: " + command_line;
+    metadata.description = "gausshand forest trained by: " + CommandLine(*a.sub);
     ForestTrainingSummary summary;
     Progress progress("training trees", o.num_trees, a.quiet);
-    st = TrainForest(images, o, metadata, &forest, &summary, [&](int done, int) { progress.Update(done); });
-    if (!st.ok()) return Fail(cmd, st);
-    st = forest.Save(a.out);
-    if (!st.ok()) return Fail(cmd, st);
+    GH_RETURN_IF_ERROR(
+        TrainForest(images, o, metadata, &forest, &summary, [&](int done, int) { progress.Update(done); }));
+    GH_RETURN_IF_ERROR(forest.Save(a.out));
     if (!a.quiet) {
       std::printf("%s\n", summary.BriefReport().c_str());
       std::printf("wrote %s (%zu bytes)\n", a.out.c_str(), forest.Serialize().size());
     }
   } else {
-    const std::string path = a.forest.empty() ? DefaultModelPath("forest.bin") : a.forest;
-    const Status st = RandomForest::Load(path, &forest);
-    if (!st.ok()) return Fail(cmd, st);
+    GH_RETURN_IF_ERROR(RandomForest::Load(PathOrShipped(a.forest, "forest.bin"), &forest));
   }
   if (!a.eval.empty()) {
     EvalResult result;
-    const Status st = Evaluate(forest, a, region_options, &result);
-    if (!st.ok()) return Fail(cmd, st);
+    GH_RETURN_IF_ERROR(Evaluate(forest, a, region_options, &result));
     if (!a.quiet) PrintEval(result, a);
-    if (!a.report.empty()) {
-      const Status w = WriteFileAtomically(a.report, FormatReport(result, a));
-      if (!w.ok()) return Fail(cmd, w);
-    }
+    if (!a.report.empty()) GH_RETURN_IF_ERROR(WriteFileAtomically(a.report, FormatReport(result, a)));
   }
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddTrainForestCommand(CLI::App* app, int* exit_code) {
-  auto args = std::make_shared<TrainForestArgs>();
-  CLI::App* sub = app->add_subcommand(
-      "train-forest", "Train the hand-part random forest from labelled sequences and/or evaluate one");
+void AddTrainForestFlags(CLI::App* sub, TrainForestArgs* args) {
+  args->sub = sub;
   sub->add_option("--data", args->data, "Training sequence folders (with labels/)");
   sub->add_option("--out", args->out, "Forest file to write (with --data)");
   sub->add_option("--eval", args->eval, "Held-out sequence folders to evaluate on");
@@ -330,18 +318,15 @@ void AddTrainForestCommand(CLI::App* app, int* exit_code) {
   sub->add_flag("--natural-prior", args->natural_prior, "Reweight leaves to the parts' natural frequencies");
   sub->add_option("--stride", args->stride, "Classification stride for evaluation")->capture_default_str();
   sub->add_option("--tip-threshold-mm", args->tip_threshold_mm, "Fingertip distance threshold")->capture_default_str();
-  sub->add_flag("--quiet", args->quiet, "No output except errors");
-  sub->callback([args, exit_code, sub]() {
-    std::string command_line = "gausshand train-forest";
-    for (const std::string& s : sub->remaining()) command_line += " " + s;
-    for (const CLI::Option* opt : sub->get_options()) {
-      if (opt->count() == 0 || opt->get_name() == "--help") continue;
-      command_line += " " + opt->get_name();
-      if (opt->get_type_size() != 0)
-        for (const std::string& r : opt->results()) command_line += " " + r;
-    }
-    *exit_code = RunTrainForest(*args, command_line);
-  });
+}
+
+}  // namespace
+
+void AddTrainForestCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"train-forest", "Train the hand-part random forest from labelled sequences and/or evaluate one",
+              "No output except errors"},
+             AddTrainForestFlags, RunTrainForest);
 }
 
 }  // namespace gausshand::cli

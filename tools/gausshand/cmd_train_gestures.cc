@@ -25,21 +25,16 @@ struct TrainGesturesCliOptions {
   bool quiet = false;
 };
 
-int RunTrainGestures(const TrainGesturesCliOptions& o) {
-  const std::string dir = o.out_dir.empty() ? DefaultModelPath("gestures") : o.out_dir;
-  Status s = CreateDirectories(dir);
-  if (!s.ok()) return Fail("train-gestures", s);
+Status RunTrainGestures(const TrainGesturesCliOptions& o) {
+  const std::string dir = PathOrShipped(o.out_dir, "gestures");
+  GH_RETURN_IF_ERROR(CreateDirectories(dir));
   RuleSet rules;
-  const std::string rules_path = o.rules.empty() ? DefaultModelPath("gestures/rules.json") : o.rules;
-  s = LoadRules(rules_path, &rules);
-  if (!s.ok()) return Fail("train-gestures", s);
+  GH_RETURN_IF_ERROR(LoadRules(PathOrShipped(o.rules, "gestures/rules.json"), &rules));
   DynamicGestureModelSet set;
   RobotTrainingReport report;
-  s = TrainRobotCommandModels(o.training, rules, &set, &report);
-  if (!s.ok()) return Fail("train-gestures", s);
+  GH_RETURN_IF_ERROR(TrainRobotCommandModels(o.training, rules, &set, &report));
   const std::string hmm_path = (std::filesystem::path(dir) / "robot_hmms.json").string();
-  s = SaveDynamicModels(hmm_path, set);
-  if (!s.ok()) return Fail("train-gestures", s);
+  GH_RETURN_IF_ERROR(SaveDynamicModels(hmm_path, set));
   std::vector<NamedStroke> templates;
   for (const std::string& name : SyntheticStrokeNames()) {
     Stroke stroke = SyntheticStroke(name, 32);
@@ -47,8 +42,7 @@ int RunTrainGestures(const TrainGesturesCliOptions& o) {
     templates.push_back({name, stroke});
   }
   const std::string template_path = (std::filesystem::path(dir) / "dollar_templates.json").string();
-  s = SaveDollarTemplates(template_path, templates);
-  if (!s.ok()) return Fail("train-gestures", s);
+  GH_RETURN_IF_ERROR(SaveDollarTemplates(template_path, templates));
   char head[256];
   std::snprintf(head, sizeof(head),
                 "robot commands: %d training segments (%d performances per command), %d-state "
@@ -56,24 +50,15 @@ int RunTrainGestures(const TrainGesturesCliOptions& o) {
                 report.training_segments, o.training.train_per_command, o.training.states,
                 o.training.out_degree, o.training.test_per_command);
   const std::string text = std::string(head) + report.Table();
-  if (!o.report.empty()) {
-    s = WriteFileAtomically(o.report, text);
-    if (!s.ok()) return Fail("train-gestures", s);
-  }
+  if (!o.report.empty()) GH_RETURN_IF_ERROR(WriteFileAtomically(o.report, text));
   if (!o.quiet) {
     std::fputs(text.c_str(), stdout);
     std::printf("wrote %s\nwrote %s\n", hmm_path.c_str(), template_path.c_str());
   }
-  return 0;
+  return Status::Ok();
 }
 
-}  // namespace
-
-void AddTrainGesturesCommand(CLI::App* app, int* exit_code) {
-  auto o = std::make_shared<TrainGesturesCliOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "train-gestures", "Train the robot-command HMMs on synthetic performances (report the "
-                        "recognition rate on unseen ones) and write the $1 tracing templates");
+void AddTrainGesturesFlags(CLI::App* sub, TrainGesturesCliOptions* o) {
   sub->add_option("--out-dir", o->out_dir, "Folder for robot_hmms.json and dollar_templates.json "
                                           "(default: models/gestures)");
   sub->add_option("--rules", o->rules, "Gesture rules giving the shapes (default: shipped)");
@@ -86,8 +71,17 @@ void AddTrainGesturesCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   sub->add_option("--seed", o->training.train_seed, "First training seed")->capture_default_str();
   sub->add_option("--report", o->report, "Write the confusion matrix (Markdown)");
-  sub->add_flag("--quiet", o->quiet, "Print only errors");
-  sub->callback([o, exit_code]() { *exit_code = RunTrainGestures(*o); });
+}
+
+}  // namespace
+
+void AddTrainGesturesCommand(CLI::App* app, int* exit_code) {
+  AddCommand(app, exit_code,
+             {"train-gestures",
+              "Train the robot-command HMMs on synthetic performances (report the recognition "
+              "rate on unseen ones) and write the $1 tracing templates",
+              "Print only errors"},
+             AddTrainGesturesFlags, RunTrainGestures);
 }
 
 }  // namespace gausshand::cli

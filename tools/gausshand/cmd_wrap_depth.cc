@@ -31,40 +31,43 @@ struct WrapCliOptions {
   }
 };
 
-int RunWrapDepth(WrapCliOptions o) {
-  o.wrap.camera.fy = o.fy > 0 ? o.fy : o.wrap.camera.fx;
+Status RunWrapDepth(const WrapCliOptions& o) {
+  WrapDepthOptions wrap = o.wrap;
+  wrap.camera.fy = o.fy > 0 ? o.fy : wrap.camera.fx;
   int frames = 0;
-  const Status s = WrapDepthFolder(o.input, o.wrap, o.out, &frames);
-  if (!s.ok()) return Fail("wrap-depth", s);
+  GH_RETURN_IF_ERROR(WrapDepthFolder(o.input, wrap, o.out, &frames));
   if (!o.quiet)
     std::printf("wrote %s: %d frames, %dx%d, depth_unit_m %g, fx %g fy %g cx %g cy %g\n", o.out.c_str(),
-                frames, o.wrap.camera.width, o.wrap.camera.height, o.wrap.camera.depth_unit_m,
-                o.wrap.camera.fx, o.wrap.camera.fy, o.wrap.camera.cx, o.wrap.camera.cy);
-  return 0;
+                frames, wrap.camera.width, wrap.camera.height, wrap.camera.depth_unit_m,
+                wrap.camera.fx, wrap.camera.fy, wrap.camera.cx, wrap.camera.cy);
+  return Status::Ok();
+}
+
+void AddWrapDepthFlags(CLI::App* sub, WrapCliOptions* o) {
+  sub->add_option("input", o->input, "Folder of depth PNGs, taken in natural order (2.png < 10.png)")
+      ->required();
+  sub->add_option("--out", o->out, "Sequence folder to write")->required();
+  sub->add_option("--unit-m", o->wrap.camera.depth_unit_m, "Metres per depth unit")->capture_default_str();
+  sub->add_option("--width", o->wrap.camera.width, "Image width (px)")->capture_default_str();
+  sub->add_option("--height", o->wrap.camera.height, "Image height (px)")->capture_default_str();
+  sub->add_option("--fx", o->wrap.camera.fx, "Focal length x (px)")->capture_default_str();
+  sub->add_option("--fy", o->fy, "Focal length y (px; default: fx)");
+  sub->add_option("--cx", o->wrap.camera.cx, "Principal point x (px)")->capture_default_str();
+  sub->add_option("--cy", o->wrap.camera.cy, "Principal point y (px)")->capture_default_str();
+  sub->add_option("--fps", o->wrap.fps, "Frame rate")->capture_default_str();
+  sub->add_option("--handedness", o->wrap.handedness, "right, left or unknown")->capture_default_str();
+  sub->add_flag("--symlink", o->wrap.symlink, "Link the frames instead of copying them");
 }
 
 }  // namespace
 
 void AddWrapDepthCommand(CLI::App* app, int* exit_code) {
-  auto opts = std::make_shared<WrapCliOptions>();
-  CLI::App* sub = app->add_subcommand(
-      "wrap-depth", "Wrap a folder of 16-bit depth PNGs (any depth unit) as a sequence folder; "
-                    "defaults describe the Intel RealSense SR305");
-  sub->add_option("input", opts->input, "Folder of depth PNGs, taken in natural order (2.png < 10.png)")
-      ->required();
-  sub->add_option("--out", opts->out, "Sequence folder to write")->required();
-  sub->add_option("--unit-m", opts->wrap.camera.depth_unit_m, "Metres per depth unit")->capture_default_str();
-  sub->add_option("--width", opts->wrap.camera.width, "Image width (px)")->capture_default_str();
-  sub->add_option("--height", opts->wrap.camera.height, "Image height (px)")->capture_default_str();
-  sub->add_option("--fx", opts->wrap.camera.fx, "Focal length x (px)")->capture_default_str();
-  sub->add_option("--fy", opts->fy, "Focal length y (px; default: fx)");
-  sub->add_option("--cx", opts->wrap.camera.cx, "Principal point x (px)")->capture_default_str();
-  sub->add_option("--cy", opts->wrap.camera.cy, "Principal point y (px)")->capture_default_str();
-  sub->add_option("--fps", opts->wrap.fps, "Frame rate")->capture_default_str();
-  sub->add_option("--handedness", opts->wrap.handedness, "right, left or unknown")->capture_default_str();
-  sub->add_flag("--symlink", opts->wrap.symlink, "Link the frames instead of copying them");
-  sub->add_flag("--quiet", opts->quiet, "Print only errors");
-  sub->callback([opts, exit_code]() { *exit_code = RunWrapDepth(*opts); });
+  AddCommand(app, exit_code,
+             {"wrap-depth",
+              "Wrap a folder of 16-bit depth PNGs (any depth unit) as a sequence folder; "
+              "defaults describe the Intel RealSense SR305",
+              "Print only errors"},
+             AddWrapDepthFlags, RunWrapDepth);
 }
 
 }  // namespace gausshand::cli

@@ -1,9 +1,5 @@
 #include "gesture_cli_util.h"
 
-#include <cstdlib>
-#include <limits>
-#include <sstream>
-
 #include "cli_common.h"
 
 namespace gausshand::cli {
@@ -11,24 +7,20 @@ namespace gausshand::cli {
 Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
                          std::unique_ptr<GestureEngine>* engine) {
   RuleSet rules;
-  const std::string rules_path =
-      files.rules.empty() ? DefaultModelPath("gestures/rules.json") : files.rules;
+  const std::string rules_path = PathOrShipped(files.rules, "gestures/rules.json");
   GH_RETURN_IF_ERROR(LoadRules(rules_path, &rules));
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("gesture options: " + error);
   auto e = std::make_unique<GestureEngine>(rules, options);
   if (files.templates != "none") {
-    const std::string path = files.templates.empty()
-                                 ? DefaultModelPath("gestures/dollar_templates.json")
-                                 : files.templates;
+    const std::string path = PathOrShipped(files.templates, "gestures/dollar_templates.json");
     std::vector<NamedStroke> templates;
     GH_RETURN_IF_ERROR(LoadDollarTemplates(path, &templates));
     if (rules.Find(options.trajectory_gesture) >= 0)
       GH_RETURN_IF_ERROR(e->SetTrajectoryTemplates(templates).WithContext(path));
   }
   if (files.hmms != "none") {
-    const std::string path =
-        files.hmms.empty() ? DefaultModelPath("gestures/robot_hmms.json") : files.hmms;
+    const std::string path = PathOrShipped(files.hmms, "gestures/robot_hmms.json");
     DynamicGestureModelSet models;
     GH_RETURN_IF_ERROR(LoadDynamicModels(path, &models));
     GH_RETURN_IF_ERROR(e->SetDynamicModels(models).WithContext(path));
@@ -42,7 +34,7 @@ std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record) {
   for (const TrackedHand& h : record.hands) {
     HandFrameInput in;
     in.id = h.id;
-    in.handedness = h.handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+    in.handedness = HandednessNamed(h.handedness);
     in.tracked = h.tracked;
     in.joints.positions = h.joints;
     in.joints.orientations = h.joint_rotations;
@@ -57,7 +49,7 @@ std::vector<HandFrameInput> InputsFromGroundTruth(const GroundTruthFrame& frame)
   for (size_t i = 0; i < frame.hands.size(); ++i) {
     HandFrameInput in;
     in.id = static_cast<int>(i);
-    in.handedness = frame.hands[i].handedness == "left" ? Handedness::kLeft : Handedness::kRight;
+    in.handedness = HandednessNamed(frame.hands[i].handedness);
     in.joints.positions = frame.hands[i].joints;
     in.joints.orientations.fill(Eigen::Quaterniond::Identity());
     out.push_back(in);
@@ -82,20 +74,6 @@ void AnnotateRecord(const GestureFrameOutput& output, PoseRecord* record) {
   record->events.clear();
   for (const GestureEngineEvent& e : output.events)
     record->events.push_back({GestureEventTypeName(e.type), e.name, e.hand, e.score});
-}
-
-Status ParsePositiveInts(const std::string& flag, const std::string& text, std::vector<int>* values) {
-  values->clear();
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || v < 1 || v > std::numeric_limits<int>::max())
-      return Status::Error(flag + ": '" + item + "' is not a positive integer");
-    values->push_back(static_cast<int>(v));
-  }
-  return Status::Ok();
 }
 
 }  // namespace gausshand::cli

@@ -28,8 +28,4 @@ std::vector<HandFrameInput> InputsFromGroundTruth(const GroundTruthFrame& frame)
 // active = spotted state) and the frame's "events".
 void AnnotateRecord(const GestureFrameOutput& output, PoseRecord* record);
 
-// Parses a comma-separated list of positive integers ("24,42,100") given to `flag`; the
-// error names the flag and the item.
-Status ParsePositiveInts(const std::string& flag, const std::string& text, std::vector<int>* values);
-
 }  // namespace gausshand::cli

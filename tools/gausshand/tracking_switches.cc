@@ -1,50 +1,70 @@
 #include "tracking_switches.h"
 
+#include <vector>
+
 namespace gausshand::cli {
+namespace {
+
+// A switch between named choices: its flag, its value in TrackingSwitches, the choices
+// (the first one sets the option true), the help, and what it sets.
+struct Switch {
+  const char* flag;
+  std::string TrackingSwitches::*value;
+  std::vector<std::string> choices;
+  const char* help;
+  void (*apply)(bool first_choice, TrackerOptions* options);
+};
+
+// In --help order; --contact-interval (a number) follows the first.
+const std::vector<Switch>& Switches() {
+  static const std::vector<Switch> switches = {
+      {"--finger-resets", &TrackingSwitches::finger_resets, {"on", "off"},
+       "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none",
+       [](bool on, TrackerOptions* o) { o->finger_resets = on; }},
+      {"--detection-reset", &TrackingSwitches::detection_reset, {"better", "always"},
+       "better: a reset by detection disagreement replaces the track only when it raises the "
+       "energy without E_smo (default); always: every declared loss resets the tracker",
+       [](bool better, TrackerOptions* o) { o->guidance.reset_only_when_better = better; }},
+      {"--online-scale", &TrackingSwitches::online_scale, {"on", "off"},
+       "on: estimate the hand's size while tracking (TrackerOptions::online_scale); off: pin "
+       "the model's size (e.g. a model from fit-model)",
+       [](bool on, TrackerOptions* o) { o->online_scale.enabled = on; }},
+      {"--finger-lengths", &TrackingSwitches::finger_lengths, {"on", "off"},
+       "on: with the online scale, also estimate each finger's length "
+       "(OnlineScaleOptions::finger_lengths); off: the scale only",
+       [](bool on, TrackerOptions* o) { o->online_scale.finger_lengths = on; }},
+      {"--remove-planes", &TrackingSwitches::remove_planes, {"on", "off"},
+       "on: remove large planes (a table, a wall) before the hand is looked for "
+       "(TrackerOptions::plane_removal; default); off: keep them",
+       [](bool on, TrackerOptions* o) {
+         o->plane_removal.max_planes = on ? PlaneRemovalOptions().max_planes : 0;
+       }},
+      {"--hand-finding", &TrackingSwitches::hand_finding, {"on", "off"},
+       "on: the best-scoring depth blob is the hand, none when none looks like one "
+       "(docs/hand_finding.md); off: the nearest blob (SegmentationOptions::score_candidates)",
+       [](bool on, TrackerOptions* o) { o->segmentation.score_candidates = on; }},
+  };
+  return switches;
+}
+
+}  // namespace
 
 void TrackingSwitches::Add(CLI::App* sub) {
-  sub->add_option("--finger-resets", finger_resets,
-                  "on: per-finger hypotheses after the fusion (TrackerOptions::finger_resets); off: none")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  sub->add_option("--contact-interval", contact_interval,
-                  "Whole-hand contact hypothesis every N-th frame (TrackerOptions::"
-                  "contact_hypothesis_interval; 0 = off; default: the library's)");
-  sub->add_option("--detection-reset", detection_reset,
-                  "better: a reset by detection disagreement replaces the track only when it raises the "
-                  "energy without E_smo (default); always: every declared loss resets the tracker")
-      ->check(CLI::IsMember({"better", "always"}))
-      ->capture_default_str();
-  sub->add_option("--online-scale", online_scale,
-                  "on: estimate the hand's size while tracking (TrackerOptions::online_scale); off: pin "
-                  "the model's size (e.g. a model from fit-model)")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  sub->add_option("--finger-lengths", finger_lengths,
-                  "on: with the online scale, also estimate each finger's length "
-                  "(OnlineScaleOptions::finger_lengths); off: the scale only")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  sub->add_option("--remove-planes", remove_planes,
-                  "on: remove large planes (a table, a wall) before the hand is looked for "
-                  "(TrackerOptions::plane_removal; default); off: keep them")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  sub->add_option("--hand-finding", hand_finding,
-                  "on: the best-scoring depth blob is the hand, none when none looks like one "
-                  "(docs/hand_finding.md); off: the nearest blob (SegmentationOptions::score_candidates)")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
+  for (size_t i = 0; i < Switches().size(); ++i) {
+    const Switch& s = Switches()[i];
+    sub->add_option(s.flag, this->*s.value, s.help)
+        ->check(CLI::IsMember(s.choices))
+        ->capture_default_str();
+    if (i == 0)
+      sub->add_option("--contact-interval", contact_interval,
+                      "Whole-hand contact hypothesis every N-th frame (TrackerOptions::"
+                      "contact_hypothesis_interval; 0 = off; default: the library's)");
+  }
 }
 
 void TrackingSwitches::Apply(TrackerOptions* options) const {
-  options->segmentation.score_candidates = hand_finding == "on";
-  options->plane_removal.max_planes = remove_planes == "on" ? PlaneRemovalOptions().max_planes : 0;
-  options->finger_resets = finger_resets == "on";
-  options->online_scale.enabled = online_scale == "on";
-  options->online_scale.finger_lengths = finger_lengths == "on";
+  for (const Switch& s : Switches()) s.apply(this->*s.value == s.choices.front(), options);
   if (contact_interval >= 0) options->contact_hypothesis_interval = contact_interval;
-  options->guidance.reset_only_when_better = detection_reset == "better";
 }
 
 }  // namespace gausshand::cli
