@@ -30,6 +30,10 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {"classify",
+                              "Hand-part map and fingertips of depth frames, as a picture",
+                              "No output except errors"};
+
 struct ClassifyArgs {
   std::vector<std::string> inputs;
   std::string out;
@@ -206,9 +210,7 @@ void AddClassifyFlags(CLI::App* sub, ClassifyArgs* args) {
 }  // namespace
 
 void AddClassifyCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"classify", "Hand-part map and fingertips of depth frames, as a picture", "No output except errors"},
-             AddClassifyFlags, RunClassify);
+  AddCommand(app, exit_code, kCommand, AddClassifyFlags, RunClassify);
 }
 
 }  // namespace gausshand::cli

@@ -19,6 +19,12 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "dollar-eval",
+    "Accuracy of the $1 unistroke recognizer on the $1 paper's logs (user-dependent, "
+    "per subject; Wobbrock et al. UIST 2007)",
+    "Print only errors"};
+
 struct DollarEvalCliOptions {
   std::string data = std::string(GAUSSHAND_SOURCE_MODELS_DIR) + "/../../shared/data/gestures/dollar1";
   int repetitions = 20;
@@ -142,12 +148,7 @@ void AddDollarEvalFlags(CLI::App* sub, DollarEvalCliOptions* o) {
 }  // namespace
 
 void AddDollarEvalCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"dollar-eval",
-              "Accuracy of the $1 unistroke recognizer on the $1 paper's logs (user-dependent, "
-              "per subject; Wobbrock et al. UIST 2007)",
-              "Print only errors"},
-             AddDollarEvalFlags, RunDollarEval);
+  AddCommand(app, exit_code, kCommand, AddDollarEvalFlags, RunDollarEval);
 }
 
 }  // namespace gausshand::cli

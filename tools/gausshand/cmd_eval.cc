@@ -30,6 +30,12 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "eval",
+    "Score tracked poses against ground truth: fingertip/joint errors in mm, fraction of "
+    "frames within 10..100 mm, failures, gesture accuracy",
+    "Print only errors"};
+
 struct EvalCliOptions {
   std::string gt;    // sequence folder, or a groundtruth.jsonl file
   std::string pred;  // poses.jsonl, or the folder holding it
@@ -446,12 +452,7 @@ void AddEvalFlags(CLI::App* sub, EvalCliOptions* opts) {
 }  // namespace
 
 void AddEvalCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"eval",
-              "Score tracked poses against ground truth: fingertip/joint errors in mm, fraction of "
-              "frames within 10..100 mm, failures, gesture accuracy",
-              "Print only errors"},
-             AddEvalFlags, RunEval);
+  AddCommand(app, exit_code, kCommand, AddEvalFlags, RunEval);
 }
 
 }  // namespace gausshand::cli

@@ -43,6 +43,11 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {"eval-guidance",
+                              "Start-up without an initial pose and recovery from wrong poses, "
+                              "with and without detection guidance",
+                              "Print only the summary"};
+
 struct EvalGuidanceArgs {
   std::vector<std::string> sequences;
   std::string forest;
@@ -475,11 +480,7 @@ void AddEvalGuidanceFlags(CLI::App* sub, EvalGuidanceArgs* args) {
 }  // namespace
 
 void AddEvalGuidanceCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"eval-guidance",
-              "Start-up without an initial pose and recovery from wrong poses, with and without detection guidance",
-              "Print only the summary"},
-             AddEvalGuidanceFlags, EvalGuidance);
+  AddCommand(app, exit_code, kCommand, AddEvalGuidanceFlags, EvalGuidance);
 }
 
 }  // namespace gausshand::cli

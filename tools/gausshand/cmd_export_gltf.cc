@@ -17,6 +17,10 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "export-gltf", "Export tracked poses (poses.jsonl) as an animated, skinned glTF 2.0 hand",
+    "print nothing on success"};
+
 struct ExportGltfFlags {
   std::string poses_path;
   std::string model_path;
@@ -101,10 +105,7 @@ void AddExportGltfFlags(CLI::App* sub, ExportGltfFlags* f) {
 }  // namespace
 
 void AddExportGltfCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"export-gltf", "Export tracked poses (poses.jsonl) as an animated, skinned glTF 2.0 hand",
-              "print nothing on success"},
-             AddExportGltfFlags, RunExportGltf);
+  AddCommand(app, exit_code, kCommand, AddExportGltfFlags, RunExportGltf);
 }
 
 }  // namespace gausshand::cli

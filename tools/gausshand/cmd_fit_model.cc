@@ -25,6 +25,11 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "fit-model",
+    "Fit a user-specific hand model (scale, bone lengths, Gaussian sizes) to a depth sequence",
+    "print nothing on success"};
+
 struct FitModelFlags {
   std::string sequence;
   std::string out_path;
@@ -314,11 +319,7 @@ void AddFitModelFlags(CLI::App* sub, FitModelFlags* flags) {
 }  // namespace
 
 void AddFitModelCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"fit-model",
-              "Fit a user-specific hand model (scale, bone lengths, Gaussian sizes) to a depth sequence",
-              "print nothing on success"},
-             AddFitModelFlags, FitModel);
+  AddCommand(app, exit_code, kCommand, AddFitModelFlags, FitModel);
 }
 
 }  // namespace gausshand::cli

@@ -28,6 +28,12 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "gesture-eval",
+    "Static gesture table against ground-truth labels: frames held, positive detections "
+    "and accuracy per FIR order (tracked or ground-truth poses)",
+    "Print only errors"};
+
 struct GestureEvalCliOptions {
   std::vector<std::string> gt;    // one or more labelled sequences; counts are summed
   std::vector<std::string> pred;  // none (ground-truth joints) or one per --gt
@@ -378,14 +384,7 @@ void AddGestureEvalFlags(CLI::App* sub, GestureEvalCliOptions* o) {
   sub->add_option("--rules", o->files.rules, "Gesture rules (default: models/gestures/rules.json)");
   sub->add_option("--on", o->on, "Start threshold")->capture_default_str();
   sub->add_option("--off", o->off, "End threshold")->capture_default_str();
-  sub->add_option("--start-window", o->start_window,
-                  "Start test window in frames (0 = the order N: the plain FIR)")
-      ->capture_default_str();
-  sub->add_option("--groups", o->groups,
-                  "on: at most one gesture of a rules-file group is on at a time; off: each "
-                  "gesture on its own")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
+  AddSpottingFlags(sub, &o->start_window, &o->groups);
   sub->add_option("--features-csv", o->features_csv,
                   "Write every frame's pose features (first hand) as CSV");
   sub->add_option("--plot", o->plot, "Write a PNG of one gesture's raw and filtered signal");
@@ -396,12 +395,7 @@ void AddGestureEvalFlags(CLI::App* sub, GestureEvalCliOptions* o) {
 }  // namespace
 
 void AddGestureEvalCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"gesture-eval",
-              "Static gesture table against ground-truth labels: frames held, positive detections "
-              "and accuracy per FIR order (tracked or ground-truth poses)",
-              "Print only errors"},
-             AddGestureEvalFlags, RunGestureEval);
+  AddCommand(app, exit_code, kCommand, AddGestureEvalFlags, RunGestureEval);
 }
 
 }  // namespace gausshand::cli

@@ -18,6 +18,12 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "gestures",
+    "Static, trajectory ($1) and dynamic (HMM) gestures and start/end events from "
+    "tracked poses; writes annotated poses.jsonl, optionally streams OSC",
+    "Print only errors"};
+
 struct GesturesCliOptions {
   std::string poses;
   std::string out;
@@ -87,14 +93,7 @@ void AddGesturesFlags(CLI::App* sub, GesturesCliOptions* o) {
       ->capture_default_str();
   sub->add_option("--off", o->engine.filter.off_threshold, "End when the filtered signal < this")
       ->capture_default_str();
-  sub->add_option("--start-window", o->engine.filter.start_window,
-                  "Start test window in frames (0 = the order N: the plain FIR)")
-      ->capture_default_str();
-  sub->add_option("--groups", o->groups,
-                  "on: at most one gesture of a rules-file group is on at a time; off: each "
-                  "gesture on its own")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
+  AddSpottingFlags(sub, &o->engine.filter.start_window, &o->groups);
   sub->add_option("--trajectory-gesture", o->engine.trajectory_gesture,
                   "Static gesture held while tracing a $1 stroke")->capture_default_str();
   sub->add_option("--osc", o->osc, "Send Open Sound Control to host:port over UDP");
@@ -104,12 +103,7 @@ void AddGesturesFlags(CLI::App* sub, GesturesCliOptions* o) {
 }  // namespace
 
 void AddGesturesCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"gestures",
-              "Static, trajectory ($1) and dynamic (HMM) gestures and start/end events from "
-              "tracked poses; writes annotated poses.jsonl, optionally streams OSC",
-              "Print only errors"},
-             AddGesturesFlags, RunGestures);
+  AddCommand(app, exit_code, kCommand, AddGesturesFlags, RunGestures);
 }
 
 }  // namespace gausshand::cli

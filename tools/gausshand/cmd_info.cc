@@ -20,6 +20,10 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {"info",
+                              "Describe a hand model file: DOFs with limits, bones, Gaussians",
+                              "Print only the comparison (if asked) and errors"};
+
 struct InfoOptions {
   std::string model_path;
   std::string picture_path;
@@ -170,10 +174,7 @@ void AddInfoFlags(CLI::App* sub, InfoOptions* o) {
 }  // namespace
 
 void AddInfoCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"info", "Describe a hand model file: DOFs with limits, bones, Gaussians",
-              "Print only the comparison (if asked) and errors"},
-             AddInfoFlags, RunInfo);
+  AddCommand(app, exit_code, kCommand, AddInfoFlags, RunInfo);
 }
 
 }  // namespace gausshand::cli

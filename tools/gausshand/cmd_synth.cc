@@ -19,6 +19,9 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {"synth", "Render a synthetic depth sequence with ground truth",
+                              "No progress bar or summary"};
+
 struct SynthCliOptions {
   std::string out;
   std::string motion = "random";
@@ -244,9 +247,7 @@ void AddSynthFlags(CLI::App* sub, SynthCliOptions* o) {
 }  // namespace
 
 void AddSynthCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"synth", "Render a synthetic depth sequence with ground truth", "No progress bar or summary"},
-             AddSynthFlags, RunSynth);
+  AddCommand(app, exit_code, kCommand, AddSynthFlags, RunSynth);
 }
 
 }  // namespace gausshand::cli

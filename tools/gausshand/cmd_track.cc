@@ -34,6 +34,11 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "track",
+    "Track the hand through a sequence folder: writes DIR/poses.jsonl and DIR/summary.json",
+    "Print only errors"};
+
 struct TrackCliOptions {
   std::string sequence;
   std::string out;
@@ -348,10 +353,7 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
 }  // namespace
 
 void AddTrackCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"track", "Track the hand through a sequence folder: writes DIR/poses.jsonl and DIR/summary.json",
-              "Print only errors"},
-             AddTrackFlags, RunTrack);
+  AddCommand(app, exit_code, kCommand, AddTrackFlags, RunTrack);
 }
 
 }  // namespace gausshand::cli

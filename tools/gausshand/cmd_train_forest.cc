@@ -31,6 +31,10 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "train-forest", "Train the hand-part random forest from labelled sequences and/or evaluate one",
+    "No output except errors"};
+
 struct TrainForestArgs {
   std::vector<std::string> data;
   std::vector<std::string> eval;
@@ -323,10 +327,7 @@ void AddTrainForestFlags(CLI::App* sub, TrainForestArgs* args) {
 }  // namespace
 
 void AddTrainForestCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"train-forest", "Train the hand-part random forest from labelled sequences and/or evaluate one",
-              "No output except errors"},
-             AddTrainForestFlags, RunTrainForest);
+  AddCommand(app, exit_code, kCommand, AddTrainForestFlags, RunTrainForest);
 }
 
 }  // namespace gausshand::cli

@@ -17,6 +17,12 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "train-gestures",
+    "Train the robot-command HMMs on synthetic performances (report the recognition "
+    "rate on unseen ones) and write the $1 tracing templates",
+    "Print only errors"};
+
 struct TrainGesturesCliOptions {
   std::string out_dir;
   std::string rules;
@@ -76,12 +82,7 @@ void AddTrainGesturesFlags(CLI::App* sub, TrainGesturesCliOptions* o) {
 }  // namespace
 
 void AddTrainGesturesCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"train-gestures",
-              "Train the robot-command HMMs on synthetic performances (report the recognition "
-              "rate on unseen ones) and write the $1 tracing templates",
-              "Print only errors"},
-             AddTrainGesturesFlags, RunTrainGestures);
+  AddCommand(app, exit_code, kCommand, AddTrainGesturesFlags, RunTrainGestures);
 }
 
 }  // namespace gausshand::cli

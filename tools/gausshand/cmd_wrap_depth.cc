@@ -14,6 +14,12 @@
 namespace gausshand::cli {
 namespace {
 
+const CommandText kCommand = {
+    "wrap-depth",
+    "Wrap a folder of 16-bit depth PNGs (any depth unit) as a sequence folder; "
+    "defaults describe the Intel RealSense SR305",
+    "Print only errors"};
+
 struct WrapCliOptions {
   std::string input;
   std::string out;
@@ -62,12 +68,7 @@ void AddWrapDepthFlags(CLI::App* sub, WrapCliOptions* o) {
 }  // namespace
 
 void AddWrapDepthCommand(CLI::App* app, int* exit_code) {
-  AddCommand(app, exit_code,
-             {"wrap-depth",
-              "Wrap a folder of 16-bit depth PNGs (any depth unit) as a sequence folder; "
-              "defaults describe the Intel RealSense SR305",
-              "Print only errors"},
-             AddWrapDepthFlags, RunWrapDepth);
+  AddCommand(app, exit_code, kCommand, AddWrapDepthFlags, RunWrapDepth);
 }
 
 }  // namespace gausshand::cli

@@ -4,6 +4,15 @@
 
 namespace gausshand::cli {
 
+void AddSpottingFlags(CLI::App* sub, int* start_window, std::string* groups) {
+  sub->add_option("--start-window", *start_window, "Start test window in frames (0 = the order N: the plain FIR)")
+      ->capture_default_str();
+  sub->add_option("--groups", *groups,
+                  "on: at most one gesture of a rules-file group is on at a time; off: each gesture on its own")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+}
+
 Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
                          std::unique_ptr<GestureEngine>* engine) {
   RuleSet rules;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "gausshand/gestures/engine.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/poses.h"
@@ -17,6 +19,11 @@ struct GestureModelFiles {
   std::string templates;  // empty: shipped dollar_templates.json; "none" disables
   std::string hmms;       // empty: shipped robot_hmms.json; "none" disables
 };
+
+// The spotting flags gestures and gesture-eval share: --start-window (frames of the start
+// test, SpottingFilterOptions::start_window) and --groups (on: a rules-file group's
+// gestures exclude each other, GestureEngineOptions::exclusive_groups).
+void AddSpottingFlags(CLI::App* sub, int* start_window, std::string* groups);
 
 // Builds an engine with rules, $1 templates and dynamic models.
 Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,

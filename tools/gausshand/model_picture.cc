@@ -8,10 +8,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
 #include "gausshand/mesh/rasterizer.h"
 #include "gausshand/skeleton/joints.h"
@@ -206,14 +204,7 @@ Status WriteModelPicture(const std::string& path, const HandModel& model, const 
   if (!options.title.empty())
     cv::putText(canvas, options.title, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
-  std::vector<uchar> png;
-  try {
-    if (!cv::imencode(".png", canvas, png, {cv::IMWRITE_PNG_COMPRESSION, 9}))
-      return Status::Error(path + ": cannot encode PNG");
-  } catch (const cv::Exception& e) {
-    return Status::Error(path + ": cannot encode PNG: " + e.what());
-  }
-  return WriteFileAtomically(path, std::string(png.begin(), png.end()));
+  return WritePng(path, canvas, 9);
 }
 
 }  // namespace gausshand::cli

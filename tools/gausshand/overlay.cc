@@ -115,10 +115,12 @@ cv::Mat DrawOverlay(const OverlayPicture& p, const OverlayOptions& o) {
   return img;
 }
 
-Status WritePng(const std::string& path, const cv::Mat& image) {
+Status WritePng(const std::string& path, const cv::Mat& image, int compression) {
+  std::vector<int> params;
+  if (compression >= 0) params = {cv::IMWRITE_PNG_COMPRESSION, compression};
   std::vector<uchar> bytes;
   try {
-    if (!cv::imencode(".png", image, bytes)) return Status::Error(path + ": PNG encoding failed");
+    if (!cv::imencode(".png", image, bytes, params)) return Status::Error(path + ": PNG encoding failed");
   } catch (const cv::Exception& e) {
     return Status::Error(path + ": PNG encoding failed: " + e.what());
   }

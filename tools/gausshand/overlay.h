@@ -80,6 +80,7 @@ struct OverlayOptions {
 cv::Mat DrawOverlay(const OverlayPicture& picture, const OverlayOptions& options);
 
 // Encodes `image` as PNG and writes it to `path` atomically. Error names the file.
-Status WritePng(const std::string& path, const cv::Mat& image);
+// `compression`: zlib level 0..9 (9: smallest, slowest), or -1 for OpenCV's default.
+Status WritePng(const std::string& path, const cv::Mat& image, int compression = -1);
 
 }  // namespace gausshand::cli
