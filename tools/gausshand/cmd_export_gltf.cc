@@ -85,21 +85,23 @@ Status RunExportGltf(const ExportGltfFlags& f) {
   return Status::Ok();
 }
 
-void AddExportGltfFlags(CLI::App* sub, ExportGltfFlags* f) {
-  sub->add_option("poses", f->poses_path, "poses.jsonl written by gausshand track")->required();
-  sub->add_option("--model", f->model_path,
+void AddExportGltfFlags(CLI::App* sub, ExportGltfFlags* flags) {
+  sub->add_option("poses", flags->poses_path, "poses.jsonl written by gausshand track")->required();
+  sub->add_option("--model", flags->model_path,
                   "hand model JSON giving the rest (bind) pose and Gaussians (default: models/hand_sog.json)");
-  sub->add_option("--out", f->out_path, "output .glb (binary) or .gltf (JSON, embedded buffer)")->required();
-  sub->add_option("--surface", f->surface,
+  sub->add_option("--out", flags->out_path, "output .glb (binary) or .gltf (JSON, embedded buffer)")
+      ->required();
+  sub->add_option("--surface", flags->surface,
                   "skinned surface: mesh (the WebXR hand mesh) or gaussians (one ellipsoid per Gaussian)");
-  sub->add_flag("--skeleton-only", f->skeleton_only, "joint nodes and animation only, no surface");
-  sub->add_option("--mesh", f->mesh_path,
+  sub->add_flag("--skeleton-only", flags->skeleton_only, "joint nodes and animation only, no surface");
+  sub->add_option("--mesh", flags->mesh_path,
                   "skinned hand mesh .glb (default: models/webxr-generic-hand/<handedness>.glb)");
-  sub->add_option("--hand", f->hand_id, "hand id in poses.jsonl to export (default 0)");
-  sub->add_option("--preview", f->preview_path, "also render one key of the written file (read back) to this PNG");
-  sub->add_option("--preview-key", f->preview_key, "animation key to render (default: the middle)");
-  sub->add_option("--preview-width", f->preview_width, "preview width in pixels (default 480)");
-  sub->add_option("--preview-height", f->preview_height, "preview height in pixels (default 360)");
+  sub->add_option("--hand", flags->hand_id, "hand id in poses.jsonl to export (default 0)");
+  sub->add_option("--preview", flags->preview_path,
+                  "also render one key of the written file (read back) to this PNG");
+  sub->add_option("--preview-key", flags->preview_key, "animation key to render (default: the middle)");
+  sub->add_option("--preview-width", flags->preview_width, "preview width in pixels (default 480)");
+  sub->add_option("--preview-height", flags->preview_height, "preview height in pixels (default 360)");
 }
 
 }  // namespace

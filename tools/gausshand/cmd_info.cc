@@ -160,14 +160,17 @@ Status RunInfo(const InfoOptions& o) {
   return Status::Ok();
 }
 
-void AddInfoFlags(CLI::App* sub, InfoOptions* o) {
-  sub->add_option("model", o->model_path, "Hand model JSON (default: the shipped models/hand_sog.json)");
-  sub->add_option("--picture", o->picture_path, "Write a PNG of the model's Gaussians over the WebXR hand mesh");
-  sub->add_option("--pose", o->pose, "Pose of the picture: rest or fist")->capture_default_str();
-  sub->add_flag("--skeleton", o->skeleton,
+void AddInfoFlags(CLI::App* sub, InfoOptions* opts) {
+  sub->add_option("model", opts->model_path,
+                  "Hand model JSON (default: the shipped models/hand_sog.json)");
+  sub->add_option("--picture", opts->picture_path,
+                  "Write a PNG of the model's Gaussians over the WebXR hand mesh");
+  sub->add_option("--pose", opts->pose, "Pose of the picture: rest or fist")->capture_default_str();
+  sub->add_flag("--skeleton", opts->skeleton,
                 "--picture draws the skeleton (bones, 26 joints, local axes) instead of the Gaussians");
-  sub->add_flag("--compare-mesh", o->compare_mesh, "Report joint distances and coverage against the hand mesh");
-  sub->add_option("--mesh", o->mesh_path,
+  sub->add_flag("--compare-mesh", opts->compare_mesh,
+                "Report joint distances and coverage against the hand mesh");
+  sub->add_option("--mesh", opts->mesh_path,
                   "Hand mesh (.glb) for --picture/--compare-mesh (default: the shipped WebXR hand)");
 }
 

@@ -49,20 +49,20 @@ Status RunWrapDepth(const WrapCliOptions& o) {
   return Status::Ok();
 }
 
-void AddWrapDepthFlags(CLI::App* sub, WrapCliOptions* o) {
-  sub->add_option("input", o->input, "Folder of depth PNGs, taken in natural order (2.png < 10.png)")
+void AddWrapDepthFlags(CLI::App* sub, WrapCliOptions* opts) {
+  sub->add_option("input", opts->input, "Folder of depth PNGs, taken in natural order (2.png < 10.png)")
       ->required();
-  sub->add_option("--out", o->out, "Sequence folder to write")->required();
-  sub->add_option("--unit-m", o->wrap.camera.depth_unit_m, "Metres per depth unit")->capture_default_str();
-  sub->add_option("--width", o->wrap.camera.width, "Image width (px)")->capture_default_str();
-  sub->add_option("--height", o->wrap.camera.height, "Image height (px)")->capture_default_str();
-  sub->add_option("--fx", o->wrap.camera.fx, "Focal length x (px)")->capture_default_str();
-  sub->add_option("--fy", o->fy, "Focal length y (px; default: fx)");
-  sub->add_option("--cx", o->wrap.camera.cx, "Principal point x (px)")->capture_default_str();
-  sub->add_option("--cy", o->wrap.camera.cy, "Principal point y (px)")->capture_default_str();
-  sub->add_option("--fps", o->wrap.fps, "Frame rate")->capture_default_str();
-  sub->add_option("--handedness", o->wrap.handedness, "right, left or unknown")->capture_default_str();
-  sub->add_flag("--symlink", o->wrap.symlink, "Link the frames instead of copying them");
+  sub->add_option("--out", opts->out, "Sequence folder to write")->required();
+  sub->add_option("--unit-m", opts->wrap.camera.depth_unit_m, "Metres per depth unit")->capture_default_str();
+  sub->add_option("--width", opts->wrap.camera.width, "Image width (px)")->capture_default_str();
+  sub->add_option("--height", opts->wrap.camera.height, "Image height (px)")->capture_default_str();
+  sub->add_option("--fx", opts->wrap.camera.fx, "Focal length x (px)")->capture_default_str();
+  sub->add_option("--fy", opts->fy, "Focal length y (px; default: fx)");
+  sub->add_option("--cx", opts->wrap.camera.cx, "Principal point x (px)")->capture_default_str();
+  sub->add_option("--cy", opts->wrap.camera.cy, "Principal point y (px)")->capture_default_str();
+  sub->add_option("--fps", opts->wrap.fps, "Frame rate")->capture_default_str();
+  sub->add_option("--handedness", opts->wrap.handedness, "right, left or unknown")->capture_default_str();
+  sub->add_flag("--symlink", opts->wrap.symlink, "Link the frames instead of copying them");
 }
 
 }  // namespace
