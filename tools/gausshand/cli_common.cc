@@ -81,17 +81,20 @@ bool ParseFiniteNumber(const std::string& text, double* value) {
   return !text.empty() && *end == '\0' && std::isfinite(*value);
 }
 
-Status ParseNumberList(const std::string& flag, const std::string& text, std::vector<double>* values) {
+Status ParseNumberList(const std::string& flag, const std::string& text,
+                       std::vector<double>* values) {
   values->clear();
   for (const std::string& item : SplitCommas(text)) {
     double x = 0;
-    if (!ParseFiniteNumber(item, &x)) return Status::Error(flag + ": '" + item + "' is not a number");
+    if (!ParseFiniteNumber(item, &x))
+      return Status::Error(flag + ": '" + item + "' is not a number");
     values->push_back(x);
   }
   return Status::Ok();
 }
 
-Status ParsePositiveInts(const std::string& flag, const std::string& text, std::vector<int>* values) {
+Status ParsePositiveInts(const std::string& flag, const std::string& text,
+                         std::vector<int>* values) {
   values->clear();
   for (const std::string& item : SplitCommas(text)) {
     char* end = nullptr;

@@ -3,11 +3,10 @@
 // frames of poses and ground truth, progress bars.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/camera.h"
@@ -85,10 +84,12 @@ std::vector<std::string> SplitCommas(const std::string& text);
 bool ParseFiniteNumber(const std::string& text, double* value);
 // Comma-separated finite numbers ("0.1,2,-3") of the option `flag`; an error naming the
 // flag and the item that is not a number.
-Status ParseNumberList(const std::string& flag, const std::string& text, std::vector<double>* values);
+Status ParseNumberList(const std::string& flag, const std::string& text,
+                       std::vector<double>* values);
 // Comma-separated positive integers ("24,42,100") of the option `flag`; an error naming the
 // flag and the item that is not one.
-Status ParsePositiveInts(const std::string& flag, const std::string& text, std::vector<int>* values);
+Status ParsePositiveInts(const std::string& flag, const std::string& text,
+                         std::vector<int>* values);
 
 // A one-line progress bar on stderr, drawn only when stderr is a terminal and not quiet.
 class Progress {
