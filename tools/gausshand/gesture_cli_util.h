@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "gausshand/gestures/engine.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/poses.h"
@@ -18,6 +20,11 @@ struct GestureModelFiles {
   std::string hmms;       // empty: shipped robot_hmms.json; "none" disables
 };
 
+// The spotting flags gestures and gesture-eval share: --start-window (frames of the start
+// test, SpottingFilterOptions::start_window) and --groups (on: a rules-file group's
+// gestures exclude each other, GestureEngineOptions::exclusive_groups).
+void AddSpottingFlags(CLI::App* sub, int* start_window, std::string* groups);
+
 // Builds an engine with rules, $1 templates and dynamic models.
 Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
                          std::unique_ptr<GestureEngine>* engine);
@@ -27,9 +34,5 @@ std::vector<HandFrameInput> InputsFromGroundTruth(const GroundTruthFrame& frame)
 // Writes the engine's output into the record: per hand "gestures" (score = filtered y_t,
 // active = spotted state) and the frame's "events".
 void AnnotateRecord(const GestureFrameOutput& output, PoseRecord* record);
-
-// Parses a comma-separated list of positive integers ("24,42,100") given to `flag`; the
-// error names the flag and the item.
-Status ParsePositiveInts(const std::string& flag, const std::string& text, std::vector<int>* values);
 
 }  // namespace gausshand::cli
