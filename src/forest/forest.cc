@@ -186,12 +186,23 @@ Status RandomForest::Classify(const DepthImage& depth, const Camera& camera, con
   const int stride = options.stride;
   const int rows = (out.roi_height + stride - 1) / stride;
 
+  // Row by row: the blocks' representatives (each block's first region pixel) are walked
+  // down each tree together, one level at a time, so that the memory reads of many
+  // independent walks overlap (a single walk is a chain of dependent cache misses through a
+  // tree of megabytes). Results do not depend on the order: each block sums its trees' leaves
+  // in tree order, as one walk at a time would.
 #pragma omp parallel for schedule(dynamic, 4) num_threads(options.num_threads) if (options.num_threads > 1)
   for (int r = 0; r < rows; ++r) {
     const int y = out.roi_y + r * stride;
-    float acc[kNumParts];
+    struct Walk {
+      int x, y, bx;  // the representative pixel; bx: the block's first column
+      float d, scale;
+      int node;
+      float acc[kNumParts];
+    };
+    std::vector<Walk> walks;
+    walks.reserve(static_cast<size_t>(out.roi_width / stride + 1));
     for (int x = out.roi_x; x < out.roi_x + out.roi_width; x += stride) {
-      // The block's representative: its first region pixel.
       int sx = -1, sy = -1;
       for (int by = y; by < std::min(y + stride, out.roi_y + out.roi_height) && sx < 0; ++by)
         for (int bx = x; bx < std::min(x + stride, out.roi_x + out.roi_width); ++bx)
@@ -201,19 +212,43 @@ Status RandomForest::Classify(const DepthImage& depth, const Camera& camera, con
             break;
           }
       if (sx < 0) continue;
-      const float d = probe.data[static_cast<size_t>(sy) * probe.width + sx];
-      std::fill(acc, acc + kNumParts, 0.0f);
-      for (int t = 0; t < used_trees; ++t) {
-        const float* leaf = TreeLeaf(trees_[t], probe, fx, sx, sy, d);
-        for (int p = 0; p < kNumParts; ++p) acc[p] += leaf[p];
+      Walk w;
+      w.x = sx;
+      w.y = sy;
+      w.bx = x;
+      w.d = probe.data[static_cast<size_t>(sy) * probe.width + sx];
+      w.scale = fx / w.d;
+      std::fill(w.acc, w.acc + kNumParts, 0.0f);
+      walks.push_back(w);
+    }
+    for (int t = 0; t < used_trees; ++t) {
+      const ForestTree& tree = trees_[t];
+      const ForestNode* nodes = tree.nodes.data();
+      for (Walk& w : walks) w.node = 0;
+      for (bool moving = true; moving;) {
+        moving = false;
+        for (Walk& w : walks) {
+          const ForestNode& n = nodes[w.node];
+          if (n.left < 0) continue;
+          const float f = EvaluateForestFeature(probe, w.scale, w.x, w.y, n.u_x, n.u_y, n.v_x, n.v_y);
+          w.node = n.left + (f >= n.threshold_m ? 1 : 0);
+          moving = true;
+        }
       }
+      for (Walk& w : walks) {
+        const float* leaf = &tree.leaves[static_cast<size_t>(nodes[w.node].leaf) * kNumParts];
+        for (int p = 0; p < kNumParts; ++p) w.acc[p] += leaf[p];
+      }
+    }
+    for (Walk& w : walks) {
+      float* acc = w.acc;
       int best = 0;
       for (int p = 0; p < kNumParts; ++p) {
         acc[p] *= inv_trees;
         if (acc[p] > acc[best]) best = p;
       }
       for (int by = y; by < std::min(y + stride, out.roi_y + out.roi_height); ++by)
-        for (int bx = x; bx < std::min(x + stride, out.roi_x + out.roi_width); ++bx) {
+        for (int bx = w.bx; bx < std::min(w.bx + stride, out.roi_x + out.roi_width); ++bx) {
           const size_t i = static_cast<size_t>(by) * probe.width + bx;
           if (!(probe.data[i] < kForestBackgroundDepthM)) continue;
           float* dst = &out.probabilities[(static_cast<size_t>(by - out.roi_y) * out.roi_width +

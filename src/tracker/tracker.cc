@@ -55,6 +55,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (max_optimized_start_hypotheses < 1) return fail("max_optimized_start_hypotheses must be >= 1");
   if (!(search_window_margin_px >= 0)) return fail("search_window_margin_px must be >= 0");
   if (finger_reset_evaluations < 1) return fail("finger_reset_evaluations must be >= 1");
+  if (finger_reset_interval < 1) return fail("finger_reset_interval must be >= 1");
   if (finger_refinements < 1) return fail("finger_refinements must be >= 1");
   if (!(finger_max_deficit >= 0 && std::isfinite(finger_max_deficit)))
     return fail("finger_max_deficit must be >= 0");
@@ -444,7 +445,9 @@ TrackResult Tracker::Impl::TrackHand(const Frame& frame, const TrackingGuidance&
   ++frame_counter;
   TryContact(prediction, &best, &r);
   clock.Lap(&timing.contact);
-  if (options.finger_resets) RetryFingers(guidance, prediction, &best, &r);
+  const bool fingers_due =
+      !prediction.valid || frame_counter % static_cast<unsigned>(options.finger_reset_interval) == 0;
+  if (options.finger_resets && fingers_due) RetryFingers(guidance, prediction, &best, &r);
   clock.Lap(&timing.fingers);
 
   // The result, then the state the next frame starts from.
