@@ -42,7 +42,13 @@ Status WriteFileAtomically(const std::string& path, const std::string& content,
     }
     written += static_cast<size_t>(n);
   }
-  if ((durability == Durability::kFsync && ::fsync(fd) != 0) || ::close(fd) != 0) {
+  const bool synced = durability == Durability::kNoFsync || ::fsync(fd) == 0;
+  const bool closed = ::close(fd) == 0;
+  return FinishAtomicWrite(synced && closed, tmp, path);
+}
+
+Status FinishAtomicWrite(bool flushed, const std::string& tmp, const std::string& path) {
+  if (!flushed) {
     ::unlink(tmp.c_str());
     return Status::Error(path + ": cannot flush to disk");
   }

@@ -10,8 +10,7 @@ namespace gausshand {
 
 bool FingertipDetectionOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
-    if (error) *error = "fingertip detection options: " + m;
-    return false;
+    return Invalid(error, "fingertip detection options: " + m);
   };
   if (!(tip_bandwidth_m > 0 && palm_bandwidth_m > 0)) return fail("bandwidths must be > 0");
   if (max_iterations < 1 || max_seeds < 1) return fail("max_iterations and max_seeds must be >= 1");

@@ -12,10 +12,7 @@
 namespace gausshand {
 
 bool PoseFitOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = "pose fit options: " + m;
-    return false;
-  };
+  auto fail = [&](const std::string& m) { return Invalid(error, "pose fit options: " + m); };
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(prior_weight >= 0)) return fail("prior_weight must be >= 0");
   if (!AllFinite(prior)) return fail("prior must be finite");
@@ -37,14 +34,9 @@ PoseFitOptions DetectionPoseFitDefaults() {
 
 bool DetectionFitOptions::IsValid(std::string* error) const {
   if (!fit.IsValid(error)) return false;
-  if (!(palm_weight >= 0 && fingertip_weight >= 0 && base_weight >= 0 && forearm_weight >= 0)) {
-    if (error) *error = "detection fit options: weights must be >= 0";
-    return false;
-  }
-  if (min_points < 1) {
-    if (error) *error = "detection fit options: min_points must be >= 1";
-    return false;
-  }
+  if (!(palm_weight >= 0 && fingertip_weight >= 0 && base_weight >= 0 && forearm_weight >= 0))
+    return Invalid(error, "detection fit options: weights must be >= 0");
+  if (min_points < 1) return Invalid(error, "detection fit options: min_points must be >= 1");
   return true;
 }
 

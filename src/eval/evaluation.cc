@@ -52,16 +52,11 @@ std::vector<double> EvalOptions::DefaultThresholdsMm() {
 }
 
 bool EvalOptions::IsValid(std::string* error) const {
-  if (thresholds_mm.empty()) {
-    if (error) *error = "thresholds_mm: must not be empty";
-    return false;
-  }
+  if (thresholds_mm.empty()) return Invalid(error, "thresholds_mm: must not be empty");
   for (size_t i = 0; i < thresholds_mm.size(); ++i) {
     if (!(std::isfinite(thresholds_mm[i]) && thresholds_mm[i] > 0) ||
-        (i > 0 && thresholds_mm[i] <= thresholds_mm[i - 1])) {
-      if (error) *error = "thresholds_mm: must be positive and increasing";
-      return false;
-    }
+        (i > 0 && thresholds_mm[i] <= thresholds_mm[i - 1]))
+      return Invalid(error, "thresholds_mm: must be positive and increasing");
   }
   return true;
 }

@@ -46,10 +46,8 @@ double Mean(double sum, int n) { return n > 0 ? sum / n : std::numeric_limits<do
 
 bool FitQualityOptions::IsValid(std::string* error) const {
   if (!segmentation.IsValid(error)) return false;
-  if (!(sample_spacing_m > 1e-4 && sample_spacing_m <= 0.02)) {
-    if (error) *error = "fit quality options: sample_spacing_m must be in (0.0001, 0.02] m";
-    return false;
-  }
+  if (!(sample_spacing_m > 1e-4 && sample_spacing_m <= 0.02))
+    return Invalid(error, "fit quality options: sample_spacing_m must be in (0.0001, 0.02] m");
   return true;
 }
 

@@ -12,10 +12,8 @@
 namespace gausshand {
 
 bool ConfidenceSampleOptions::IsValid(std::string* error) const {
-  if (!(good_fit_mm > 0 && std::isfinite(good_fit_mm))) {
-    if (error) *error = "confidence sample options: good_fit_mm must be > 0";
-    return false;
-  }
+  if (!(good_fit_mm > 0 && std::isfinite(good_fit_mm)))
+    return Invalid(error, "confidence sample options: good_fit_mm must be > 0");
   return true;
 }
 

@@ -14,45 +14,44 @@
 namespace gausshand {
 
 bool FitOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   if (!tracker.IsValid(error)) return false;
-  if (iterations < 0 || iterations > 200) return fail("iterations must be in 0..200");
-  if (pose_steps < 0 || pose_steps > 50) return fail("pose_steps must be in 0..50");
-  if (points_per_frame < 20) return fail("points_per_frame must be >= 20");
-  if (scale_candidates.empty()) return fail("scale_candidates must not be empty");
-  if (search_passes < 1 || search_passes > 5) return fail("search_passes must be in 1..5");
-  if (final_starts < 1 || final_starts > 20) return fail("final_starts must be in 1..20");
+  if (iterations < 0 || iterations > 200) return Invalid(error, "iterations must be in 0..200");
+  if (pose_steps < 0 || pose_steps > 50) return Invalid(error, "pose_steps must be in 0..50");
+  if (points_per_frame < 20) return Invalid(error, "points_per_frame must be >= 20");
+  if (scale_candidates.empty()) return Invalid(error, "scale_candidates must not be empty");
+  if (search_passes < 1 || search_passes > 5)
+    return Invalid(error, "search_passes must be in 1..5");
+  if (final_starts < 1 || final_starts > 20) return Invalid(error, "final_starts must be in 1..20");
   if (!(search_frame_fraction > 0 && search_frame_fraction <= 1))
-    return fail("search_frame_fraction must be in (0, 1]");
+    return Invalid(error, "search_frame_fraction must be in (0, 1]");
   for (double c : fine_scale_factors)
-    if (!(c >= 0.5 && c <= 2)) return fail("fine_scale_factors must be in [0.5, 2]");
+    if (!(c >= 0.5 && c <= 2)) return Invalid(error, "fine_scale_factors must be in [0.5, 2]");
   for (double c : scale_candidates)
-    if (!(c >= 0.3 && c <= 3)) return fail("scale_candidates must be in [0.3, 3]");
-  if (!(robust_scale_m > 0)) return fail("robust_scale_m must be > 0");
-  if (!(model_to_data_weight >= 0)) return fail("model_to_data_weight must be >= 0");
-  if (!(limit_weight >= 0)) return fail("limit_weight must be >= 0");
-  if (!(curl_prior_weight >= 0)) return fail("curl_prior_weight must be >= 0");
-  if (!(curl_prior_scale_rad >= 0)) return fail("curl_prior_scale_rad must be >= 0");
-  if (!(fd_step > 1e-6 && fd_step < 0.1)) return fail("fd_step must be in (1e-6, 0.1)");
-  if (!(max_step > 0 && max_step <= 0.5)) return fail("max_step must be in (0, 0.5]");
+    if (!(c >= 0.3 && c <= 3)) return Invalid(error, "scale_candidates must be in [0.3, 3]");
+  if (!(robust_scale_m > 0)) return Invalid(error, "robust_scale_m must be > 0");
+  if (!(model_to_data_weight >= 0)) return Invalid(error, "model_to_data_weight must be >= 0");
+  if (!(limit_weight >= 0)) return Invalid(error, "limit_weight must be >= 0");
+  if (!(curl_prior_weight >= 0)) return Invalid(error, "curl_prior_weight must be >= 0");
+  if (!(curl_prior_scale_rad >= 0)) return Invalid(error, "curl_prior_scale_rad must be >= 0");
+  if (!(fd_step > 1e-6 && fd_step < 0.1)) return Invalid(error, "fd_step must be in (1e-6, 0.1)");
+  if (!(max_step > 0 && max_step <= 0.5)) return Invalid(error, "max_step must be in (0, 0.5]");
   if (!(length_prior_weight >= 0) || !(size_prior_weight >= 0) || !(finger_prior_weight >= 0))
-    return fail("prior weights must be >= 0");
-  if (!(tip_weight >= 0)) return fail("tip_weight must be >= 0");
+    return Invalid(error, "prior weights must be >= 0");
+  if (!(tip_weight >= 0)) return Invalid(error, "tip_weight must be >= 0");
   for (double k : tip_surface_sigmas)
-    if (!(k >= 0 && k <= 5)) return fail("tip_surface_sigmas must be in [0, 5]");
-  if (!(surface_border_tolerance_m >= 0)) return fail("surface_border_tolerance_m must be >= 0");
+    if (!(k >= 0 && k <= 5)) return Invalid(error, "tip_surface_sigmas must be in [0, 5]");
+  if (!(surface_border_tolerance_m >= 0))
+    return Invalid(error, "surface_border_tolerance_m must be >= 0");
   if (!(surface_forearm_m >= 0 && surface_forearm_m <= 0.3))
-    return fail("surface_forearm_m must be in [0, 0.3]");
+    return Invalid(error, "surface_forearm_m must be in [0, 0.3]");
   if (!surface_mesh.positions.empty() && !palm_surface.empty())
-    return fail("surface_mesh and palm_surface exclude each other");
+    return Invalid(error, "surface_mesh and palm_surface exclude each other");
   for (const ModelGaussian& g : palm_surface) {
     if (!IsPalmBone(g.bone))
-      return fail("palm_surface: Gaussians must ride on the wrist or a finger metacarpal");
+      return Invalid(error,
+                     "palm_surface: Gaussians must ride on the wrist or a finger metacarpal");
     if (!(g.axes.minCoeff() > 0) || !g.axes.allFinite())
-      return fail("palm_surface: axes must be positive");
+      return Invalid(error, "palm_surface: axes must be positive");
   }
   return true;
 }

@@ -76,23 +76,21 @@ HandShape HandShape::FromLogVector(const Eigen::VectorXd& v) {
 
 bool HandShape::IsValid(std::string* error) const {
   auto ok = [](double x) { return std::isfinite(x) && x >= 0.3 && x <= 3.0; };
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!ok(scale)) return fail("scale must be in [0.3, 3]");
+  if (!ok(scale)) return Invalid(error, "scale must be in [0.3, 3]");
   for (int f = 0; f < kNumFingers; ++f)
     if (!ok(finger_factors[f]))
-      return fail("finger factor " + std::to_string(f) + " must be in [0.3, 3]");
+      return Invalid(error, "finger factor " + std::to_string(f) + " must be in [0.3, 3]");
   for (int i = 0; i < kNumLengthBones; ++i)
     if (!ok(TotalLengthFactor(i)))
-      return fail("total length factor of " + BoneNames()[LengthBone(i)] + " must be in [0.3, 3]");
+      return Invalid(
+          error, "total length factor of " + BoneNames()[LengthBone(i)] + " must be in [0.3, 3]");
   for (int i = 0; i < kNumLengthBones; ++i)
     if (!ok(length_factors[i]))
-      return fail("length factor of " + BoneNames()[LengthBone(i)] + " must be in [0.3, 3]");
+      return Invalid(error,
+                     "length factor of " + BoneNames()[LengthBone(i)] + " must be in [0.3, 3]");
   for (int i = 0; i < kNumSizeGroups; ++i)
     if (!ok(size_factors[i]))
-      return fail("size factor " + std::to_string(i) + " must be in [0.3, 3]");
+      return Invalid(error, "size factor " + std::to_string(i) + " must be in [0.3, 3]");
   return true;
 }
 

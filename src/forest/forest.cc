@@ -21,18 +21,9 @@ int ForestTree::Depth() const {
 }
 
 bool ClassifyOptions::IsValid(std::string* error) const {
-  if (stride < 1 || stride > 8) {
-    if (error) *error = "classify options: stride must be in 1..8";
-    return false;
-  }
-  if (num_threads < 1) {
-    if (error) *error = "classify options: num_threads must be >= 1";
-    return false;
-  }
-  if (max_trees < 0) {
-    if (error) *error = "classify options: max_trees must be >= 0";
-    return false;
-  }
+  if (stride < 1 || stride > 8) return Invalid(error, "classify options: stride must be in 1..8");
+  if (num_threads < 1) return Invalid(error, "classify options: num_threads must be >= 1");
+  if (max_trees < 0) return Invalid(error, "classify options: max_trees must be >= 0");
   return true;
 }
 

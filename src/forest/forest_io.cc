@@ -20,15 +20,6 @@ constexpr uint32_t kMaxTrees = 64;
 constexpr uint32_t kMaxNodesPerTree = 1u << 24;
 constexpr uint32_t kMaxDescriptionBytes = 1u << 20;
 
-uint64_t Fnv1a64(const char* data, size_t size) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < size; ++i) {
-    h ^= static_cast<uint8_t>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 template <typename T>
 void Put(std::string* out, T value) {
   char buf[sizeof(T)];
@@ -63,6 +54,15 @@ class Reader {
 
 }  // namespace
 
+uint64_t ForestChecksum(const char* data, size_t size) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  for (size_t i = 0; i < size; ++i) {
+    h ^= static_cast<uint8_t>(data[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
 std::string RandomForest::Serialize() const {
   std::string out;
   out.append(kMagic, 8);
@@ -89,7 +89,7 @@ std::string RandomForest::Serialize() const {
       Put<uint16_t>(&out, static_cast<uint16_t>(std::lround(c * 65535.0f)));
     }
   }
-  Put<uint64_t>(&out, Fnv1a64(out.data(), out.size()));
+  Put<uint64_t>(&out, ForestChecksum(out.data(), out.size()));
   return out;
 }
 
@@ -111,7 +111,8 @@ Status RandomForest::Parse(const std::string& bytes, const std::string& name, Ra
     return fail("truncated header");
   uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + body, 8);
-  if (stored != Fnv1a64(bytes.data(), body)) return fail("checksum mismatch (file corrupt or truncated)");
+  if (stored != ForestChecksum(bytes.data(), body))
+    return fail("checksum mismatch (file corrupt or truncated)");
   if (num_parts != static_cast<uint32_t>(kNumParts))
     return fail("num_parts is " + std::to_string(num_parts) + ", expected " + std::to_string(kNumParts));
   if (num_trees == 0 || num_trees > kMaxTrees)

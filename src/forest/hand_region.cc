@@ -8,10 +8,7 @@
 namespace gausshand {
 
 bool HandRegionOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = "hand region options: " + m;
-    return false;
-  };
+  auto fail = [&](const std::string& m) { return Invalid(error, "hand region options: " + m); };
   if (!(min_depth_m > 0 && max_depth_m > min_depth_m && max_depth_m < 100))
     return fail("need 0 < min_depth_m < max_depth_m < 100");
   if (!(band_m > 0 && band_m < 10)) return fail("band_m must be in (0, 10)");

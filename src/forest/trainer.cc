@@ -13,10 +13,7 @@
 namespace gausshand {
 
 bool ForestTrainingOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = "forest training options: " + m;
-    return false;
-  };
+  auto fail = [&](const std::string& m) { return Invalid(error, "forest training options: " + m); };
   if (num_trees < 1 || num_trees > 64) return fail("num_trees must be in 1..64");
   if (max_depth < 1 || max_depth > 40) return fail("max_depth must be in 1..40");
   if (pixels_per_part < 1) return fail("pixels_per_part must be >= 1");

@@ -44,14 +44,12 @@ void AppendArc(Stroke* s, Eigen::Vector2d c, Eigen::Vector2d r, double a0, doubl
 }  // namespace
 
 bool DollarOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (num_points < 8) return fail("num_points must be >= 8");
-  if (!(square_size > 0) || !std::isfinite(square_size)) return fail("square_size must be > 0");
-  if (!(angle_range_rad >= 0 && angle_range_rad <= kPi)) return fail("angle_range_rad in [0, pi]");
-  if (!(angle_precision_rad > 0)) return fail("angle_precision_rad must be > 0");
+  if (num_points < 8) return Invalid(error, "num_points must be >= 8");
+  if (!(square_size > 0) || !std::isfinite(square_size))
+    return Invalid(error, "square_size must be > 0");
+  if (!(angle_range_rad >= 0 && angle_range_rad <= kPi))
+    return Invalid(error, "angle_range_rad in [0, pi]");
+  if (!(angle_precision_rad > 0)) return Invalid(error, "angle_precision_rad must be > 0");
   return true;
 }
 
@@ -249,15 +247,11 @@ Status ParseDollarTemplates(const std::string& text, const std::string& source,
 }
 
 Status LoadDollarTemplates(const std::string& path, std::vector<NamedStroke>* templates) {
-  std::string text;
-  GH_RETURN_IF_ERROR(ReadFile(path, &text));
-  return ParseDollarTemplates(text, path, templates);
+  return gestures_internal::LoadFile(path, ParseDollarTemplates, templates);
 }
 
 std::string SerializeDollarTemplates(const std::vector<NamedStroke>& templates) {
-  json root;
-  root["format"] = kFormat;
-  root["version"] = 1;
+  json root = gestures_internal::VersionedJson(kFormat);
   json jt = json::array();
   for (const NamedStroke& t : templates) {
     json pts = json::array();

@@ -93,16 +93,12 @@ Status LoadDollarLogs(const std::string& dir, std::vector<DollarLogSample>* samp
 }
 
 bool DollarEvalOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (templates_per_gesture.empty()) return fail("templates_per_gesture is empty");
+  if (templates_per_gesture.empty()) return Invalid(error, "templates_per_gesture is empty");
   for (int e : templates_per_gesture)
-    if (e < 1) return fail("templates_per_gesture entries must be >= 1");
-  if (repetitions < 1) return fail("repetitions must be >= 1");
+    if (e < 1) return Invalid(error, "templates_per_gesture entries must be >= 1");
+  if (repetitions < 1) return Invalid(error, "repetitions must be >= 1");
   std::string e;
-  if (!dollar.IsValid(&e)) return fail("dollar." + e);
+  if (!dollar.IsValid(&e)) return Invalid(error, "dollar." + e);
   return true;
 }
 

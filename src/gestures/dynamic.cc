@@ -123,6 +123,21 @@ std::vector<DynamicSegment> SpotSegments(const DynamicGestureModelSet& set, cons
   return out;
 }
 
+// Performance i of robot command c, drawn from the series starting at `first_seed`: speed
+// in [speed_min, speed_min + speed_span), hand scale in [scale_min, scale_min + scale_span).
+// `rng`, seeded with the performance's seed, is left for further draws.
+PerformanceOptions DrawPerformance(uint32_t first_seed, size_t c, int i, double speed_min,
+                                   double speed_span, double scale_min, double scale_span,
+                                   std::mt19937* rng) {
+  PerformanceOptions po;
+  po.seed = first_seed + static_cast<uint32_t>(c * 100000 + i);
+  rng->seed(po.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  po.speed = speed_min + speed_span * u(*rng);
+  po.hand_scale = scale_min + scale_span * u(*rng);
+  return po;
+}
+
 }  // namespace
 
 const char* MotionSymbolName(int motion) {
@@ -132,28 +147,21 @@ const char* MotionSymbolName(int motion) {
 }
 
 bool DynamicSymbolOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (frames_per_symbol < 1) return fail("frames_per_symbol must be >= 1");
+  if (frames_per_symbol < 1) return Invalid(error, "frames_per_symbol must be >= 1");
   if (!(still_speed_mps > 0) || !std::isfinite(still_speed_mps))
-    return fail("still_speed_mps must be > 0");
+    return Invalid(error, "still_speed_mps must be > 0");
   for (const auto& s : shapes)
-    if (s.empty()) return fail("shape names must not be empty");
+    if (s.empty()) return Invalid(error, "shape names must not be empty");
   return true;
 }
 
 bool DynamicSpottingOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (pre_roll_symbols < 0) return fail("pre_roll_symbols must be >= 0");
-  if (end_rest_symbols < 1) return fail("end_rest_symbols must be >= 1");
-  if (min_active_symbols < 1) return fail("min_active_symbols must be >= 1");
-  if (max_symbols < min_active_symbols + 1) return fail("max_symbols must be > min_active_symbols");
-  if (!std::isfinite(min_margin)) return fail("min_margin must be finite");
+  if (pre_roll_symbols < 0) return Invalid(error, "pre_roll_symbols must be >= 0");
+  if (end_rest_symbols < 1) return Invalid(error, "end_rest_symbols must be >= 1");
+  if (min_active_symbols < 1) return Invalid(error, "min_active_symbols must be >= 1");
+  if (max_symbols < min_active_symbols + 1)
+    return Invalid(error, "max_symbols must be > min_active_symbols");
+  if (!std::isfinite(min_margin)) return Invalid(error, "min_margin must be finite");
   return true;
 }
 
@@ -399,15 +407,11 @@ Status ParseDynamicModels(const std::string& text, const std::string& source,
 }
 
 Status LoadDynamicModels(const std::string& path, DynamicGestureModelSet* set) {
-  std::string text;
-  GH_RETURN_IF_ERROR(ReadFile(path, &text));
-  return ParseDynamicModels(text, path, set);
+  return gestures_internal::LoadFile(path, ParseDynamicModels, set);
 }
 
 std::string SerializeDynamicModels(const DynamicGestureModelSet& set) {
-  json root;
-  root["format"] = kFormat;
-  root["version"] = 1;
+  json root = gestures_internal::VersionedJson(kFormat);
   root["symbols"] = {{"frames_per_symbol", set.symbols.frames_per_symbol},
                      {"still_speed_mps", set.symbols.still_speed_mps},
                      {"shapes", set.symbols.shapes}};
@@ -436,18 +440,14 @@ Status SaveDynamicModels(const std::string& path, const DynamicGestureModelSet& 
 }
 
 bool RobotTrainingOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (train_per_command < 1) return fail("train_per_command must be >= 1");
-  if (test_per_command < 0) return fail("test_per_command must be >= 0");
-  if (states < 1) return fail("states must be >= 1");
-  if (out_degree < 1) return fail("out_degree must be >= 1");
+  if (train_per_command < 1) return Invalid(error, "train_per_command must be >= 1");
+  if (test_per_command < 0) return Invalid(error, "test_per_command must be >= 0");
+  if (states < 1) return Invalid(error, "states must be >= 1");
+  if (out_degree < 1) return Invalid(error, "out_degree must be >= 1");
   std::string e;
-  if (!train.IsValid(&e)) return fail("train." + e);
-  if (!symbols.IsValid(&e)) return fail("symbols." + e);
-  if (!spotting.IsValid(&e)) return fail("spotting." + e);
+  if (!train.IsValid(&e)) return Invalid(error, "train." + e);
+  if (!symbols.IsValid(&e)) return Invalid(error, "symbols." + e);
+  if (!spotting.IsValid(&e)) return Invalid(error, "spotting." + e);
   return true;
 }
 
@@ -483,13 +483,9 @@ Status TrainRobotCommandModels(const RobotTrainingOptions& options, const RuleSe
   for (size_t c = 0; c < names.size(); ++c) {
     std::vector<std::vector<int>> sequences;
     for (int i = 0; i < options.train_per_command; ++i) {
-      const uint32_t seed = options.train_seed + static_cast<uint32_t>(c * 100000 + i);
-      std::mt19937 rng(seed);
-      std::uniform_real_distribution<double> u(0.0, 1.0);
-      PerformanceOptions po;
-      po.seed = seed;
-      po.speed = 0.7 + 0.7 * u(rng);
-      po.hand_scale = 0.85 + 0.3 * u(rng);
+      std::mt19937 rng;
+      const PerformanceOptions po =
+          DrawPerformance(options.train_seed, c, i, 0.7, 0.7, 0.85, 0.3, &rng);
       const SyntheticPerformance p = MakeRobotCommandPerformance(names[c], po);
       const auto segments = SpotSegments(out, rules, p.joints, p.time_s, po.handedness);
       const DynamicSegment* longest = nullptr;
@@ -521,13 +517,9 @@ Status TrainRobotCommandModels(const RobotTrainingOptions& options, const RuleSe
   rep.confusion.assign(names.size(), std::vector<int>(names.size() + 1, 0));
   for (size_t c = 0; c < names.size(); ++c) {
     for (int i = 0; i < options.test_per_command; ++i) {
-      const uint32_t seed = options.test_seed + static_cast<uint32_t>(c * 100000 + i);
-      std::mt19937 rng(seed);
+      std::mt19937 rng;
+      PerformanceOptions po = DrawPerformance(options.test_seed, c, i, 0.6, 1.1, 0.75, 0.55, &rng);
       std::uniform_real_distribution<double> u(0.0, 1.0);
-      PerformanceOptions po;
-      po.seed = seed;
-      po.speed = 0.6 + 1.1 * u(rng);
-      po.hand_scale = 0.75 + 0.55 * u(rng);
       po.handedness = u(rng) < 0.5 ? Handedness::kRight : Handedness::kLeft;
       po.joint_jitter_m = 0.0015;
       po.dof_jitter_rad = 0.06;

@@ -49,16 +49,13 @@ const char* GestureEventTypeName(GestureEventType type) {
 }
 
 bool GestureEngineOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   if (!filter.IsValid(error)) return false;
   if (trajectory_joint < 0 || trajectory_joint >= kNumJoints)
-    return fail("trajectory_joint must be an OpenXR joint index 0..25");
-  if (min_trajectory_points < 2) return fail("min_trajectory_points must be >= 2");
-  if (!(min_trajectory_length >= 0)) return fail("min_trajectory_length must be >= 0");
-  if (!std::isfinite(min_trajectory_score)) return fail("min_trajectory_score must be finite");
+    return Invalid(error, "trajectory_joint must be an OpenXR joint index 0..25");
+  if (min_trajectory_points < 2) return Invalid(error, "min_trajectory_points must be >= 2");
+  if (!(min_trajectory_length >= 0)) return Invalid(error, "min_trajectory_length must be >= 0");
+  if (!std::isfinite(min_trajectory_score))
+    return Invalid(error, "min_trajectory_score must be finite");
   return dollar.IsValid(error);
 }
 

@@ -73,20 +73,16 @@ constexpr std::array<int, kNumFingers> kChainLength = {4, 5, 5, 5, 5};  // joint
 }  // namespace
 
 bool FeatureOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   if (!(extended_threshold > 0 && extended_threshold < 1))
-    return fail("extended_threshold must be in (0, 1)");
+    return Invalid(error, "extended_threshold must be in (0, 1)");
   if (!(thumb_extended_threshold > 0 && thumb_extended_threshold < 1))
-    return fail("thumb_extended_threshold must be in (0, 1)");
+    return Invalid(error, "thumb_extended_threshold must be in (0, 1)");
   if (!std::isfinite(thumb_lateral_threshold))
-    return fail("thumb_lateral_threshold must be finite");
+    return Invalid(error, "thumb_lateral_threshold must be finite");
   if (!(thumb_max_bend_rad > 0 && thumb_max_bend_rad <= kPi))
-    return fail("thumb_max_bend_rad must be in (0, pi]");
+    return Invalid(error, "thumb_max_bend_rad must be in (0, pi]");
   if (!(finger_max_bend_rad > 0 && finger_max_bend_rad <= kPi))
-    return fail("finger_max_bend_rad must be in (0, pi]");
+    return Invalid(error, "finger_max_bend_rad must be in (0, pi]");
   return true;
 }
 

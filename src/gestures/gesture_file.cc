@@ -24,4 +24,6 @@ Status ParseVersionedJson(const std::string& text, const std::string& source, co
   return Status::Ok();
 }
 
+nlohmann::json VersionedJson(const char* format) { return {{"format", format}, {"version", 1}}; }
+
 }  // namespace gausshand::gestures_internal

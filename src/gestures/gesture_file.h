@@ -4,10 +4,10 @@
 // gestures module (nlohmann types stay out of include/).
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "gausshand/core/file_util.h"
 #include "gausshand/core/status.h"
 
 namespace gausshand::gestures_internal {
@@ -19,5 +19,20 @@ Status FieldError(const std::string& source, const std::string& field, const std
 // string) and "version": 1 (an integer). Errors start with `source` (a file name).
 Status ParseVersionedJson(const std::string& text, const std::string& source, const char* format,
                           nlohmann::json* root);
+
+// Reads the file `path` and parses its text with `parse` (ParseRules, ...), whose errors
+// name `path`.
+template <typename T>
+Status LoadFile(const std::string& path,
+                Status (*parse)(const std::string& text, const std::string& source, T* out),
+                T* out) {
+  std::string text;
+  GH_RETURN_IF_ERROR(ReadFile(path, &text));
+  return parse(text, path, out);
+}
+
+// {"format": `format`, "version": 1}: the object a file's serializer fills in, which
+// ParseVersionedJson accepts.
+nlohmann::json VersionedJson(const char* format);
 
 }  // namespace gausshand::gestures_internal

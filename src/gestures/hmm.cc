@@ -39,13 +39,10 @@ bool Forward(const DiscreteHmm& m, const std::vector<int>& o, Eigen::MatrixXd* a
 }  // namespace
 
 bool HmmTrainOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (max_iterations < 0) return fail("max_iterations must be >= 0");
-  if (!(tolerance >= 0)) return fail("tolerance must be >= 0");
-  if (!(min_emission >= 0 && min_emission < 0.5)) return fail("min_emission must be in [0, 0.5)");
+  if (max_iterations < 0) return Invalid(error, "max_iterations must be >= 0");
+  if (!(tolerance >= 0)) return Invalid(error, "tolerance must be >= 0");
+  if (!(min_emission >= 0 && min_emission < 0.5))
+    return Invalid(error, "min_emission must be in [0, 0.5)");
   return true;
 }
 

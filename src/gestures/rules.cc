@@ -159,15 +159,11 @@ Status ParseRules(const std::string& text, const std::string& source, RuleSet* r
 }
 
 Status LoadRules(const std::string& path, RuleSet* rules) {
-  std::string text;
-  GH_RETURN_IF_ERROR(ReadFile(path, &text));
-  return ParseRules(text, path, rules);
+  return gestures_internal::LoadFile(path, ParseRules, rules);
 }
 
 std::string SerializeRules(const RuleSet& rules) {
-  json root;
-  root["format"] = kFormat;
-  root["version"] = 1;
+  json root = gestures_internal::VersionedJson(kFormat);
   root["feature_options"] = {
       {"extended_threshold", rules.feature_options.extended_threshold},
       {"thumb_extended_threshold", rules.feature_options.thumb_extended_threshold},

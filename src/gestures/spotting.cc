@@ -8,16 +8,13 @@
 namespace gausshand {
 
 bool SpottingFilterOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (order < 1 || order > 100000) return fail("order must be in [1, 100000]");
-  if (!(on_threshold >= 0 && on_threshold < 1)) return fail("on_threshold must be in [0, 1)");
+  if (order < 1 || order > 100000) return Invalid(error, "order must be in [1, 100000]");
+  if (!(on_threshold >= 0 && on_threshold < 1))
+    return Invalid(error, "on_threshold must be in [0, 1)");
   if (!(off_threshold > 0 && off_threshold <= on_threshold))
-    return fail("off_threshold must be in (0, on_threshold]");
+    return Invalid(error, "off_threshold must be in (0, on_threshold]");
   if (start_window < 0 || start_window > 100000)
-    return fail("start_window must be in [0, 100000] (0 = the order)");
+    return Invalid(error, "start_window must be in [0, 100000] (0 = the order)");
   return true;
 }
 

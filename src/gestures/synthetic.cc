@@ -131,16 +131,13 @@ const std::vector<std::string>& RobotCommandNames() {
 }
 
 bool PerformanceOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(fps > 0)) return fail("fps must be > 0");
-  if (!(speed > 0.1 && speed < 10)) return fail("speed must be in (0.1, 10)");
-  if (!(hand_scale > 0.3 && hand_scale < 3)) return fail("hand_scale must be in (0.3, 3)");
-  if (!(joint_jitter_m >= 0)) return fail("joint_jitter_m must be >= 0");
-  if (!(dof_jitter_rad >= 0)) return fail("dof_jitter_rad must be >= 0");
-  if (!(move_distance_m > 0)) return fail("move_distance_m must be > 0");
+  if (!(fps > 0)) return Invalid(error, "fps must be > 0");
+  if (!(speed > 0.1 && speed < 10)) return Invalid(error, "speed must be in (0.1, 10)");
+  if (!(hand_scale > 0.3 && hand_scale < 3))
+    return Invalid(error, "hand_scale must be in (0.3, 3)");
+  if (!(joint_jitter_m >= 0)) return Invalid(error, "joint_jitter_m must be >= 0");
+  if (!(dof_jitter_rad >= 0)) return Invalid(error, "dof_jitter_rad must be >= 0");
+  if (!(move_distance_m > 0)) return Invalid(error, "move_distance_m must be > 0");
   return true;
 }
 

@@ -2,13 +2,12 @@
 
 #include <cmath>
 
+#include "gausshand/core/status.h"
+
 namespace gausshand {
 
 bool Camera::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = "camera '" + name + "': " + m;
-    return false;
-  };
+  auto fail = [&](const std::string& m) { return Invalid(error, "camera '" + name + "': " + m); };
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     return fail("width and height must be in 1..16384");
   if (!(std::isfinite(fx) && std::isfinite(fy) && fx > 0 && fy > 0))

@@ -11,8 +11,7 @@ namespace gausshand {
 
 bool HandEvidenceOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
-    if (error) *error = std::string("hand evidence options: ") + m;
-    return false;
+    return Invalid(error, std::string("hand evidence options: ") + m);
   };
   if (!(min_area_m2 >= 0 && max_area_m2 > min_area_m2))
     return fail("need 0 <= min_area_m2 < max_area_m2");

@@ -221,8 +221,7 @@ constexpr uint8_t kHole = 255;  // label of a pixel without depth (max_planes <=
 
 bool PlaneRemovalOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
-    if (error) *error = std::string("plane removal options: ") + m;
-    return false;
+    return Invalid(error, std::string("plane removal options: ") + m);
   };
   if (sample_stride < 1) return fail("sample_stride must be >= 1");
   if (iterations < 1) return fail("iterations must be >= 1");

@@ -67,10 +67,7 @@ void Recurse(const DepthImage& depth, const Image<uint8_t>& mask, const Quadtree
 }  // namespace
 
 bool QuadtreeOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = std::string("quadtree options: ") + m;
-    return false;
-  };
+  auto fail = [&](const char* m) { return Invalid(error, std::string("quadtree options: ") + m); };
   if (!IsPowerOfTwo(max_cell_px) || !IsPowerOfTwo(min_cell_px) || min_cell_px > max_cell_px ||
       max_cell_px > 256)
     return fail("min_cell_px <= max_cell_px must be powers of two <= 256");

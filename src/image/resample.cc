@@ -7,14 +7,10 @@
 namespace gausshand {
 
 bool DownsampleOptions::IsValid(std::string* error) const {
-  if (!(edge_m > 0 && edge_m < 1.0)) {
-    if (error) *error = "downsample options: edge_m must be in (0, 1) m";
-    return false;
-  }
-  if (!(min_valid_fraction >= 0 && min_valid_fraction < 1.0)) {
-    if (error) *error = "downsample options: min_valid_fraction must be in [0, 1)";
-    return false;
-  }
+  if (!(edge_m > 0 && edge_m < 1.0))
+    return Invalid(error, "downsample options: edge_m must be in (0, 1) m");
+  if (!(min_valid_fraction >= 0 && min_valid_fraction < 1.0))
+    return Invalid(error, "downsample options: min_valid_fraction must be in [0, 1)");
   return true;
 }
 

@@ -11,8 +11,7 @@ namespace gausshand {
 
 bool SegmentationOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
-    if (error) *error = std::string("segmentation options: ") + m;
-    return false;
+    return Invalid(error, std::string("segmentation options: ") + m);
   };
   if (!(min_depth_m > 0 && max_depth_m > min_depth_m)) return fail("need 0 < min_depth_m < max_depth_m");
   if (!(band_m > 0 && band_m < 1.0)) return fail("band_m must be in (0, 1) m");

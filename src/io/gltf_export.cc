@@ -334,17 +334,13 @@ std::string ContainerGlb(const Json& doc, const std::string& bin) {
 }  // namespace
 
 bool GltfExportOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   if (!(gaussian_radius_sigmas > 0 && gaussian_radius_sigmas <= 5))
-    return fail("gaussian_radius_sigmas must be in (0, 5]");
+    return Invalid(error, "gaussian_radius_sigmas must be in (0, 5]");
   if (ellipsoid_segments < 6 || ellipsoid_segments > 64)
-    return fail("ellipsoid_segments must be in 6..64");
-  if (animation_name.empty()) return fail("animation_name must not be empty");
+    return Invalid(error, "ellipsoid_segments must be in 6..64");
+  if (animation_name.empty()) return Invalid(error, "animation_name must not be empty");
   if (!mesh_color.allFinite() || mesh_color.minCoeff() < 0 || mesh_color.maxCoeff() > 1)
-    return fail("mesh_color must be in [0, 1]");
+    return Invalid(error, "mesh_color must be in [0, 1]");
   return true;
 }
 

@@ -22,11 +22,10 @@ Status ParseHandedness(const Json& v, const std::string& where, const std::strin
 Status ParseGroundTruthLine(const std::string& line, const std::string& where,
                             GroundTruthFrame* frame) {
   Json j;
-  GH_RETURN_IF_ERROR(io_internal::ParseJson(line, where, &j));
-  if (!j.is_object()) return FieldError(where, "", "must be a JSON object");
+  GH_RETURN_IF_ERROR(io_internal::ParseJsonObject(line, where, &j));
+  GH_RETURN_IF_ERROR(
+      io_internal::ReadRequired(j, "frame", where, "", io_internal::ToInt, &frame->frame));
   const Json* v = nullptr;
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "frame", where, "", &v));
-  GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, "frame", &frame->frame));
   GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "hands", where, "", &v));
   if (!v->is_array()) return FieldError(where, "hands", "must be an array");
   frame->hands.clear();
@@ -35,8 +34,9 @@ Status ParseGroundTruthLine(const std::string& line, const std::string& where,
     const std::string field = Sub("hands", h);
     if (!hj.is_object()) return FieldError(where, field, "must be an object");
     GroundTruthHand hand;
-    const Json* m = io_internal::Find(hj, "handedness");
-    if (m != nullptr) GH_RETURN_IF_ERROR(ParseHandedness(*m, where, Sub(field, "handedness"), &hand.handedness));
+    GH_RETURN_IF_ERROR(io_internal::ReadOptional(hj, "handedness", where, field, ParseHandedness,
+                                                 &hand.handedness));
+    const Json* m = nullptr;
     GH_RETURN_IF_ERROR(io_internal::RequireMember(hj, "joints", where, field, &m));
     GH_RETURN_IF_ERROR(io_internal::ToVec3Array(*m, where, Sub(field, "joints"), &hand.joints));
     m = io_internal::Find(hj, "dofs");

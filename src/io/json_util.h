@@ -126,6 +126,37 @@ Status ToVec3Array(const Json& v, const std::string& where, const std::string& f
   return Status::Ok();
 }
 
+// Reads the member `key` of object `obj` with `convert` (ToInt, ToDouble, ToString, ToBool or
+// a reader of that signature) into `*out`; errors name `field.key`. ReadRequired: a missing
+// member is an error; ReadOptional: a missing member leaves `*out` as it is.
+template <typename T, typename Convert>
+Status ReadRequired(const Json& obj, const std::string& key, const std::string& where,
+                    const std::string& field, Convert&& convert, T* out) {
+  const Json* v = nullptr;
+  GH_RETURN_IF_ERROR(RequireMember(obj, key, where, field, &v));
+  return convert(*v, where, Sub(field, key), out);
+}
+template <typename T, typename Convert>
+Status ReadOptional(const Json& obj, const std::string& key, const std::string& where,
+                    const std::string& field, Convert&& convert, T* out) {
+  const Json* v = Find(obj, key);
+  return v == nullptr ? Status::Ok() : convert(*v, where, Sub(field, key), out);
+}
+
+// Parses `text` (named `where` in errors), which must hold a JSON object.
+inline Status ParseJsonObject(const std::string& text, const std::string& where, Json* out) {
+  GH_RETURN_IF_ERROR(ParseJson(text, where, out));
+  if (!out->is_object()) return FieldError(where, "", "must be a JSON object");
+  return Status::Ok();
+}
+
+// Reads and parses the file `path`, which must hold a JSON object.
+inline Status ReadJsonObject(const std::string& path, Json* out) {
+  std::string text;
+  GH_RETURN_IF_ERROR(ReadFile(path, &text));
+  return ParseJsonObject(text, path, out);
+}
+
 // Serializes `j` (indent < 0: one line). Invalid UTF-8 in strings (e.g. a gesture name
 // from a caller) is replaced by U+FFFD instead of throwing.
 inline std::string Dump(const Json& j, int indent = -1) {

@@ -92,15 +92,37 @@ Status CheckSize(const std::string& path, const cv::Mat& mat, int expected_width
   return Status::Ok();
 }
 
-Status EncodeAndWrite(const std::string& path, const cv::Mat& mat) {
+// Decodes `path`, which must be a one-channel PNG of `cv_depth` (CV_8U or CV_16U); `kind`
+// ("depth", "label") names the image in errors.
+Status DecodeGreyPng(const std::string& path, const char* kind, int cv_depth, int expected_width,
+                     int expected_height, cv::Mat* mat) {
+  GH_RETURN_IF_ERROR(DecodePngFile(path, mat));
+  if (mat->channels() != 1)
+    return Status::Error(path + ": " + kind + " PNG has " + std::to_string(mat->channels()) +
+                         " channels, expected 1 (" + DepthName(cv_depth) + " grey)");
+  if (mat->depth() != cv_depth)
+    return Status::Error(path + ": " + kind + " PNG is " + DepthName(mat->depth()) + ", expected " +
+                         DepthName(cv_depth));
+  return CheckSize(path, *mat, expected_width, expected_height);
+}
+
+Status EncodePng(const cv::Mat& mat, std::string* png_bytes) {
   std::vector<uchar> buffer;
   try {
     if (!cv::imencode(".png", mat, buffer, {cv::IMWRITE_PNG_COMPRESSION, 3}))
-      return Status::Error(path + ": PNG encoding failed");
+      return Status::Error("PNG encoding failed");
   } catch (const cv::Exception& e) {
-    return Status::Error(path + ": PNG encoding failed: " + e.what());
+    return Status::Error(std::string("PNG encoding failed: ") + e.what());
   }
-  return WriteFileAtomically(path, std::string(buffer.begin(), buffer.end()), Durability::kNoFsync);
+  png_bytes->assign(buffer.begin(), buffer.end());
+  return Status::Ok();
+}
+
+Status EncodeAndWrite(const std::string& path, const cv::Mat& mat) {
+  std::string bytes;
+  const Status s = EncodePng(mat, &bytes);
+  if (!s.ok()) return s.WithContext(path);
+  return WriteFileAtomically(path, bytes, Durability::kNoFsync);
 }
 
 }  // namespace
@@ -109,14 +131,7 @@ Status ReadDepthPng(const std::string& path, double depth_unit_m, DepthImage* de
                     int expected_width, int expected_height) {
   GH_CHECK(depth_unit_m > 0 && std::isfinite(depth_unit_m), "depth_unit_m must be positive");
   cv::Mat mat;
-  GH_RETURN_IF_ERROR(DecodePngFile(path, &mat));
-  if (mat.channels() != 1)
-    return Status::Error(path + ": depth PNG has " + std::to_string(mat.channels()) +
-                         " channels, expected 1 (16-bit grey)");
-  if (mat.depth() != CV_16U)
-    return Status::Error(path + ": depth PNG is " + DepthName(mat.depth()) +
-                         ", expected 16-bit");
-  GH_RETURN_IF_ERROR(CheckSize(path, mat, expected_width, expected_height));
+  GH_RETURN_IF_ERROR(DecodeGreyPng(path, "depth", CV_16U, expected_width, expected_height, &mat));
   *depth = DepthImage(mat.cols, mat.rows, 0.0f);
   for (int y = 0; y < mat.rows; ++y) {
     const uint16_t* row = mat.ptr<uint16_t>(y);
@@ -142,16 +157,12 @@ Status EncodeDepthPng(const DepthImage& depth, double depth_unit_m, std::string*
                                            : uint16_t{0};
     }
   }
-  std::vector<uchar> buffer;
-  if (!cv::imencode(".png", mat, buffer, {cv::IMWRITE_PNG_COMPRESSION, 3}))
-    return Status::Error("PNG encoding failed");
-  png_bytes->assign(buffer.begin(), buffer.end());
-  return Status::Ok();
+  return EncodePng(mat, png_bytes);
 }
 
 Status WriteDepthPng(const std::string& path, const DepthImage& depth, double depth_unit_m) {
   std::string bytes;
-  Status s = EncodeDepthPng(depth, depth_unit_m, &bytes);
+  const Status s = EncodeDepthPng(depth, depth_unit_m, &bytes);
   if (!s.ok()) return s.WithContext(path);
   return WriteFileAtomically(path, bytes, Durability::kNoFsync);
 }
@@ -159,14 +170,7 @@ Status WriteDepthPng(const std::string& path, const DepthImage& depth, double de
 Status ReadLabelPng(const std::string& path, LabelImage* labels, int expected_width,
                     int expected_height) {
   cv::Mat mat;
-  GH_RETURN_IF_ERROR(DecodePngFile(path, &mat));
-  if (mat.channels() != 1)
-    return Status::Error(path + ": label PNG has " + std::to_string(mat.channels()) +
-                         " channels, expected 1 (8-bit grey)");
-  if (mat.depth() != CV_8U)
-    return Status::Error(path + ": label PNG is " + DepthName(mat.depth()) +
-                         ", expected 8-bit");
-  GH_RETURN_IF_ERROR(CheckSize(path, mat, expected_width, expected_height));
+  GH_RETURN_IF_ERROR(DecodeGreyPng(path, "label", CV_8U, expected_width, expected_height, &mat));
   *labels = LabelImage(mat.cols, mat.rows, 0);
   for (int y = 0; y < mat.rows; ++y)
     std::memcpy(labels->data.data() + static_cast<size_t>(y) * mat.cols, mat.ptr<uint8_t>(y),

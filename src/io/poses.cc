@@ -18,24 +18,23 @@ namespace {
 
 using io_internal::FieldError;
 using io_internal::Json;
+using io_internal::ReadOptional;
+using io_internal::ReadRequired;
 using io_internal::Sub;
+using io_internal::ToBool;
+using io_internal::ToDouble;
+using io_internal::ToInt;
+using io_internal::ToString;
 
 Status ParseHand(const Json& hj, const std::string& where, const std::string& field, TrackedHand* hand) {
   if (!hj.is_object()) return FieldError(where, field, "must be an object");
-  const Json* v = io_internal::Find(hj, "id");
-  if (v != nullptr) GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, Sub(field, "id"), &hand->id));
-  v = io_internal::Find(hj, "handedness");
-  if (v != nullptr) {
-    GH_RETURN_IF_ERROR(io_internal::ToString(*v, where, Sub(field, "handedness"), &hand->handedness));
-    if (hand->handedness != "right" && hand->handedness != "left")
-      return FieldError(where, Sub(field, "handedness"), "must be \"right\" or \"left\"");
-  }
-  v = io_internal::Find(hj, "tracked");
-  if (v != nullptr) GH_RETURN_IF_ERROR(io_internal::ToBool(*v, where, Sub(field, "tracked"), &hand->tracked));
-  v = io_internal::Find(hj, "confidence");
-  if (v != nullptr)
-    GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, where, Sub(field, "confidence"), &hand->confidence));
-  v = io_internal::Find(hj, "dofs");
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "id", where, field, ToInt, &hand->id));
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "handedness", where, field, ToString, &hand->handedness));
+  if (hand->handedness != "right" && hand->handedness != "left")
+    return FieldError(where, Sub(field, "handedness"), "must be \"right\" or \"left\"");
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "tracked", where, field, ToBool, &hand->tracked));
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "confidence", where, field, ToDouble, &hand->confidence));
+  const Json* v = io_internal::Find(hj, "dofs");
   if (v != nullptr)
     GH_RETURN_IF_ERROR(io_internal::ToDoubles(*v, where, Sub(field, "dofs"), kNumDofs, hand->dofs.data()));
   GH_RETURN_IF_ERROR(io_internal::RequireMember(hj, "joints", where, field, &v));
@@ -67,13 +66,9 @@ Status ParseHand(const Json& hj, const std::string& where, const std::string& fi
       const std::string gf = Sub(f, g);
       if (!gj.is_object()) return FieldError(where, gf, "must be an object");
       GestureScore score;
-      const Json* m = nullptr;
-      GH_RETURN_IF_ERROR(io_internal::RequireMember(gj, "name", where, gf, &m));
-      GH_RETURN_IF_ERROR(io_internal::ToString(*m, where, Sub(gf, "name"), &score.name));
-      m = io_internal::Find(gj, "score");
-      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToDouble(*m, where, Sub(gf, "score"), &score.score));
-      m = io_internal::Find(gj, "active");
-      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToBool(*m, where, Sub(gf, "active"), &score.active));
+      GH_RETURN_IF_ERROR(ReadRequired(gj, "name", where, gf, ToString, &score.name));
+      GH_RETURN_IF_ERROR(ReadOptional(gj, "score", where, gf, ToDouble, &score.score));
+      GH_RETURN_IF_ERROR(ReadOptional(gj, "active", where, gf, ToBool, &score.active));
       hand->gestures.push_back(score);
     }
   }
@@ -82,7 +77,8 @@ Status ParseHand(const Json& hj, const std::string& where, const std::string& fi
     const std::string f = Sub(field, "confidence_cues");
     if (!v->is_object()) return FieldError(where, f, "must be an object");
     for (auto it = v->begin(); it != v->end(); ++it)
-      GH_RETURN_IF_ERROR(io_internal::ToDouble(it.value(), where, Sub(f, it.key()), &hand->confidence_cues[it.key()]));
+      GH_RETURN_IF_ERROR(
+          ToDouble(it.value(), where, Sub(f, it.key()), &hand->confidence_cues[it.key()]));
   }
   return Status::Ok();
 }
@@ -169,15 +165,12 @@ Status FormatPoseRecord(const PoseRecord& record, std::string* line) {
 
 Status ParsePoseRecord(const std::string& line, const std::string& where, PoseRecord* record) {
   Json j;
-  GH_RETURN_IF_ERROR(io_internal::ParseJson(line, where, &j));
-  if (!j.is_object()) return FieldError(where, "", "must be a JSON object");
+  GH_RETURN_IF_ERROR(io_internal::ParseJsonObject(line, where, &j));
   PoseRecord out;
-  const Json* v = nullptr;
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "frame", where, "", &v));
-  GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, "frame", &out.frame));
+  GH_RETURN_IF_ERROR(ReadRequired(j, "frame", where, "", ToInt, &out.frame));
   if (out.frame < 0) return FieldError(where, "frame", "must be >= 0");
-  v = io_internal::Find(j, "time_s");
-  if (v != nullptr) GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, where, "time_s", &out.time_s));
+  GH_RETURN_IF_ERROR(ReadOptional(j, "time_s", where, "", ToDouble, &out.time_s));
+  const Json* v = nullptr;
   GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "hands", where, "", &v));
   if (!v->is_array()) return FieldError(where, "hands", "must be an array");
   for (size_t h = 0; h < v->size(); ++h) {
@@ -193,17 +186,12 @@ Status ParsePoseRecord(const std::string& line, const std::string& where, PoseRe
       const std::string f = Sub("events", e);
       if (!ej.is_object()) return FieldError(where, f, "must be an object");
       GestureEvent event;
-      const Json* m = nullptr;
-      GH_RETURN_IF_ERROR(io_internal::RequireMember(ej, "type", where, f, &m));
-      GH_RETURN_IF_ERROR(io_internal::ToString(*m, where, Sub(f, "type"), &event.type));
-      m = io_internal::Find(ej, "name");
-      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToString(*m, where, Sub(f, "name"), &event.name));
-      m = io_internal::Find(ej, "hand");
-      if (m != nullptr) GH_RETURN_IF_ERROR(io_internal::ToInt(*m, where, Sub(f, "hand"), &event.hand));
-      m = io_internal::Find(ej, "score");
-      if (m != nullptr) {
+      GH_RETURN_IF_ERROR(ReadRequired(ej, "type", where, f, ToString, &event.type));
+      GH_RETURN_IF_ERROR(ReadOptional(ej, "name", where, f, ToString, &event.name));
+      GH_RETURN_IF_ERROR(ReadOptional(ej, "hand", where, f, ToInt, &event.hand));
+      if (const Json* m = io_internal::Find(ej, "score"); m != nullptr) {
         double score = 0.0;
-        GH_RETURN_IF_ERROR(io_internal::ToDouble(*m, where, Sub(f, "score"), &score));
+        GH_RETURN_IF_ERROR(ToDouble(*m, where, Sub(f, "score"), &score));
         event.score = score;
       }
       out.events.push_back(event);
@@ -214,7 +202,7 @@ Status ParsePoseRecord(const std::string& line, const std::string& where, PoseRe
     if (!v->is_object()) return FieldError(where, "timing_ms", "must be an object");
     for (auto it = v->begin(); it != v->end(); ++it) {
       double ms = 0;
-      GH_RETURN_IF_ERROR(io_internal::ToDouble(it.value(), where, Sub("timing_ms", it.key()), &ms));
+      GH_RETURN_IF_ERROR(ToDouble(it.value(), where, Sub("timing_ms", it.key()), &ms));
       out.timing_ms[it.key()] = ms;
     }
   }
@@ -289,16 +277,7 @@ Status PosesWriter::Close() {
   const bool flushed = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!flushed || !closed) {
-    ::unlink(tmp_path_.c_str());
-    return Status::Error(tmp_path_ + ": cannot flush to disk");
-  }
-  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp_path_.c_str());
-    return Status::Error(path_ + ": cannot rename into place: " + why);
-  }
-  return Status::Ok();
+  return FinishAtomicWrite(flushed && closed, tmp_path_, path_);
 }
 
 // --- summary.json ---
@@ -327,22 +306,14 @@ Status WriteTrackSummary(const std::string& path, const TrackSummary& summary) {
 }
 
 Status ReadTrackSummary(const std::string& path, TrackSummary* summary) {
-  std::string text;
-  GH_RETURN_IF_ERROR(ReadFile(path, &text));
   Json j;
-  GH_RETURN_IF_ERROR(io_internal::ParseJson(text, path, &j));
-  if (!j.is_object()) return FieldError(path, "", "must be a JSON object");
+  GH_RETURN_IF_ERROR(io_internal::ReadJsonObject(path, &j));
   TrackSummary out;
-  const Json* v = nullptr;
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "frames", path, "", &v));
-  GH_RETURN_IF_ERROR(io_internal::ToInt(*v, path, "frames", &out.frames));
-  const std::pair<const char*, double*> fields[] = {{"fps", &out.fps},
-                                                    {"mean_ms_per_frame", &out.mean_ms_per_frame},
-                                                    {"median_ms_per_frame", &out.median_ms_per_frame}};
-  for (const auto& [key, dst] : fields) {
-    GH_RETURN_IF_ERROR(io_internal::RequireMember(j, key, path, "", &v));
-    GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, path, key, dst));
-  }
+  GH_RETURN_IF_ERROR(ReadRequired(j, "frames", path, "", ToInt, &out.frames));
+  for (const auto& [key, dst] : {std::pair<const char*, double*>{"fps", &out.fps},
+                                 {"mean_ms_per_frame", &out.mean_ms_per_frame},
+                                 {"median_ms_per_frame", &out.median_ms_per_frame}})
+    GH_RETURN_IF_ERROR(ReadRequired(j, key, path, "", ToDouble, dst));
   *summary = out;
   return Status::Ok();
 }

@@ -14,7 +14,11 @@ namespace {
 
 using io_internal::FieldError;
 using io_internal::Json;
+using io_internal::ReadRequired;
 using io_internal::Sub;
+using io_internal::ToDouble;
+using io_internal::ToInt;
+using io_internal::ToString;
 
 constexpr char kFormatName[] = "gausshand.sequence";
 constexpr int kMaxVersion = 1;
@@ -50,43 +54,37 @@ bool ParseSpec(const std::string& spec, bool* zero_pad, int* width) {
 Status ParseCamera(const Json& cj, const std::string& where, const std::string& field,
                    Camera* camera, std::string* pattern) {
   if (!cj.is_object()) return FieldError(where, field, "must be an object");
-  const Json* v = nullptr;
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(cj, "name", where, field, &v));
-  GH_RETURN_IF_ERROR(io_internal::ToString(*v, where, Sub(field, "name"), &camera->name));
+  GH_RETURN_IF_ERROR(ReadRequired(cj, "name", where, field, ToString, &camera->name));
   if (camera->name.empty() || camera->name.find('/') != std::string::npos)
     return FieldError(where, Sub(field, "name"), "must be non-empty and contain no '/'");
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(cj, "kind", where, field, &v));
   std::string kind;
-  GH_RETURN_IF_ERROR(io_internal::ToString(*v, where, Sub(field, "kind"), &kind));
+  GH_RETURN_IF_ERROR(ReadRequired(cj, "kind", where, field, ToString, &kind));
   if (kind == "depth")
     camera->kind = CameraKind::kDepth;
   else if (kind == "color")
     camera->kind = CameraKind::kColor;
   else
     return FieldError(where, Sub(field, "kind"), "must be \"depth\" or \"color\", is \"" + kind + "\"");
-  for (const char* key : {"width", "height"}) {
-    GH_RETURN_IF_ERROR(io_internal::RequireMember(cj, key, where, field, &v));
-    int value = 0;
-    GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, Sub(field, key), &value));
-    if (value <= 0 || value > 16384) return FieldError(where, Sub(field, key), "must be in 1..16384");
-    (std::string(key) == "width" ? camera->width : camera->height) = value;
+  for (const auto& [key, out] :
+       {std::pair<const char*, int*>{"width", &camera->width}, {"height", &camera->height}}) {
+    GH_RETURN_IF_ERROR(ReadRequired(cj, key, where, field, ToInt, out));
+    if (*out <= 0 || *out > 16384) return FieldError(where, Sub(field, key), "must be in 1..16384");
   }
-  const std::pair<const char*, double*> intrinsics[] = {
-      {"fx", &camera->fx}, {"fy", &camera->fy}, {"cx", &camera->cx}, {"cy", &camera->cy}};
-  for (const auto& [key, out] : intrinsics) {
-    GH_RETURN_IF_ERROR(io_internal::RequireMember(cj, key, where, field, &v));
-    GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, where, Sub(field, key), out));
-  }
+  for (const auto& [key, out] : {std::pair<const char*, double*>{"fx", &camera->fx},
+                                 {"fy", &camera->fy},
+                                 {"cx", &camera->cx},
+                                 {"cy", &camera->cy}})
+    GH_RETURN_IF_ERROR(ReadRequired(cj, key, where, field, ToDouble, out));
   if (!(camera->fx > 0)) return FieldError(where, Sub(field, "fx"), "must be positive");
   if (!(camera->fy > 0)) return FieldError(where, Sub(field, "fy"), "must be positive");
   if (camera->kind == CameraKind::kDepth) {
-    GH_RETURN_IF_ERROR(io_internal::RequireMember(cj, "depth_unit_m", where, field, &v));
-    GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, where, Sub(field, "depth_unit_m"), &camera->depth_unit_m));
+    GH_RETURN_IF_ERROR(
+        ReadRequired(cj, "depth_unit_m", where, field, ToDouble, &camera->depth_unit_m));
     if (!(camera->depth_unit_m > 0 && camera->depth_unit_m < 1))
       return FieldError(where, Sub(field, "depth_unit_m"), "must be in (0, 1) metres");
   }
   camera->world_from_camera = Eigen::Isometry3d::Identity();
-  v = io_internal::Find(cj, "world_from_camera");
+  const Json* v = io_internal::Find(cj, "world_from_camera");
   if (v != nullptr) {
     const std::string f = Sub(field, "world_from_camera");
     double m[16];
@@ -165,30 +163,28 @@ Status FormatFramePattern(const std::string& pattern, int index, std::string* ou
 }
 
 bool SequenceInfo::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (version < 1 || version > kMaxVersion) return fail("version: must be 1");
-  if (!(std::isfinite(fps) && fps > 0)) return fail("fps: must be a positive number");
-  if (frame_count < 0) return fail("frame_count: must be >= 0");
-  if (cameras.empty()) return fail("cameras: must list at least the depth camera");
+  if (version < 1 || version > kMaxVersion) return Invalid(error, "version: must be 1");
+  if (!(std::isfinite(fps) && fps > 0)) return Invalid(error, "fps: must be a positive number");
+  if (frame_count < 0) return Invalid(error, "frame_count: must be >= 0");
+  if (cameras.empty()) return Invalid(error, "cameras: must list at least the depth camera");
   if (frame_patterns.size() != cameras.size())
-    return fail("frames: one pattern per camera required");
+    return Invalid(error, "frames: one pattern per camera required");
   std::set<std::string> names;
   for (size_t i = 0; i < cameras.size(); ++i) {
     const std::string field = "cameras[" + std::to_string(i) + "]";
     std::string camera_error;
-    if (!cameras[i].IsValid(&camera_error)) return fail(field + ": " + camera_error);
+    if (!cameras[i].IsValid(&camera_error)) return Invalid(error, field + ": " + camera_error);
     if ((i == 0) != (cameras[i].kind == CameraKind::kDepth))
-      return fail(field + ".kind: the first camera must be the depth camera and the others colour");
-    if (!names.insert(cameras[i].name).second) return fail(field + ".name: duplicate name");
+      return Invalid(
+          error, field + ".kind: the first camera must be the depth camera and the others colour");
+    if (!names.insert(cameras[i].name).second)
+      return Invalid(error, field + ".name: duplicate name");
     std::string probe;
     const Status s = FormatFramePattern(frame_patterns[i], 0, &probe);
-    if (!s.ok()) return fail(field + ".frames: " + s.message());
+    if (!s.ok()) return Invalid(error, field + ".frames: " + s.message());
   }
   if (handedness != "right" && handedness != "left" && handedness != "unknown")
-    return fail("handedness: must be right, left or unknown");
+    return Invalid(error, "handedness: must be right, left or unknown");
   return true;
 }
 
@@ -199,29 +195,22 @@ Status ReadSequenceInfo(const std::string& folder, SequenceInfo* info) {
   const std::string where = JoinPath(folder, "sequence.json");
   if (!FileExists(where))
     return Status::Error(where + ": missing (not a sequence folder, or an unfinished one)");
-  std::string text;
-  GH_RETURN_IF_ERROR(ReadFile(where, &text));
   Json j;
-  GH_RETURN_IF_ERROR(io_internal::ParseJson(text, where, &j));
-  if (!j.is_object()) return FieldError(where, "", "must be a JSON object");
+  GH_RETURN_IF_ERROR(io_internal::ReadJsonObject(where, &j));
   SequenceInfo out;
-  const Json* v = nullptr;
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "format", where, "", &v));
   std::string format;
-  GH_RETURN_IF_ERROR(io_internal::ToString(*v, where, "format", &format));
+  GH_RETURN_IF_ERROR(ReadRequired(j, "format", where, "", ToString, &format));
   if (format != kFormatName)
     return FieldError(where, "format", "must be \"gausshand.sequence\", is \"" + format + "\"");
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "version", where, "", &v));
-  GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, "version", &out.version));
+  GH_RETURN_IF_ERROR(ReadRequired(j, "version", where, "", ToInt, &out.version));
   if (out.version < 1 || out.version > kMaxVersion)
     return FieldError(where, "version", "unsupported version " + std::to_string(out.version) +
                                             " (this build reads 1)");
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "fps", where, "", &v));
-  GH_RETURN_IF_ERROR(io_internal::ToDouble(*v, where, "fps", &out.fps));
+  GH_RETURN_IF_ERROR(ReadRequired(j, "fps", where, "", ToDouble, &out.fps));
   if (!(out.fps > 0)) return FieldError(where, "fps", "must be positive");
-  GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "frame_count", where, "", &v));
-  GH_RETURN_IF_ERROR(io_internal::ToInt(*v, where, "frame_count", &out.frame_count));
+  GH_RETURN_IF_ERROR(ReadRequired(j, "frame_count", where, "", ToInt, &out.frame_count));
   if (out.frame_count < 0) return FieldError(where, "frame_count", "must be >= 0");
+  const Json* v = nullptr;
   GH_RETURN_IF_ERROR(io_internal::RequireMember(j, "cameras", where, "", &v));
   if (!v->is_array() || v->empty())
     return FieldError(where, "cameras", "must be a non-empty array (depth camera first)");
@@ -243,12 +232,11 @@ Status ReadSequenceInfo(const std::string& folder, SequenceInfo* info) {
     out.frame_patterns.push_back(pattern);
   }
   out.handedness = "unknown";
-  v = io_internal::Find(j, "handedness");
-  if (v != nullptr) {
-    GH_RETURN_IF_ERROR(io_internal::ToString(*v, where, "handedness", &out.handedness));
-    if (out.handedness != "right" && out.handedness != "left" && out.handedness != "unknown")
-      return FieldError(where, "handedness", "must be right, left or unknown, is \"" + out.handedness + "\"");
-  }
+  GH_RETURN_IF_ERROR(
+      io_internal::ReadOptional(j, "handedness", where, "", ToString, &out.handedness));
+  if (out.handedness != "right" && out.handedness != "left" && out.handedness != "unknown")
+    return FieldError(where, "handedness",
+                      "must be right, left or unknown, is \"" + out.handedness + "\"");
   std::string error;
   if (!out.IsValid(&error)) return Status::Error(where + ": " + error);
   *info = std::move(out);
@@ -505,16 +493,12 @@ Status SequenceWriter::Finish(const std::vector<GroundTruthFrame>& gt) {
 namespace gausshand {
 
 bool WrapDepthOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (camera.kind != CameraKind::kDepth) return fail("camera: must be a depth camera");
+  if (camera.kind != CameraKind::kDepth) return Invalid(error, "camera: must be a depth camera");
   std::string camera_error;
-  if (!camera.IsValid(&camera_error)) return fail(camera_error);
-  if (!(std::isfinite(fps) && fps > 0)) return fail("fps: must be positive");
+  if (!camera.IsValid(&camera_error)) return Invalid(error, camera_error);
+  if (!(std::isfinite(fps) && fps > 0)) return Invalid(error, "fps: must be positive");
   if (handedness != "right" && handedness != "left" && handedness != "unknown")
-    return fail("handedness: must be right, left or unknown");
+    return Invalid(error, "handedness: must be right, left or unknown");
   return true;
 }
 

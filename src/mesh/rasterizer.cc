@@ -153,10 +153,8 @@ void RasterTarget::Reset(int width, int height, bool with_attribute, bool with_t
 }
 
 bool RasterOptions::IsValid(std::string* error) const {
-  if (!(near_m > 0.0) || !std::isfinite(near_m)) {
-    if (error) *error = "near_m must be positive and finite";
-    return false;
-  }
+  if (!(near_m > 0.0) || !std::isfinite(near_m))
+    return Invalid(error, "near_m must be positive and finite");
   return true;
 }
 

@@ -179,31 +179,29 @@ DofLimits DefaultDofLimits() {
 }
 
 bool SkeletonDefinition::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   for (int b = 0; b < kNumBones; ++b) {
     const BoneDefinition& bone = bones[b];
     if (!bone.parent_from_bone_translation.allFinite())
-      return fail("bone " + BoneNames()[b] + ": translation is not finite");
+      return Invalid(error, "bone " + BoneNames()[b] + ": translation is not finite");
     if (!bone.parent_from_bone_rotation.coeffs().allFinite() ||
         std::abs(bone.parent_from_bone_rotation.norm() - 1.0) > 1e-6)
-      return fail("bone " + BoneNames()[b] + ": rotation is not a unit quaternion");
+      return Invalid(error, "bone " + BoneNames()[b] + ": rotation is not a unit quaternion");
     if (b > 0 && bone.parent_from_bone_translation.norm() > 0.5)
-      return fail("bone " + BoneNames()[b] + ": translation longer than 0.5 m");
+      return Invalid(error, "bone " + BoneNames()[b] + ": translation longer than 0.5 m");
     if (b > 0 && kParent[b] != 0 && bone.parent_from_bone_translation.norm() < 1e-4)
-      return fail("bone " + BoneNames()[b] + ": length below 0.1 mm");
+      return Invalid(error, "bone " + BoneNames()[b] + ": length below 0.1 mm");
   }
   for (int f = 0; f < kNumFingers; ++f) {
     const double len = tip_offsets[f].norm();
     if (!tip_offsets[f].allFinite() || len < 1e-4 || len > 0.2)
-      return fail("finger " + std::to_string(f) + ": tip offset must be finite, 0.1 mm..20 cm");
+      return Invalid(error,
+                     "finger " + std::to_string(f) + ": tip offset must be finite, 0.1 mm..20 cm");
   }
   for (int k = 6; k < kNumDofs; ++k) {
     if (!std::isfinite(limits.lower[k]) || !std::isfinite(limits.upper[k]) ||
         limits.lower[k] > limits.upper[k] || limits.upper[k] - limits.lower[k] > 2 * M_PI)
-      return fail("limits of " + DofNames()[k] + ": need finite lower <= upper within 2 pi");
+      return Invalid(error,
+                     "limits of " + DofNames()[k] + ": need finite lower <= upper within 2 pi");
   }
   return true;
 }

@@ -195,17 +195,15 @@ Status ParseClutter(const std::string& text, ClutterOptions* clutter) {
 }
 
 bool HandSceneOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(hand_scale >= 0.3 && hand_scale <= 3.0)) return fail("hand_scale must be in [0.3, 3]");
+  if (!(hand_scale >= 0.3 && hand_scale <= 3.0))
+    return Invalid(error, "hand_scale must be in [0.3, 3]");
   for (int f = 0; f < kNumFingers; ++f)
     if (!(finger_scales[f] >= 0.5 && finger_scales[f] <= 2.0))
-      return fail("finger_scales[" + std::to_string(f) + "] must be in [0.5, 2]");
+      return Invalid(error, "finger_scales[" + std::to_string(f) + "] must be in [0.5, 2]");
   if (!(forearm_length_m >= 0.02 && forearm_length_m <= 0.6))
-    return fail("forearm_length_m must be in [0.02, 0.6]");
-  if (!anchor_m.allFinite() || !(anchor_m.z() > 0.1)) return fail("anchor_m must be finite with z > 0.1 m");
+    return Invalid(error, "forearm_length_m must be in [0.02, 0.6]");
+  if (!anchor_m.allFinite() || !(anchor_m.z() > 0.1))
+    return Invalid(error, "anchor_m must be finite with z > 0.1 m");
   return true;
 }
 

@@ -387,21 +387,18 @@ Status LoadAnimbankPoses(const std::string& pose_path, const std::string& model_
 }
 
 bool MotionOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   if (std::find(MotionNames().begin(), MotionNames().end(), motion) == MotionNames().end()) {
     std::string list;
     for (const auto& n : MotionNames()) list += (list.empty() ? "" : ", ") + n;
-    return fail("unknown motion '" + motion + "' (valid: " + list + ")");
+    return Invalid(error, "unknown motion '" + motion + "' (valid: " + list + ")");
   }
-  if (!(fps > 0.0 && fps <= 1000.0)) return fail("fps must be in (0, 1000]");
+  if (!(fps > 0.0 && fps <= 1000.0)) return Invalid(error, "fps must be in (0, 1000]");
   if (!(gesture_hold_min_s > 0.0 && gesture_hold_max_s >= gesture_hold_min_s && gesture_hold_max_s <= 600.0))
-    return fail("gesture holds need 0 < min <= max <= 600 s");
-  if (!centre_m.allFinite() || !(centre_m.z() > 0.15)) return fail("centre_m must be finite with z > 0.15 m");
+    return Invalid(error, "gesture holds need 0 < min <= max <= 600 s");
+  if (!centre_m.allFinite() || !(centre_m.z() > 0.15))
+    return Invalid(error, "centre_m must be finite with z > 0.15 m");
   for (const Dofs& d : pose_bank)
-    if (!d.allFinite()) return fail("pose bank holds a non-finite pose");
+    if (!d.allFinite()) return Invalid(error, "pose bank holds a non-finite pose");
   return true;
 }
 

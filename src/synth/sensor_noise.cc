@@ -144,25 +144,25 @@ Status ParseNoiseModel(const std::string& name, NoiseModel* model) {
 }
 
 bool SensorNoiseOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto probability = [](double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; };
-  if (!positive(kinect_baseline_m)) return fail("kinect_baseline_m must be positive");
-  if (!positive(kinect_focal_px_at_640)) return fail("kinect_focal_px_at_640 must be positive");
+  if (!positive(kinect_baseline_m)) return Invalid(error, "kinect_baseline_m must be positive");
+  if (!positive(kinect_focal_px_at_640))
+    return Invalid(error, "kinect_focal_px_at_640 must be positive");
   if (!(std::isfinite(kinect_sigma_z_coefficient) && kinect_sigma_z_coefficient >= 0.0))
-    return fail("kinect_sigma_z_coefficient must be >= 0");
-  if (!positive(kinect_disparity_step_px)) return fail("kinect_disparity_step_px must be positive");
-  if (!probability(kinect_edge_dropout)) return fail("kinect_edge_dropout must be in [0, 1]");
+    return Invalid(error, "kinect_sigma_z_coefficient must be >= 0");
+  if (!positive(kinect_disparity_step_px))
+    return Invalid(error, "kinect_disparity_step_px must be positive");
+  if (!probability(kinect_edge_dropout))
+    return Invalid(error, "kinect_edge_dropout must be in [0, 1]");
   if (!(kinect_min_depth_m >= 0.0 && kinect_max_depth_m > kinect_min_depth_m))
-    return fail("need 0 <= kinect_min_depth_m < kinect_max_depth_m");
+    return Invalid(error, "need 0 <= kinect_min_depth_m < kinect_max_depth_m");
   if (!(std::isfinite(tof_sigma_at_half_metre_m) && tof_sigma_at_half_metre_m >= 0.0))
-    return fail("tof_sigma_at_half_metre_m must be >= 0");
-  if (!probability(tof_flying_probability)) return fail("tof_flying_probability must be in [0, 1]");
-  if (!positive(tof_max_depth_m)) return fail("tof_max_depth_m must be positive");
-  if (!positive(edge_jump_m)) return fail("edge_jump_m must be positive");
+    return Invalid(error, "tof_sigma_at_half_metre_m must be >= 0");
+  if (!probability(tof_flying_probability))
+    return Invalid(error, "tof_flying_probability must be in [0, 1]");
+  if (!positive(tof_max_depth_m)) return Invalid(error, "tof_max_depth_m must be positive");
+  if (!positive(edge_jump_m)) return Invalid(error, "edge_jump_m must be positive");
   return true;
 }
 

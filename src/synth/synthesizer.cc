@@ -38,25 +38,22 @@ void MoveSceneToWorld(const Eigen::Isometry3d& world_from_camera, PosedScene* po
 }  // namespace
 
 bool SynthOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (out_folder.empty()) return fail("out_folder: no output folder");
-  if (mesh_path.empty()) return fail("mesh_path: no hand mesh path");
-  if (frames < 1 || frames > 10000000) return fail("frames must be in 1..10000000");
-  if (!(fps > 0.0 && fps <= 1000.0)) return fail("fps must be in (0, 1000]");
-  if (color_cameras < 0 || color_cameras > 16) return fail("color_cameras must be in 0..16");
+  if (out_folder.empty()) return Invalid(error, "out_folder: no output folder");
+  if (mesh_path.empty()) return Invalid(error, "mesh_path: no hand mesh path");
+  if (frames < 1 || frames > 10000000) return Invalid(error, "frames must be in 1..10000000");
+  if (!(fps > 0.0 && fps <= 1000.0)) return Invalid(error, "fps must be in (0, 1000]");
+  if (color_cameras < 0 || color_cameras > 16)
+    return Invalid(error, "color_cameras must be in 0..16");
   std::string e;
-  if (!depth_camera.IsValid(&e)) return fail("depth camera: " + e);
-  if (!noise.IsValid(&e)) return fail("noise: " + e);
-  if (!scene.IsValid(&e)) return fail("scene: " + e);
+  if (!depth_camera.IsValid(&e)) return Invalid(error, "depth camera: " + e);
+  if (!noise.IsValid(&e)) return Invalid(error, "noise: " + e);
+  if (!scene.IsValid(&e)) return Invalid(error, "scene: " + e);
   MotionOptions m;
   m.motion = motion;
   m.fps = fps;
   m.gesture_hold_min_s = gesture_hold_min_s;
   m.gesture_hold_max_s = gesture_hold_max_s;
-  if (!m.IsValid(&e)) return fail(e);
+  if (!m.IsValid(&e)) return Invalid(error, e);
   return true;
 }
 

@@ -23,6 +23,12 @@ enum class Durability { kFsync, kNoFsync };
 Status WriteFileAtomically(const std::string& path, const std::string& content,
                            Durability durability = Durability::kFsync);
 
+// The last step of an atomic write by hand (a writer that streams into the temporary file
+// `tmp`, like PosesWriter): `flushed` says whether `tmp` was flushed to disk and closed
+// without error. Then renames `tmp` to `path`; otherwise, or when the rename fails, removes
+// `tmp` and returns an error naming `path`.
+Status FinishAtomicWrite(bool flushed, const std::string& tmp, const std::string& path);
+
 // Creates `path` and its parents if missing; error when it exists and is not a folder.
 Status CreateDirectories(const std::string& path);
 

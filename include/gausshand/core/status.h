@@ -31,6 +31,14 @@ class [[nodiscard]] Status {
   std::string message_;
 };
 
+// The failure of an `IsValid(std::string* error)` check: stores `message` in `*error` (when
+// `error` is not null) and returns false, so that each check is one line,
+// `if (iterations < 1) return Invalid(error, "iterations must be >= 1");`.
+inline bool Invalid(std::string* error, const std::string& message) {
+  if (error != nullptr) *error = message;
+  return false;
+}
+
 // Aborts with file:line and the message when `condition` is false. For programming errors
 // only (violated preconditions), never for bad user input.
 [[noreturn]] void CheckFailed(const char* file, int line, const char* condition,

@@ -136,6 +136,10 @@ inline int ForestProbeOffset(float offset_m, float scale) {
   return static_cast<int>(p + (p >= 0.0f ? 0.5f : -0.5f));
 }
 
+// The checksum that ends a forest file (docs/forest.md): FNV-1a 64 of the `size` bytes before
+// it. Parse rejects a file whose last 8 bytes differ from ForestChecksum of the rest.
+uint64_t ForestChecksum(const char* data, size_t size);
+
 // Depth read by a probe at pixel (px, py) of a probe image.
 inline float ForestProbeRead(const Image<float>& probe, int px, int py) {
   if (static_cast<unsigned>(px) >= static_cast<unsigned>(probe.width) ||
