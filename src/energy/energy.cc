@@ -102,10 +102,7 @@ struct EnergyFrame {
 }  // namespace
 
 bool EnergyOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = std::string("energy options: ") + m;
-    return false;
-  };
+  auto fail = [&](const char* m) { return Invalid(error, std::string("energy options: ") + m); };
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
   if (!nonneg(similarity_weight) || !nonneg(coverage_weight) || !nonneg(limit_weight) || !nonneg(collision_weight) ||
       !nonneg(smoothness_weight) || !nonneg(empty_space_weight) || !nonneg(coupling_weight))

@@ -1,6 +1,6 @@
 #include "gausshand/image/image.h"
 
-#include <cmath>
+#include <limits>
 
 namespace gausshand {
 
@@ -17,9 +17,10 @@ Status Frame::Validate() const {
       (removed_by_planes.width != depth.width || removed_by_planes.height != depth.height ||
        removed_by_planes.data.size() != depth.data.size()))
     return Status::Error("frame " + std::to_string(index) + ": removed_by_planes is not the depth image's size");
-  for (float d : depth.data)
-    if (!std::isfinite(d) || d < 0)
-      return Status::Error("frame " + std::to_string(index) + ": depth has NaN, Inf or negative values");
+  // One pass without an early exit, so that it vectorizes (every frame is checked).
+  bool bad = false;
+  for (float d : depth.data) bad |= !(d >= 0.0f && d <= std::numeric_limits<float>::max());
+  if (bad) return Status::Error("frame " + std::to_string(index) + ": depth has NaN, Inf or negative values");
   for (const ColorView& v : color_views) {
     if (!v.camera.IsValid(&error)) return Status::Error("frame " + std::to_string(index) + ": " + error);
     if (v.image.width != v.camera.width || v.image.height != v.camera.height ||

@@ -3,28 +3,24 @@
 namespace gausshand {
 
 bool LeastSquaresOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (max_iterations < 0) return fail("max_iterations must be >= 0");
-  if (max_attempts < 1) return fail("max_attempts must be >= 1");
+  if (max_iterations < 0) return Invalid(error, "max_iterations must be >= 0");
+  if (max_attempts < 1) return Invalid(error, "max_attempts must be >= 1");
   if (!(initial_damping >= 0 && std::isfinite(initial_damping)))
-    return fail("initial_damping must be finite and >= 0");
+    return Invalid(error, "initial_damping must be finite and >= 0");
   if (!(damping_increase >= 1) || !(damping_increase_invalid >= 1))
-    return fail("damping_increase and damping_increase_invalid must be >= 1");
+    return Invalid(error, "damping_increase and damping_increase_invalid must be >= 1");
   if (!(damping_decrease > 0 && std::isfinite(damping_decrease)) ||
       !(damping_decrease_divisor > 0 && std::isfinite(damping_decrease_divisor)) ||
       !(damping_decrease <= damping_decrease_divisor))
-    return fail("damping_decrease / damping_decrease_divisor must be in (0, 1]");
+    return Invalid(error, "damping_decrease / damping_decrease_divisor must be in (0, 1]");
   if (!(min_damping >= 0) || !(max_damping >= min_damping))
-    return fail("damping bounds must satisfy 0 <= min_damping <= max_damping");
+    return Invalid(error, "damping bounds must satisfy 0 <= min_damping <= max_damping");
   if (!(iteration_start_max_damping >= 0))
-    return fail("iteration_start_max_damping must be >= 0");
+    return Invalid(error, "iteration_start_max_damping must be >= 0");
   if (!(diagonal_floor >= 0 && std::isfinite(diagonal_floor)))
-    return fail("diagonal_floor must be finite and >= 0");
-  if (!(function_tolerance >= 0)) return fail("function_tolerance must be >= 0");
-  if (!(parameter_tolerance >= 0)) return fail("parameter_tolerance must be >= 0");
+    return Invalid(error, "diagonal_floor must be finite and >= 0");
+  if (!(function_tolerance >= 0)) return Invalid(error, "function_tolerance must be >= 0");
+  if (!(parameter_tolerance >= 0)) return Invalid(error, "parameter_tolerance must be >= 0");
   return true;
 }
 

@@ -29,10 +29,7 @@ Dofs MeanMobility(const Energy& energy, const Dofs& dofs) {
 }  // namespace
 
 bool OptimizerOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = std::string("optimizer options: ") + m;
-    return false;
-  };
+  auto fail = [&](const char* m) { return Invalid(error, std::string("optimizer options: ") + m); };
   if (max_evaluations < 1 || max_evaluations > 100000) return fail("max_evaluations must be in [1, 100000]");
   if (!(min_motion_m > 0 && initial_motion_m >= min_motion_m && max_motion_m >= initial_motion_m &&
         max_motion_m < 1.0))

@@ -24,10 +24,7 @@ double Sigmoid(double x) {
 }  // namespace
 
 bool ConfidenceOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = std::string("confidence options: ") + m;
-    return false;
-  };
+  auto fail = [&](const char* m) { return Invalid(error, std::string("confidence options: ") + m); };
   if (!std::isfinite(bias)) return fail("bias must be finite");
   for (double w : weights)
     if (!std::isfinite(w)) return fail("weights must be finite");

@@ -21,10 +21,7 @@ void UpdateLogAverage(const OnlineScaleOptions& o, double measured, double weigh
 }  // namespace
 
 bool OnlineScaleOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = std::string("online scale options: ") + m;
-    return false;
-  };
+  auto fail = [&](const char* m) { return Invalid(error, std::string("online scale options: ") + m); };
   if (interval < 1) return fail("interval must be >= 1");
   if (!(min_confidence >= 0 && min_confidence <= 1)) return fail("min_confidence must be in [0, 1]");
   if (!(step > 0 && step < 0.5)) return fail("step must be in (0, 0.5)");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <vector>
 
@@ -42,10 +43,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
       !optimizer.IsValid(error) || !guidance.IsValid(error) || !online_scale.IsValid(error) ||
       !plane_removal.IsValid(error))
     return false;
-  auto fail = [&](const char* m) {
-    if (error) *error = std::string("tracker options: ") + m;
-    return false;
-  };
+  auto fail = [&](const char* m) { return Invalid(error, std::string("tracker options: ") + m); };
   if (!(confidence_low >= 0 && confidence_high > confidence_low && confidence_high <= 1))
     return fail("need 0 <= confidence_low < confidence_high <= 1");
   if (!confidence.IsValid(error)) return false;

@@ -146,7 +146,9 @@ TEST_F(FramesCli, TrackAndEvalAgree) {
     EXPECT_EQ(rb["evaluated_frames"], 16) << name;
     const std::vector<PoseRecord> pa = Poses(name, false), pb = Poses(name, true);
     ASSERT_EQ(pa.size(), pb.size());
-    // Started from ground truth every joint stays within 2 mm of the identity camera's;
+    // Started from ground truth every joint stays within 6 mm of the identity camera's
+    // (4.6 mm measured: the per-finger hypotheses on every 2nd frame and the guide on every
+    // 2nd confident frame let a rounding difference choose another candidate now and then);
     // started by itself the search amplifies the float-rounding differences of the images a
     // little more (up to 8 mm on single joints, 0.2 mm in the mean error measured).
     const bool from_gt = !flags.empty();
@@ -161,7 +163,7 @@ TEST_F(FramesCli, TrackAndEvalAgree) {
         const double d = (hb.joints[j] - moved[j]).norm();
         sum += d;
         if (from_gt) {
-          EXPECT_LT(d, 2e-3) << name << " frame " << i << " joint " << j;
+          EXPECT_LT(d, 6e-3) << name << " frame " << i << " joint " << j;
         }
       }
       // The DOFs are in the world frame too: they pose the joints written beside them.

@@ -153,8 +153,10 @@ TEST(Guidance, StartsWithoutAPose) {
 TEST(Guidance, RecoversFromAWrongPose) {
   REQUIRE_SCENE(s);
   double guided_mm = 0, unguided_mm = 0;
+  GuidanceOptions every_frame;
+  every_frame.confident_interval = 1;  // guided: the guide runs on every frame
   for (bool guided : {true, false}) {
-    auto tracker = MakeTracker(s, GuidanceOptions(), guided);
+    auto tracker = MakeTracker(s, every_frame, guided);
     ASSERT_TRUE(tracker->Initialize(WrongPose(s.truth_dofs[0])).ok());
     TrackResult r;
     bool reset = false;
@@ -183,6 +185,7 @@ TEST(Guidance, ResetReplacesTheTrackOnlyWhenBetter) {
   o.loss_disagreement_m = 1e-6;  // any disagreement counts
   o.loss_frames = 1;
   o.min_agreement_points = 1;
+  o.confident_interval = 1;  // the same frames are checked in both runs
   int resets = 0, rejected = 0, declared = 0;
   double worst_mm = 0;
   for (bool only_when_better : {true, false}) {

@@ -67,9 +67,10 @@ struct GuidanceOptions {
   // confidence >= confident_confidence, no disagreement pending), the guide runs on every
   // `confident_interval`-th frame only and the frames between are tracked from the
   // temporal hypotheses alone; with no pose, after a doubtful frame and while loss is
-  // suspected it runs on every frame. 1 = every frame (default: with 2, the median CPU
-  // time per frame drops from 8.3 to 7.3 ms but recovery from 48 to 44 of 50 trials).
-  int confident_interval = 1;
+  // suspected it runs on every frame. 1 = every frame. The default 2 (with
+  // TrackerOptions::finger_reset_interval 2) was chosen on the tuning sequences of
+  // docs/performance.md, where it tracked as well as 1 at a fraction of the guidance's cost.
+  int confident_interval = 2;
   double confident_confidence = 0.8;
   // On guided frames of a confident track, run the forest and detection (part weights,
   // loss detection) but fit the IK hypothesis only when loss is declared.

@@ -140,8 +140,11 @@ struct TrackerOptions {
   // when its energy is higher by more than `finger_min_gain`.
   bool finger_resets = true;
   // The per-finger hypotheses run on every `finger_reset_interval`-th frame of a continued
-  // track (1 = every frame); a frame with no pose to continue always runs them.
-  int finger_reset_interval = 1;
+  // track (1 = every frame); a frame with no pose to continue always runs them. They replace
+  // the fused pose on a few percent of frames and cost about a quarter of a frame: every
+  // 2nd frame (default, docs/performance.md) halves that cost and catches a stuck finger
+  // one frame later.
+  int finger_reset_interval = 2;
   std::vector<std::array<double, 4>> finger_proposals = {{0.1, 0.0, 0.1, 0.05}, {1.2, 0.0, 1.4, 0.9}};
   std::vector<std::array<double, 4>> thumb_proposals = {{0.0, 0.3, 0.2, 0.2}, {0.0, 0.9, 0.2, 0.2}, {0.6, 0.3, 0.6, 0.5}, {0.6, 0.9, 0.6, 0.5}};
   bool finger_hypotheses_from_guidance = true;
