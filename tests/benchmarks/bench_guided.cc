@@ -16,13 +16,12 @@
 
 #include "bench_check.h"
 #include "gausshand/core/statistics.h"
-#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
-#include "gausshand/synth/hand_scene.h"
-#include "gausshand/synth/motion.h"
 #include "gausshand/tracker/tracker.h"
 #include "support/test_paths.h"
 #include "tracker/detection_guide.h"
+#include "tracker/mesh_scene.h"
+#include "tracker/testing.h"
 
 namespace gausshand {
 namespace {
@@ -39,42 +38,21 @@ struct GuidedData {
 const GuidedData& Data() {
   static const GuidedData data = [] {
     GuidedData d;
-    const std::string models = testing_support::ModelsDir();
     d.forest = std::make_shared<RandomForest>();
-    Status st = RandomForest::Load(models + "/forest.bin", d.forest.get());
-    if (st.ok()) st = LoadHandModel(models + "/hand_sog.json", &d.model);
-    HandMesh mesh;
-    if (st.ok()) st = LoadHandMesh(DefaultHandMeshPath(models, Handedness::kRight), &mesh);
-    HandScene scene;
-    if (st.ok()) st = HandScene::Create(mesh, HandSceneOptions(), &scene);
-    for (const char* name : {"fingerwave", "random"}) {
-      MotionGenerator motion;
-      MotionOptions mo;
-      mo.motion = name;
-      mo.seed = 11;
-      if (st.ok()) st = MotionGenerator::Create(scene.skeleton(), mo, &motion);
-      if (!st.ok()) break;
-      std::vector<Frame> frames;
-      std::vector<HandJoints> truth;
-      for (int f = 0; f < 60; ++f) {
-        const Dofs dofs = motion.Sample(f).dofs;
-        PosedScene posed;
-        scene.Pose(dofs, false, &posed);
-        RenderBuffers buffers;
-        Frame frame;
-        frame.index = f;
-        frame.time_s = f / 30.0;
-        scene.Render(frame.depth_camera, posed, nullptr, &buffers);
-        frame.depth = buffers.raster.depth;
-        frames.push_back(frame);
-        truth.push_back(ComputeJoints(scene.skeleton(), dofs));
-      }
-      d.sequences.push_back(frames);
-      d.truth.push_back(truth);
-    }
+    const Status st = RandomForest::Load(testing_support::ModelsDir() + "/forest.bin", d.forest.get());
     if (!st.ok()) {
       d.error = st.message();
       return d;
+    }
+    for (const char* name : {"fingerwave", "random"}) {
+      testing::MeshScene scene = testing::MakeMeshScene(name, /*seed=*/11, /*first=*/0, /*count=*/60);
+      if (!scene.ok) {
+        d.error = scene.error;
+        return d;
+      }
+      d.model = scene.model;
+      d.sequences.push_back(scene.frames);
+      d.truth.push_back(scene.truth);
     }
     d.ok = true;
     return d;
@@ -82,20 +60,24 @@ const GuidedData& Data() {
   return data;
 }
 
-void BM_GuideCompute(benchmark::State& state) {
+// The data, or null after marking the benchmark skipped with the reason.
+const GuidedData* DataOrSkip(benchmark::State& state) {
   const GuidedData& d = Data();
-  if (!d.ok) {
-    state.SkipWithError(d.error.c_str());
-    return;
-  }
+  if (d.ok) return &d;
+  state.SkipWithError(d.error.c_str());
+  return nullptr;
+}
+
+void BM_GuideCompute(benchmark::State& state) {
+  const GuidedData* data = DataOrSkip(state);
+  if (data == nullptr) return;
+  const GuidedData& d = *data;
   std::unique_ptr<DetectionGuide> guide;
   bench::RequireOk(
       DetectionGuide::Create(d.forest, Skeleton(d.model.skeleton), GuidanceOptions(), &guide));
   // The hands the tracker finds in the frames (found outside the timed loop).
-  TrackerOptions alone;
-  alone.guidance.enabled = false;
   std::unique_ptr<Tracker> finder;
-  bench::RequireOk(Tracker::Create(d.model, alone, &finder));
+  bench::RequireOk(Tracker::Create(d.model, testing::TrackingAlone(), &finder));
   std::vector<std::vector<HandSegmentation>> hands(d.sequences.size());
   for (size_t q = 0; q < d.sequences.size(); ++q)
     for (const Frame& frame : d.sequences[q]) {
@@ -124,11 +106,9 @@ BENCHMARK(BM_GuideCompute)->Unit(benchmark::kMillisecond)->Iterations(120);
 // The whole guided step per frame; each sequence is tracked from its first frame with no
 // pose (the first frames start the tracker from the detections).
 void BM_GuidedTrackFrame(benchmark::State& state) {
-  const GuidedData& d = Data();
-  if (!d.ok) {
-    state.SkipWithError(d.error.c_str());
-    return;
-  }
+  const GuidedData* data = DataOrSkip(state);
+  if (data == nullptr) return;
+  const GuidedData& d = *data;
   std::unique_ptr<Tracker> tracker;
   size_t i = 0;
   TrackerOptions tracker_options;
@@ -173,20 +153,16 @@ BENCHMARK(BM_GuidedTrackFrame)
 
 // The same frames without guidance (the tracker alone, started from the blob).
 void BM_UnguidedTrackFrame(benchmark::State& state) {
-  const GuidedData& d = Data();
-  if (!d.ok) {
-    state.SkipWithError(d.error.c_str());
-    return;
-  }
+  const GuidedData* data = DataOrSkip(state);
+  if (data == nullptr) return;
+  const GuidedData& d = *data;
   std::unique_ptr<Tracker> tracker;
   size_t i = 0;
   for (auto _ : state) {
     const size_t seq = (i / 60) % d.sequences.size(), k = i % 60;
     if (k == 0) {
       state.PauseTiming();
-      TrackerOptions alone;
-      alone.guidance.enabled = false;
-      bench::RequireOk(Tracker::Create(d.model, alone, &tracker));
+      bench::RequireOk(Tracker::Create(d.model, testing::TrackingAlone(), &tracker));
       state.ResumeTiming();
     }
     ++i;

@@ -23,16 +23,7 @@ inline BenchSequence MakeBenchSequence(const std::string& model_file, int n) {
   BenchSequence s;
   const std::string path = testing_support::ModelsDir() + "/" + model_file;
   if (!LoadHandModel(path, &s.model).ok()) s.model = testing::MakeTestSogModel();
-  const Dofs base = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
-  for (int f = 0; f < n; ++f) {
-    const Dofs d = testing::WavingPose(base, f);
-    s.truth.push_back(d);
-    Frame frame;
-    frame.index = f;
-    frame.time_s = f / 30.0;
-    frame.depth = testing::RenderModelDepth(s.model, d, frame.depth_camera, 1.3, /*forearm=*/true);
-    s.frames.push_back(frame);
-  }
+  testing::RenderWavingFrames(s.model, s.model, n, &s.truth, &s.frames);
   return s;
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/options_test_util.h"
 #include "tracker/testing.h"
 
 namespace gausshand {
@@ -43,7 +44,7 @@ EnergyOptions Only(const std::string& term) {
 void CheckGradient(bool iso, const std::string& term, Dofs at, bool with_prediction = true) {
   Scene s = MakeScene(iso);
   Energy energy(s.model, Only(term));
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   const Dofs* prediction = with_prediction ? &s.truth : nullptr;
   Dofs g;
   EnergyTerms terms;
@@ -62,38 +63,43 @@ void CheckGradient(bool iso, const std::string& term, Dofs at, bool with_predict
   }
 }
 
-TEST(Energy, SimilarityGradientSog) {
-  Scene s = MakeScene(true);
-  CheckGradient(true, "similarity", Perturbed(s.truth));
-}
-TEST(Energy, SimilarityGradientSag) {
-  Scene s = MakeScene(false);
-  CheckGradient(false, "similarity", Perturbed(s.truth));
-}
-TEST(Energy, CoverageGradientSog) {
-  Scene s = MakeScene(true);
+// The gradient cases at the perturbed true pose, one DOF moved further where the term needs
+// it to be active.
+struct GradientCase {
+  const char* name;
+  bool iso;
+  const char* term;
+  int moved_dof;  // -1: none
+  double move;
+};
+
+void PrintTo(const GradientCase& c, std::ostream* os) { *os << c.name; }
+
+class EnergyGradient : public ::testing::TestWithParam<GradientCase> {};
+
+TEST_P(EnergyGradient, MatchesCentralDifferences) {
+  const GradientCase& c = GetParam();
+  Scene s = MakeScene(c.iso);
   Dofs at = Perturbed(s.truth);
-  at[2] -= 0.02;  // partly in front of the observed surface
-  CheckGradient(true, "coverage", at);
+  if (c.moved_dof >= 0) at[c.moved_dof] += c.move;
+  CheckGradient(c.iso, c.term, at);
 }
-TEST(Energy, CoverageGradientSag) {
-  Scene s = MakeScene(false);
-  Dofs at = Perturbed(s.truth);
-  at[2] -= 0.02;
-  CheckGradient(false, "coverage", at);
-}
-TEST(Energy, EmptySpaceGradientSog) {
-  Scene s = MakeScene(true);
-  Dofs at = Perturbed(s.truth);
-  at[0] += 0.03;  // push the model partly off the silhouette
-  CheckGradient(true, "empty", at);
-}
-TEST(Energy, EmptySpaceGradientSag) {
-  Scene s = MakeScene(false);
-  Dofs at = Perturbed(s.truth);
-  at[0] += 0.03;
-  CheckGradient(false, "empty", at);
-}
+
+INSTANTIATE_TEST_SUITE_P(
+    Energy, EnergyGradient,
+    ::testing::Values(GradientCase{"SimilaritySog", true, "similarity", -1, 0.0},
+                      GradientCase{"SimilaritySag", false, "similarity", -1, 0.0},
+                      // Partly in front of the observed surface.
+                      GradientCase{"CoverageSog", true, "coverage", 2, -0.02},
+                      GradientCase{"CoverageSag", false, "coverage", 2, -0.02},
+                      // The model pushed partly off the silhouette.
+                      GradientCase{"EmptySpaceSog", true, "empty", 0, 0.03},
+                      GradientCase{"EmptySpaceSag", false, "empty", 0, 0.03},
+                      GradientCase{"Coupling", true, "coupling", -1, 0.0},
+                      GradientCase{"Smoothness", true, "smoothness", -1, 0.0},
+                      GradientCase{"Total", true, "all", -1, 0.0}),
+    [](const ::testing::TestParamInfo<GradientCase>& info) { return std::string(info.param.name); });
+
 TEST(Energy, CollisionGradient) {
   Scene s = MakeScene(true);
   Dofs at = s.truth;
@@ -111,7 +117,7 @@ TEST(Energy, AnisotropicCollisionUsesExtentTowardsTheOther) {
   for (int k = 6; k < kNumDofs; ++k) flat[k] = 0.0;
   EnergyTerms terms;
   Energy along(s.model, Only("collision"));
-  along.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &along);
   along.Evaluate(flat, nullptr, nullptr, &terms);
   EXPECT_EQ(terms.collision, 0.0);
 
@@ -121,7 +127,7 @@ TEST(Energy, AnisotropicCollisionUsesExtentTowardsTheOther) {
     if (g.bone == kIndexProximal)
       g.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
   Energy across(sideways, Only("collision"));
-  across.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &across);
   across.Evaluate(flat, nullptr, nullptr, &terms);
   EXPECT_GT(terms.collision, 0.01);
 }
@@ -131,18 +137,6 @@ TEST(Energy, LimitGradient) {
   at[12] = -0.3;  // index PIP hyperextended
   at[22] = 2.0;   // little MCP over-flexed
   CheckGradient(true, "limits", at);
-}
-TEST(Energy, CouplingGradient) {
-  Scene s = MakeScene(true);
-  CheckGradient(true, "coupling", Perturbed(s.truth));
-}
-TEST(Energy, SmoothnessGradient) {
-  Scene s = MakeScene(true);
-  CheckGradient(true, "smoothness", Perturbed(s.truth));
-}
-TEST(Energy, TotalGradient) {
-  Scene s = MakeScene(true);
-  CheckGradient(true, "all", Perturbed(s.truth));
 }
 TEST(Energy, TotalGradientWithoutPrediction) {
   for (bool iso : {true, false}) {
@@ -156,7 +150,7 @@ TEST(Energy, TotalGradientWithoutPrediction) {
 TEST(Energy, PredictionArgument) {
   Scene s = MakeScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   const Dofs at = Perturbed(s.truth);
   Dofs g_none, g_truth, g_zero;
   EnergyTerms t_none, t_truth, t_zero;
@@ -181,7 +175,7 @@ TEST(Energy, PredictionArgument) {
 TEST(Energy, SmoothnessIsOffWithoutPrediction) {
   Scene s = MakeScene(true);
   Energy energy(s.model, Only("smoothness"));
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   Dofs g;
   EXPECT_EQ(energy.Evaluate(Perturbed(s.truth), nullptr, &g, nullptr), 0.0);
   EXPECT_EQ(g, Dofs::Zero());
@@ -191,7 +185,7 @@ TEST(Energy, TruthScoresHigherThanPerturbed) {
   for (bool iso : {true, false}) {
     Scene s = MakeScene(iso);
     Energy energy(s.model, EnergyOptions());
-    energy.SetFrame(s.camera, s.image, s.segmentation);
+    testing::SetSceneFrame(s, &energy);
     EnergyTerms t_true, t_pert;
     const double e_true = energy.Evaluate(s.truth, nullptr, nullptr, &t_true);
     const double e_pert = energy.Evaluate(Perturbed(s.truth), nullptr, nullptr, &t_pert);
@@ -235,7 +229,7 @@ TEST(Energy, OverlapMatchesDesignFormulaForOnePair) {
 TEST(Energy, SilhouetteDistanceIsEuclidean) {
   Scene s = MakeScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   // Brute force at a few pixels.
   for (int y = s.segmentation.y_begin - 10; y < s.segmentation.y_end + 10; y += 7) {
     for (int x = s.segmentation.x_begin - 10; x < s.segmentation.x_end + 10; x += 11) {
@@ -249,12 +243,7 @@ TEST(Energy, SilhouetteDistanceIsEuclidean) {
 }
 
 TEST(Energy, OptionsValidation) {
-  EnergyOptions o;
-  std::string error;
-  EXPECT_TRUE(o.IsValid(&error));
-  o.depth_radius_m = 0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("depth_radius_m"), std::string::npos);
+  ExpectInvalidField(EnergyOptions(), [](EnergyOptions& o) { o.depth_radius_m = 0; }, "depth_radius_m");
 }
 
 }  // namespace

@@ -104,12 +104,17 @@ TEST(HandShape, FingerFactorsScalePhalangesOnly) {
   }
 }
 
+// The shipped right-hand mesh: the synthesizer's hand and the skin of the fitting cost.
+std::string ShippedMeshPath() {
+  return DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+}
+
 // Where the skin's fingertip lies beyond the distal Gaussians: on the shipped model and
 // mesh, beyond their 1-sigma spheres (docs/model_fitting.md: 4.6-6.6 mm); unchanged when
 // model and mesh are scaled together (a property of the shape, in sigmas); an error when
 // the mesh is not the model's.
 TEST(MeasureTipSurface, ShippedMeshScaleInvariantAndChecked) {
-  const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  const std::string path = ShippedMeshPath();
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
@@ -162,20 +167,60 @@ TEST(PalmSurface, FromSagModelAndChecked) {
   EXPECT_FALSE(o.IsValid(nullptr));
 }
 
+// Largest |fitted - true| bone length (metres) of the synthesizer's proportions.
+double MaxBoneError(const HandModel& fitted, double hand_scale,
+                    const std::array<double, kNumFingers>& finger_scales, std::string* worst) {
+  const SkeletonDefinition truth =
+      RetargetDefinition(DefaultRightHandDefinition(), hand_scale, finger_scales);
+  double max_m = 0.0;
+  for (int i = 0; i < kNumLengthBones; ++i) {
+    const int b = LengthBone(i);
+    const double e = std::abs(BoneLength(fitted.skeleton, b) - BoneLength(truth, b));
+    if (e > max_m) {
+      max_m = e;
+      *worst = BoneNames()[b];
+    }
+  }
+  return max_m;
+}
+
+// A synthetic hand scaled by `hand_scale` (finger lengths as the mesh's).
+HandSceneOptions ScaledHand(double hand_scale) {
+  HandSceneOptions scene;
+  scene.hand_scale = hand_scale;
+  return scene;
+}
+
+// The altered fingers of the known-answer fits (index and middle longer, ring and little
+// shorter).
+HandSceneOptions AlteredFingers() {
+  HandSceneOptions scene;
+  scene.finger_scales = {1.0, 1.2, 1.15, 0.85, 0.8};
+  return scene;
+}
+
+// The frames of a synthetic sequence and its ground truth.
+struct SynthFit {
+  std::vector<Frame> frames;
+  std::vector<GroundTruthFrame> gt;
+  const Dofs* first_pose() const { return &gt[0].hands[0].dofs; }  // the fit's start
+};
+
 // Renders a flexex1 sequence of `frames` frames (seed 3: it starts with the open hand) of
 // the hand `scene` with the shipped mesh into a temporary folder and reads every second
 // frame (at most 16, as gausshand fit-model) and the ground truth. Depth is stored in units
 // of `depth_unit_m` (gausshand synth's default is 0.1 mm; sensors often give 1 mm).
 // Returns false (with a test failure) when something fails; removes the folder.
 bool SynthFitFrames(const std::string& tag, const HandSceneOptions& scene, int frames,
-                    double depth_unit_m, std::vector<Frame>* out,
-                    std::vector<GroundTruthFrame>* gt) {
+                    double depth_unit_m, SynthFit* fit) {
+  std::vector<Frame>* out = &fit->frames;
+  std::vector<GroundTruthFrame>* gt = &fit->gt;
   const std::string folder = (std::filesystem::temp_directory_path() /
                               ("gausshand_fit_" + tag + "_" + std::to_string(::getpid())))
                                  .string();
   SynthOptions so;
   so.out_folder = folder;
-  so.mesh_path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  so.mesh_path = ShippedMeshPath();
   so.motion = "flexex1";
   so.frames = frames;
   so.seed = 3;
@@ -202,31 +247,24 @@ bool SynthFitFrames(const std::string& tag, const HandSceneOptions& scene, int f
 // Known answer: a 0.85-scaled synthetic hand (gausshand synth, the WebXR mesh); every bone
 // length fitted with the cost on the skin within 3 mm of the synthesizer's skeleton.
 TEST(FitHandModel, RecoversHandScale) {
-  const std::string mesh = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  const std::string mesh = ShippedMeshPath();
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "no hand mesh at " << mesh;
-  HandSceneOptions scene;
-  scene.hand_scale = 0.85;
-  std::vector<Frame> frames;
-  std::vector<GroundTruthFrame> gt;
-  ASSERT_TRUE(SynthFitFrames("scale", scene, 24, 0.0001, &frames, &gt));
+  const HandSceneOptions scene = ScaledHand(0.85);
+  SynthFit data;
+  ASSERT_TRUE(SynthFitFrames("scale", scene, 24, 0.0001, &data));
   // The cost on the skin (gausshand fit-model's default).
   FitOptions options;
   options.iterations = 4;
   ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
+  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   // Scale and finger factors trade off a little (the palm length is seen only through the
   // knuckles), so the criterion is the issue's: every bone length within 3 mm.
   EXPECT_NEAR(summary.shape.scale, 0.85, 0.06);
-  const SkeletonDefinition truth =
-      RetargetDefinition(DefaultRightHandDefinition(), 0.85, {1, 1, 1, 1, 1});
-  for (int i = 0; i < kNumLengthBones; ++i) {
-    const int b = LengthBone(i);
-    EXPECT_LT(std::abs(BoneLength(summary.model.skeleton, b) - BoneLength(truth, b)), 0.003)
-        << BoneNames()[b];
-  }
+  std::string worst;
+  EXPECT_LT(MaxBoneError(summary.model, 0.85, {1, 1, 1, 1, 1}, &worst), 0.003) << worst;
   // Every accepted step lowers the cost measured with its iteration's fingertip targets
   // (across iterations the targets change, so the objectives need not fall).
   ASSERT_FALSE(summary.iterations.empty());
@@ -251,7 +289,7 @@ TEST(FitHandModel, RecoversHandScale) {
   options.iterations = 2;
   FitSummary with_palm;
   const Status fit2 =
-      FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &with_palm);
+      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &with_palm);
   ASSERT_TRUE(fit2.ok()) << fit2.message();
   EXPECT_NEAR(with_palm.shape.scale, 0.85, 0.06);
   ASSERT_EQ(with_palm.search_costs.size(), options.scale_candidates.size());
@@ -266,14 +304,12 @@ TEST(FitHandModel, RecoversHandScale) {
 // step. The search prefers a smaller hand than the default, every accepted step lowers its
 // cost, and the fitted model is valid.
 TEST(FitHandModel, ShortFitRunsTheWholePath) {
-  const std::string mesh = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  const std::string mesh = ShippedMeshPath();
   if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "no hand mesh at " << mesh;
-  HandSceneOptions scene;
-  scene.hand_scale = 0.85;
-  std::vector<Frame> frames;
-  std::vector<GroundTruthFrame> gt;
-  ASSERT_TRUE(SynthFitFrames("short", scene, 8, 0.0001, &frames, &gt));
-  ASSERT_EQ(frames.size(), 4u);
+  const HandSceneOptions scene = ScaledHand(0.85);
+  SynthFit data;
+  ASSERT_TRUE(SynthFitFrames("short", scene, 8, 0.0001, &data));
+  ASSERT_EQ(data.frames.size(), 4u);
   FitOptions options;
   options.iterations = 1;
   options.search_iterations = 1;
@@ -281,7 +317,7 @@ TEST(FitHandModel, ShortFitRunsTheWholePath) {
   options.scale_candidates = {0.85, 1.0, 1.15};
   ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
   FitSummary summary;
-  const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
+  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   ASSERT_EQ(summary.search_costs.size(), 3u);
   for (double c : summary.search_costs) EXPECT_TRUE(std::isfinite(c) && c > 0);
@@ -295,7 +331,7 @@ TEST(FitHandModel, ShortFitRunsTheWholePath) {
 // Known answer: the skin of the fitting cost with a synthesizer's proportions is the
 // synthesizer's skinned hand (same mesh, same retargeting), in the rest pose and bent.
 TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {
-  const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  const std::string path = ShippedMeshPath();
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
@@ -348,27 +384,19 @@ TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {
 // skeleton. Without the border term (surface_border_tolerance_m) the little finger stayed
 // 4.5 mm long here.
 TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
-  const std::string mesh_path =
-      DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  const std::string mesh_path = ShippedMeshPath();
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
-  HandSceneOptions scene;
-  scene.finger_scales = {1.0, 1.2, 1.15, 0.85, 0.8};
-  std::vector<Frame> frames;
-  std::vector<GroundTruthFrame> gt;
-  ASSERT_TRUE(SynthFitFrames("fingers", scene, 40, 0.001, &frames, &gt));
+  const HandSceneOptions scene = AlteredFingers();
+  SynthFit data;
+  ASSERT_TRUE(SynthFitFrames("fingers", scene, 40, 0.001, &data));
   FitOptions options;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &options.surface_mesh).ok());
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
+  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
-  const SkeletonDefinition truth =
-      RetargetDefinition(DefaultRightHandDefinition(), 1.0, scene.finger_scales);
-  for (int i = 0; i < kNumLengthBones; ++i) {
-    const int b = LengthBone(i);
-    EXPECT_LT(std::abs(BoneLength(summary.model.skeleton, b) - BoneLength(truth, b)), 0.003)
-        << BoneNames()[b];
-  }
+  std::string worst;
+  EXPECT_LT(MaxBoneError(summary.model, 1.0, scene.finger_scales, &worst), 0.003) << worst;
   for (const FitIteration& it : summary.iterations)
     EXPECT_LE(it.objective, it.start_objective + 1e-15);
   // A mesh that is not the model's is refused with the reason.
@@ -377,7 +405,7 @@ TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
   for (auto& t : wrong.surface_mesh.rest_world_from_bone) t.translation() *= 1.1;
   for (auto& t : wrong.surface_mesh.rest_fingertips) t *= 1.1;
   FitSummary unused;
-  const Status refused = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, wrong, &unused);
+  const Status refused = FitHandModel(data.frames, DefaultModel(), data.first_pose(), wrong, &unused);
   EXPECT_FALSE(refused.ok());
   EXPECT_NE(refused.message().find("rest joints"), std::string::npos) << refused.message();
 }
@@ -421,45 +449,25 @@ double RenderFromOffsetSurface(const HandMesh& mesh, const HandSceneOptions& sce
   return compared > 0 ? nearer_m / compared : 0.0;
 }
 
-// Largest |fitted - true| bone length (metres) of the synthesizer's proportions.
-double MaxBoneError(const HandModel& fitted, double hand_scale,
-                    const std::array<double, kNumFingers>& finger_scales, std::string* worst) {
-  const SkeletonDefinition truth =
-      RetargetDefinition(DefaultRightHandDefinition(), hand_scale, finger_scales);
-  double max_m = 0.0;
-  for (int i = 0; i < kNumLengthBones; ++i) {
-    const int b = LengthBone(i);
-    const double e = std::abs(BoneLength(fitted.skeleton, b) - BoneLength(truth, b));
-    if (e > max_m) {
-      max_m = e;
-      *worst = BoneNames()[b];
-    }
-  }
-  return max_m;
-}
-
 // Known answer on another surface: a 0.85-scaled hand whose phalanges are 2 mm and palm 1 mm
 // thicker than the fit's skin (the unmodified mesh), on the same skeleton: every bone within
 // 3 mm (the Gaussian size factors take up the thickness).
 TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
-  const std::string mesh_path =
-      DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  const std::string mesh_path = ShippedMeshPath();
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
-  HandSceneOptions scene;
-  scene.hand_scale = 0.85;
-  std::vector<Frame> frames;
-  std::vector<GroundTruthFrame> gt;
-  ASSERT_TRUE(SynthFitFrames("thick", scene, 24, 0.0001, &frames, &gt));
-  const double nearer_m = RenderFromOffsetSurface(mesh, scene, 0.002f, 0.001f, gt, &frames);
+  const HandSceneOptions scene = ScaledHand(0.85);
+  SynthFit data;
+  ASSERT_TRUE(SynthFitFrames("thick", scene, 24, 0.0001, &data));
+  const double nearer_m = RenderFromOffsetSurface(mesh, scene, 0.002f, 0.001f, data.gt, &data.frames);
   EXPECT_GT(nearer_m, 0.0008);  // about the added thickness
   FitOptions options;
   options.iterations = 6;
   options.surface_mesh = mesh;
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit = FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &summary);
+  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   std::string worst;
   const double error_m = MaxBoneError(summary.model, 0.85, {1, 1, 1, 1, 1}, &worst);
@@ -473,24 +481,21 @@ TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
 // prior the too long ring and little fingers of the model curl their tips out of sight in
 // the open-hand frames and stay long; with it every bone is within 3 mm.
 TEST(FitHandModel, CurlPriorShortensAFingerThatWouldHideItsLength) {
-  const std::string mesh_path =
-      DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+  const std::string mesh_path = ShippedMeshPath();
   if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
-  HandSceneOptions scene;
-  scene.finger_scales = {1.0, 1.2, 1.15, 0.85, 0.8};
-  std::vector<Frame> frames;
-  std::vector<GroundTruthFrame> gt;
-  ASSERT_TRUE(SynthFitFrames("curl", scene, 32, 0.0001, &frames, &gt));
-  RenderFromOffsetSurface(mesh, scene, 0.0015f, -0.0015f, gt, &frames);
+  const HandSceneOptions scene = AlteredFingers();
+  SynthFit data;
+  ASSERT_TRUE(SynthFitFrames("curl", scene, 32, 0.0001, &data));
+  RenderFromOffsetSurface(mesh, scene, 0.0015f, -0.0015f, data.gt, &data.frames);
   FitOptions options;
   options.surface_mesh = mesh;
   options.tip_weight = 0.0;
   FitSummary with, without;
-  ASSERT_TRUE(FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &with).ok());
+  ASSERT_TRUE(FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &with).ok());
   options.curl_prior_weight = 0.0;
-  ASSERT_TRUE(FitHandModel(frames, DefaultModel(), &gt[0].hands[0].dofs, options, &without).ok());
+  ASSERT_TRUE(FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &without).ok());
   std::string worst_with, worst_without;
   const double e_with = MaxBoneError(with.model, 1.0, scene.finger_scales, &worst_with);
   const double e_without = MaxBoneError(without.model, 1.0, scene.finger_scales, &worst_without);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/options_test_util.h"
 #include "tracker/testing.h"
 
 namespace gausshand {
@@ -38,7 +39,7 @@ Dofs Perturbed(const Dofs& d) {
 void CheckRecovers(bool iso) {
   Scene s = MakeScene(iso);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   const Dofs start = Perturbed(s.truth);
   OptimizerOptions o;
   o.max_evaluations = 200;
@@ -58,7 +59,7 @@ TEST(Optimizer, RecoversPerturbedPoseSag) { CheckRecovers(false); }
 TEST(Optimizer, DeterministicAndBudgeted) {
   Scene s = MakeScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   OptimizerOptions o;
   o.max_evaluations = 17;
   const OptimizationSummary a = MaximizeEnergy(o, Perturbed(s.truth), nullptr, &energy);
@@ -71,7 +72,7 @@ TEST(Optimizer, DeterministicAndBudgeted) {
 TEST(Optimizer, LateFusionKeepsTheBest) {
   Scene s = MakeScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   Dofs far = s.truth;
   far[0] += 0.08;  // far off the hand
   std::vector<Hypothesis> hyps = {{far, "far"}, {Perturbed(s.truth), "near"}};
@@ -84,12 +85,7 @@ TEST(Optimizer, LateFusionKeepsTheBest) {
 }
 
 TEST(Optimizer, OptionsValidation) {
-  OptimizerOptions o;
-  std::string error;
-  EXPECT_TRUE(o.IsValid(&error));
-  o.max_evaluations = 0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("max_evaluations"), std::string::npos);
+  ExpectInvalidField(OptimizerOptions(), [](OptimizerOptions& o) { o.max_evaluations = 0; }, "max_evaluations");
 }
 
 }  // namespace

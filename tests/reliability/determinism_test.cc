@@ -48,14 +48,9 @@ std::vector<Frame> MakeFrames(const HandModel& model, int k, int n) {
   return frames;
 }
 
-Output RunTracker(const HandModel& model, const std::vector<Frame>& frames) {
+// `tracker`'s output on `frames`, tracked in order.
+Output TrackFrames(const std::vector<Frame>& frames, Tracker* tracker) {
   Output out;
-  std::unique_ptr<Tracker> tracker;
-  const Status s = Tracker::Create(model, testing::TrackingAlone(), &tracker);
-  if (!s.ok()) {
-    ADD_FAILURE() << s.message();
-    return out;
-  }
   for (const Frame& f : frames) {
     const TrackResult r = tracker->Track(f);
     out.dofs.push_back(r.dofs);
@@ -64,6 +59,16 @@ Output RunTracker(const HandModel& model, const std::vector<Frame>& frames) {
     out.joints.push_back(r.joints.positions);
   }
   return out;
+}
+
+Output RunTracker(const HandModel& model, const std::vector<Frame>& frames) {
+  std::unique_ptr<Tracker> tracker;
+  const Status s = Tracker::Create(model, testing::TrackingAlone(), &tracker);
+  if (!s.ok()) {
+    ADD_FAILURE() << s.message();
+    return Output();
+  }
+  return TrackFrames(frames, tracker.get());
 }
 
 void ExpectIdentical(const Output& a, const Output& b, const std::string& what) {
@@ -101,14 +106,7 @@ TEST(Determinism, SameInputSameOutput) {
   for (const Frame& f : frames) tracker->Track(f);
   tracker->Reset();
   tracker->ResetShape();
-  Output c;
-  for (const Frame& f : frames) {
-    const TrackResult r = tracker->Track(f);
-    c.dofs.push_back(r.dofs);
-    c.confidence.push_back(r.confidence);
-    c.tracked.push_back(r.tracked ? 1 : 0);
-    c.joints.push_back(r.joints.positions);
-  }
+  const Output c = TrackFrames(frames, tracker.get());
   ExpectIdentical(a, c, "after Reset() and ResetShape()");
 }
 

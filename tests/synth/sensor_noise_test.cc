@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 namespace gausshand {
 namespace {
@@ -18,6 +19,21 @@ DepthImage BoxOnWall(const Camera& c) {
     for (int x = 120; x < 200; ++x) d.at(x, y) = 0.4f;
   return d;
 }
+
+SensorNoiseOptions NoiseOf(NoiseModel model) {
+  SensorNoiseOptions o;
+  o.model = model;
+  return o;
+}
+
+// `depth` with the noise of `o` for (seed, frame) applied.
+DepthImage Noisy(const SensorNoiseOptions& o, const Camera& c, uint64_t seed, int frame, DepthImage depth) {
+  ApplySensorNoise(o, c, seed, frame, &depth);
+  return depth;
+}
+
+// The Kinect 1 model's focal length (pixels, at this camera's width) times its baseline (m).
+double KinectFocalBaseline(const Camera& c) { return 580.0 * c.width / 640.0 * 0.075; }
 
 void MeanStd(const DepthImage& d, double* mean, double* std, int* valid) {
   double s = 0, s2 = 0;
@@ -43,10 +59,8 @@ TEST(SensorNoiseTest, NoneLeavesDepthUntouched) {
 
 TEST(SensorNoiseTest, TofSigmaAtHalfMetreIsAboutTwoMillimetres) {
   const Camera c = DexterCamera();
-  SensorNoiseOptions o;
-  o.model = NoiseModel::kTof;
-  DepthImage d = Plane(c, 0.5f);
-  ApplySensorNoise(o, c, 7, 3, &d);
+  const SensorNoiseOptions o = NoiseOf(NoiseModel::kTof);
+  const DepthImage d = Noisy(o, c, 7, 3, Plane(c, 0.5f));
   double mean, std;
   int valid;
   MeanStd(d, &mean, &std, &valid);
@@ -56,8 +70,7 @@ TEST(SensorNoiseTest, TofSigmaAtHalfMetreIsAboutTwoMillimetres) {
   EXPECT_LT(std, 0.003);
   EXPECT_NEAR(std, 0.002, 2e-4);
   // Grows with z^2.
-  DepthImage far = Plane(c, 1.0f);
-  ApplySensorNoise(o, c, 7, 3, &far);
+  const DepthImage far = Noisy(o, c, 7, 3, Plane(c, 1.0f));
   double mean_far, std_far;
   MeanStd(far, &mean_far, &std_far, &valid);
   EXPECT_NEAR(std_far / std, 4.0, 0.4);
@@ -65,11 +78,9 @@ TEST(SensorNoiseTest, TofSigmaAtHalfMetreIsAboutTwoMillimetres) {
 
 TEST(SensorNoiseTest, TofMakesFlyingPixelsBetweenForegroundAndBackground) {
   const Camera c = DexterCamera();
-  SensorNoiseOptions o;
-  o.model = NoiseModel::kTof;
+  SensorNoiseOptions o = NoiseOf(NoiseModel::kTof);
   o.tof_sigma_at_half_metre_m = 0.0;
-  DepthImage d = BoxOnWall(c);
-  ApplySensorNoise(o, c, 3, 0, &d);
+  const DepthImage d = Noisy(o, c, 3, 0, BoxOnWall(c));
   int flying = 0;
   for (float z : d.data) flying += (z > 0.41f && z < 0.79f) ? 1 : 0;
   // Edge pixels: 4 x 80 on each side of the box border, half of them fly.
@@ -79,12 +90,10 @@ TEST(SensorNoiseTest, TofMakesFlyingPixelsBetweenForegroundAndBackground) {
 
 TEST(SensorNoiseTest, Kinect1QuantisesDisparityAndGrowsWithDepth) {
   const Camera c = DexterCamera();
-  SensorNoiseOptions o;
-  o.model = NoiseModel::kKinect1;
-  const double fb = 580.0 * c.width / 640.0 * 0.075;
+  const SensorNoiseOptions o = NoiseOf(NoiseModel::kKinect1);
+  const double fb = KinectFocalBaseline(c);
   for (float z : {0.5f, 1.0f}) {
-    DepthImage d = Plane(c, z);
-    ApplySensorNoise(o, c, 11, 0, &d);
+    const DepthImage d = Noisy(o, c, 11, 0, Plane(c, z));
     int valid = 0;
     for (float v : d.data) {
       if (v <= 0) continue;
@@ -104,13 +113,11 @@ TEST(SensorNoiseTest, Kinect1QuantisesDisparityAndGrowsWithDepth) {
 
 TEST(SensorNoiseTest, Kinect1ShadowsTheLeftOfNearObjects) {
   const Camera c = DexterCamera();
-  SensorNoiseOptions o;
-  o.model = NoiseModel::kKinect1;
+  SensorNoiseOptions o = NoiseOf(NoiseModel::kKinect1);
   o.kinect_edge_dropout = 0.0;
-  DepthImage d = BoxOnWall(c);
-  ApplySensorNoise(o, c, 5, 0, &d);
+  const DepthImage d = Noisy(o, c, 5, 0, BoxOnWall(c));
   // Disparity difference between 0.4 m and 0.8 m: fb (1/0.4 - 1/0.8) ~ 25 px.
-  const double fb = 580.0 * c.width / 640.0 * 0.075;
+  const double fb = KinectFocalBaseline(c);
   const int band = static_cast<int>(fb * (1 / 0.4 - 1 / 0.8));
   int holes_left = 0, holes_right = 0;
   for (int y = 90; y < 150; ++y) {
@@ -125,13 +132,9 @@ TEST(SensorNoiseTest, Kinect1ShadowsTheLeftOfNearObjects) {
 TEST(SensorNoiseTest, SameSeedSameNoiseOtherSeedOther) {
   const Camera c = DexterCamera();
   for (NoiseModel m : {NoiseModel::kKinect1, NoiseModel::kTof}) {
-    SensorNoiseOptions o;
-    o.model = m;
-    DepthImage a = BoxOnWall(c), b = BoxOnWall(c), e = BoxOnWall(c), f = BoxOnWall(c);
-    ApplySensorNoise(o, c, 42, 5, &a);
-    ApplySensorNoise(o, c, 42, 5, &b);
-    ApplySensorNoise(o, c, 43, 5, &e);
-    ApplySensorNoise(o, c, 42, 6, &f);
+    const SensorNoiseOptions o = NoiseOf(m);
+    const DepthImage a = Noisy(o, c, 42, 5, BoxOnWall(c)), b = Noisy(o, c, 42, 5, BoxOnWall(c));
+    const DepthImage e = Noisy(o, c, 43, 5, BoxOnWall(c)), f = Noisy(o, c, 42, 6, BoxOnWall(c));
     EXPECT_EQ(a.data, b.data);
     EXPECT_NE(a.data, e.data);
     EXPECT_NE(a.data, f.data);

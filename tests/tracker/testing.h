@@ -14,6 +14,7 @@
 
 #include "gausshand/core/parts.h"
 #include "gausshand/core/rotation.h"
+#include "gausshand/energy/energy.h"
 #include "gausshand/image/camera.h"
 #include "gausshand/image/image.h"
 #include "gausshand/image/quadtree.h"
@@ -238,6 +239,11 @@ inline RenderedScene MakeRenderedScene(bool iso) {
   return s;
 }
 
+// Gives `energy` the scene's frame (its camera, image Gaussians and segmentation).
+inline void SetSceneFrame(const RenderedScene& s, Energy* energy) {
+  energy->SetFrame(s.camera, s.image, s.segmentation);
+}
+
 // The tests' and benchmarks' waving motion at frame f (30 fps) from `base`: the hand sways
 // and turns, the fingers flex and relax in turn.
 inline Dofs WavingPose(const Dofs& base, int f) {
@@ -251,6 +257,23 @@ inline Dofs WavingPose(const Dofs& base, int f) {
     d[FingerDof(k, 2)] += 0.4 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
   }
   return d;
+}
+
+// Frames 0 .. n-1 (30 fps) of the waving motion from the facing pose of `posed`'s skeleton 45
+// cm away, `rendered` ray-cast with a forearm into the default camera; their poses appended
+// to *truth and the frames to *frames.
+inline void RenderWavingFrames(const HandModel& posed, const HandModel& rendered, int n,
+                               std::vector<Dofs>* truth, std::vector<Frame>* frames) {
+  const Dofs base = FacingPose(posed.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  for (int f = 0; f < n; ++f) {
+    const Dofs d = WavingPose(base, f);
+    truth->push_back(d);
+    Frame frame;
+    frame.index = f;
+    frame.time_s = f / 30.0;
+    frame.depth = RenderModelDepth(rendered, d, frame.depth_camera, 1.3, /*forearm=*/true);
+    frames->push_back(frame);
+  }
 }
 
 }  // namespace gausshand::testing

@@ -32,16 +32,7 @@ Sequence MakeSequence(bool iso, int n, double scale = 1.0,
   HandModel rendered = scale == 1.0 ? s.model : ScaleModel(s.model, scale);
   for (int f = 0; f < kNumFingers; ++f)
     if (fingers[f] != 1.0) rendered = ScaleFingerModel(rendered, f, fingers[f]);
-  const Dofs base = testing::FacingPose(s.model.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
-  for (int f = 0; f < n; ++f) {
-    const Dofs d = testing::WavingPose(base, f);
-    s.truth.push_back(d);
-    Frame frame;
-    frame.index = f;
-    frame.time_s = f / 30.0;
-    frame.depth = testing::RenderModelDepth(rendered, d, frame.depth_camera, 1.3, /*forearm=*/true);
-    s.frames.push_back(frame);
-  }
+  testing::RenderWavingFrames(s.model, rendered, n, &s.truth, &s.frames);
   return s;
 }
 
