@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench_check.h"
@@ -68,6 +69,21 @@ const GuidedData* DataOrSkip(benchmark::State& state) {
   return nullptr;
 }
 
+// Iteration *i's (sequence, frame), each sequence tracked in order from its first frame;
+// there a new tracker of `options` (with the forest when `guided`) is made, untimed.
+std::pair<size_t, size_t> NextFrame(benchmark::State& state, const GuidedData& d, const TrackerOptions& options,
+                                    bool guided, size_t* i, std::unique_ptr<Tracker>* tracker) {
+  const size_t seq = (*i / 60) % d.sequences.size(), k = *i % 60;
+  if (k == 0) {
+    state.PauseTiming();
+    bench::RequireOk(guided ? Tracker::Create(d.model, options, d.forest, tracker)
+                            : Tracker::Create(d.model, options, tracker));
+    state.ResumeTiming();
+  }
+  ++*i;
+  return {seq, k};
+}
+
 void BM_GuideCompute(benchmark::State& state) {
   const GuidedData* data = DataOrSkip(state);
   if (data == nullptr) return;
@@ -119,13 +135,7 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
   int n = 0, guided = 0;
   std::vector<double> cpu_ms;
   for (auto _ : state) {
-    const size_t seq = (i / 60) % d.sequences.size(), k = i % 60;
-    if (k == 0) {
-      state.PauseTiming();
-      bench::RequireOk(Tracker::Create(d.model, tracker_options, d.forest, &tracker));
-      state.ResumeTiming();
-    }
-    ++i;
+    const auto [seq, k] = NextFrame(state, d, tracker_options, /*guided=*/true, &i, &tracker);
     const TrackResult r = tracker->track(d.sequences[seq][k]);
     state.PauseTiming();
     guided += r.guidance.ran ? 1 : 0;
@@ -159,13 +169,7 @@ void BM_UnguidedTrackFrame(benchmark::State& state) {
   std::unique_ptr<Tracker> tracker;
   size_t i = 0;
   for (auto _ : state) {
-    const size_t seq = (i / 60) % d.sequences.size(), k = i % 60;
-    if (k == 0) {
-      state.PauseTiming();
-      bench::RequireOk(Tracker::Create(d.model, testing::TrackingAlone(), &tracker));
-      state.ResumeTiming();
-    }
-    ++i;
+    const auto [seq, k] = NextFrame(state, d, testing::TrackingAlone(), /*guided=*/false, &i, &tracker);
     benchmark::DoNotOptimize(tracker->Track(d.sequences[seq][k]));
   }
 }

@@ -3,18 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "support/options_test_util.h"
+#include "tracker/scene_test_util.h"
 #include "tracker/testing.h"
 
 namespace gausshand {
 namespace {
 
 using Scene = testing::RenderedScene;
-
-Scene MakeScene(bool iso) {
-  Scene s = testing::MakeRenderedScene(iso);
-  EXPECT_TRUE(s.ok);
-  return s;
-}
 
 Dofs Perturbed(const Dofs& d) {
   Dofs p = d;
@@ -42,7 +37,7 @@ EnergyOptions Only(const std::string& term) {
 // The analytic gradient at `at` against central differences; E_smo against the true pose
 // when `with_prediction`, else off.
 void CheckGradient(bool iso, const std::string& term, Dofs at, bool with_prediction = true) {
-  Scene s = MakeScene(iso);
+  Scene s = testing::MakeCheckedScene(iso);
   Energy energy(s.model, Only(term));
   testing::SetSceneFrame(s, &energy);
   const Dofs* prediction = with_prediction ? &s.truth : nullptr;
@@ -79,7 +74,7 @@ class EnergyGradient : public ::testing::TestWithParam<GradientCase> {};
 
 TEST_P(EnergyGradient, MatchesCentralDifferences) {
   const GradientCase& c = GetParam();
-  Scene s = MakeScene(c.iso);
+  Scene s = testing::MakeCheckedScene(c.iso);
   Dofs at = Perturbed(s.truth);
   if (c.moved_dof >= 0) at[c.moved_dof] += c.move;
   CheckGradient(c.iso, c.term, at);
@@ -101,7 +96,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<GradientCase>& info) { return std::string(info.param.name); });
 
 TEST(Energy, CollisionGradient) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Dofs at = s.truth;
   at[11] = -0.35;  // index and middle abducted into each other
   at[15] = 0.35;
@@ -112,7 +107,7 @@ TEST(Energy, CollisionGradient) {
 // elongated finger Gaussians of a flat hand do not collide across fingers, but turning the
 // index's proximal Gaussian sideways (long axis towards the middle finger) makes them.
 TEST(Energy, AnisotropicCollisionUsesExtentTowardsTheOther) {
-  Scene s = MakeScene(false);
+  Scene s = testing::MakeCheckedScene(false);
   Dofs flat = s.truth;
   for (int k = 6; k < kNumDofs; ++k) flat[k] = 0.0;
   EnergyTerms terms;
@@ -132,7 +127,7 @@ TEST(Energy, AnisotropicCollisionUsesExtentTowardsTheOther) {
   EXPECT_GT(terms.collision, 0.01);
 }
 TEST(Energy, LimitGradient) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Dofs at = s.truth;
   at[12] = -0.3;  // index PIP hyperextended
   at[22] = 2.0;   // little MCP over-flexed
@@ -140,7 +135,7 @@ TEST(Energy, LimitGradient) {
 }
 TEST(Energy, TotalGradientWithoutPrediction) {
   for (bool iso : {true, false}) {
-    Scene s = MakeScene(iso);
+    Scene s = testing::MakeCheckedScene(iso);
     CheckGradient(iso, "all", Perturbed(s.truth), /*with_prediction=*/false);
   }
 }
@@ -148,7 +143,7 @@ TEST(Energy, TotalGradientWithoutPrediction) {
 // The prediction is an argument: null switches E_smo off, another prediction moves the
 // energy and its gradient by exactly the term's, and the frame's data are untouched.
 TEST(Energy, PredictionArgument) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Energy energy(s.model, EnergyOptions());
   testing::SetSceneFrame(s, &energy);
   const Dofs at = Perturbed(s.truth);
@@ -173,7 +168,7 @@ TEST(Energy, PredictionArgument) {
   EXPECT_EQ(g_again, g_none);
 }
 TEST(Energy, SmoothnessIsOffWithoutPrediction) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Energy energy(s.model, Only("smoothness"));
   testing::SetSceneFrame(s, &energy);
   Dofs g;
@@ -183,7 +178,7 @@ TEST(Energy, SmoothnessIsOffWithoutPrediction) {
 
 TEST(Energy, TruthScoresHigherThanPerturbed) {
   for (bool iso : {true, false}) {
-    Scene s = MakeScene(iso);
+    Scene s = testing::MakeCheckedScene(iso);
     Energy energy(s.model, EnergyOptions());
     testing::SetSceneFrame(s, &energy);
     EnergyTerms t_true, t_pert;
@@ -227,7 +222,7 @@ TEST(Energy, OverlapMatchesDesignFormulaForOnePair) {
 }
 
 TEST(Energy, SilhouetteDistanceIsEuclidean) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Energy energy(s.model, EnergyOptions());
   testing::SetSceneFrame(s, &energy);
   // Brute force at a few pixels.

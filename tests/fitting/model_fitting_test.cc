@@ -109,13 +109,17 @@ std::string ShippedMeshPath() {
   return DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
 }
 
+// `path` = ShippedMeshPath(); skips the test when there is no file there.
+#define REQUIRE_SHIPPED_MESH(path)              \
+  const std::string path = ShippedMeshPath();  \
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path
+
 // Where the skin's fingertip lies beyond the distal Gaussians: on the shipped model and
 // mesh, beyond their 1-sigma spheres (docs/model_fitting.md: 4.6-6.6 mm); unchanged when
 // model and mesh are scaled together (a property of the shape, in sigmas); an error when
 // the mesh is not the model's.
 TEST(MeasureTipSurface, ShippedMeshScaleInvariantAndChecked) {
-  const std::string path = ShippedMeshPath();
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  REQUIRE_SHIPPED_MESH(path);
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
   const HandModel model = DefaultModel();
@@ -247,8 +251,7 @@ bool SynthFitFrames(const std::string& tag, const HandSceneOptions& scene, int f
 // Known answer: a 0.85-scaled synthetic hand (gausshand synth, the WebXR mesh); every bone
 // length fitted with the cost on the skin within 3 mm of the synthesizer's skeleton.
 TEST(FitHandModel, RecoversHandScale) {
-  const std::string mesh = ShippedMeshPath();
-  if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "no hand mesh at " << mesh;
+  REQUIRE_SHIPPED_MESH(mesh);
   const HandSceneOptions scene = ScaledHand(0.85);
   SynthFit data;
   ASSERT_TRUE(SynthFitFrames("scale", scene, 24, 0.0001, &data));
@@ -304,8 +307,7 @@ TEST(FitHandModel, RecoversHandScale) {
 // step. The search prefers a smaller hand than the default, every accepted step lowers its
 // cost, and the fitted model is valid.
 TEST(FitHandModel, ShortFitRunsTheWholePath) {
-  const std::string mesh = ShippedMeshPath();
-  if (!std::filesystem::exists(mesh)) GTEST_SKIP() << "no hand mesh at " << mesh;
+  REQUIRE_SHIPPED_MESH(mesh);
   const HandSceneOptions scene = ScaledHand(0.85);
   SynthFit data;
   ASSERT_TRUE(SynthFitFrames("short", scene, 8, 0.0001, &data));
@@ -331,8 +333,7 @@ TEST(FitHandModel, ShortFitRunsTheWholePath) {
 // Known answer: the skin of the fitting cost with a synthesizer's proportions is the
 // synthesizer's skinned hand (same mesh, same retargeting), in the rest pose and bent.
 TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {
-  const std::string path = ShippedMeshPath();
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
+  REQUIRE_SHIPPED_MESH(path);
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
   HandSceneOptions so;
@@ -384,8 +385,7 @@ TEST(PoseSkinSurface, MatchesTheSynthesizersRetargetedHand) {
 // skeleton. Without the border term (surface_border_tolerance_m) the little finger stayed
 // 4.5 mm long here.
 TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
-  const std::string mesh_path = ShippedMeshPath();
-  if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
+  REQUIRE_SHIPPED_MESH(mesh_path);
   const HandSceneOptions scene = AlteredFingers();
   SynthFit data;
   ASSERT_TRUE(SynthFitFrames("fingers", scene, 40, 0.001, &data));
@@ -453,8 +453,7 @@ double RenderFromOffsetSurface(const HandMesh& mesh, const HandSceneOptions& sce
 // thicker than the fit's skin (the unmodified mesh), on the same skeleton: every bone within
 // 3 mm (the Gaussian size factors take up the thickness).
 TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
-  const std::string mesh_path = ShippedMeshPath();
-  if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
+  REQUIRE_SHIPPED_MESH(mesh_path);
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
   const HandSceneOptions scene = ScaledHand(0.85);
@@ -481,8 +480,7 @@ TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
 // prior the too long ring and little fingers of the model curl their tips out of sight in
 // the open-hand frames and stay long; with it every bone is within 3 mm.
 TEST(FitHandModel, CurlPriorShortensAFingerThatWouldHideItsLength) {
-  const std::string mesh_path = ShippedMeshPath();
-  if (!std::filesystem::exists(mesh_path)) GTEST_SKIP() << "no hand mesh at " << mesh_path;
+  REQUIRE_SHIPPED_MESH(mesh_path);
   HandMesh mesh;
   ASSERT_TRUE(LoadHandMesh(mesh_path, &mesh).ok());
   const HandSceneOptions scene = AlteredFingers();

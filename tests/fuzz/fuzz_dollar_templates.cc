@@ -11,9 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
   const std::string source = "fuzz_templates.json";
   std::vector<NamedStroke> templates;
-  const Status status = ParseDollarTemplates(fuzz::ToString(data, size), source, &templates);
-  fuzz::CheckStatus(status, source);
-  if (!status.ok()) return 0;
+  if (!fuzz::ParseInput(data, size, source, ParseDollarTemplates, &templates)) return 0;
   DollarRecognizer recognizer;
   int added = 0;
   for (const NamedStroke& t : templates) {

@@ -11,12 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
   const std::string source = "fuzz_dynamic.json";
   DynamicGestureModelSet set;
-  const Status status = ParseDynamicModels(fuzz::ToString(data, size), source, &set);
-  fuzz::CheckStatus(status, source);
-  if (!status.ok()) return 0;
-  DynamicGestureModelSet again;
-  const Status round_trip = ParseDynamicModels(SerializeDynamicModels(set), source, &again);
-  if (!round_trip.ok()) fuzz::FuzzFail("round trip failed: " + round_trip.message());
+  if (!fuzz::ParseInput(data, size, source, ParseDynamicModels, &set)) return 0;
+  fuzz::ParseAgain<DynamicGestureModelSet>(SerializeDynamicModels(set), source, ParseDynamicModels);
   std::vector<int> symbols = {0, 0, 1, 1, 2};
   const int m = set.symbols.num_symbols();
   for (int& s : symbols) s = m > 0 ? s % m : 0;

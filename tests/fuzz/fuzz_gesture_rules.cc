@@ -11,12 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
   const std::string source = "fuzz_rules.json";
   RuleSet rules;
-  const Status status = ParseRules(fuzz::ToString(data, size), source, &rules);
-  fuzz::CheckStatus(status, source);
-  if (!status.ok()) return 0;
-  RuleSet again;
-  const Status round_trip = ParseRules(SerializeRules(rules), source, &again);
-  if (!round_trip.ok()) fuzz::FuzzFail("round trip failed: " + round_trip.message());
+  if (!fuzz::ParseInput(data, size, source, ParseRules, &rules)) return 0;
+  fuzz::ParseAgain<RuleSet>(SerializeRules(rules), source, ParseRules);
   PoseFeatures features;
   features.values.assign(FeatureNames().size(), 0.5);
   for (const RuleScore& s : EvaluateRules(rules, features))

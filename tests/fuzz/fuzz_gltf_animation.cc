@@ -2,7 +2,6 @@
 // binary .glb when the input starts with the GLB magic, else JSON .gltf). A read
 // animation must have one joint set per key, finite key times and finite transforms.
 #include <cmath>
-#include <cstring>
 #include <string>
 
 #include "fuzz/fuzz_util.h"
@@ -10,12 +9,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
-  const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
-  const std::string path = fuzz::WriteScratchFile(binary ? "anim.glb" : "anim.gltf", data, size);
   GltfHandAnimation animation;
-  const Status status = ReadGltfHandAnimation(path, &animation);
-  fuzz::CheckStatus(status, path);
-  if (!status.ok()) return 0;
+  if (!fuzz::LoadScratchFile(fuzz::GltfFileName("anim", data, size), data, size, ReadGltfHandAnimation,
+                             &animation))
+    return 0;
   if (animation.camera_from_joint.size() != animation.times_s.size()) fuzz::FuzzFail("key count");
   for (size_t k = 0; k < animation.times_s.size(); ++k) {
     if (!std::isfinite(animation.times_s[k])) fuzz::FuzzFail("non-finite key time");

@@ -2,7 +2,6 @@
 // with the GLB magic, else JSON .gltf). A loaded mesh must have consistent array sizes,
 // in-range indices and bones, finite positions and normalized weights.
 #include <cmath>
-#include <cstring>
 #include <string>
 
 #include "fuzz/fuzz_util.h"
@@ -10,12 +9,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
-  const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
-  const std::string path = fuzz::WriteScratchFile(binary ? "hand.glb" : "hand.gltf", data, size);
   HandMesh mesh;
-  const Status status = LoadHandMesh(path, &mesh);
-  fuzz::CheckStatus(status, path);
-  if (!status.ok()) return 0;
+  if (!fuzz::LoadScratchFile(fuzz::GltfFileName("hand", data, size), data, size, LoadHandMesh, &mesh))
+    return 0;
   const size_t n = mesh.positions.size();
   if (mesh.bones.size() != n || mesh.weights.size() != n) fuzz::FuzzFail("skin size mismatch");
   for (const auto& p : mesh.positions)

@@ -9,14 +9,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
   const std::string source = "fuzz_model.json";
   HandModel model;
-  const Status status = ParseHandModel(fuzz::ToString(data, size), source, &model);
-  fuzz::CheckStatus(status, source);
-  if (!status.ok()) return 0;
+  if (!fuzz::ParseInput(data, size, source, ParseHandModel, &model)) return 0;
   std::string error;
   if (!model.IsValid(&error)) fuzz::FuzzFail("parsed model is invalid: " + error);
-  HandModel again;
-  const Status round_trip = ParseHandModel(SerializeHandModel(model), source, &again);
-  if (!round_trip.ok()) fuzz::FuzzFail("round trip failed: " + round_trip.message());
+  const HandModel again = fuzz::ParseAgain<HandModel>(SerializeHandModel(model), source, ParseHandModel);
   if (again.gaussians.size() != model.gaussians.size()) fuzz::FuzzFail("round trip lost Gaussians");
   return 0;
 }

@@ -8,11 +8,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
-  const std::string path = fuzz::WriteScratchFile("poses.jsonl", data, size);
   std::vector<PoseRecord> records;
-  const Status status = ReadPosesJsonl(path, &records);
-  fuzz::CheckStatus(status, path);
-  if (status.ok()) {
+  if (fuzz::LoadScratchFile("poses.jsonl", data, size, ReadPosesJsonl, &records)) {
     for (size_t i = 0; i < records.size(); ++i) {
       if (i > 0 && records[i].frame <= records[i - 1].frame) fuzz::FuzzFail("frame order");
       for (const TrackedHand& hand : records[i].hands) {

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
 #include "gausshand/core/status.h"
@@ -58,6 +59,41 @@ inline std::string WriteScratchFile(const std::string& name, const uint8_t* data
   if (size > 0 && std::fwrite(data, 1, size, f) != size) FuzzFail("short write " + path);
   std::fclose(f);
   return path;
+}
+
+// `stem`.glb when the input starts with the GLB magic, else `stem`.gltf (JSON), so that a
+// glTF loader reads it as what it is.
+inline std::string GltfFileName(const std::string& stem, const uint8_t* data, size_t size) {
+  const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+  return stem + (binary ? ".glb" : ".gltf");
+}
+
+// The body of a file loader's harness: writes the input to ScratchDir()/name and reads it
+// with `load(path, value)`, checking the error's message. True when *value was loaded.
+template <typename T, typename Load>
+bool LoadScratchFile(const std::string& name, const uint8_t* data, size_t size, const Load& load, T* value) {
+  const std::string path = WriteScratchFile(name, data, size);
+  const Status status = load(path, value);
+  CheckStatus(status, path);
+  return status.ok();
+}
+
+// The body of a text parser's harness: parses the input as `source` with
+// `parse(text, source, value)`, checking the error's message. True when *value was parsed.
+template <typename T, typename Parse>
+bool ParseInput(const uint8_t* data, size_t size, const std::string& source, const Parse& parse, T* value) {
+  const Status status = parse(ToString(data, size), source, value);
+  CheckStatus(status, source);
+  return status.ok();
+}
+
+// What a parsed value serialized to `text` parses back to; a failure breaks the contract.
+template <typename T, typename Parse>
+T ParseAgain(const std::string& text, const std::string& source, const Parse& parse) {
+  T again;
+  const Status status = parse(text, source, &again);
+  if (!status.ok()) FuzzFail("round trip failed: " + status.message());
+  return again;
 }
 
 }  // namespace fuzz

@@ -3,18 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "support/options_test_util.h"
+#include "tracker/scene_test_util.h"
 #include "tracker/testing.h"
 
 namespace gausshand {
 namespace {
 
 using Scene = testing::RenderedScene;
-
-Scene MakeScene(bool iso) {
-  Scene s = testing::MakeRenderedScene(iso);
-  EXPECT_TRUE(s.ok);
-  return s;
-}
 
 double MeanTipErrorM(const HandModel& model, const Dofs& a, const Dofs& b) {
   const Skeleton sk(model.skeleton);
@@ -37,7 +32,7 @@ Dofs Perturbed(const Dofs& d) {
 }
 
 void CheckRecovers(bool iso) {
-  Scene s = MakeScene(iso);
+  Scene s = testing::MakeCheckedScene(iso);
   Energy energy(s.model, EnergyOptions());
   testing::SetSceneFrame(s, &energy);
   const Dofs start = Perturbed(s.truth);
@@ -57,7 +52,7 @@ TEST(Optimizer, RecoversPerturbedPoseSog) { CheckRecovers(true); }
 TEST(Optimizer, RecoversPerturbedPoseSag) { CheckRecovers(false); }
 
 TEST(Optimizer, DeterministicAndBudgeted) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Energy energy(s.model, EnergyOptions());
   testing::SetSceneFrame(s, &energy);
   OptimizerOptions o;
@@ -70,7 +65,7 @@ TEST(Optimizer, DeterministicAndBudgeted) {
 }
 
 TEST(Optimizer, LateFusionKeepsTheBest) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Energy energy(s.model, EnergyOptions());
   testing::SetSceneFrame(s, &energy);
   Dofs far = s.truth;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -51,16 +52,22 @@ inline double BoneLength(const SkeletonDefinition& d, int b) {
   return 0.0;
 }
 
+// A model named `name` of `kind` on the default right-hand skeleton, with no Gaussians yet.
+inline HandModel EmptyTestModel(const std::string& name, GaussianKind kind) {
+  HandModel m;
+  m.name = name;
+  m.kind = kind;
+  m.skeleton = DefaultRightHandDefinition();
+  return m;
+}
+
 // Isotropic model: two Gaussians per finger bone along the bone (-Z), three per metacarpal.
 inline HandModel MakeTestSogModel() {
-  HandModel m;
-  m.name = "test_sog";
-  m.kind = GaussianKind::kIsotropic;
-  m.skeleton = DefaultRightHandDefinition();
+  HandModel m = EmptyTestModel("test_sog", GaussianKind::kIsotropic);
   for (int b = 1; b < kNumBones; ++b) {
     const double len = BoneLength(m.skeleton, b);
-    const bool metacarpal = b >= 4 && (b - 4) % 4 == 0;
-    const int finger = b <= 3 ? 0 : (b - 4) / 4 + 1;
+    const bool metacarpal = IsFingerMetacarpal(b);
+    const int finger = FingerOfBone(b);
     const double sigma = metacarpal ? 0.011 : (finger == 0 ? 0.0095 : 0.0085 - 0.0004 * ((b - 4) % 4));
     const std::vector<double> ts = metacarpal ? std::vector<double>{0.3, 0.75} : std::vector<double>{0.3, 0.8};
     for (double t : ts) {
@@ -77,13 +84,10 @@ inline HandModel MakeTestSogModel() {
 
 // Anisotropic model: one elongated Gaussian per bone (metacarpals flattened into a palm).
 inline HandModel MakeTestSagModel() {
-  HandModel m;
-  m.name = "test_sag";
-  m.kind = GaussianKind::kAnisotropic;
-  m.skeleton = DefaultRightHandDefinition();
+  HandModel m = EmptyTestModel("test_sag", GaussianKind::kAnisotropic);
   for (int b = 1; b < kNumBones; ++b) {
     const double len = BoneLength(m.skeleton, b);
-    const bool metacarpal = b >= 4 && (b - 4) % 4 == 0;
+    const bool metacarpal = IsFingerMetacarpal(b);
     ModelGaussian g;
     g.bone = b;
     g.offset = Eigen::Vector3d(0, 0, -0.55 * len);

@@ -36,6 +36,18 @@ Sequence MakeSequence(bool iso, int n, double scale = 1.0,
   return s;
 }
 
+// A tracker of s.model with `options`, started at the sequence's first true pose; null (with
+// a test failure) when it cannot be made or started.
+std::unique_ptr<Tracker> StartedTracker(const Sequence& s,
+                                        const TrackerOptions& options = testing::TrackingAlone()) {
+  std::unique_ptr<Tracker> tracker;
+  Status st = Tracker::Create(s.model, options, &tracker);
+  if (st.ok()) st = tracker->Initialize(s.truth[0]);
+  EXPECT_TRUE(st.ok()) << st.message();
+  if (!st.ok()) tracker.reset();
+  return tracker;
+}
+
 double TipErrorMm(const TrackResult& r, const HandModel& model, const Dofs& truth) {
   const Skeleton sk(model.skeleton);
   PoseKinematics kin;
@@ -47,9 +59,8 @@ double TipErrorMm(const TrackResult& r, const HandModel& model, const Dofs& trut
 
 void CheckTracksSequence(bool iso) {
   const Sequence s = MakeSequence(iso, 24);
-  std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
-  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  std::unique_ptr<Tracker> tracker = StartedTracker(s);
+  ASSERT_NE(tracker, nullptr);
   double worst = 0, sum = 0;
   for (size_t f = 0; f < s.frames.size(); ++f) {
     const TrackResult r = tracker->Track(s.frames[f]);
@@ -71,9 +82,8 @@ TEST(Tracker, TracksSyntheticSequenceSag) { CheckTracksSequence(false); }
 
 TEST(Tracker, ResultCarriesJointsAndConfidence) {
   const Sequence s = MakeSequence(true, 1);
-  std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
-  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  std::unique_ptr<Tracker> tracker = StartedTracker(s);
+  ASSERT_NE(tracker, nullptr);
   const TrackResult r = tracker->Track(s.frames[0]);
   ASSERT_TRUE(r.tracked);
   EXPECT_GT(r.confidence, 0.5);
@@ -156,9 +166,8 @@ TEST(Tracker, TracksTheHandNotTheNearerBoxAndReportsNoHandWithTheBoxAlone) {
   for (Frame& f : frames)
     for (int y = 170; y < f.depth.height; ++y)
       for (int x = 250; x < f.depth.width; ++x) f.depth.at(x, y) = 0.3f;  // a 10 x 10 cm box face at 0.3 m
-  std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
-  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  std::unique_ptr<Tracker> tracker = StartedTracker(s);
+  ASSERT_NE(tracker, nullptr);
   for (int i = 0; i < 2; ++i) {
     const TrackResult r = tracker->Track(frames[i]);
     ASSERT_TRUE(r.status.ok());
@@ -222,9 +231,8 @@ TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
   vga.depth_camera.cx = 2 * s.frames[0].depth_camera.cx + 0.5;
   vga.depth_camera.cy = 2 * s.frames[0].depth_camera.cy + 0.5;
   vga.depth = testing::RenderModelDepth(s.model, s.truth[0], vga.depth_camera, 1.3, /*forearm=*/true);
-  std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
-  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  std::unique_ptr<Tracker> tracker = StartedTracker(s);
+  ASSERT_NE(tracker, nullptr);
   const TrackResult r = tracker->Track(vga);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
   EXPECT_TRUE(r.tracked) << r.message;
@@ -493,9 +501,8 @@ TEST(Tracker, EstimatesTheHandScaleWhileTracking) {
     for (int pinned = 0; pinned < 2; ++pinned) {
       TrackerOptions o = testing::TrackingAlone();
       o.online_scale.enabled = pinned == 0;
-      std::unique_ptr<Tracker> tracker;
-      ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
-      ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+      std::unique_ptr<Tracker> tracker = StartedTracker(s, o);
+      ASSERT_NE(tracker, nullptr);
       int measured = 0;
       for (size_t f = 0; f < s.frames.size(); ++f) {
         const TrackResult r = tracker->Track(s.frames[f]);
@@ -541,9 +548,8 @@ TEST(Tracker, EstimatesFingerLengthsWhileTracking) {
   for (int with_fingers = 0; with_fingers < 2; ++with_fingers) {
     TrackerOptions o = testing::TrackingAlone();
     o.online_scale.finger_lengths = with_fingers == 1;
-    std::unique_ptr<Tracker> tracker;
-    ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
-    ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+    std::unique_ptr<Tracker> tracker = StartedTracker(s, o);
+    ASSERT_NE(tracker, nullptr);
     for (size_t f = 0; f < s.frames.size(); ++f) {
       const TrackResult r = tracker->Track(s.frames[f]);
       ASSERT_TRUE(r.status.ok()) << r.status.message();
@@ -565,9 +571,8 @@ TEST(Tracker, EstimatesFingerLengthsWhileTracking) {
 
 TEST(Tracker, ScaleIsKeptByResetAndHistoryAndForgottenByResetShape) {
   const Sequence s = MakeSequence(true, 30, 0.85);
-  std::unique_ptr<Tracker> tracker;
-  ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
-  ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+  std::unique_ptr<Tracker> tracker = StartedTracker(s);
+  ASSERT_NE(tracker, nullptr);
   for (const Frame& frame : s.frames) tracker->Track(frame);
   const double scale = tracker->hand_scale();
   ASSERT_LT(scale, 0.95);
@@ -642,9 +647,8 @@ TEST(Tracker, OnlineScaleOptionsAreValidated) {
 TEST(Tracker, DeterministicAndIndependentAcrossThreads) {
   const Sequence s = MakeSequence(true, 6);
   auto run = [&](std::vector<Dofs>* out) {
-    std::unique_ptr<Tracker> tracker;
-    ASSERT_TRUE(Tracker::Create(s.model, testing::TrackingAlone(), &tracker).ok());
-    ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+    std::unique_ptr<Tracker> tracker = StartedTracker(s);
+    ASSERT_NE(tracker, nullptr);
     for (const Frame& f : s.frames) out->push_back(tracker->Track(f).dofs);
   };
   std::vector<Dofs> a, b, c;
