@@ -34,6 +34,7 @@
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
+#include "support/test_folder.h"
 #include "support/test_paths.h"
 
 namespace gausshand {
@@ -68,19 +69,22 @@ struct Loader {
   std::function<Status(const std::string& dir, const std::string& path)> load;
 };
 
+// A Loader::load that reads the file at `path` into a T with `load(path, &value)`.
+template <typename T, typename Load>
+std::function<Status(const std::string&, const std::string&)> FileLoader(Load load) {
+  return [load](const std::string&, const std::string& path) {
+    T value;
+    return load(path, &value);
+  };
+}
+
 std::vector<Loader> Loaders() {
   const std::string models = testing_support::ModelsDir();
   std::vector<Loader> l;
   l.push_back({"hand model (sog)", "model.json", Slurp(models + "/hand_sog.json"), true, false,
-               [](const std::string&, const std::string& p) {
-                 HandModel m;
-                 return LoadHandModel(p, &m);
-               }});
+               FileLoader<HandModel>(LoadHandModel)});
   l.push_back({"hand model (sag)", "model.json", Slurp(models + "/hand_sag.json"), true, false,
-               [](const std::string&, const std::string& p) {
-                 HandModel m;
-                 return LoadHandModel(p, &m);
-               }});
+               FileLoader<HandModel>(LoadHandModel)});
   l.push_back({"sequence.json", "sequence.json", Slurp(Corpus("sequence", "two_cameras.json")), true,
                false, [](const std::string& dir, const std::string&) {
                  SequenceInfo info;
@@ -88,35 +92,17 @@ std::vector<Loader> Loaders() {
                }});
   l.push_back({"groundtruth.jsonl", "groundtruth.jsonl",
                Slurp(Corpus("groundtruth", "three_frames.jsonl")), true, true,
-               [](const std::string&, const std::string& p) {
-                 std::vector<GroundTruthFrame> f;
-                 return ReadGroundTruthJsonl(p, &f);
-               }});
+               FileLoader<std::vector<GroundTruthFrame>>(ReadGroundTruthJsonl)});
   l.push_back({"poses.jsonl", "poses.jsonl", Slurp(Corpus("poses", "three_records.jsonl")), true, true,
-               [](const std::string&, const std::string& p) {
-                 std::vector<PoseRecord> r;
-                 return ReadPosesJsonl(p, &r);
-               }});
+               FileLoader<std::vector<PoseRecord>>(ReadPosesJsonl)});
   l.push_back({"gesture rules", "rules.json", Slurp(models + "/gestures/rules.json"), true, false,
-               [](const std::string&, const std::string& p) {
-                 RuleSet r;
-                 return LoadRules(p, &r);
-               }});
+               FileLoader<RuleSet>(LoadRules)});
   l.push_back({"$1 templates", "templates.json", Slurp(Corpus("dollar_templates", "three.json")), true,
-               false, [](const std::string&, const std::string& p) {
-                 std::vector<NamedStroke> t;
-                 return LoadDollarTemplates(p, &t);
-               }});
+               false, FileLoader<std::vector<NamedStroke>>(LoadDollarTemplates)});
   l.push_back({"dynamic gesture HMMs", "dynamic.json", Slurp(Corpus("dynamic_models", "two_models.json")),
-               true, false, [](const std::string&, const std::string& p) {
-                 DynamicGestureModelSet s;
-                 return LoadDynamicModels(p, &s);
-               }});
+               true, false, FileLoader<DynamicGestureModelSet>(LoadDynamicModels)});
   l.push_back({"forest", "hand.forest", Slurp(Corpus("forest", "two_trees.ghf")), false, false,
-               [](const std::string&, const std::string& p) {
-                 RandomForest f;
-                 return RandomForest::Load(p, &f);
-               }});
+               FileLoader<RandomForest>(RandomForest::Load)});
   l.push_back({"depth PNG", "depth.png", Slurp(Corpus("png", "depth16.png")), false, false,
                [](const std::string&, const std::string& p) {
                  DepthImage d;
@@ -133,21 +119,14 @@ std::vector<Loader> Loaders() {
                  return ReadColorPng(p, &d);
                }});
   l.push_back({"glTF hand mesh", "hand.glb", Slurp(models + "/webxr-generic-hand/right.glb"), false,
-               false, [](const std::string&, const std::string& p) {
-                 HandMesh m;
-                 return LoadHandMesh(p, &m);
-               }});
+               false, FileLoader<HandMesh>(LoadHandMesh)});
   return l;
 }
 
 class BadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = (fs::path(testing_support::BinaryDir()) / "reliability_bad_input" /
-            ::testing::UnitTest::GetInstance()->current_test_info()->name())
-               .string();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing_support::FreshTestFolder("reliability_bad_input");
   }
   // Writes `bytes` as the loader's file and loads it. A failure must name the file.
   Status Try(const Loader& l, const std::string& bytes, const std::string& what) {

@@ -15,6 +15,7 @@
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
 #include "support/run_command.h"
+#include "support/test_folder.h"
 #include "support/test_paths.h"
 #include "tracker/testing.h"
 
@@ -52,11 +53,7 @@ std::vector<std::string> TempFiles(const std::string& dir) {
 class CliContract : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = (fs::path(testing_support::BinaryDir()) / "reliability_cli" /
-            ::testing::UnitTest::GetInstance()->current_test_info()->name())
-               .string();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing_support::FreshTestFolder("reliability_cli");
     // A three-frame sequence of the test model, with ground truth.
     const HandModel model = testing::MakeTestSogModel();
     SequenceInfo info;

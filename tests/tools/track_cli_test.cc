@@ -6,36 +6,34 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "gausshand/core/file_util.h"
 #include "gausshand/io/poses.h"
-#include "support/run_command.h"
 #include "support/test_paths.h"
+#include "tools/cli_test_util.h"
 
 namespace gausshand {
 namespace {
 
 namespace fs = std::filesystem;
 
-using testing_support::RunCommand;
+using testing_support::CliSucceeds;
+using testing_support::EmptyTempFolder;
+using testing_support::RunCli;
 
 TEST(TrackCli, WritesGesturesUnlessOff) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_track_cli";
-  fs::remove_all(dir);
-  const std::string cli = testing_support::CliPath();
+  const fs::path dir = EmptyTempFolder("gausshand_track_cli");
   const std::string seq = (dir / "seq").string();
   std::string out;
-  ASSERT_EQ(RunCommand(cli + " synth --out " + seq + " --motion gestures --frames 12 --seed 3 --quiet", &out), 0)
-      << out;
-  ASSERT_EQ(RunCommand(cli + " track " + seq + " --out " + (dir / "on").string() + " --quiet", &out), 0) << out;
-  ASSERT_EQ(RunCommand(cli + " track " + seq + " --out " + (dir / "off").string() + " --quiet --gestures off", &out),
-            0)
-      << out;
+  ASSERT_TRUE(
+      CliSucceeds("synth --out " + seq + " --motion gestures --frames 12 --seed 3 --quiet", &out));
+  ASSERT_TRUE(CliSucceeds("track " + seq + " --out " + (dir / "on").string() + " --quiet", &out));
+  ASSERT_TRUE(CliSucceeds(
+      "track " + seq + " --out " + (dir / "off").string() + " --quiet --gestures off", &out));
   std::vector<PoseRecord> on, off;
   ASSERT_TRUE(ReadPosesJsonl((dir / "on" / "poses.jsonl").string(), &on).ok());
   ASSERT_TRUE(ReadPosesJsonl((dir / "off" / "poses.jsonl").string(), &off).ok());
@@ -60,7 +58,8 @@ TEST(TrackCli, WritesGesturesUnlessOff) {
     EXPECT_TRUE(off[i].events.empty());
   }
   EXPECT_GT(hands, 0);
-  EXPECT_NE(RunCommand(cli + " track " + seq + " --out " + (dir / "bad").string() + " --gestures maybe", &out), 0);
+  EXPECT_NE(RunCli("track " + seq + " --out " + (dir / "bad").string() + " --gestures maybe", &out),
+            0);
   EXPECT_NE(out.find("--gestures"), std::string::npos) << out;
   fs::remove_all(dir);
 }
@@ -70,27 +69,21 @@ TEST(TrackCli, WritesGesturesUnlessOff) {
 // --candidates writes a picture per frame; with --hand-finding off the nearest blob (the
 // box) is reported as a hand on every frame.
 TEST(TrackCli, NoHandFramesReportNoHand) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_track_cli_no_hand";
-  fs::remove_all(dir);
-  const std::string cli = testing_support::CliPath();
+  const fs::path dir = EmptyTempFolder("gausshand_track_cli_no_hand");
   const std::string seq = (dir / "seq").string();
   std::string out;
-  ASSERT_EQ(RunCommand(cli + " synth --out " + seq +
-                           " --motion random --frames 3 --seed 5 --noise kinect1 --clutter near-box,head --no-hand --quiet",
-                       &out),
-            0)
-      << out;
+  ASSERT_TRUE(CliSucceeds("synth --out " + seq +
+                              " --motion random --frames 3 --seed 5 --noise kinect1 --clutter "
+                              "near-box,head --no-hand --quiet",
+                          &out));
   for (const char* mode : {"on", "off"}) {
     const std::string track = (dir / mode).string();
-    ASSERT_EQ(RunCommand(cli + " track " + seq + " --out " + track + " --candidates --hand-finding " + mode + " --quiet",
-                         &out),
-              0)
-        << out;
-    ASSERT_EQ(RunCommand(cli + " eval --gt " + seq + " --pred " + track + "/poses.jsonl --out " + track +
-                             "/report.json --quiet",
-                         &out),
-              0)
-        << out;
+    ASSERT_TRUE(CliSucceeds(
+        "track " + seq + " --out " + track + " --candidates --hand-finding " + mode + " --quiet",
+        &out));
+    ASSERT_TRUE(CliSucceeds("eval --gt " + seq + " --pred " + track + "/poses.jsonl --out " +
+                                track + "/report.json --quiet",
+                            &out));
     std::string text;
     ASSERT_TRUE(ReadFile(track + "/report.json", &text).ok());
     const nlohmann::json report = nlohmann::json::parse(text);
@@ -116,32 +109,28 @@ TEST(TrackCli, NoHandFramesReportNoHand) {
 }
 
 TEST(TrackCli, RocPoolsSequencesFitsAndRejectsBadOptions) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_roc_cli";
-  fs::remove_all(dir);
-  const std::string cli = testing_support::CliPath();
+  const fs::path dir = EmptyTempFolder("gausshand_roc_cli");
   const std::string hand = (dir / "hand").string(), box = (dir / "box").string();
   std::string out;
-  ASSERT_EQ(RunCommand(cli + " synth --out " + hand + " --motion fingerwave --frames 6 --seed 2 --quiet", &out), 0)
-      << out;
-  ASSERT_EQ(RunCommand(cli + " synth --out " + box + " --frames 3 --seed 5 --clutter near-box,head --no-hand --quiet",
-                       &out),
-            0)
-      << out;
-  ASSERT_EQ(RunCommand(cli + " track " + hand + " --out " + hand + ".track --quiet", &out), 0) << out;
+  ASSERT_TRUE(CliSucceeds(
+      "synth --out " + hand + " --motion fingerwave --frames 6 --seed 2 --quiet", &out));
+  ASSERT_TRUE(CliSucceeds(
+      "synth --out " + box + " --frames 3 --seed 5 --clutter near-box,head --no-hand --quiet",
+      &out));
+  ASSERT_TRUE(CliSucceeds("track " + hand + " --out " + hand + ".track --quiet", &out));
   // Without hand finding the box is fitted: poses on frames without a hand.
-  ASSERT_EQ(RunCommand(cli + " track " + box + " --out " + box + ".track --hand-finding off --quiet", &out), 0) << out;
-  ASSERT_EQ(RunCommand(cli + " eval --roc --gt " + hand + " --pred " + hand + ".track", &out), 0) << out;
+  ASSERT_TRUE(
+      CliSucceeds("track " + box + " --out " + box + ".track --hand-finding off --quiet", &out));
+  ASSERT_TRUE(CliSucceeds("eval --roc --gt " + hand + " --pred " + hand + ".track", &out));
   EXPECT_NE(out.find("6 frames from 1 sequences"), std::string::npos) << out;
   const std::string list = (dir / "list.txt").string();
   ASSERT_TRUE(WriteFileAtomically(list, "# hand and box\n" + hand + " " + hand + ".track/poses.jsonl\n" + box + " " +
                                             box + ".track\n")
                   .ok());
   const std::string json = (dir / "roc.json").string(), png = (dir / "roc.png").string();
-  ASSERT_EQ(RunCommand(cli + " eval --roc --roc-list " + list + " --out " + json + " --plot " + png +
-                           " --fit-confidence",
-                       &out),
-            0)
-      << out;
+  ASSERT_TRUE(CliSucceeds(
+      "eval --roc --roc-list " + list + " --out " + json + " --plot " + png + " --fit-confidence",
+      &out));
   EXPECT_NE(out.find("logistic fit on 9 poses"), std::string::npos) << out;
   EXPECT_NE(out.find("good hand pose / rest"), std::string::npos) << out;
   std::string text;
@@ -151,27 +140,25 @@ TEST(TrackCli, RocPoolsSequencesFitsAndRejectsBadOptions) {
   EXPECT_EQ(j["scores"].size(), 3u);  // similarity, confidence, refitted
   EXPECT_TRUE(fs::exists(png));
   // Bad input names the problem.
-  EXPECT_NE(RunCommand(cli + " eval --roc", &out), 0);
+  EXPECT_NE(RunCli("eval --roc", &out), 0);
   EXPECT_NE(out.find("--roc needs"), std::string::npos) << out;
-  EXPECT_NE(RunCommand(cli + " eval --roc --roc-list " + list + " --min-tpr 1.5", &out), 0);
+  EXPECT_NE(RunCli("eval --roc --roc-list " + list + " --min-tpr 1.5", &out), 0);
   EXPECT_NE(out.find("--min-tpr"), std::string::npos) << out;
   ASSERT_TRUE(WriteFileAtomically(list, hand + " " + hand + ".track extra\n").ok());
-  EXPECT_NE(RunCommand(cli + " eval --roc --roc-list " + list, &out), 0);
+  EXPECT_NE(RunCli("eval --roc --roc-list " + list, &out), 0);
   EXPECT_NE(out.find("list.txt:1"), std::string::npos) << out;
 }
 
 TEST(TrackCli, FitQualityScoresTrackedPosesWithoutGroundTruth) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_fit_quality_cli";
-  fs::remove_all(dir);
-  const std::string cli = testing_support::CliPath();
+  const fs::path dir = EmptyTempFolder("gausshand_fit_quality_cli");
   const std::string seq = (dir / "seq").string(), track = (dir / "track").string();
   const std::string report = (dir / "fit.json").string();
   std::string out;
-  ASSERT_EQ(RunCommand(cli + " synth --out " + seq + " --motion fingerwave --frames 6 --seed 2 --quiet", &out), 0)
-      << out;
-  ASSERT_EQ(RunCommand(cli + " track " + seq + " --out " + track + " --quiet", &out), 0) << out;
-  ASSERT_EQ(RunCommand(cli + " eval --fit-quality --seq " + seq + " --pred " + track + " --out " + report, &out), 0)
-      << out;
+  ASSERT_TRUE(
+      CliSucceeds("synth --out " + seq + " --motion fingerwave --frames 6 --seed 2 --quiet", &out));
+  ASSERT_TRUE(CliSucceeds("track " + seq + " --out " + track + " --quiet", &out));
+  ASSERT_TRUE(CliSucceeds(
+      "eval --fit-quality --seq " + seq + " --pred " + track + " --out " + report, &out));
   EXPECT_NE(out.find("scored 6/6 frames"), std::string::npos) << out;
   std::string text;
   ASSERT_TRUE(ReadFile(report, &text).ok());
@@ -182,14 +169,18 @@ TEST(TrackCli, FitQualityScoresTrackedPosesWithoutGroundTruth) {
   EXPECT_LT(j["e3d_mm"].get<double>(), 10.0) << "a tracked synthetic hand explains its depth";
   EXPECT_LT(j["e2d"]["disagreement"].get<double>(), 0.5);
   // Bad input: no --seq, a missing sequence, broken poses; the earlier report is kept.
-  EXPECT_NE(RunCommand(cli + " eval --fit-quality --pred " + track + " --out " + report, &out), 0);
+  EXPECT_NE(RunCli("eval --fit-quality --pred " + track + " --out " + report, &out), 0);
   EXPECT_NE(out.find("--seq"), std::string::npos) << out;
-  EXPECT_NE(RunCommand(cli + " eval --fit-quality --seq " + (dir / "nowhere").string() + " --pred " + track +
-                           " --out " + report, &out), 0);
+  EXPECT_NE(RunCli("eval --fit-quality --seq " + (dir / "nowhere").string() + " --pred " + track +
+                       " --out " + report,
+                   &out),
+            0);
   EXPECT_NE(out.find("nowhere"), std::string::npos) << out;
   ASSERT_TRUE(WriteFileAtomically((dir / "bad.jsonl").string(), "{\"frame\": 0, \"hands\": [{}]}\n").ok());
-  EXPECT_NE(RunCommand(cli + " eval --fit-quality --seq " + seq + " --pred " + (dir / "bad.jsonl").string() +
-                           " --out " + report, &out), 0);
+  EXPECT_NE(RunCli("eval --fit-quality --seq " + seq + " --pred " + (dir / "bad.jsonl").string() +
+                       " --out " + report,
+                   &out),
+            0);
   EXPECT_NE(out.find("bad.jsonl"), std::string::npos) << out;
   std::string after;
   ASSERT_TRUE(ReadFile(report, &after).ok());
@@ -201,18 +192,17 @@ TEST(TrackCli, FitQualityScoresTrackedPosesWithoutGroundTruth) {
 // gives the same pose twice (the tracker is deterministic), while tracking it as a sequence
 // starts frame 1 from frame 0's pose (a temporal hypothesis and E_smo) and moves it.
 TEST(TrackCli, IndependentFramesStartAfresh) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "gausshand_track_independent";
-  fs::remove_all(dir);
-  const std::string cli = testing_support::CliPath();
+  const fs::path dir = EmptyTempFolder("gausshand_track_independent");
   const fs::path seq = dir / "seq";
   std::string out;
-  ASSERT_EQ(RunCommand(cli + " synth --out " + seq.string() + " --motion random --frames 2 --seed 4 --quiet", &out), 0)
-      << out;
+  ASSERT_TRUE(CliSucceeds(
+      "synth --out " + seq.string() + " --motion random --frames 2 --seed 4 --quiet", &out));
   fs::copy_file(seq / "depth" / "000000.png", seq / "depth" / "000001.png", fs::copy_options::overwrite_existing);
   auto dofs_of = [&](const std::string& flags, const std::string& name) {
     std::vector<std::vector<double>> dofs;
     const std::string track = (dir / name).string();
-    EXPECT_EQ(RunCommand(cli + " track " + seq.string() + " --out " + track + " --quiet" + flags, &out), 0) << out;
+    EXPECT_TRUE(
+        CliSucceeds("track " + seq.string() + " --out " + track + " --quiet" + flags, &out));
     std::string text;
     EXPECT_TRUE(ReadFile(track + "/poses.jsonl", &text).ok());
     std::istringstream lines(text);
