@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "gausshand/detection/fingertips.h"
+#include "support/test_camera.h"
 
 namespace gausshand {
 namespace {
@@ -19,11 +20,7 @@ struct Scene {
 
 Scene MakeScene() {
   Scene s;
-  s.camera.width = 320;
-  s.camera.height = 240;
-  s.camera.fx = s.camera.fy = 224.0;
-  s.camera.cx = 160;
-  s.camera.cy = 120;
+  s.camera = PinholeCamera(320, 240, 224.0, 224.0, 160, 120);
   s.depth = DepthImage(320, 240, 0.0f);
   s.labels = LabelImage(320, 240, 0);
   const double z = 0.4;

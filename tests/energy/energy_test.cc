@@ -11,14 +11,9 @@ namespace {
 
 using Scene = testing::RenderedScene;
 
+// Near enough to the truth for every term to be active.
 Dofs Perturbed(const Dofs& d) {
-  Dofs p = d;
-  p[0] += 0.006;
-  p[1] -= 0.004;
-  p[2] += 0.01;
-  p.segment<3>(3) = LeftIncrement(d.segment<3>(3), Eigen::Vector3d(0.05, -0.04, 0.08));
-  for (int k = 6; k < kNumDofs; ++k) p[k] += 0.12 * std::sin(1.7 * k);
-  return p;
+  return testing::PerturbedPose(d, Eigen::Vector3d(0.006, -0.004, 0.01), Eigen::Vector3d(0.05, -0.04, 0.08), 0.12);
 }
 
 EnergyOptions Only(const std::string& term) {

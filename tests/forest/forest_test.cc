@@ -8,6 +8,7 @@
 #include "gausshand/forest/forest.h"
 #include "gausshand/forest/hand_region.h"
 #include "gausshand/forest/trainer.h"
+#include "support/test_camera.h"
 
 namespace gausshand {
 namespace {
@@ -25,11 +26,7 @@ ToyScene RenderToy(uint64_t seed, double scale = 1.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   ToyScene s;
-  s.camera.width = 160;
-  s.camera.height = 120;
-  s.camera.fx = s.camera.fy = 112.0;
-  s.camera.cx = 80.0;
-  s.camera.cy = 60.0;
+  s.camera = PinholeCamera(160, 120, 112.0, 112.0, 80.0, 60.0);
   s.depth = DepthImage(160, 120, 0.0f);
   s.labels = LabelImage(160, 120, kPartBackground);
   const double z = 0.30 + 0.35 * U(rng);

@@ -4,20 +4,12 @@
 #include <limits>
 
 #include <gtest/gtest.h>
+#include "support/test_camera.h"
 
 namespace gausshand {
 namespace {
 
-Camera Vga() {
-  Camera c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = 475.0;
-  c.fy = 476.0;
-  c.cx = 313.5;
-  c.cy = 245.2;
-  return c;
-}
+Camera Vga() { return PinholeCamera(640, 480, 475.0, 476.0, 313.5, 245.2); }
 
 TEST(Resample, FactorBringsWidthUnderTheLimit) {
   EXPECT_EQ(DownsampleFactor(320, 320), 1);

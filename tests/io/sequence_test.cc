@@ -10,6 +10,7 @@
 #include "gausshand/io/png.h"
 #include "io_test_util.h"
 #include "support/test_paths.h"
+#include "support/test_camera.h"
 
 namespace gausshand {
 namespace {
@@ -22,13 +23,7 @@ using testing::WriteText;
 SequenceInfo TwoCameraInfo() {
   SequenceInfo info;
   info.fps = 25.0;
-  Camera depth;
-  depth.width = 16;
-  depth.height = 12;
-  depth.fx = 20.5;
-  depth.fy = 21.25;
-  depth.cx = 8.0;
-  depth.cy = 6.5;
+  Camera depth = PinholeCamera(16, 12, 20.5, 21.25, 8.0, 6.5);
   depth.depth_unit_m = 0.0005;
   Camera color = depth;
   color.name = "cam1";
@@ -354,11 +349,7 @@ TEST(Sr305, WrapAndReadInMetres) {
   if (!std::filesystem::is_directory(input)) GTEST_SKIP() << "shared data absent: " << input;
   TempFolder tmp;
   WrapDepthOptions options;
-  options.camera.width = 640;
-  options.camera.height = 480;
-  options.camera.fx = options.camera.fy = 476.007;
-  options.camera.cx = 313.683;
-  options.camera.cy = 242.755;
+  options.camera = PinholeCamera(640, 480, 476.007, 476.007, 313.683, 242.755);
   options.camera.depth_unit_m = 0.000125;
   options.handedness = "right";
   int n = 0;

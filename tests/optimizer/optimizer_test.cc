@@ -21,14 +21,9 @@ double MeanTipErrorM(const HandModel& model, const Dofs& a, const Dofs& b) {
   return e / kNumFingers;
 }
 
+// Fingertips about 2 cm off the truth: a pose for the optimizer to recover from.
 Dofs Perturbed(const Dofs& d) {
-  Dofs p = d;
-  p[0] += 0.01;
-  p[1] -= 0.008;
-  p[2] += 0.012;
-  p.segment<3>(3) = LeftIncrement(d.segment<3>(3), Eigen::Vector3d(0.06, -0.05, 0.1));
-  for (int k = 6; k < kNumDofs; ++k) p[k] += 0.15 * std::sin(1.7 * k);
-  return p;
+  return testing::PerturbedPose(d, Eigen::Vector3d(0.01, -0.008, 0.012), Eigen::Vector3d(0.06, -0.05, 0.1), 0.15);
 }
 
 void CheckRecovers(bool iso) {

@@ -9,6 +9,7 @@
 #include "gausshand/core/parts.h"
 #include "gausshand/io/sequence.h"
 #include "support/test_paths.h"
+#include "support/test_camera.h"
 
 namespace gausshand {
 namespace {
@@ -29,12 +30,7 @@ SynthOptions SmallOptions(const std::string& out) {
   o.seed = 17;
   o.noise.model = NoiseModel::kKinect1;
   o.color_cameras = 1;
-  o.depth_camera.width = 160;
-  o.depth_camera.height = 120;
-  o.depth_camera.fx = 112.25;
-  o.depth_camera.fy = 115.25;
-  o.depth_camera.cx = 80;
-  o.depth_camera.cy = 60;
+  o.depth_camera = PinholeCamera(160, 120, 112.25, 115.25, 80, 60);
   o.depth_camera.depth_unit_m = 0.0001;
   o.scene.clutter.wall = true;
   return o;

@@ -10,7 +10,7 @@
 #include "support/run_command.h"
 #include "support/test_paths.h"
 
-namespace gausshand::testing_support {
+namespace gausshand {
 
 // ::testing::TempDir()/name, with whatever an earlier run left there removed.
 inline std::filesystem::path EmptyTempFolder(const std::string& name) {
@@ -22,7 +22,7 @@ inline std::filesystem::path EmptyTempFolder(const std::string& name) {
 // Runs `gausshand args` (RunCommand: stderr merged); returns its exit code and stores what
 // it printed in *output.
 inline int RunCli(const std::string& args, std::string* output) {
-  return RunCommand(CliPath() + " " + args, output);
+  return testing_support::RunCommand(testing_support::CliPath() + " " + args, output);
 }
 
 // Success when `gausshand args` exits 0; else a failure showing the command, its exit code
@@ -34,4 +34,4 @@ inline ::testing::AssertionResult CliSucceeds(const std::string& args, std::stri
                                        << *output;
 }
 
-}  // namespace gausshand::testing_support
+}  // namespace gausshand

@@ -23,10 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using testing_support::CliSucceeds;
-using testing_support::EmptyTempFolder;
-using testing_support::RunCli;
-
 std::string ReadAll(const fs::path& path) {
   std::ifstream in(path);
   std::stringstream ss;

@@ -21,10 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using testing_support::CliSucceeds;
-using testing_support::EmptyTempFolder;
-using testing_support::RunCli;
-
 TEST(TrackCli, WritesGesturesUnlessOff) {
   const fs::path dir = EmptyTempFolder("gausshand_track_cli");
   const std::string seq = (dir / "seq").string();

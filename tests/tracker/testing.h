@@ -243,6 +243,17 @@ inline RenderedScene MakeRenderedScene(bool iso) {
   return s;
 }
 
+// `d` moved by `translation_m`, rotated by the left increment `rotation`, and every finger
+// DOF k moved by finger_rad * sin(1.7 k): a pose near `d` to recover from or to test at.
+inline Dofs PerturbedPose(const Dofs& d, const Eigen::Vector3d& translation_m, const Eigen::Vector3d& rotation,
+                          double finger_rad) {
+  Dofs p = d;
+  p.head<3>() += translation_m;
+  p.segment<3>(3) = LeftIncrement(d.segment<3>(3), rotation);
+  for (int k = 6; k < kNumDofs; ++k) p[k] += finger_rad * std::sin(1.7 * k);
+  return p;
+}
+
 // Gives `energy` the scene's frame (its camera, image Gaussians and segmentation).
 inline void SetSceneFrame(const RenderedScene& s, Energy* energy) {
   energy->SetFrame(s.camera, s.image, s.segmentation);
