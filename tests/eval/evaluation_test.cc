@@ -12,9 +12,6 @@
 namespace gausshand {
 namespace {
 
-using testing::ReadText;
-using testing::TempFolder;
-
 std::vector<GroundTruthFrame> MakeGroundTruth(int n) {
   std::vector<GroundTruthFrame> gt(n);
   for (int i = 0; i < n; ++i) {

@@ -13,8 +13,6 @@
 namespace gausshand {
 namespace {
 
-using testing::TempFolder;
-
 TEST(Roc, KnownScoresGiveKnownCurveAndArea) {
   // Positives 0.9, 0.7; negatives 0.8, 0.6: of the 4 pairs, 3 rank right -> AUC 0.75.
   RocCurve c;

@@ -14,10 +14,6 @@
 namespace gausshand {
 namespace {
 
-using testing::ReadText;
-using testing::TempFolder;
-using testing::WriteText;
-
 std::string Corrupt(const std::string& text, std::mt19937* rng) {
   std::string out = text;
   std::uniform_int_distribution<int> kind(0, 3);

@@ -12,7 +12,7 @@
 
 #include "gausshand/core/status.h"
 
-namespace gausshand::testing {
+namespace gausshand {
 
 // A new empty folder under the system temp folder, removed at destruction.
 class TempFolder {
@@ -54,4 +54,4 @@ inline void ExpectErrorMentions(const Status& s, const std::vector<std::string>&
   for (const std::string& p : parts) EXPECT_NE(s.message().find(p), std::string::npos) << s.message();
 }
 
-}  // namespace gausshand::testing
+}  // namespace gausshand

@@ -10,10 +10,6 @@
 namespace gausshand {
 namespace {
 
-using testing::ReadText;
-using testing::TempFolder;
-using testing::WriteText;
-
 DepthImage MakeDepth(int w, int h, double unit_m) {
   DepthImage depth(w, h, 0.0f);
   for (int y = 0; y < h; ++y)

@@ -10,11 +10,6 @@
 namespace gausshand {
 namespace {
 
-using testing::ExpectErrorMentions;
-using testing::ReadText;
-using testing::TempFolder;
-using testing::WriteText;
-
 PoseRecord MakeRecord(int frame) {
   PoseRecord r;
   r.frame = frame;

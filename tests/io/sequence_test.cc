@@ -15,11 +15,6 @@
 namespace gausshand {
 namespace {
 
-using testing::ExpectErrorMentions;
-using testing::ReadText;
-using testing::TempFolder;
-using testing::WriteText;
-
 SequenceInfo TwoCameraInfo() {
   SequenceInfo info;
   info.fps = 25.0;
