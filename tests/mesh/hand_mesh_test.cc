@@ -23,10 +23,37 @@ std::string MeshPath(Handedness h) {
   return DefaultHandMeshPath(testing_support::ModelsDir(), h);
 }
 
+// Skips the test when MeshPath(Handedness::kRight) is absent; else loads it into a new
+// HandMesh `mesh`.
+#define REQUIRE_RIGHT_MESH(mesh)                                                           \
+  const std::string mesh##_path = MeshPath(Handedness::kRight);                            \
+  if (!std::filesystem::exists(mesh##_path)) GTEST_SKIP() << "no hand mesh at " << mesh##_path; \
+  HandMesh mesh;                                                                           \
+  const Status mesh##_loaded = LoadHandMesh(mesh##_path, &mesh);                           \
+  ASSERT_TRUE(mesh##_loaded.ok()) << mesh##_loaded.message()
+
 std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
           ("gausshand_mesh_test_" + std::to_string(::getpid()) + "_" + name))
       .string();
+}
+
+// The mesh's rest bone frames and fingertips are those of `definition` at the zero pose.
+void ExpectRestFramesOf(const HandMesh& mesh, const SkeletonDefinition& definition) {
+  const Skeleton skeleton(definition);
+  PoseKinematics kin;
+  skeleton.Compute(Dofs::Zero(), &kin);
+  for (int b = 0; b < kNumBones; ++b) {
+    EXPECT_LT(
+        (mesh.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation()).norm(),
+        1e-6)
+        << BoneNames()[b];
+    EXPECT_LT((mesh.rest_world_from_bone[b].linear() - kin.world_from_bone[b].linear()).norm(),
+              1e-6)
+        << BoneNames()[b];
+  }
+  for (int f = 0; f < kNumFingers; ++f)
+    EXPECT_LT((mesh.rest_fingertips[f] - skeleton.Fingertip(kin, f)).norm(), 1e-6) << f;
 }
 
 TEST(HandMesh, DefaultPath) {
@@ -35,11 +62,7 @@ TEST(HandMesh, DefaultPath) {
 }
 
 TEST(HandMesh, RightMatchesDefaultSkeleton) {
-  const std::string path = MeshPath(Handedness::kRight);
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
-  HandMesh mesh;
-  const Status s = LoadHandMesh(path, &mesh);
-  ASSERT_TRUE(s.ok()) << s.message();
+  REQUIRE_RIGHT_MESH(mesh);
   EXPECT_EQ(mesh.handedness, Handedness::kRight);
   EXPECT_EQ(mesh.positions.size(), 1360u);
   EXPECT_EQ(mesh.triangles.size(), 2314u);
@@ -58,20 +81,7 @@ TEST(HandMesh, RightMatchesDefaultSkeleton) {
     EXPECT_NEAR(mesh.normals[v].norm(), 1.0f, 1e-3f);
   }
   // The default skeleton was built from this file's joints: same rest frames.
-  const Skeleton skeleton(DefaultRightHandDefinition());
-  PoseKinematics kin;
-  skeleton.Compute(Dofs::Zero(), &kin);
-  for (int b = 0; b < kNumBones; ++b) {
-    EXPECT_LT(
-        (mesh.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation()).norm(),
-        1e-6)
-        << BoneNames()[b];
-    EXPECT_LT((mesh.rest_world_from_bone[b].linear() - kin.world_from_bone[b].linear()).norm(),
-              1e-6)
-        << BoneNames()[b];
-  }
-  for (int f = 0; f < kNumFingers; ++f)
-    EXPECT_LT((mesh.rest_fingertips[f] - skeleton.Fingertip(kin, f)).norm(), 1e-6) << f;
+  ExpectRestFramesOf(mesh, DefaultRightHandDefinition());
   // The mesh lies around the skeleton: each vertex within 4 cm of its main bone's origin
   // or of that bone's child/tip, and the hand spans about 18-21 cm.
   Eigen::AlignedBox3f box;
@@ -123,26 +133,10 @@ TEST(HandMesh, LeftIsTheMirrorOfRight) {
 // frames and fingertips (the left hand that synth renders and MirrorModel tracks), outward
 // normals with the winding reversed, and mirroring twice gives the mesh back.
 TEST(HandMesh, MirrorMatchesTheMirroredSkeleton) {
-  const std::string path = MeshPath(Handedness::kRight);
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
-  HandMesh right;
-  ASSERT_TRUE(LoadHandMesh(path, &right).ok());
+  REQUIRE_RIGHT_MESH(right);
   const HandMesh left = MirrorHandMesh(right);
   EXPECT_EQ(left.handedness, Handedness::kLeft);
-  const Skeleton mirrored(MirrorDefinition(DefaultRightHandDefinition()));
-  PoseKinematics kin;
-  mirrored.Compute(Dofs::Zero(), &kin);
-  for (int b = 0; b < kNumBones; ++b) {
-    EXPECT_LT(
-        (left.rest_world_from_bone[b].translation() - kin.world_from_bone[b].translation()).norm(),
-        1e-6)
-        << BoneNames()[b];
-    EXPECT_LT((left.rest_world_from_bone[b].linear() - kin.world_from_bone[b].linear()).norm(),
-              1e-6)
-        << BoneNames()[b];
-  }
-  for (int f = 0; f < kNumFingers; ++f)
-    EXPECT_LT((left.rest_fingertips[f] - mirrored.Fingertip(kin, f)).norm(), 1e-6) << f;
+  ExpectRestFramesOf(left, MirrorDefinition(DefaultRightHandDefinition()));
   // Winding follows the normals: each triangle's geometric normal agrees with its vertices'
   // normals as often in the mirror as in the original.
   auto agreeing = [](const HandMesh& m) {
@@ -165,10 +159,7 @@ TEST(HandMesh, MirrorMatchesTheMirroredSkeleton) {
 }
 
 TEST(HandMesh, SkinningFollowsTheSkeleton) {
-  const std::string path = MeshPath(Handedness::kRight);
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
-  HandMesh mesh;
-  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  REQUIRE_RIGHT_MESH(mesh);
   const Skeleton skeleton(DefaultRightHandDefinition());
   PoseKinematics kin;
   skeleton.Compute(Dofs::Zero(), &kin);
@@ -199,10 +190,7 @@ TEST(HandMesh, SkinningFollowsTheSkeleton) {
 }
 
 TEST(HandMesh, ShippedModelsMatchTheMesh) {
-  const std::string path = MeshPath(Handedness::kRight);
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
-  HandMesh mesh;
-  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  REQUIRE_RIGHT_MESH(mesh);
   // Palm joint: midpoint of the middle metacarpal and proximal joints.
   const auto joints = MeshRestJoints(mesh);
   EXPECT_LT((joints[kPalm] - 0.5 * (joints[kMiddleMetacarpal] + joints[kMiddleProximal])).norm(),
@@ -228,10 +216,7 @@ TEST(HandMesh, ShippedModelsMatchTheMesh) {
 // SkinFingerEnds: the skin vertex of the distal bone farthest along the bone's -Z axis
 // (OpenXR: +Z points from the tip towards the wrist).
 TEST(HandMesh, FingertipsAreTheEndsOfTheFingers) {
-  const std::string path = MeshPath(Handedness::kRight);
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
-  HandMesh mesh;
-  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  REQUIRE_RIGHT_MESH(mesh);
   std::array<Eigen::Vector3d, kNumFingers> ends;
   for (int f = 0; f < kNumFingers; ++f) {
     const Eigen::Isometry3d& distal = mesh.rest_world_from_bone[DistalBone(f)];
@@ -263,10 +248,7 @@ TEST(HandMesh, FingertipsAreTheEndsOfTheFingers) {
 }
 
 TEST(HandMesh, WebXrSkeletonIsTheDefault) {
-  const std::string path = MeshPath(Handedness::kRight);
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path;
-  HandMesh mesh;
-  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+  REQUIRE_RIGHT_MESH(mesh);
   const SkeletonDefinition d = MeshSkeletonDefinition(mesh);
   const SkeletonDefinition def = DefaultRightHandDefinition();
   EXPECT_EQ(d.handedness, def.handedness);

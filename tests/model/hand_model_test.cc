@@ -209,6 +209,20 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
   return s;
 }
 
+// Each case applied to `good` fails to parse as `source`, with an error naming the source
+// and the case's field.
+void ExpectEachRejected(const std::string& good, const std::vector<BadCase>& cases,
+                        const std::string& source) {
+  for (const BadCase& c : cases) {
+    HandModel m;
+    const Status s = ParseHandModel(Replace(good, c.find, c.replace), source, &m);
+    ASSERT_FALSE(s.ok()) << c.replace;
+    EXPECT_NE(s.message().find(source + ": "), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find(c.expected), std::string::npos)
+        << "expected '" << c.expected << "' in: " << s.message();
+  }
+}
+
 TEST(HandModel, RejectsMalformedIsotropic) {
   const std::string good = SerializeHandModel(MakeModel(GaussianKind::kIsotropic, 8));
   HandModel out;
@@ -242,14 +256,7 @@ TEST(HandModel, RejectsMalformedIsotropic) {
       {"\"color\": [", "\"color\": [2, 0, ", "gaussians[0].color: must be an array of 3"},
       {"\"gaussians\": [", "\"gaussians\": 7, \"x\": [", "gaussians: must be an array"},
   };
-  for (const BadCase& c : cases) {
-    HandModel m;
-    const Status s = ParseHandModel(Replace(good, c.find, c.replace), "models/x.json", &m);
-    ASSERT_FALSE(s.ok()) << c.replace;
-    EXPECT_NE(s.message().find("models/x.json: "), std::string::npos) << s.message();
-    EXPECT_NE(s.message().find(c.expected), std::string::npos)
-        << "expected '" << c.expected << "' in: " << s.message();
-  }
+  ExpectEachRejected(good, cases, "models/x.json");
 }
 
 TEST(HandModel, RejectsMalformedAnisotropic) {
@@ -262,14 +269,7 @@ TEST(HandModel, RejectsMalformedAnisotropic) {
       {"\"axes\": [", "\"sigma\": 0.01, \"axes\": [", "gaussians[0].sigma: anisotropic"},
       {"\"rotation\": [", "\"rot\": [", "gaussians[0].rotation: missing"},
   };
-  for (const BadCase& c : cases) {
-    HandModel m;
-    const Status s = ParseHandModel(Replace(good, c.find, c.replace), "models/y.json", &m);
-    ASSERT_FALSE(s.ok()) << c.replace;
-    EXPECT_NE(s.message().find("models/y.json: "), std::string::npos) << s.message();
-    EXPECT_NE(s.message().find(c.expected), std::string::npos)
-        << "expected '" << c.expected << "' in: " << s.message();
-  }
+  ExpectEachRejected(good, cases, "models/y.json");
   // A non-unit bone rotation.
   HandModel bad = MakeModel(GaussianKind::kAnisotropic, 9);
   std::string text = SerializeHandModel(bad);
