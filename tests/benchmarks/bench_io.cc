@@ -42,17 +42,23 @@ void BM_EncodeDepthPng320x240(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeDepthPng320x240)->Unit(benchmark::kMillisecond);
 
+// The timed loop of the PNG read benchmarks: `path` read as a width x height depth image.
+void TimeReadDepthPng(benchmark::State& state, const std::string& path, double depth_unit_m, int width,
+                      int height) {
+  DepthImage depth;
+  for (auto _ : state) {
+    if (!ReadDepthPng(path, depth_unit_m, &depth, width, height).ok()) state.SkipWithError("read failed");
+    benchmark::DoNotOptimize(depth.data.data());
+  }
+}
+
 void BM_ReadDepthPng320x240(benchmark::State& state) {
   const std::string path = TempPath("d.png");
   if (!WriteDepthPng(path, SyntheticDepth(), 0.001).ok()) {
     state.SkipWithError("write failed");
     return;
   }
-  DepthImage depth;
-  for (auto _ : state) {
-    if (!ReadDepthPng(path, 0.001, &depth, 320, 240).ok()) state.SkipWithError("read failed");
-    benchmark::DoNotOptimize(depth.data.data());
-  }
+  TimeReadDepthPng(state, path, 0.001, 320, 240);
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_ReadDepthPng320x240)->Unit(benchmark::kMillisecond);
@@ -63,11 +69,7 @@ void BM_ReadSr305Png640x480(benchmark::State& state) {
     state.SkipWithError("shared data absent");
     return;
   }
-  DepthImage depth;
-  for (auto _ : state) {
-    if (!ReadDepthPng(path, 0.000125, &depth, 640, 480).ok()) state.SkipWithError("read failed");
-    benchmark::DoNotOptimize(depth.data.data());
-  }
+  TimeReadDepthPng(state, path, 0.000125, 640, 480);
 }
 BENCHMARK(BM_ReadSr305Png640x480)->Unit(benchmark::kMillisecond);
 

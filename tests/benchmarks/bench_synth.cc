@@ -19,6 +19,7 @@ struct Fixture {
   HandScene scene;
   MotionGenerator motion;
   bool ok = false;
+  int frame = 0;  // the next frame of PoseNext
 
   Fixture(bool forearm, bool clutter, const std::string& motion_name) {
     HandMesh mesh;
@@ -35,20 +36,27 @@ struct Fixture {
     mo.motion = motion_name;
     ok = HandScene::Create(mesh, o, &scene).ok() && MotionGenerator::Create(scene.skeleton(), mo, &motion).ok();
   }
+
+  // ok, else the benchmark marked skipped.
+  bool Ready(benchmark::State& state) const {
+    if (!ok) state.SkipWithError("cannot load the hand mesh");
+    return ok;
+  }
+
+  // The next of 300 frames of the motion posed into *posed (with colours when `colors`).
+  void PoseNext(bool colors, PosedScene* posed) {
+    scene.Pose(motion.Sample(frame++ % 300).dofs, colors, posed);
+  }
 };
 
 void RenderDepthLabels(benchmark::State& state, bool forearm, bool clutter) {
   Fixture f(forearm, clutter, "random");
-  if (!f.ok) {
-    state.SkipWithError("cannot load the hand mesh");
-    return;
-  }
+  if (!f.Ready(state)) return;
   const Camera camera;  // 320 x 240, Dexter 1 intrinsics
   PosedScene posed;
   RenderBuffers buffers;
-  int frame = 0;
   for (auto _ : state) {
-    f.scene.Pose(f.motion.Sample(frame++ % 300).dofs, false, &posed);
+    f.PoseNext(false, &posed);
     f.scene.Render(camera, posed, nullptr, &buffers);
     benchmark::DoNotOptimize(buffers.raster.depth.data.data());
   }
@@ -64,14 +72,10 @@ BENCHMARK(BM_DepthLabels_HandForearmClutter);
 
 void BM_PoseOnly(benchmark::State& state) {
   Fixture f(true, false, "random");
-  if (!f.ok) {
-    state.SkipWithError("cannot load the hand mesh");
-    return;
-  }
+  if (!f.Ready(state)) return;
   PosedScene posed;
-  int frame = 0;
   for (auto _ : state) {
-    f.scene.Pose(f.motion.Sample(frame++ % 300).dofs, false, &posed);
+    f.PoseNext(false, &posed);
     benchmark::DoNotOptimize(posed.vertices.data());
   }
   state.SetItemsProcessed(state.iterations());
@@ -82,10 +86,7 @@ BENCHMARK(BM_PoseOnly);
 // benchmarks of what follows rendering; false (the benchmark skipped) without the mesh.
 bool RenderOneFrame(bool clutter, int t, RenderBuffers* buffers, benchmark::State& state) {
   Fixture f(true, clutter, "random");
-  if (!f.ok) {
-    state.SkipWithError("cannot load the hand mesh");
-    return false;
-  }
+  if (!f.Ready(state)) return false;
   PosedScene posed;
   f.scene.Pose(f.motion.Sample(t).dofs, false, &posed);
   f.scene.Render(Camera(), posed, nullptr, buffers);
@@ -113,16 +114,12 @@ BENCHMARK(BM_NoiseTof);
 
 void BM_ColorView(benchmark::State& state) {
   Fixture f(true, true, "random");
-  if (!f.ok) {
-    state.SkipWithError("cannot load the hand mesh");
-    return;
-  }
+  if (!f.Ready(state)) return;
   const Camera camera;
   PosedScene posed;
   ColorImage image;
-  int frame = 0;
   for (auto _ : state) {
-    f.scene.Pose(f.motion.Sample(frame++ % 300).dofs, true, &posed);
+    f.PoseNext(true, &posed);
     f.scene.RenderColor(camera, posed, &image);
     benchmark::DoNotOptimize(image.data.data());
   }
