@@ -5,6 +5,7 @@
 
 #include "gausshand/core/rotation.h"
 #include "gausshand/detection/pose_fit.h"
+#include "support/options_test_util.h"
 
 namespace gausshand {
 namespace {
@@ -130,25 +131,15 @@ TEST(PoseFitTest, OptionsValidity) {
   EXPECT_TRUE(PoseFitOptions().IsValid(&error)) << error;
   EXPECT_TRUE(DetectionFitOptions().IsValid(&error)) << error;
   EXPECT_TRUE(PoseFitOptions().Solver().IsValid(&error)) << error;
-  PoseFitOptions o;
-  o.max_iterations = 0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("max_iterations"), std::string::npos);
-  o = PoseFitOptions();
-  o.initial_lambda = 0;
-  EXPECT_FALSE(o.IsValid(&error));
-  o = PoseFitOptions();
-  o.prior[7] = std::nan("");
-  EXPECT_FALSE(o.IsValid(&error));
-  DetectionFitOptions d;
-  d.palm_weight = -1;
-  EXPECT_FALSE(d.IsValid(&error));
-  d = DetectionFitOptions();
-  d.min_points = 0;
-  EXPECT_FALSE(d.IsValid(&error));
-  d = DetectionFitOptions();
-  d.fit.function_tolerance = -1;
-  EXPECT_FALSE(d.IsValid(&error));
+  const PoseFitOptions fit;
+  ExpectInvalidField(fit, [](PoseFitOptions& o) { o.max_iterations = 0; }, "max_iterations");
+  ExpectInvalidField(fit, [](PoseFitOptions& o) { o.initial_lambda = 0; }, "initial_lambda");
+  ExpectInvalidField(fit, [](PoseFitOptions& o) { o.prior[7] = std::nan(""); }, "prior");
+  const DetectionFitOptions detection;
+  ExpectInvalidField(detection, [](DetectionFitOptions& o) { o.palm_weight = -1; }, "weights");
+  ExpectInvalidField(detection, [](DetectionFitOptions& o) { o.min_points = 0; }, "min_points");
+  ExpectInvalidField(detection, [](DetectionFitOptions& o) { o.fit.function_tolerance = -1; },
+                     "function_tolerance");
 }
 
 TEST(PoseFitTest, SummaryNamesTheTermination) {

@@ -6,6 +6,7 @@
 
 #include "gausshand/image/plane_removal.h"
 #include "gausshand/image/segmentation.h"
+#include "support/options_test_util.h"
 
 namespace gausshand {
 namespace {
@@ -128,19 +129,11 @@ TEST(HandEvidence, BoxCupAndHeadHaveNoFingers) {
 }
 
 TEST(HandEvidence, OptionsAreValidated) {
-  HandEvidenceOptions o;
-  std::string error;
-  EXPECT_TRUE(o.IsValid(&error)) << error;
-  o.max_palm_radius_m = 0.01;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("palm_radius"), std::string::npos);
-  o = HandEvidenceOptions();
-  o.finger_rings = 1;
-  EXPECT_FALSE(o.IsValid(&error));
-  SegmentationOptions s;
-  s.evidence.continuity_sigma_m = 0;
-  EXPECT_FALSE(s.IsValid(&error));
-  EXPECT_NE(error.find("continuity_sigma_m"), std::string::npos);
+  const HandEvidenceOptions valid;
+  ExpectInvalidField(valid, [](HandEvidenceOptions& o) { o.max_palm_radius_m = 0.01; }, "palm_radius");
+  ExpectInvalidField(valid, [](HandEvidenceOptions& o) { o.finger_rings = 1; }, "finger_rings");
+  ExpectInvalidField(SegmentationOptions(), [](SegmentationOptions& o) { o.evidence.continuity_sigma_m = 0; },
+                     "continuity_sigma_m");
 }
 
 // Issue 20's known answers: the nearest object is a box at the image border, the hand (with

@@ -1,4 +1,5 @@
 #include "gausshand/image/plane_removal.h"
+#include "support/options_test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -162,22 +163,11 @@ TEST(PlaneRemoval, RemovesATableSeenThroughSensorHoles) {
 }
 
 TEST(PlaneRemoval, OptionsAreValidated) {
-  std::string error;
-  EXPECT_TRUE(PlaneRemovalOptions().IsValid(&error)) << error;
-  PlaneRemovalOptions o;
-  o.inlier_m = 0.0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("inlier_m"), std::string::npos);
-  o = PlaneRemovalOptions();
-  o.sample_stride = 0;
-  EXPECT_FALSE(o.IsValid(&error));
-  o = PlaneRemovalOptions();
-  o.max_depth_m = 0.05;
-  EXPECT_FALSE(o.IsValid(&error));
-  o = PlaneRemovalOptions();
-  o.min_region_m2 = -1.0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("min_region_m2"), std::string::npos);
+  const PlaneRemovalOptions valid;
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.inlier_m = 0.0; }, "inlier_m");
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.sample_stride = 0; }, "sample_stride");
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.max_depth_m = 0.05; }, "max_depth_m");
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.min_region_m2 = -1.0; }, "min_region_m2");
 }
 
 }  // namespace

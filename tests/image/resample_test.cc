@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 #include "support/test_camera.h"
+#include "support/options_test_util.h"
 
 namespace gausshand {
 namespace {
@@ -103,16 +104,9 @@ TEST(Resample, BadInputIsAnError) {
 
 // Each rule of DownsampleOptions::IsValid rejects its field by name; the defaults pass.
 TEST(Resample, OptionsValidation) {
-  std::string error;
-  EXPECT_TRUE(DownsampleOptions().IsValid(&error)) << error;
-  DownsampleOptions o;
-  o.edge_m = 0.0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("edge_m"), std::string::npos) << error;
-  o = DownsampleOptions();
-  o.min_valid_fraction = 1.0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("min_valid_fraction"), std::string::npos) << error;
+  const DownsampleOptions valid;
+  ExpectInvalidField(valid, [](DownsampleOptions& o) { o.edge_m = 0.0; }, "edge_m");
+  ExpectInvalidField(valid, [](DownsampleOptions& o) { o.min_valid_fraction = 1.0; }, "min_valid_fraction");
 }
 
 }  // namespace

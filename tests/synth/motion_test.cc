@@ -7,6 +7,7 @@
 
 #include "gausshand/skeleton/joints.h"
 #include "support/test_paths.h"
+#include "support/options_test_util.h"
 
 namespace gausshand {
 namespace {
@@ -168,24 +169,14 @@ TEST(MotionTest, RejectsUnknownMotion) {
 }
 
 TEST(MotionTest, OptionsValidity) {
-  std::string error;
-  EXPECT_TRUE(MotionOptions().IsValid(&error)) << error;
-  MotionOptions o;
-  o.motion = "no_such_motion";
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("no_such_motion"), std::string::npos);
-  o = MotionOptions();
-  o.fps = 0;
-  EXPECT_FALSE(o.IsValid(&error));
-  o = MotionOptions();
-  o.gesture_hold_max_s = 0.5;  // below the minimum
-  EXPECT_FALSE(o.IsValid(&error));
-  o = MotionOptions();
-  o.centre_m.z() = 0.1;
-  EXPECT_FALSE(o.IsValid(&error));
-  o = MotionOptions();
-  o.pose_bank.push_back(Dofs::Constant(std::nan("")));
-  EXPECT_FALSE(o.IsValid(&error));
+  const MotionOptions valid;
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.motion = "no_such_motion"; }, "no_such_motion");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.fps = 0; }, "fps");
+  // Below the minimum hold.
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.gesture_hold_max_s = 0.5; }, "gesture holds");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.centre_m.z() = 0.1; }, "centre_m");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.pose_bank.push_back(Dofs::Constant(std::nan(""))); },
+                     "pose bank");
 }
 
 }  // namespace
