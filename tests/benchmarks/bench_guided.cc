@@ -69,20 +69,32 @@ const GuidedData* DataOrSkip(benchmark::State& state) {
   return nullptr;
 }
 
-// Iteration *i's (sequence, frame), each sequence tracked in order from its first frame;
-// there a new tracker of `options` (with the forest when `guided`) is made, untimed.
-std::pair<size_t, size_t> NextFrame(benchmark::State& state, const GuidedData& d, const TrackerOptions& options,
-                                    bool guided, size_t* i, std::unique_ptr<Tracker>* tracker) {
-  const size_t seq = (*i / 60) % d.sequences.size(), k = *i % 60;
-  if (k == 0) {
-    state.PauseTiming();
-    bench::RequireOk(guided ? Tracker::Create(d.model, options, d.forest, tracker)
-                            : Tracker::Create(d.model, options, tracker));
-    state.ResumeTiming();
+// Walks the sequences frame by frame for the tracking benchmarks, each sequence in order
+// from its first frame, where a new tracker of `options` (with the forest when `guided`) is
+// made, untimed.
+struct FrameWalk {
+  FrameWalk(const GuidedData& data, const TrackerOptions& tracker_options, bool with_forest)
+      : d(data), options(tracker_options), guided(with_forest) {}
+
+  const GuidedData& d;
+  TrackerOptions options;
+  bool guided;
+  std::unique_ptr<Tracker> tracker;
+  size_t i = 0;  // frames walked
+
+  // The next (sequence, frame).
+  std::pair<size_t, size_t> Next(benchmark::State& state) {
+    const size_t seq = (i / 60) % d.sequences.size(), k = i % 60;
+    if (k == 0) {
+      state.PauseTiming();
+      bench::RequireOk(guided ? Tracker::Create(d.model, options, d.forest, &tracker)
+                              : Tracker::Create(d.model, options, &tracker));
+      state.ResumeTiming();
+    }
+    ++i;
+    return {seq, k};
   }
-  ++*i;
-  return {seq, k};
-}
+};
 
 void BM_GuideCompute(benchmark::State& state) {
   const GuidedData* data = DataOrSkip(state);
@@ -125,18 +137,16 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
   const GuidedData* data = DataOrSkip(state);
   if (data == nullptr) return;
   const GuidedData& d = *data;
-  std::unique_ptr<Tracker> tracker;
-  size_t i = 0;
-  TrackerOptions tracker_options;
-  tracker_options.guidance.confident_interval = static_cast<int>(state.range(0));
-  tracker_options.finger_resets = state.range(1) != 0;
-  tracker_options.contact_hypothesis_interval = static_cast<int>(state.range(2));
+  FrameWalk walk(d, TrackerOptions(), /*with_forest=*/true);
+  walk.options.guidance.confident_interval = static_cast<int>(state.range(0));
+  walk.options.finger_resets = state.range(1) != 0;
+  walk.options.contact_hypothesis_interval = static_cast<int>(state.range(2));
   double err = 0;
   int n = 0, guided = 0;
   std::vector<double> cpu_ms;
   for (auto _ : state) {
-    const auto [seq, k] = NextFrame(state, d, tracker_options, /*guided=*/true, &i, &tracker);
-    const TrackResult r = tracker->track(d.sequences[seq][k]);
+    const auto [seq, k] = walk.Next(state);
+    const TrackResult r = walk.tracker->track(d.sequences[seq][k]);
     state.PauseTiming();
     guided += r.guidance.ran ? 1 : 0;
     cpu_ms.push_back(r.timing_ms.cpu_total);
@@ -146,7 +156,7 @@ void BM_GuidedTrackFrame(benchmark::State& state) {
     state.ResumeTiming();
   }
   state.counters["tip_error_mm"] = 1000.0 * err / std::max(1, n);
-  state.counters["guided_frames"] = static_cast<double>(guided) / std::max<size_t>(1, i);
+  state.counters["guided_frames"] = static_cast<double>(guided) / std::max<size_t>(1, walk.i);
   // Median of the tracking thread's CPU time per frame (TrackResult::timing_ms.cpu_total).
   state.counters["cpu_median_ms"] = cpu_ms.empty() ? 0.0 : Median(cpu_ms);
 }
@@ -165,12 +175,10 @@ BENCHMARK(BM_GuidedTrackFrame)
 void BM_UnguidedTrackFrame(benchmark::State& state) {
   const GuidedData* data = DataOrSkip(state);
   if (data == nullptr) return;
-  const GuidedData& d = *data;
-  std::unique_ptr<Tracker> tracker;
-  size_t i = 0;
+  FrameWalk walk(*data, testing::TrackingAlone(), /*with_forest=*/false);
   for (auto _ : state) {
-    const auto [seq, k] = NextFrame(state, d, testing::TrackingAlone(), /*guided=*/false, &i, &tracker);
-    benchmark::DoNotOptimize(tracker->Track(d.sequences[seq][k]));
+    const auto [seq, k] = walk.Next(state);
+    benchmark::DoNotOptimize(walk.tracker->Track(data->sequences[seq][k]));
   }
 }
 BENCHMARK(BM_UnguidedTrackFrame)->Unit(benchmark::kMillisecond)->Iterations(120);

@@ -59,35 +59,26 @@ TEST(Corruption, ParsersNeverCrash) {
 
   std::mt19937 rng(12345);
   int errors = 0;
+  // A failed read is counted and must name `source`; true when the read succeeded.
+  auto read_ok = [&errors](const Status& s, const std::string& source) {
+    if (s.ok()) return true;
+    ++errors;
+    EXPECT_NE(s.message().find(source), std::string::npos) << s.message();
+    return false;
+  };
   for (int trial = 0; trial < 150; ++trial) {
     WriteText(tmp / "seq/sequence.json", Corrupt(sequence_json, &rng));
     SequenceReader reader;
-    Status s = reader.Open(tmp / "seq");
-    if (!s.ok()) {
-      ++errors;
-      EXPECT_NE(s.message().find(tmp / "seq"), std::string::npos) << s.message();
-    }
+    read_ok(reader.Open(tmp / "seq"), tmp / "seq");
     WriteText(tmp / "gt.jsonl", Corrupt(gt_line, &rng) + "\n");
     std::vector<GroundTruthFrame> frames;
-    s = ReadGroundTruthJsonl(tmp / "gt.jsonl", &frames);
-    if (!s.ok()) {
-      ++errors;
-      EXPECT_NE(s.message().find("gt.jsonl"), std::string::npos) << s.message();
-    }
+    read_ok(ReadGroundTruthJsonl(tmp / "gt.jsonl", &frames), "gt.jsonl");
     WriteText(tmp / "poses.jsonl", Corrupt(pose_line, &rng) + "\n");
     std::vector<PoseRecord> records;
-    s = ReadPosesJsonl(tmp / "poses.jsonl", &records);
-    if (!s.ok()) {
-      ++errors;
-      EXPECT_NE(s.message().find("poses.jsonl"), std::string::npos) << s.message();
-    }
+    read_ok(ReadPosesJsonl(tmp / "poses.jsonl", &records), "poses.jsonl");
     WriteText(tmp / "d.png", Corrupt(png, &rng));
     DepthImage depth;
-    s = ReadDepthPng(tmp / "d.png", 0.001, &depth);
-    if (!s.ok()) {
-      ++errors;
-      EXPECT_NE(s.message().find("d.png"), std::string::npos) << s.message();
-    } else {
+    if (read_ok(ReadDepthPng(tmp / "d.png", 0.001, &depth), "d.png")) {
       EXPECT_EQ(depth.data.size(), static_cast<size_t>(depth.width) * depth.height);
     }
   }
