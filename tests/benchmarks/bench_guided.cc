@@ -40,13 +40,15 @@ const GuidedData& Data() {
   static const GuidedData data = [] {
     GuidedData d;
     d.forest = std::make_shared<RandomForest>();
-    const Status st = RandomForest::Load(testing_support::ModelsDir() + "/forest.bin", d.forest.get());
+    const Status st =
+        RandomForest::Load(testing_support::ModelsDir() + "/forest.bin", d.forest.get());
     if (!st.ok()) {
       d.error = st.message();
       return d;
     }
     for (const char* name : {"fingerwave", "random"}) {
-      testing::MeshScene scene = testing::MakeMeshScene(name, /*seed=*/11, /*first=*/0, /*count=*/60);
+      testing::MeshScene scene =
+          testing::MakeMeshScene(name, /*seed=*/11, /*first=*/0, /*count=*/60);
       if (!scene.ok) {
         d.error = scene.error;
         return d;

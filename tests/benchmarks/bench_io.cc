@@ -43,11 +43,12 @@ void BM_EncodeDepthPng320x240(benchmark::State& state) {
 BENCHMARK(BM_EncodeDepthPng320x240)->Unit(benchmark::kMillisecond);
 
 // The timed loop of the PNG read benchmarks: `path` read as a width x height depth image.
-void TimeReadDepthPng(benchmark::State& state, const std::string& path, double depth_unit_m, int width,
-                      int height) {
+void TimeReadDepthPng(benchmark::State& state, const std::string& path, double depth_unit_m,
+                      int width, int height) {
   DepthImage depth;
   for (auto _ : state) {
-    if (!ReadDepthPng(path, depth_unit_m, &depth, width, height).ok()) state.SkipWithError("read failed");
+    if (!ReadDepthPng(path, depth_unit_m, &depth, width, height).ok())
+      state.SkipWithError("read failed");
     benchmark::DoNotOptimize(depth.data.data());
   }
 }

@@ -1,8 +1,9 @@
+#include "gausshand/detection/fingertips.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "gausshand/detection/fingertips.h"
 #include "support/test_camera.h"
 
 namespace gausshand {

@@ -13,7 +13,8 @@ using Scene = testing::RenderedScene;
 
 // Near enough to the truth for every term to be active.
 Dofs Perturbed(const Dofs& d) {
-  return testing::PerturbedPose(d, Eigen::Vector3d(0.006, -0.004, 0.01), Eigen::Vector3d(0.05, -0.04, 0.08), 0.12);
+  return testing::PerturbedPose(d, Eigen::Vector3d(0.006, -0.004, 0.01),
+                                Eigen::Vector3d(0.05, -0.04, 0.08), 0.12);
 }
 
 EnergyOptions Only(const std::string& term) {
@@ -88,7 +89,9 @@ INSTANTIATE_TEST_SUITE_P(
                       GradientCase{"Coupling", true, "coupling", -1, 0.0},
                       GradientCase{"Smoothness", true, "smoothness", -1, 0.0},
                       GradientCase{"Total", true, "all", -1, 0.0}),
-    [](const ::testing::TestParamInfo<GradientCase>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<GradientCase>& info) {
+      return std::string(info.param.name);
+    });
 
 TEST(Energy, CollisionGradient) {
   Scene s = testing::MakeCheckedScene(true);
@@ -233,7 +236,8 @@ TEST(Energy, SilhouetteDistanceIsEuclidean) {
 }
 
 TEST(Energy, OptionsValidation) {
-  ExpectInvalidField(EnergyOptions(), [](EnergyOptions& o) { o.depth_radius_m = 0; }, "depth_radius_m");
+  ExpectInvalidField(
+      EnergyOptions(), [](EnergyOptions& o) { o.depth_radius_m = 0; }, "depth_radius_m");
 }
 
 }  // namespace

@@ -110,8 +110,8 @@ std::string ShippedMeshPath() {
 }
 
 // `path` = ShippedMeshPath(); skips the test when there is no file there.
-#define REQUIRE_SHIPPED_MESH(path)              \
-  const std::string path = ShippedMeshPath();  \
+#define REQUIRE_SHIPPED_MESH(path)            \
+  const std::string path = ShippedMeshPath(); \
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no hand mesh at " << path
 
 // Where the skin's fingertip lies beyond the distal Gaussians: on the shipped model and
@@ -261,7 +261,8 @@ TEST(FitHandModel, RecoversHandScale) {
   ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit =
+      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   // Scale and finger factors trade off a little (the palm length is seen only through the
   // knuckles), so the criterion is the issue's: every bone length within 3 mm.
@@ -319,7 +320,8 @@ TEST(FitHandModel, ShortFitRunsTheWholePath) {
   options.scale_candidates = {0.85, 1.0, 1.15};
   ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
   FitSummary summary;
-  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit =
+      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   ASSERT_EQ(summary.search_costs.size(), 3u);
   for (double c : summary.search_costs) EXPECT_TRUE(std::isfinite(c) && c > 0);
@@ -393,7 +395,8 @@ TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
   ASSERT_TRUE(LoadHandMesh(mesh_path, &options.surface_mesh).ok());
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit =
+      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   std::string worst;
   EXPECT_LT(MaxBoneError(summary.model, 1.0, scene.finger_scales, &worst), 0.003) << worst;
@@ -405,7 +408,8 @@ TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
   for (auto& t : wrong.surface_mesh.rest_world_from_bone) t.translation() *= 1.1;
   for (auto& t : wrong.surface_mesh.rest_fingertips) t *= 1.1;
   FitSummary unused;
-  const Status refused = FitHandModel(data.frames, DefaultModel(), data.first_pose(), wrong, &unused);
+  const Status refused =
+      FitHandModel(data.frames, DefaultModel(), data.first_pose(), wrong, &unused);
   EXPECT_FALSE(refused.ok());
   EXPECT_NE(refused.message().find("rest joints"), std::string::npos) << refused.message();
 }
@@ -459,14 +463,16 @@ TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
   const HandSceneOptions scene = ScaledHand(0.85);
   SynthFit data;
   ASSERT_TRUE(SynthFitFrames("thick", scene, 24, 0.0001, &data));
-  const double nearer_m = RenderFromOffsetSurface(mesh, scene, 0.002f, 0.001f, data.gt, &data.frames);
+  const double nearer_m =
+      RenderFromOffsetSurface(mesh, scene, 0.002f, 0.001f, data.gt, &data.frames);
   EXPECT_GT(nearer_m, 0.0008);  // about the added thickness
   FitOptions options;
   options.iterations = 6;
   options.surface_mesh = mesh;
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit = FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit =
+      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   std::string worst;
   const double error_m = MaxBoneError(summary.model, 0.85, {1, 1, 1, 1, 1}, &worst);

@@ -1,11 +1,12 @@
+#include "gausshand/forest/forest.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
 
-#include <gtest/gtest.h>
-
-#include "gausshand/forest/forest.h"
 #include "gausshand/forest/hand_region.h"
 #include "gausshand/forest/trainer.h"
 #include "support/test_camera.h"

@@ -10,8 +10,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
   GltfHandAnimation animation;
-  if (!fuzz::LoadScratchFile(fuzz::GltfFileName("anim", data, size), data, size, ReadGltfHandAnimation,
-                             &animation))
+  if (!fuzz::LoadScratchFile(fuzz::GltfFileName("anim", data, size), data, size,
+                             ReadGltfHandAnimation, &animation))
     return 0;
   if (animation.camera_from_joint.size() != animation.times_s.size()) fuzz::FuzzFail("key count");
   for (size_t k = 0; k < animation.times_s.size(); ++k) {

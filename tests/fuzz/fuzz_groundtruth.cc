@@ -10,7 +10,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
   std::vector<GroundTruthFrame> frames;
-  if (!fuzz::LoadScratchFile("groundtruth.jsonl", data, size, ReadGroundTruthJsonl, &frames)) return 0;
+  if (!fuzz::LoadScratchFile("groundtruth.jsonl", data, size, ReadGroundTruthJsonl, &frames))
+    return 0;
   for (size_t i = 0; i < frames.size(); ++i) {
     if (frames[i].frame != static_cast<int>(i)) fuzz::FuzzFail("frame numbers out of order");
     for (const GroundTruthHand& hand : frames[i].hands) {

@@ -10,7 +10,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace gausshand;
   HandMesh mesh;
-  if (!fuzz::LoadScratchFile(fuzz::GltfFileName("hand", data, size), data, size, LoadHandMesh, &mesh))
+  if (!fuzz::LoadScratchFile(fuzz::GltfFileName("hand", data, size), data, size, LoadHandMesh,
+                             &mesh))
     return 0;
   const size_t n = mesh.positions.size();
   if (mesh.bones.size() != n || mesh.weights.size() != n) fuzz::FuzzFail("skin size mismatch");

@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!fuzz::ParseInput(data, size, source, ParseHandModel, &model)) return 0;
   std::string error;
   if (!model.IsValid(&error)) fuzz::FuzzFail("parsed model is invalid: " + error);
-  const HandModel again = fuzz::ParseAgain<HandModel>(SerializeHandModel(model), source, ParseHandModel);
+  const HandModel again =
+      fuzz::ParseAgain<HandModel>(SerializeHandModel(model), source, ParseHandModel);
   if (again.gaussians.size() != model.gaussians.size()) fuzz::FuzzFail("round trip lost Gaussians");
   return 0;
 }

@@ -71,7 +71,8 @@ inline std::string GltfFileName(const std::string& stem, const uint8_t* data, si
 // The body of a file loader's harness: writes the input to ScratchDir()/name and reads it
 // with `load(path, value)`, checking the error's message. True when *value was loaded.
 template <typename T, typename Load>
-bool LoadScratchFile(const std::string& name, const uint8_t* data, size_t size, const Load& load, T* value) {
+bool LoadScratchFile(const std::string& name, const uint8_t* data, size_t size, const Load& load,
+                     T* value) {
   const std::string path = WriteScratchFile(name, data, size);
   const Status status = load(path, value);
   CheckStatus(status, path);
@@ -81,7 +82,8 @@ bool LoadScratchFile(const std::string& name, const uint8_t* data, size_t size, 
 // The body of a text parser's harness: parses the input as `source` with
 // `parse(text, source, value)`, checking the error's message. True when *value was parsed.
 template <typename T, typename Parse>
-bool ParseInput(const uint8_t* data, size_t size, const std::string& source, const Parse& parse, T* value) {
+bool ParseInput(const uint8_t* data, size_t size, const std::string& source, const Parse& parse,
+                T* value) {
   const Status status = parse(ToString(data, size), source, value);
   CheckStatus(status, source);
   return status.ok();

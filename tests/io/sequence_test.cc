@@ -9,8 +9,8 @@
 
 #include "gausshand/io/png.h"
 #include "io_test_util.h"
-#include "support/test_paths.h"
 #include "support/test_camera.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {

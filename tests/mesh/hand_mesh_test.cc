@@ -25,11 +25,11 @@ std::string MeshPath(Handedness h) {
 
 // Skips the test when MeshPath(Handedness::kRight) is absent; else loads it into a new
 // HandMesh `mesh`.
-#define REQUIRE_RIGHT_MESH(mesh)                                                           \
-  const std::string mesh##_path = MeshPath(Handedness::kRight);                            \
+#define REQUIRE_RIGHT_MESH(mesh)                                                                \
+  const std::string mesh##_path = MeshPath(Handedness::kRight);                                 \
   if (!std::filesystem::exists(mesh##_path)) GTEST_SKIP() << "no hand mesh at " << mesh##_path; \
-  HandMesh mesh;                                                                           \
-  const Status mesh##_loaded = LoadHandMesh(mesh##_path, &mesh);                           \
+  HandMesh mesh;                                                                                \
+  const Status mesh##_loaded = LoadHandMesh(mesh##_path, &mesh);                                \
   ASSERT_TRUE(mesh##_loaded.ok()) << mesh##_loaded.message()
 
 std::string TempPath(const std::string& name) {

@@ -5,12 +5,15 @@
 #include <cmath>
 #include <limits>
 #include <string>
+
 #include "support/test_camera.h"
 
 namespace gausshand {
 namespace {
 
-Camera TestCamera(int w = 64, int h = 48) { return PinholeCamera(w, h, 50.0, 50.0, w / 2.0, h / 2.0); }
+Camera TestCamera(int w = 64, int h = 48) {
+  return PinholeCamera(w, h, 50.0, 50.0, w / 2.0, h / 2.0);
+}
 
 struct Soup {
   std::vector<Eigen::Vector3f> v;

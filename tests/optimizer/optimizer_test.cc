@@ -23,7 +23,8 @@ double MeanTipErrorM(const HandModel& model, const Dofs& a, const Dofs& b) {
 
 // Fingertips about 2 cm off the truth: a pose for the optimizer to recover from.
 Dofs Perturbed(const Dofs& d) {
-  return testing::PerturbedPose(d, Eigen::Vector3d(0.01, -0.008, 0.012), Eigen::Vector3d(0.06, -0.05, 0.1), 0.15);
+  return testing::PerturbedPose(d, Eigen::Vector3d(0.01, -0.008, 0.012),
+                                Eigen::Vector3d(0.06, -0.05, 0.1), 0.15);
 }
 
 void CheckRecovers(bool iso) {
@@ -75,7 +76,8 @@ TEST(Optimizer, LateFusionKeepsTheBest) {
 }
 
 TEST(Optimizer, OptionsValidation) {
-  ExpectInvalidField(OptimizerOptions(), [](OptimizerOptions& o) { o.max_evaluations = 0; }, "max_evaluations");
+  ExpectInvalidField(
+      OptimizerOptions(), [](OptimizerOptions& o) { o.max_evaluations = 0; }, "max_evaluations");
 }
 
 }  // namespace

@@ -29,10 +29,10 @@
 #include "gausshand/gestures/dynamic.h"
 #include "gausshand/gestures/rules.h"
 #include "gausshand/io/groundtruth.h"
-#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/png.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
+#include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/model/hand_model.h"
 #include "support/test_folder.h"
 #include "support/test_paths.h"
@@ -93,14 +93,15 @@ std::vector<Loader> Loaders() {
   l.push_back({"groundtruth.jsonl", "groundtruth.jsonl",
                Slurp(Corpus("groundtruth", "three_frames.jsonl")), true, true,
                FileLoader<std::vector<GroundTruthFrame>>(ReadGroundTruthJsonl)});
-  l.push_back({"poses.jsonl", "poses.jsonl", Slurp(Corpus("poses", "three_records.jsonl")), true, true,
-               FileLoader<std::vector<PoseRecord>>(ReadPosesJsonl)});
+  l.push_back({"poses.jsonl", "poses.jsonl", Slurp(Corpus("poses", "three_records.jsonl")), true,
+               true, FileLoader<std::vector<PoseRecord>>(ReadPosesJsonl)});
   l.push_back({"gesture rules", "rules.json", Slurp(models + "/gestures/rules.json"), true, false,
                FileLoader<RuleSet>(LoadRules)});
-  l.push_back({"$1 templates", "templates.json", Slurp(Corpus("dollar_templates", "three.json")), true,
-               false, FileLoader<std::vector<NamedStroke>>(LoadDollarTemplates)});
-  l.push_back({"dynamic gesture HMMs", "dynamic.json", Slurp(Corpus("dynamic_models", "two_models.json")),
-               true, false, FileLoader<DynamicGestureModelSet>(LoadDynamicModels)});
+  l.push_back({"$1 templates", "templates.json", Slurp(Corpus("dollar_templates", "three.json")),
+               true, false, FileLoader<std::vector<NamedStroke>>(LoadDollarTemplates)});
+  l.push_back({"dynamic gesture HMMs", "dynamic.json",
+               Slurp(Corpus("dynamic_models", "two_models.json")), true, false,
+               FileLoader<DynamicGestureModelSet>(LoadDynamicModels)});
   l.push_back({"forest", "hand.forest", Slurp(Corpus("forest", "two_trees.ghf")), false, false,
                FileLoader<RandomForest>(RandomForest::Load)});
   l.push_back({"depth PNG", "depth.png", Slurp(Corpus("png", "depth16.png")), false, false,
@@ -125,9 +126,7 @@ std::vector<Loader> Loaders() {
 
 class BadInput : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = testing_support::FreshTestFolder("reliability_bad_input");
-  }
+  void SetUp() override { dir_ = testing_support::FreshTestFolder("reliability_bad_input"); }
   // Writes `bytes` as the loader's file and loads it. A failure must name the file.
   Status Try(const Loader& l, const std::string& bytes, const std::string& what) {
     const std::string path = dir_ + "/" + l.file_name;

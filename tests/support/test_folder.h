@@ -2,10 +2,10 @@
 // wrote stays there to be looked at until the test runs again.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "support/test_paths.h"
 

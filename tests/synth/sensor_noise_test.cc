@@ -27,7 +27,8 @@ SensorNoiseOptions NoiseOf(NoiseModel model) {
 }
 
 // `depth` with the noise of `o` for (seed, frame) applied.
-DepthImage Noisy(const SensorNoiseOptions& o, const Camera& c, uint64_t seed, int frame, DepthImage depth) {
+DepthImage Noisy(const SensorNoiseOptions& o, const Camera& c, uint64_t seed, int frame,
+                 DepthImage depth) {
   ApplySensorNoise(o, c, seed, frame, &depth);
   return depth;
 }

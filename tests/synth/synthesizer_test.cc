@@ -8,8 +8,8 @@
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
 #include "gausshand/io/sequence.h"
-#include "support/test_paths.h"
 #include "support/test_camera.h"
+#include "support/test_paths.h"
 
 namespace gausshand {
 namespace {

@@ -4,14 +4,13 @@
 // known answer (render at a pose, perturb, recover).
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "gausshand/core/parts.h"
 #include "gausshand/core/rotation.h"
@@ -245,8 +244,8 @@ inline RenderedScene MakeRenderedScene(bool iso) {
 
 // `d` moved by `translation_m`, rotated by the left increment `rotation`, and every finger
 // DOF k moved by finger_rad * sin(1.7 k): a pose near `d` to recover from or to test at.
-inline Dofs PerturbedPose(const Dofs& d, const Eigen::Vector3d& translation_m, const Eigen::Vector3d& rotation,
-                          double finger_rad) {
+inline Dofs PerturbedPose(const Dofs& d, const Eigen::Vector3d& translation_m,
+                          const Eigen::Vector3d& rotation, double finger_rad) {
   Dofs p = d;
   p.head<3>() += translation_m;
   p.segment<3>(3) = LeftIncrement(d.segment<3>(3), rotation);
