@@ -1,11 +1,10 @@
-#include "gausshand/detection/pose_fit.h"
-
-#include <gtest/gtest.h>
-
 #include <random>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "gausshand/core/rotation.h"
+#include "gausshand/detection/pose_fit.h"
 #include "support/options_test_util.h"
 
 namespace gausshand {
@@ -133,20 +132,14 @@ TEST(PoseFitTest, OptionsValidity) {
   EXPECT_TRUE(DetectionFitOptions().IsValid(&error)) << error;
   EXPECT_TRUE(PoseFitOptions().Solver().IsValid(&error)) << error;
   const PoseFitOptions fit;
-  ExpectInvalidField(
-      fit, [](PoseFitOptions& o) { o.max_iterations = 0; }, "max_iterations");
-  ExpectInvalidField(
-      fit, [](PoseFitOptions& o) { o.initial_lambda = 0; }, "initial_lambda");
-  ExpectInvalidField(
-      fit, [](PoseFitOptions& o) { o.prior[7] = std::nan(""); }, "prior");
+  ExpectInvalidField(fit, [](PoseFitOptions& o) { o.max_iterations = 0; }, "max_iterations");
+  ExpectInvalidField(fit, [](PoseFitOptions& o) { o.initial_lambda = 0; }, "initial_lambda");
+  ExpectInvalidField(fit, [](PoseFitOptions& o) { o.prior[7] = std::nan(""); }, "prior");
   const DetectionFitOptions detection;
-  ExpectInvalidField(
-      detection, [](DetectionFitOptions& o) { o.palm_weight = -1; }, "weights");
-  ExpectInvalidField(
-      detection, [](DetectionFitOptions& o) { o.min_points = 0; }, "min_points");
-  ExpectInvalidField(
-      detection, [](DetectionFitOptions& o) { o.fit.function_tolerance = -1; },
-      "function_tolerance");
+  ExpectInvalidField(detection, [](DetectionFitOptions& o) { o.palm_weight = -1; }, "weights");
+  ExpectInvalidField(detection, [](DetectionFitOptions& o) { o.min_points = 0; }, "min_points");
+  ExpectInvalidField(detection, [](DetectionFitOptions& o) { o.fit.function_tolerance = -1; },
+                     "function_tolerance");
 }
 
 TEST(PoseFitTest, SummaryNamesTheTermination) {

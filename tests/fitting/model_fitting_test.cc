@@ -208,6 +208,11 @@ struct SynthFit {
   std::vector<Frame> frames;
   std::vector<GroundTruthFrame> gt;
   const Dofs* first_pose() const { return &gt[0].hands[0].dofs; }  // the fit's start
+
+  // FitHandModel on these frames from DefaultModel() and the first true pose.
+  Status Fit(const FitOptions& options, FitSummary* summary) const {
+    return FitHandModel(frames, DefaultModel(), first_pose(), options, summary);
+  }
 };
 
 // Renders a flexex1 sequence of `frames` frames (seed 3: it starts with the open hand) of
@@ -261,8 +266,7 @@ TEST(FitHandModel, RecoversHandScale) {
   ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit =
-      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit = data.Fit(options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   // Scale and finger factors trade off a little (the palm length is seen only through the
   // knuckles), so the criterion is the issue's: every bone length within 3 mm.
@@ -292,8 +296,7 @@ TEST(FitHandModel, RecoversHandScale) {
   options.search_interpolate = true;
   options.iterations = 2;
   FitSummary with_palm;
-  const Status fit2 =
-      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &with_palm);
+  const Status fit2 = data.Fit(options, &with_palm);
   ASSERT_TRUE(fit2.ok()) << fit2.message();
   EXPECT_NEAR(with_palm.shape.scale, 0.85, 0.06);
   ASSERT_EQ(with_palm.search_costs.size(), options.scale_candidates.size());
@@ -320,8 +323,7 @@ TEST(FitHandModel, ShortFitRunsTheWholePath) {
   options.scale_candidates = {0.85, 1.0, 1.15};
   ASSERT_TRUE(LoadHandMesh(mesh, &options.surface_mesh).ok());
   FitSummary summary;
-  const Status fit =
-      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit = data.Fit(options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   ASSERT_EQ(summary.search_costs.size(), 3u);
   for (double c : summary.search_costs) EXPECT_TRUE(std::isfinite(c) && c > 0);
@@ -395,8 +397,7 @@ TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
   ASSERT_TRUE(LoadHandMesh(mesh_path, &options.surface_mesh).ok());
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit =
-      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit = data.Fit(options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   std::string worst;
   EXPECT_LT(MaxBoneError(summary.model, 1.0, scene.finger_scales, &worst), 0.003) << worst;
@@ -408,8 +409,7 @@ TEST(FitHandModel, SkinSurfaceRecoversAlteredFingers) {
   for (auto& t : wrong.surface_mesh.rest_world_from_bone) t.translation() *= 1.1;
   for (auto& t : wrong.surface_mesh.rest_fingertips) t *= 1.1;
   FitSummary unused;
-  const Status refused =
-      FitHandModel(data.frames, DefaultModel(), data.first_pose(), wrong, &unused);
+  const Status refused = data.Fit(wrong, &unused);
   EXPECT_FALSE(refused.ok());
   EXPECT_NE(refused.message().find("rest joints"), std::string::npos) << refused.message();
 }
@@ -471,8 +471,7 @@ TEST(FitHandModel, SkinSurfaceToleratesAThickerHand) {
   options.surface_mesh = mesh;
   options.tip_weight = 0.0;
   FitSummary summary;
-  const Status fit =
-      FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &summary);
+  const Status fit = data.Fit(options, &summary);
   ASSERT_TRUE(fit.ok()) << fit.message();
   std::string worst;
   const double error_m = MaxBoneError(summary.model, 0.85, {1, 1, 1, 1, 1}, &worst);
@@ -497,9 +496,9 @@ TEST(FitHandModel, CurlPriorShortensAFingerThatWouldHideItsLength) {
   options.surface_mesh = mesh;
   options.tip_weight = 0.0;
   FitSummary with, without;
-  ASSERT_TRUE(FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &with).ok());
+  ASSERT_TRUE(data.Fit(options, &with).ok());
   options.curl_prior_weight = 0.0;
-  ASSERT_TRUE(FitHandModel(data.frames, DefaultModel(), data.first_pose(), options, &without).ok());
+  ASSERT_TRUE(data.Fit(options, &without).ok());
   std::string worst_with, worst_without;
   const double e_with = MaxBoneError(with.model, 1.0, scene.finger_scales, &worst_with);
   const double e_without = MaxBoneError(without.model, 1.0, scene.finger_scales, &worst_without);

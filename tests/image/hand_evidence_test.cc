@@ -130,13 +130,10 @@ TEST(HandEvidence, BoxCupAndHeadHaveNoFingers) {
 
 TEST(HandEvidence, OptionsAreValidated) {
   const HandEvidenceOptions valid;
-  ExpectInvalidField(
-      valid, [](HandEvidenceOptions& o) { o.max_palm_radius_m = 0.01; }, "palm_radius");
-  ExpectInvalidField(
-      valid, [](HandEvidenceOptions& o) { o.finger_rings = 1; }, "finger_rings");
-  ExpectInvalidField(
-      SegmentationOptions(), [](SegmentationOptions& o) { o.evidence.continuity_sigma_m = 0; },
-      "continuity_sigma_m");
+  ExpectInvalidField(valid, [](HandEvidenceOptions& o) { o.max_palm_radius_m = 0.01; }, "palm_radius");
+  ExpectInvalidField(valid, [](HandEvidenceOptions& o) { o.finger_rings = 1; }, "finger_rings");
+  ExpectInvalidField(SegmentationOptions(), [](SegmentationOptions& o) { o.evidence.continuity_sigma_m = 0; },
+                     "continuity_sigma_m");
 }
 
 // Issue 20's known answers: the nearest object is a box at the image border, the hand (with

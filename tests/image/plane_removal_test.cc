@@ -1,10 +1,9 @@
 #include "gausshand/image/plane_removal.h"
+#include "support/options_test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "support/options_test_util.h"
 
 namespace gausshand {
 namespace {
@@ -165,14 +164,10 @@ TEST(PlaneRemoval, RemovesATableSeenThroughSensorHoles) {
 
 TEST(PlaneRemoval, OptionsAreValidated) {
   const PlaneRemovalOptions valid;
-  ExpectInvalidField(
-      valid, [](PlaneRemovalOptions& o) { o.inlier_m = 0.0; }, "inlier_m");
-  ExpectInvalidField(
-      valid, [](PlaneRemovalOptions& o) { o.sample_stride = 0; }, "sample_stride");
-  ExpectInvalidField(
-      valid, [](PlaneRemovalOptions& o) { o.max_depth_m = 0.05; }, "max_depth_m");
-  ExpectInvalidField(
-      valid, [](PlaneRemovalOptions& o) { o.min_region_m2 = -1.0; }, "min_region_m2");
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.inlier_m = 0.0; }, "inlier_m");
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.sample_stride = 0; }, "sample_stride");
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.max_depth_m = 0.05; }, "max_depth_m");
+  ExpectInvalidField(valid, [](PlaneRemovalOptions& o) { o.min_region_m2 = -1.0; }, "min_region_m2");
 }
 
 }  // namespace

@@ -1,12 +1,11 @@
 #include "gausshand/image/resample.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
 
-#include "support/options_test_util.h"
+#include <gtest/gtest.h>
 #include "support/test_camera.h"
+#include "support/options_test_util.h"
 
 namespace gausshand {
 namespace {
@@ -106,10 +105,8 @@ TEST(Resample, BadInputIsAnError) {
 // Each rule of DownsampleOptions::IsValid rejects its field by name; the defaults pass.
 TEST(Resample, OptionsValidation) {
   const DownsampleOptions valid;
-  ExpectInvalidField(
-      valid, [](DownsampleOptions& o) { o.edge_m = 0.0; }, "edge_m");
-  ExpectInvalidField(
-      valid, [](DownsampleOptions& o) { o.min_valid_fraction = 1.0; }, "min_valid_fraction");
+  ExpectInvalidField(valid, [](DownsampleOptions& o) { o.edge_m = 0.0; }, "edge_m");
+  ExpectInvalidField(valid, [](DownsampleOptions& o) { o.min_valid_fraction = 1.0; }, "min_valid_fraction");
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
 #include "gausshand/mesh/hand_mesh.h"
+#include "support/options_test_util.h"
 #include "support/test_paths.h"
 
 namespace gausshand {
@@ -356,11 +357,9 @@ TEST(GltfExport, OptionsAreValidated) {
   const HandModel model = TestModel(GaussianKind::kIsotropic);
   const Sequence seq = MakeSequence(model, 2, {});
   for (const Case& c : cases) {
+    ExpectInvalidField(GltfExportOptions(), [&c](GltfExportOptions& o) { c.mutate(&o); }, c.field);
     GltfExportOptions options;
     c.mutate(&options);
-    error.clear();
-    EXPECT_FALSE(options.IsValid(&error)) << c.field;
-    EXPECT_NE(error.find(c.field), std::string::npos) << error;
     std::string bytes;
     const Status s = BuildGltf(model, nullptr, seq.frames, options, true, &bytes, nullptr);
     EXPECT_FALSE(s.ok()) << c.field;

@@ -9,6 +9,7 @@
 
 #include "gausshand/io/png.h"
 #include "io_test_util.h"
+#include "support/options_test_util.h"
 #include "support/test_camera.h"
 #include "support/test_paths.h"
 
@@ -404,11 +405,9 @@ TEST(WrapDepth, OptionsAreValidated) {
       {"handedness", [](WrapDepthOptions* o) { o->handedness = "both"; }},
   };
   for (const Case& c : cases) {
+    ExpectInvalidField(WrapDepthOptions(), [&c](WrapDepthOptions& o) { c.mutate(&o); }, c.field);
     WrapDepthOptions options;
     c.mutate(&options);
-    error.clear();
-    EXPECT_FALSE(options.IsValid(&error)) << c.field;
-    EXPECT_NE(error.find(c.field), std::string::npos) << error;
     int n = 0;
     const Status s = WrapDepthFolder("/nonexistent", options, "/nonexistent/out", &n);
     EXPECT_FALSE(s.ok());

@@ -6,8 +6,8 @@
 #include <filesystem>
 
 #include "gausshand/skeleton/joints.h"
-#include "support/options_test_util.h"
 #include "support/test_paths.h"
+#include "support/options_test_util.h"
 
 namespace gausshand {
 namespace {
@@ -170,18 +170,13 @@ TEST(MotionTest, RejectsUnknownMotion) {
 
 TEST(MotionTest, OptionsValidity) {
   const MotionOptions valid;
-  ExpectInvalidField(
-      valid, [](MotionOptions& o) { o.motion = "no_such_motion"; }, "no_such_motion");
-  ExpectInvalidField(
-      valid, [](MotionOptions& o) { o.fps = 0; }, "fps");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.motion = "no_such_motion"; }, "no_such_motion");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.fps = 0; }, "fps");
   // Below the minimum hold.
-  ExpectInvalidField(
-      valid, [](MotionOptions& o) { o.gesture_hold_max_s = 0.5; }, "gesture holds");
-  ExpectInvalidField(
-      valid, [](MotionOptions& o) { o.centre_m.z() = 0.1; }, "centre_m");
-  ExpectInvalidField(
-      valid, [](MotionOptions& o) { o.pose_bank.push_back(Dofs::Constant(std::nan(""))); },
-      "pose bank");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.gesture_hold_max_s = 0.5; }, "gesture holds");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.centre_m.z() = 0.1; }, "centre_m");
+  ExpectInvalidField(valid, [](MotionOptions& o) { o.pose_bank.push_back(Dofs::Constant(std::nan(""))); },
+                     "pose bank");
 }
 
 }  // namespace
