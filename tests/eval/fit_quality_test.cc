@@ -13,6 +13,7 @@
 
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/skeleton/skeleton.h"
+#include "support/facing_rotation.h"
 
 namespace gausshand {
 namespace {
@@ -23,19 +24,10 @@ TrackedHand OpenHand(const Eigen::Vector3d& shift = Eigen::Vector3d::Zero()) {
   Dofs d = Dofs::Zero();
   // The rest pose turned so that the middle finger points to image -y and the back of the
   // hand away from the camera.
-  PoseKinematics kin;
-  skeleton.Compute(d, &kin);
-  const Eigen::Vector3d fingers = skeleton.Fingertip(kin, 2).normalized();
-  Eigen::Vector3d back = kin.world_from_bone[8].linear().col(1);
-  back = (back - back.dot(fingers) * fingers).normalized();
-  Eigen::Matrix3d from, to;
-  from << fingers, back, fingers.cross(back);
-  to.col(0) = Eigen::Vector3d(0, -1, 0);
-  to.col(1) = Eigen::Vector3d(0, 0, 1);
-  to.col(2) = to.col(0).cross(to.col(1));
-  const Eigen::AngleAxisd R(to * from.transpose());
+  const Eigen::AngleAxisd R(FacingRotation(skeleton.definition()));
   d.segment<3>(3) = R.angle() * R.axis();
   d.head<3>() = Eigen::Vector3d(0.0, 0.06, 0.45) + shift;
+  PoseKinematics kin;
   skeleton.Compute(d, &kin);
   const HandJoints joints = ComputeJoints(skeleton, kin, DefaultJointRadii());
   TrackedHand h;

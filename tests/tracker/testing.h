@@ -22,6 +22,7 @@
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
 #include "gausshand/tracker/tracker.h"
+#include "support/facing_rotation.h"
 
 namespace gausshand::testing {
 
@@ -101,21 +102,7 @@ inline HandModel MakeTestSagModel() {
 // A pose with the palm facing the camera, fingers up (-y), wrist at `wrist_m`, fingers
 // slightly flexed.
 inline Dofs FacingPose(const SkeletonDefinition& definition, const Eigen::Vector3d& wrist_m) {
-  const Skeleton sk(definition);
-  PoseKinematics kin;
-  sk.Compute(Dofs::Zero(), &kin);
-  const Eigen::Vector3d tip = sk.Fingertip(kin, 2);
-  const Eigen::Vector3d fingers = tip.normalized();                 // wrist at origin
-  Eigen::Vector3d back = kin.world_from_bone[8].linear().col(1);   // +Y of middle metacarpal
-  back = (back - back.dot(fingers) * fingers).normalized();
-  Eigen::Matrix3d from, to;
-  from.col(0) = fingers;
-  from.col(1) = back;
-  from.col(2) = fingers.cross(back);
-  to.col(0) = Eigen::Vector3d(0, -1, 0);
-  to.col(1) = Eigen::Vector3d(0, 0, 1);
-  to.col(2) = to.col(0).cross(to.col(1));
-  const Eigen::Matrix3d R = to * from.transpose();
+  const Eigen::Matrix3d R = FacingRotation(definition);
   Dofs d = Dofs::Zero();
   d.head<3>() = wrist_m;
   d.segment<3>(3) = LogSO3(R);
