@@ -9,26 +9,17 @@
 
 #include "gausshand/io/png.h"
 #include "io_test_util.h"
+#include "support/options_test_util.h"
+#include "support/test_camera.h"
 #include "support/test_paths.h"
 
 namespace gausshand {
 namespace {
 
-using testing::ExpectErrorMentions;
-using testing::ReadText;
-using testing::TempFolder;
-using testing::WriteText;
-
 SequenceInfo TwoCameraInfo() {
   SequenceInfo info;
   info.fps = 25.0;
-  Camera depth;
-  depth.width = 16;
-  depth.height = 12;
-  depth.fx = 20.5;
-  depth.fy = 21.25;
-  depth.cx = 8.0;
-  depth.cy = 6.5;
+  Camera depth = PinholeCamera(16, 12, 20.5, 21.25, 8.0, 6.5);
   depth.depth_unit_m = 0.0005;
   Camera color = depth;
   color.name = "cam1";
@@ -354,11 +345,7 @@ TEST(Sr305, WrapAndReadInMetres) {
   if (!std::filesystem::is_directory(input)) GTEST_SKIP() << "shared data absent: " << input;
   TempFolder tmp;
   WrapDepthOptions options;
-  options.camera.width = 640;
-  options.camera.height = 480;
-  options.camera.fx = options.camera.fy = 476.007;
-  options.camera.cx = 313.683;
-  options.camera.cy = 242.755;
+  options.camera = PinholeCamera(640, 480, 476.007, 476.007, 313.683, 242.755);
   options.camera.depth_unit_m = 0.000125;
   options.handedness = "right";
   int n = 0;
@@ -418,11 +405,9 @@ TEST(WrapDepth, OptionsAreValidated) {
       {"handedness", [](WrapDepthOptions* o) { o->handedness = "both"; }},
   };
   for (const Case& c : cases) {
+    ExpectInvalidField(WrapDepthOptions(), [&c](WrapDepthOptions& o) { c.mutate(&o); }, c.field);
     WrapDepthOptions options;
     c.mutate(&options);
-    error.clear();
-    EXPECT_FALSE(options.IsValid(&error)) << c.field;
-    EXPECT_NE(error.find(c.field), std::string::npos) << error;
     int n = 0;
     const Status s = WrapDepthFolder("/nonexistent", options, "/nonexistent/out", &n);
     EXPECT_FALSE(s.ok());

@@ -2,18 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "support/options_test_util.h"
+#include "tracker/scene_test_util.h"
 #include "tracker/testing.h"
 
 namespace gausshand {
 namespace {
 
 using Scene = testing::RenderedScene;
-
-Scene MakeScene(bool iso) {
-  Scene s = testing::MakeRenderedScene(iso);
-  EXPECT_TRUE(s.ok);
-  return s;
-}
 
 double MeanTipErrorM(const HandModel& model, const Dofs& a, const Dofs& b) {
   const Skeleton sk(model.skeleton);
@@ -25,20 +21,16 @@ double MeanTipErrorM(const HandModel& model, const Dofs& a, const Dofs& b) {
   return e / kNumFingers;
 }
 
+// Fingertips about 2 cm off the truth: a pose for the optimizer to recover from.
 Dofs Perturbed(const Dofs& d) {
-  Dofs p = d;
-  p[0] += 0.01;
-  p[1] -= 0.008;
-  p[2] += 0.012;
-  p.segment<3>(3) = LeftIncrement(d.segment<3>(3), Eigen::Vector3d(0.06, -0.05, 0.1));
-  for (int k = 6; k < kNumDofs; ++k) p[k] += 0.15 * std::sin(1.7 * k);
-  return p;
+  return testing::PerturbedPose(d, Eigen::Vector3d(0.01, -0.008, 0.012),
+                                Eigen::Vector3d(0.06, -0.05, 0.1), 0.15);
 }
 
 void CheckRecovers(bool iso) {
-  Scene s = MakeScene(iso);
+  Scene s = testing::MakeCheckedScene(iso);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   const Dofs start = Perturbed(s.truth);
   OptimizerOptions o;
   o.max_evaluations = 200;
@@ -56,9 +48,9 @@ TEST(Optimizer, RecoversPerturbedPoseSog) { CheckRecovers(true); }
 TEST(Optimizer, RecoversPerturbedPoseSag) { CheckRecovers(false); }
 
 TEST(Optimizer, DeterministicAndBudgeted) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   OptimizerOptions o;
   o.max_evaluations = 17;
   const OptimizationSummary a = MaximizeEnergy(o, Perturbed(s.truth), nullptr, &energy);
@@ -69,9 +61,9 @@ TEST(Optimizer, DeterministicAndBudgeted) {
 }
 
 TEST(Optimizer, LateFusionKeepsTheBest) {
-  Scene s = MakeScene(true);
+  Scene s = testing::MakeCheckedScene(true);
   Energy energy(s.model, EnergyOptions());
-  energy.SetFrame(s.camera, s.image, s.segmentation);
+  testing::SetSceneFrame(s, &energy);
   Dofs far = s.truth;
   far[0] += 0.08;  // far off the hand
   std::vector<Hypothesis> hyps = {{far, "far"}, {Perturbed(s.truth), "near"}};
@@ -84,12 +76,8 @@ TEST(Optimizer, LateFusionKeepsTheBest) {
 }
 
 TEST(Optimizer, OptionsValidation) {
-  OptimizerOptions o;
-  std::string error;
-  EXPECT_TRUE(o.IsValid(&error));
-  o.max_evaluations = 0;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("max_evaluations"), std::string::npos);
+  ExpectInvalidField(
+      OptimizerOptions(), [](OptimizerOptions& o) { o.max_evaluations = 0; }, "max_evaluations");
 }
 
 }  // namespace

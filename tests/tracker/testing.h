@@ -4,16 +4,17 @@
 // known answer (render at a pose, perturb, recover).
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "gausshand/core/parts.h"
 #include "gausshand/core/rotation.h"
+#include "gausshand/energy/energy.h"
 #include "gausshand/image/camera.h"
 #include "gausshand/image/image.h"
 #include "gausshand/image/quadtree.h"
@@ -21,6 +22,7 @@
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/skeleton.h"
 #include "gausshand/tracker/tracker.h"
+#include "support/facing_rotation.h"
 
 namespace gausshand::testing {
 
@@ -50,16 +52,22 @@ inline double BoneLength(const SkeletonDefinition& d, int b) {
   return 0.0;
 }
 
+// A model named `name` of `kind` on the default right-hand skeleton, with no Gaussians yet.
+inline HandModel EmptyTestModel(const std::string& name, GaussianKind kind) {
+  HandModel m;
+  m.name = name;
+  m.kind = kind;
+  m.skeleton = DefaultRightHandDefinition();
+  return m;
+}
+
 // Isotropic model: two Gaussians per finger bone along the bone (-Z), three per metacarpal.
 inline HandModel MakeTestSogModel() {
-  HandModel m;
-  m.name = "test_sog";
-  m.kind = GaussianKind::kIsotropic;
-  m.skeleton = DefaultRightHandDefinition();
+  HandModel m = EmptyTestModel("test_sog", GaussianKind::kIsotropic);
   for (int b = 1; b < kNumBones; ++b) {
     const double len = BoneLength(m.skeleton, b);
-    const bool metacarpal = b >= 4 && (b - 4) % 4 == 0;
-    const int finger = b <= 3 ? 0 : (b - 4) / 4 + 1;
+    const bool metacarpal = IsFingerMetacarpal(b);
+    const int finger = FingerOfBone(b);
     const double sigma = metacarpal ? 0.011 : (finger == 0 ? 0.0095 : 0.0085 - 0.0004 * ((b - 4) % 4));
     const std::vector<double> ts = metacarpal ? std::vector<double>{0.3, 0.75} : std::vector<double>{0.3, 0.8};
     for (double t : ts) {
@@ -76,13 +84,10 @@ inline HandModel MakeTestSogModel() {
 
 // Anisotropic model: one elongated Gaussian per bone (metacarpals flattened into a palm).
 inline HandModel MakeTestSagModel() {
-  HandModel m;
-  m.name = "test_sag";
-  m.kind = GaussianKind::kAnisotropic;
-  m.skeleton = DefaultRightHandDefinition();
+  HandModel m = EmptyTestModel("test_sag", GaussianKind::kAnisotropic);
   for (int b = 1; b < kNumBones; ++b) {
     const double len = BoneLength(m.skeleton, b);
-    const bool metacarpal = b >= 4 && (b - 4) % 4 == 0;
+    const bool metacarpal = IsFingerMetacarpal(b);
     ModelGaussian g;
     g.bone = b;
     g.offset = Eigen::Vector3d(0, 0, -0.55 * len);
@@ -97,21 +102,7 @@ inline HandModel MakeTestSagModel() {
 // A pose with the palm facing the camera, fingers up (-y), wrist at `wrist_m`, fingers
 // slightly flexed.
 inline Dofs FacingPose(const SkeletonDefinition& definition, const Eigen::Vector3d& wrist_m) {
-  const Skeleton sk(definition);
-  PoseKinematics kin;
-  sk.Compute(Dofs::Zero(), &kin);
-  const Eigen::Vector3d tip = sk.Fingertip(kin, 2);
-  const Eigen::Vector3d fingers = tip.normalized();                 // wrist at origin
-  Eigen::Vector3d back = kin.world_from_bone[8].linear().col(1);   // +Y of middle metacarpal
-  back = (back - back.dot(fingers) * fingers).normalized();
-  Eigen::Matrix3d from, to;
-  from.col(0) = fingers;
-  from.col(1) = back;
-  from.col(2) = fingers.cross(back);
-  to.col(0) = Eigen::Vector3d(0, -1, 0);
-  to.col(1) = Eigen::Vector3d(0, 0, 1);
-  to.col(2) = to.col(0).cross(to.col(1));
-  const Eigen::Matrix3d R = to * from.transpose();
+  const Eigen::Matrix3d R = FacingRotation(definition);
   Dofs d = Dofs::Zero();
   d.head<3>() = wrist_m;
   d.segment<3>(3) = LogSO3(R);
@@ -238,6 +229,22 @@ inline RenderedScene MakeRenderedScene(bool iso) {
   return s;
 }
 
+// `d` moved by `translation_m`, rotated by the left increment `rotation`, and every finger
+// DOF k moved by finger_rad * sin(1.7 k): a pose near `d` to recover from or to test at.
+inline Dofs PerturbedPose(const Dofs& d, const Eigen::Vector3d& translation_m,
+                          const Eigen::Vector3d& rotation, double finger_rad) {
+  Dofs p = d;
+  p.head<3>() += translation_m;
+  p.segment<3>(3) = LeftIncrement(d.segment<3>(3), rotation);
+  for (int k = 6; k < kNumDofs; ++k) p[k] += finger_rad * std::sin(1.7 * k);
+  return p;
+}
+
+// Gives `energy` the scene's frame (its camera, image Gaussians and segmentation).
+inline void SetSceneFrame(const RenderedScene& s, Energy* energy) {
+  energy->SetFrame(s.camera, s.image, s.segmentation);
+}
+
 // The tests' and benchmarks' waving motion at frame f (30 fps) from `base`: the hand sways
 // and turns, the fingers flex and relax in turn.
 inline Dofs WavingPose(const Dofs& base, int f) {
@@ -251,6 +258,23 @@ inline Dofs WavingPose(const Dofs& base, int f) {
     d[FingerDof(k, 2)] += 0.4 * std::sin(2.5 * t + k) * std::sin(2.5 * t + k);
   }
   return d;
+}
+
+// Frames 0 .. n-1 (30 fps) of the waving motion from the facing pose of `posed`'s skeleton 45
+// cm away, `rendered` ray-cast with a forearm into the default camera; their poses appended
+// to *truth and the frames to *frames.
+inline void RenderWavingFrames(const HandModel& posed, const HandModel& rendered, int n,
+                               std::vector<Dofs>* truth, std::vector<Frame>* frames) {
+  const Dofs base = FacingPose(posed.skeleton, Eigen::Vector3d(0.0, 0.06, 0.45));
+  for (int f = 0; f < n; ++f) {
+    const Dofs d = WavingPose(base, f);
+    truth->push_back(d);
+    Frame frame;
+    frame.index = f;
+    frame.time_s = f / 30.0;
+    frame.depth = RenderModelDepth(rendered, d, frame.depth_camera, 1.3, /*forearm=*/true);
+    frames->push_back(frame);
+  }
 }
 
 }  // namespace gausshand::testing
