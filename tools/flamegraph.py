@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """A flame graph (SVG) of where a program's time goes, from `perf script` output.
 
-    perf record -F 2000 --call-graph dwarf,16384 -o perf.data build/tools/gausshand track SEQ --out OUT
-    perf script -i perf.data | tools/flamegraph.py --root 'Tracker::Track' --title '...' > flame.svg
+    perf record -F 1500 --call-graph dwarf,65528 -o perf.data build/tools/gausshand track SEQ --out OUT
+    perf script -i perf.data | tools/flamegraph.py --root "Tracker::Impl::Track" --title '...' > flame.svg
 
 Each sample's call stack is folded into a path from the outermost frame to the innermost;
 a box's width is the share of samples whose stack passes through it. --root keeps only the

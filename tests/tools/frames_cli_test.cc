@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -176,6 +177,69 @@ TEST_F(FramesCli, TrackAndEvalAgree) {
 }
 
 // eval --fit-quality compares the world-frame poses with the depth points of the camera.
+// The gesture features are computed in the depth camera's frame: `gausshand track` and
+// `gausshand gestures --seq` move the world-frame poses into it, so the moved camera's
+// poses score every rule as the identity camera's do (up to the few millimetres by which
+// the two tracks differ); scoring the moved poses in the world frame does not.
+TEST_F(FramesCli, GestureFeaturesAreInTheCameraFrame) {
+  // The shipped rules use hand-relative features only: four rules on the camera-frame ones
+  // are added.
+  const std::string rules = (dir_ / "camera_rules.json").string();
+  {
+    nlohmann::json j = ReadJson(testing_support::ModelsDir() + "/gestures/rules.json");
+    for (const char* feature : {"direction_camera.index.x", "direction_camera.index.y", "direction_camera.index.z",
+                                "palm.facing_camera"})
+      j["gestures"].push_back({{"name", feature},
+                               {"all", {{{"feature", feature}, {"op", ">"}, {"value", 0.0}, {"softness", 0.05}}}}});
+    std::ofstream(rules) << j.dump();
+  }
+  std::string out;
+  for (bool moved : {false, true}) {
+    const std::string o = Out("track_gestures", moved);
+    ASSERT_EQ(RunCommand(Cli() + " track " + Seq(moved) + " --out " + o +
+                             " --quiet --init-pose-from-gt --guidance off --gesture-rules " + rules,
+                         &out),
+              0)
+        << out;
+    ASSERT_EQ(RunCommand(Cli() + " gestures " + o + "/poses.jsonl --seq " + Seq(moved) + " --rules " + rules +
+                             " --out " + o + "/gestures.jsonl --quiet",
+                         &out),
+              0)
+        << out;
+  }
+  const std::string world = Out("track_gestures", true) + "/gestures_world.jsonl";
+  ASSERT_EQ(RunCommand(Cli() + " gestures " + Out("track_gestures", true) + "/poses.jsonl --rules " + rules +
+                           " --out " + world + " --quiet",
+                       &out),
+            0)
+      << out;
+  auto read = [](const std::string& path) {
+    std::vector<PoseRecord> r;
+    EXPECT_TRUE(ReadPosesJsonl(path, &r).ok()) << path;
+    return r;
+  };
+  const std::vector<PoseRecord> a = read(Out("track_gestures", false) + "/gestures.jsonl"),
+                                b = read(Out("track_gestures", true) + "/gestures.jsonl"),
+                                track_b = read(Out("track_gestures", true) + "/poses.jsonl"), w = read(world);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), w.size());
+  double worst = 0, worst_world = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].hands.size(), 1u);
+    ASSERT_EQ(b[i].hands.size(), 1u);
+    ASSERT_EQ(a[i].hands[0].gestures.size(), b[i].hands[0].gestures.size());
+    for (size_t g = 0; g < a[i].hands[0].gestures.size(); ++g) {
+      const double sa = a[i].hands[0].gestures[g].score;
+      worst = std::max(worst, std::abs(sa - b[i].hands[0].gestures[g].score));
+      worst_world = std::max(worst_world, std::abs(sa - w[i].hands[0].gestures[g].score));
+      // track's own gesture scores (computed in the camera frame while tracking) are the same.
+      EXPECT_EQ(track_b[i].hands[0].gestures[g].score, b[i].hands[0].gestures[g].score) << "frame " << i;
+    }
+  }
+  EXPECT_LT(worst, 0.1);
+  EXPECT_GT(worst_world, 0.15) << "scoring the moved poses in the world frame should differ";
+}
+
 TEST_F(FramesCli, FitQualityAgrees) {
   std::string out;
   std::vector<double> e3d;

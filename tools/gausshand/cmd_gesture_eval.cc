@@ -23,6 +23,7 @@
 #include "commands.h"
 #include "overlay.h"
 #include "gausshand/core/file_util.h"
+#include "gausshand/io/sequence.h"
 #include "gesture_cli_util.h"
 
 namespace gausshand::cli {
@@ -117,12 +118,22 @@ struct EvalSequence {
   std::vector<GroundTruthFrame> gt;
   std::map<int, PoseRecord> pred_by_frame;
   std::vector<std::string> labels;  // per frame; empty: no gesture
+  // The depth camera's pose from the folder's sequence.json (identity when there is none):
+  // the poses are moved into its frame for the gesture features.
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
 };
 
 Status LoadEvalSequence(const std::string& gt_arg, const std::string& pred_arg, EvalSequence* seq) {
   std::error_code ec;
   seq->gt_path = gt_arg;
-  if (std::filesystem::is_directory(gt_arg, ec)) seq->gt_path = (std::filesystem::path(gt_arg) / "groundtruth.jsonl").string();
+  if (std::filesystem::is_directory(gt_arg, ec)) {
+    seq->gt_path = (std::filesystem::path(gt_arg) / "groundtruth.jsonl").string();
+    if (std::filesystem::exists(std::filesystem::path(gt_arg) / "sequence.json", ec)) {
+      SequenceInfo info;
+      GH_RETURN_IF_ERROR(ReadSequenceInfo(gt_arg, &info));
+      seq->world_from_camera = info.depth_camera().world_from_camera;
+    }
+  }
   GH_RETURN_IF_ERROR(ReadGroundTruthJsonl(seq->gt_path, &seq->gt));
   seq->pred_path = pred_arg;
   if (!pred_arg.empty()) {
@@ -191,10 +202,10 @@ Status CountSequence(const GestureEvalCliOptions& o, const EvalSequence& seq, co
   for (size_t i = 0; i < seq.gt.size(); ++i) {
     std::vector<HandFrameInput> inputs;
     if (seq.pred_path.empty()) {
-      inputs = InputsFromGroundTruth(seq.gt[i]);
+      inputs = InputsFromGroundTruth(seq.gt[i], seq.world_from_camera);
     } else {
       auto it = seq.pred_by_frame.find(static_cast<int>(i));
-      if (it != seq.pred_by_frame.end()) inputs = InputsFromRecord(it->second);
+      if (it != seq.pred_by_frame.end()) inputs = InputsFromRecord(it->second, seq.world_from_camera);
     }
     if (inputs.size() > 1) inputs.resize(1);  // the first hand is the labelled one
     const GestureFrameOutput out = engine->ProcessFrame(static_cast<int>(i), i / 30.0, inputs);

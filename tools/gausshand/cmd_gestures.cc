@@ -13,6 +13,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/gestures/osc.h"
+#include "gausshand/io/sequence.h"
 #include "gesture_cli_util.h"
 
 namespace gausshand::cli {
@@ -26,6 +27,7 @@ const CommandText kCommand = {
 
 struct GesturesCliOptions {
   std::string poses;
+  std::string seq;  // the sequence the poses were tracked on (its depth camera's pose)
   std::string out;
   GestureModelFiles files;
   GestureEngineOptions engine;
@@ -40,6 +42,12 @@ Status RunGestures(const GesturesCliOptions& o) {
   engine_options.exclusive_groups = o.groups == "on";
   std::vector<PoseRecord> records;
   GH_RETURN_IF_ERROR(ReadPosesJsonl(o.poses, &records));
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  if (!o.seq.empty()) {
+    SequenceInfo info;
+    GH_RETURN_IF_ERROR(ReadSequenceInfo(o.seq, &info));
+    world_from_camera = info.depth_camera().world_from_camera;
+  }
   std::unique_ptr<GestureEngine> engine;
   GH_RETURN_IF_ERROR(MakeGestureEngine(o.files, engine_options, &engine));
   OscSender osc;
@@ -53,7 +61,7 @@ Status RunGestures(const GesturesCliOptions& o) {
   Progress progress("gestures", static_cast<int>(records.size()), o.quiet);
   for (size_t i = 0; i < records.size(); ++i) {
     PoseRecord& r = records[i];
-    const std::vector<HandFrameInput> inputs = InputsFromRecord(r);
+    const std::vector<HandFrameInput> inputs = InputsFromRecord(r, world_from_camera);
     GestureFrameOutput out = engine->ProcessFrame(r.frame, r.time_s, inputs);
     if (i + 1 == records.size()) {
       const auto tail = engine->Finish(r.frame, r.time_s);
@@ -81,6 +89,9 @@ Status RunGestures(const GesturesCliOptions& o) {
 
 void AddGesturesFlags(CLI::App* sub, GesturesCliOptions* o) {
   sub->add_option("poses", o->poses, "poses.jsonl written by `gausshand track`")->required();
+  sub->add_option("--seq", o->seq,
+                  "The sequence the poses were tracked on: the features and OSC positions are in its depth "
+                  "camera's frame (default: the file's frame)");
   sub->add_option("--out", o->out, "Write poses.jsonl with \"gestures\" and \"events\"");
   sub->add_option("--rules", o->files.rules, "Gesture rules (default: models/gestures/rules.json)");
   sub->add_option("--templates", o->files.templates,

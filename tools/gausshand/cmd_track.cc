@@ -231,12 +231,20 @@ PoseRecord RecordOf(int i, const Frame& frame, const HandModel& model, const Tra
     SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
     record.hands.push_back(hand);
   }
-  record.timing_ms = {{"total", r.timing_ms.total},
-                      {"cpu", r.timing_ms.cpu_total},
-                      {"segmentation", r.timing_ms.segmentation},
-                      {"quadtree", r.timing_ms.quadtree},
-                      {"optimization", r.timing_ms.optimization},
-                      {"guidance", r.timing_ms.guidance}};
+  const StageTimingMs& t = r.timing_ms;
+  record.timing_ms = {{"total", t.total},
+                      {"cpu", t.cpu_total},
+                      {"reduction", t.reduction},
+                      {"segmentation", t.segmentation},
+                      {"guidance", t.guidance},
+                      {"quadtree", t.quadtree},
+                      {"energy_setup", t.energy_setup},
+                      {"optimization", t.optimization},
+                      {"contact", t.contact},
+                      {"fingers", t.fingers},
+                      {"confidence", t.confidence},
+                      {"shape", t.shape},
+                      {"reset", t.reset}};
   return record;
 }
 
@@ -307,7 +315,7 @@ Status RunTrack(const TrackCliOptions& o) {
     frame_cpu_ms.push_back(r.timing_ms.cpu_total);
     tracked += r.hand_found && r.tracked;
     PoseRecord record = RecordOf(i, frame, model, r);
-    if (gestures) AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s, InputsFromRecord(record)), &record);
+    if (gestures) AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s, InputsFromRecord(record, frame.depth_camera.world_from_camera)), &record);
     GH_RETURN_IF_ERROR(writer.Append(record));
     GH_RETURN_IF_ERROR(WritePictures(o, i, frame, *tracker, r));
     progress.Update(i + 1);
@@ -338,7 +346,7 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
   sub->add_option("--forest", opts->forest, "Forest file (default: the shipped models/forest.bin)");
   sub->add_option("--guide-interval", opts->guide_interval,
                   "While the track is confident, run the detection guide on every N-th frame only "
-                  "(default: every frame)");
+                  "(default: the library's, GuidanceOptions::confident_interval = 2; 1 = every frame)");
   sub->add_option("--gestures", opts->gestures,
                   "on: gestures and events in poses.jsonl from the gesture models (default); off: poses only")
       ->capture_default_str();

@@ -1,6 +1,7 @@
 #include "gesture_cli_util.h"
 
 #include "cli_common.h"
+#include "gausshand/skeleton/frames.h"
 
 namespace gausshand::cli {
 
@@ -38,7 +39,7 @@ Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOpti
   return Status::Ok();
 }
 
-std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record) {
+std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record, const Eigen::Isometry3d& world_from_camera) {
   std::vector<HandFrameInput> out;
   for (const TrackedHand& h : record.hands) {
     HandFrameInput in;
@@ -48,19 +49,22 @@ std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record) {
     in.joints.positions = h.joints;
     in.joints.orientations = h.joint_rotations;
     in.joints.radii = h.joint_radii;
+    in.joints = HandJointsToCamera(world_from_camera, in.joints);
     out.push_back(in);
   }
   return out;
 }
 
-std::vector<HandFrameInput> InputsFromGroundTruth(const GroundTruthFrame& frame) {
+std::vector<HandFrameInput> InputsFromGroundTruth(const GroundTruthFrame& frame,
+                                                  const Eigen::Isometry3d& world_from_camera) {
   std::vector<HandFrameInput> out;
   for (size_t i = 0; i < frame.hands.size(); ++i) {
     HandFrameInput in;
     in.id = static_cast<int>(i);
     in.handedness = HandednessNamed(frame.hands[i].handedness);
     in.joints.positions = frame.hands[i].joints;
-    in.joints.orientations.fill(Eigen::Quaterniond::Identity());
+    in.joints.orientations.fill(Eigen::Quaterniond::Identity());  // not in the file: no orientation features
+    in.joints = HandJointsToCamera(world_from_camera, in.joints);
     out.push_back(in);
   }
   return out;

@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <Eigen/Geometry>
+
 #include "gausshand/gestures/engine.h"
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/poses.h"
@@ -29,8 +31,14 @@ void AddSpottingFlags(CLI::App* sub, int* start_window, std::string* groups);
 Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
                          std::unique_ptr<GestureEngine>* engine);
 
-std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record);
-std::vector<HandFrameInput> InputsFromGroundTruth(const GroundTruthFrame& frame);
+// The gesture engine's input: the hands of a record or of a ground-truth frame (files are in
+// the world frame) moved into the depth camera's frame, where the pose features are defined
+// (direction_camera, facing_camera: docs/gestures.md); `world_from_camera` is the depth
+// camera's pose (identity: world = camera).
+std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record,
+                                             const Eigen::Isometry3d& world_from_camera = Eigen::Isometry3d::Identity());
+std::vector<HandFrameInput> InputsFromGroundTruth(
+    const GroundTruthFrame& frame, const Eigen::Isometry3d& world_from_camera = Eigen::Isometry3d::Identity());
 // Writes the engine's output into the record: per hand "gestures" (score = filtered y_t,
 // active = spotted state) and the frame's "events".
 void AnnotateRecord(const GestureFrameOutput& output, PoseRecord* record);
