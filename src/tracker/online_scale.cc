@@ -80,6 +80,7 @@ void Tracker::Impl::SetModelShape(double scale, const std::array<double, kNumFin
   if (has_frame) rebuilt->ShareFrame(*energy);
   energy = std::move(rebuilt);
   scale_energy_lo.reset();
+  finger_workers.clear();
   scale_energy_mid.reset();
   finger_energy_mid.reset();
   scale_energy_hi.reset();
@@ -100,12 +101,15 @@ bool Tracker::Impl::RefineCandidates(const Dofs starts[3], Energy* const energie
                                      int* evaluations, double e[3]) {
   OptimizerOptions refine = options.optimizer;
   refine.max_evaluations = options.online_scale.refine_evaluations;
+  for (int k = 0; k < 3; ++k) energies[k]->ShareFrame(*energy);  // this frame's data, computed once by TrackHand
+  // Independent: one energy each (TrackerOptions::num_threads).
+  OptimizationSummary s[3];
+#pragma omp parallel for num_threads(options.num_threads) if (options.num_threads > 1)
+  for (int k = 0; k < 3; ++k) s[k] = MaximizeEnergy(refine, starts[k], nullptr, energies[k]);
   for (int k = 0; k < 3; ++k) {
-    energies[k]->ShareFrame(*energy);  // this frame's data, computed once by TrackHand
-    const OptimizationSummary s = MaximizeEnergy(refine, starts[k], nullptr, energies[k]);
-    *evaluations += s.evaluations;
-    if (!std::isfinite(s.energy)) return false;
-    e[k] = s.energy;
+    *evaluations += s[k].evaluations;
+    if (!std::isfinite(s[k].energy)) return false;
+    e[k] = s[k].energy;
   }
   return true;
 }

@@ -5,6 +5,8 @@
 #include <numeric>
 #include <vector>
 
+#include <omp.h>
+
 #include "tracker_impl.h"
 
 namespace gausshand {
@@ -100,19 +102,33 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Predict
                      [&](int a, int b) { return candidates[a].energy > candidates[b].energy; });
     OptimizerOptions refine = options.optimizer;
     refine.max_evaluations = options.finger_reset_evaluations;
+    // The best candidates within finger_max_deficit of the fused energy, best first.
+    std::vector<const Candidate*> chosen;
     const int n = std::min<int>(options.finger_refinements, static_cast<int>(order.size()));
+    for (int k = 0; k < n && candidates[order[k]].energy >= best->energy - options.finger_max_deficit; ++k)
+      chosen.push_back(&candidates[order[k]]);
+    // Refined independently (TrackerOptions::num_threads): on the calling thread with the
+    // tracker's energy, on each other thread with an energy of its own over the same frame
+    // (the same model and options, so the same results).
+    const int threads = std::min<int>(options.num_threads, static_cast<int>(chosen.size()));
+    while (static_cast<int>(finger_workers.size()) < threads - 1)
+      finger_workers.push_back(std::make_unique<Energy>(model, options.energy));
+    for (int t = 0; t + 1 < threads; ++t) finger_workers[t]->ShareFrame(*energy);
+    std::vector<OptimizationSummary> refined(chosen.size());
+#pragma omp parallel for schedule(static, 1) num_threads(threads) if (threads > 1)
+    for (int k = 0; k < static_cast<int>(chosen.size()); ++k) {
+      const int t = threads > 1 ? omp_get_thread_num() : 0;
+      Energy* e = t == 0 ? energy.get() : finger_workers[t - 1].get();
+      refined[k] = MaximizeEnergy(refine, chosen[k]->dofs, predicted ? &chosen[k]->prediction : nullptr, e);
+    }
     OptimizationSummary winner;
     double e_win = best->energy + options.finger_min_gain;
     bool found = false;
-    for (int k = 0; k < n; ++k) {
-      const Candidate& c = candidates[order[k]];
-      if (c.energy < best->energy - options.finger_max_deficit) break;
-      const OptimizationSummary refined =
-          MaximizeEnergy(refine, c.dofs, predicted ? &c.prediction : nullptr, energy.get());
-      r->evaluations += refined.evaluations;
-      if (refined.energy > e_win) {
-        e_win = refined.energy;
-        winner = refined;
+    for (const OptimizationSummary& s : refined) {
+      r->evaluations += s.evaluations;
+      if (s.energy > e_win) {
+        e_win = s.energy;
+        winner = s;
         found = true;
       }
     }

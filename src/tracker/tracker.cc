@@ -54,6 +54,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(search_window_margin_px >= 0)) return fail("search_window_margin_px must be >= 0");
   if (finger_reset_evaluations < 1) return fail("finger_reset_evaluations must be >= 1");
   if (finger_reset_interval < 1) return fail("finger_reset_interval must be >= 1");
+  if (num_threads < 1 || num_threads > 64) return fail("num_threads must be in [1, 64]");
   if (finger_refinements < 1) return fail("finger_refinements must be >= 1");
   if (!(finger_max_deficit >= 0 && std::isfinite(finger_max_deficit)))
     return fail("finger_max_deficit must be >= 0");

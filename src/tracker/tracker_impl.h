@@ -90,6 +90,9 @@ struct Tracker::Impl {
   std::array<double, kNumFingers> model_fingers{1.0, 1.0, 1.0, 1.0, 1.0};  // finger factors built in
   bool has_frame = false;  // energy has a frame (LastModelProjection evaluates it)
   std::unique_ptr<Energy> scale_energy_lo, scale_energy_mid, scale_energy_hi, finger_energy_mid;
+  // Energies of the current model for the per-finger refinements on the other threads
+  // (TrackerOptions::num_threads > 1).
+  std::vector<std::unique_ptr<Energy>> finger_workers;
 
   Impl(const HandModel& m, const TrackerOptions& o)
       : base_model(m), model(m), options(o), skeleton(m.skeleton),

@@ -2,10 +2,11 @@
 // Tracker::Create (detection guidance on, the shipped forest), started by itself on
 // synthetic sequences, at 320x240 and at 640x480 input (the same scene seen by a camera of
 // twice the resolution, reduced by the tracker to its working resolution), one thread;
-// BM_Stages/width:320/guided:0 is the tracker alone (no guidance). Each benchmark iteration
+// BM_Stages/width:320/guided:0 is the tracker alone (no guidance), threads:2 the default with
+// TrackerOptions::num_threads = 2 (results identical). Each benchmark iteration
 // tracks the whole set of frames with a fresh tracker and the rule gestures above it; the counters are the per-frame medians and p99 of the whole frame and
 // the mean of each stage (TrackResult::timing_ms; means, so that they add up).
-//   build/tests/benchmarks/bench_stages [--benchmark_filter=width:320/guided:1]
+//   build/tests/benchmarks/bench_stages [--benchmark_filter=width:320/guided:1/threads:1]
 // The frames: the WebXR hand with a forearm and Kinect v1 noise, 90 frames each of
 // `fingerwave` and `random` (seed 11), rendered once by the synthesizer into a temporary
 // folder.
@@ -95,6 +96,7 @@ const std::vector<std::pair<const char*, double StageTimingMs::*>>& Stages() {
 void BM_Stages(benchmark::State& state) {
   const int factor = static_cast<int>(state.range(0)) / 320;
   const bool guidance_on = state.range(1) != 0;
+  const int threads = static_cast<int>(state.range(2));
   const std::vector<Frame>& frames = Frames(factor);
   HandModel model;
   bench::RequireOk(LoadHandModel(testing_support::ModelsDir() + "/hand_sog.json", &model));
@@ -109,6 +111,7 @@ void BM_Stages(benchmark::State& state) {
     std::unique_ptr<Tracker> tracker;
     TrackerOptions options;
     options.guidance.enabled = guidance_on;  // 0: tracking alone (`gausshand track --guidance off`)
+    options.num_threads = threads;
     bench::RequireOk(Tracker::Create(model, options, &tracker));
     GestureEngine engine(rules, GestureEngineOptions());
     for (const Frame& frame : frames) {
@@ -151,10 +154,11 @@ void BM_Stages(benchmark::State& state) {
   state.counters["image_gaussians"] = image_gaussians / n;
 }
 BENCHMARK(BM_Stages)
-    ->ArgNames({"width", "guided"})
-    ->Args({320, 1})
-    ->Args({640, 1})
-    ->Args({320, 0})
+    ->ArgNames({"width", "guided", "threads"})
+    ->Args({320, 1, 1})
+    ->Args({640, 1, 1})
+    ->Args({320, 0, 1})
+    ->Args({320, 1, 2})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
