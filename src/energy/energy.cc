@@ -149,6 +149,10 @@ struct Energy::Impl {
   Impl(const HandModel& m, const EnergyOptions& o);
 
   double Distance(double x, double y, Eigen::Vector2d* grad) const {
+    if (!frame) {  // no frame yet: no silhouette, as after a frame without a hand
+      if (grad) grad->setZero();
+      return options.empty_space_cap_px;
+    }
     return frame->Distance(x, y, options.empty_space_cap_px, grad);
   }
 

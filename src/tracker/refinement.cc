@@ -110,7 +110,7 @@ void Tracker::Impl::RetryFingers(const TrackingGuidance& guidance, const Predict
     // Refined independently (TrackerOptions::num_threads): on the calling thread with the
     // tracker's energy, on each other thread with an energy of its own over the same frame
     // (the same model and options, so the same results).
-    const int threads = std::min<int>(options.num_threads, static_cast<int>(chosen.size()));
+    const int threads = std::max(1, std::min<int>(options.num_threads, static_cast<int>(chosen.size())));
     while (static_cast<int>(finger_workers.size()) < threads - 1)
       finger_workers.push_back(std::make_unique<Energy>(model, options.energy));
     for (int t = 0; t + 1 < threads; ++t) finger_workers[t]->ShareFrame(*energy);
