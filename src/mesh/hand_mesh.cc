@@ -13,8 +13,6 @@
 namespace gausshand {
 namespace {
 
-constexpr int kNumWebXrJoints = 25;
-
 // WebXR's 25 joints are OpenXR's 26 without the palm: WebXR joint i is OpenXR joint i + 1.
 // gausshand bone of WebXR joint i (tips fold into their distal bones).
 int BoneOfWebXrJoint(int i) { return BoneOfJoint(i + 1); }
