@@ -272,13 +272,15 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
                                   planes[k].normal.x() * camera.cx / camera.fx);
     const float* z = depth->data.data() + static_cast<size_t>(y) * w;
     uint8_t* l = label.data() + static_cast<size_t>(y) * w;
-    for (int x = 0; x < w; ++x) l[x] = (z[x] >= zmin && z[x] <= zmax) ? 0 : kHole;
+    // Bitwise & rather than && in the per-pixel loops: without branches they vectorize.
+    for (int x = 0; x < w; ++x) l[x] = ((z[x] >= zmin) & (z[x] <= zmax)) ? 0 : kHole;
     for (int k = np - 1; k >= 0; --k) {  // the largest plane wins where two meet
       const float r = row[k], px = per_x[k], o = offset[k];
       const uint8_t id = static_cast<uint8_t>(k + 1);
       for (int x = 0; x < w; ++x) {
         const float zz = z[x];
-        if (zz >= zmin && zz <= zmax && std::abs(zz * (r + px * xs[x]) + o) <= tol) l[x] = id;
+        const bool on_plane = (zz >= zmin) & (zz <= zmax) & (std::abs(zz * (r + px * xs[x]) + o) <= tol);
+        l[x] = on_plane ? id : l[x];
       }
     }
   }
@@ -292,33 +294,72 @@ std::vector<RemovedPlane> RemoveLargePlanes(const Camera& camera, const PlaneRem
   // oblique plane is seen as scattered pixels among sensor holes, and those must go too.
   // The erosion's centre must lie on a plane, so a hole alone seeds nothing.
   for (size_t i = 0; i < label.size(); ++i) on[i] = label[i] != 0;
-  // One line (a row or a column) of a binary erosion or dilation by a window of 2 rad + 1,
-  // with a running count of the ones in the window. Outside the image counts as on the
-  // plane for erosion (a plane runs off the edge) and as off it for dilation.
+  // A binary erosion or dilation by a window of 2 rad + 1 along the rows (horizontal) or
+  // the columns, with running counts of the ones in the window. Outside the image counts as
+  // on the plane for erosion (a plane runs off the edge) and as off it for dilation. The
+  // column pass keeps one count per column and walks the rows in memory order.
+  std::vector<uint8_t> padded(static_cast<size_t>(w) + 2 * rad + 1);  // + 1: read after the last output
+  std::vector<int> counts(w);
   auto filter = [&](const std::vector<uint8_t>& in, std::vector<uint8_t>* out, bool horizontal, bool erode) {
-    const int lines = horizontal ? h : w, length = horizontal ? w : h;
-    const size_t stride = horizontal ? 1 : static_cast<size_t>(w);
-    const int outside = erode ? 1 : 0;
-    for (int line = 0; line < lines; ++line) {
-      const size_t first = horizontal ? static_cast<size_t>(line) * w : static_cast<size_t>(line);
-      auto at = [&](int i) { return (i < 0 || i >= length) ? outside : static_cast<int>(in[first + i * stride]); };
-      int ones = 0;
-      for (int i = -rad; i <= rad; ++i) ones += at(i);
-      for (int i = 0; i < length; ++i) {
-        (*out)[first + i * stride] = erode ? ones == 2 * rad + 1 : ones > 0;
-        ones += at(i + rad + 1) - at(i - rad);
+    const uint8_t outside = erode ? 1 : 0;
+    const int full = 2 * rad + 1;
+    if (horizontal) {
+      std::fill(padded.begin(), padded.begin() + rad, outside);
+      std::fill(padded.end() - rad - 1, padded.end(), outside);
+      for (int y = 0; y < h; ++y) {
+        const uint8_t* src = in.data() + static_cast<size_t>(y) * w;
+        uint8_t* dst = out->data() + static_cast<size_t>(y) * w;
+        std::copy(src, src + w, padded.begin() + rad);
+        int ones = 0;
+        for (int i = 0; i < full; ++i) ones += padded[i];
+        for (int x = 0; x < w; ++x) {
+          dst[x] = erode ? ones == full : ones > 0;
+          ones += padded[x + full] - padded[x];
+        }
+      }
+      return;
+    }
+    auto row = [&](int y) { return in.data() + static_cast<size_t>(y) * w; };
+    std::fill(counts.begin(), counts.end(), 0);
+    for (int y = -rad; y <= rad; ++y) {
+      if (y < 0 || y >= h) {
+        for (int x = 0; x < w; ++x) counts[x] += outside;
+      } else {
+        const uint8_t* r = row(y);
+        for (int x = 0; x < w; ++x) counts[x] += r[x];
+      }
+    }
+    for (int y = 0; y < h; ++y) {
+      uint8_t* dst = out->data() + static_cast<size_t>(y) * w;
+      if (erode) {
+        for (int x = 0; x < w; ++x) dst[x] = counts[x] == full;
+      } else {
+        for (int x = 0; x < w; ++x) dst[x] = counts[x] > 0;
+      }
+      const int enter = y + rad + 1, leave = y - rad;
+      if (enter < h) {
+        const uint8_t* r = row(enter);
+        for (int x = 0; x < w; ++x) counts[x] += r[x];
+      } else {
+        for (int x = 0; x < w; ++x) counts[x] += outside;
+      }
+      if (leave >= 0) {
+        const uint8_t* r = row(leave);
+        for (int x = 0; x < w; ++x) counts[x] -= r[x];
+      } else {
+        for (int x = 0; x < w; ++x) counts[x] -= outside;
       }
     }
   };
   if (rad > 0) {
     filter(on, &tmp, true, true);
     filter(tmp, &on, false, true);
-    for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0 && label[i] != kHole;
+    for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] & (label[i] != 0) & (label[i] != kHole);
     filter(on, &tmp, true, false);
     filter(tmp, &on, false, false);
   }
   // The opened region: pixels on a plane and the holes among them.
-  for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] && label[i] != 0;
+  for (size_t i = 0; i < label.size(); ++i) on[i] = on[i] & (label[i] != 0);
   DropSmallRegions(camera, options, *depth, planes, label, &on);
   std::vector<int> removed(np, 0);
   for (size_t i = 0; i < label.size(); ++i) {
