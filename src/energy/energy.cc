@@ -55,13 +55,17 @@ void DistanceTransform1D(const double* f, int n, double* d, int* v, double* z) {
 
 // Pair of a model Gaussian i and an image Gaussian j within the pruning radius: the 2D
 // overlap D_ij with its derivatives, and the two depth weights (times the part factor).
+// Filled field by field in CollectPairs (no initializers: the pair buffer is reused across
+// evaluations and the fields a pair does not need are never read). The derivatives are set
+// only when the gradient is wanted; for isotropic models dD/dS_i is g I and only
+// d_cov(0, 0) = g is stored.
 struct Pair {
-  int i = 0, j = 0;
-  double d = 0.0;                                      // D_ij
-  Eigen::Vector2d d_mean = Eigen::Vector2d::Zero();   // dD/d(mu_i)
-  Eigen::Matrix2d d_cov = Eigen::Matrix2d::Zero();    // dD/d(S_i), symmetric gradient
-  double w = 0.0, dw = 0.0;    // two-sided weight (E_sim) and d w / d depth_i
-  double wc = 0.0, dwc = 0.0;  // one-sided weight (E_cov) and its derivative
+  int i, j;
+  double d;                 // D_ij
+  Eigen::Vector2d d_mean;   // dD/d(mu_i)
+  Eigen::Matrix2d d_cov;    // dD/d(S_i), symmetric gradient
+  double w, dw;             // two-sided weight (E_sim) and d w / d depth_i
+  double wc, dwc;           // one-sided weight (E_cov) and its derivative
 };
 
 // What SetFrame computes from a frame, once for every energy that shares it (ShareFrame):
@@ -138,7 +142,8 @@ struct Energy::Impl {
   std::vector<WorldGaussian> world;
   std::vector<ProjectedGaussian> projected;
   int visible = 0;  // visible projected Gaussians
-  std::vector<Pair> pairs;
+  std::vector<Pair> pairs;  // the first num_pairs are this evaluation's
+  int num_pairs = 0;
   std::vector<double> image_sum;
   std::vector<double> model_sum, model_ratio, model_self, model_slope, image_slope;
   // dE/d(projected mean, covariance, depth), then dE/d(world mean, covariance).
@@ -161,6 +166,16 @@ struct Energy::Impl {
   double Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms);
   void PoseAndProject(const Dofs& dofs);
   void CollectPairs(bool do_sim, bool do_cov, bool want_grad);
+  // *covariance += scale * dD/dS of the pair (isotropic: only the diagonal, g I).
+  void AddCovarianceGradient(double scale, const Pair& pr, Eigen::Matrix2d* covariance) const {
+    if (isotropic) {
+      const double g = scale * pr.d_cov(0, 0);
+      (*covariance)(0, 0) += g;
+      (*covariance)(1, 1) += g;
+    } else {
+      *covariance += scale * pr.d_cov;
+    }
+  }
   double Similarity(bool want_grad);
   double Coverage(bool want_grad);
   double EmptySpace(bool want_grad);
@@ -341,9 +356,9 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
     const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - fr.grid_y0) / fr.kGridCellPx)));
     const int cx1 = std::min(fr.grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - fr.grid_x0) / fr.kGridCellPx)));
     const int cy1 = std::min(fr.grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - fr.grid_y0) / fr.kGridCellPx)));
-    for (int cy = cy0; cy <= cy1; ++cy)
-    for (int cx = cx0; cx <= cx1; ++cx) {
-    const int cell = cy * fr.grid_w + cx, begin = fr.grid_start[cell], end = fr.grid_start[cell + 1];
+    // The cells cx0..cx1 of a grid row hold consecutive items: one run per row.
+    for (int cy = cy0; cy <= cy1; ++cy) {
+    const int row = cy * fr.grid_w, begin = fr.grid_start[row + cx0], end = fr.grid_start[row + cx1 + 1];
     for (int idx = begin; idx < end; ++idx) {
       const EnergyFrame::Item& q = fr.grid_packed[idx];
       const double vj = q.variance_px2;
@@ -361,7 +376,8 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
       double part_factor = 1.0;
       if (use_parts)
         part_factor = (1.0 - o.part_label_weight) + o.part_label_weight * image->part_probabilities[j][part_i];
-      Pair& pr = pairs.emplace_back();
+      if (num_pairs == static_cast<int>(pairs.size())) pairs.resize(2 * pairs.size() + 256);
+      Pair& pr = pairs[num_pairs];
       pr.i = i;
       pr.j = j;
       if (isotropic) {
@@ -370,8 +386,7 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
         pr.d = part_factor * 2.0 * M_PI * vi * vj * iV * std::exp(-0.5 * r2 * iV);
         if (want_grad) {
           pr.d_mean = -pr.d * iV * d;
-          const double g = pr.d * 0.5 * (1.0 / vi - iV + 0.5 * r2 * iV * iV);
-          pr.d_cov << g, 0.0, 0.0, g;
+          pr.d_cov(0, 0) = pr.d * 0.5 * (1.0 / vi - iV + 0.5 * r2 * iV * iV);
         }
       } else {
         const double A00 = a + vj, A11 = c + vj, A01 = b;
@@ -380,10 +395,7 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
         Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
         const Eigen::Vector2d Ad = Ainv * d;
         const double qf = d.dot(Ad);
-        if (qf > k2) {
-          pairs.pop_back();
-          continue;
-        }
+        if (qf > k2) continue;
         pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
         if (want_grad) {
           pr.d_mean = -pr.d * Ad;
@@ -400,6 +412,7 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
       }
       image_sum[j] += pr.w * pr.d;
       model_sum[i] += pr.wc * pr.d;
+      ++num_pairs;
     }
     }
   }
@@ -428,12 +441,13 @@ double Energy::Impl::Similarity(bool want_grad) {
   const double norm = 1.0 / image->self_overlap;
   if (want_grad) {
     const double scale = o.similarity_weight * norm;
-    for (const Pair& pr : pairs) {
+    for (int k = 0; k < num_pairs; ++k) {
+      const Pair& pr = pairs[k];
       if (pr.w <= 0 || image_slope[pr.j] == 0.0) continue;
       const double s2 = scale * image_slope[pr.j];
       ProjectionGradient& g = d_proj[pr.i];
       g.mean += s2 * pr.w * pr.d_mean;
-      g.covariance += s2 * pr.w * pr.d_cov;
+      AddCovarianceGradient(s2 * pr.w, pr, &g.covariance);
       g.depth += s2 * pr.d * pr.dw;
     }
   }
@@ -465,12 +479,13 @@ double Energy::Impl::Coverage(bool want_grad) {
   const double inv_vis = visible > 0 ? 1.0 / visible : 0.0;
   if (want_grad && visible > 0) {
     const double scale = o.coverage_weight * inv_vis;
-    for (const Pair& pr : pairs) {
+    for (int k = 0; k < num_pairs; ++k) {
+      const Pair& pr = pairs[k];
       if (pr.wc <= 0 || model_slope[pr.i] == 0.0) continue;
       const double s2 = scale * model_slope[pr.i] / model_self[pr.i];
       ProjectionGradient& g = d_proj[pr.i];
       g.mean += s2 * pr.wc * pr.d_mean;
-      g.covariance += s2 * pr.wc * pr.d_cov;
+      AddCovarianceGradient(s2 * pr.wc, pr, &g.covariance);
       g.depth += s2 * pr.d * pr.dwc;
     }
     for (int i = 0; i < n; ++i) {
@@ -660,12 +675,12 @@ double Energy::Impl::Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gr
            "part probabilities do not match the image Gaussians");
   image_sum.assign(m, 0.0);
   model_sum.assign(n, 0.0);
-  pairs.clear();
+  num_pairs = 0;
   const bool do_sim = o.similarity_weight > 0 && m > 0 && image->self_overlap > 0;
   const bool do_cov = o.coverage_weight > 0;
   if ((do_sim || do_cov) && m > 0) {
     CollectPairs(do_sim, do_cov, want_grad);
-    t.pairs = static_cast<int>(pairs.size());
+    t.pairs = num_pairs;
   }
   if (do_sim) t.similarity = Similarity(want_grad);
   if (do_cov) t.coverage = Coverage(want_grad);
