@@ -3,9 +3,11 @@
 // synthetic sequences, at 320x240 and at 640x480 input (the same scene seen by a camera of
 // twice the resolution, reduced by the tracker to its working resolution), one thread;
 // BM_Stages/width:320/guided:0 is the tracker alone (no guidance), threads:2 the default with
-// TrackerOptions::num_threads = 2 (results identical). Each benchmark iteration
-// tracks the whole set of frames with a fresh tracker and the rule gestures above it; the counters are the per-frame medians and p99 of the whole frame and
-// the mean of each stage (TrackResult::timing_ms; means, so that they add up).
+// TrackerOptions::num_threads = 2 (results identical); widths 160 and 1280 complete the
+// cost against the input resolution (docs/performance.md, "Scaling"). Each benchmark
+// iteration tracks the whole set of frames with a fresh tracker and the rule gestures above
+// it; the counters are the per-frame medians and p99 of the whole frame and the mean of each
+// stage (TrackResult::timing_ms; means, so that they add up).
 //   build/tests/benchmarks/bench_stages [--benchmark_filter=width:320/guided:1/threads:1]
 // The frames: the WebXR hand with a forearm and Kinect v1 noise, 90 frames each of
 // `fingerwave` and `random` (seed 11), rendered once by the synthesizer into a temporary
@@ -15,6 +17,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -35,8 +38,9 @@
 namespace gausshand {
 namespace {
 
-// The frames of both motions at one input resolution (`factor` times 320x240).
-std::vector<Frame> RenderFrames(int factor) {
+// The frames of both motions at one input resolution (`factor` times 320x240, the same
+// field of view).
+std::vector<Frame> RenderFrames(double factor) {
   char pattern[] = "/tmp/gausshand_bench_stages_XXXXXX";
   const char* dir = mkdtemp(pattern);
   if (dir == nullptr) std::abort();
@@ -51,8 +55,8 @@ std::vector<Frame> RenderFrames(int factor) {
     o.write_labels = false;
     o.noise.model = NoiseModel::kKinect1;
     Camera& c = o.depth_camera;
-    c.width *= factor;
-    c.height *= factor;
+    c.width = static_cast<int>(std::lround(c.width * factor));
+    c.height = static_cast<int>(std::lround(c.height * factor));
     c.fx *= factor;
     c.fy *= factor;
     c.cx *= factor;
@@ -74,8 +78,8 @@ std::vector<Frame> RenderFrames(int factor) {
   return frames;
 }
 
-const std::vector<Frame>& Frames(int factor) {
-  static std::map<int, std::vector<Frame>> cache;
+const std::vector<Frame>& Frames(double factor) {
+  static std::map<double, std::vector<Frame>> cache;
   auto it = cache.find(factor);
   if (it == cache.end()) it = cache.emplace(factor, RenderFrames(factor)).first;
   return it->second;
@@ -94,7 +98,7 @@ const std::vector<std::pair<const char*, double StageTimingMs::*>>& Stages() {
 }
 
 void BM_Stages(benchmark::State& state) {
-  const int factor = static_cast<int>(state.range(0)) / 320;
+  const double factor = static_cast<double>(state.range(0)) / 320.0;
   const bool guidance_on = state.range(1) != 0;
   const int threads = static_cast<int>(state.range(2));
   const std::vector<Frame>& frames = Frames(factor);
@@ -159,6 +163,8 @@ BENCHMARK(BM_Stages)
     ->Args({640, 1, 1})
     ->Args({320, 0, 1})
     ->Args({320, 1, 2})
+    ->Args({160, 1, 1})
+    ->Args({1280, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
