@@ -356,7 +356,9 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
     const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - fr.grid_y0) / fr.kGridCellPx)));
     const int cx1 = std::min(fr.grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - fr.grid_x0) / fr.kGridCellPx)));
     const int cy1 = std::min(fr.grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - fr.grid_y0) / fr.kGridCellPx)));
-    // The cells cx0..cx1 of a grid row hold consecutive items: one run per row.
+    // The cells cx0..cx1 of a grid row hold consecutive items: one run per row (none when
+    // the reach misses the grid).
+    if (cx0 > cx1) continue;
     for (int cy = cy0; cy <= cy1; ++cy) {
     const int row = cy * fr.grid_w, begin = fr.grid_start[row + cx0], end = fr.grid_start[row + cx1 + 1];
     for (int idx = begin; idx < end; ++idx) {

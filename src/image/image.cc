@@ -18,8 +18,9 @@ Status Frame::Validate() const {
        removed_by_planes.data.size() != depth.data.size()))
     return Status::Error("frame " + std::to_string(index) + ": removed_by_planes is not the depth image's size");
   // One pass without an early exit, so that it vectorizes (every frame is checked).
-  bool bad = false;
-  for (float d : depth.data) bad |= !(d >= 0.0f && d <= std::numeric_limits<float>::max());
+  int bad = 0;
+  const float largest = std::numeric_limits<float>::max();
+  for (float d : depth.data) bad |= static_cast<int>(!(d >= 0.0f)) | static_cast<int>(!(d <= largest));
   if (bad) return Status::Error("frame " + std::to_string(index) + ": depth has NaN, Inf or negative values");
   for (const ColorView& v : color_views) {
     if (!v.camera.IsValid(&error)) return Status::Error("frame " + std::to_string(index) + ": " + error);

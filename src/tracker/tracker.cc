@@ -35,6 +35,36 @@ TrackResult EmptyResult() {
   return r;
 }
 
+// ReduceToWorkingResolution of a frame that has passed Frame::Validate (Track validates
+// every input once; a second pass over the pixels costs as much as the reduction).
+Status ReduceValidFrame(const Frame& frame, const TrackerOptions& options, Frame* working, bool* reduced) {
+  GH_CHECK(working != nullptr && reduced != nullptr && working != &frame, "working frame output");
+  *reduced = false;
+  const int factor = DownsampleFactor(frame.depth.width, options.max_working_width);
+  // A frame that has been through plane removal already (a working frame given back)
+  // carries removed_by_planes at its depth's size: not again.
+  const bool planes_done = !frame.removed_by_planes.empty() && frame.removed_by_planes.width == frame.depth.width &&
+                           frame.removed_by_planes.height == frame.depth.height;
+  const bool remove_planes = options.plane_removal.max_planes > 0 && !(factor <= 1 && planes_done);
+  if (factor <= 1 && !remove_planes) return Status::Ok();
+  working->index = frame.index;
+  working->time_s = frame.time_s;
+  working->color_views.clear();
+  if (factor > 1) {
+    GH_RETURN_IF_ERROR(DownsampleDepth(frame.depth, frame.depth_camera, factor, options.downsample,
+                                       &working->depth, &working->depth_camera));
+    working->removed_by_planes = DepthImage();
+  } else {
+    working->depth = frame.depth;
+    working->depth_camera = frame.depth_camera;
+    working->removed_by_planes = frame.removed_by_planes;
+  }
+  if (remove_planes)
+    RemoveLargePlanes(working->depth_camera, options.plane_removal, &working->depth, &working->removed_by_planes);
+  *reduced = true;
+  return Status::Ok();
+}
+
 }  // namespace
 
 bool TrackerOptions::IsValid(std::string* error) const {
@@ -72,32 +102,8 @@ bool TrackerOptions::IsValid(std::string* error) const {
 
 Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& options, Frame* working,
                                  bool* reduced) {
-  GH_CHECK(working != nullptr && reduced != nullptr && working != &frame, "working frame output");
-  *reduced = false;
-  const int factor = DownsampleFactor(frame.depth.width, options.max_working_width);
-  // A frame that has been through plane removal already (a working frame given back)
-  // carries removed_by_planes at its depth's size: not again.
-  const bool planes_done = !frame.removed_by_planes.empty() && frame.removed_by_planes.width == frame.depth.width &&
-                           frame.removed_by_planes.height == frame.depth.height;
-  const bool remove_planes = options.plane_removal.max_planes > 0 && !(factor <= 1 && planes_done);
-  if (factor <= 1 && !remove_planes) return Status::Ok();
-  working->index = frame.index;
-  working->time_s = frame.time_s;
-  working->color_views.clear();
-  if (factor > 1) {
-    GH_RETURN_IF_ERROR(DownsampleDepth(frame.depth, frame.depth_camera, factor, options.downsample,
-                                       &working->depth, &working->depth_camera));
-    working->removed_by_planes = DepthImage();
-  } else {
-    GH_RETURN_IF_ERROR(frame.Validate());
-    working->depth = frame.depth;
-    working->depth_camera = frame.depth_camera;
-    working->removed_by_planes = frame.removed_by_planes;
-  }
-  if (remove_planes)
-    RemoveLargePlanes(working->depth_camera, options.plane_removal, &working->depth, &working->removed_by_planes);
-  *reduced = true;
-  return Status::Ok();
+  GH_RETURN_IF_ERROR(frame.Validate());
+  return ReduceValidFrame(frame, options, working, reduced);
 }
 
 Tracker::Tracker() = default;
@@ -288,7 +294,7 @@ Status Tracker::FindHand(const Frame& input, HandSegmentation* out) {
   GH_RETURN_IF_ERROR(input.Validate());
   Impl& m = *impl_;
   bool reduced = false;
-  GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, m.options, &m.working, &reduced));
+  GH_RETURN_IF_ERROR(ReduceValidFrame(input, m.options, &m.working, &reduced));
   return m.Segment(reduced ? m.working : input, m.Predict(), out);
 }
 
@@ -308,7 +314,7 @@ TrackResult Tracker::Impl::Track(const Frame& input, const std::vector<Hypothesi
   Status s = input.Validate();
   if (!s.ok()) return fail(s);
   bool reduced = false;
-  s = ReduceToWorkingResolution(input, options, &working, &reduced);
+  s = ReduceValidFrame(input, options, &working, &reduced);
   if (!s.ok()) return fail(s);
   const Frame& frame = reduced ? working : input;
   clock.Lap(&timing.reduction);
