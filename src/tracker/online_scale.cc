@@ -33,6 +33,7 @@ bool OnlineScaleOptions::IsValid(std::string* error) const {
     return fail("need 0 < min_scale <= 1 <= max_scale");
   if (!(rebuild_change >= 0 && std::isfinite(rebuild_change))) return fail("rebuild_change must be >= 0");
   if (min_averaged < 0 || seek_streak < 1) return fail("need min_averaged >= 0 and seek_streak >= 1");
+  if (settled_interval < 1 || settled_after < 0) return fail("need settled_interval >= 1 and settled_after >= 0");
   if (!(coverage_weight >= 0 && std::isfinite(coverage_weight))) return fail("coverage_weight must be >= 0");
   if (!(finger_coverage_weight >= 0 && std::isfinite(finger_coverage_weight)))
     return fail("finger_coverage_weight must be >= 0");
@@ -44,8 +45,9 @@ bool OnlineScaleOptions::IsValid(std::string* error) const {
 
 void Tracker::Impl::UpdateShape(TrackResult* r) {
   const OnlineScaleOptions& so = options.online_scale;
+  const int interval = scale.averaged >= so.settled_after ? so.settled_interval : so.interval;
   if (!so.enabled || !r->tracked || r->similarity_confidence < so.min_confidence ||
-      ++scale.frames_since_measurement < so.interval)
+      ++scale.frames_since_measurement < interval)
     return;
   scale.frames_since_measurement = 0;
   if (so.finger_lengths && scale.finger_next && scale.averaged >= so.min_averaged) {

@@ -638,6 +638,8 @@ TEST(Tracker, OnlineScaleOptionsAreValidated) {
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->refine_evaluations = 0; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->coverage_weight = -1.0; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->seek_streak = 0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->settled_interval = 0; }));
+  EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->settled_after = -1; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->min_averaged = -1; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->min_finger = 1.1; }));
   EXPECT_TRUE(rejected([](OnlineScaleOptions* o) { o->max_finger = 0.9; }));

@@ -70,6 +70,12 @@ namespace gausshand {
 struct OnlineScaleOptions {
   bool enabled = true;
   int interval = 2;
+  // Once the scale's average holds `settled_after` measurements (the estimate has settled
+  // and changes slowly), measure on every `settled_interval`-th confident frame instead:
+  // a third less of the shape stage's time per frame, no loss of accuracy on the tuning
+  // sequences of docs/performance.md (9.09 -> 8.97 mm).
+  int settled_after = 20;
+  int settled_interval = 4;
   double min_confidence = 0.5;
   double step = 0.05;
   int refine_evaluations = 8;
