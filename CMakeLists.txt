@@ -36,6 +36,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+# Optional camera backends of the sources module (src/sources/CMakeLists.txt, docs/sources.md).
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(Freenect QUIET)
+find_package(OpenNI2 QUIET)
 
 # Flags applied to every gausshand target (not to consumers).
 add_library(gausshand_warnings INTERFACE)

@@ -11,14 +11,21 @@ add_library(gausshand_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/test_paths.c
 target_include_directories(gausshand_test_paths PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(gausshand_test_paths PRIVATE gausshand_warnings)
 
-# gausshand_add_test(NAME SOURCES ... DEPS ...): one gtest executable, tests discovered by ctest.
+# gausshand_add_test(NAME SOURCES ... DEPS ... [ENVIRONMENT VAR=value ...]): one gtest
+# executable, tests discovered by ctest; ENVIRONMENT is set for each test (e.g. the
+# LD_LIBRARY_PATH that swaps in libfreenect's playback library, tests/sources).
 function(gausshand_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main
                         gausshand_test_paths gausshand_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(ARG_ENVIRONMENT)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 600 ENVIRONMENT "${ARG_ENVIRONMENT}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
 
 set(GAUSSHAND_TEST_DIRS core skeleton model image mesh projection energy optimizer forest detection

@@ -502,6 +502,29 @@ bool WrapDepthOptions::IsValid(std::string* error) const {
   return true;
 }
 
+Status ListFilesByNumber(const std::string& folder, const std::string& extension,
+                         std::vector<NumberedFile>* files) {
+  // (number, name) orders naturally; the path rides along.
+  std::vector<std::pair<std::pair<long long, std::string>, std::string>> found;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    std::error_code entry_ec;
+    if (!entry.is_regular_file(entry_ec) || entry.path().extension() != extension) continue;
+    const std::string stem = entry.path().stem().string();
+    long long number = -1;
+    std::string digits;
+    for (char c : stem)
+      if (c >= '0' && c <= '9') digits += c;
+    if (!digits.empty() && digits.size() < 18) number = std::stoll(digits);
+    found.push_back({{number, stem}, std::filesystem::absolute(entry.path()).string()});
+  }
+  if (ec) return Status::Error(folder + ": cannot list: " + ec.message());
+  std::sort(found.begin(), found.end());
+  files->clear();
+  for (auto& f : found) files->push_back({f.first.first, std::move(f.second)});
+  return Status::Ok();
+}
+
 Status WrapDepthFolder(const std::string& input_folder, const WrapDepthOptions& options,
                        const std::string& out_folder, int* frame_count) {
   std::string error;
@@ -509,21 +532,9 @@ Status WrapDepthFolder(const std::string& input_folder, const WrapDepthOptions& 
   std::error_code ec;
   if (!std::filesystem::is_directory(input_folder, ec))
     return Status::Error(input_folder + ": folder not found");
-  // (number in the name or -1, name) for natural ordering.
-  std::vector<std::pair<std::pair<long long, std::string>, std::string>> files;
-  for (const auto& entry : std::filesystem::directory_iterator(input_folder, ec)) {
-    if (!entry.is_regular_file() || entry.path().extension() != ".png") continue;
-    const std::string stem = entry.path().stem().string();
-    long long number = -1;
-    std::string digits;
-    for (char c : stem)
-      if (c >= '0' && c <= '9') digits += c;
-    if (!digits.empty() && digits.size() < 18) number = std::stoll(digits);
-    files.push_back({{number, stem}, std::filesystem::absolute(entry.path()).string()});
-  }
-  if (ec) return Status::Error(input_folder + ": cannot list: " + ec.message());
+  std::vector<NumberedFile> files;
+  GH_RETURN_IF_ERROR(ListFilesByNumber(input_folder, ".png", &files));
   if (files.empty()) return Status::Error(input_folder + ": no .png files");
-  std::sort(files.begin(), files.end());
 
   SequenceInfo info;
   info.fps = options.fps;
@@ -534,7 +545,7 @@ Status WrapDepthFolder(const std::string& input_folder, const WrapDepthOptions& 
   GH_RETURN_IF_ERROR(writer.Create(out_folder, info));
   std::vector<std::string> outputs;
   for (size_t i = 0; i < files.size(); ++i) {
-    const std::string& source = files[i].second;
+    const std::string& source = files[i].path;
     DepthImage check;
     GH_RETURN_IF_ERROR(ReadDepthPng(source, options.camera.depth_unit_m, &check, options.camera.width,
                                     options.camera.height));

@@ -39,12 +39,38 @@ TEST(SequenceSource, DeliversEveryFrameInOrderThenFinishes) {
     EXPECT_DOUBLE_EQ(frame.time_s, i / 20.0);
     EXPECT_NEAR(frame.depth.at(10, 20), 0.5 + 0.01 * i, 1e-3);
   }
-  EXPECT_TRUE(source->finished());
+  // finished() turns true in the call that delivers nothing, never with the last frame,
+  // so the loop of frame_source.h's header comment tracks every frame.
+  EXPECT_FALSE(source->finished());
+  EXPECT_EQ(source->end_reason(), "");
   Frame untouched;
   untouched.index = 77;
   ASSERT_TRUE(source->Next(&untouched).ok());
+  EXPECT_TRUE(source->finished());
+  EXPECT_EQ(source->end_reason(), "end of the sequence");
+  EXPECT_EQ(untouched.index, 77);
+  ASSERT_TRUE(source->Next(&untouched).ok());
   EXPECT_EQ(untouched.index, 77);
   EXPECT_EQ(source->dropped_frames(), 0);
+}
+
+TEST(SequenceSource, TheHeaderLoopTracksEveryFrameAndCloseFinishes) {
+  const std::string folder = WriteRamp(4);
+  std::unique_ptr<FrameSource> source;
+  ASSERT_TRUE(OpenSequenceSource(folder, {}, &source).ok());
+  Frame frame;
+  Status s;
+  int seen = 0;
+  while ((s = source->Next(&frame)).ok() && !source->finished()) {
+    EXPECT_EQ(frame.index, seen);
+    if (++seen == 2) {
+      source->Close();
+      source->Close();  // idempotent
+    }
+  }
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(seen, 2);
+  EXPECT_EQ(source->end_reason(), "closed");
 }
 
 TEST(SequenceSource, MissingFolderAndBadOptionsAreErrors) {

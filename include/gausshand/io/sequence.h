@@ -117,6 +117,19 @@ class SequenceWriter {
   bool created_ = false;
 };
 
+// A file of a folder, with the number its name carries.
+struct NumberedFile {
+  long long number = -1;  // the digits of the file name's stem read as one number; -1: none
+  std::string path;       // absolute path
+};
+
+// The regular files in `folder` whose names end in `extension` (e.g. ".png"), in natural
+// order: by the number in the name (30.png before 110.png), then by name. Temporary files
+// of atomic writes (`NAME.png.tmp.<pid>`, core/file_util.h) do not end in the extension and
+// are never listed. Error when the folder cannot be listed.
+Status ListFilesByNumber(const std::string& folder, const std::string& extension,
+                         std::vector<NumberedFile>* files);
+
 // Wrapping a recording: a folder of 16-bit depth PNGs in some depth unit (e.g. the Intel
 // RealSense SR305's 0.125 mm) becomes a sequence folder without re-encoding.
 struct WrapDepthOptions {
