@@ -37,9 +37,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 # Optional camera backends of the sources module (src/sources/CMakeLists.txt, docs/sources.md).
-list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
-find_package(Freenect QUIET)
-find_package(OpenNI2 QUIET)
+pkg_check_modules(FREENECT QUIET IMPORTED_TARGET libfreenect)
+pkg_check_modules(OPENNI2 QUIET IMPORTED_TARGET libopenni2)
 
 # Flags applied to every gausshand target (not to consumers).
 add_library(gausshand_warnings INTERFACE)

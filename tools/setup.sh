@@ -12,6 +12,9 @@ PACKAGES=(
   libtinygltf-dev nlohmann-json3-dev libcli11-dev liblo-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev libomp-dev
   clang libclang-rt-14-dev
+  # camera backends of the sources module (docs/sources.md); libfreenect's package also
+  # ships fakenect, its playback library, which the kinect1 tests run on
+  libfreenect-dev libopenni2-dev
 )
 
 missing=()

@@ -1,23 +1,23 @@
-# Camera backends are optional: each is on when its library was found (root CMakeLists.txt,
-# cmake/Find*.cmake) and can be switched off; switched on without the library is an error.
-option(GAUSSHAND_WITH_FREENECT "kinect1 frame source (libfreenect)" ${Freenect_FOUND})
-option(GAUSSHAND_WITH_OPENNI2 "openni2 frame source (OpenNI2)" ${OpenNI2_FOUND})
+# Camera backends are optional: each is on when pkg-config found its library (root
+# CMakeLists.txt) and can be switched off; switched on without the library is an error.
+option(GAUSSHAND_WITH_FREENECT "kinect1 frame source (libfreenect)" ${FREENECT_FOUND})
+option(GAUSSHAND_WITH_OPENNI2 "openni2 frame source (OpenNI2)" ${OPENNI2_FOUND})
 find_package(Threads REQUIRED)
 set(sources_backends)
 set(sources_backend_libs)
 if(GAUSSHAND_WITH_FREENECT)
-  if(NOT Freenect_FOUND)
+  if(NOT FREENECT_FOUND)
     message(FATAL_ERROR "GAUSSHAND_WITH_FREENECT is ON but libfreenect was not found (Debian: libfreenect-dev)")
   endif()
   list(APPEND sources_backends freenect_source.cc)
-  list(APPEND sources_backend_libs Freenect::freenect ${CMAKE_DL_LIBS} Threads::Threads)
+  list(APPEND sources_backend_libs PkgConfig::FREENECT ${CMAKE_DL_LIBS} Threads::Threads)
 endif()
 if(GAUSSHAND_WITH_OPENNI2)
-  if(NOT OpenNI2_FOUND)
+  if(NOT OPENNI2_FOUND)
     message(FATAL_ERROR "GAUSSHAND_WITH_OPENNI2 is ON but OpenNI2 was not found (Debian: libopenni2-dev)")
   endif()
   list(APPEND sources_backends openni2_source.cc)
-  list(APPEND sources_backend_libs OpenNI2::OpenNI2)
+  list(APPEND sources_backend_libs PkgConfig::OPENNI2)
 endif()
 message(STATUS "gausshand sources: kinect1 ${GAUSSHAND_WITH_FREENECT}, openni2 ${GAUSSHAND_WITH_OPENNI2}")
 

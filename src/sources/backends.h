@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "gausshand/sources/frame_source.h"
 
@@ -26,6 +27,50 @@ Status OpenFreenectSource(int device_index, const FrameSourceOptions& options,
 Status OpenOpenNI2Source(const std::string& file, const FrameSourceOptions& options,
                          std::unique_ptr<FrameSource>* source);
 #endif
+
+// What every backend does with the frames it delivers and at its end: index counting,
+// the Frame's fields, finished() and end_reason(), dropped_frames().
+class SourceBase : public FrameSource {
+ public:
+  bool finished() const override { return finished_; }
+  std::string end_reason() const override { return end_reason_; }
+  int dropped_frames() const override { return static_cast<int>(dropped_); }
+
+ protected:
+  // Fills *frame with the next frame: index, time_s, the depth camera and depth; no colour
+  // views, nothing removed by planes.
+  void Deliver(double time_s, const Camera& camera, DepthImage depth, Frame* frame) {
+    frame->index = delivered_++;
+    frame->time_s = time_s;
+    frame->depth_camera = camera;
+    frame->depth = std::move(depth);
+    frame->color_views.clear();
+    frame->removed_by_planes = DepthImage();
+  }
+  // Ends the source (Next() without a frame); returns Ok for `return Finish(...)`.
+  Status Finish(const std::string& reason) {
+    finished_ = true;
+    end_reason_ = reason;
+    return Status::Ok();
+  }
+  int delivered() const { return delivered_; }
+  void AddDropped(int64_t frames) { dropped_ += frames; }
+
+ private:
+  int delivered_ = 0;
+  int64_t dropped_ = 0;
+  bool finished_ = false;
+  std::string end_reason_;
+};
+
+// Creates an S, opens it with S::Open(args...) and hands it over when that succeeds.
+template <class S, class... Args>
+Status OpenAs(std::unique_ptr<FrameSource>* source, const Args&... args) {
+  auto opened = std::make_unique<S>();
+  GH_RETURN_IF_ERROR(opened->Open(args...));
+  *source = std::move(opened);
+  return Status::Ok();
+}
 
 // Frames lost between two delivered ones whose device clock (or counter) advanced by
 // `elapsed` with a nominal `period` per frame: round(elapsed / period) - 1, at least 0.

@@ -33,7 +33,7 @@ std::string SecondsText(double seconds) {
 namespace {
 
 // Frames of a sequence folder in order. Decoding happens in Next(), one frame at a time.
-class SequenceSource final : public FrameSource {
+class SequenceSource final : public sources_internal::SourceBase {
  public:
   Status Open(const std::string& folder) {
     GH_RETURN_IF_ERROR(reader_.Open(folder));
@@ -42,27 +42,20 @@ class SequenceSource final : public FrameSource {
   std::string description() const override { return "sequence " + reader_.folder(); }
   const Camera& depth_camera() const override { return reader_.info().depth_camera(); }
   Status Next(Frame* frame) override {
-    if (next_ >= reader_.frame_count() || closed_) {
-      finished_ = true;
-      return Status::Ok();
-    }
+    if (finished()) return Status::Ok();
+    if (closed_) return Finish("closed");
+    if (next_ >= reader_.frame_count()) return Finish("end of the sequence");
     Frame next;
     GH_RETURN_IF_ERROR(reader_.ReadFrame(next_, &next));
     *frame = std::move(next);
     ++next_;
     return Status::Ok();
   }
-  bool finished() const override { return finished_; }
-  std::string end_reason() const override {
-    if (!finished_) return "";
-    return closed_ ? "closed" : "end of the sequence";
-  }
   void Close() override { closed_ = true; }
 
  private:
   SequenceReader reader_;
   int next_ = 0;
-  bool finished_ = false;
   bool closed_ = false;
 };
 
@@ -85,10 +78,7 @@ Status OpenSequenceSource(const std::string& folder, const FrameSourceOptions& o
                           std::unique_ptr<FrameSource>* source) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("frame source " + folder + ": " + error);
-  auto sequence = std::make_unique<SequenceSource>();
-  GH_RETURN_IF_ERROR(sequence->Open(folder));
-  *source = std::move(sequence);
-  return Status::Ok();
+  return sources_internal::OpenAs<SequenceSource>(source, folder);
 }
 
 Status OpenFrameSource(const std::string& name, const FrameSourceOptions& options,

@@ -95,7 +95,7 @@ bool DeviceZeroPlane(freenect_device* device, double* reference_distance_mm,
   return *reference_distance_mm > 0 && *reference_pixel_size_mm > 0;
 }
 
-class FreenectSource final : public FrameSource {
+class FreenectSource final : public SourceBase {
  public:
   ~FreenectSource() override { Close(); }
 
@@ -131,7 +131,7 @@ class FreenectSource final : public FrameSource {
   const Camera& depth_camera() const override { return camera_; }
 
   Status Next(Frame* frame) override {
-    if (finished_) return Status::Ok();
+    if (finished()) return Status::Ok();
     RawFrame raw;
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -151,10 +151,6 @@ class FreenectSource final : public FrameSource {
     Convert(raw, frame);
     return Status::Ok();
   }
-
-  bool finished() const override { return finished_; }
-  std::string end_reason() const override { return end_reason_; }
-  int dropped_frames() const override { return static_cast<int>(dropped_); }
 
   void Close() override {
     {
@@ -266,10 +262,10 @@ class FreenectSource final : public FrameSource {
   }
 
   void Convert(const RawFrame& raw, Frame* frame) {
-    if (delivered_ > 0) {
+    if (delivered() > 0) {
       const uint32_t ticks = raw.timestamp - last_timestamp_;  // unsigned: the clock wraps
       elapsed_ticks_ += ticks;
-      dropped_ += FramesLostInGap(ticks, kinect::kTicksPerSecond / kinect::kFramesPerSecond);
+      AddDropped(FramesLostInGap(ticks, kinect::kTicksPerSecond / kinect::kFramesPerSecond));
     }
     last_timestamp_ = raw.timestamp;
     DepthImage depth(kinect::kWidth, kinect::kHeight, 0.0f);
@@ -277,18 +273,7 @@ class FreenectSource final : public FrameSource {
       const uint16_t value = raw.values[i];
       depth.data[i] = format_ == FREENECT_DEPTH_11BIT ? raw_to_m_[value & 2047] : value * 0.001f;
     }
-    frame->index = delivered_++;
-    frame->time_s = static_cast<double>(elapsed_ticks_) / kinect::kTicksPerSecond;
-    frame->depth_camera = camera_;
-    frame->depth = std::move(depth);
-    frame->color_views.clear();
-    frame->removed_by_planes = DepthImage();
-  }
-
-  Status Finish(const std::string& reason) {
-    finished_ = true;
-    end_reason_ = reason;
-    return Status::Ok();
+    Deliver(static_cast<double>(elapsed_ticks_) / kinect::kTicksPerSecond, camera_, std::move(depth), frame);
   }
 
   FrameSourceOptions options_;
@@ -311,22 +296,15 @@ class FreenectSource final : public FrameSource {
   bool closing_ = false;
 
   // Reader only.
-  int delivered_ = 0;
   uint32_t last_timestamp_ = 0;
   uint64_t elapsed_ticks_ = 0;
-  int64_t dropped_ = 0;
-  bool finished_ = false;
-  std::string end_reason_;
 };
 
 }  // namespace
 
 Status OpenFreenectSource(int device_index, const FrameSourceOptions& options,
                           std::unique_ptr<FrameSource>* source) {
-  auto kinect = std::make_unique<FreenectSource>();
-  GH_RETURN_IF_ERROR(kinect->Open(device_index, options));
-  *source = std::move(kinect);
-  return Status::Ok();
+  return OpenAs<FreenectSource>(source, device_index, options);
 }
 
 }  // namespace sources_internal

@@ -41,7 +41,7 @@ Status CheckOniFile(const std::string& path) {
   return Status::Ok();
 }
 
-class OpenNI2Source final : public FrameSource {
+class OpenNI2Source final : public SourceBase {
  public:
   ~OpenNI2Source() override { Close(); }
 
@@ -96,9 +96,9 @@ class OpenNI2Source final : public FrameSource {
   const Camera& depth_camera() const override { return camera_; }
 
   Status Next(Frame* frame) override {
-    if (finished_) return Status::Ok();
+    if (finished()) return Status::Ok();
     if (!started_) return Finish("closed");
-    if (frame_count_ > 0 && delivered_ >= frame_count_) return Finish("end of the recording");
+    if (frame_count_ > 0 && delivered() >= frame_count_) return Finish("end of the recording");
     openni::VideoStream* streams[] = {&depth_};
     int ready = -1;
     const int timeout_ms = static_cast<int>(std::ceil(options_.timeout_s * 1000.0));
@@ -125,24 +125,16 @@ class OpenNI2Source final : public FrameSource {
     }
     const uint64_t timestamp_us = ref.getTimestamp();
     const int frame_index = ref.getFrameIndex();
-    if (delivered_ > 0) {
-      dropped_ += FramesLostInGap(frame_index - last_frame_index_, 1.0);
+    if (delivered() > 0) {
+      AddDropped(FramesLostInGap(frame_index - last_frame_index_, 1.0));
     } else {
       first_timestamp_us_ = timestamp_us;
     }
     last_frame_index_ = frame_index;
-    frame->index = delivered_++;
-    frame->time_s = timestamp_us >= first_timestamp_us_ ? (timestamp_us - first_timestamp_us_) * 1e-6 : 0.0;
-    frame->depth_camera = camera_;
-    frame->depth = std::move(depth);
-    frame->color_views.clear();
-    frame->removed_by_planes = DepthImage();
+    Deliver(timestamp_us >= first_timestamp_us_ ? (timestamp_us - first_timestamp_us_) * 1e-6 : 0.0,
+            camera_, std::move(depth), frame);
     return Status::Ok();
   }
-
-  bool finished() const override { return finished_; }
-  std::string end_reason() const override { return end_reason_; }
-  int dropped_frames() const override { return static_cast<int>(dropped_); }
 
   void Close() override {
     if (started_) depth_.stop();
@@ -166,12 +158,6 @@ class OpenNI2Source final : public FrameSource {
     return Status::Ok();
   }
 
-  Status Finish(const std::string& reason) {
-    finished_ = true;
-    end_reason_ = reason;
-    return Status::Ok();
-  }
-
   FrameSourceOptions options_;
   std::string description_;
   Camera camera_;
@@ -181,22 +167,15 @@ class OpenNI2Source final : public FrameSource {
   bool started_ = false;
   double unit_m_ = 0.001;
   int frame_count_ = 0;  // recordings: depth frames in the file; 0 for a live device
-  int delivered_ = 0;
   int last_frame_index_ = 0;
   uint64_t first_timestamp_us_ = 0;
-  int64_t dropped_ = 0;
-  bool finished_ = false;
-  std::string end_reason_;
 };
 
 }  // namespace
 
 Status OpenOpenNI2Source(const std::string& file, const FrameSourceOptions& options,
                          std::unique_ptr<FrameSource>* source) {
-  auto openni2 = std::make_unique<OpenNI2Source>();
-  GH_RETURN_IF_ERROR(openni2->Open(file, options));
-  *source = std::move(openni2);
-  return Status::Ok();
+  return OpenAs<OpenNI2Source>(source, file, options);
 }
 
 }  // namespace sources_internal

@@ -37,7 +37,7 @@ bool EndsWithPngEnd(const std::string& path) {
   return in && std::memcmp(tail, kIendChunk, sizeof(tail)) == 0;
 }
 
-class PngDirSource final : public FrameSource {
+class PngDirSource final : public SourceBase {
  public:
   Status Open(const std::string& folder, const FrameSourceOptions& options) {
     folder_ = folder;
@@ -65,7 +65,7 @@ class PngDirSource final : public FrameSource {
   const Camera& depth_camera() const override { return camera_; }
 
   Status Next(Frame* frame) override {
-    if (finished_) return Status::Ok();
+    if (finished()) return Status::Ok();
     const auto deadline = DeadlineAfter(options_.timeout_s);
     std::string pending;  // the next file, not completely written yet
     while (true) {
@@ -79,7 +79,7 @@ class PngDirSource final : public FrameSource {
           break;
         }
       }
-      if (next != nullptr && EndsWithPngEnd(next->path)) return Deliver(*next, frame);
+      if (next != nullptr && EndsWithPngEnd(next->path)) return Take(*next, frame);
       pending = next != nullptr ? next->path : "";
       std::error_code ec;
       if (next == nullptr && std::filesystem::exists(std::filesystem::path(folder_) / kEndMarker, ec))
@@ -96,34 +96,20 @@ class PngDirSource final : public FrameSource {
                                            : " after frame number " + std::to_string(last_number_)));
   }
 
-  bool finished() const override { return finished_; }
-  std::string end_reason() const override { return end_reason_; }
-  int dropped_frames() const override { return dropped_; }
   void Close() override { closed_ = true; }
 
  private:
-  Status Deliver(const NumberedFile& file, Frame* frame) {
+  Status Take(const NumberedFile& file, Frame* frame) {
     DepthImage depth;
     GH_RETURN_IF_ERROR(ReadDepthPng(file.path, camera_.depth_unit_m, &depth, camera_.width,
                                     camera_.height));
     if (last_number_ >= 0) {
-      dropped_ += static_cast<int>(file.number - last_number_ - 1);
+      AddDropped(file.number - last_number_ - 1);
     } else {
       first_number_ = file.number;
     }
     last_number_ = file.number;
-    frame->index = delivered_++;
-    frame->time_s = static_cast<double>(file.number - first_number_) / fps_;
-    frame->depth_camera = camera_;
-    frame->depth = std::move(depth);
-    frame->color_views.clear();
-    frame->removed_by_planes = DepthImage();
-    return Status::Ok();
-  }
-
-  Status Finish(const std::string& reason) {
-    finished_ = true;
-    end_reason_ = reason;
+    Deliver(static_cast<double>(file.number - first_number_) / fps_, camera_, std::move(depth), frame);
     return Status::Ok();
   }
 
@@ -133,21 +119,14 @@ class PngDirSource final : public FrameSource {
   double fps_ = 30.0;
   long long first_number_ = 0;
   long long last_number_ = -1;  // the number of the last file delivered; -1 before
-  int delivered_ = 0;
-  int dropped_ = 0;
-  bool finished_ = false;
   bool closed_ = false;
-  std::string end_reason_;
 };
 
 }  // namespace
 
 Status OpenPngDirSource(const std::string& folder, const FrameSourceOptions& options,
                         std::unique_ptr<FrameSource>* source) {
-  auto pngdir = std::make_unique<PngDirSource>();
-  GH_RETURN_IF_ERROR(pngdir->Open(folder, options));
-  *source = std::move(pngdir);
-  return Status::Ok();
+  return OpenAs<PngDirSource>(source, folder, options);
 }
 
 }  // namespace sources_internal

@@ -16,8 +16,12 @@ target_link_libraries(gausshand_fakenect_recording PUBLIC gausshand::io gausshan
 # its own in a folder of its own; putting that folder first in LD_LIBRARY_PATH makes the
 # test process load it instead of the real one (it is not preloaded, so under the
 # sanitizers the ASan runtime still comes first). FAKENECT_PATH is set by each test.
-if(GAUSSHAND_WITH_FREENECT AND Freenect_FAKENECT_LIBRARY)
-  get_filename_component(fakenect_dir ${Freenect_FAKENECT_LIBRARY} DIRECTORY)
+if(GAUSSHAND_WITH_FREENECT)
+  find_library(GAUSSHAND_FAKENECT_LIBRARY NAMES freenect PATHS ${FREENECT_LIBDIR}/fakenect
+               NO_DEFAULT_PATH)
+endif()
+if(GAUSSHAND_WITH_FREENECT AND GAUSSHAND_FAKENECT_LIBRARY)
+  get_filename_component(fakenect_dir ${GAUSSHAND_FAKENECT_LIBRARY} DIRECTORY)
   gausshand_add_test(sources_kinect1_test
     SOURCES freenect_source_test.cc
     DEPS gausshand::sources gausshand_fakenect_recording gausshand::io gausshand::core
