@@ -33,5 +33,5 @@ endif()
 if(GAUSSHAND_WITH_OPENNI2)
   gausshand_add_test(sources_openni2_test
     SOURCES openni2_source_test.cc
-    DEPS gausshand::sources gausshand::io gausshand::core)
+    DEPS gausshand::sources gausshand::io gausshand::core PkgConfig::OPENNI2 ${CMAKE_DL_LIBS})
 endif()

@@ -2,8 +2,11 @@
 // (docs/sources.md, "openni2", says why OpenNI2 cannot write a recording here): a missing,
 // foreign or corrupt .oni file and a missing device are clear errors, returned at once,
 // without a crash or a hang.
+#include <OniCAPI.h>
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -13,6 +16,25 @@
 
 namespace gausshand {
 namespace {
+
+// OpenNI2 loads its drivers (libPS1080.so, libOniFile.so, ...) with dlopen at initialize and
+// unloads them at shutdown, while blocks they allocated stay referenced only from their
+// static data: once a driver is unmapped, LeakSanitizer reports those (226 kB in 3152
+// blocks, in an "<unknown module>" no suppression can name) and fails the sanitizer stage.
+// Kept mapped (RTLD_NODELETE) for the test process, the blocks stay reachable, as they are
+// in any program, which unloads the drivers only when it exits.
+class KeepOpenNI2DriversMapped : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    Dl_info info;
+    if (dladdr(reinterpret_cast<void*>(&oniInitialize), &info) == 0 || info.dli_fname == nullptr) return;
+    const std::filesystem::path drivers = std::filesystem::path(info.dli_fname).parent_path() / "OpenNI2/Drivers";
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(drivers, ec))
+      if (entry.path().extension() == ".so") dlopen(entry.path().c_str(), RTLD_NOW | RTLD_NODELETE);
+  }
+};
+const auto* const kKeepDrivers = ::testing::AddGlobalTestEnvironment(new KeepOpenNI2DriversMapped);
 
 Status OpenNamed(const std::string& name) {
   std::unique_ptr<FrameSource> source;

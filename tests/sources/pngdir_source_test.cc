@@ -277,6 +277,15 @@ TEST(OpenFrameSource, ListsTheBackendsOfThisBuild) {
   EXPECT_TRUE(has("pngdir"));
 #ifdef GAUSSHAND_WITH_FREENECT
   EXPECT_TRUE(has("kinect1"));
+  // The real libfreenect here (this test is not run on fakenect), and no Kinect plugged
+  // in: a clear error at once, whether libusb works in this machine or not.
+  std::unique_ptr<FrameSource> kinect;
+  const Status none = OpenFrameSource("kinect1", {}, &kinect);
+  ASSERT_FALSE(none.ok());
+  EXPECT_TRUE(none.message() == "kinect1 #0: no such Kinect v1 (0 connected)" ||
+              none.message() == "kinect1 #0: libfreenect cannot start (no USB access?)")
+      << none.message();
+  EXPECT_EQ(kinect, nullptr);
 #else
   EXPECT_FALSE(has("kinect1"));
   std::unique_ptr<FrameSource> source;
