@@ -98,7 +98,11 @@ class OpenNI2Source final : public SourceBase {
   Status Next(Frame* frame) override {
     if (finished()) return Status::Ok();
     if (!started_) return Finish("closed");
-    if (frame_count_ > 0 && delivered() >= frame_count_) return Finish("end of the recording");
+    // Recordings number their frames from 1: the last one delivered (or as many as the
+    // file has, should a recording number them otherwise) is the end.
+    if (frame_count_ > 0 && delivered() > 0 &&
+        (delivered() >= frame_count_ || last_frame_index_ >= frame_count_))
+      return Finish("end of the recording");
     openni::VideoStream* streams[] = {&depth_};
     int ready = -1;
     const int timeout_ms = static_cast<int>(std::ceil(options_.timeout_s * 1000.0));

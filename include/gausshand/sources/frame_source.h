@@ -30,11 +30,12 @@ struct FrameSourceOptions {
   // watched folders; reading a sequence folder never waits).
   double timeout_s = 2.0;
   // Recordings (openni2:FILE.oni): true replays at the recording's own rate, false as fast
-  // as the reader asks. Live cameras (kinect1, openni2): true drops the oldest queued
-  // frame when the reader falls behind (counted in dropped_frames()), false holds the
-  // device's thread until the reader takes a frame (a camera then drops frames itself,
-  // which show as gaps in its counter). libfreenect's playback library, fakenect, always
-  // replays at the recording's rate.
+  // as the reader asks. kinect1: true drops the oldest queued frame when the reader falls
+  // behind, false holds the device's thread until the reader takes a frame (the camera
+  // then drops frames itself); either way a lost frame is a gap in the device's
+  // timestamps, counted in dropped_frames(). libfreenect's playback library, fakenect,
+  // always replays at the recording's rate. OpenNI2 devices keep only their newest frame
+  // whatever this says.
   bool real_time = false;
   // pngdir: the depth camera (intrinsics, size, depth_unit_m). Unset: the first camera
   // of FOLDER/sequence.json, which must then exist.
