@@ -91,13 +91,15 @@ Status OpenFrameSource(const std::string& name, const FrameSourceOptions& option
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("frame source " + name + ": " + error);
   if (kind == "pngdir") {
-    if (argument.empty()) return Status::Error("frame source pngdir: give the folder, pngdir:FOLDER");
+    if (argument.empty())
+      return Status::Error("frame source pngdir: give the folder, pngdir:FOLDER");
     return sources_internal::OpenPngDirSource(argument, options, source);
   }
   if (kind == "kinect1") {
     int index = 0;
     if (!ParseDeviceIndex(name, &index))
-      return Status::Error("frame source " + name + ": expected kinect1 or kinect1:N (N a device number)");
+      return Status::Error("frame source " + name +
+                           ": expected kinect1 or kinect1:N (N a device number)");
 #ifdef GAUSSHAND_WITH_FREENECT
     return sources_internal::OpenFreenectSource(index, options, source);
 #endif

@@ -52,9 +52,11 @@ Status CheckFakenectRecording(const std::string& folder) {
     char type = 0;
     double record_time = 0;
     unsigned timestamp = 0;
-    if (line.empty() || std::sscanf(line.c_str(), "%c-%lf-%u", &type, &record_time, &timestamp) != 3 ||
+    if (line.empty() ||
+        std::sscanf(line.c_str(), "%c-%lf-%u", &type, &record_time, &timestamp) != 3 ||
         (type != 'd' && type != 'r' && type != 'a') || line.find('/') != std::string::npos)
-      return Status::Error(where + ": not a fakenect index line (<d|r|a>-<time>-<timestamp>.<ext>): '" +
+      return Status::Error(where +
+                           ": not a fakenect index line (<d|r|a>-<time>-<timestamp>.<ext>): '" +
                            line.substr(0, 80) + "'");
     const std::string path = (std::filesystem::path(folder) / line).string();
     std::ifstream file(path, std::ios::binary);
@@ -67,15 +69,16 @@ Status CheckFakenectRecording(const std::string& folder) {
     const std::streamoff start = file.tellg();
     file.seekg(0, std::ios::end);
     const std::streamoff payload = file.tellg() - start;
-    const std::streamoff expected = static_cast<std::streamoff>(kinect::kWidth) * kinect::kHeight *
-                                    (type == 'd' ? 2 : 3);
+    const std::streamoff expected =
+        static_cast<std::streamoff>(kinect::kWidth) * kinect::kHeight * (type == 'd' ? 2 : 3);
     if (payload < expected)
       return Status::Error(path + ": truncated: " + std::to_string(payload) + " bytes of " +
                            (type == 'd' ? "depth" : "colour") + " data, expected " +
                            std::to_string(expected));
     if (type == 'd') ++depth_frames;
   }
-  if (depth_frames == 0) return Status::Error("kinect1: fakenect recording " + index_path + ": no depth frames");
+  if (depth_frames == 0)
+    return Status::Error("kinect1: fakenect recording " + index_path + ": no depth frames");
   return Status::Ok();
 }
 
@@ -112,16 +115,19 @@ class FreenectSource final : public SourceBase {
     freenect_select_subdevices(context_, FREENECT_DEVICE_CAMERA);
     const int devices = freenect_num_devices(context_);
     if (devices <= index)
-      return Status::Error(description_ + ": no such Kinect v1 (" + std::to_string(devices < 0 ? 0 : devices) +
-                           " connected)");
+      return Status::Error(description_ + ": no such Kinect v1 (" +
+                           std::to_string(devices < 0 ? 0 : devices) + " connected)");
     if (freenect_open_device(context_, &device_, index) < 0) {
       device_ = nullptr;
-      return Status::Error(description_ + ": cannot open the device (in use, or no permission: see docs/sources.md)");
+      return Status::Error(
+          description_ +
+          ": cannot open the device (in use, or no permission: see docs/sources.md)");
     }
     GH_RETURN_IF_ERROR(ChooseDepthMode());
     freenect_set_user(device_, this);
     freenect_set_depth_callback(device_, &FreenectSource::OnDepth);
-    if (freenect_start_depth(device_) < 0) return Status::Error(description_ + ": cannot start the depth stream");
+    if (freenect_start_depth(device_) < 0)
+      return Status::Error(description_ + ": cannot start the depth stream");
     depth_started_ = true;
     thread_ = std::thread([this] { RunEvents(); });
     return Status::Ok();
@@ -140,9 +146,12 @@ class FreenectSource final : public SourceBase {
       });
       if (queue_.empty()) {
         if (closing_) return Finish("closed");
-        if (events_ended_) return Finish("the device stopped sending frames (unplugged, or the end of a fakenect recording)");
+        if (events_ended_)
+          return Finish(
+              "the device stopped sending frames (unplugged, or the end of a fakenect recording)");
         if (!ready)
-          return Status::Error(description_ + ": no depth frame within " + SecondsText(options_.timeout_s));
+          return Status::Error(description_ + ": no depth frame within " +
+                               SecondsText(options_.timeout_s));
       }
       raw = std::move(queue_.front());
       queue_.pop_front();
@@ -191,18 +200,22 @@ class FreenectSource final : public SourceBase {
       }
       if (found) break;
     }
-    if (!found) return Status::Error(description_ + ": the device offers no 640x480 depth mode gausshand reads");
+    if (!found)
+      return Status::Error(description_ +
+                           ": the device offers no 640x480 depth mode gausshand reads");
     if (mode.width != kinect::kWidth || mode.height != kinect::kHeight ||
         mode.bytes != kinect::kWidth * kinect::kHeight * 2)
-      return Status::Error(description_ + ": unexpected depth frame layout " + std::to_string(mode.width) + "x" +
-                           std::to_string(mode.height) + ", " + std::to_string(mode.bytes) + " bytes");
+      return Status::Error(description_ + ": unexpected depth frame layout " +
+                           std::to_string(mode.width) + "x" + std::to_string(mode.height) + ", " +
+                           std::to_string(mode.bytes) + " bytes");
     if (freenect_set_depth_mode(device_, mode) < 0)
       return Status::Error(description_ + ": cannot set the depth mode");
     format_ = mode.depth_format;
     double reference_distance_mm = kinect::kDefaultReferenceDistanceMm;
     double reference_pixel_size_mm = kinect::kDefaultReferencePixelSizeMm;
-    intrinsics_from_device_ = format_ != FREENECT_DEPTH_11BIT &&
-                              DeviceZeroPlane(device_, &reference_distance_mm, &reference_pixel_size_mm);
+    intrinsics_from_device_ =
+        format_ != FREENECT_DEPTH_11BIT &&
+        DeviceZeroPlane(device_, &reference_distance_mm, &reference_pixel_size_mm);
     if (!intrinsics_from_device_) {
       reference_distance_mm = kinect::kDefaultReferenceDistanceMm;
       reference_pixel_size_mm = kinect::kDefaultReferencePixelSizeMm;
@@ -216,9 +229,10 @@ class FreenectSource final : public SourceBase {
     camera_.cy = kinect::kCy;
     camera_.depth_unit_m = 0.001;
     description_ += format_ == FREENECT_DEPTH_REGISTERED ? " (registered depth"
-                    : format_ == FREENECT_DEPTH_MM    ? " (depth in mm"
-                                                      : " (raw 11-bit depth";
-    description_ += intrinsics_from_device_ ? ", intrinsics from the device)" : ", default intrinsics)";
+                    : format_ == FREENECT_DEPTH_MM       ? " (depth in mm"
+                                                         : " (raw 11-bit depth";
+    description_ +=
+        intrinsics_from_device_ ? ", intrinsics from the device)" : ", default intrinsics)";
     for (int raw = 0; raw < static_cast<int>(raw_to_m_.size()); ++raw)
       raw_to_m_[raw] = static_cast<float>(kinect::RawToMetres(raw));
     return Status::Ok();
@@ -273,7 +287,8 @@ class FreenectSource final : public SourceBase {
       const uint16_t value = raw.values[i];
       depth.data[i] = format_ == FREENECT_DEPTH_11BIT ? raw_to_m_[value & 2047] : value * 0.001f;
     }
-    Deliver(static_cast<double>(elapsed_ticks_) / kinect::kTicksPerSecond, camera_, std::move(depth), frame);
+    Deliver(static_cast<double>(elapsed_ticks_) / kinect::kTicksPerSecond, camera_,
+            std::move(depth), frame);
   }
 
   FrameSourceOptions options_;

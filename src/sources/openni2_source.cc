@@ -28,12 +28,14 @@ std::string OpenNIError() {
 // only say it "couldn't open device".
 Status CheckOniFile(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return Status::Error("openni2 " + path + ": file not found");
+  if (!std::filesystem::is_regular_file(path, ec))
+    return Status::Error("openni2 " + path + ": file not found");
   std::ifstream in(path, std::ios::binary);
   char magic[4] = {0, 0, 0, 0};
   in.read(magic, sizeof(magic));
   if (in.gcount() < static_cast<std::streamsize>(sizeof(magic)))
-    return Status::Error("openni2 " + path + ": truncated (" + std::to_string(in.gcount()) + " bytes)");
+    return Status::Error("openni2 " + path + ": truncated (" + std::to_string(in.gcount()) +
+                         " bytes)");
   const bool nir = magic[0] == 'N' && magic[1] == 'I' && magic[2] == 'R';
   const bool ni10 = magic[0] == 'N' && magic[1] == 'I' && magic[2] == '1' && magic[3] == '0';
   if (!in || !(nir || ni10))
@@ -55,7 +57,8 @@ class OpenNI2Source final : public SourceBase {
     if (file.empty()) {
       openni::Array<openni::DeviceInfo> devices;
       openni::OpenNI::enumerateDevices(&devices);
-      if (devices.getSize() == 0) return Status::Error(description_ + ": no OpenNI2 device connected");
+      if (devices.getSize() == 0)
+        return Status::Error(description_ + ": no OpenNI2 device connected");
     }
     if (device_.open(file.empty() ? openni::ANY_DEVICE : file.c_str()) != openni::STATUS_OK)
       return Status::Error(description_ + ": cannot open: " + OpenNIError());
@@ -68,7 +71,8 @@ class OpenNI2Source final : public SourceBase {
       // -1: "manual", a frame whenever the reader asks; 1: the recording's rate.
       playback->setSpeed(options.real_time ? 1.0f : -1.0f);
       frame_count_ = playback->getNumberOfFrames(depth_);
-      if (frame_count_ <= 0) return Status::Error(description_ + ": the recording has no depth frames");
+      if (frame_count_ <= 0)
+        return Status::Error(description_ + ": the recording has no depth frames");
     }
     const openni::VideoMode mode = depth_.getVideoMode();
     GH_RETURN_IF_ERROR(CheckPixelFormat(mode.getPixelFormat()));
@@ -79,8 +83,10 @@ class OpenNI2Source final : public SourceBase {
     // Pinhole intrinsics from the fields of view, as OpenNI2's CoordinateConverter uses them.
     const double hfov = depth_.getHorizontalFieldOfView();
     const double vfov = depth_.getVerticalFieldOfView();
-    if (camera_.width <= 0 || camera_.height <= 0 || !(hfov > 0 && hfov < 3.1) || !(vfov > 0 && vfov < 3.1))
-      return Status::Error(description_ + ": the depth stream reports no usable size or field of view");
+    if (camera_.width <= 0 || camera_.height <= 0 || !(hfov > 0 && hfov < 3.1) ||
+        !(vfov > 0 && vfov < 3.1))
+      return Status::Error(description_ +
+                           ": the depth stream reports no usable size or field of view");
     camera_.fx = camera_.width / (2.0 * std::tan(hfov / 2.0));
     camera_.fy = camera_.height / (2.0 * std::tan(vfov / 2.0));
     camera_.cx = camera_.width / 2.0;
@@ -108,7 +114,8 @@ class OpenNI2Source final : public SourceBase {
     const int timeout_ms = static_cast<int>(std::ceil(options_.timeout_s * 1000.0));
     const openni::Status waited = openni::OpenNI::waitForAnyStream(streams, 1, &ready, timeout_ms);
     if (waited == openni::STATUS_TIME_OUT)
-      return Status::Error(description_ + ": no depth frame within " + SecondsText(options_.timeout_s));
+      return Status::Error(description_ + ": no depth frame within " +
+                           SecondsText(options_.timeout_s));
     if (waited != openni::STATUS_OK)
       return Finish("the device stopped sending frames: " + OpenNIError());
     openni::VideoFrameRef ref;
@@ -118,13 +125,15 @@ class OpenNI2Source final : public SourceBase {
     const int width = ref.getWidth(), height = ref.getHeight();
     if (width != camera_.width || height != camera_.height || ref.getStrideInBytes() < width * 2 ||
         ref.getDataSize() < ref.getStrideInBytes() * height)
-      return Status::Error(description_ + ": depth frame " + std::to_string(ref.getFrameIndex()) + " is " +
-                           std::to_string(width) + "x" + std::to_string(height) + ", expected " +
-                           std::to_string(camera_.width) + "x" + std::to_string(camera_.height));
+      return Status::Error(description_ + ": depth frame " + std::to_string(ref.getFrameIndex()) +
+                           " is " + std::to_string(width) + "x" + std::to_string(height) +
+                           ", expected " + std::to_string(camera_.width) + "x" +
+                           std::to_string(camera_.height));
     DepthImage depth(width, height, 0.0f);
     const auto* bytes = static_cast<const unsigned char*>(ref.getData());
     for (int y = 0; y < height; ++y) {
-      const auto* row = reinterpret_cast<const uint16_t*>(bytes + static_cast<size_t>(y) * ref.getStrideInBytes());
+      const auto* row = reinterpret_cast<const uint16_t*>(bytes + static_cast<size_t>(y) *
+                                                                      ref.getStrideInBytes());
       for (int x = 0; x < width; ++x) depth.at(x, y) = static_cast<float>(row[x] * unit_m_);
     }
     const uint64_t timestamp_us = ref.getTimestamp();
@@ -156,7 +165,8 @@ class OpenNI2Source final : public SourceBase {
     } else if (format == openni::PIXEL_FORMAT_DEPTH_100_UM) {
       unit_m_ = 0.0001;
     } else {
-      return Status::Error(description_ + ": depth pixel format " + std::to_string(static_cast<int>(format)) +
+      return Status::Error(description_ + ": depth pixel format " +
+                           std::to_string(static_cast<int>(format)) +
                            " is not depth in 1 mm or 100 um");
     }
     return Status::Ok();

@@ -25,8 +25,8 @@ constexpr std::chrono::milliseconds kPollInterval(5);
 // A writer that is still writing the file has not written it yet: this is how a
 // half-written file is told from a finished one, whether or not the writer renames it in.
 bool EndsWithPngEnd(const std::string& path) {
-  static const unsigned char kIendChunk[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D',
-                                               0xAE, 0x42, 0x60, 0x82};
+  static const unsigned char kIendChunk[12] = {0,   0,   0,    0,    'I',  'E',
+                                               'N', 'D', 0xAE, 0x42, 0x60, 0x82};
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
   in.seekg(0, std::ios::end);
@@ -82,7 +82,8 @@ class PngDirSource final : public SourceBase {
       if (next != nullptr && EndsWithPngEnd(next->path)) return Take(*next, frame);
       pending = next != nullptr ? next->path : "";
       std::error_code ec;
-      if (next == nullptr && std::filesystem::exists(std::filesystem::path(folder_) / kEndMarker, ec))
+      if (next == nullptr &&
+          std::filesystem::exists(std::filesystem::path(folder_) / kEndMarker, ec))
         return Finish(std::string("the writer ended (") + kEndMarker + " in the folder)");
       if (std::chrono::steady_clock::now() >= deadline) break;
       std::this_thread::sleep_for(kPollInterval);
@@ -90,10 +91,10 @@ class PngDirSource final : public SourceBase {
     if (!pending.empty())
       return Status::Error(pending + ": still not completely written after " +
                            SecondsText(options_.timeout_s) + " (no PNG end chunk)");
-    return Status::Error("pngdir " + folder_ + ": no new frame within " +
-                         SecondsText(options_.timeout_s) +
-                         (last_number_ < 0 ? std::string(" (none yet)")
-                                           : " after frame number " + std::to_string(last_number_)));
+    return Status::Error(
+        "pngdir " + folder_ + ": no new frame within " + SecondsText(options_.timeout_s) +
+        (last_number_ < 0 ? std::string(" (none yet)")
+                          : " after frame number " + std::to_string(last_number_)));
   }
 
   void Close() override { closed_ = true; }
@@ -101,15 +102,16 @@ class PngDirSource final : public SourceBase {
  private:
   Status Take(const NumberedFile& file, Frame* frame) {
     DepthImage depth;
-    GH_RETURN_IF_ERROR(ReadDepthPng(file.path, camera_.depth_unit_m, &depth, camera_.width,
-                                    camera_.height));
+    GH_RETURN_IF_ERROR(
+        ReadDepthPng(file.path, camera_.depth_unit_m, &depth, camera_.width, camera_.height));
     if (last_number_ >= 0) {
       AddDropped(file.number - last_number_ - 1);
     } else {
       first_number_ = file.number;
     }
     last_number_ = file.number;
-    Deliver(static_cast<double>(file.number - first_number_) / fps_, camera_, std::move(depth), frame);
+    Deliver(static_cast<double>(file.number - first_number_) / fps_, camera_, std::move(depth),
+            frame);
     return Status::Ok();
   }
 

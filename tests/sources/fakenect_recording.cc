@@ -39,7 +39,8 @@ Status WriteFakenectRecording(const std::string& sequence_folder, const std::str
   SequenceReader reader;
   GH_RETURN_IF_ERROR(reader.Open(sequence_folder));
   GH_RETURN_IF_ERROR(CreateDirectories(out_dir));
-  const int frames = max_frames < 0 ? reader.frame_count() : std::min(max_frames, reader.frame_count());
+  const int frames =
+      max_frames < 0 ? reader.frame_count() : std::min(max_frames, reader.frame_count());
   std::string index;
   std::vector<uint16_t> raw(static_cast<size_t>(kinect::kWidth) * kinect::kHeight);
   for (int i = 0; i < frames; ++i) {

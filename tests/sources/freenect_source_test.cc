@@ -51,7 +51,8 @@ std::string WriteScene(const std::string& root) {
 // Half the step between neighbouring raw values at depth z (the quantization), plus what
 // the sequence's own 1 mm PNG steps and float rounding add.
 double Tolerance(double z) {
-  const double step = kinect::RawToMetres(kinect::MetresToRaw(z) + 1) - kinect::RawToMetres(kinect::MetresToRaw(z));
+  const double step =
+      kinect::RawToMetres(kinect::MetresToRaw(z) + 1) - kinect::RawToMetres(kinect::MetresToRaw(z));
   return 0.5 * std::abs(step) + 1e-5;
 }
 
@@ -80,7 +81,9 @@ class KinectPlayback : public ::testing::Test {
     sequence_ = WriteScene(root_);
     recording_ = root_ + "/fakenect";
   }
-  void UseRecording(const std::string& folder) { ASSERT_EQ(setenv("FAKENECT_PATH", folder.c_str(), 1), 0); }
+  void UseRecording(const std::string& folder) {
+    ASSERT_EQ(setenv("FAKENECT_PATH", folder.c_str(), 1), 0);
+  }
   std::string root_, sequence_, recording_;
 };
 
@@ -134,7 +137,8 @@ TEST_F(KinectPlayback, RecordingThatEndsEarlyGivesItsFramesThenFinishes) {
           ASSERT_EQ(got, 0.0) << u << "," << v;
           ++holes;
         } else {
-          ASSERT_NEAR(got, expected, Tolerance(expected)) << u << "," << v << " frame " << delivered;
+          ASSERT_NEAR(got, expected, Tolerance(expected))
+              << u << "," << v << " frame " << delivered;
         }
         ++checked;
       }

@@ -27,8 +27,10 @@ class KeepOpenNI2DriversMapped : public ::testing::Environment {
  public:
   void SetUp() override {
     Dl_info info;
-    if (dladdr(reinterpret_cast<void*>(&oniInitialize), &info) == 0 || info.dli_fname == nullptr) return;
-    const std::filesystem::path drivers = std::filesystem::path(info.dli_fname).parent_path() / "OpenNI2/Drivers";
+    if (dladdr(reinterpret_cast<void*>(&oniInitialize), &info) == 0 || info.dli_fname == nullptr)
+      return;
+    const std::filesystem::path drivers =
+        std::filesystem::path(info.dli_fname).parent_path() / "OpenNI2/Drivers";
     std::error_code ec;
     for (const auto& entry : std::filesystem::directory_iterator(drivers, ec))
       if (entry.path().extension() == ".so") dlopen(entry.path().c_str(), RTLD_NOW | RTLD_NODELETE);
@@ -65,7 +67,8 @@ TEST(OpenNI2Source, MissingForeignAndCorruptRecordingsAreClearErrors) {
   out.close();
   s = OpenNamed("openni2:" + corrupt);
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("openni2 " + corrupt + ": cannot open"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("openni2 " + corrupt + ": cannot open"), std::string::npos)
+      << s.message();
 
   const std::string truncated = folder + "/truncated.oni";
   std::ofstream(truncated, std::ios::binary) << "NIR";

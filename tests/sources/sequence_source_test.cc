@@ -77,7 +77,8 @@ TEST(SequenceSource, MissingFolderAndBadOptionsAreErrors) {
   std::unique_ptr<FrameSource> source;
   const Status missing = OpenFrameSource("/nonexistent/gausshand-seq", {}, &source);
   EXPECT_FALSE(missing.ok());
-  EXPECT_NE(missing.message().find("/nonexistent/gausshand-seq"), std::string::npos) << missing.message();
+  EXPECT_NE(missing.message().find("/nonexistent/gausshand-seq"), std::string::npos)
+      << missing.message();
   FrameSourceOptions bad;
   bad.timeout_s = 0.0;
   EXPECT_FALSE(OpenSequenceSource(WriteRamp(1), bad, &source).ok());
