@@ -36,6 +36,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+# Optional camera backends of the sources module (src/sources/CMakeLists.txt, docs/sources.md).
+pkg_check_modules(FREENECT QUIET IMPORTED_TARGET libfreenect)
+pkg_check_modules(OPENNI2 QUIET IMPORTED_TARGET libopenni2)
 
 # Flags applied to every gausshand target (not to consumers).
 add_library(gausshand_warnings INTERFACE)
