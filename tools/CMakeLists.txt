@@ -18,14 +18,16 @@ add_executable(gausshand_cli
   gausshand/cmd_eval_guidance.cc
   gausshand/cmd_synth.cc
   gausshand/cmd_track.cc
+  gausshand/cmd_live.cc
   gausshand/cmd_wrap_depth.cc
   gausshand/model_picture.cc
   gausshand/overlay.cc
   gausshand/tracking_switches.cc
 )
 set_target_properties(gausshand_cli PROPERTIES OUTPUT_NAME gausshand)
-# The gesture subcommands draw their plots with OpenCV.
-target_link_libraries(gausshand_cli PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+# The gesture subcommands draw their plots with OpenCV; `live` opens its window with
+# highgui, which only this program links (the library modules stay free of GUI code).
+target_link_libraries(gausshand_cli PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_highgui)
 target_include_directories(gausshand_cli PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gausshand_cli PRIVATE gausshand::gausshand CLI11::CLI11 gausshand_warnings
                       nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
@@ -38,7 +40,7 @@ install(TARGETS gausshand_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # (docs/model_format.md). Not installed: a developer tool.
 add_executable(gausshand_make_models make_models.cc gausshand/model_picture.cc gausshand/overlay.cc)
 target_include_directories(gausshand_make_models PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gausshand)
-target_link_libraries(gausshand_make_models PRIVATE gausshand::mesh gausshand::model gausshand_warnings
+target_link_libraries(gausshand_make_models PRIVATE gausshand::mesh gausshand::model gausshand::tracker gausshand_warnings
                       opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(gausshand_make_models PRIVATE
     GAUSSHAND_SOURCE_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}")

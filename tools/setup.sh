@@ -12,6 +12,8 @@ PACKAGES=(
   libtinygltf-dev nlohmann-json3-dev libcli11-dev liblo-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev libomp-dev
   clang libclang-rt-14-dev
+  # gausshand live: the window (highgui, only the program links it) and its test under Xvfb
+  libopencv-highgui-dev xvfb xauth
 )
 
 missing=()

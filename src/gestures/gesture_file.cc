@@ -1,9 +1,20 @@
 #include "gesture_file.h"
 
+#include <cmath>
+
 namespace gausshand::gestures_internal {
 
 Status FieldError(const std::string& source, const std::string& field, const std::string& what) {
   return Status::Error(source + ": " + field + ": " + what);
+}
+
+Status ReadNumber(const nlohmann::json& j, const std::string& source, const std::string& field,
+                  double* out) {
+  if (!j.is_number()) return FieldError(source, field, "must be a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) return FieldError(source, field, "must be finite");
+  *out = v;
+  return Status::Ok();
 }
 
 Status ParseVersionedJson(const std::string& text, const std::string& source, const char* format,

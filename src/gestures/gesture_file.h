@@ -1,4 +1,5 @@
-// Shared by the gesture data files (rules.json, dollar_templates.json, robot_hmms.json):
+// Shared by the gesture data files (rules.json, dollar_templates.json, robot_hmms.json, and
+// the bridge module's mapping file, which is read the same way):
 // each is a JSON object {"format": "gausshand.<kind>", "version": 1, ...} whose errors
 // name the file and the field ("rules.json: gestures[2].name: ..."). Internal to the
 // gestures module (nlohmann types stay out of include/).
@@ -14,6 +15,10 @@ namespace gausshand::gestures_internal {
 
 // "source: field: what".
 Status FieldError(const std::string& source, const std::string& field, const std::string& what);
+
+// A finite number at `field` (the rules' thresholds, the bridge mapping's timeouts).
+Status ReadNumber(const nlohmann::json& j, const std::string& source, const std::string& field,
+                  double* out);
 
 // Parses `text` into `root` and checks that it is an object with "format": `format` (a
 // string) and "version": 1 (an integer). Errors start with `source` (a file name).

@@ -60,6 +60,19 @@ Status OscSender::SendEvent(const GestureEngineEvent& e) {
   return impl_->Check(lo_send(impl_->address, path, "sif", e.name.c_str(), e.hand, last), path);
 }
 
+Status OscSender::Send(const std::string& address, const std::vector<OscValue>& arguments) {
+  if (!is_open()) return Status::Error("OSC: sender is not open");
+  lo_message m = lo_message_new();
+  for (const OscValue& v : arguments) {
+    if (const int* i = std::get_if<int>(&v)) lo_message_add_int32(m, *i);
+    else if (const float* f = std::get_if<float>(&v)) lo_message_add_float(m, *f);
+    else lo_message_add_string(m, std::get<std::string>(v).c_str());
+  }
+  const int r = lo_send_message(impl_->address, address.c_str(), m);
+  lo_message_free(m);
+  return impl_->Check(r, address.c_str());
+}
+
 Status OscSender::SendFingertips(int hand, const HandJoints& joints) {
   if (!is_open()) return Status::Error("OSC: sender is not open");
   lo_message m = lo_message_new();

@@ -13,6 +13,7 @@ namespace gausshand {
 namespace {
 
 using gestures_internal::FieldError;
+using gestures_internal::ReadNumber;
 using nlohmann::json;
 
 constexpr const char* kFormat = "gausshand.gesture_rules";
@@ -28,16 +29,6 @@ bool ParseOp(const std::string& s, CompareOp* op) {
     }
   }
   return false;
-}
-
-
-Status ReadNumber(const json& j, const std::string& source, const std::string& field,
-                  double* out) {
-  if (!j.is_number()) return FieldError(source, field, "must be a number");
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) return FieldError(source, field, "must be finite");
-  *out = v;
-  return Status::Ok();
 }
 
 Status ValidatePredicate(const FeaturePredicate& p, const std::string& source,

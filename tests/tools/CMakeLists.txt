@@ -21,3 +21,7 @@ add_dependencies(cli_options_test gausshand_cli)
 gausshand_add_test(frames_cli_test SOURCES frames_cli_test.cc
                    DEPS gausshand::io gausshand::model gausshand::skeleton nlohmann_json::nlohmann_json)
 add_dependencies(frames_cli_test gausshand_cli)
+# `gausshand live` end to end (headless, the bridge against a mock robot, the window under
+# Xvfb when it is installed).
+gausshand_add_test(live_cli_test SOURCES live_cli_test.cc DEPS gausshand::io gausshand::bridge)
+add_dependencies(live_cli_test gausshand_cli)

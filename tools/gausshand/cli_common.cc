@@ -122,4 +122,35 @@ void Progress::Update(int done) {
   std::fflush(stderr);
 }
 
+PoseRecord TrackedPoseRecord(int i, const Frame& frame, const HandModel& model, const TrackResult& r) {
+  PoseRecord record;
+  record.frame = i;
+  record.time_s = frame.time_s;
+  if (r.hand_found) {
+    TrackedHand hand;
+    hand.id = 0;
+    hand.handedness = HandednessName(model.skeleton.handedness);
+    hand.tracked = r.tracked;
+    hand.confidence = r.confidence;
+    hand.confidence_cues = ConfidenceCuesToMap(r.confidence_cues);
+    SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
+    record.hands.push_back(hand);
+  }
+  const StageTimingMs& t = r.timing_ms;
+  record.timing_ms = {{"total", t.total},
+                      {"cpu", t.cpu_total},
+                      {"reduction", t.reduction},
+                      {"segmentation", t.segmentation},
+                      {"guidance", t.guidance},
+                      {"quadtree", t.quadtree},
+                      {"energy_setup", t.energy_setup},
+                      {"optimization", t.optimization},
+                      {"contact", t.contact},
+                      {"fingers", t.fingers},
+                      {"confidence", t.confidence},
+                      {"shape", t.shape},
+                      {"reset", t.reset}};
+  return record;
+}
+
 }  // namespace gausshand::cli

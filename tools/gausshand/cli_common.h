@@ -15,6 +15,7 @@
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/skeleton/joints.h"
+#include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
 
@@ -72,6 +73,11 @@ void MatchSequenceHand(const SequenceInfo& info, HandModel* model);
 // camera's world_from_camera, as poses.jsonl stores them (skeleton/frames.h).
 void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
                     const Camera& depth_camera, TrackedHand* hand);
+
+// One line of poses.jsonl for frame number `i` (track: the sequence index; live: the
+// source's frame index): hand 0 in the world frame when one was found (with the
+// confidence and its cues), and the stage timings of `r`.
+PoseRecord TrackedPoseRecord(int i, const Frame& frame, const HandModel& model, const TrackResult& r);
 
 // Ground truth as read (the sequence's world frame) moved into the depth camera's frame, to
 // start or score the tracker, detections and fits: joints and DOFs of every hand.

@@ -42,19 +42,13 @@ const CommandText kCommand = {
 struct TrackCliOptions {
   std::string sequence;
   std::string out;
-  std::string model;
   bool overlay = false;
   bool candidates = false;  // DIR/candidates/NNNNNN.png: hand-finding candidates and scores
   bool init_from_gt = false;
   bool independent = false;  // every frame a fresh start (unrelated snapshots)
-  std::string guidance = "on";  // on: forest + fingertip detection guide the tracker
-  std::string forest;
   int max_frames = -1;
-  int max_evaluations = -1;
-  int guide_interval = -1;  // -1: GuidanceOptions::confident_interval's default
-  std::string gestures = "on";  // on: gestures and events from the gesture models
-  TrackingSwitches switches;  // --finger-resets, --contact-interval, --detection-reset
-  GestureModelFiles gesture_files;
+  TrackerFlags tracker;   // --model, --guidance, --forest, --guide-interval, switches, --evaluations
+  GestureFlags gestures;  // --gestures, --gesture-rules
   bool quiet = false;
 };
 
@@ -102,11 +96,9 @@ Status WriteOverlay(const std::string& path, const Frame& input, const Tracker& 
                     const TrackResult& result, bool draw_model = true) {
   // The tracker's data (segmentation, image Gaussians, projection) is in working-resolution
   // pixels: draw over the depth at that resolution.
-  Frame working;
-  bool reduced = false;
-  GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, tracker.options(), &working, &reduced));
-  const Frame& frame = reduced ? working : input;
-  const HandSegmentation& seg = tracker.last_segmentation();
+  TrackedFrameView view;
+  GH_RETURN_IF_ERROR(CaptureTrackedFrame(input, tracker, result, &view));
+  const HandSegmentation& seg = view.segmentation;
   OverlayOptions options;
   options.scale = 3;
   if (seg.found) {
@@ -116,28 +108,9 @@ Status WriteOverlay(const std::string& path, const Frame& input, const Tracker& 
     options.x_end = seg.x_end + m;  // DrawOverlay clips the crop to the image
     options.y_end = seg.y_end + m;
   }
-  OverlayPicture picture;
-  picture.depth = &frame.depth;
-  picture.segmentation = &seg;
-  picture.camera = &frame.depth_camera;
-  OverlayLayer& image = picture.layers.emplace_back();
-  image.colour = cv::Scalar(60, 200, 60);
-  for (const ImageGaussian& g : tracker.last_image_gaussians().gaussians) {
-    image.means_px.push_back(g.mean_px);
-    image.sigmas_px.push_back(g.sigma_px);
-  }
-  if (draw_model && result.hand_found) {
-    OverlayLayer& model = picture.layers.emplace_back();
-    model.colour = cv::Scalar(40, 40, 230);
-    model.thickness = 2;
-    tracker.LastModelProjection(&model.means_px, &model.sigmas_px);
-    OverlayLayer& skeleton = picture.layers.emplace_back();
-    skeleton.kind = OverlayLayer::Kind::kSkeleton;
-    skeleton.colour = cv::Scalar(0, 220, 255);
-    skeleton.joints = result.joints.positions;
-  }
+  OverlayPicture picture = TrackedFramePicture(view, draw_model, /*fingertips=*/false);
   char text[160];
-  std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %s  %.2f ms  %d image Gaussians", frame.index,
+  std::snprintf(text, sizeof(text), "frame %d  conf %.2f  %s  %.2f ms  %d image Gaussians", view.frame.index,
                 result.confidence, result.tracked ? "tracked" : "lost", result.timing_ms.total,
                 result.num_image_gaussians);
   picture.caption = text;
@@ -183,24 +156,6 @@ Status WriteCandidates(const std::string& path, const Frame& input, const Tracke
   return WritePng(path, img);
 }
 
-// The model for the sequence's hand (mirrored for a left hand) and a tracker with the
-// command's options: detection guidance (docs/forest.md) unless --guidance off.
-Status MakeTracker(const TrackCliOptions& o, const SequenceReader& reader, HandModel* model,
-                   std::unique_ptr<Tracker>* tracker) {
-  const std::string model_path = PathOrShipped(o.model, "hand_sog.json");
-  GH_RETURN_IF_ERROR(LoadHandModel(model_path, model));
-  MatchSequenceHand(reader.info(), model);
-  if (o.guidance != "on" && o.guidance != "off")
-    return Status::Error("--guidance must be on or off, not '" + o.guidance + "'");
-  TrackerOptions options;
-  if (o.max_evaluations > 0) options.optimizer.max_evaluations = o.max_evaluations;
-  options.guidance.enabled = o.guidance == "on";
-  options.guidance.forest_path = o.forest;
-  if (o.guide_interval > 0) options.guidance.confident_interval = o.guide_interval;
-  o.switches.Apply(&options);
-  return Tracker::Create(*model, options, tracker).WithContext(model_path);
-}
-
 // --init-pose-from-gt: frame 0's ground-truth pose, in the tracker's (depth camera) frame.
 Status InitializeFromGroundTruth(const SequenceReader& reader, const HandModel& model, Tracker* tracker) {
   std::vector<GroundTruthFrame> gt;
@@ -214,38 +169,6 @@ Status InitializeFromGroundTruth(const SequenceReader& reader, const HandModel& 
     GH_RETURN_IF_ERROR(PoseFromJoints(Skeleton(model.skeleton), hand.joints, &init)
                            .WithContext(reader.folder() + "/groundtruth.jsonl: frame 0"));
   return tracker->Initialize(init);
-}
-
-// One line of poses.jsonl: the hand (in the world frame) when one was found, and the timing.
-PoseRecord RecordOf(int i, const Frame& frame, const HandModel& model, const TrackResult& r) {
-  PoseRecord record;
-  record.frame = i;
-  record.time_s = frame.time_s;
-  if (r.hand_found) {
-    TrackedHand hand;
-    hand.id = 0;
-    hand.handedness = HandednessName(model.skeleton.handedness);
-    hand.tracked = r.tracked;
-    hand.confidence = r.confidence;
-    hand.confidence_cues = ConfidenceCuesToMap(r.confidence_cues);
-    SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
-    record.hands.push_back(hand);
-  }
-  const StageTimingMs& t = r.timing_ms;
-  record.timing_ms = {{"total", t.total},
-                      {"cpu", t.cpu_total},
-                      {"reduction", t.reduction},
-                      {"segmentation", t.segmentation},
-                      {"guidance", t.guidance},
-                      {"quadtree", t.quadtree},
-                      {"energy_setup", t.energy_setup},
-                      {"optimization", t.optimization},
-                      {"contact", t.contact},
-                      {"fingers", t.fingers},
-                      {"confidence", t.confidence},
-                      {"shape", t.shape},
-                      {"reset", t.reset}};
-  return record;
 }
 
 // DIR/candidates/NNNNNN.png and DIR/overlay/NNNNNN.png of frame i, as asked.
@@ -285,12 +208,12 @@ Status RunTrack(const TrackCliOptions& o) {
   GH_RETURN_IF_ERROR(reader.Open(o.sequence));
   HandModel model;
   std::unique_ptr<Tracker> tracker;
-  GH_RETURN_IF_ERROR(MakeTracker(o, reader, &model, &tracker));
+  // The model for the sequence's hand (mirrored for a left hand), detection guidance
+  // (docs/forest.md) unless --guidance off.
+  GH_RETURN_IF_ERROR(o.tracker.MakeTracker(HandednessNamed(reader.info().handedness), &model, &tracker));
   // Gestures above the pose (docs/gestures.md): rules + spotting, $1 and HMMs.
   std::unique_ptr<GestureEngine> gestures;
-  if (o.gestures != "on" && o.gestures != "off")
-    return Status::Error("--gestures must be on or off, not '" + o.gestures + "'");
-  if (o.gestures == "on") GH_RETURN_IF_ERROR(MakeGestureEngine(o.gesture_files, GestureEngineOptions(), &gestures));
+  GH_RETURN_IF_ERROR(o.gestures.MakeEngine(&gestures));
   if (o.init_from_gt) GH_RETURN_IF_ERROR(InitializeFromGroundTruth(reader, model, tracker.get()));
   GH_RETURN_IF_ERROR(CreateOutputFolders(o));
   PosesWriter writer;
@@ -314,7 +237,7 @@ Status RunTrack(const TrackCliOptions& o) {
     frame_ms.push_back(r.timing_ms.total);
     frame_cpu_ms.push_back(r.timing_ms.cpu_total);
     tracked += r.hand_found && r.tracked;
-    PoseRecord record = RecordOf(i, frame, model, r);
+    PoseRecord record = TrackedPoseRecord(i, frame, model, r);
     if (gestures) AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s, InputsFromRecord(record, frame.depth_camera.world_from_camera)), &record);
     GH_RETURN_IF_ERROR(writer.Append(record));
     GH_RETURN_IF_ERROR(WritePictures(o, i, frame, *tracker, r));
@@ -330,7 +253,7 @@ Status RunTrack(const TrackCliOptions& o) {
 void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
   sub->add_option("SEQ", opts->sequence, "Sequence folder (sequence.json, depth/...)")->required();
   sub->add_option("--out", opts->out, "Output folder")->required();
-  sub->add_option("--model", opts->model, "Hand model file (default: the shipped models/hand_sog.json)");
+  opts->tracker.Add(sub);
   sub->add_flag("--candidates", opts->candidates,
                 "Also write DIR/candidates/NNNNNN.png: the hand-finding candidates with their scores (green: the hand)");
   sub->add_flag("--overlay", opts->overlay,
@@ -339,23 +262,9 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
                 "Start every frame afresh, as a new tracker would (unrelated snapshots, e.g. single real frames)");
   sub->add_flag("--init-pose-from-gt", opts->init_from_gt,
                 "Initialize frame 0 (only) from groundtruth.jsonl, to evaluate tracking alone");
-  sub->add_option("--guidance", opts->guidance,
-                  "on: forest part labels and fingertip detections guide the tracker, start it "
-                  "and recover it (default); off: tracking alone")
-      ->capture_default_str();
-  sub->add_option("--forest", opts->forest, "Forest file (default: the shipped models/forest.bin)");
-  sub->add_option("--guide-interval", opts->guide_interval,
-                  "While the track is confident, run the detection guide on every N-th frame only "
-                  "(default: the library's, GuidanceOptions::confident_interval = 2; 1 = every frame)");
-  sub->add_option("--gestures", opts->gestures,
-                  "on: gestures and events in poses.jsonl from the gesture models (default); off: poses only")
-      ->capture_default_str();
-  sub->add_option("--gesture-rules", opts->gesture_files.rules,
-                  "Static gesture rules (default: the shipped models/gestures/rules.json)");
-  opts->switches.Add(sub);
+  opts->gestures.Add(sub);
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
-  sub->add_option("--evaluations", opts->max_evaluations,
-                  "Energy evaluations per hypothesis and frame (default: TrackerOptions)");
+  opts->tracker.AddTuning(sub);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ void AddClassifyCommand(CLI::App* app, int* exit_code);
 void AddEvalGuidanceCommand(CLI::App* app, int* exit_code);
 void AddSynthCommand(CLI::App* app, int* exit_code);
 void AddTrackCommand(CLI::App* app, int* exit_code);
+void AddLiveCommand(CLI::App* app, int* exit_code);
 
 
 }  // namespace gausshand::cli

@@ -39,6 +39,22 @@ Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOpti
   return Status::Ok();
 }
 
+void GestureFlags::Add(CLI::App* sub) {
+  sub->add_option("--gestures", gestures,
+                  "on: gestures and events in poses.jsonl from the gesture models (default); off: poses only")
+      ->capture_default_str();
+  sub->add_option("--gesture-rules", files.rules,
+                  "Static gesture rules (default: the shipped models/gestures/rules.json)");
+}
+
+Status GestureFlags::MakeEngine(std::unique_ptr<GestureEngine>* engine) const {
+  engine->reset();
+  if (gestures != "on" && gestures != "off")
+    return Status::Error("--gestures must be on or off, not '" + gestures + "'");
+  if (gestures == "off") return Status::Ok();
+  return MakeGestureEngine(files, GestureEngineOptions(), engine);
+}
+
 std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record, const Eigen::Isometry3d& world_from_camera) {
   std::vector<HandFrameInput> out;
   for (const TrackedHand& h : record.hands) {

@@ -22,6 +22,16 @@ struct GestureModelFiles {
   std::string hmms;       // empty: shipped robot_hmms.json; "none" disables
 };
 
+// The gesture flags of `track` and `live`: --gestures on|off and --gesture-rules.
+struct GestureFlags {
+  std::string gestures = "on";  // on: gestures and events from the gesture models
+  GestureModelFiles files;
+  void Add(CLI::App* sub);
+  // The engine of the shipped (or --gesture-rules) models with the default options; null
+  // with --gestures off. Error for another --gestures value or a model file that fails.
+  Status MakeEngine(std::unique_ptr<GestureEngine>* engine) const;
+};
+
 // The spotting flags gestures and gesture-eval share: --start-window (frames of the start
 // test, SpottingFilterOptions::start_window) and --groups (on: a rules-file group's
 // gestures exclude each other, GestureEngineOptions::exclusive_groups).

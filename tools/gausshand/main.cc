@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   gausshand::cli::AddEvalGuidanceCommand(&app, &exit_code);
   gausshand::cli::AddSynthCommand(&app, &exit_code);
   gausshand::cli::AddTrackCommand(&app, &exit_code);
+  gausshand::cli::AddLiveCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -115,6 +115,64 @@ cv::Mat DrawOverlay(const OverlayPicture& p, const OverlayOptions& o) {
   return img;
 }
 
+Status CaptureTrackedFrame(const Frame& input, const Tracker& tracker, const TrackResult& result,
+                           TrackedFrameView* view) {
+  bool reduced = false;
+  GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, tracker.options(), &view->frame, &reduced));
+  if (!reduced) view->frame = input;
+  view->segmentation = tracker.last_segmentation();
+  view->image_means_px.clear();
+  view->image_sigmas_px.clear();
+  for (const ImageGaussian& g : tracker.last_image_gaussians().gaussians) {
+    view->image_means_px.push_back(g.mean_px);
+    view->image_sigmas_px.push_back(g.sigma_px);
+  }
+  view->hand_found = result.hand_found;
+  view->model_means_px.clear();
+  view->model_sigmas_px.clear();
+  if (result.hand_found) tracker.LastModelProjection(&view->model_means_px, &view->model_sigmas_px);
+  view->joints = result.joints.positions;
+  return Status::Ok();
+}
+
+OverlayPicture TrackedFramePicture(const TrackedFrameView& view, bool draw_model, bool fingertips) {
+  OverlayPicture picture;
+  picture.depth = &view.frame.depth;
+  picture.segmentation = &view.segmentation;
+  picture.camera = &view.frame.depth_camera;
+  OverlayLayer& image = picture.layers.emplace_back();
+  image.colour = cv::Scalar(60, 200, 60);
+  image.means_px = view.image_means_px;
+  image.sigmas_px = view.image_sigmas_px;
+  if (!draw_model || !view.hand_found) return picture;
+  OverlayLayer& model = picture.layers.emplace_back();
+  model.colour = cv::Scalar(40, 40, 230);
+  model.thickness = 2;
+  model.means_px = view.model_means_px;
+  model.sigmas_px = view.model_sigmas_px;
+  OverlayLayer& skeleton = picture.layers.emplace_back();
+  skeleton.kind = OverlayLayer::Kind::kSkeleton;
+  skeleton.colour = cv::Scalar(0, 220, 255);
+  skeleton.joints = view.joints;
+  if (fingertips) {
+    OverlayLayer& tips = picture.layers.emplace_back();
+    tips.kind = OverlayLayer::Kind::kDetections;
+    tips.finger_colours = {cv::Scalar(230, 60, 230), cv::Scalar(0, 140, 255), cv::Scalar(230, 230, 0),
+                           cv::Scalar(255, 90, 40), cv::Scalar(255, 255, 255)};
+    tips.radius = 4;
+    const std::array<int, kNumFingers> tip_joints = FingertipJoints();
+    for (int f = 0; f < kNumFingers; ++f) {
+      const Eigen::Vector3d& x = view.joints[tip_joints[f]];
+      if (!(x.z() > 0)) continue;
+      PartDetection& d = tips.detections.fingertips[f];
+      d.found = true;
+      d.position_m = x;
+      d.pixel = view.frame.depth_camera.Project(x);
+    }
+  }
+  return picture;
+}
+
 Status WritePng(const std::string& path, const cv::Mat& image, int compression) {
   std::vector<int> params;
   if (compression >= 0) params = {cv::IMWRITE_PNG_COMPRESSION, compression};

@@ -21,6 +21,7 @@
 #include "gausshand/image/image.h"
 #include "gausshand/image/segmentation.h"
 #include "gausshand/skeleton/joints.h"
+#include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
 
@@ -78,6 +79,29 @@ struct OverlayOptions {
 
 // Draws the picture. Point u (depth pixels) lands at scale * (u + 0.5 - crop origin).
 cv::Mat DrawOverlay(const OverlayPicture& picture, const OverlayOptions& options);
+
+// One tracked frame as `track --overlay` and the `live` window draw it, copied out of the
+// tracker right after Track() (whose last_* data the next frame overwrites), so that it can
+// be drawn later or on another thread.
+struct TrackedFrameView {
+  Frame frame;  // the input at the tracker's working resolution (its pixels are the tracker's)
+  HandSegmentation segmentation;
+  std::vector<Eigen::Vector2d> image_means_px;  // image Gaussians
+  std::vector<double> image_sigmas_px;
+  bool hand_found = false;
+  std::vector<Eigen::Vector2d> model_means_px;  // projected model Gaussians (when hand_found)
+  std::vector<double> model_sigmas_px;
+  std::array<Eigen::Vector3d, kNumJoints> joints{};  // depth camera frame
+};
+Status CaptureTrackedFrame(const Frame& input, const Tracker& tracker, const TrackResult& result,
+                           TrackedFrameView* view);
+
+// The picture of a view (pointers into `view`, which must outlive it): the depth in grey,
+// image Gaussians in green, and with `draw_model` and a hand the model Gaussians in red (1
+// sigma) and the skeleton in yellow; with `fingertips` also the model's five fingertips as
+// circles in the finger colours (thumb magenta, index orange, middle cyan, ring blue,
+// little white).
+OverlayPicture TrackedFramePicture(const TrackedFrameView& view, bool draw_model, bool fingertips);
 
 // Encodes `image` as PNG and writes it to `path` atomically. Error names the file.
 // `compression`: zlib level 0..9 (9: smallest, slowest), or -1 for OpenCV's default.

@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include "cli_common.h"
+
 namespace gausshand::cli {
 namespace {
 
@@ -65,6 +67,40 @@ void TrackingSwitches::Add(CLI::App* sub) {
 void TrackingSwitches::Apply(TrackerOptions* options) const {
   for (const Switch& s : Switches()) s.apply(this->*s.value == s.choices.front(), options);
   if (contact_interval >= 0) options->contact_hypothesis_interval = contact_interval;
+}
+
+void TrackerFlags::Add(CLI::App* sub) {
+  sub->add_option("--model", model, "Hand model file (default: the shipped models/hand_sog.json)");
+  sub->add_option("--guidance", guidance,
+                  "on: forest part labels and fingertip detections guide the tracker, start it "
+                  "and recover it (default); off: tracking alone")
+      ->capture_default_str();
+  sub->add_option("--forest", forest, "Forest file (default: the shipped models/forest.bin)");
+  sub->add_option("--guide-interval", guide_interval,
+                  "While the track is confident, run the detection guide on every N-th frame only "
+                  "(default: the library's, GuidanceOptions::confident_interval = 2; 1 = every frame)");
+}
+
+void TrackerFlags::AddTuning(CLI::App* sub) {
+  switches.Add(sub);
+  sub->add_option("--evaluations", max_evaluations,
+                  "Energy evaluations per hypothesis and frame (default: TrackerOptions)");
+}
+
+Status TrackerFlags::MakeTracker(Handedness handedness, HandModel* hand_model,
+                                 std::unique_ptr<Tracker>* tracker) const {
+  const std::string model_path = PathOrShipped(model, "hand_sog.json");
+  GH_RETURN_IF_ERROR(LoadHandModel(model_path, hand_model));
+  if (hand_model->skeleton.handedness != handedness) *hand_model = MirrorModel(*hand_model);
+  if (guidance != "on" && guidance != "off")
+    return Status::Error("--guidance must be on or off, not '" + guidance + "'");
+  TrackerOptions options;
+  if (max_evaluations > 0) options.optimizer.max_evaluations = max_evaluations;
+  options.guidance.enabled = guidance == "on";
+  options.guidance.forest_path = forest;
+  if (guide_interval > 0) options.guidance.confident_interval = guide_interval;
+  switches.Apply(&options);
+  return Tracker::Create(*hand_model, options, tracker).WithContext(model_path);
 }
 
 }  // namespace gausshand::cli

@@ -1,11 +1,14 @@
-// The tracker and guide switches that `gausshand track` and `gausshand eval-guidance` share,
-// so that both commands spell, document and apply them the same way.
+// The tracker and guide switches that `gausshand track`, `gausshand live` and `gausshand
+// eval-guidance` share, so that the commands spell, document and apply them the same way;
+// and the tracker flags of `track` and `live` (TrackerFlags).
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "gausshand/model/hand_model.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
@@ -23,6 +26,26 @@ struct TrackingSwitches {
   // --finger-lengths, --remove-planes and --hand-finding to `sub`.
   void Add(CLI::App* sub);
   void Apply(TrackerOptions* options) const;
+};
+
+// The flags that make the tracker of `track` and `live`: the model, the detection guidance
+// and the switches above.
+struct TrackerFlags {
+  std::string model;
+  std::string guidance = "on";  // on: forest + fingertip detection guide the tracker
+  std::string forest;
+  int guide_interval = -1;   // -1: GuidanceOptions::confident_interval's default
+  int max_evaluations = -1;  // -1: TrackerOptions' default
+  TrackingSwitches switches;
+
+  // --model, --guidance, --forest and --guide-interval.
+  void Add(CLI::App* sub);
+  // The switches (TrackingSwitches::Add) and --evaluations, the tuning flags that follow a
+  // command's own.
+  void AddTuning(CLI::App* sub);
+  // Loads the model (--model, else the shipped hand_sog.json), mirrored when its hand is
+  // not `handedness`, and creates the tracker. Errors name the file or the flag.
+  Status MakeTracker(Handedness handedness, HandModel* model, std::unique_ptr<Tracker>* tracker) const;
 };
 
 }  // namespace gausshand::cli

@@ -13,12 +13,16 @@
 
 #include <memory>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "gausshand/core/status.h"
 #include "gausshand/gestures/engine.h"
 
 namespace gausshand {
+
+// One argument of an OSC message: type tag i, f or s.
+using OscValue = std::variant<int, float, std::string>;
 
 // Splits "host:port" (port 1..65535); errors name the text.
 Status ParseHostPort(const std::string& text, std::string* host, int* port);
@@ -34,6 +38,9 @@ class OscSender {
   Status Open(const std::string& host, int port);
   bool is_open() const;
 
+  // Any message: `address` ("/gausshand/command") with `arguments` in order (the bridge
+  // module's commands, docs/live.md).
+  Status Send(const std::string& address, const std::vector<OscValue>& arguments);
   Status SendEvent(const GestureEngineEvent& event);
   Status SendFingertips(int hand, const HandJoints& joints);
   Status SendPalm(int hand, const PalmFrame& palm);

@@ -1,0 +1,77 @@
+// Helpers of the `gausshand live` tests: write a short synthetic sequence, run `live` on a
+// source name, and check what it wrote (poses.jsonl, the recording). A test of another
+// backend (e.g. a fakenect recording made from the same sequence) changes only the source
+// name it passes to RunLive.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "gausshand/io/poses.h"
+#include "gausshand/io/sequence.h"
+#include "tools/cli_test_util.h"
+
+namespace gausshand {
+
+// `gausshand synth` of `frames` frames of the gestures motion (seed 3) into dir/seq; returns
+// the folder, or "" after a test failure.
+inline std::string WriteLiveSequence(const std::filesystem::path& dir, int frames) {
+  const std::string seq = (dir / "seq").string();
+  std::string out;
+  const ::testing::AssertionResult made = CliSucceeds(
+      "synth --out " + seq + " --motion gestures --frames " + std::to_string(frames) + " --seed 3 --quiet", &out);
+  EXPECT_TRUE(made);
+  return made ? seq : "";
+}
+
+// Runs `gausshand live --source SOURCE ARGS`; returns the exit code, *output what it printed.
+inline int RunLive(const std::string& source, const std::string& args, std::string* output) {
+  return RunCli("live --source " + source + " " + args, output);
+}
+
+// poses.jsonl of a lossless run: one record per frame of `seq`, frames 0..n-1.
+inline void ExpectPosesForEveryFrame(const std::string& seq, const std::string& out_dir) {
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(seq).ok());
+  std::vector<PoseRecord> records;
+  const Status read = ReadPosesJsonl(out_dir + "/poses.jsonl", &records);
+  ASSERT_TRUE(read.ok()) << read.message();
+  ASSERT_EQ(static_cast<int>(records.size()), reader.frame_count());
+  for (size_t i = 0; i < records.size(); ++i) EXPECT_EQ(records[i].frame, static_cast<int>(i));
+}
+
+// The recording holds the frames of `seq`: same count, depth camera and fps, and every
+// depth frame equal pixel for pixel.
+inline void ExpectRecordingEquals(const std::string& seq, const std::string& recording) {
+  SequenceReader input, recorded;
+  ASSERT_TRUE(input.Open(seq).ok());
+  const Status opened = recorded.Open(recording);
+  ASSERT_TRUE(opened.ok()) << opened.message();
+  ASSERT_EQ(recorded.frame_count(), input.frame_count());
+  EXPECT_NEAR(recorded.info().fps, input.info().fps, 1e-6);
+  const Camera& a = input.info().depth_camera();
+  const Camera& b = recorded.info().depth_camera();
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.fx, b.fx);
+  EXPECT_EQ(a.fy, b.fy);
+  EXPECT_EQ(a.cx, b.cx);
+  EXPECT_EQ(a.cy, b.cy);
+  EXPECT_EQ(a.depth_unit_m, b.depth_unit_m);
+  for (int i = 0; i < input.frame_count(); ++i) {
+    DepthImage da, db;
+    ASSERT_TRUE(input.ReadDepth(i, &da).ok());
+    ASSERT_TRUE(recorded.ReadDepth(i, &db).ok());
+    ASSERT_EQ(da.width, db.width);
+    ASSERT_EQ(da.height, db.height);
+    int different = 0;
+    for (int y = 0; y < da.height; ++y)
+      for (int x = 0; x < da.width; ++x) different += da.at(x, y) != db.at(x, y);
+    EXPECT_EQ(different, 0) << "frame " << i;
+  }
+}
+
+}  // namespace gausshand
