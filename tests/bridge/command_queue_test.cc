@@ -47,6 +47,12 @@ BridgeCommand Command(const std::string& name, int frame) {
   return c;
 }
 
+// Starts `robot` and returns a queue that sends to it.
+std::unique_ptr<CommandQueue> QueueTo(MockRobot* robot) {
+  EXPECT_TRUE(robot->Start());
+  return MakeQueue(TargetFor(robot->port()));
+}
+
 // Waits (hang guard only) until `done(stats)` holds.
 template <typename Predicate>
 bool WaitForStats(const CommandQueue& queue, Predicate done) {
@@ -61,8 +67,7 @@ TEST(CommandQueue, PushNeverWaitsForABusyRobot) {
   MockRobot::Options options;
   options.hold_first = true;
   MockRobot robot(options);
-  ASSERT_TRUE(robot.Start());
-  auto queue = MakeQueue(TargetFor(robot.port()));
+  auto queue = QueueTo(&robot);
   EXPECT_EQ(queue->Push(Command("first", 0)), 1u);
   ASSERT_TRUE(robot.WaitForCommands(1));
   ASSERT_TRUE(robot.holding());
@@ -106,8 +111,7 @@ TEST(CommandQueue, SlowRobotGetsNoStaleCommand) {
   MockRobot::Options options;
   options.ack_delay = std::chrono::milliseconds(200);
   MockRobot robot(options);
-  ASSERT_TRUE(robot.Start());
-  auto queue = MakeQueue(TargetFor(robot.port()));
+  auto queue = QueueTo(&robot);
   constexpr int kPushes = 40;
   for (int i = 1; i <= kPushes; ++i) {
     queue->Push(Command("move", i));
@@ -129,8 +133,7 @@ TEST(CommandQueue, SurvivesADroppedConnection) {
   MockRobot::Options options;
   options.drop_after = 1;  // the robot reads command 1 and hangs up without acking it
   MockRobot robot(options);
-  ASSERT_TRUE(robot.Start());
-  auto queue = MakeQueue(TargetFor(robot.port()));
+  auto queue = QueueTo(&robot);
   queue->Push(Command("lost", 1));
   ASSERT_TRUE(robot.WaitForCommands(1));
   ASSERT_TRUE(WaitForStats(*queue, [](const CommandQueueStats& s) { return s.failed == 1; }));
@@ -176,8 +179,7 @@ TEST(CommandQueue, RefusedCommandsAreCounted) {
   MockRobot::Options options;
   options.refuse = true;
   MockRobot robot(options);
-  ASSERT_TRUE(robot.Start());
-  auto queue = MakeQueue(TargetFor(robot.port()));
+  auto queue = QueueTo(&robot);
   queue->Push(Command("move", 1));
   queue->Close(10.0);
   const CommandQueueStats stats = queue->stats();

@@ -25,3 +25,5 @@ add_dependencies(frames_cli_test gausshand_cli)
 # Xvfb when it is installed).
 gausshand_add_test(live_cli_test SOURCES live_cli_test.cc DEPS gausshand::io gausshand::bridge)
 add_dependencies(live_cli_test gausshand_cli)
+gausshand_add_test(drop_queue_test SOURCES drop_queue_test.cc)
+target_include_directories(drop_queue_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/gausshand)

@@ -43,24 +43,19 @@ inline void ExpectPosesForEveryFrame(const std::string& seq, const std::string& 
   for (size_t i = 0; i < records.size(); ++i) EXPECT_EQ(records[i].frame, static_cast<int>(i));
 }
 
-// The recording holds the frames of `seq`: same count, depth camera and fps, and every
-// depth frame equal pixel for pixel.
+// The recording holds the frames of `seq`: the same sequence.json (count, depth camera,
+// fps, hand) and every depth frame equal pixel for pixel.
 inline void ExpectRecordingEquals(const std::string& seq, const std::string& recording) {
   SequenceReader input, recorded;
   ASSERT_TRUE(input.Open(seq).ok());
   const Status opened = recorded.Open(recording);
   ASSERT_TRUE(opened.ok()) << opened.message();
   ASSERT_EQ(recorded.frame_count(), input.frame_count());
-  EXPECT_NEAR(recorded.info().fps, input.info().fps, 1e-6);
-  const Camera& a = input.info().depth_camera();
-  const Camera& b = recorded.info().depth_camera();
-  EXPECT_EQ(a.width, b.width);
-  EXPECT_EQ(a.height, b.height);
-  EXPECT_EQ(a.fx, b.fx);
-  EXPECT_EQ(a.fy, b.fy);
-  EXPECT_EQ(a.cx, b.cx);
-  EXPECT_EQ(a.cy, b.cy);
-  EXPECT_EQ(a.depth_unit_m, b.depth_unit_m);
+  // sequence.json: the same fps, depth camera and hand.
+  std::string input_json, recorded_json;
+  ASSERT_TRUE(FormatSequenceInfo(input.info(), &input_json).ok());
+  ASSERT_TRUE(FormatSequenceInfo(recorded.info(), &recorded_json).ok());
+  EXPECT_EQ(recorded_json, input_json);
   for (int i = 0; i < input.frame_count(); ++i) {
     DepthImage da, db;
     ASSERT_TRUE(input.ReadDepth(i, &da).ok());

@@ -34,6 +34,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "drop_queue.h"
 #include "gausshand/bridge/command_queue.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/statistics.h"
@@ -77,73 +78,6 @@ struct LiveCliOptions {
 // Ctrl-C ends a run the way q does: the outputs are finished, not left half-written.
 volatile std::sig_atomic_t g_interrupted = 0;
 void OnInterrupt(int) { g_interrupted = 1; }
-
-// A bounded queue between two threads. Lossless: Push() waits while the queue is full.
-// Otherwise Push() never waits: when the queue is full its oldest entry is dropped and
-// counted, so a slow consumer loses old entries, never new ones.
-template <typename T>
-class DropQueue {
- public:
-  DropQueue(size_t capacity, bool lossless) : capacity_(capacity), lossless_(lossless) {}
-
-  // False when the queue is closed (the item is discarded).
-  bool Push(T item) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (lossless_) not_full_.wait(lock, [&] { return closed_ || items_.size() < capacity_; });
-    if (closed_) return false;
-    if (items_.size() >= capacity_) {
-      items_.pop_front();
-      ++dropped_;
-    }
-    items_.push_back(std::move(item));
-    not_empty_.notify_one();
-    return true;
-  }
-  // Waits up to `timeout` for an item; false when none came (or the queue is closed and empty).
-  bool PopFor(std::chrono::milliseconds timeout, T* item) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (!not_empty_.wait_for(lock, timeout, [&] { return closed_ || !items_.empty(); })) return false;
-    return TakeLocked(item);
-  }
-  // Waits for an item; false when the queue is closed and empty.
-  bool Pop(T* item) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    not_empty_.wait(lock, [&] { return closed_ || !items_.empty(); });
-    return TakeLocked(item);
-  }
-  // No more items: Pop() drains what is there, then returns false; a waiting Push() returns.
-  void Close() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    closed_ = true;
-    not_empty_.notify_all();
-    not_full_.notify_all();
-  }
-  bool closed_and_empty() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return closed_ && items_.empty();
-  }
-  int64_t dropped() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return dropped_;
-  }
-
- private:
-  bool TakeLocked(T* item) {
-    if (items_.empty()) return false;
-    *item = std::move(items_.front());
-    items_.pop_front();
-    not_full_.notify_one();
-    return true;
-  }
-
-  const size_t capacity_;
-  const bool lossless_;
-  mutable std::mutex mutex_;
-  std::condition_variable not_empty_, not_full_;
-  std::deque<T> items_;
-  bool closed_ = false;
-  int64_t dropped_ = 0;
-};
 
 // The first error of any thread; the run stops at it.
 class RunState {
@@ -559,12 +493,17 @@ void AddLiveFlags(CLI::App* sub, LiveCliOptions* opts) {
   sub->add_flag("--real-time", opts->real_time,
                 "Play a recording at its own rate and drop the frames the tracker has no time for, "
                 "as with a camera (default for a recording: every frame, as fast as possible)");
-  sub->add_option("--record", opts->record, "Also write the frames read to this sequence folder");
-  sub->add_option("--out", opts->out, "Also write DIR/poses.jsonl and DIR/summary.json, as track does");
-  sub->add_option("--bridge", opts->bridge,
-                  "Send the commands of this mapping file's gesture events to a robot (docs/live.md)");
-  sub->add_option("--screenshot", opts->screenshot,
-                  "Write the window's picture of frame --screenshot-frame (or the last) to this PNG");
+  const struct {
+    const char* flag;
+    std::string* path;
+    const char* help;
+  } files[] = {
+      {"--record", &opts->record, "Also write the frames read to this sequence folder"},
+      {"--out", &opts->out, "Also write DIR/poses.jsonl and DIR/summary.json, as track does"},
+      {"--bridge", &opts->bridge, "Send the commands of this mapping file's gesture events to a robot (docs/live.md)"},
+      {"--screenshot", &opts->screenshot, "Write the window's picture of frame --screenshot-frame (or the last) to this PNG"},
+  };
+  for (const auto& file : files) sub->add_option(file.flag, *file.path, file.help);
   sub->add_option("--screenshot-frame", opts->screenshot_frame, "The frame of --screenshot")
       ->capture_default_str();
   sub->add_option("--frames", opts->max_frames, "Stop after N frames read");
