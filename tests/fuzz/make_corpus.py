@@ -162,6 +162,22 @@ def main():
            "garbage": dict(hmm(1), end_in_last_state=False)}
     out("dynamic_models", "two_models.json", json.dumps(dyn))
 
+    # The bridge (docs/live.md): the shipped mapping, an OSC one with every field, and the
+    # TCP protocol's command and ack lines (the harness tries each parser on every input).
+    with open(os.path.join(ROOT, "models", "bridge", "robot_commands.json"), "rb") as f:
+        out("bridge_mapping", "robot_commands.json", f.read())
+    out("bridge_mapping", "osc.json", json.dumps(
+        {"format": "gausshand.bridge_mapping", "version": 1,
+         "target": {"protocol": "osc", "host": "127.0.0.1", "port": 9000, "ack": False,
+                    "ack_timeout_s": 1.5, "connect_timeout_s": 0.5, "reconnect_min_s": 0.1,
+                    "reconnect_max_s": 2.0, "osc_address": "/robot/cmd"},
+         "commands": [{"event": "gesture_start", "gesture": "*", "hand": 0, "min_score": 0.8,
+                       "command": "stop", "arguments": {"why": ["fist", 1, None, True]}}]}))
+    out("bridge_mapping", "command_line.txt",
+        '{"seq":7,"command":"move","arguments":{"direction":"forward"},"event":{"type":'
+        '"dynamic_gesture","name":"closed_open_forward","hand":0,"frame":41,"time_s":1.37,"score":0.83}}')
+    out("bridge_mapping", "ack_line.txt", '{"ack":7,"ok":false,"error":"busy"}')
+
 
 if __name__ == "__main__":
     main()
