@@ -328,9 +328,6 @@ Status ShowWindow(LiveRun* run, DropQueue<WindowFrame>* frames) {
   const LiveCliOptions& o = *run->options;
   const char* kWindow = "gausshand live";
   if (!o.headless) {
-    // Without a display the GUI toolkit would abort the program rather than fail.
-    if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
-      return Status::Error("cannot open a window: no display (DISPLAY is not set); use --headless");
     try {
       cv::namedWindow(kWindow, cv::WINDOW_AUTOSIZE);
     } catch (const cv::Exception& e) {
@@ -369,6 +366,9 @@ Status CheckOptions(const LiveCliOptions& o) {
     return Status::Error("--guidance must be on or off, not '" + o.tracker.guidance + "'");
   if (o.gestures.gestures != "on" && o.gestures.gestures != "off")
     return Status::Error("--gestures must be on or off, not '" + o.gestures.gestures + "'");
+  // Without a display the GUI toolkit would abort the program rather than fail.
+  if (!o.headless && !std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
+    return Status::Error("cannot open a window: no display (DISPLAY is not set); use --headless");
   if (!o.bridge.empty() && o.gestures.gestures == "off")
     return Status::Error("--bridge needs the gesture events: not with --gestures off");
   return Status::Ok();
