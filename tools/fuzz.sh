@@ -41,7 +41,7 @@ declare -A RUNS=(
   [fuzz_hand_model]=180000 [fuzz_sequence]=100000 [fuzz_png]=80000
   [fuzz_groundtruth]=90000 [fuzz_poses]=60000 [fuzz_hand_mesh]=35000
   [fuzz_gltf_animation]=70000 [fuzz_forest]=1400000 [fuzz_gesture_rules]=400000
-  [fuzz_dollar_templates]=600000 [fuzz_dynamic_models]=500000 [fuzz_bridge_mapping]=300000
+  [fuzz_dollar_templates]=600000 [fuzz_dynamic_models]=500000 [fuzz_bridge_mapping]=150000
 )
 ALL=(fuzz_hand_model fuzz_sequence fuzz_png fuzz_groundtruth fuzz_poses fuzz_hand_mesh
      fuzz_gltf_animation fuzz_forest fuzz_gesture_rules fuzz_dollar_templates

@@ -125,7 +125,8 @@ class Consumer {
         const Status s = consume(item);
         if (!s.ok()) {
           run->Fail(s);
-          queue_.Close();
+          queue_.Close();  // a producer waiting for room returns
+          break;
         }
       }
     });
