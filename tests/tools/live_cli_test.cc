@@ -153,7 +153,11 @@ TEST(LiveWindow, ShowsTheModelOverTheDepthUnderXvfb) {
   const std::string seq = WriteLiveSequence(dir, 8);
   ASSERT_FALSE(seq.empty());
   const std::string shot = (dir / "window.png").string();
-  const std::string command = "xvfb-run -a -s '-screen 0 1280x1024x24' " + testing_support::CliPath() +
+  // Under tools/test.sh --sanitize: libxkbcommon-x11 (Qt's keyboard setup) calls strndup on
+  // a buffer that is not NUL-terminated, which strndup allows but ASan's
+  // strict_string_checks reports; the check stays on for everything else.
+  const std::string command = "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:strict_string_checks=0\" "
+                              "xvfb-run -a -s '-screen 0 1280x1024x24' " + testing_support::CliPath() +
                               " live --source " + seq + " --screenshot " + shot + " --screenshot-frame 5";
   ASSERT_EQ(testing_support::RunCommand(command, &printed), 0) << command << "\n" << printed;
   EXPECT_NE(printed.find("8 frames read, 8 tracked"), std::string::npos) << printed;
