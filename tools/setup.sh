@@ -15,6 +15,8 @@ PACKAGES=(
   # camera backends of the sources module (docs/sources.md); libfreenect's package also
   # ships fakenect, its playback library, which the kinect1 tests run on
   libfreenect-dev libopenni2-dev
+  # gausshand live: the window (highgui, only the program links it) and its test under Xvfb
+  libopencv-highgui-dev xvfb xauth
 )
 
 missing=()
