@@ -81,6 +81,13 @@ foreach(m IN LISTS GAUSSHAND_MODULE_DIRS)
   endif()
 endforeach()
 
+# The Python bindings (src/python/, docs/python.md): GAUSSHAND_BUILD_PYTHON (AUTO: on when
+# pybind11 and NumPy are found for Python3_EXECUTABLE, by default /usr/bin/python3).
+include(cmake/GausshandPython.cmake)
+if(GAUSSHAND_PYTHON)
+  add_subdirectory(src/python)
+endif()
+
 get_property(GAUSSHAND_MODULES GLOBAL PROPERTY GAUSSHAND_MODULES)
 add_library(gausshand INTERFACE)
 add_library(gausshand::gausshand ALIAS gausshand)

@@ -29,6 +29,11 @@ foreach(m IN LISTS GAUSSHAND_TEST_DIRS)
   endif()
 endforeach()
 
+# The Python bindings' pytest files (tests/python/), when the bindings are built.
+if(GAUSSHAND_PYTHON AND GAUSSHAND_BUILD_TOOLS)
+  add_subdirectory(python)
+endif()
+
 if(GAUSSHAND_FUZZERS)
   add_subdirectory(fuzz)
 endif()

@@ -12,6 +12,8 @@ PACKAGES=(
   libtinygltf-dev nlohmann-json3-dev libcli11-dev liblo-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev libomp-dev
   clang libclang-rt-14-dev
+  # The Python bindings (src/python/, docs/python.md) and their tests, for /usr/bin/python3.
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()

@@ -231,4 +231,26 @@ std::string FitQualityReportJson(const FitQualityReport& report) {
   return j.dump(2) + "\n";
 }
 
+Status EvaluateSequenceFitQuality(const SequenceReader& reader, const std::vector<PoseRecord>& records,
+                                  const std::string& records_name, const FitQualityOptions& options,
+                                  FitQualityReport* report) {
+  *report = FitQualityReport();
+  size_t next = 0;
+  for (int i = 0; i < reader.info().frame_count; ++i) {
+    while (next < records.size() && records[next].frame < i) ++next;
+    FitQualityFrame f;
+    f.frame = i;
+    if (next >= records.size() || records[next].frame != i) {
+      f.note = "no record in " + records_name;
+    } else {
+      Frame frame;
+      GH_RETURN_IF_ERROR(reader.ReadFrame(i, &frame));
+      GH_RETURN_IF_ERROR(EvaluateFitQuality(frame, records[next], options, &f));
+    }
+    report->frames.push_back(f);
+  }
+  SummarizeFitQuality(report);
+  return Status::Ok();
+}
+
 }  // namespace gausshand

@@ -11,6 +11,7 @@
 
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/statistics.h"
+#include "gausshand/skeleton/frames.h"
 #include "io/json_util.h"
 
 namespace gausshand {
@@ -316,6 +317,18 @@ Status ReadTrackSummary(const std::string& path, TrackSummary* summary) {
     GH_RETURN_IF_ERROR(ReadRequired(j, key, path, "", ToDouble, dst));
   *summary = out;
   return Status::Ok();
+}
+
+void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
+                    const Camera& depth_camera, TrackedHand* hand) {
+  const Eigen::Isometry3d& world_from_camera = depth_camera.world_from_camera;
+  hand->dofs = DofsToWorld(world_from_camera, dofs_in_camera);
+  const HandJoints joints = HandJointsToWorld(world_from_camera, joints_in_camera);
+  for (int j = 0; j < kNumJoints; ++j) {
+    hand->joints[j] = joints.positions[j];
+    hand->joint_rotations[j] = joints.orientations[j].normalized();
+    hand->joint_radii[j] = joints.radii[j];
+  }
 }
 
 }  // namespace gausshand

@@ -506,4 +506,20 @@ void Tracker::Impl::UpdateState(TrackResult* r) {
   if (!r->tracked && r->message.empty()) r->message = "not tracked";
 }
 
+std::map<std::string, double> StageTimingToMap(const StageTimingMs& t) {
+  return {{"total", t.total},
+          {"cpu", t.cpu_total},
+          {"reduction", t.reduction},
+          {"segmentation", t.segmentation},
+          {"guidance", t.guidance},
+          {"quadtree", t.quadtree},
+          {"energy_setup", t.energy_setup},
+          {"optimization", t.optimization},
+          {"contact", t.contact},
+          {"fingers", t.fingers},
+          {"confidence", t.confidence},
+          {"shape", t.shape},
+          {"reset", t.reset}};
+}
+
 }  // namespace gausshand

@@ -46,18 +46,6 @@ void MatchSequenceHand(const SequenceInfo& info, HandModel* model) {
   if (model->skeleton.handedness != HandednessNamed(info.handedness)) *model = MirrorModel(*model);
 }
 
-void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
-                    const Camera& depth_camera, TrackedHand* hand) {
-  const Eigen::Isometry3d& world_from_camera = depth_camera.world_from_camera;
-  hand->dofs = DofsToWorld(world_from_camera, dofs_in_camera);
-  const HandJoints joints = HandJointsToWorld(world_from_camera, joints_in_camera);
-  for (int j = 0; j < kNumJoints; ++j) {
-    hand->joints[j] = joints.positions[j];
-    hand->joint_rotations[j] = joints.orientations[j].normalized();
-    hand->joint_radii[j] = joints.radii[j];
-  }
-}
-
 void GroundTruthToDepthCamera(const Camera& depth_camera, std::vector<GroundTruthFrame>* frames) {
   const Eigen::Isometry3d& world_from_camera = depth_camera.world_from_camera;
   for (GroundTruthFrame& frame : *frames)

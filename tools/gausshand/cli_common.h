@@ -67,12 +67,6 @@ Handedness HandednessNamed(const std::string& name);
 // other hand, as track, fit-model and eval-guidance use it.
 void MatchSequenceHand(const SequenceInfo& info, HandModel* model);
 
-// Sets `hand`'s DOFs, joints, rotations (unit quaternions) and radii from a pose in the
-// depth camera's frame (the tracker's), moved into the sequence's world frame by the depth
-// camera's world_from_camera, as poses.jsonl stores them (skeleton/frames.h).
-void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
-                    const Camera& depth_camera, TrackedHand* hand);
-
 // Ground truth as read (the sequence's world frame) moved into the depth camera's frame, to
 // start or score the tracker, detections and fits: joints and DOFs of every hand.
 void GroundTruthToDepthCamera(const Camera& depth_camera, std::vector<GroundTruthFrame>* frames);

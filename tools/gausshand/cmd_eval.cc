@@ -91,23 +91,8 @@ Status RunFitQuality(const EvalCliOptions& o) {
   const std::string pred_path = PosesPath(o.pred);
   std::vector<PoseRecord> predictions;
   GH_RETURN_IF_ERROR(ReadPosesJsonl(pred_path, &predictions));
-  FitQualityOptions options;
   FitQualityReport report;
-  size_t next = 0;
-  for (int i = 0; i < reader.info().frame_count; ++i) {
-    while (next < predictions.size() && predictions[next].frame < i) ++next;
-    FitQualityFrame f;
-    f.frame = i;
-    if (next >= predictions.size() || predictions[next].frame != i) {
-      f.note = "no record in " + pred_path;
-    } else {
-      Frame frame;
-      GH_RETURN_IF_ERROR(reader.ReadFrame(i, &frame));
-      GH_RETURN_IF_ERROR(EvaluateFitQuality(frame, predictions[next], options, &f));
-    }
-    report.frames.push_back(f);
-  }
-  SummarizeFitQuality(&report);
+  GH_RETURN_IF_ERROR(EvaluateSequenceFitQuality(reader, predictions, pred_path, FitQualityOptions(), &report));
   if (!o.quiet) {
     std::printf("sequence      %s\npredictions   %s\n", o.seq.c_str(), pred_path.c_str());
     std::printf("%6s %9s %12s %14s %14s  %s\n", "frame", "E3D mm", "E2D disagr.", "model->data px",

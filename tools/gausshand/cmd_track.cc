@@ -231,20 +231,7 @@ PoseRecord RecordOf(int i, const Frame& frame, const HandModel& model, const Tra
     SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
     record.hands.push_back(hand);
   }
-  const StageTimingMs& t = r.timing_ms;
-  record.timing_ms = {{"total", t.total},
-                      {"cpu", t.cpu_total},
-                      {"reduction", t.reduction},
-                      {"segmentation", t.segmentation},
-                      {"guidance", t.guidance},
-                      {"quadtree", t.quadtree},
-                      {"energy_setup", t.energy_setup},
-                      {"optimization", t.optimization},
-                      {"contact", t.contact},
-                      {"fingers", t.fingers},
-                      {"confidence", t.confidence},
-                      {"shape", t.shape},
-                      {"reset", t.reset}};
+  record.timing_ms = StageTimingToMap(r.timing_ms);
   return record;
 }
 

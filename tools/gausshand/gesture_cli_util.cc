@@ -14,31 +14,6 @@ void AddSpottingFlags(CLI::App* sub, int* start_window, std::string* groups) {
       ->capture_default_str();
 }
 
-Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
-                         std::unique_ptr<GestureEngine>* engine) {
-  RuleSet rules;
-  const std::string rules_path = PathOrShipped(files.rules, "gestures/rules.json");
-  GH_RETURN_IF_ERROR(LoadRules(rules_path, &rules));
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("gesture options: " + error);
-  auto e = std::make_unique<GestureEngine>(rules, options);
-  if (files.templates != "none") {
-    const std::string path = PathOrShipped(files.templates, "gestures/dollar_templates.json");
-    std::vector<NamedStroke> templates;
-    GH_RETURN_IF_ERROR(LoadDollarTemplates(path, &templates));
-    if (rules.Find(options.trajectory_gesture) >= 0)
-      GH_RETURN_IF_ERROR(e->SetTrajectoryTemplates(templates).WithContext(path));
-  }
-  if (files.hmms != "none") {
-    const std::string path = PathOrShipped(files.hmms, "gestures/robot_hmms.json");
-    DynamicGestureModelSet models;
-    GH_RETURN_IF_ERROR(LoadDynamicModels(path, &models));
-    GH_RETURN_IF_ERROR(e->SetDynamicModels(models).WithContext(path));
-  }
-  *engine = std::move(e);
-  return Status::Ok();
-}
-
 std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record, const Eigen::Isometry3d& world_from_camera) {
   std::vector<HandFrameInput> out;
   for (const TrackedHand& h : record.hands) {

@@ -1,6 +1,6 @@
-// Helpers shared by the gesture subcommands: loading the shipped gesture models, and
-// converting between poses.jsonl / groundtruth.jsonl records (io) and the gesture engine's
-// per-frame input and output (gestures).
+// Helpers shared by the gesture subcommands: converting between poses.jsonl /
+// groundtruth.jsonl records (io) and the gesture engine's per-frame input and output
+// (gestures). The engine itself is built by gestures/engine.h's MakeGestureEngine.
 #pragma once
 
 #include <string>
@@ -16,20 +16,10 @@
 
 namespace gausshand::cli {
 
-struct GestureModelFiles {
-  std::string rules;      // empty: shipped models/gestures/rules.json
-  std::string templates;  // empty: shipped dollar_templates.json; "none" disables
-  std::string hmms;       // empty: shipped robot_hmms.json; "none" disables
-};
-
 // The spotting flags gestures and gesture-eval share: --start-window (frames of the start
 // test, SpottingFilterOptions::start_window) and --groups (on: a rules-file group's
 // gestures exclude each other, GestureEngineOptions::exclusive_groups).
 void AddSpottingFlags(CLI::App* sub, int* start_window, std::string* groups);
-
-// Builds an engine with rules, $1 templates and dynamic models.
-Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
-                         std::unique_ptr<GestureEngine>* engine);
 
 // The gesture engine's input: the hands of a record or of a ground-truth frame (files are in
 // the world frame) moved into the depth camera's frame, where the pose features are defined

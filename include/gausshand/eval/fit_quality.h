@@ -31,6 +31,7 @@
 #include "gausshand/image/image.h"
 #include "gausshand/image/segmentation.h"
 #include "gausshand/io/poses.h"
+#include "gausshand/io/sequence.h"
 #include "gausshand/skeleton/joints.h"
 
 namespace gausshand {
@@ -81,6 +82,14 @@ Status EvaluateFitQuality(const Frame& frame, const PoseRecord& record,
 
 // Means over the scored frames of `report.frames` (fills the other fields).
 void SummarizeFitQuality(FitQualityReport* report);
+
+// Scores every frame of the sequence `reader` has open against the record of the same
+// frame number in `records` (poses.jsonl, frame order): a frame without a record is not
+// scored, its note says so with `records_name`. Fills `report` (SummarizeFitQuality
+// included). Errors for a frame that cannot be read or invalid options.
+Status EvaluateSequenceFitQuality(const SequenceReader& reader, const std::vector<PoseRecord>& records,
+                                  const std::string& records_name, const FitQualityOptions& options,
+                                  FitQualityReport* report);
 
 // report.json text: e3d_mm, e2d {disagreement, model_to_data_px, data_to_model_px},
 // scored_frames, frames, and per_frame [{frame, scored, e3d_mm, e2d_disagreement, ...}].

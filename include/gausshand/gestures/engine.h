@@ -149,4 +149,20 @@ class GestureEngine {
   std::vector<FrameCallback> frame_callbacks_;
 };
 
+// The gesture model files an engine is built from. An empty path is the shipped default
+// (models/gestures/rules.json, dollar_templates.json, robot_hmms.json; core/shipped_models.h);
+// "none" as `templates` or `hmms` leaves trajectory or dynamic gestures out.
+struct GestureModelFiles {
+  std::string rules;
+  std::string templates;
+  std::string hmms;
+};
+
+// An engine with the rules of `files.rules`, the $1 templates (when
+// options.trajectory_gesture is one of the rules) and the dynamic models: the gesture layer
+// `gausshand track` and the Python bindings run over the tracked pose. Errors name the file;
+// invalid options are an error here, not a check.
+Status MakeGestureEngine(const GestureModelFiles& files, const GestureEngineOptions& options,
+                         std::unique_ptr<GestureEngine>* engine);
+
 }  // namespace gausshand

@@ -22,6 +22,7 @@
 #include <Eigen/Geometry>
 
 #include "gausshand/core/status.h"
+#include "gausshand/image/camera.h"
 #include "gausshand/skeleton/joints.h"
 #include "gausshand/skeleton/skeleton.h"
 
@@ -70,6 +71,12 @@ struct PoseRecord {
   std::vector<GestureEvent> events;
   std::map<std::string, double> timing_ms;  // e.g. {"total": 2.1}
 };
+
+// Sets `hand`'s DOFs, joints, rotations (unit quaternions) and radii from a pose in the
+// depth camera's frame (the tracker's TrackResult), moved into the sequence's world frame
+// by the depth camera's world_from_camera, as poses.jsonl stores them (skeleton/frames.h).
+void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
+                    const Camera& depth_camera, TrackedHand* hand);
 
 // One record as a single JSON line (no newline). Error on non-finite numbers.
 Status FormatPoseRecord(const PoseRecord& record, std::string* line);

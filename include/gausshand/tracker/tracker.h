@@ -29,6 +29,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -226,6 +227,10 @@ struct StageTimingMs {
   double total = 0.0;
   double cpu_total = 0.0;
 };
+
+// The stages by name ("total", "cpu", "reduction", ..., "reset"; cpu = cpu_total), as
+// poses.jsonl's "timing_ms" holds them.
+std::map<std::string, double> StageTimingToMap(const StageTimingMs& timing);
 
 struct TrackResult {
   Status status;              // error only for bad input (invalid frame)
