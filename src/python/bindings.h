@@ -12,7 +12,7 @@
 namespace gausshand::python {
 
 // Camera, Frame, ColorView, Sequence (read_sequence), Hand, PoseRecord, read_poses,
-// write_poses (py_types.cc).
+// write_poses, Source (open_source) (py_types.cc).
 void BindTypes(pybind11::module_& m);
 // TrackerOptions and its bound nested options, Tracker, TrackResult (py_tracker.cc).
 void BindTracker(pybind11::module_& m);

@@ -6,6 +6,7 @@
 #include "gausshand/io/groundtruth.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
+#include "gausshand/sources/frame_source.h"
 #include "py_util.h"
 
 namespace gausshand::python {
@@ -302,6 +303,70 @@ void BindRecords(py::module_& m) {
   m.attr("JOINT_NAMES") = py::cast(std::vector<std::string>(JointNames().begin(), JointNames().end()));
 }
 
+// A FrameSource (sources/frame_source.h) as a Python iterator of Frames.
+struct Source {
+  std::unique_ptr<FrameSource> source;
+};
+
+void BindSources(py::module_& m) {
+  py::class_<Source>(m, "Source",
+                     "A frame source opened by open_source: iterate it for Frames (next() waits for a live "
+                     "frame with the GIL released); close() or a with-block stops it.")
+      .def("__iter__", [](const py::object& self) { return self; })
+      .def("__next__",
+           [](Source& s) {
+             if (!s.source || s.source->finished()) throw py::stop_iteration();
+             // A source may deliver its last frame and be finished() at once (the sequence
+             // source), or return Ok with finished() and no frame (a camera unplugged).
+             Frame frame;
+             frame.index = -1;
+             Status status;
+             {
+               py::gil_scoped_release release;
+               status = s.source->Next(&frame);
+             }
+             ThrowIfError(status);
+             if (frame.index < 0) throw py::stop_iteration();
+             return frame;
+           })
+      .def_property_readonly("description", [](const Source& s) { return s.source ? s.source->description() : "closed"; })
+      .def_property_readonly("camera",
+                             [](const Source& s) {
+                               if (!s.source) throw py::value_error("source: closed");
+                               return s.source->depth_camera();
+                             })
+      .def_property_readonly("dropped_frames", [](const Source& s) { return s.source ? s.source->dropped_frames() : 0; })
+      .def("close", [](Source& s) { s.source.reset(); })
+      .def("__enter__", [](const py::object& self) { return self; })
+      .def("__exit__", [](Source& s, const py::args&) { s.source.reset(); });
+
+  m.def(
+      "open_source",
+      [](const py::object& name, double timeout, bool real_time) {
+        FrameSourceOptions options;
+        options.timeout_s = timeout;
+        options.real_time = real_time;
+        std::string error;
+        if (!options.IsValid(&error)) throw py::value_error("open_source: " + error);
+        Source s;
+        Status status;
+        const std::string text = PathString(name);
+        if (text.find(':') == std::string::npos && text != "kinect1" && text != "openni2")
+          RequireExists(text, "sequence folder");
+        {
+          py::gil_scoped_release release;
+          status = OpenFrameSource(text, options, &s.source);
+        }
+        ThrowIfError(status);
+        return s;
+      },
+      py::arg("name"), py::kw_only(), py::arg("timeout") = FrameSourceOptions().timeout_s,
+      py::arg("real_time") = FrameSourceOptions().real_time,
+      "Opens a frame source as `gausshand live --source` names it: a sequence folder, \"kinect1[:N]\", "
+      "\"openni2[:FILE.oni]\", \"pngdir:FOLDER\" (available_sources() lists this build's).");
+  m.def("available_sources", &AvailableFrameSources, "The frame-source backends compiled into this build.");
+}
+
 }  // namespace
 
 std::vector<PoseRecord> RecordsFrom(const py::handle& poses, const char* what, std::string* source_name) {
@@ -332,6 +397,7 @@ void BindTypes(py::module_& m) {
   BindCameraAndFrame(m);
   BindSequence(m);
   BindRecords(m);
+  BindSources(m);
 }
 
 }  // namespace gausshand::python

@@ -38,6 +38,18 @@ def test_read_sequence_gives_frames(synthetic_sequence):
     assert labels.dtype == np.uint8 and labels.shape == (240, 320) and labels.max() > 0
 
 
+def test_open_source_iterates_frames(synthetic_sequence):
+    assert "sequence" in gausshand.available_sources()
+    seq = gausshand.read_sequence(synthetic_sequence)
+    with gausshand.open_source(synthetic_sequence) as source:
+        assert source.camera.width == 320 and "sequence" in source.description
+        frames = list(source)
+    assert [f.index for f in frames] == list(range(8)) and source.dropped_frames == 0
+    for f in frames:
+        np.testing.assert_array_equal(f.depth, seq[f.index].depth)
+    assert list(source) == []  # closed
+
+
 def check_hand(hand):
     assert hand.joints.shape == (26, 3) and hand.joints.dtype == np.float64
     assert hand.rotations.shape == (26, 4)

@@ -97,6 +97,12 @@ def test_missing_and_malformed_files_are_named(tmp_path, synthetic_sequence):
     (tmp_path / "broken" / "sequence.json").write_text('{"format": "gausshand.sequence", "version": 1, "fps": "x"}')
     with pytest.raises(ValueError, match="broken/sequence.json: "):
         gausshand.read_sequence(tmp_path / "broken")
+    with pytest.raises(FileNotFoundError, match="no_such_sequence: no such sequence folder"):
+        gausshand.open_source(missing)
+    with pytest.raises(ValueError, match="kinect1"):
+        gausshand.open_source("kinect1:99", timeout=0.1)
+    with pytest.raises(ValueError, match="timeout_s must be > 0"):
+        gausshand.open_source(synthetic_sequence, timeout=0)
     with pytest.raises(FileNotFoundError, match="nope.json: no such hand model file"):
         gausshand.Tracker(model=str(tmp_path / "nope.json"))
     with pytest.raises(FileNotFoundError, match="nope.bin: no such forest file"):
