@@ -141,6 +141,9 @@ TrackResult Tracker::Track(const Frame& frame, const std::vector<Hypothesis>& ex
 }
 void Tracker::Reset() {
   impl_->ResetState();
+  // The refinement schedules count from the start too, so that Reset() + ResetShape() give
+  // a new tracker's results (a loss inside a track, ResetState alone, keeps counting).
+  impl_->frame_counter = 0;
   if (impl_->guide) impl_->guide->ResetState();
 }
 void Tracker::ResetShape() {

@@ -28,7 +28,7 @@ if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
 endif()
 
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)  # pytest's --basetemp needs its parent
-foreach(name contract errors known_answer install)
+foreach(name contract files errors known_answer install)
   string(REPLACE "_" ";" words ${name})
   set(test_name "")
   foreach(w IN LISTS words)

@@ -39,6 +39,12 @@ def synthetic_sequence(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def short_sequence(tmp_path_factory):
+    """Four frames of flexion and extension (320x240, ground truth with DOFs)."""
+    return synth(tmp_path_factory.mktemp("seq") / "flexex1", "flexex1", 4, 5)
+
+
+@pytest.fixture(scope="session")
 def gesture_sequence(tmp_path_factory):
-    """A sequence that holds static gestures in turn, long enough for start and end events."""
-    return synth(tmp_path_factory.mktemp("seq") / "gestures", "gestures", 45, 7)
+    """Open hand, then fist, at 10 fps: gesture start and end events within 32 frames."""
+    return synth(tmp_path_factory.mktemp("seq") / "gestures", "gestures", 32, 7, "--fps", 10)

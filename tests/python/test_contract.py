@@ -1,8 +1,8 @@
 """The Python contract of ../shared/FORMATS.md ("Python") and docs/python.md on a small
-synthetic sequence: reading, tracking from frames and from NumPy images, the result's types
-and units, options, threads, poses.jsonl, eval, fit quality and glTF export."""
+synthetic sequence: reading, frame sources, tracking from frames and from NumPy images, the
+result's types and units, options, threads. test_files.py has poses.jsonl, eval, fit
+quality and glTF export."""
 
-import json
 import threading
 
 import numpy as np
@@ -90,21 +90,30 @@ def test_track_numpy_images(synthetic_sequence):
     intrinsics = {"fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy}
     unit = cam.depth_unit_m  # synth writes 0.1 mm units
     units = np.round(frame.depth / unit).astype(np.uint16)
-    by_frame = gausshand.Tracker().track(frame)
-    by_uint16 = gausshand.Tracker().track(units, intrinsics, depth_unit=unit)
-    by_float = gausshand.Tracker().track(frame.depth.copy(), gausshand.Camera(cam.fx, cam.fy, cam.cx, cam.cy))
+    tracker = gausshand.Tracker()
+
+    def fresh():
+        # reset() + reset_shape(): the tracker behaves as a new one (tested by the equalities).
+        tracker.reset()
+        tracker.reset_shape()
+        return tracker
+
+    by_frame = fresh().track(frame)
+    by_uint16 = fresh().track(units, intrinsics, depth_unit=unit)
+    by_float = fresh().track(frame.depth.copy(), gausshand.Camera(cam.fx, cam.fy, cam.cx, cam.cy))
 
     class Intrinsics:
         fx, fy, cx, cy = cam.fx, cam.fy, cam.cx, cam.cy
 
-    by_object = gausshand.Tracker().track(frame.depth.astype(np.float64), Intrinsics())
+    by_object = fresh().track(frame.depth.astype(np.float64), Intrinsics())
     # The frame as read from its PNG and the same depth units given as uint16: the same
     # metres, bit for bit, and the same joints.
     np.testing.assert_array_equal(by_uint16.hands[0].joints, by_frame.hands[0].joints)
     np.testing.assert_array_equal(by_float.hands[0].joints, by_frame.hands[0].joints)
     np.testing.assert_array_equal(by_object.hands[0].joints, by_frame.hands[0].joints)
+    np.testing.assert_array_equal(gausshand.Tracker().track(frame).hands[0].joints, by_frame.hands[0].joints)
     # The same metres in half the unit.
-    by_half = gausshand.Tracker().track((units * 2).astype(np.uint16), intrinsics, depth_unit=unit / 2)
+    by_half = fresh().track((units * 2).astype(np.uint16), intrinsics, depth_unit=unit / 2)
     np.testing.assert_array_equal(by_half.hands[0].joints, by_frame.hands[0].joints)
     # uint16 depth is millimetres unless the unit is given (or the camera's depth_unit_m).
     depth_mm = np.round(frame.depth * 1000).astype(np.uint16)
@@ -140,7 +149,7 @@ def test_options_as_keywords_or_object(synthetic_sequence):
 
 def test_threads_match_a_sequential_run(synthetic_sequence):
     seq = gausshand.read_sequence(synthetic_sequence)
-    frames = [seq[i] for i in range(4)]
+    frames = [seq[i] for i in range(3)]
 
     def run(out):
         tracker = gausshand.Tracker()
@@ -155,44 +164,9 @@ def test_threads_match_a_sequential_run(synthetic_sequence):
     for t in threads:
         t.join()
     for r in results:
-        assert len(r) == 4
+        assert len(r) == 3
         for a, b in zip(r, sequential):
             np.testing.assert_array_equal(a, b)
-
-
-def test_poses_round_trip_eval_fit_quality_and_gltf(synthetic_sequence, tmp_path):
-    seq = gausshand.read_sequence(synthetic_sequence)
-    tracker = gausshand.Tracker()
-    results = [tracker.track(frame) for frame in seq]
-    path = tmp_path / "poses.jsonl"
-    gausshand.write_poses(path, results)
-    records = gausshand.read_poses(path)
-    assert len(records) == len(results)
-    for a, b in zip(records, results):
-        assert a.frame == b.frame
-        np.testing.assert_array_equal(a.hands[0].joints, b.hands[0].joints)
-        assert a.hands[0].gestures == b.hands[0].gestures
-        assert json.loads(a.to_json())["frame"] == a.frame
-    assert gausshand.read_poses(tmp_path)[0].frame == 0  # the folder holding poses.jsonl
-
-    report = gausshand.eval(synthetic_sequence, results)
-    assert report == gausshand.eval(synthetic_sequence, str(path))
-    assert report["frames"] == 8 and report["failed_frames"] == 0
-    assert 0 < report["mean_fingertip_error_mm"] < 30
-    assert set(report["fraction_below_mm"]) >= {"10", "50", "100"}
-    assert len(report["frame_fingertip_error_mm"]) == 8 and "fingertip" in report["table"]
-    assert gausshand.eval(synthetic_sequence + "/groundtruth.jsonl", results)["frames"] == 8
-
-    quality = gausshand.fit_quality(synthetic_sequence, results)
-    assert quality["scored_frames"] == 8 and 0 < quality["e3d_mm"] < 10
-
-    glb = tmp_path / "hand.glb"
-    summary = gausshand.export_gltf(results, glb)
-    assert summary["frames"] == 8 and summary["tracked_frames"] == 8 and summary["vertices"] > 0
-    data = glb.read_bytes()
-    assert data[:4] == b"glTF" and len(data) == summary["bytes"]
-    skeleton = gausshand.export_gltf(str(path), tmp_path / "skeleton.gltf", surface="skeleton")
-    assert skeleton["vertices"] == 0 and json.loads((tmp_path / "skeleton.gltf").read_text())["asset"]
 
 
 def test_module_facts():

@@ -1,5 +1,5 @@
 """Known answer: the Python Tracker gives what `gausshand track` writes. On a synthetic
-sequence that holds static gestures in turn, both start from the ground truth of frame 0
+sequence that holds static gestures in turn (open hand, then fist), both start from the ground truth of frame 0
 (`--init-pose-from-gt`; Tracker.initialize) and track every frame with the defaults
 (detection guidance, the shipped gesture rules); every hand's joints, rotations, radii and
 DOFs agree to 1e-9, and the gestures and events are the same. eval's report is the one
@@ -23,8 +23,8 @@ def test_python_tracker_matches_the_cli(gesture_sequence, tmp_path):
     tracker.initialize(seq.ground_truth()[0]["hands"][0]["dofs"])  # identity camera: world = camera
     results = [tracker.track(frame) for frame in seq]
 
-    assert len(results) == len(expected) == 45
-    events = 0
+    assert len(results) == len(expected) == 32
+    events = []
     for r, e in zip(results, expected):
         assert r.frame == e.frame and r.time == e.time
         assert len(r.hands) == len(e.hands) == 1
@@ -38,8 +38,8 @@ def test_python_tracker_matches_the_cli(gesture_sequence, tmp_path):
             assert abs(a.gesture_scores[name] - b.gesture_scores[name]) < 1e-9
         assert [(x["type"], x["name"], x["hand"]) for x in r.events] == \
             [(x["type"], x["name"], x["hand"]) for x in e.events]
-        events += len(r.events)
-    assert events >= 2  # at least one gesture started and ended
+        events += [(x["type"], x["name"]) for x in r.events]
+    assert ("gesture_end", "open") in events and ("gesture_start", "fist") in events, events
     assert any(r.hands[0].gestures for r in results)
 
     report_path = tmp_path / "report.json"

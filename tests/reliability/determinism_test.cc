@@ -100,10 +100,12 @@ TEST(Determinism, SameInputSameOutput) {
   int tracked = 0;
   for (int t : a.tracked) tracked += t;
   EXPECT_GT(tracked, 8) << "the sequence should mostly be tracked";
-  // A tracker that is Reset() (pose) and ResetShape() (online scale) behaves like a new one.
+  // A tracker that is Reset() (pose) and ResetShape() (online scale) behaves like a new one,
+  // whatever the number of frames it tracked before (15: not a multiple of the refinement
+  // schedules' intervals).
   std::unique_ptr<Tracker> tracker;
   ASSERT_TRUE(Tracker::Create(model, testing::TrackingAlone(), &tracker).ok());
-  for (const Frame& f : frames) tracker->Track(f);
+  for (size_t i = 0; i + 1 < frames.size(); ++i) tracker->Track(frames[i]);
   tracker->Reset();
   tracker->ResetShape();
   const Output c = TrackFrames(frames, tracker.get());
