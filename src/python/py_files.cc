@@ -100,16 +100,10 @@ py::dict ExportGltfFile(const py::object& poses, const py::object& out, const py
     status = ExportGltf(out_path, model, &mesh, frames, options, &summary);
   }
   ThrowIfError(status, ErrorKind::kWrite);
-  py::dict d;
-  d["path"] = out_path;
-  d["frames"] = summary.frames;
-  d["tracked_frames"] = summary.tracked_frames;
-  d["held_frames"] = summary.held_frames;
-  d["vertices"] = summary.vertices;
-  d["triangles"] = summary.triangles;
-  d["duration_s"] = summary.duration_s;
-  d["bytes"] = summary.bytes;
-  return d;
+  using namespace pybind11::literals;
+  return py::dict("path"_a = out_path, "frames"_a = summary.frames, "tracked_frames"_a = summary.tracked_frames,
+                  "held_frames"_a = summary.held_frames, "vertices"_a = summary.vertices,
+                  "triangles"_a = summary.triangles, "duration_s"_a = summary.duration_s, "bytes"_a = summary.bytes);
 }
 
 }  // namespace

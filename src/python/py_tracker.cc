@@ -165,16 +165,8 @@ class PyTracker {
   // The poses.jsonl record of `gausshand track` (tools/gausshand/cmd_track.cc) for this
   // frame, gestures included; the engine sees the hand in the depth camera's frame.
   TrackResultRecord RecordOf(const Frame& frame, const TrackResult& r) {
-    TrackResultRecord out;
-    out.frame = frame.index;
-    out.time_s = frame.time_s;
-    out.tracked = r.tracked;
-    out.hand_found = r.hand_found;
-    out.message = r.message;
-    out.confidence = r.confidence;
-    out.hand_scale = r.hand_scale;
-    out.camera = frame.depth_camera;
-    out.timing_ms = StageTimingToMap(r.timing_ms);
+    TrackResultRecord out{{frame.index, frame.time_s, {}, {}, StageTimingToMap(r.timing_ms)},
+                          r.tracked, r.hand_found, r.message, r.confidence, r.hand_scale, frame.depth_camera};
     std::vector<HandFrameInput> inputs;
     if (r.hand_found) {
       TrackedHand& hand = out.hands.emplace_back();

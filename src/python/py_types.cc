@@ -73,15 +73,8 @@ void BindCameraAndFrame(py::module_& m) {
                      "and world_from_camera (4x4). OpenCV axes: +x right, +y down, +z forward.")
       .def(py::init([](double fx, double fy, double cx, double cy, int width, int height, double depth_unit_m,
                        const std::string& name, const py::object& world_from_camera) {
-             Camera c;
-             c.fx = fx;
-             c.fy = fy;
-             c.cx = cx;
-             c.cy = cy;
-             c.width = width;
-             c.height = height;
-             c.depth_unit_m = depth_unit_m;
-             c.name = name;
+             Camera c{name, CameraKind::kDepth, width, height, fx, fy, cx, cy, depth_unit_m,
+                      Eigen::Isometry3d::Identity()};
              if (!world_from_camera.is_none()) c.world_from_camera = TransformFromArray(world_from_camera, "world_from_camera");
              std::string error;
              // width = height = 0: the size of the image it is used with (Tracker.track, Frame).
