@@ -17,6 +17,8 @@ PACKAGES=(
   libfreenect-dev libopenni2-dev
   # gausshand live: the window (highgui, only the program links it) and its test under Xvfb
   libopencv-highgui-dev xvfb xauth
+  # The Python bindings (src/python/, docs/python.md) and their tests, for /usr/bin/python3.
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()

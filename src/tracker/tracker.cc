@@ -147,6 +147,9 @@ TrackResult Tracker::Track(const Frame& frame, const std::vector<Hypothesis>& ex
 }
 void Tracker::Reset() {
   impl_->ResetState();
+  // The refinement schedules count from the start too, so that Reset() + ResetShape() give
+  // a new tracker's results (a loss inside a track, ResetState alone, keeps counting).
+  impl_->frame_counter = 0;
   if (impl_->guide) impl_->guide->ResetState();
 }
 void Tracker::ResetShape() {
@@ -510,6 +513,22 @@ void Tracker::Impl::UpdateState(TrackResult* r) {
     if (++lost_frames > options.max_lost_frames) ResetState();
   }
   if (!r->tracked && r->message.empty()) r->message = "not tracked";
+}
+
+std::map<std::string, double> StageTimingToMap(const StageTimingMs& t) {
+  return {{"total", t.total},
+          {"cpu", t.cpu_total},
+          {"reduction", t.reduction},
+          {"segmentation", t.segmentation},
+          {"guidance", t.guidance},
+          {"quadtree", t.quadtree},
+          {"energy_setup", t.energy_setup},
+          {"optimization", t.optimization},
+          {"contact", t.contact},
+          {"fingers", t.fingers},
+          {"confidence", t.confidence},
+          {"shape", t.shape},
+          {"reset", t.reset}};
 }
 
 }  // namespace gausshand

@@ -46,18 +46,6 @@ void MatchSequenceHand(const SequenceInfo& info, HandModel* model) {
   if (model->skeleton.handedness != HandednessNamed(info.handedness)) *model = MirrorModel(*model);
 }
 
-void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
-                    const Camera& depth_camera, TrackedHand* hand) {
-  const Eigen::Isometry3d& world_from_camera = depth_camera.world_from_camera;
-  hand->dofs = DofsToWorld(world_from_camera, dofs_in_camera);
-  const HandJoints joints = HandJointsToWorld(world_from_camera, joints_in_camera);
-  for (int j = 0; j < kNumJoints; ++j) {
-    hand->joints[j] = joints.positions[j];
-    hand->joint_rotations[j] = joints.orientations[j].normalized();
-    hand->joint_radii[j] = joints.radii[j];
-  }
-}
-
 void GroundTruthToDepthCamera(const Camera& depth_camera, std::vector<GroundTruthFrame>* frames) {
   const Eigen::Isometry3d& world_from_camera = depth_camera.world_from_camera;
   for (GroundTruthFrame& frame : *frames)
@@ -136,20 +124,7 @@ PoseRecord TrackedPoseRecord(int i, const Frame& frame, const HandModel& model, 
     SetTrackedPose(r.dofs, r.joints, frame.depth_camera, &hand);  // to the world frame
     record.hands.push_back(hand);
   }
-  const StageTimingMs& t = r.timing_ms;
-  record.timing_ms = {{"total", t.total},
-                      {"cpu", t.cpu_total},
-                      {"reduction", t.reduction},
-                      {"segmentation", t.segmentation},
-                      {"guidance", t.guidance},
-                      {"quadtree", t.quadtree},
-                      {"energy_setup", t.energy_setup},
-                      {"optimization", t.optimization},
-                      {"contact", t.contact},
-                      {"fingers", t.fingers},
-                      {"confidence", t.confidence},
-                      {"shape", t.shape},
-                      {"reset", t.reset}};
+  record.timing_ms = StageTimingToMap(r.timing_ms);
   return record;
 }
 

@@ -68,12 +68,6 @@ Handedness HandednessNamed(const std::string& name);
 // other hand, as track, fit-model and eval-guidance use it.
 void MatchSequenceHand(const SequenceInfo& info, HandModel* model);
 
-// Sets `hand`'s DOFs, joints, rotations (unit quaternions) and radii from a pose in the
-// depth camera's frame (the tracker's), moved into the sequence's world frame by the depth
-// camera's world_from_camera, as poses.jsonl stores them (skeleton/frames.h).
-void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
-                    const Camera& depth_camera, TrackedHand* hand);
-
 // One line of poses.jsonl for frame number `i` (track: the sequence index; live: the
 // source's frame index): hand 0 in the world frame when one was found (with the
 // confidence and its cues), and the stage timings of `r`.
