@@ -72,11 +72,13 @@ struct OnlineScaleOptions {
   bool enabled = true;
   int interval = 2;
   // Once the scale's average holds `settled_after` measurements (the estimate has settled
-  // and changes slowly), measure on every `settled_interval`-th confident frame instead:
-  // a third less of the shape stage's time per frame, no loss of accuracy on the tuning
-  // sequences of docs/performance.md (9.09 -> 8.97 mm).
+  // and changes slowly), measure on every `settled_interval`-th confident frame instead.
+  // 4 takes a third of the shape stage's time off a frame and tracked the tuning sequences
+  // of docs/performance.md as well (9.09 -> 8.97 mm), but on the generalization benchmark
+  // static gestures fell from 84.8 to 80.8 % (12.52 -> 12.79 mm): more than the 5 % the
+  // speed work may cost, so the default keeps `interval`.
   int settled_after = 20;
-  int settled_interval = 4;
+  int settled_interval = 2;
   double min_confidence = 0.5;
   double step = 0.05;
   int refine_evaluations = 8;
