@@ -27,3 +27,12 @@ gausshand_add_test(live_cli_test SOURCES live_cli_test.cc DEPS gausshand::io gau
 add_dependencies(live_cli_test gausshand_cli)
 gausshand_add_test(drop_queue_test SOURCES drop_queue_test.cc)
 target_include_directories(drop_queue_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/gausshand)
+# `gausshand live --source kinect1` on a fakenect recording (libfreenect's playback library
+# first in the library path, as for the kinect1 source tests in tests/sources/).
+if(GAUSSHAND_WITH_FREENECT AND GAUSSHAND_FAKENECT_LIBRARY)
+  get_filename_component(fakenect_dir ${GAUSSHAND_FAKENECT_LIBRARY} DIRECTORY)
+  gausshand_add_test(live_kinect_test SOURCES live_kinect_test.cc
+                     DEPS gausshand::io gausshand_fakenect_recording
+                     ENVIRONMENT "LD_LIBRARY_PATH=${fakenect_dir}")
+  add_dependencies(live_kinect_test gausshand_cli)
+endif()

@@ -1,0 +1,50 @@
+// `gausshand live --source kinect1` without a Kinect: a fakenect recording written from a
+// short synthetic sequence (tests/sources/fakenect_recording.h) is played back by
+// libfreenect's fakenect library (first in the library path, set by ctest) and tracked
+// headless. Every recorded frame is read and tracked, the hand is found, and the end of the
+// recording (the camera "unplugged") ends the run cleanly.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sources/fakenect_recording.h"
+#include "tools/live_test_util.h"
+
+namespace gausshand {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(LiveKinect, TracksAFakenectRecordingToItsEnd) {
+  const fs::path dir = EmptyTempFolder("gausshand_live_kinect");
+  const std::string seq = WriteLiveSequence(dir, 10);
+  ASSERT_FALSE(seq.empty());
+  const std::string recording = (dir / "fakenect").string();
+  const int frames = 8;
+  const Status written = WriteFakenectRecording(seq, recording, frames);
+  ASSERT_TRUE(written.ok()) << written.message();
+  // The live process inherits FAKENECT_PATH: fakenect plays this recording.
+  ASSERT_EQ(setenv("FAKENECT_PATH", recording.c_str(), 1), 0);
+  const std::string out = (dir / "out").string();
+  std::string printed;
+  const int code = RunLive("kinect1", "--headless --out " + out, &printed);
+  unsetenv("FAKENECT_PATH");
+  ASSERT_EQ(code, 0) << printed;
+  EXPECT_NE(printed.find(std::to_string(frames) + " frames read, " + std::to_string(frames) + " tracked"),
+            std::string::npos)
+      << printed;
+  std::vector<PoseRecord> records;
+  const Status read = ReadPosesJsonl(out + "/poses.jsonl", &records);
+  ASSERT_TRUE(read.ok()) << read.message();
+  ASSERT_EQ(static_cast<int>(records.size()), frames);
+  int with_hand = 0;
+  for (const PoseRecord& r : records) with_hand += !r.hands.empty();
+  EXPECT_GE(with_hand, frames - 1) << printed;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gausshand
