@@ -146,38 +146,16 @@ TEST(LiveCli, BridgeSendsGestureCommandsToASlowRobot) {
 // with --screenshot; the picture has the depth (grey), the model Gaussians (red) and the
 // skeleton (yellow) over it.
 TEST(LiveWindow, ShowsTheModelOverTheDepthUnderXvfb) {
-  std::string printed;
-  if (testing_support::RunCommand("command -v xvfb-run && command -v Xvfb", &printed) != 0)
-    GTEST_SKIP() << "Xvfb is not installed (tools/setup.sh installs xvfb): the window is not tested";
+  if (!XvfbAvailable()) GTEST_SKIP() << "Xvfb is not installed (tools/setup.sh installs xvfb): the window is not tested";
   const fs::path dir = EmptyTempFolder("gausshand_live_window");
   const std::string seq = WriteLiveSequence(dir, 8);
   ASSERT_FALSE(seq.empty());
   const std::string shot = (dir / "window.png").string();
-  // Under tools/test.sh --sanitize: libxkbcommon-x11 (Qt's keyboard setup) calls strndup on
-  // a buffer that is not NUL-terminated, which strndup allows but ASan's
-  // strict_string_checks reports; the check stays on for everything else.
-  const std::string command = "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:strict_string_checks=0\" "
-                              "xvfb-run -a -s '-screen 0 1280x1024x24' " + testing_support::CliPath() +
-                              " live --source " + seq + " --screenshot " + shot + " --screenshot-frame 5";
+  const std::string command = LiveWindowCommand(seq, shot, 5);
+  std::string printed;
   ASSERT_EQ(testing_support::RunCommand(command, &printed), 0) << command << "\n" << printed;
   EXPECT_NE(printed.find("8 frames read, 8 tracked"), std::string::npos) << printed;
-  ColorImage image;
-  const Status read = ReadColorPng(shot, &image);
-  ASSERT_TRUE(read.ok()) << read.message();
-  EXPECT_EQ(image.width, 640);  // the working resolution (320 x 240) at --window-scale 2
-  EXPECT_EQ(image.height, 480);
-  int grey = 0, red = 0, yellow = 0;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      const Rgb& p = image.at(x, y);
-      const int r = p.r, g = p.g, b = p.b;
-      grey += r > 60 && r == g && g == b;
-      red += r > 180 && g < 90 && b < 90;
-      yellow += r > 200 && g > 170 && b < 60;
-    }
-  EXPECT_GT(grey, 2000) << "no depth in the picture";
-  EXPECT_GT(red, 200) << "no model Gaussians in the picture";
-  EXPECT_GT(yellow, 50) << "no skeleton in the picture";
+  ExpectModelOverDepth(shot);
   fs::remove_all(dir);
 }
 

@@ -1,8 +1,9 @@
 // `gausshand live --source kinect1` without a Kinect: a fakenect recording written from a
 // short synthetic sequence (tests/sources/fakenect_recording.h) is played back by
 // libfreenect's fakenect library (first in the library path, set by ctest) and tracked
-// headless. Every recorded frame is read and tracked, the hand is found, and the end of the
-// recording (the camera "unplugged") ends the run cleanly.
+// headless and in the window under Xvfb. Every recorded frame is read and tracked, the hand
+// is found, the end of the recording (the camera "unplugged") ends the run cleanly, and the
+// window's picture shows the model over the Kinect's depth.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -43,6 +44,25 @@ TEST(LiveKinect, TracksAFakenectRecordingToItsEnd) {
   int with_hand = 0;
   for (const PoseRecord& r : records) with_hand += !r.hands.empty();
   EXPECT_GE(with_hand, frames - 1) << printed;
+  fs::remove_all(dir);
+}
+
+// The window under a virtual X server on the same kind of recording: the picture of frame 4
+// has the depth with the model and skeleton over it.
+TEST(LiveKinect, WindowShowsTheModelOverTheKinectDepthUnderXvfb) {
+  if (!XvfbAvailable()) GTEST_SKIP() << "Xvfb is not installed (tools/setup.sh installs xvfb): the window is not tested";
+  const fs::path dir = EmptyTempFolder("gausshand_live_kinect_window");
+  const std::string seq = WriteLiveSequence(dir, 8);
+  ASSERT_FALSE(seq.empty());
+  const std::string recording = (dir / "fakenect").string();
+  const Status written = WriteFakenectRecording(seq, recording, 6);
+  ASSERT_TRUE(written.ok()) << written.message();
+  const std::string shot = (dir / "window.png").string();
+  const std::string command = "FAKENECT_PATH=" + recording + " " + LiveWindowCommand("kinect1", shot, 4);
+  std::string printed;
+  ASSERT_EQ(testing_support::RunCommand(command, &printed), 0) << command << "\n" << printed;
+  EXPECT_NE(printed.find("6 frames read, 6 tracked"), std::string::npos) << printed;
+  ExpectModelOverDepth(shot);
   fs::remove_all(dir);
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "gausshand/io/png.h"
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
 #include "tools/cli_test_util.h"
@@ -67,6 +68,45 @@ inline void ExpectRecordingEquals(const std::string& seq, const std::string& rec
       for (int x = 0; x < da.width; ++x) different += da.at(x, y) != db.at(x, y);
     EXPECT_EQ(different, 0) << "frame " << i;
   }
+}
+
+// Whether xvfb-run and Xvfb are installed (the window tests skip without them).
+inline bool XvfbAvailable() {
+  std::string printed;
+  return testing_support::RunCommand("command -v xvfb-run && command -v Xvfb", &printed) == 0;
+}
+
+// The shell command that runs `live` with its window under a virtual X server on `source`
+// and writes frame `frame`'s picture to `shot` (--screenshot). Under tools/test.sh
+// --sanitize: libxkbcommon-x11 (Qt's keyboard setup) calls strndup on a buffer that is not
+// NUL-terminated, which strndup allows but ASan's strict_string_checks reports; the check
+// stays on for everything else.
+inline std::string LiveWindowCommand(const std::string& source, const std::string& shot, int frame) {
+  return "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:strict_string_checks=0\" "
+         "xvfb-run -a -s '-screen 0 1280x1024x24' " + testing_support::CliPath() + " live --source " + source +
+         " --screenshot " + shot + " --screenshot-frame " + std::to_string(frame);
+}
+
+// The window's picture (--screenshot) at --window-scale 2 of the 320x240 working frame:
+// the depth (grey), the model Gaussians (red) and the skeleton (yellow) over it.
+inline void ExpectModelOverDepth(const std::string& shot) {
+  ColorImage image;
+  const Status read = ReadColorPng(shot, &image);
+  ASSERT_TRUE(read.ok()) << read.message();
+  EXPECT_EQ(image.width, 640);
+  EXPECT_EQ(image.height, 480);
+  int grey = 0, red = 0, yellow = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const Rgb& p = image.at(x, y);
+      const int r = p.r, g = p.g, b = p.b;
+      grey += r > 60 && r == g && g == b;
+      red += r > 180 && g < 90 && b < 90;
+      yellow += r > 200 && g > 170 && b < 60;
+    }
+  EXPECT_GT(grey, 2000) << "no depth in the picture";
+  EXPECT_GT(red, 200) << "no model Gaussians in the picture";
+  EXPECT_GT(yellow, 50) << "no skeleton in the picture";
 }
 
 }  // namespace gausshand
