@@ -79,12 +79,13 @@ TEST(CommandQueue, PushNeverWaitsForABusyRobot) {
     for (int i = 1; i <= kPushes; ++i) queue->Push(Command("move", i));
   });
   const bool returned = pushes.wait_for(std::chrono::seconds(20)) == std::future_status::ready;
+  // Read while the robot still holds command 1 (after Release() it may be acked any time).
   const bool still_held = robot.holding();
+  CommandQueueStats stats = queue->stats();
   robot.Release();
   pushes.wait();
   ASSERT_TRUE(returned) << "Push() waited for the robot";
   EXPECT_TRUE(still_held);
-  CommandQueueStats stats = queue->stats();
   EXPECT_EQ(stats.pushed, kPushes + 1);
   EXPECT_EQ(stats.superseded, kPushes - 1);  // all but the newest waited and were replaced
   EXPECT_EQ(stats.sent, 0);                  // command 1 is not acknowledged yet

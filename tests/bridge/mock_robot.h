@@ -145,13 +145,14 @@ class MockRobot {
           }
           received_.push_back(command);
           count = received_.size();
+          // Held from the moment the command is seen (WaitForCommands then holding()).
+          if (options_.hold_first && count == 1) holding_ = true;
           changed_.notify_all();
         }
         if (options_.drop_after > 0 && static_cast<int>(count) == options_.drop_after) return;
         {
           std::unique_lock<std::mutex> lock(mutex_);
           if (options_.hold_first && count == 1) {
-            holding_ = true;
             changed_.wait(lock, [&] { return released_ || stop_; });
             holding_ = false;
           }
