@@ -6,9 +6,9 @@
 // window's picture shows the model over the Kinect's depth.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -29,16 +29,28 @@ struct LiveCounts {
 };
 LiveCounts ParseLiveCounts(const std::string& printed) {
   LiveCounts c;
-  const std::regex pattern(R"((\d+) frames read, (\d+) tracked .*?, (\d+) dropped by the tracker)");
-  std::smatch m;
-  if (std::regex_search(printed, m, pattern)) {
-    c.read = std::stoi(m[1]);
-    c.tracked = std::stoi(m[2]);
-    c.dropped = std::stoi(m[3]);
+  // The summary line starts after "<source>: " and names the counts in this order.
+  const size_t read_at = printed.find(" frames read, ");
+  const size_t start = printed.rfind(' ', read_at == std::string::npos ? 0 : read_at - 1);
+  if (read_at != std::string::npos && start != std::string::npos) {
+    const std::string line = printed.substr(start + 1);
+    int with_hand = 0;
+    if (std::sscanf(line.c_str(), "%d frames read, %d tracked (%d with the hand), %d dropped by the tracker", &c.read,
+                    &c.tracked, &with_hand, &c.dropped) != 4)
+      c = LiveCounts();
   }
   EXPECT_EQ(c.tracked + c.dropped, c.read) << printed;
   EXPECT_GE(c.tracked, 1) << printed;
   return c;
+}
+
+// Under tools/test.sh --sanitize: fakenect finds the end of a PGM header with strchr on a
+// buffer that is not NUL-terminated; without a 0 byte in the depth values ASan's
+// strict_string_checks reports the read past it (inside libfreenect's fakenect, not ours).
+// The `live` processes these tests start run with that one check off.
+std::string FakenectAsanOptions() {
+  const char* current = std::getenv("ASAN_OPTIONS");
+  return std::string(current ? current : "") + ":strict_string_checks=0";
 }
 
 TEST(LiveKinect, TracksAFakenectRecordingToItsEnd) {
@@ -49,12 +61,12 @@ TEST(LiveKinect, TracksAFakenectRecordingToItsEnd) {
   const int frames = 8;
   const Status written = WriteFakenectRecording(seq, recording, frames);
   ASSERT_TRUE(written.ok()) << written.message();
-  // The live process inherits FAKENECT_PATH: fakenect plays this recording.
-  ASSERT_EQ(setenv("FAKENECT_PATH", recording.c_str(), 1), 0);
+  // The live process gets FAKENECT_PATH: fakenect plays this recording.
   const std::string out = (dir / "out").string();
   std::string printed;
-  const int code = RunLive("kinect1", "--headless --out " + out, &printed);
-  unsetenv("FAKENECT_PATH");
+  const std::string command = "FAKENECT_PATH=" + recording + " ASAN_OPTIONS=\"" + FakenectAsanOptions() + "\" " +
+                              testing_support::CliPath() + " live --source kinect1 --headless --out " + out;
+  const int code = testing_support::RunCommand(command, &printed);
   ASSERT_EQ(code, 0) << printed;
   const LiveCounts counts = ParseLiveCounts(printed);
   EXPECT_EQ(counts.read, frames) << printed;
@@ -79,6 +91,7 @@ TEST(LiveKinect, WindowShowsTheModelOverTheKinectDepthUnderXvfb) {
   const Status written = WriteFakenectRecording(seq, recording, 6);
   ASSERT_TRUE(written.ok()) << written.message();
   const std::string shot = (dir / "window.png").string();
+  // LiveWindowCommand sets ASAN_OPTIONS for the window; fakenect needs the same check off.
   const std::string command = "FAKENECT_PATH=" + recording + " " + LiveWindowCommand("kinect1", shot, 4);
   std::string printed;
   ASSERT_EQ(testing_support::RunCommand(command, &printed), 0) << command << "\n" << printed;
