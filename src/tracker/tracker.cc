@@ -224,6 +224,7 @@ const HandModel& Tracker::model() const { return impl_->model; }
 const TrackerOptions& Tracker::options() const { return impl_->options; }
 const HandSegmentation& Tracker::last_segmentation() const { return impl_->segmentation; }
 const ImageGaussians& Tracker::last_image_gaussians() const { return impl_->image; }
+const Frame* Tracker::last_working_frame() const { return impl_->working_used ? &impl_->working : nullptr; }
 
 void Tracker::LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
                                   std::vector<double>* sigmas_px) const {
@@ -297,7 +298,9 @@ Status Tracker::FindHand(const Frame& input, HandSegmentation* out) {
   GH_RETURN_IF_ERROR(input.Validate());
   Impl& m = *impl_;
   bool reduced = false;
+  m.working_used = false;
   GH_RETURN_IF_ERROR(ReduceValidFrame(input, m.options, &m.working, &reduced));
+  m.working_used = reduced;
   return m.Segment(reduced ? m.working : input, m.Predict(), out);
 }
 
@@ -314,10 +317,12 @@ TrackResult Tracker::Impl::Track(const Frame& input, const std::vector<Hypothesi
   };
   StageTimingMs timing;
   tracker_internal::StageClock clock;
+  working_used = false;
   Status s = input.Validate();
   if (!s.ok()) return fail(s);
   bool reduced = false;
   s = ReduceValidFrame(input, options, &working, &reduced);
+  working_used = reduced;
   if (!s.ok()) return fail(s);
   const Frame& frame = reduced ? working : input;
   clock.Lap(&timing.reduction);

@@ -81,6 +81,7 @@ struct Tracker::Impl {
   bool has_result = false;
   unsigned frame_counter = 0;  // frames tracked (schedules the rotating finger candidates)
   Frame working;  // the input reduced to the working resolution (when it is wider)
+  bool working_used = false;  // the last frame was tracked as `working`, not as the input
   std::vector<WorldGaussian> confidence_work;  // MeasureFitCues' buffer
 
   // Online scale (OnlineScaleOptions): the estimate, the scale the model is built at, and

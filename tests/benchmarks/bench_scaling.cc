@@ -14,8 +14,6 @@
 #include "bench_check.h"
 #include "bench_scene.h"
 #include "gausshand/energy/energy.h"
-#include "gausshand/image/quadtree.h"
-#include "gausshand/image/segmentation.h"
 
 namespace gausshand {
 namespace {
@@ -37,10 +35,8 @@ QuadtreeOptions QuadtreeLevel(int level) {
 void BM_EnergyVsImageGaussians(benchmark::State& state) {
   const bench::BenchSequence& s = Scene();
   HandSegmentation seg;
-  bench::RequireOk(SegmentHand(s.frames[0].depth, s.frames[0].depth_camera,
-                               testing::NearestBlobOptions(), nullptr, &seg));
   ImageGaussians img;
-  DecomposeDepth(s.frames[0].depth, seg, QuadtreeLevel(static_cast<int>(state.range(0))), &img);
+  bench::FirstFrameData(s, &seg, &img, QuadtreeLevel(static_cast<int>(state.range(0))));
   Energy energy(s.model, EnergyOptions());
   energy.SetFrame(s.frames[0].depth_camera, img, seg);
   Dofs g;
@@ -72,10 +68,8 @@ void BM_EnergyVsModelGaussians(benchmark::State& state) {
   const bench::BenchSequence& s = Scene();
   const HandModel model = SplitModel(s.model, static_cast<int>(state.range(0)));
   HandSegmentation seg;
-  bench::RequireOk(SegmentHand(s.frames[0].depth, s.frames[0].depth_camera,
-                               testing::NearestBlobOptions(), nullptr, &seg));
   ImageGaussians img;
-  DecomposeDepth(s.frames[0].depth, seg, QuadtreeOptions(), &img);
+  bench::FirstFrameData(s, &seg, &img);
   Energy energy(model, EnergyOptions());
   energy.SetFrame(s.frames[0].depth_camera, img, seg);
   Dofs g;

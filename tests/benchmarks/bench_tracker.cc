@@ -14,13 +14,6 @@ const bench::BenchSequence& Sequence(const std::string& model) {
   return model == "sog" ? sog : sag;
 }
 
-// The first frame's hand (the nearest blob) and its image Gaussians.
-void FirstFrameData(const bench::BenchSequence& s, HandSegmentation* seg, ImageGaussians* img) {
-  bench::RequireOk(SegmentHand(s.frames[0].depth, s.frames[0].depth_camera,
-                               testing::NearestBlobOptions(), nullptr, seg));
-  DecomposeDepth(s.frames[0].depth, *seg, QuadtreeOptions(), img);
-}
-
 void BM_Segmentation(benchmark::State& state) {
   const auto& s = Sequence("sog");
   HandSegmenter segmenter;
@@ -48,7 +41,7 @@ void BM_EnergyAndGradient(benchmark::State& state) {
   const auto& s = Sequence(state.range(0) == 0 ? "sog" : "sag");
   HandSegmentation seg;
   ImageGaussians img;
-  FirstFrameData(s, &seg, &img);
+  bench::FirstFrameData(s, &seg, &img);
   Energy energy(s.model, EnergyOptions());
   energy.SetFrame(s.frames[0].depth_camera, img, seg);
   Dofs g;
@@ -65,7 +58,7 @@ void BM_Confidence(benchmark::State& state) {
   const auto& s = Sequence(state.range(0) == 0 ? "sog" : "sag");
   HandSegmentation seg;
   ImageGaussians img;
-  FirstFrameData(s, &seg, &img);
+  bench::FirstFrameData(s, &seg, &img);
   const Skeleton skeleton(s.model.skeleton);
   PoseKinematics kin;
   skeleton.Compute(s.truth[0], &kin);

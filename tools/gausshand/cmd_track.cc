@@ -121,10 +121,8 @@ Status WriteOverlay(const std::string& path, const Frame& input, const Tracker& 
 // working resolution (x2), the chosen hand's pixels white, every candidate's box with its
 // score (green: the hand; red: rejected), palm radius and finger count.
 Status WriteCandidates(const std::string& path, const Frame& input, const Tracker& tracker) {
-  Frame working;
-  bool reduced = false;
-  GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, tracker.options(), &working, &reduced));
-  const Frame& frame = reduced ? working : input;
+  const Frame* working = tracker.last_working_frame();
+  const Frame& frame = working != nullptr ? *working : input;
   const HandSegmentation& seg = tracker.last_segmentation();
   const int w = frame.depth.width, h = frame.depth.height, k = 2;
   cv::Mat img(h, w, CV_8UC3);

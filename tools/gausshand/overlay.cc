@@ -117,9 +117,9 @@ cv::Mat DrawOverlay(const OverlayPicture& p, const OverlayOptions& o) {
 
 Status CaptureTrackedFrame(const Frame& input, const Tracker& tracker, const TrackResult& result,
                            TrackedFrameView* view) {
-  bool reduced = false;
-  GH_RETURN_IF_ERROR(ReduceToWorkingResolution(input, tracker.options(), &view->frame, &reduced));
-  if (!reduced) view->frame = input;
+  // The frame the tracker worked on, not a second reduction of the input.
+  const Frame* working = tracker.last_working_frame();
+  view->frame = working != nullptr ? *working : input;
   view->segmentation = tracker.last_segmentation();
   view->image_means_px.clear();
   view->image_sigmas_px.clear();

@@ -353,6 +353,10 @@ class Tracker {
   // Data of the last frame, for overlays and debugging.
   const HandSegmentation& last_segmentation() const;
   const ImageGaussians& last_image_gaussians() const;
+  // The last frame as the tracker worked on it (reduced to the working resolution, large
+  // planes removed: ReduceToWorkingResolution), or null when it worked on the input as it
+  // was. Valid until the next Track or FindHand.
+  const Frame* last_working_frame() const;
   // Projected model Gaussians (means, sigmas in pixels) at the last result's pose.
   void LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
                            std::vector<double>* sigmas_px) const;
