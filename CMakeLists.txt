@@ -71,7 +71,7 @@ function(gausshand_add_module name)
 endfunction()
 
 # Modules, lowest first (docs/design.md, "Modules").
-set(GAUSSHAND_MODULE_DIRS core skeleton model image mesh projection energy optimizer forest detection
+set(GAUSSHAND_MODULE_DIRS core skeleton model image hands mesh projection energy optimizer forest detection
     tracker fitting gestures synth io eval sources bridge)
 # Directory with shipped defaults (models/: hand models, forest, gesture files), compiled
 # into the core library (core/shipped_models.h) so that the library and the tools find them

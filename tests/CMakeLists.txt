@@ -28,7 +28,7 @@ function(gausshand_add_test name)
   endif()
 endfunction()
 
-set(GAUSSHAND_TEST_DIRS core skeleton model image mesh projection energy optimizer forest detection
+set(GAUSSHAND_TEST_DIRS core skeleton model image hands mesh projection energy optimizer forest detection
     tracker fitting gestures synth io eval sources bridge tools reliability)
 foreach(m IN LISTS GAUSSHAND_TEST_DIRS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)

@@ -15,6 +15,8 @@ PACKAGES=(
   # camera backends of the sources module (docs/sources.md); libfreenect's package also
   # ships fakenect, its playback library, which the kinect1 tests run on
   libfreenect-dev libopenni2-dev
+  # the hands module's k-d tree (header-only; src/hands/)
+  libnanoflann-dev
   # gausshand live: the window (highgui, only the program links it) and its test under Xvfb
   libopencv-highgui-dev xvfb xauth
   # The Python bindings (src/python/, docs/python.md) and their tests, for /usr/bin/python3.

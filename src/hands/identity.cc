@@ -1,0 +1,170 @@
+#include "gausshand/hands/identity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "gausshand/core/status.h"
+
+namespace gausshand {
+
+bool HandIdentityOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) { return Invalid(error, std::string("hand identity options: ") + m); };
+  if (!(gate_m > 0)) return fail("gate_m must be positive");
+  if (keep_unseen_frames < 0) return fail("keep_unseen_frames must be >= 0");
+  if (established_after < 1) return fail("established_after must be >= 1");
+  if (!(velocity_damping >= 0 && velocity_damping <= 1)) return fail("velocity_damping must be in [0, 1]");
+  if (!(handedness_memory > 0 && handedness_memory <= 1)) return fail("handedness_memory must be in (0, 1]");
+  if (!(rule_weight >= 0 && std::isfinite(rule_weight))) return fail("rule_weight must be finite and >= 0");
+  return true;
+}
+
+HandIdentityTracker::HandIdentityTracker(const HandIdentityOptions& options) : options_(options) {
+  std::string error;
+  GH_CHECK(options_.IsValid(&error), error);
+}
+
+void HandIdentityTracker::Reset() {
+  tracks_.clear();
+  next_id_ = 0;
+}
+
+const HandTrack* HandIdentityTracker::TrackOf(int observation) const {
+  for (const HandTrack& t : tracks_)
+    if (t.observation == observation && observation >= 0) return &t;
+  return nullptr;
+}
+
+namespace {
+
+// Exhaustive search over one-to-one assignments (observation i -> track or none) with
+// the least total cost; an unassigned observation costs `gate` (so a pair is used only
+// when it is closer than the gate).
+void SearchAssignments(const std::vector<std::vector<double>>& cost, double gate, size_t i, std::vector<int>* current,
+                       std::vector<uint8_t>* used, double sum, double* best_sum, std::vector<int>* best) {
+  if (sum >= *best_sum) return;
+  if (i == cost.size()) {
+    *best_sum = sum;
+    *best = *current;
+    return;
+  }
+  (*current)[i] = -1;
+  SearchAssignments(cost, gate, i + 1, current, used, sum + gate, best_sum, best);
+  for (size_t t = 0; t < cost[i].size(); ++t) {
+    if ((*used)[t] || !(cost[i][t] < gate)) continue;
+    (*used)[t] = 1;
+    (*current)[i] = static_cast<int>(t);
+    SearchAssignments(cost, gate, i + 1, current, used, sum + cost[i][t], best_sum, best);
+    (*used)[t] = 0;
+  }
+  (*current)[i] = -1;
+}
+
+}  // namespace
+
+void HandIdentityTracker::Assign(const std::vector<HandObservation>& observations,
+                                 std::vector<int>* track_of_observation) const {
+  const size_t n = observations.size(), m = tracks_.size();
+  track_of_observation->assign(n, -1);
+  if (n == 0 || m == 0) return;
+  std::vector<std::vector<double>> cost(n, std::vector<double>(m));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t t = 0; t < m; ++t) {
+      const HandTrack& track = tracks_[t];
+      // Unseen tracks are expected where they were last seen (their velocity is stale).
+      Eigen::Vector3d predicted = track.position_m;
+      if (track.frames_unseen == 0) predicted += options_.velocity_damping * track.velocity_m;
+      cost[i][t] = (observations[i].centroid_m - predicted).norm();
+    }
+  if (n <= 6 && m <= 6) {
+    std::vector<int> current(n, -1), best(n, -1);
+    std::vector<uint8_t> used(m, 0);
+    double best_sum = std::numeric_limits<double>::infinity();
+    SearchAssignments(cost, options_.gate_m, 0, &current, &used, 0.0, &best_sum, &best);
+    *track_of_observation = best;
+    return;
+  }
+  std::vector<std::pair<double, std::pair<int, int>>> pairs;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t t = 0; t < m; ++t)
+      if (cost[i][t] < options_.gate_m) pairs.push_back({cost[i][t], {static_cast<int>(i), static_cast<int>(t)}});
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<uint8_t> used(m, 0);
+  for (const auto& p : pairs) {
+    const int i = p.second.first, t = p.second.second;
+    if ((*track_of_observation)[i] >= 0 || used[t]) continue;
+    (*track_of_observation)[i] = t;
+    used[t] = 1;
+  }
+}
+
+void HandIdentityTracker::Update(const std::vector<HandObservation>& observations) {
+  std::vector<int> track_of;
+  Assign(observations, &track_of);
+  for (HandTrack& t : tracks_) t.observation = -1;
+  for (size_t i = 0; i < observations.size(); ++i) {
+    const Eigen::Vector3d& c = observations[i].centroid_m;
+    if (track_of[i] >= 0) {
+      HandTrack& t = tracks_[track_of[i]];
+      t.velocity_m = t.frames_unseen == 0 ? Eigen::Vector3d(c - t.position_m) : Eigen::Vector3d::Zero();
+      t.position_m = c;
+      t.observation = static_cast<int>(i);
+      continue;
+    }
+    HandTrack t;
+    t.id = next_id_++;
+    t.position_m = c;
+    t.observation = static_cast<int>(i);
+    tracks_.push_back(t);
+  }
+  for (HandTrack& t : tracks_) {
+    if (t.observation >= 0) {
+      ++t.frames_seen;
+      t.frames_unseen = 0;
+      if (t.frames_seen >= options_.established_after) t.established = true;
+    } else {
+      ++t.frames_unseen;
+    }
+  }
+  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                               [&](const HandTrack& t) { return t.frames_unseen > options_.keep_unseen_frames; }),
+                tracks_.end());
+  UpdateHandedness(observations);
+}
+
+void HandIdentityTracker::UpdateHandedness(const std::vector<HandObservation>& observations) {
+  // The user's right is the image's left when the camera faces the user.
+  const double right_side = options_.camera_faces_user ? -1.0 : 1.0;
+  std::vector<HandTrack*> seen;
+  for (HandTrack& t : tracks_)
+    if (t.observation >= 0) seen.push_back(&t);
+  for (HandTrack* t : seen) {
+    const HandObservation& o = observations[t->observation];
+    double evidence = o.right_log_odds;
+    if (evidence == 0.0 && o.forearm_direction.squaredNorm() > 0.25) {
+      // Shape rule: the forearm leaves towards its own shoulder.
+      const double x = o.forearm_direction.normalized().x();
+      if (std::abs(x) > 0.3) evidence = (x * right_side > 0 ? 1.0 : -1.0) * options_.rule_weight;
+    }
+    t->right_log_odds = options_.handedness_memory * t->right_log_odds + evidence;
+  }
+  if (seen.size() == 2 && observations[seen[0]->observation].right_log_odds == 0.0 &&
+      observations[seen[1]->observation].right_log_odds == 0.0) {
+    // Place rule, for two hands without model evidence: each on its own side.
+    HandTrack* a = seen[0];
+    HandTrack* b = seen[1];
+    const double dx = a->position_m.x() - b->position_m.x();
+    const double a_right = (dx * right_side > 0 ? 1.0 : -1.0) * options_.rule_weight;
+    a->right_log_odds += a_right;
+    b->right_log_odds -= a_right;
+  }
+  for (HandTrack& t : tracks_) t.handedness = t.right_log_odds >= 0 ? Handedness::kRight : Handedness::kLeft;
+  // Two hands in view at once are one of each: the weaker evidence gives way.
+  if (seen.size() == 2 && seen[0]->handedness == seen[1]->handedness) {
+    HandTrack* weaker = std::abs(seen[0]->right_log_odds) < std::abs(seen[1]->right_log_odds) ? seen[0] : seen[1];
+    weaker->handedness = weaker->handedness == Handedness::kRight ? Handedness::kLeft : Handedness::kRight;
+  }
+}
+
+}  // namespace gausshand

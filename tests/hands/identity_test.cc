@@ -1,0 +1,98 @@
+#include "gausshand/hands/identity.h"
+
+#include <gtest/gtest.h>
+
+namespace gausshand {
+namespace {
+
+HandObservation At(double x, double y, double z, double right_log_odds = 0.0) {
+  HandObservation o;
+  o.centroid_m = Eigen::Vector3d(x, y, z);
+  o.right_log_odds = right_log_odds;
+  return o;
+}
+
+TEST(HandIdentity, NewHandsAreEstablishedAfterAFewFrames) {
+  HandIdentityTracker t;
+  for (int i = 0; i < 3; ++i) {
+    t.Update({At(0, 0, 0.5)});
+    ASSERT_EQ(t.hands().size(), 1u);
+    EXPECT_EQ(t.hands()[0].id, 0);
+    EXPECT_EQ(t.hands()[0].established, i >= 2) << i;
+  }
+}
+
+TEST(HandIdentity, CrossingHandsKeepTheirIds) {
+  // Two hands moving towards each other in x at different depths, crossing at frame 50.
+  HandIdentityTracker t;
+  int a_id = -1, b_id = -1;
+  for (int i = 0; i <= 100; ++i) {
+    const double x = -0.25 + 0.005 * i;
+    t.Update({At(x, 0.0, 0.45), At(-x, 0.01, 0.55)});
+    const HandTrack* a = t.TrackOf(0);
+    const HandTrack* b = t.TrackOf(1);
+    ASSERT_NE(a, nullptr);
+    ASSERT_NE(b, nullptr);
+    if (i == 0) a_id = a->id, b_id = b->id;
+    EXPECT_EQ(a->id, a_id) << "frame " << i;
+    EXPECT_EQ(b->id, b_id) << "frame " << i;
+  }
+  EXPECT_EQ(t.hands().size(), 2u);
+}
+
+TEST(HandIdentity, UnseenHandKeepsItsIdForTwentyFrames) {
+  HandIdentityTracker t;
+  for (int i = 0; i < 5; ++i) t.Update({At(0.1, 0, 0.5), At(-0.1, 0, 0.5)});
+  const int right_one = t.TrackOf(0)->id;
+  for (int i = 0; i < 20; ++i) t.Update({At(-0.1, 0, 0.5)});  // the first hand leaves
+  EXPECT_EQ(t.hands().size(), 2u);
+  t.Update({At(-0.1, 0, 0.5), At(0.11, 0, 0.5)});  // and comes back
+  EXPECT_EQ(t.TrackOf(1)->id, right_one);
+  for (int i = 0; i < 21; ++i) t.Update({At(-0.1, 0, 0.5)});  // gone for longer: dropped
+  EXPECT_EQ(t.hands().size(), 1u);
+  t.Update({At(-0.1, 0, 0.5), At(0.1, 0, 0.5)});
+  EXPECT_NE(t.TrackOf(1)->id, right_one);
+  EXPECT_FALSE(t.TrackOf(1)->established);
+}
+
+TEST(HandIdentity, HandednessFromTheModelAndNeverTwoAlike) {
+  HandIdentityTracker t;
+  for (int i = 0; i < 10; ++i) t.Update({At(0.1, 0, 0.5, -1.0), At(-0.1, 0, 0.5, 1.0)});
+  EXPECT_EQ(t.TrackOf(0)->handedness, Handedness::kLeft);
+  EXPECT_EQ(t.TrackOf(1)->handedness, Handedness::kRight);
+  // Both now say "right" weakly: the one with the weaker evidence gives way.
+  t.Update({At(0.1, 0, 0.5, 0.5), At(-0.1, 0, 0.5, 0.5)});
+  EXPECT_NE(t.TrackOf(0)->handedness, t.TrackOf(1)->handedness);
+  EXPECT_EQ(t.TrackOf(1)->handedness, Handedness::kRight);
+}
+
+TEST(HandIdentity, PlaceRuleWithoutAModel) {
+  // Camera facing the user: the user's right hand is on the image's left (negative x).
+  HandIdentityTracker facing;
+  for (int i = 0; i < 5; ++i) facing.Update({At(0.1, 0, 0.5), At(-0.1, 0, 0.5)});
+  EXPECT_EQ(facing.TrackOf(0)->handedness, Handedness::kLeft);
+  EXPECT_EQ(facing.TrackOf(1)->handedness, Handedness::kRight);
+  HandIdentityOptions o;
+  o.camera_faces_user = false;
+  HandIdentityTracker behind(o);
+  for (int i = 0; i < 5; ++i) behind.Update({At(0.1, 0, 0.5), At(-0.1, 0, 0.5)});
+  EXPECT_EQ(behind.TrackOf(0)->handedness, Handedness::kRight);
+  // One hand alone, its forearm leaving towards the image's left: a right hand.
+  HandIdentityTracker one;
+  HandObservation o1 = At(0, 0, 0.5);
+  o1.forearm_direction = Eigen::Vector3d(-0.7, 0.7, 0.1).normalized();
+  for (int i = 0; i < 3; ++i) one.Update({o1});
+  EXPECT_EQ(one.TrackOf(0)->handedness, Handedness::kRight);
+}
+
+TEST(HandIdentity, OptionsAreChecked) {
+  HandIdentityOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error));
+  o.gate_m = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("gate_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gausshand
