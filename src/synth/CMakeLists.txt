@@ -1,6 +1,7 @@
 gausshand_add_module(synth
   SOURCES
     hand_scene.cc
+    two_hands.cc
     motion.cc
     sensor_noise.cc
     synthesizer.cc

@@ -12,6 +12,7 @@
 #include "gausshand/mesh/hand_mesh.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/skeleton/frames.h"
+#include "gausshand/synth/two_hands.h"
 
 namespace gausshand {
 namespace {
@@ -35,6 +36,21 @@ void MoveSceneToWorld(const Eigen::Isometry3d& world_from_camera, PosedScene* po
   posed->joints = HandJointsToWorld(world_from_camera, posed->joints);
 }
 
+// --hands 2, one colour view: where the left hand is nearer than what `right` drew (or
+// `right` drew nothing but background), its colour replaces the right scene's.
+void MergeLeftHandColor(const HandScene& left, const PosedScene& left_posed, const HandScene& right,
+                        const PosedScene& right_posed, const Camera& camera, ColorImage* image) {
+  RenderBuffers l, r;
+  left.Render(camera, left_posed, nullptr, &l);
+  right.Render(camera, right_posed, nullptr, &r);
+  ColorImage left_image;
+  left.RenderColor(camera, left_posed, &left_image);
+  for (size_t p = 0; p < image->data.size(); ++p) {
+    const float zl = l.raster.depth.data[p], zr = r.raster.depth.data[p];
+    if (zl > 0.0f && (zr <= 0.0f || zl < zr)) image->data[p] = left_image.data[p];
+  }
+}
+
 }  // namespace
 
 bool SynthOptions::IsValid(std::string* error) const {
@@ -44,6 +60,10 @@ bool SynthOptions::IsValid(std::string* error) const {
   if (!(fps > 0.0 && fps <= 1000.0)) return Invalid(error, "fps must be in (0, 1000]");
   if (color_cameras < 0 || color_cameras > 16)
     return Invalid(error, "color_cameras must be in 0..16");
+  if (hands != 1 && hands != 2) return Invalid(error, "hands must be 1 or 2");
+  if (!(left_hand_scale == 0.0 || (left_hand_scale >= 0.5 && left_hand_scale <= 2.0)))
+    return Invalid(error, "left_hand_scale must be 0 (the first hand's) or in [0.5, 2]");
+  if (!(two_hand_phase_s > 0.1 && two_hand_phase_s < 60.0)) return Invalid(error, "two_hand_phase_s must be in (0.1, 60) s");
   std::string e;
   if (!depth_camera.IsValid(&e)) return Invalid(error, "depth camera: " + e);
   if (!noise.IsValid(&e)) return Invalid(error, "noise: " + e);
@@ -105,8 +125,19 @@ Status SynthesizeSequence(const SynthOptions& options,
   motion_options.gesture_hold_max_s = options.gesture_hold_max_s;
   scene_options.anchor_m = motion_options.centre_m + Eigen::Vector3d(0, -0.03, 0);
   scene_options.seed = options.seed;
+  const bool two = options.hands == 2;
+  if (two) scene_options.handedness = Handedness::kRight;
   HandScene scene;
   GH_RETURN_IF_ERROR(HandScene::Create(mesh, scene_options, &scene));
+  // --hands 2: the left hand, mirrored from the same mesh, without clutter of its own.
+  HandScene left_scene;
+  if (two) {
+    HandSceneOptions left_options = scene_options;
+    left_options.handedness = Handedness::kLeft;
+    left_options.clutter = ClutterOptions();
+    if (options.left_hand_scale > 0) left_options.hand_scale = options.left_hand_scale;
+    GH_RETURN_IF_ERROR(HandScene::Create(mesh, left_options, &left_scene));
+  }
 
   SynthSummary s;
   if (options.motion == "poses") {
@@ -122,6 +153,13 @@ Status SynthesizeSequence(const SynthOptions& options,
   }
   MotionGenerator motion;
   GH_RETURN_IF_ERROR(MotionGenerator::Create(scene.skeleton(), motion_options, &motion));
+  // The left hand's fingers move on their own (another seed); its place is the pair's.
+  MotionGenerator left_motion;
+  if (two) {
+    MotionOptions left_motion_options = motion_options;
+    left_motion_options.seed = motion_options.seed + 7919;
+    GH_RETURN_IF_ERROR(MotionGenerator::Create(left_scene.skeleton(), left_motion_options, &left_motion));
+  }
 
   SequenceInfo info;
   info.fps = options.fps;
@@ -139,21 +177,34 @@ Status SynthesizeSequence(const SynthOptions& options,
     info.cameras.push_back(c);
     info.frame_patterns.push_back(DefaultFramePattern(c));
   }
-  info.handedness = HandednessName(options.scene.handedness);
+  info.handedness = two ? "unknown" : HandednessName(options.scene.handedness);
   SequenceWriter writer;
   GH_RETURN_IF_ERROR(writer.Create(options.out_folder, info));
 
   std::vector<GroundTruthFrame> gt(options.frames);
-  PosedScene posed;
-  RenderBuffers buffers;
+  PosedScene posed, left_posed;
+  RenderBuffers buffers, left_buffers;
   std::vector<ColorImage> color_images(color.size());
   double hand_pixels = 0.0;
   for (int i = 0; i < options.frames; ++i) {
     const auto frame_start = std::chrono::steady_clock::now();
-    const MotionSample sample = motion.Sample(i);
+    MotionSample sample = motion.Sample(i);
+    MotionSample left_sample;
+    if (two) {
+      const TwoHandPlacement place = TwoHandChoreography(i / options.fps, options.two_hand_phase_s);
+      left_sample = left_motion.Sample(i);
+      sample.dofs = PlaceHandInPair(sample.dofs, motion_options.centre_m, place, false);
+      left_sample.dofs = PlaceHandInPair(left_sample.dofs, motion_options.centre_m, place, true);
+      left_scene.Pose(left_sample.dofs, !color.empty(), &left_posed);
+      if (camera_moved) MoveSceneToWorld(world_from_depth, &left_posed);
+    }
     scene.Pose(sample.dofs, !color.empty(), &posed);  // in the depth camera's frame
     if (camera_moved) MoveSceneToWorld(world_from_depth, &posed);
     scene.Render(depth_camera, posed, nullptr, &buffers);  // the world seen by the camera
+    if (two) {
+      left_scene.Render(depth_camera, left_posed, nullptr, &left_buffers);
+      MergeNearer(left_buffers.raster, 0, &buffers.raster);
+    }
     DepthImage& depth = buffers.raster.depth;
     LabelImage& labels = buffers.raster.labels;
     ApplySensorNoise(options.noise, depth_camera, options.seed, i, &depth);
@@ -163,7 +214,10 @@ Status SynthesizeSequence(const SynthOptions& options,
       if (labels.data[p] >= kPartPalm) ++n_hand;
     }
     hand_pixels += n_hand;
-    for (size_t c = 0; c < color.size(); ++c) scene.RenderColor(color[c], posed, &color_images[c]);
+    for (size_t c = 0; c < color.size(); ++c) {
+      scene.RenderColor(color[c], posed, &color_images[c]);
+      if (two) MergeLeftHandColor(left_scene, left_posed, scene, posed, color[c], &color_images[c]);
+    }
     s.render_seconds += Seconds(frame_start);
     GH_RETURN_IF_ERROR(writer.WriteFrame(i, depth, options.write_labels ? &labels : nullptr, color_images));
 
@@ -177,6 +231,14 @@ Status SynthesizeSequence(const SynthOptions& options,
       hand.dofs = DofsToWorld(world_from_depth, sample.dofs);
       g.hands.push_back(hand);
       g.gesture = sample.gesture;
+      if (two) {
+        hand.handedness = HandednessName(Handedness::kLeft);
+        hand.joints = left_posed.joints.positions;
+        hand.dofs = DofsToWorld(world_from_depth, left_sample.dofs);
+        g.hands.push_back(hand);
+        // One gesture per frame: only when both hands hold the same one.
+        if (g.gesture != left_sample.gesture) g.gesture.reset();
+      }
     }
     if (on_frame) {
       SynthFrame f;
@@ -187,6 +249,7 @@ Status SynthesizeSequence(const SynthOptions& options,
       f.color_cameras = &color;
       f.colors = &color_images;
       f.joints = options.scene.draw_hand ? &posed.joints : nullptr;
+      f.left_joints = two && options.scene.draw_hand ? &left_posed.joints : nullptr;
       f.sample = &sample;
       on_frame(f);
     }

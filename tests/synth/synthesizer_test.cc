@@ -8,6 +8,7 @@
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/parts.h"
 #include "gausshand/io/sequence.h"
+#include "gausshand/skeleton/joints.h"
 #include "support/test_camera.h"
 #include "support/test_paths.h"
 
@@ -114,6 +115,48 @@ TEST(SynthesizerTest, NoHandFramesHaveClutterOnlyAndNoHandInTheGroundTruth) {
   int valid = 0;
   for (float z : frame.depth.data) valid += z > 0;
   EXPECT_GT(valid, 1000);  // the wall and the head and torso are there
+  std::filesystem::remove_all(o.out_folder);
+}
+
+TEST(SynthesizerTest, TwoHandsARightAndALeftWithGroundTruthForBoth) {
+  SynthOptions o = SmallOptions(TempFolder("two"));
+  if (!std::filesystem::exists(o.mesh_path)) GTEST_SKIP() << "hand mesh missing: " << o.mesh_path;
+  o.hands = 2;
+  o.frames = 4;
+  o.scene.clutter.wall = false;
+  SynthSummary summary;
+  int left_joints_seen = 0;
+  ASSERT_TRUE(
+      SynthesizeSequence(o, [&](const SynthFrame& f) { left_joints_seen += f.left_joints != nullptr; }, &summary).ok());
+  EXPECT_EQ(left_joints_seen, 4);
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(o.out_folder).ok());
+  EXPECT_EQ(reader.info().handedness, "unknown");
+  std::vector<GroundTruthFrame> gt;
+  ASSERT_TRUE(reader.ReadGroundTruth(&gt).ok());
+  ASSERT_EQ(gt.size(), 4u);
+  Frame frame;
+  ASSERT_TRUE(reader.ReadFrame(0, &frame).ok());
+  for (const GroundTruthFrame& g : gt) {
+    ASSERT_EQ(g.hands.size(), 2u);
+    EXPECT_EQ(g.hands[0].handedness, "right");
+    EXPECT_EQ(g.hands[1].handedness, "left");
+    // Side by side at the start: the user's right hand on the image's left, about 24 cm apart.
+    const double dx = g.hands[1].joints[kPalm].x() - g.hands[0].joints[kPalm].x();
+    EXPECT_NEAR(dx, 0.24, 0.05) << "frame " << g.frame;
+  }
+  // Both palms are on hand pixels near their ground-truth depth (the palm joint is inside the hand).
+  for (const GroundTruthHand& h : gt[0].hands) {
+    const Eigen::Vector3d& palm = h.joints[kPalm];
+    const int x = static_cast<int>(std::lround(frame.depth_camera.fx * palm.x() / palm.z() + frame.depth_camera.cx));
+    const int y = static_cast<int>(std::lround(frame.depth_camera.fy * palm.y() / palm.z() + frame.depth_camera.cy));
+    ASSERT_TRUE(frame.depth.Contains(x, y)) << h.handedness;
+    EXPECT_NEAR(frame.depth.at(x, y), palm.z(), 0.05) << h.handedness;
+  }
+  o.hands = 3;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("hands"), std::string::npos) << error;
   std::filesystem::remove_all(o.out_folder);
 }
 

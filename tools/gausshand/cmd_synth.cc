@@ -39,6 +39,8 @@ struct SynthCliOptions {
   std::string clutter = "none";
   bool no_hand = false;
   int cameras = 0;
+  int hands = 1;
+  double left_hand_scale = 0.0;
   double fps = 30.0;
   std::string gesture_hold = "1,2";
   bool no_labels = false;
@@ -99,6 +101,8 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
   s->scene.draw_hand = !o.no_hand;
   if (o.no_hand) s->scene.forearm = false;
   s->color_cameras = o.cameras;
+  s->hands = o.hands;
+  s->left_hand_scale = o.left_hand_scale;
   s->fps = o.fps;
   {
     const size_t comma = o.gesture_hold.find(',');
@@ -134,6 +138,7 @@ ColorImage PreviewTile(const SynthFrame& f, const ColorImage* real, double near_
   ColorImage joints = depth;
   for (Rgb& p : joints.data) p = {static_cast<uint8_t>(p.r / 3), static_cast<uint8_t>(p.g / 3), static_cast<uint8_t>(p.b / 3)};
   if (f.joints) DrawJoints(*f.depth_camera, *f.joints, &joints);
+  if (f.left_joints) DrawJoints(*f.depth_camera, *f.left_joints, &joints);
   tiles.push_back(joints);
   for (size_t c = 0; c < f.colors->size(); ++c) {
     ColorImage view = (*f.colors)[c];
@@ -223,6 +228,12 @@ void AddSynthFlags(CLI::App* sub, SynthCliOptions* o) {
   sub->add_flag("--no-hand", o->no_hand,
                 "Clutter only: no hand or forearm drawn; groundtruth.jsonl has \"hands\": [] on every frame");
   sub->add_option("--cameras", o->cameras, "Colour cameras on a ring around the hand")->capture_default_str();
+  sub->add_option("--hands", o->hands,
+                  "1, or 2: a right and a left hand side by side, touching, crossing, occluding, clapping "
+                  "(docs/synth.md, \"Two hands\"; --hand is then ignored)")
+      ->capture_default_str();
+  sub->add_option("--left-hand-scale", o->left_hand_scale, "With --hands 2: the left hand's scale (0: --hand-scale)")
+      ->capture_default_str();
   sub->add_option("--fps", o->fps, "Frames per second of the motion and sequence.json")->capture_default_str();
   sub->add_option("--gesture-hold", o->gesture_hold, "gestures: hold duration range MIN,MAX seconds")
       ->capture_default_str();

@@ -43,6 +43,12 @@ struct SynthOptions {
   SensorNoiseOptions noise;
   HandSceneOptions scene;             // handedness, scales, forearm, clutter
   int color_cameras = 0;              // colour cameras on a ring around the hand
+  // 2: a right and a left hand (synth/two_hands.h; scene.handedness is ignored), the left
+  // one `left_hand_scale` (0: scene.hand_scale) and placed by TwoHandChoreography with
+  // phases `two_hand_phase_s` long.
+  int hands = 1;
+  double left_hand_scale = 0.0;
+  double two_hand_phase_s = 1.5;
   double gesture_hold_min_s = 1.0;    // `gestures`: hold durations (seconds)
   double gesture_hold_max_s = 2.0;
   bool write_labels = true;
@@ -79,6 +85,7 @@ struct SynthFrame {
   const std::vector<Camera>* color_cameras = nullptr;
   const std::vector<ColorImage>* colors = nullptr;
   const HandJoints* joints = nullptr;   // ground truth, world frame; null: no hand drawn
+  const HandJoints* left_joints = nullptr;  // the left hand's with SynthOptions::hands = 2
   const MotionSample* sample = nullptr; // DOFs (depth camera frame) and gesture label
 };
 
