@@ -1,6 +1,7 @@
 gausshand_add_module(eval
   SOURCES
     evaluation.cc
+    hands.cc
     fit_quality.cc
     roc.cc
     plot.cc

@@ -22,6 +22,7 @@
 #include "commands.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/eval/evaluation.h"
+#include "gausshand/eval/hands.h"
 #include "gausshand/eval/fit_quality.h"
 #include "gausshand/eval/roc.h"
 #include "gausshand/io/sequence.h"
@@ -41,6 +42,7 @@ struct EvalCliOptions {
   std::string pred;  // poses.jsonl, or the folder holding it
   std::string out;
   std::string plot;
+  std::string hands_out;
   std::string label;
   std::vector<std::string> compare;         // more poses.jsonl, extra curves in the plot
   std::vector<std::string> compare_labels;  // their legend names
@@ -376,6 +378,15 @@ Status RunEval(const EvalCliOptions& o) {
     if (extra > 0) std::printf("note: %d predicted frames beyond the ground truth were ignored\n", extra);
     std::fputs(FormatEvalTable(report).c_str(), stdout);
   }
+  // Several hands in the ground truth: per hand, identities and left/right (eval/hands.h).
+  bool several_hands = false;
+  for (const GroundTruthFrame& g : gt) several_hands = several_hands || g.hands.size() > 1;
+  if (several_hands || !o.hands_out.empty()) {
+    HandsEvalReport hands;
+    GH_RETURN_IF_ERROR(EvaluateHands(gt, predictions, HandsEvalOptions(), &hands).WithContext(pred_path));
+    if (!o.quiet) std::fputs(("per hand:\n" + FormatHandsEvalTable(hands)).c_str(), stdout);
+    if (!o.hands_out.empty()) GH_RETURN_IF_ERROR(WriteFileAtomically(o.hands_out, HandsEvalReportToJson(hands)));
+  }
   if (!o.out.empty()) {
     GH_RETURN_IF_ERROR(WriteEvalReport(o.out, report));
     if (!o.quiet) std::printf("wrote %s\n", o.out.c_str());
@@ -408,6 +419,8 @@ void AddEvalFlags(CLI::App* sub, EvalCliOptions* opts) {
   sub->add_option("--pred", opts->pred, "poses.jsonl written by `gausshand track` (or its folder)");
   sub->add_option("--out", opts->out, "Write the report as JSON (report.json)");
   sub->add_option("--plot", opts->plot, "Write the fraction-of-frames curve as a PNG");
+  sub->add_option("--hands-out", opts->hands_out,
+                  "Write the per-hand report (identities, left/right; docs/two_hands.md) as JSON");
   sub->add_option("--label", opts->label, "Name of the curve in the plot's legend (default: the "
                                           "predictions' folder name)");
   sub->add_option("--compare", opts->compare,

@@ -29,6 +29,7 @@
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/projection/projection.h"
+#include "gausshand/tracker/multi_hand.h"
 #include "gausshand/tracker/tracker.h"
 
 namespace gausshand::cli {
@@ -47,6 +48,7 @@ struct TrackCliOptions {
   bool init_from_gt = false;
   bool independent = false;  // every frame a fresh start (unrelated snapshots)
   int max_frames = -1;
+  int hands = 1;  // > 1: MultiHandTracker (docs/two_hands.md)
   TrackerFlags tracker;   // --model, --guidance, --forest, --guide-interval, switches, --evaluations
   GestureFlags gestures;  // --gestures, --gesture-rules
   bool quiet = false;
@@ -201,7 +203,72 @@ void PrintSummary(const TrackCliOptions& o, const Tracker& tracker, int tracked,
               fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
 }
 
+// --hands N > 1: every hand found, each with its id and handedness, by MultiHandTracker.
+Status RunTrackHands(const TrackCliOptions& o) {
+  SequenceReader reader;
+  GH_RETURN_IF_ERROR(reader.Open(o.sequence));
+  HandModel model;
+  MultiHandOptions options;
+  GH_RETURN_IF_ERROR(o.tracker.MakeOptions(Handedness::kRight, &model, &options.tracker));
+  options.max_hands = o.hands;
+  std::unique_ptr<MultiHandTracker> tracker;
+  GH_RETURN_IF_ERROR(MultiHandTracker::Create(model, options, nullptr, &tracker));
+  std::unique_ptr<GestureEngine> gestures;
+  GH_RETURN_IF_ERROR(o.gestures.MakeEngine(&gestures));
+  GH_RETURN_IF_ERROR(CreateOutputFolders(o));
+  PosesWriter writer;
+  GH_RETURN_IF_ERROR(writer.Open((std::filesystem::path(o.out) / "poses.jsonl").string()));
+  const int frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
+  Progress progress("track", frames, o.quiet);
+  std::vector<double> frame_ms, frame_cpu_ms;
+  int hand_frames = 0;
+  Frame frame;
+  for (int i = 0; i < frames; ++i) {
+    GH_RETURN_IF_ERROR(reader.ReadFrame(i, &frame));
+    if (o.independent && i > 0) tracker->Reset();
+    const MultiTrackResult r = tracker->track(frame);
+    if (!r.status.ok()) return r.status.WithContext(reader.FramePath(0, i));
+    frame_ms.push_back(r.total_ms);
+    frame_cpu_ms.push_back(r.cpu_ms);
+    PoseRecord record;
+    record.frame = i;
+    record.time_s = frame.time_s;
+    for (const HandTrackResult& h : r.hands) {
+      if (!h.result.hand_found) continue;
+      TrackedHand hand;
+      hand.id = h.id;
+      hand.handedness = HandednessName(h.handedness);
+      hand.tracked = h.result.tracked;
+      hand.confidence = h.result.confidence;
+      SetTrackedPose(h.result.dofs, h.result.joints, frame.depth_camera, &hand);
+      record.hands.push_back(hand);
+      hand_frames += h.result.tracked;
+    }
+    record.timing_ms = {{"total", r.total_ms}, {"cpu", r.cpu_ms}, {"finding", r.finding_ms}};
+    if (gestures)
+      AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s,
+                                            InputsFromRecord(record, frame.depth_camera.world_from_camera)),
+                     &record);
+    GH_RETURN_IF_ERROR(writer.Append(record));
+    progress.Update(i + 1);
+  }
+  GH_RETURN_IF_ERROR(writer.Close());
+  const TrackSummary summary = SummarizeFrameTimes(frame_ms);
+  GH_RETURN_IF_ERROR(WriteTrackSummary((std::filesystem::path(o.out) / "summary.json").string(), summary));
+  if (!o.quiet)
+    std::printf("%d tracked hands over %d frames, %.2f ms/frame mean, %.2f ms median, %.2f ms CPU median -> %s\n",
+                hand_frames, frames, summary.mean_ms_per_frame, summary.median_ms_per_frame,
+                frame_cpu_ms.empty() ? 0.0 : Median(frame_cpu_ms), o.out.c_str());
+  return Status::Ok();
+}
+
 Status RunTrack(const TrackCliOptions& o) {
+  if (o.hands < 1 || o.hands > 8) return Status::Error("--hands must be in 1..8");
+  if (o.hands > 1) {
+    if (o.init_from_gt || o.overlay || o.candidates)
+      return Status::Error("--hands > 1: --init-pose-from-gt, --overlay and --candidates track one hand only");
+    return RunTrackHands(o);
+  }
   SequenceReader reader;
   GH_RETURN_IF_ERROR(reader.Open(o.sequence));
   HandModel model;
@@ -262,6 +329,9 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
                 "Initialize frame 0 (only) from groundtruth.jsonl, to evaluate tracking alone");
   opts->gestures.Add(sub);
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
+  sub->add_option("--hands", opts->hands,
+                  "Track up to N hands, each with its id and handedness (docs/two_hands.md); 1: the one hand")
+      ->capture_default_str();
   opts->tracker.AddTuning(sub);
 }
 

@@ -87,20 +87,26 @@ void TrackerFlags::AddTuning(CLI::App* sub) {
                   "Energy evaluations per hypothesis and frame (default: TrackerOptions)");
 }
 
-Status TrackerFlags::MakeTracker(Handedness handedness, HandModel* hand_model,
-                                 std::unique_ptr<Tracker>* tracker) const {
+Status TrackerFlags::MakeOptions(Handedness handedness, HandModel* hand_model, TrackerOptions* options) const {
   const std::string model_path = PathOrShipped(model, "hand_sog.json");
   GH_RETURN_IF_ERROR(LoadHandModel(model_path, hand_model));
   if (hand_model->skeleton.handedness != handedness) *hand_model = MirrorModel(*hand_model);
   if (guidance != "on" && guidance != "off")
     return Status::Error("--guidance must be on or off, not '" + guidance + "'");
+  *options = TrackerOptions();
+  if (max_evaluations > 0) options->optimizer.max_evaluations = max_evaluations;
+  options->guidance.enabled = guidance == "on";
+  options->guidance.forest_path = forest;
+  if (guide_interval > 0) options->guidance.confident_interval = guide_interval;
+  switches.Apply(options);
+  return Status::Ok();
+}
+
+Status TrackerFlags::MakeTracker(Handedness handedness, HandModel* hand_model,
+                                 std::unique_ptr<Tracker>* tracker) const {
   TrackerOptions options;
-  if (max_evaluations > 0) options.optimizer.max_evaluations = max_evaluations;
-  options.guidance.enabled = guidance == "on";
-  options.guidance.forest_path = forest;
-  if (guide_interval > 0) options.guidance.confident_interval = guide_interval;
-  switches.Apply(&options);
-  return Tracker::Create(*hand_model, options, tracker).WithContext(model_path);
+  GH_RETURN_IF_ERROR(MakeOptions(handedness, hand_model, &options));
+  return Tracker::Create(*hand_model, options, tracker).WithContext(PathOrShipped(model, "hand_sog.json"));
 }
 
 }  // namespace gausshand::cli

@@ -46,6 +46,9 @@ struct TrackerFlags {
   // Loads the model (--model, else the shipped hand_sog.json), mirrored when its hand is
   // not `handedness`, and creates the tracker. Errors name the file or the flag.
   Status MakeTracker(Handedness handedness, HandModel* model, std::unique_ptr<Tracker>* tracker) const;
+  // The same model and the options MakeTracker creates the tracker with (for callers that
+  // create their trackers themselves, e.g. one per hand).
+  Status MakeOptions(Handedness handedness, HandModel* model, TrackerOptions* options) const;
 };
 
 }  // namespace gausshand::cli
