@@ -15,7 +15,7 @@ bool HandIdentityOptions::IsValid(std::string* error) const {
   if (keep_unseen_frames < 0) return fail("keep_unseen_frames must be >= 0");
   if (established_after < 1) return fail("established_after must be >= 1");
   if (!(velocity_damping >= 0 && velocity_damping <= 1)) return fail("velocity_damping must be in [0, 1]");
-  if (!(handedness_memory > 0 && handedness_memory <= 1)) return fail("handedness_memory must be in (0, 1]");
+  if (label_frames < 1) return fail("label_frames must be >= 1");
   if (!(rule_weight >= 0 && std::isfinite(rule_weight))) return fail("rule_weight must be finite and >= 0");
   return true;
 }
@@ -130,41 +130,63 @@ void HandIdentityTracker::Update(const std::vector<HandObservation>& observation
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
                                [&](const HandTrack& t) { return t.frames_unseen > options_.keep_unseen_frames; }),
                 tracks_.end());
-  UpdateHandedness(observations);
+  ApplyRules(observations);
+  Label();
 }
 
-void HandIdentityTracker::UpdateHandedness(const std::vector<HandObservation>& observations) {
+void HandIdentityTracker::ApplyRules(const std::vector<HandObservation>& observations) {
   // The user's right is the image's left when the camera faces the user.
   const double right_side = options_.camera_faces_user ? -1.0 : 1.0;
   std::vector<HandTrack*> seen;
   for (HandTrack& t : tracks_)
     if (t.observation >= 0) seen.push_back(&t);
+  auto deciding = [&](const HandTrack* t) { return t->frames_seen <= options_.label_frames; };
   for (HandTrack* t : seen) {
+    if (!deciding(t)) continue;
     const HandObservation& o = observations[t->observation];
     double evidence = o.right_log_odds;
-    if (evidence == 0.0 && o.forearm_direction.squaredNorm() > 0.25) {
+    if (o.forearm_direction.squaredNorm() > 0.25) {
       // Shape rule: the forearm leaves towards its own shoulder.
       const double x = o.forearm_direction.normalized().x();
-      if (std::abs(x) > 0.3) evidence = (x * right_side > 0 ? 1.0 : -1.0) * options_.rule_weight;
+      if (std::abs(x) > 0.3) evidence += (x * right_side > 0 ? 1.0 : -1.0) * options_.rule_weight;
     }
-    t->right_log_odds = options_.handedness_memory * t->right_log_odds + evidence;
+    t->right_log_odds += evidence;
   }
-  if (seen.size() == 2 && observations[seen[0]->observation].right_log_odds == 0.0 &&
-      observations[seen[1]->observation].right_log_odds == 0.0) {
-    // Place rule, for two hands without model evidence: each on its own side.
-    HandTrack* a = seen[0];
-    HandTrack* b = seen[1];
-    const double dx = a->position_m.x() - b->position_m.x();
-    const double a_right = (dx * right_side > 0 ? 1.0 : -1.0) * options_.rule_weight;
-    a->right_log_odds += a_right;
-    b->right_log_odds -= a_right;
+  if (seen.size() == 2) {
+    // Place rule: each hand on its own side.
+    const double dx = seen[0]->position_m.x() - seen[1]->position_m.x();
+    const double first_right = (dx * right_side > 0 ? 1.0 : -1.0) * options_.rule_weight;
+    if (deciding(seen[0])) seen[0]->right_log_odds += first_right;
+    if (deciding(seen[1])) seen[1]->right_log_odds -= first_right;
   }
-  for (HandTrack& t : tracks_) t.handedness = t.right_log_odds >= 0 ? Handedness::kRight : Handedness::kLeft;
-  // Two hands in view at once are one of each: the weaker evidence gives way.
-  if (seen.size() == 2 && seen[0]->handedness == seen[1]->handedness) {
-    HandTrack* weaker = std::abs(seen[0]->right_log_odds) < std::abs(seen[1]->right_log_odds) ? seen[0] : seen[1];
-    weaker->handedness = weaker->handedness == Handedness::kRight ? Handedness::kLeft : Handedness::kRight;
+}
+
+void HandIdentityTracker::AddModelEvidence(const std::vector<HandObservation>& observations) {
+  for (HandTrack& t : tracks_)
+    if (t.observation >= 0 && t.observation < static_cast<int>(observations.size()) &&
+        t.frames_seen <= options_.label_frames)
+      t.right_log_odds += observations[t.observation].right_log_odds;
+  Label();
+}
+
+void HandIdentityTracker::Label() {
+  std::vector<HandTrack*> seen;
+  for (HandTrack& t : tracks_) {
+    if (t.frames_seen <= options_.label_frames)
+      t.handedness = t.right_log_odds >= 0 ? Handedness::kRight : Handedness::kLeft;
+    if (t.observation >= 0) seen.push_back(&t);
   }
+  // Two hands in view at once are one of each.
+  if (seen.size() != 2 || seen[0]->handedness != seen[1]->handedness) return;
+  const bool decided0 = seen[0]->frames_seen > options_.label_frames;
+  const bool decided1 = seen[1]->frames_seen > options_.label_frames;
+  HandTrack* gives_way;
+  if (decided0 != decided1) gives_way = decided0 ? seen[1] : seen[0];
+  else gives_way = std::abs(seen[0]->right_log_odds) < std::abs(seen[1]->right_log_odds) ? seen[0] : seen[1];
+  gives_way->handedness = gives_way->handedness == Handedness::kRight ? Handedness::kLeft : Handedness::kRight;
+  // Its evidence follows, so that the label holds once it is decided.
+  gives_way->right_log_odds = (gives_way->handedness == Handedness::kRight ? 1.0 : -1.0) *
+                              std::max(std::abs(gives_way->right_log_odds), options_.rule_weight);
 }
 
 }  // namespace gausshand

@@ -38,6 +38,28 @@ TEST(HandIdentity, CrossingHandsKeepTheirIds) {
     EXPECT_EQ(b->id, b_id) << "frame " << i;
   }
   EXPECT_EQ(t.hands().size(), 2u);
+  // Labels are decided while the hands are on their sides and kept when they cross: the
+  // first hand started on the image's left (the user's right, camera facing the user).
+  EXPECT_EQ(t.TrackOf(0)->handedness, Handedness::kRight);
+  EXPECT_EQ(t.TrackOf(1)->handedness, Handedness::kLeft);
+}
+
+TEST(HandIdentity, ModelEvidenceAddedAfterTheUpdate) {
+  HandIdentityTracker t;
+  for (int i = 0; i < 5; ++i) {
+    std::vector<HandObservation> obs = {At(0.0, 0, 0.5)};
+    t.Update(obs);
+    obs[0].right_log_odds = -1.0;  // the left model fitted better
+    t.AddModelEvidence(obs);
+  }
+  EXPECT_EQ(t.TrackOf(0)->handedness, Handedness::kLeft);
+  // Decided: later evidence no longer changes it.
+  for (int i = 0; i < 10; ++i) {
+    std::vector<HandObservation> obs = {At(0.0, 0, 0.5, 2.0)};
+    t.Update(obs);
+    t.AddModelEvidence(obs);
+  }
+  EXPECT_EQ(t.TrackOf(0)->handedness, Handedness::kLeft);
 }
 
 TEST(HandIdentity, UnseenHandKeepsItsIdForTwentyFrames) {

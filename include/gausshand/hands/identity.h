@@ -9,15 +9,16 @@
 // - Uncertainty counter: a track unseen for up to `keep_unseen_frames` frames keeps its id
 //   and is matched again when the hand comes back near where it was; a new track becomes
 //   `established` (reported) after `established_after` frames seen.
-// - Left/right: each track accumulates evidence, log-odds of right over left, decayed by
-//   `handedness_memory` per frame: the fitted model's handedness when the caller has one
-//   (HandObservation::right_log_odds, e.g. the energy difference of a right and a left model
-//   on the hand), and otherwise rules on the hand's shape and place: the direction the forearm
-//   leaves the hand in, and, with two hands in view, which one is on which side. The rules
-//   assume a camera facing the user (`camera_faces_user`: the user's right hand is on the
-//   image's left); false for a camera looking over the user's shoulder or down at a desk
-//   from the user's side. Two tracks in view at once are never given the same label: the
-//   one with the weaker evidence takes the other.
+// - Left/right: over a track's first `label_frames` frames seen, it accumulates evidence,
+//   log-odds of right over left: the fitted models' (AddModelEvidence, e.g. the confidences
+//   of a right and a left model fitted to the hand) and rules on the hand's shape and place:
+//   the direction the forearm leaves the hand in (`rule_weight`), and, with two hands in
+//   view, which one is on which side (`rule_weight`). The rules assume a camera facing the
+//   user (`camera_faces_user`: the user's right hand is on the image's left); false for a
+//   camera looking over the user's shoulder. After that the label is kept, so that hands
+//   that cross keep theirs. Two tracks in view at once are never given the same label: a
+//   track still deciding takes the other label than an established one, and of two
+//   established ones the weaker evidence gives way.
 #pragma once
 
 #include <string>
@@ -34,7 +35,7 @@ struct HandIdentityOptions {
   int keep_unseen_frames = 20;      // the uncertainty counter's limit
   int established_after = 3;        // frames seen before a new track is established
   double velocity_damping = 0.7;    // prediction = position + damping * last velocity
-  double handedness_memory = 0.97;  // per-frame decay of the accumulated evidence
+  int label_frames = 5;             // frames over which a track's label is decided
   double rule_weight = 0.3;         // log-odds a shape or place rule adds per frame
   bool camera_faces_user = true;
 
@@ -68,8 +69,14 @@ class HandIdentityTracker {
   explicit HandIdentityTracker(const HandIdentityOptions& options = HandIdentityOptions());
 
   // Assigns this frame's observations to tracks (new tracks for the unassigned), updates
-  // the counters and labels, and drops tracks unseen for more than keep_unseen_frames.
+  // the counters and labels (HandObservation::right_log_odds and the rules), and drops
+  // tracks unseen for more than keep_unseen_frames.
   void Update(const std::vector<HandObservation>& observations);
+  // Adds `observations[i].right_log_odds` (model evidence found after Update, e.g. by
+  // tracking the hands it identified) to the track observation i went to in the last
+  // Update, while that track is deciding its label, and labels again. Same observations
+  // (count and order) as the last Update.
+  void AddModelEvidence(const std::vector<HandObservation>& observations);
   // The live tracks, oldest id first.
   const std::vector<HandTrack>& hands() const { return tracks_; }
   // The track observation `i` of the last Update went to (null when none: never happens
@@ -83,7 +90,8 @@ class HandIdentityTracker {
   int next_id_ = 0;
 
   void Assign(const std::vector<HandObservation>& observations, std::vector<int>* track_of_observation) const;
-  void UpdateHandedness(const std::vector<HandObservation>& observations);
+  void ApplyRules(const std::vector<HandObservation>& observations);
+  void Label();  // labels from the evidence, then the one-of-each rule
 };
 
 }  // namespace gausshand
