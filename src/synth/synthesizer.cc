@@ -63,6 +63,8 @@ bool SynthOptions::IsValid(std::string* error) const {
   if (hands != 1 && hands != 2) return Invalid(error, "hands must be 1 or 2");
   if (!(left_hand_scale == 0.0 || (left_hand_scale >= 0.5 && left_hand_scale <= 2.0)))
     return Invalid(error, "left_hand_scale must be 0 (the first hand's) or in [0.5, 2]");
+  if (draw_hands != "both" && draw_hands != "right" && draw_hands != "left")
+    return Invalid(error, "draw_hands must be both, right or left");
   if (!(two_hand_phase_s > 0.1 && two_hand_phase_s < 60.0)) return Invalid(error, "two_hand_phase_s must be in (0.1, 60) s");
   std::string e;
   if (!depth_camera.IsValid(&e)) return Invalid(error, "depth camera: " + e);
@@ -126,7 +128,12 @@ Status SynthesizeSequence(const SynthOptions& options,
   scene_options.anchor_m = motion_options.centre_m + Eigen::Vector3d(0, -0.03, 0);
   scene_options.seed = options.seed;
   const bool two = options.hands == 2;
-  if (two) scene_options.handedness = Handedness::kRight;
+  const bool draw_right = !two || options.draw_hands != "left";
+  const bool draw_left = two && options.draw_hands != "right";
+  if (two) {
+    scene_options.handedness = Handedness::kRight;
+    if (!draw_right) scene_options.draw_hand = scene_options.forearm = false;  // its clutter stays
+  }
   HandScene scene;
   GH_RETURN_IF_ERROR(HandScene::Create(mesh, scene_options, &scene));
   // --hands 2: the left hand, mirrored from the same mesh, without clutter of its own.
@@ -135,6 +142,8 @@ Status SynthesizeSequence(const SynthOptions& options,
     HandSceneOptions left_options = scene_options;
     left_options.handedness = Handedness::kLeft;
     left_options.clutter = ClutterOptions();
+    left_options.draw_hand = options.scene.draw_hand && draw_left;
+    left_options.forearm = options.scene.forearm && draw_left;
     if (options.left_hand_scale > 0) left_options.hand_scale = options.left_hand_scale;
     GH_RETURN_IF_ERROR(HandScene::Create(mesh, left_options, &left_scene));
   }
@@ -177,7 +186,8 @@ Status SynthesizeSequence(const SynthOptions& options,
     info.cameras.push_back(c);
     info.frame_patterns.push_back(DefaultFramePattern(c));
   }
-  info.handedness = two ? "unknown" : HandednessName(options.scene.handedness);
+  info.handedness = !two ? HandednessName(options.scene.handedness)
+                  : options.draw_hands == "both" ? "unknown" : options.draw_hands;
   SequenceWriter writer;
   GH_RETURN_IF_ERROR(writer.Create(options.out_folder, info));
 
@@ -225,19 +235,22 @@ Status SynthesizeSequence(const SynthOptions& options,
     g.frame = i;
     if (options.scene.draw_hand) {  // a no-hand frame has "hands": [] and no gesture
       GroundTruthHand hand;
-      hand.handedness = HandednessName(options.scene.handedness);
-      hand.joints = posed.joints.positions;
       hand.has_dofs = true;
-      hand.dofs = DofsToWorld(world_from_depth, sample.dofs);
-      g.hands.push_back(hand);
-      g.gesture = sample.gesture;
-      if (two) {
+      if (draw_right) {
+        hand.handedness = HandednessName(two ? Handedness::kRight : options.scene.handedness);
+        hand.joints = posed.joints.positions;
+        hand.dofs = DofsToWorld(world_from_depth, sample.dofs);
+        g.hands.push_back(hand);
+        g.gesture = sample.gesture;
+      }
+      if (draw_left) {
         hand.handedness = HandednessName(Handedness::kLeft);
         hand.joints = left_posed.joints.positions;
         hand.dofs = DofsToWorld(world_from_depth, left_sample.dofs);
         g.hands.push_back(hand);
         // One gesture per frame: only when both hands hold the same one.
-        if (g.gesture != left_sample.gesture) g.gesture.reset();
+        if (!draw_right) g.gesture = left_sample.gesture;
+        else if (g.gesture != left_sample.gesture) g.gesture.reset();
       }
     }
     if (on_frame) {
@@ -248,8 +261,8 @@ Status SynthesizeSequence(const SynthOptions& options,
       f.labels = &labels;
       f.color_cameras = &color;
       f.colors = &color_images;
-      f.joints = options.scene.draw_hand ? &posed.joints : nullptr;
-      f.left_joints = two && options.scene.draw_hand ? &left_posed.joints : nullptr;
+      f.joints = options.scene.draw_hand && draw_right ? &posed.joints : nullptr;
+      f.left_joints = options.scene.draw_hand && draw_left ? &left_posed.joints : nullptr;
       f.sample = &sample;
       on_frame(f);
     }

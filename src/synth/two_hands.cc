@@ -23,9 +23,9 @@ PairState Target(int phase, double t_s) {
   switch (phase) {
     case 0: return {0.24, 0.0, 0.0, 0.0};
     case 1: return {0.09, 0.0, 0.0, 0.0};
-    case 2: return {-0.20, -0.08, 0.04, 0.0};
-    case 3: return {-0.06, -0.10, 0.04, 0.0};
-    case 4: return {0.24, -0.04, 0.02, 0.0};
+    case 2: return {-0.20, -0.04, 0.06, 0.0};
+    case 3: return {-0.06, -0.05, 0.07, 0.0};
+    case 4: return {0.24, -0.02, 0.03, 0.0};
     default: return {0.105 + 0.055 * std::cos(2.0 * M_PI * t_s / 0.75), 0.0, 0.0, clap_yaw};
   }
 }

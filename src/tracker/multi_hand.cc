@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "gausshand/core/shipped_models.h"
@@ -46,6 +47,56 @@ WristHint HintFrom(const TrackResult& r) {
   return h;
 }
 
+// A posed hand as capsules: the bones between its joints with the joints' radii, and the
+// forearm (`forearm_m` behind the wrist, radius `forearm_radius_m`).
+struct Capsule {
+  Eigen::Vector3d a, b;
+  double ra, rb;
+};
+
+std::vector<Capsule> HandCapsules(const HandJoints& j, double forearm_m, double forearm_radius_m) {
+  std::vector<Capsule> c;
+  const auto& p = j.positions;
+  const auto& r = j.radii;
+  auto add = [&](int a, int b) { c.push_back({p[a], p[b], r[a], r[b]}); };
+  for (int base : {kThumbMetacarpal, kIndexMetacarpal, kMiddleMetacarpal, kRingMetacarpal, kLittleMetacarpal}) {
+    add(kWrist, base);
+    const int last = base == kThumbMetacarpal ? kThumbTip : base + 4;
+    for (int k = base; k < last; ++k) add(k, k + 1);
+  }
+  add(kWrist, kPalm);
+  add(kIndexProximal, kLittleProximal);  // across the knuckles: the palm's width
+  const Eigen::Vector3d along = p[kMiddleMetacarpal] - p[kWrist];
+  if (along.norm() > 1e-6)
+    c.push_back({p[kWrist], p[kWrist] - forearm_m * along.normalized(), forearm_radius_m, forearm_radius_m});
+  return c;
+}
+
+// Distance from `x` to the capsules' surface (negative inside).
+double CapsuleDistance(const std::vector<Capsule>& capsules, const Eigen::Vector3d& x) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Capsule& c : capsules) {
+    const Eigen::Vector3d ab = c.b - c.a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((x - c.a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (x - (c.a + t * ab)).norm() - (c.ra + t * (c.rb - c.ra)));
+  }
+  return best;
+}
+
+// One hand of this frame before identities: its centroid and pixels (working resolution),
+// and the active track whose model owns it (-1: none, a detection of its own).
+struct Candidate {
+  Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();
+  std::vector<int> pixels;
+  int owner = -1;
+};
+
+Eigen::Vector3d BackProject(const Camera& c, int p, float z) {
+  const int x = p % c.width, y = p / c.width;
+  return {(x - c.cx) * z / c.fx, (y - c.cy) * z / c.fy, z};
+}
+
 }  // namespace
 
 struct MultiHandTracker::Impl {
@@ -60,10 +111,18 @@ struct MultiHandTracker::Impl {
     std::unique_ptr<Tracker> trackers[2];  // [0] right, [1] left
     bool has_last = false;
     TrackResult last;
+    int frames_since_tracked = 1000;  // frames since its last tracked frame (1: the last one)
     Handedness last_model = Handedness::kRight;
   };
   std::map<int, Slot> slots;
   Frame hand_frame;
+  std::vector<int8_t> owner;  // per working pixel: the active hand whose model is nearest, -1 none
+  std::vector<Candidate> candidates;
+
+  // The hands of this frame (candidates) from the hand finding and the active tracks'
+  // models: the models competing for pixels split a detection two of them share and give
+  // a track the finder missed (hands touching, crossing) its own pixels.
+  void MakeCandidates(const Frame& working, const std::vector<const TrackResult*>& active);
 
   explicit Impl(const MultiHandOptions& o) : options(o), identity(o.identity) {}
   Status TrackerFor(Slot* slot, Handedness h, Tracker** out);
@@ -116,6 +175,90 @@ void MultiHandTracker::Reset() {
   impl_->slots.clear();
 }
 
+void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vector<const TrackResult*>& active) {
+  const Camera& cam = working.depth_camera;
+  const std::vector<float>& z = working.depth.data;
+  const int w = cam.width, h = cam.height;
+  owner.assign(z.size(), -1);
+  candidates.clear();
+  // Ownership: each pixel of a cluster near an active model goes to the nearest model
+  // within `kOwnGateM` of its surface.
+  constexpr double kOwnGateM = 0.03;
+  std::vector<std::vector<Capsule>> capsules;
+  std::vector<std::array<int, 4>> boxes;  // x0, y0, x1, y1 of each model's projection, widened
+  for (const TrackResult* r : active) {
+    capsules.push_back(HandCapsules(r->joints, 0.12, 0.03));
+    std::array<int, 4> box = {w, h, -1, -1};
+    for (const Capsule& c : capsules.back())
+      for (const Eigen::Vector3d& q : {c.a, c.b}) {
+        if (q.z() < 0.05) continue;
+        const Eigen::Vector2d u = cam.Project(q);
+        box[0] = std::min(box[0], static_cast<int>(u.x()) - 20), box[1] = std::min(box[1], static_cast<int>(u.y()) - 20);
+        box[2] = std::max(box[2], static_cast<int>(u.x()) + 20), box[3] = std::max(box[3], static_cast<int>(u.y()) + 20);
+      }
+    boxes.push_back({std::max(box[0], 0), std::max(box[1], 0), std::min(box[2], w - 1), std::min(box[3], h - 1)});
+  }
+  {
+    for (size_t k = 0; k < active.size(); ++k)
+      for (int y = boxes[k][1]; y <= boxes[k][3]; ++y)
+        for (int x = boxes[k][0]; x <= boxes[k][2]; ++x) {
+          const int p = y * w + x;
+          if (z[p] <= 0.0f || finding.cluster_labels.data[p] < 0 || owner[p] >= 0) continue;
+          const Eigen::Vector3d q = BackProject(cam, p, z[p]);
+          double best = kOwnGateM;
+          for (size_t j = 0; j < active.size(); ++j) {
+            const double d = CapsuleDistance(capsules[j], q);
+            if (d < best) best = d, owner[p] = static_cast<int8_t>(j);
+          }
+        }
+  }
+  auto make = [&](const std::vector<int>& pixels, int who) {
+    Candidate c;
+    c.pixels = pixels;
+    c.owner = who;
+    for (int p : pixels) c.centroid_m += BackProject(cam, p, z[p]);
+    c.centroid_m /= std::max<size_t>(1, pixels.size());
+    candidates.push_back(std::move(c));
+  };
+  std::vector<uint8_t> covered(active.size(), 0);
+  std::vector<int> pixels;
+  for (const FoundHand& f : finding.hands) {
+    pixels.clear();
+    std::vector<int> count(active.size(), 0);
+    for (int p = 0; p < w * h; ++p)
+      if (f.segmentation.mask.data[p]) {
+        pixels.push_back(p);
+        if (owner[p] >= 0) ++count[owner[p]];
+      }
+    std::vector<int> owners;
+    for (size_t k = 0; k < active.size(); ++k)
+      if (count[k] >= 0.2 * pixels.size()) owners.push_back(static_cast<int>(k));
+    if (owners.size() < 2) {  // one hand (or a new one)
+      if (owners.size() == 1) covered[owners[0]] = 1;
+      make(pixels, owners.size() == 1 ? owners[0] : -1);
+      continue;
+    }
+    for (int k : owners) {  // two models share it: each takes its own pixels
+      covered[k] = 1;
+      std::vector<int> mine;
+      for (int p : pixels)
+        if (owner[p] == k) mine.push_back(p);
+      make(mine, k);
+    }
+  }
+  // Active hands the finder did not find (merged with the other into one region it did not
+  // take for a hand): their own pixels, when there are enough.
+  constexpr int kMinOwnedPixels = 150;
+  for (size_t k = 0; k < active.size(); ++k) {
+      if (covered[k]) continue;
+      pixels.clear();
+      for (int p = 0; p < w * h; ++p)
+        if (owner[p] == static_cast<int>(k)) pixels.push_back(p);
+      if (static_cast<int>(pixels.size()) >= kMinOwnedPixels) make(pixels, static_cast<int>(k));
+    }
+  if (static_cast<int>(candidates.size()) > options.max_hands) candidates.resize(options.max_hands);
+}
+
 MultiTrackResult MultiHandTracker::track(const Frame& input) {
   const auto start = std::chrono::steady_clock::now();
   const double cpu0 = tracker_internal::ThreadCpuMs();
@@ -138,30 +281,51 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
   out.status = m.finder.Find(working.depth, working.depth_camera, finder_options, hints, &m.finding,
                              working.removed_by_planes.empty() ? nullptr : &working.removed_by_planes);
   if (!out.status.ok()) return out;
-  out.hands_found = static_cast<int>(m.finding.hands.size());
+
+  // Active hands: tracked within the last kActiveFrames frames (0.1 s at 30 fps); their
+  // last tracked poses compete
+  // for this frame's pixels.
+  constexpr int kActiveFrames = 3;
+  std::vector<const TrackResult*> active;
+  for (auto& [id, slot] : m.slots) {
+    ++slot.frames_since_tracked;
+    if (slot.has_last && slot.last.tracked && slot.frames_since_tracked <= kActiveFrames) active.push_back(&slot.last);
+  }
+  m.MakeCandidates(working, active);
 
   // This frame's model evidence comes from tracking, after the assignment; the identities
   // are updated first with the place and shape rules only, then the evidence is added.
-  std::vector<HandObservation> observations(m.finding.hands.size());
-  for (size_t i = 0; i < m.finding.hands.size(); ++i) {
-    const HandSegmentation& seg = m.finding.hands[i].segmentation;
-    observations[i].centroid_m = seg.centroid_m;
-  }
+  std::vector<HandObservation> observations(m.candidates.size());
+  for (size_t i = 0; i < m.candidates.size(); ++i) observations[i].centroid_m = m.candidates[i].centroid_m;
   m.identity.Update(observations);
   out.finding_ms = Milliseconds(start);
 
-  for (size_t i = 0; i < m.finding.hands.size(); ++i) {
+  for (size_t i = 0; i < m.candidates.size(); ++i) {
     const HandTrack* track = m.identity.TrackOf(static_cast<int>(i));
     if (track == nullptr) continue;
     Impl::Slot& slot = m.slots[track->id];
-    // The working frame without the other hands' pixels.
+    // The working frame without the other hands' pixels: those of the other candidates,
+    // and those the other active models own.
     m.hand_frame = working;
-    for (size_t k = 0; k < m.finding.hands.size(); ++k) {
-      if (k == i) continue;
-      const Image<uint8_t>& other = m.finding.hands[k].segmentation.mask;
-      for (size_t p = 0; p < other.data.size(); ++p)
-        if (other.data[p]) m.hand_frame.depth.data[p] = 0.0f;
+    std::vector<float>& depth = m.hand_frame.depth.data;
+    for (size_t k = 0; k < m.candidates.size(); ++k)
+      if (k != i)
+        for (int p : m.candidates[k].pixels) depth[p] = 0.0f;
+    const int own = m.candidates[i].owner;
+    for (size_t p = 0; p < depth.size(); ++p)
+      if (m.owner[p] >= 0 && m.owner[p] != own) depth[p] = 0.0f;
+    if (own >= 0) {
+      // A hand its model found: of the regions it is in, only the pixels its model owns
+      // (the rest is the other hand, touching it, that no model owns yet).
+      std::vector<uint8_t> in_region(m.finding.clusters.size(), 0);
+      for (int p : m.candidates[i].pixels)
+        if (m.finding.cluster_labels.data[p] >= 0) in_region[m.finding.cluster_labels.data[p]] = 1;
+      for (size_t p = 0; p < depth.size(); ++p) {
+        const int c = m.finding.cluster_labels.data[p];
+        if (c >= 0 && in_region[c] && m.owner[p] != own) depth[p] = 0.0f;
+      }
     }
+    for (int p : m.candidates[i].pixels) depth[p] = working.depth.data[p];
     const bool deciding = track->frames_seen <= m.options.handedness_frames;
     TrackResult results[2];
     bool ran[2] = {false, false};
@@ -189,11 +353,14 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
     const int chosen = ran[track->handedness == Handedness::kRight ? 0 : 1] ? (track->handedness == Handedness::kRight ? 0 : 1)
                                                                            : (ran[0] ? 0 : 1);
     hand.result = results[chosen];
-    slot.last = hand.result;
+    // An untracked frame's pose is not a prediction: the last tracked one stays.
+    if (hand.result.tracked) slot.frames_since_tracked = 0;
+    if (hand.result.tracked || !slot.has_last) slot.last = hand.result;
     slot.has_last = true;
     if (!m.options.report_established_only || track->established) out.hands.push_back(std::move(hand));
   }
   m.identity.AddModelEvidence(observations);
+  out.hands_found = static_cast<int>(m.candidates.size());
   // Labels may have changed with the evidence.
   for (HandTrackResult& h : out.hands)
     for (const HandTrack& t : m.identity.hands())

@@ -153,6 +153,20 @@ TEST(SynthesizerTest, TwoHandsARightAndALeftWithGroundTruthForBoth) {
     ASSERT_TRUE(frame.depth.Contains(x, y)) << h.handedness;
     EXPECT_NEAR(frame.depth.at(x, y), palm.z(), 0.05) << h.handedness;
   }
+  // One of the pair alone moves as in the pair.
+  SynthOptions alone = o;
+  alone.out_folder = TempFolder("two_left");
+  alone.draw_hands = "left";
+  ASSERT_TRUE(SynthesizeSequence(alone, nullptr, &summary).ok());
+  SequenceReader alone_reader;
+  ASSERT_TRUE(alone_reader.Open(alone.out_folder).ok());
+  EXPECT_EQ(alone_reader.info().handedness, "left");
+  std::vector<GroundTruthFrame> alone_gt;
+  ASSERT_TRUE(alone_reader.ReadGroundTruth(&alone_gt).ok());
+  ASSERT_EQ(alone_gt[2].hands.size(), 1u);
+  EXPECT_EQ(alone_gt[2].hands[0].handedness, "left");
+  EXPECT_LT((alone_gt[2].hands[0].joints[kPalm] - gt[2].hands[1].joints[kPalm]).norm(), 1e-9);
+  std::filesystem::remove_all(alone.out_folder);
   o.hands = 3;
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));

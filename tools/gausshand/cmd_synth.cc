@@ -41,6 +41,7 @@ struct SynthCliOptions {
   int cameras = 0;
   int hands = 1;
   double left_hand_scale = 0.0;
+  std::string draw_hands = "both";
   double fps = 30.0;
   std::string gesture_hold = "1,2";
   bool no_labels = false;
@@ -103,6 +104,7 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
   s->color_cameras = o.cameras;
   s->hands = o.hands;
   s->left_hand_scale = o.left_hand_scale;
+  s->draw_hands = o.draw_hands;
   s->fps = o.fps;
   {
     const size_t comma = o.gesture_hold.find(',');
@@ -233,6 +235,9 @@ void AddSynthFlags(CLI::App* sub, SynthCliOptions* o) {
                   "(docs/synth.md, \"Two hands\"; --hand is then ignored)")
       ->capture_default_str();
   sub->add_option("--left-hand-scale", o->left_hand_scale, "With --hands 2: the left hand's scale (0: --hand-scale)")
+      ->capture_default_str();
+  sub->add_option("--draw-hands", o->draw_hands,
+                  "With --hands 2: both, or right / left alone moving as in the pair (a hand tracked alone)")
       ->capture_default_str();
   sub->add_option("--fps", o->fps, "Frames per second of the motion and sequence.json")->capture_default_str();
   sub->add_option("--gesture-hold", o->gesture_hold, "gestures: hold duration range MIN,MAX seconds")

@@ -41,8 +41,8 @@ namespace gausshand {
 
 struct HandFinderOptions {
   SegmentationOptions segmentation;  // depth range, band, forearm cut, scoring (per region)
-  int stride = 2;                    // sample every stride-th pixel in x and y
-  double fine_radius_m = 0.015;      // step 1: DBSCAN radius
+  int stride = 3;                    // sample every stride-th pixel in x and y (at 320x240)
+  double fine_radius_m = 0.02;       // step 1: DBSCAN radius (about 2.5 samples at 0.5 m)
   int fine_min_points = 4;           // step 1: neighbours (itself included) of a core point
   int min_fine_points = 3;           // smaller fine clusters are noise
   double coarse_radius_m = 0.07;     // step 2: fine clusters whose centroids are this close join
@@ -51,7 +51,7 @@ struct HandFinderOptions {
   // Step 3: a region (the depth band the segmenter kept) of at least this area that is not
   // a hand, or is a hand of at least this area, is tried as two touching hands (an open
   // hand facing the camera is about 0.015 m^2).
-  double split_min_area_m2 = 0.02;
+  double split_min_area_m2 = 0.03;
   bool split_touching = true;
 
   bool IsValid(std::string* error) const;

@@ -48,6 +48,9 @@ struct SynthOptions {
   // phases `two_hand_phase_s` long.
   int hands = 1;
   double left_hand_scale = 0.0;
+  // With hands = 2, which of the pair is drawn (and in the ground truth): "both", or
+  // "right" / "left" alone, moving exactly as in the pair (to measure a hand tracked alone).
+  std::string draw_hands = "both";
   double two_hand_phase_s = 1.5;
   double gesture_hold_min_s = 1.0;    // `gestures`: hold durations (seconds)
   double gesture_hold_max_s = 2.0;

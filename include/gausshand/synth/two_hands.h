@@ -9,7 +9,8 @@
 //   side       side by side, 24 cm apart (palm centres)
 //   touch      approaching until the hands touch (9 cm)
 //   cross      the right hand passing in front of the left to the other side
-//   occlude    crossed, the right hand 10 cm in front, partly hiding the left
+//   occlude    crossed, the right hand 12 cm in front of the left, partly hiding it
+//              (the pair stays beyond 0.35 m, within a Kinect v1's range)
 //   uncross    back to the sides
 //   clap       palms turned towards each other, coming together and apart
 #pragma once
