@@ -90,6 +90,7 @@ struct Candidate {
   Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();
   std::vector<int> pixels;
   int owner = -1;
+  bool from_model = false;  // its pixels are those its owner's model took (not a detection)
 };
 
 Eigen::Vector3d BackProject(const Camera& c, int p, float z) {
@@ -112,6 +113,8 @@ struct MultiHandTracker::Impl {
     bool has_last = false;
     TrackResult last;
     int frames_since_tracked = 1000;  // frames since its last tracked frame (1: the last one)
+    bool has_previous = false;        // previous_joints: the tracked frame before `last`, consecutive
+    HandJoints previous_joints;
     Handedness last_model = Handedness::kRight;
   };
   std::map<int, Slot> slots;
@@ -122,7 +125,7 @@ struct MultiHandTracker::Impl {
   // The hands of this frame (candidates) from the hand finding and the active tracks'
   // models: the models competing for pixels split a detection two of them share and give
   // a track the finder missed (hands touching, crossing) its own pixels.
-  void MakeCandidates(const Frame& working, const std::vector<const TrackResult*>& active);
+  void MakeCandidates(const Frame& working, const std::vector<HandJoints>& active);
 
   explicit Impl(const MultiHandOptions& o) : options(o), identity(o.identity) {}
   Status TrackerFor(Slot* slot, Handedness h, Tracker** out);
@@ -175,7 +178,7 @@ void MultiHandTracker::Reset() {
   impl_->slots.clear();
 }
 
-void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vector<const TrackResult*>& active) {
+void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vector<HandJoints>& active) {
   const Camera& cam = working.depth_camera;
   const std::vector<float>& z = working.depth.data;
   const int w = cam.width, h = cam.height;
@@ -186,8 +189,8 @@ void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vec
   constexpr double kOwnGateM = 0.03;
   std::vector<std::vector<Capsule>> capsules;
   std::vector<std::array<int, 4>> boxes;  // x0, y0, x1, y1 of each model's projection, widened
-  for (const TrackResult* r : active) {
-    capsules.push_back(HandCapsules(r->joints, 0.12, 0.03));
+  for (const HandJoints& joints : active) {
+    capsules.push_back(HandCapsules(joints, 0.12, 0.03));
     std::array<int, 4> box = {w, h, -1, -1};
     for (const Capsule& c : capsules.back())
       for (const Eigen::Vector3d& q : {c.a, c.b}) {
@@ -198,24 +201,40 @@ void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vec
       }
     boxes.push_back({std::max(box[0], 0), std::max(box[1], 0), std::min(box[2], w - 1), std::min(box[3], h - 1)});
   }
-  {
-    for (size_t k = 0; k < active.size(); ++k)
-      for (int y = boxes[k][1]; y <= boxes[k][3]; ++y)
-        for (int x = boxes[k][0]; x <= boxes[k][2]; ++x) {
-          const int p = y * w + x;
-          if (z[p] <= 0.0f || finding.cluster_labels.data[p] < 0 || owner[p] >= 0) continue;
-          const Eigen::Vector3d q = BackProject(cam, p, z[p]);
-          double best = kOwnGateM;
-          for (size_t j = 0; j < active.size(); ++j) {
-            const double d = CapsuleDistance(capsules[j], q);
-            if (d < best) best = d, owner[p] = static_cast<int8_t>(j);
-          }
+  // Decided on the even pixels, each for its 2x2 block (a quarter of the distances).
+  std::vector<uint8_t> decided(z.size(), 0);
+  for (size_t k = 0; k < active.size(); ++k)
+    for (int y = boxes[k][1] & ~1; y <= boxes[k][3]; y += 2)
+      for (int x = boxes[k][0] & ~1; x <= boxes[k][2]; x += 2) {
+        const int p = y * w + x;
+        if (decided[p]) continue;
+        decided[p] = 1;
+        // The block's first pixel in a cluster stands for it.
+        int q = -1;
+        for (int k2 = 0; k2 < 4 && q < 0; ++k2) {
+          const int xx = x + (k2 & 1), yy = y + (k2 >> 1);
+          if (xx < w && yy < h && z[yy * w + xx] > 0.0f && finding.cluster_labels.data[yy * w + xx] >= 0) q = yy * w + xx;
         }
-  }
-  auto make = [&](const std::vector<int>& pixels, int who) {
+        if (q < 0) continue;
+        const Eigen::Vector3d point = BackProject(cam, q, z[q]);
+        double best = kOwnGateM;
+        int8_t who = -1;
+        for (size_t j = 0; j < active.size(); ++j) {
+          const double d = CapsuleDistance(capsules[j], point);
+          if (d < best) best = d, who = static_cast<int8_t>(j);
+        }
+        if (who < 0) continue;
+        for (int k2 = 0; k2 < 4; ++k2) {
+          const int xx = x + (k2 & 1), yy = y + (k2 >> 1);
+          if (xx < w && yy < h && z[yy * w + xx] > 0.0f && finding.cluster_labels.data[yy * w + xx] >= 0)
+            owner[yy * w + xx] = who;
+        }
+      }
+  auto make = [&](const std::vector<int>& pixels, int who, bool from_model) {
     Candidate c;
     c.pixels = pixels;
     c.owner = who;
+    c.from_model = from_model;
     for (int p : pixels) c.centroid_m += BackProject(cam, p, z[p]);
     c.centroid_m /= std::max<size_t>(1, pixels.size());
     candidates.push_back(std::move(c));
@@ -235,7 +254,7 @@ void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vec
       if (count[k] >= 0.2 * pixels.size()) owners.push_back(static_cast<int>(k));
     if (owners.size() < 2) {  // one hand (or a new one)
       if (owners.size() == 1) covered[owners[0]] = 1;
-      make(pixels, owners.size() == 1 ? owners[0] : -1);
+      make(pixels, owners.size() == 1 ? owners[0] : -1, false);
       continue;
     }
     for (int k : owners) {  // two models share it: each takes its own pixels
@@ -243,7 +262,7 @@ void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vec
       std::vector<int> mine;
       for (int p : pixels)
         if (owner[p] == k) mine.push_back(p);
-      make(mine, k);
+      make(mine, k, true);
     }
   }
   // Active hands the finder did not find (merged with the other into one region it did not
@@ -254,7 +273,7 @@ void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vec
       pixels.clear();
       for (int p = 0; p < w * h; ++p)
         if (owner[p] == static_cast<int>(k)) pixels.push_back(p);
-      if (static_cast<int>(pixels.size()) >= kMinOwnedPixels) make(pixels, static_cast<int>(k));
+      if (static_cast<int>(pixels.size()) >= kMinOwnedPixels) make(pixels, static_cast<int>(k), true);
     }
   if (static_cast<int>(candidates.size()) > options.max_hands) candidates.resize(options.max_hands);
 }
@@ -286,10 +305,15 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
   // last tracked poses compete
   // for this frame's pixels.
   constexpr int kActiveFrames = 3;
-  std::vector<const TrackResult*> active;
+  std::vector<HandJoints> active;  // where their joints are predicted (constant velocity)
   for (auto& [id, slot] : m.slots) {
     ++slot.frames_since_tracked;
-    if (slot.has_last && slot.last.tracked && slot.frames_since_tracked <= kActiveFrames) active.push_back(&slot.last);
+    if (!(slot.has_last && slot.last.tracked && slot.frames_since_tracked <= kActiveFrames)) continue;
+    HandJoints predicted = slot.last.joints;
+    if (slot.has_previous && slot.frames_since_tracked == 1)
+      for (int j = 0; j < kNumJoints; ++j)
+        predicted.positions[j] += slot.last.joints.positions[j] - slot.previous_joints.positions[j];
+    active.push_back(predicted);
   }
   m.MakeCandidates(working, active);
 
@@ -307,6 +331,10 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
     // The working frame without the other hands' pixels: those of the other candidates,
     // and those the other active models own.
     m.hand_frame = working;
+    // Marked as through plane removal already (no plane removed: all zero), so that the
+    // hand's tracker does not look for planes again (ReduceToWorkingResolution).
+    if (m.hand_frame.removed_by_planes.empty())
+      m.hand_frame.removed_by_planes = DepthImage(working.depth.width, working.depth.height, 0.0f);
     std::vector<float>& depth = m.hand_frame.depth.data;
     for (size_t k = 0; k < m.candidates.size(); ++k)
       if (k != i)
@@ -314,7 +342,7 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
     const int own = m.candidates[i].owner;
     for (size_t p = 0; p < depth.size(); ++p)
       if (m.owner[p] >= 0 && m.owner[p] != own) depth[p] = 0.0f;
-    if (own >= 0) {
+    if (m.candidates[i].from_model) {
       // A hand its model found: of the regions it is in, only the pixels its model owns
       // (the rest is the other hand, touching it, that no model owns yet).
       std::vector<uint8_t> in_region(m.finding.clusters.size(), 0);
@@ -354,7 +382,11 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
                                                                            : (ran[0] ? 0 : 1);
     hand.result = results[chosen];
     // An untracked frame's pose is not a prediction: the last tracked one stays.
-    if (hand.result.tracked) slot.frames_since_tracked = 0;
+    if (hand.result.tracked) {
+      slot.has_previous = slot.has_last && slot.last.tracked && slot.frames_since_tracked == 1;
+      if (slot.has_previous) slot.previous_joints = slot.last.joints;
+      slot.frames_since_tracked = 0;
+    }
     if (hand.result.tracked || !slot.has_last) slot.last = hand.result;
     slot.has_last = true;
     if (!m.options.report_established_only || track->established) out.hands.push_back(std::move(hand));
