@@ -28,7 +28,9 @@
 #include "gausshand/io/poses.h"
 #include "gausshand/io/sequence.h"
 #include "gausshand/model/hand_model.h"
+#include "gausshand/io/png.h"
 #include "gausshand/projection/projection.h"
+#include "gausshand/synth/synthesizer.h"
 #include "gausshand/tracker/multi_hand.h"
 #include "gausshand/tracker/tracker.h"
 
@@ -203,6 +205,24 @@ void PrintSummary(const TrackCliOptions& o, const Tracker& tracker, int tracked,
               fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
 }
 
+// --hands N > 1, --overlay: the depth colourised with each tracked hand's joints and its id
+// and label at the palm (the input resolution).
+Status WriteHandsOverlay(const std::string& path, const Frame& frame, const PoseRecord& record) {
+  ColorImage picture = ColorizeDepth(frame.depth, 0.25, 0.85);
+  for (const TrackedHand& hand : record.hands) {
+    if (!hand.tracked) continue;
+    HandJoints joints;
+    joints.positions = hand.joints;
+    DrawJoints(frame.depth_camera, joints, &picture);
+    const Eigen::Vector3d palm = frame.depth_camera.world_from_camera.inverse() * hand.joints[kPalm];
+    if (palm.z() <= 0) continue;
+    const Eigen::Vector2d u = frame.depth_camera.Project(palm);
+    DrawLabel(std::to_string(hand.id) + " " + hand.handedness, static_cast<int>(u.x()) - 20,
+              static_cast<int>(u.y()) + 40, &picture);
+  }
+  return WriteColorPng(path, picture);
+}
+
 // --hands N > 1: every hand found, each with its id and handedness, by MultiHandTracker.
 Status RunTrackHands(const TrackCliOptions& o) {
   SequenceReader reader;
@@ -250,6 +270,11 @@ Status RunTrackHands(const TrackCliOptions& o) {
                                             InputsFromRecord(record, frame.depth_camera.world_from_camera)),
                      &record);
     GH_RETURN_IF_ERROR(writer.Append(record));
+    if (o.overlay) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", i);
+      GH_RETURN_IF_ERROR(WriteHandsOverlay((std::filesystem::path(o.out) / "overlay" / name).string(), frame, record));
+    }
     progress.Update(i + 1);
   }
   GH_RETURN_IF_ERROR(writer.Close());
@@ -265,8 +290,8 @@ Status RunTrackHands(const TrackCliOptions& o) {
 Status RunTrack(const TrackCliOptions& o) {
   if (o.hands < 1 || o.hands > 8) return Status::Error("--hands must be in 1..8");
   if (o.hands > 1) {
-    if (o.init_from_gt || o.overlay || o.candidates)
-      return Status::Error("--hands > 1: --init-pose-from-gt, --overlay and --candidates track one hand only");
+    if (o.init_from_gt || o.candidates)
+      return Status::Error("--hands > 1: --init-pose-from-gt and --candidates are for one hand only");
     return RunTrackHands(o);
   }
   SequenceReader reader;
