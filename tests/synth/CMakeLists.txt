@@ -5,4 +5,5 @@ gausshand_add_test(synth_test
     motion_test.cc
     synthesizer_test.cc
     options_test.cc
+    color_region_test.cc
   DEPS gausshand::synth gausshand::io)
