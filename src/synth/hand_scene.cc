@@ -161,6 +161,72 @@ struct TextureField {
 
 uint8_t ToByte(float v) { return static_cast<uint8_t>(std::clamp(v, 0.0f, 255.0f)); }
 
+// The cluttered backdrop of the colour views (HandSceneOptions::color_backdrop): a sphere
+// about a point behind the anchor, tiled in azimuth and elevation with patches of seeded
+// colour and pattern separated by thin dark seams, and a face-coloured ellipse.
+class Backdrop {
+ public:
+  Backdrop(uint64_t seed, const Eigen::Isometry3f& world_from_scene, const Eigen::Vector3f& anchor)
+      : seed_(SynthRandom::Mix(seed, 0x62616b64ull)),
+        scene_from_world_(world_from_scene.linear().transpose()),
+        centre_world_(world_from_scene * (anchor + Eigen::Vector3f(0.0f, 0.0f, 0.3f))),
+        texture_(seed + 51, 25.0f) {}
+
+  // Colour (8-bit units, before lighting) seen along the unit ray `direction` from `origin`
+  // (both in the world frame).
+  void Colour(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float* r, float* g, float* b) const {
+    const Eigen::Vector3f oc = origin - centre_world_;
+    const float half_b = direction.dot(oc), c = oc.squaredNorm() - kRadius * kRadius;
+    const float t = -half_b + std::sqrt(std::max(0.0f, half_b * half_b - c));
+    const Eigen::Vector3f q = scene_from_world_ * (oc + t * direction);
+    const float azimuth = std::atan2(q.x(), q.z());
+    const float elevation = std::asin(std::clamp(q.y() / kRadius, -1.0f, 1.0f));
+    const float du = azimuth - 0.35f, dv = elevation + 0.2f;  // the face: up and to the right
+    if (du * du / (0.12f * 0.12f) + dv * dv / (0.16f * 0.16f) < 1.0f) {
+      const float s = 0.92f + 0.16f * texture_(azimuth, elevation);
+      *r = 200 * s;
+      *g = 150 * s;
+      *b = 120 * s;
+      return;
+    }
+    const float v = elevation / kCell;
+    const int row = static_cast<int>(std::floor(v));
+    SynthRandom row_rng(SynthRandom::Mix(seed_, static_cast<uint64_t>(row + 1000)));
+    const float u = azimuth / kCell + static_cast<float>(row_rng.Uniform());
+    const int column = static_cast<int>(std::floor(u));
+    const float fu = u - column, fv = v - row;
+    if (fu < 0.04f || fv < 0.04f) {  // seams
+      *r = *g = *b = 70;
+      return;
+    }
+    SynthRandom rng(SynthRandom::Mix(seed_, static_cast<uint64_t>((row + 1000) * 4096 + column + 1000)));
+    static const float kPalette[11][3] = {{160, 110, 70},  {225, 135, 60},  {205, 150, 120}, {215, 200, 175},
+                                          {60, 100, 190},  {70, 150, 80},   {120, 120, 125}, {235, 235, 230},
+                                          {40, 40, 45},    {190, 50, 50},   {220, 200, 70}};
+    // Skin-like patches (wood, orange, face-coloured) are 12 % of the backdrop.
+    const double pick = rng.Uniform();
+    const int colour = pick < 0.05 ? 0 : pick < 0.09 ? 1 : pick < 0.12 ? 2 : 3 + static_cast<int>((pick - 0.12) / 0.11);
+    const float* base = kPalette[std::min(colour, 10)];
+    float s = 1.0f;
+    switch (rng.Next() % 3) {
+      case 0: s = 0.95f + 0.1f * texture_(fu, fv); break;  // flat
+      case 1: s = 0.8f + 0.2f * std::sin(60.0f * fv + 6.0f * texture_(azimuth, elevation)); break;  // grain
+      default: s = 0.7f + 0.6f * texture_(8.0f * azimuth, 8.0f * elevation); break;  // textured
+    }
+    *r = base[0] * s;
+    *g = base[1] * s;
+    *b = base[2] * s;
+  }
+
+ private:
+  static constexpr float kRadius = 1.2f;  // metres
+  static constexpr float kCell = 0.2f;    // radians
+  uint64_t seed_;
+  Eigen::Matrix3f scene_from_world_;
+  Eigen::Vector3f centre_world_;
+  TextureField texture_;
+};
+
 }  // namespace
 
 Status ParseClutter(const std::string& text, ClutterOptions* clutter) {
@@ -204,6 +270,7 @@ bool HandSceneOptions::IsValid(std::string* error) const {
     return Invalid(error, "forearm_length_m must be in [0.02, 0.6]");
   if (!anchor_m.allFinite() || !(anchor_m.z() > 0.1))
     return Invalid(error, "anchor_m must be finite with z > 0.1 m");
+  if (!(skin_tone <= 1.0)) return Invalid(error, "skin_tone must be <= 1 (0 light .. 1 dark; negative: the seed's tone)");
   return true;
 }
 
@@ -426,6 +493,7 @@ void HandScene::DropHandTriangles() {
 }
 
 void HandScene::Pose(const Dofs& dofs, bool with_normals, PosedScene* posed) const {
+  posed->world_from_scene = Eigen::Isometry3f::Identity();
   GH_CHECK(posed != nullptr, "posed output is null");
   PoseKinematics kin;
   skeleton_.Compute(dofs, &kin);
@@ -491,33 +559,63 @@ void HandScene::Render(const Camera& camera, const PosedScene& posed, const Eige
 }
 
 void HandScene::RenderColor(const Camera& camera, const PosedScene& posed, ColorImage* image) const {
+  RenderColor(camera, posed, ColorLighting(), image);
+}
+
+void HandScene::RenderColor(const Camera& camera, const PosedScene& posed, const ColorLighting& lighting,
+                            ColorImage* image) const {
   GH_CHECK(image != nullptr, "image output is null");
-  // Light from above and slightly left of the camera, towards the scene.
+  // The default light: from above and slightly left of the camera, towards the scene.
   const Eigen::Vector3f light =
-      (camera.world_from_camera.linear().cast<float>() * Eigen::Vector3f(-0.3f, -0.6f, -1.0f)).normalized();
+      lighting.towards_light.isZero()
+          ? (camera.world_from_camera.linear().cast<float>() * Eigen::Vector3f(-0.3f, -0.6f, -1.0f)).normalized()
+          : Eigen::Vector3f(lighting.towards_light.cast<float>().normalized());
   RenderBuffers buffers;
   Render(camera, posed, &light, &buffers);
   const RasterTarget& r = buffers.raster;
   *image = ColorImage(camera.width, camera.height);
   const uint64_t seed = options_.seed;
-  SynthRandom tone(SynthRandom::Mix(seed, 0x736b696eull));
-  const float skin_r = static_cast<float>(tone.Uniform(205, 235));
-  const float skin_g = static_cast<float>(tone.Uniform(150, 180));
-  const float skin_b = static_cast<float>(tone.Uniform(120, 150));
+  float skin_r, skin_g, skin_b;
+  if (options_.skin_tone < 0.0) {
+    SynthRandom tone(SynthRandom::Mix(seed, 0x736b696eull));
+    skin_r = static_cast<float>(tone.Uniform(205, 235));
+    skin_g = static_cast<float>(tone.Uniform(150, 180));
+    skin_b = static_cast<float>(tone.Uniform(120, 150));
+  } else {
+    const Eigen::Vector3f c = SkinToneColor(options_.skin_tone);
+    skin_r = c.x();
+    skin_g = c.y();
+    skin_b = c.z();
+  }
+  // Light gains: exactly 1 for the default light, so its images are those of before.
+  const float gain_r = static_cast<float>(lighting.intensity * lighting.tint.x());
+  const float gain_g = static_cast<float>(lighting.intensity * lighting.tint.y());
+  const float gain_b = static_cast<float>(lighting.intensity * lighting.tint.z());
   const Eigen::Isometry3f world_from_camera = camera.world_from_camera.cast<float>();
   const TextureField background1(seed + 11, 0.05f), background2(seed + 12, 0.03f);
   const TextureField wall_texture(seed + 21, 20.0f), table_texture(seed + 31, 8.0f);
   const TextureField skin_texture(seed + 41, 300.0f);
+  const Backdrop backdrop(seed, posed.world_from_scene, options_.anchor_m.cast<float>());
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x) {
       const size_t i = static_cast<size_t>(y) * camera.width + x;
       Rgb& out = image->data[i];
       const float z = r.depth.data[i];
       if (z <= 0.0f) {
-        // Background: a smooth coloured texture in image space.
-        const float t1 = background1(static_cast<float>(x), static_cast<float>(y));
-        const float t2 = background2(static_cast<float>(x), static_cast<float>(y));
-        out = {ToByte(60 + 120 * t1), ToByte(70 + 90 * t2), ToByte(90 + 100 * (1 - t1))};
+        float br, bg, bb;
+        if (options_.color_backdrop) {
+          const Eigen::Vector3f ray = world_from_camera.linear() *
+                                      Eigen::Vector3f(static_cast<float>((x - camera.cx) / camera.fx),
+                                                      static_cast<float>((y - camera.cy) / camera.fy), 1.0f);
+          backdrop.Colour(world_from_camera.translation(), ray.normalized(), &br, &bg, &bb);
+        } else {  // a smooth coloured texture in image space
+          const float t1 = background1(static_cast<float>(x), static_cast<float>(y));
+          const float t2 = background2(static_cast<float>(x), static_cast<float>(y));
+          br = 60 + 120 * t1;
+          bg = 70 + 90 * t2;
+          bb = 90 + 100 * (1 - t1);
+        }
+        out = {ToByte(br * gain_r), ToByte(bg * gain_g), ToByte(bb * gain_b)};
         continue;
       }
       const float shade = r.attribute.data[i];
@@ -554,8 +652,61 @@ void HandScene::RenderColor(const Camera& camera, const PosedScene& posed, Color
           cb = skin_b * (0.96f + 0.08f * t);
         }
       }
-      out = {ToByte(cr * shade), ToByte(cg * shade), ToByte(cb * shade)};
+      out = {ToByte(cr * shade * gain_r), ToByte(cg * shade * gain_g), ToByte(cb * shade * gain_b)};
     }
+}
+
+Eigen::Vector3f SkinToneColor(double tone) {
+  static const float kTones[6][3] = {{236, 196, 170}, {224, 172, 138}, {198, 140, 105},
+                                     {160, 105, 75},  {115, 75, 52},   {75, 48, 34}};
+  const double t = std::clamp(tone, 0.0, 1.0) * 5.0;
+  const int k = std::min(4, static_cast<int>(t));
+  const float f = static_cast<float>(t - k);
+  return Eigen::Vector3f(kTones[k][0], kTones[k][1], kTones[k][2]) * (1.0f - f) +
+         Eigen::Vector3f(kTones[k + 1][0], kTones[k + 1][1], kTones[k + 1][2]) * f;
+}
+
+bool LightingOptions::IsValid(std::string* error) const {
+  if (!(intensity_min > 0 && intensity_min <= intensity_max && intensity_max <= 4))
+    return Invalid(error, "lighting: need 0 < intensity_min <= intensity_max <= 4");
+  if (!(temperature_min_k >= 2500 && temperature_min_k <= temperature_max_k && temperature_max_k <= 10000))
+    return Invalid(error, "lighting: need 2500 <= temperature_min_k <= temperature_max_k <= 10000");
+  if (!(period_s > 0 && period_s < 1e6)) return Invalid(error, "lighting: period_s must be positive");
+  return true;
+}
+
+Eigen::Vector3d ColorTemperatureTint(double kelvin) {
+  // sRGB of black-body light (Mitchell Charity's table), every 500 K from 2500 K.
+  static const double kTable[][3] = {
+      {1.000, 0.624, 0.327}, {1.000, 0.706, 0.420}, {1.000, 0.757, 0.518}, {1.000, 0.802, 0.608},
+      {1.000, 0.845, 0.686}, {1.000, 0.882, 0.756}, {1.000, 0.913, 0.820}, {1.000, 0.941, 0.878},
+      {0.985, 0.961, 0.990}, {0.948, 0.948, 1.000}, {0.904, 0.925, 1.000}, {0.869, 0.905, 1.000},
+      {0.840, 0.888, 1.000}, {0.815, 0.873, 1.000}, {0.794, 0.860, 1.000}, {0.776, 0.849, 1.000}};
+  constexpr int kCount = sizeof(kTable) / sizeof(kTable[0]);
+  const double t = std::clamp((kelvin - 2500.0) / 500.0, 0.0, kCount - 1.0);
+  const int k = std::min(kCount - 2, static_cast<int>(t));
+  const double f = t - k;
+  Eigen::Vector3d c, white(kTable[8][0], kTable[8][1], kTable[8][2]);
+  for (int i = 0; i < 3; ++i) c[i] = (kTable[k][i] * (1 - f) + kTable[k + 1][i] * f) / white[i];
+  return c / (0.30 * c.x() + 0.59 * c.y() + 0.11 * c.z());
+}
+
+ColorLighting LightingAt(const LightingOptions& o, uint64_t seed, double time_s) {
+  SynthRandom rng(SynthRandom::Mix(seed, 0x6c696768ull));
+  const double phase_i = rng.Uniform(0, 2 * M_PI), phase_t = rng.Uniform(0, 2 * M_PI),
+               phase_d = rng.Uniform(0, 2 * M_PI);
+  const double w = 2 * M_PI / o.period_s;
+  auto between = [](double lo, double hi, double s) { return lo + (hi - lo) * 0.5 * (1 + s); };
+  ColorLighting l;
+  l.intensity = between(o.intensity_min, o.intensity_max, std::sin(w * time_s + phase_i));
+  l.tint = ColorTemperatureTint(between(o.temperature_min_k, o.temperature_max_k, std::sin(w / 1.7 * time_s + phase_t)));
+  // Towards the light: 50 degrees off the axis towards the camera (-z), circling it, kept
+  // above the hand (-y) so that the hand's front is lit.
+  const double off = 50.0 * M_PI / 180.0, around = w * 0.8 * time_s + phase_d;
+  l.towards_light = Eigen::Vector3d(std::sin(off) * std::cos(around), -std::abs(std::sin(off) * std::sin(around)) - 0.2,
+                                    -std::cos(off))
+                        .normalized();
+  return l;
 }
 
 }  // namespace gausshand

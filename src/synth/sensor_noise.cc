@@ -5,6 +5,8 @@
 #include <limits>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 namespace gausshand {
 namespace {
 
@@ -179,6 +181,31 @@ void ApplySensorNoise(const SensorNoiseOptions& options, const Camera& camera, u
     case NoiseModel::kKinect1: ApplyKinect1(options, camera, &rng, depth); return;
     case NoiseModel::kTof: ApplyTof(options, &rng, depth); return;
   }
+}
+
+bool ColorNoiseOptions::IsValid(std::string* error) const {
+  if (!(sigma >= 0.0 && sigma <= 100.0)) return Invalid(error, "colour noise: sigma must be in [0, 100] (8-bit levels)");
+  if (!(blur_sigma_px >= 0.0 && blur_sigma_px <= 20.0))
+    return Invalid(error, "colour noise: blur_sigma_px must be in [0, 20]");
+  return true;
+}
+
+void ApplyColorNoise(const ColorNoiseOptions& options, uint64_t seed, int frame, int view, ColorImage* image) {
+  GH_CHECK(image != nullptr, "image is null");
+  std::string error;
+  GH_CHECK(options.IsValid(&error), error);
+  if (image->empty()) return;
+  if (options.blur_sigma_px > 0.0) {
+    cv::Mat m(image->height, image->width, CV_8UC3, image->data.data());
+    cv::GaussianBlur(m, m, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px, cv::BORDER_REPLICATE);
+  }
+  if (options.sigma <= 0.0) return;
+  SynthRandom rng(SynthRandom::Mix(SynthRandom::Mix(seed, 0x636e6f697365ull + static_cast<uint64_t>(frame)),
+                                   static_cast<uint64_t>(view)));
+  auto noisy = [&](uint8_t v) {
+    return static_cast<uint8_t>(std::clamp(std::lround(v + options.sigma * rng.Gaussian()), 0L, 255L));
+  };
+  for (Rgb& p : image->data) p = {noisy(p.r), noisy(p.g), noisy(p.b)};
 }
 
 uint64_t SynthRandom::Mix(uint64_t seed, uint64_t stream) {

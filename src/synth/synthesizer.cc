@@ -32,6 +32,7 @@ void MoveSceneToWorld(const Eigen::Isometry3d& world_from_camera, PosedScene* po
   const Eigen::Isometry3f T = world_from_camera.cast<float>();
   for (Eigen::Vector3f& v : posed->vertices) v = T * v;
   for (Eigen::Vector3f& n : posed->normals) n = T.linear() * n;
+  posed->world_from_scene = T;
   posed->joints = HandJointsToWorld(world_from_camera, posed->joints);
 }
 
@@ -48,6 +49,8 @@ bool SynthOptions::IsValid(std::string* error) const {
   if (!depth_camera.IsValid(&e)) return Invalid(error, "depth camera: " + e);
   if (!noise.IsValid(&e)) return Invalid(error, "noise: " + e);
   if (!scene.IsValid(&e)) return Invalid(error, "scene: " + e);
+  if (!lighting.IsValid(&e)) return Invalid(error, e);
+  if (!color_noise.IsValid(&e)) return Invalid(error, e);
   MotionOptions m;
   m.motion = motion;
   m.fps = fps;
@@ -163,7 +166,14 @@ Status SynthesizeSequence(const SynthOptions& options,
       if (labels.data[p] >= kPartPalm) ++n_hand;
     }
     hand_pixels += n_hand;
-    for (size_t c = 0; c < color.size(); ++c) scene.RenderColor(color[c], posed, &color_images[c]);
+    ColorLighting lighting =
+        options.lighting.changing ? LightingAt(options.lighting, options.seed, i / options.fps) : ColorLighting();
+    lighting.towards_light = world_from_depth.linear() * lighting.towards_light;  // scene -> world
+    for (size_t c = 0; c < color.size(); ++c) {
+      scene.RenderColor(color[c], posed, lighting, &color_images[c]);
+      if (options.color_noise.any())
+        ApplyColorNoise(options.color_noise, options.seed, i, static_cast<int>(c), &color_images[c]);
+    }
     s.render_seconds += Seconds(frame_start);
     GH_RETURN_IF_ERROR(writer.WriteFrame(i, depth, options.write_labels ? &labels : nullptr, color_images));
 

@@ -6,4 +6,6 @@ gausshand_add_test(synth_test
     synthesizer_test.cc
     options_test.cc
     color_region_test.cc
+    color_conditions_test.cc
   DEPS gausshand::synth gausshand::io)
+add_dependencies(synth_test gausshand_cli)

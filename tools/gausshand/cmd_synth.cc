@@ -39,6 +39,10 @@ struct SynthCliOptions {
   std::string clutter = "none";
   bool no_hand = false;
   int cameras = 0;
+  double skin_tone = -1.0;  // negative: the seed's light tone
+  std::string lighting = "fixed";
+  double color_noise = 0.0, color_blur = 0.0;
+  std::string color_background = "plain";
   double fps = 30.0;
   std::string gesture_hold = "1,2";
   bool no_labels = false;
@@ -99,6 +103,16 @@ Status MakeOptions(const SynthCliOptions& o, SynthOptions* s) {
   s->scene.draw_hand = !o.no_hand;
   if (o.no_hand) s->scene.forearm = false;
   s->color_cameras = o.cameras;
+  if (!(o.skin_tone <= 1.0) || (o.skin_tone < 0.0 && o.skin_tone != -1.0))
+    return Status::Error("--skin-tone: must be in [0, 1] (0 light .. 1 dark)");
+  s->scene.skin_tone = o.skin_tone;
+  if (o.lighting != "fixed" && o.lighting != "changing") return Status::Error("--lighting: must be fixed or changing");
+  s->lighting.changing = o.lighting == "changing";
+  if (o.color_background != "plain" && o.color_background != "clutter")
+    return Status::Error("--color-background: must be plain or clutter");
+  s->scene.color_backdrop = o.color_background == "clutter";
+  s->color_noise.sigma = o.color_noise;
+  s->color_noise.blur_sigma_px = o.color_blur;
   s->fps = o.fps;
   {
     const size_t comma = o.gesture_hold.find(',');
@@ -223,6 +237,14 @@ void AddSynthFlags(CLI::App* sub, SynthCliOptions* o) {
   sub->add_flag("--no-hand", o->no_hand,
                 "Clutter only: no hand or forearm drawn; groundtruth.jsonl has \"hands\": [] on every frame");
   sub->add_option("--cameras", o->cameras, "Colour cameras on a ring around the hand")->capture_default_str();
+  sub->add_option("--skin-tone", o->skin_tone, "Colour views: skin tone 0 (light) .. 1 (dark); default the seed's light tone");
+  sub->add_option("--lighting", o->lighting, "Colour views: fixed, or changing (intensity, colour temperature, direction)")
+      ->capture_default_str();
+  sub->add_option("--color-noise", o->color_noise, "Colour views: Gaussian noise sigma, 8-bit levels")->capture_default_str();
+  sub->add_option("--color-blur", o->color_blur, "Colour views: Gaussian blur sigma, pixels")->capture_default_str();
+  sub->add_option("--color-background", o->color_background,
+                  "Colour views: plain (smooth texture) or clutter (wood, orange, face-coloured and other patches)")
+      ->capture_default_str();
   sub->add_option("--fps", o->fps, "Frames per second of the motion and sequence.json")->capture_default_str();
   sub->add_option("--gesture-hold", o->gesture_hold, "gestures: hold duration range MIN,MAX seconds")
       ->capture_default_str();

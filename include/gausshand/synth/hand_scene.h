@@ -75,9 +75,50 @@ struct HandSceneOptions {
   bool draw_hand = true;
   Eigen::Vector3d anchor_m = Eigen::Vector3d(0.0, 0.0, 0.45);  // clutter is placed around it
   uint64_t seed = 0;  // clutter colours and background texture
+  // Colour views (docs/synth.md, "Colour views"). Skin tone from light (0, Fitzpatrick I)
+  // to dark (1, VI) along SkinToneColor; negative: a light tone drawn from the seed (the
+  // colour views of earlier versions).
+  double skin_tone = -1.0;
+  // true: where nothing is drawn the colour views show a cluttered backdrop on a sphere of
+  // 1.2 m about the anchor, patches of wood, orange and face colour (12 % of them, the
+  // chromaticities of skin), beige, blue, green, grey, white, dark, red and yellow, flat,
+  // grained or textured, and a face-coloured ellipse; false: a smooth colourful texture.
+  // Colour only: depth sees nothing there.
+  bool color_backdrop = false;
 
   bool IsValid(std::string* error) const;
 };
+
+// Skin albedo (8-bit RGB under white light) of tone t in [0, 1]: piecewise linear through
+// six Fitzpatrick-like tones, (236, 196, 170) at 0 to (75, 48, 34) at 1.
+Eigen::Vector3f SkinToneColor(double tone);
+
+// The light of the colour views at one moment (HandScene::RenderColor).
+struct ColorLighting {
+  double intensity = 1.0;                          // multiplies every colour
+  Eigen::Vector3d tint = Eigen::Vector3d::Ones();  // RGB gains of the light's colour
+  // Unit direction towards the light, in the frame of the posed scene's vertices (the
+  // world); zero: a light above-left of each camera, towards the scene (the default light).
+  Eigen::Vector3d towards_light = Eigen::Vector3d::Zero();
+};
+
+// Lighting that changes over a sequence (`gausshand synth --lighting changing`).
+struct LightingOptions {
+  bool changing = false;  // false: ColorLighting() in every frame
+  double intensity_min = 0.55, intensity_max = 1.4;
+  double temperature_min_k = 3000.0, temperature_max_k = 7000.0;
+  double period_s = 6.0;  // of the intensity; the temperature drifts at 1.7x, the light circles at 0.8x
+  bool IsValid(std::string* error) const;
+};
+
+// Lighting at time t (seconds): intensity and colour temperature oscillate between their
+// bounds, sinusoids of seeded phase; the light circles the viewing axis 50 degrees off it,
+// in front of and above the hand.
+ColorLighting LightingAt(const LightingOptions& options, uint64_t seed, double time_s);
+
+// RGB gains of black-body light of `kelvin` relative to 6500 K (about white), scaled to unit
+// luminance (0.30 R + 0.59 G + 0.11 B = 1); tabulated 2500-10000 K and interpolated.
+Eigen::Vector3d ColorTemperatureTint(double kelvin);
 
 // Skeleton definition retargeted to a hand scale and per-finger phalanx length factors
 // (applied to `base`, e.g. DefaultRightHandDefinition()).
@@ -93,6 +134,9 @@ struct PosedScene {
   std::vector<Eigen::Vector3f> vertices;  // hand mesh, then forearm, then clutter
   std::vector<Eigen::Vector3f> normals;   // unit, same order
   HandJoints joints;                      // ground truth of the retargeted skeleton
+  // The scene's frame (the DOFs', the depth camera's) in the vertices' frame: identity
+  // unless the scene was moved into the world (synth's --camera-pose).
+  Eigen::Isometry3f world_from_scene = Eigen::Isometry3f::Identity();
 };
 
 // What a render produces for one camera.
@@ -128,6 +172,10 @@ class HandScene {
   // Colour view: skin with Lambert shading from a light above the camera, textured clutter,
   // a textured background where nothing is drawn. Deterministic per options().seed.
   void RenderColor(const Camera& camera, const PosedScene& posed, ColorImage* image) const;
+  // The same under `lighting`: every colour is albedo * shading * intensity * tint, with
+  // the Lambert shading of Render (0.3 + 0.7 |n . l|) for the lighting's direction.
+  void RenderColor(const Camera& camera, const PosedScene& posed, const ColorLighting& lighting,
+                   ColorImage* image) const;
 
  private:
   struct Influence {

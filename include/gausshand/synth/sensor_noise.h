@@ -58,6 +58,20 @@ struct SensorNoiseOptions {
 void ApplySensorNoise(const SensorNoiseOptions& options, const Camera& camera, uint64_t seed,
                       int frame, DepthImage* depth);
 
+// Colour camera noise: a Gaussian blur (optics, defocus) and then Gaussian noise per
+// channel, independent per pixel (`gausshand synth --color-blur`, `--color-noise`).
+struct ColorNoiseOptions {
+  double sigma = 0.0;          // noise standard deviation, 8-bit levels (0 = none)
+  double blur_sigma_px = 0.0;  // blur standard deviation, pixels (0 = none)
+  bool any() const { return sigma > 0.0 || blur_sigma_px > 0.0; }
+  bool IsValid(std::string* error) const;
+};
+
+// Applies blur then noise in place; the random stream depends only on (seed, frame, view).
+// Precondition: valid options.
+void ApplyColorNoise(const ColorNoiseOptions& options, uint64_t seed, int frame, int view,
+                     ColorImage* image);
+
 // A small counter-based random generator (SplitMix64) shared by the synth module, so that
 // results do not depend on the standard library's distributions.
 class SynthRandom {

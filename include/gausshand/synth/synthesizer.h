@@ -43,6 +43,8 @@ struct SynthOptions {
   SensorNoiseOptions noise;
   HandSceneOptions scene;             // handedness, scales, forearm, clutter
   int color_cameras = 0;              // colour cameras on a ring around the hand
+  LightingOptions lighting;           // colour views: fixed or changing light
+  ColorNoiseOptions color_noise;      // colour views: blur and noise
   double gesture_hold_min_s = 1.0;    // `gestures`: hold durations (seconds)
   double gesture_hold_max_s = 2.0;
   bool write_labels = true;
