@@ -17,6 +17,7 @@
 #include "support/run_command.h"
 #include "support/test_folder.h"
 #include "support/test_paths.h"
+#include "synth/hand_mesh_fixture.h"
 
 namespace gausshand {
 namespace {
@@ -107,12 +108,10 @@ TEST(ColorConditions, NoiseHasItsSigmaAndBlurSoftensEdges) {
   EXPECT_FALSE(o.IsValid(nullptr));
 }
 
-class ColorSceneTest : public ::testing::Test {
+class ColorSceneTest : public HandMeshTest {
  protected:
   void SetUp() override {
-    const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "hand mesh missing: " << path;
-    ASSERT_TRUE(LoadHandMesh(path, &mesh_).ok());
+    HandMeshTest::SetUp();
     motion_options_.motion = "pinch";
     motion_options_.seed = 3;
   }
@@ -148,7 +147,6 @@ class ColorSceneTest : public ::testing::Test {
     return sum / std::max(n, 1);
   }
 
-  HandMesh mesh_;
   MotionOptions motion_options_;
   Camera depth_camera_;
   HandScene scene_;

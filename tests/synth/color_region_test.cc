@@ -2,14 +2,12 @@
 // image/color_gaussians.h) against the hand the colour views' own render shows.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include "gausshand/core/parts.h"
 #include "gausshand/image/color_gaussians.h"
 #include "gausshand/synth/hand_scene.h"
 #include "gausshand/synth/motion.h"
 #include "gausshand/synth/synthesizer.h"
-#include "support/test_paths.h"
+#include "synth/hand_mesh_fixture.h"
 
 namespace gausshand {
 namespace {
@@ -20,18 +18,16 @@ Image<uint8_t> HandMask(const LabelImage& labels) {
   return mask;
 }
 
-TEST(ColorRegionSynth, DepthHandRegionLandsOnTheHandInEachColourView) {
-  const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "hand mesh missing: " << path;
-  HandMesh mesh;
-  ASSERT_TRUE(LoadHandMesh(path, &mesh).ok());
+using ColorRegionSynth = HandMeshTest;
+
+TEST_F(ColorRegionSynth, DepthHandRegionLandsOnTheHandInEachColourView) {
   MotionOptions mo;
   mo.motion = "fingercount";
   HandSceneOptions so;
   so.anchor_m = mo.centre_m + Eigen::Vector3d(0, -0.03, 0);  // as SynthesizeSequence places it
   so.clutter.object = true;
   HandScene scene;
-  ASSERT_TRUE(HandScene::Create(mesh, so, &scene).ok());
+  ASSERT_TRUE(HandScene::Create(mesh_, so, &scene).ok());
   MotionGenerator motion;
   ASSERT_TRUE(MotionGenerator::Create(scene.skeleton(), mo, &motion).ok());
   const Camera depth_camera;

@@ -7,19 +7,12 @@
 #include "gausshand/core/parts.h"
 #include "gausshand/synth/motion.h"
 #include "support/test_paths.h"
+#include "synth/hand_mesh_fixture.h"
 
 namespace gausshand {
 namespace {
 
-class HandSceneTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const std::string path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "hand mesh missing: " << path;
-    ASSERT_TRUE(LoadHandMesh(path, &mesh_).ok());
-  }
-  HandMesh mesh_;
-};
+class HandSceneTest : public HandMeshTest {};
 
 TEST_F(HandSceneTest, ZeroDofsReproduceTheRestMesh) {
   HandSceneOptions o;
