@@ -14,22 +14,26 @@ bool IsPowerOfTwo(int v) { return v > 0 && (v & (v - 1)) == 0; }
 constexpr int kSums = 10;  // count, x, y, r, g, b, rr, gg, bb, skin
 constexpr float kInv255 = 1.0f / 255.0f;
 
-// Bounding box and pixel count of a mask.
+// Bounding box and pixel count of a mask (values 0 or 1).
 void SetBox(ColorRegion* r) {
-  r->x_begin = r->mask.width;
+  const int w = r->mask.width;
+  r->x_begin = w;
   r->y_begin = r->mask.height;
   r->x_end = r->y_end = 0;
   r->pixel_count = 0;
   for (int y = 0; y < r->mask.height; ++y) {
-    const uint8_t* row = &r->mask.data[static_cast<size_t>(y) * r->mask.width];
-    for (int x = 0; x < r->mask.width; ++x) {
-      if (!row[x]) continue;
-      ++r->pixel_count;
-      r->x_begin = std::min(r->x_begin, x);
-      r->x_end = std::max(r->x_end, x + 1);
-      r->y_begin = std::min(r->y_begin, y);
-      r->y_end = std::max(r->y_end, y + 1);
-    }
+    const uint8_t* row = &r->mask.data[static_cast<size_t>(y) * w];
+    int count = 0;
+    for (int x = 0; x < w; ++x) count += row[x];
+    if (count == 0) continue;
+    r->pixel_count += count;
+    int first = 0, last = w - 1;
+    while (!row[first]) ++first;
+    while (!row[last]) --last;
+    r->x_begin = std::min(r->x_begin, first);
+    r->x_end = std::max(r->x_end, last + 1);
+    r->y_begin = std::min(r->y_begin, y);
+    r->y_end = y + 1;
   }
   if (r->pixel_count == 0) r->x_begin = r->y_begin = 0;
 }
@@ -132,7 +136,7 @@ bool ColorQuadtreeOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Status ProjectDepthRegionToView(const DepthImage& depth, const Image<uint8_t>& hand_mask,
+Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& hand_mask,
                                 const Camera& depth_camera, const Camera& color_camera,
                                 const RegionProjectionOptions& options, ColorRegion* out) {
   GH_CHECK(out != nullptr, "region output is null");
@@ -151,9 +155,9 @@ Status ProjectDepthRegionToView(const DepthImage& depth, const Image<uint8_t>& h
   out->mask.width = cw;
   out->mask.height = ch;
   out->mask.data.assign(static_cast<size_t>(cw) * ch, 0);
-  // The hand's box in the depth image, grown by half its size on each side: the depth
-  // pixels that may hide the hand from a view beside the depth camera.
+  // The hand's box in the depth image and its farthest depth.
   int x0 = w, y0 = h, x1 = 0, y1 = 0;
+  float far_z = 0.0f;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       if (hand_mask.at(x, y) && depth.at(x, y) > 0) {
@@ -161,6 +165,7 @@ Status ProjectDepthRegionToView(const DepthImage& depth, const Image<uint8_t>& h
         y0 = std::min(y0, y);
         x1 = std::max(x1, x + 1);
         y1 = std::max(y1, y + 1);
+        far_z = std::max(far_z, depth.at(x, y));
       }
   if (x1 <= x0) {
     SetBox(out);
@@ -171,36 +176,94 @@ Status ProjectDepthRegionToView(const DepthImage& depth, const Image<uint8_t>& h
   y0 = std::max(0, y0 - grow_y);
   x1 = std::min(w, x1 + grow_x);
   y1 = std::min(h, y1 + grow_y);
+  const float max_occluder_z = far_z + 0.1f;
 
-  constexpr float kFar = std::numeric_limits<float>::infinity();
-  std::vector<float> hand_z(out->mask.data.size(), kFar), other_z(out->mask.data.size(), kFar);
+  // Region of interest in the view: the box of the hand's splats, grown by the closing and
+  // the margin; the z-buffers and filters cover only it.
   const Eigen::Isometry3d color_from_depth = CameraFromDepth(depth_camera, color_camera);
   const double f_ratio = 0.5 * (color_camera.fx + color_camera.fy) / (0.5 * (depth_camera.fx + depth_camera.fy));
+  // p_colour = R (z ray(x, y)) + t with ray(x, y) = ((x - cx) / fx, (y - cy) / fy, 1), so
+  // R ray = row_start(y) + x * x_step: one multiply-add per coordinate and pixel.
+  const Eigen::Matrix3d R = color_from_depth.linear();
+  const Eigen::Vector3d t = color_from_depth.translation();
+  const Eigen::Vector3d x_step = R.col(0) / depth_camera.fx;
+  auto splat_of = [&](int x, int y, float z, bool hand, Splat* s) {
+    const Eigen::Vector3d ray =
+        R.col(2) + R.col(1) * ((y - depth_camera.cy) / depth_camera.fy) + x_step * (x - depth_camera.cx);
+    const Eigen::Vector3d p = z * ray + t;
+    if (p.z() < 0.01) return false;
+    const double inv_z = 1.0 / p.z();
+    const Eigen::Vector2d uv(color_camera.fx * p.x() * inv_z + color_camera.cx, color_camera.fy * p.y() * inv_z + color_camera.cy);
+    const double half = 0.5 * options.splat_scale * f_ratio * z / p.z();
+    s->u0 = std::max(0, static_cast<int>(std::ceil(uv.x() - half)));
+    s->u1 = std::min(cw - 1, static_cast<int>(std::floor(uv.x() + half)));
+    s->v0 = std::max(0, static_cast<int>(std::ceil(uv.y() - half)));
+    s->v1 = std::min(ch - 1, static_cast<int>(std::floor(uv.y() + half)));
+    s->z = static_cast<float>(p.z());
+    s->hand = hand;
+    return s->u0 <= s->u1 && s->v0 <= s->v1;
+  };
+  int ru0 = cw, rv0 = ch, ru1 = -1, rv1 = -1;
+  splats_.clear();
+  Splat s;
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
       const float z = depth.at(x, y);
-      if (!(z > 0)) continue;
-      const Eigen::Vector3d p = color_from_depth * depth_camera.Unproject(x, y, z);
-      if (p.z() < 0.01) continue;
-      const Eigen::Vector2d uv = color_camera.Project(p);
-      const double half = 0.5 * options.splat_scale * f_ratio * z / p.z();
-      const int u0 = std::max(0, static_cast<int>(std::ceil(uv.x() - half)));
-      const int u1 = std::min(cw - 1, static_cast<int>(std::floor(uv.x() + half)));
-      const int v0 = std::max(0, static_cast<int>(std::ceil(uv.y() - half)));
-      const int v1 = std::min(ch - 1, static_cast<int>(std::floor(uv.y() + half)));
-      std::vector<float>& zbuf = hand_mask.at(x, y) ? hand_z : other_z;
-      const float zc = static_cast<float>(p.z());
-      for (int v = v0; v <= v1; ++v)
-        for (int u = u0; u <= u1; ++u) {
-          float& cell = zbuf[static_cast<size_t>(v) * cw + u];
-          cell = std::min(cell, zc);
-        }
+      const bool hand = hand_mask.at(x, y) != 0;
+      if (!(z > 0) || (!hand && z > max_occluder_z) || !splat_of(x, y, z, hand, &s)) continue;
+      splats_.push_back(s);
+      if (!hand) continue;
+      ru0 = std::min(ru0, s.u0);
+      ru1 = std::max(ru1, s.u1);
+      rv0 = std::min(rv0, s.v0);
+      rv1 = std::max(rv1, s.v1);
     }
+  if (ru1 < ru0) {
+    SetBox(out);
+    return Status::Ok();
+  }
+  const int grow = 2 * options.close_px + options.margin_px + 1;  // the filters never reach its edge
+  ru0 = std::max(0, ru0 - grow);
+  rv0 = std::max(0, rv0 - grow);
+  ru1 = std::min(cw - 1, ru1 + grow);
+  rv1 = std::min(ch - 1, rv1 + grow);
+  const int rw = ru1 - ru0 + 1, rh = rv1 - rv0 + 1;
+  constexpr float kFar = std::numeric_limits<float>::infinity();
+  hand_z_.assign(static_cast<size_t>(rw) * rh, kFar);
+  other_z_.assign(hand_z_.size(), kFar);
+  for (const Splat& p : splats_) {
+    std::vector<float>& zbuf = p.hand ? hand_z_ : other_z_;
+    for (int v = std::max(p.v0, rv0); v <= std::min(p.v1, rv1); ++v)
+      for (int u = std::max(p.u0, ru0); u <= std::min(p.u1, ru1); ++u) {
+        float& cell = zbuf[static_cast<size_t>(v - rv0) * rw + (u - ru0)];
+        cell = std::min(cell, p.z);
+      }
+  }
   const float margin = static_cast<float>(options.occlusion_margin_m);
-  for (size_t i = 0; i < hand_z.size(); ++i)
-    out->mask.data[i] = hand_z[i] < kFar && !(other_z[i] < hand_z[i] - margin);
-  CloseAndDilate(options.close_px, options.margin_px, out);
+  crop_.width = rw;
+  crop_.height = rh;
+  crop_.data.resize(hand_z_.size());
+  for (size_t i = 0; i < hand_z_.size(); ++i) crop_.data[i] = hand_z_[i] < kFar && !(other_z_[i] < hand_z_[i] - margin);
+  if (options.close_px > 0) {
+    image_internal::FilterMask(crop_, options.close_px, true, &scratch_, &filtered_);
+    image_internal::FilterMask(filtered_, options.close_px, false, &scratch_, &crop_);
+  }
+  if (options.margin_px > 0) {
+    image_internal::FilterMask(crop_, options.margin_px, true, &scratch_, &filtered_);
+    std::swap(crop_, filtered_);
+  }
+  for (int v = 0; v < rh; ++v)
+    std::copy(&crop_.data[static_cast<size_t>(v) * rw], &crop_.data[static_cast<size_t>(v) * rw] + rw,
+              &out->mask.data[static_cast<size_t>(v + rv0) * cw + ru0]);
+  SetBox(out);
   return Status::Ok();
+}
+
+Status ProjectDepthRegionToView(const DepthImage& depth, const Image<uint8_t>& hand_mask,
+                                const Camera& depth_camera, const Camera& color_camera,
+                                const RegionProjectionOptions& options, ColorRegion* out) {
+  RegionProjector projector;
+  return projector.Project(depth, hand_mask, depth_camera, color_camera, options, out);
 }
 
 Status FindSkinRegion(const ColorImage& image, const SkinModel& skin, const SkinRegionOptions& options,

@@ -31,12 +31,36 @@ void FilterMask(const Image<uint8_t>& in, int radius, bool dilate, std::vector<u
     return;
   }
   scratch->resize(in.data.size());
-  for (int y = 0; y < in.height; ++y) {
-    const size_t row = static_cast<size_t>(y) * in.width;
-    FilterLine(&in.data[row], in.width, 1, radius, dilate, &(*scratch)[row]);
+  const int w = in.width, h = in.height;
+  for (int y = 0; y < h; ++y) {
+    const size_t row = static_cast<size_t>(y) * w;
+    FilterLine(&in.data[row], w, 1, radius, dilate, &(*scratch)[row]);
   }
-  for (int x = 0; x < in.width; ++x)
-    FilterLine(&(*scratch)[x], in.height, in.width, radius, dilate, &out->data[x]);
+  // Columns: a running count per column over rows [y - radius, y + radius], row by row so
+  // that memory is read in order.
+  std::vector<int> ones(w, 0);
+  auto row_of = [&](int y) { return &(*scratch)[static_cast<size_t>(y) * w]; };
+  for (int y = 0; y < std::min(radius, h); ++y) {
+    const uint8_t* r = row_of(y);
+    for (int x = 0; x < w; ++x) ones[x] += r[x];
+  }
+  for (int y = 0; y < h; ++y) {
+    if (y + radius < h) {
+      const uint8_t* r = row_of(y + radius);
+      for (int x = 0; x < w; ++x) ones[x] += r[x];
+    }
+    if (y - radius - 1 >= 0) {
+      const uint8_t* r = row_of(y - radius - 1);
+      for (int x = 0; x < w; ++x) ones[x] -= r[x];
+    }
+    const int window = std::min(h - 1, y + radius) - std::max(0, y - radius) + 1;
+    uint8_t* o = &out->data[static_cast<size_t>(y) * w];
+    if (dilate) {
+      for (int x = 0; x < w; ++x) o[x] = ones[x] > 0;
+    } else {
+      for (int x = 0; x < w; ++x) o[x] = ones[x] == window;
+    }
+  }
 }
 
 }  // namespace gausshand::image_internal

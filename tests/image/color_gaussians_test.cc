@@ -119,7 +119,7 @@ TEST(ColorQuadtree, NoisyColourSplitsOnlyAboveTheSpreadThreshold) {
     }
   ColorImageGaussians g;
   ASSERT_TRUE(DecomposeColor(im, FullRegion(32, 32), SkinModel(), ColorQuadtreeOptions(), &g).ok());
-  EXPECT_EQ(g.gaussians.size(), 4u);  // noise of 0.02 RMS < 0.05: root cells
+  EXPECT_EQ(g.gaussians.size(), 4u);  // noise of 0.02 RMS < 0.1: root cells
   ColorQuadtreeOptions tight;
   tight.max_color_spread = 0.005;
   ASSERT_TRUE(DecomposeColor(im, FullRegion(32, 32), SkinModel(), tight, &g).ok());

@@ -8,11 +8,16 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "cli_common.h"
 #include "commands.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
 #include "gausshand/mesh/hand_mesh.h"
+#include "gausshand/core/parts.h"
+#include "gausshand/image/color_gaussians.h"
+#include "gausshand/image/skin_model.h"
 #include "gausshand/io/png.h"
 #include "gausshand/synth/synthesizer.h"
 
@@ -52,6 +57,7 @@ struct SynthCliOptions {
   std::string preview;
   int preview_every = 30;
   double preview_near_m = 0.25, preview_far_m = 0.85;
+  bool preview_color_gaussians = false;
   std::string preview_real;
   double preview_real_unit_m = 0.000125;
   bool quiet = false;
@@ -161,6 +167,79 @@ ColorImage PreviewTile(const SynthFrame& f, const ColorImage* real, double near_
   return out;
 }
 
+// The colour Gaussian images of a frame (docs/multiview.md): a row per colour view with the
+// view, its skin probability (black 0 .. white 1) and its colour Gaussians drawn as discs of
+// radius sigma in their mean colour, each cropped to 192 x 192 pixels about the region. The region is the ground-truth hand and forearm of the
+// depth image carried into each view (3 px margin); the skin model is learned from the
+// first previewed frame's views and kept.
+class ColorGaussianPreview {
+ public:
+  Status Draw(const SynthFrame& f, ColorImage* out) {
+    const size_t n = f.colors->size();
+    Image<uint8_t> depth_hand(f.labels->width, f.labels->height, 0);
+    for (size_t i = 0; i < depth_hand.data.size(); ++i) depth_hand.data[i] = f.labels->data[i] >= kPartForearm;
+    RegionProjectionOptions region_options;
+    region_options.margin_px = 3;
+    regions_.resize(n);
+    for (size_t v = 0; v < n; ++v)
+      GH_RETURN_IF_ERROR(projector_.Project(*f.depth, depth_hand, *f.depth_camera, (*f.color_cameras)[v],
+                                            region_options, &regions_[v]));
+    if (!learned_) {
+      std::vector<SkinSamples> samples;
+      for (size_t v = 0; v < n; ++v) samples.push_back({&(*f.colors)[v], &regions_[v].mask, nullptr});
+      GH_RETURN_IF_ERROR(SkinModel::Learn(samples, SkinModelOptions(), &skin_).WithContext("colour preview"));
+      learned_ = true;
+    }
+    std::vector<ColorImage> rows;
+    for (size_t v = 0; v < n; ++v) {
+      const ColorImage& view = (*f.colors)[v];
+      Image<float> p;
+      skin_.ProbabilityImage(view, &p);
+      ColorImage probability(view.width, view.height);
+      for (size_t i = 0; i < p.data.size(); ++i) {
+        const uint8_t g = static_cast<uint8_t>(std::lround(255.0f * p.data[i]));
+        probability.data[i] = {g, g, g};
+      }
+      ColorImageGaussians gaussians;
+      GH_RETURN_IF_ERROR(decomposer_.Decompose(view, regions_[v], skin_, ColorQuadtreeOptions(), &gaussians));
+      ColorImage discs(view.width, view.height);
+      cv::Mat m(discs.height, discs.width, CV_8UC3, discs.data.data());
+      for (const ColorImageGaussian& g : gaussians.gaussians)
+        cv::circle(m, cv::Point(static_cast<int>(std::lround(g.mean_px.x() * 4)), static_cast<int>(std::lround(g.mean_px.y() * 4))),
+                   static_cast<int>(std::lround(g.sigma_px * 4)),
+                   cv::Scalar(255 * g.color.x(), 255 * g.color.y(), 255 * g.color.z()), -1, cv::LINE_AA, 2);
+      const ColorRegion& r = regions_[v];
+      const int side = std::min({192, view.width, view.height});
+      const int x0 = std::clamp((r.x_begin + r.x_end - side) / 2, 0, view.width - side);
+      const int y0 = std::clamp((r.y_begin + r.y_end - side) / 2, 0, view.height - side);
+      auto crop = [&](const ColorImage& im) {
+        ColorImage c(side, side);
+        for (int y = 0; y < side; ++y)
+          for (int x = 0; x < side; ++x) c.at(x, y) = im.at(x0 + x, y0 + y);
+        return c;
+      };
+      ColorImage tiles[3] = {crop(view), crop(probability), crop(discs)};
+      const std::string name = (*f.color_cameras)[v].name;
+      DrawLabel(name, 4, 14, &tiles[0]);
+      DrawLabel("P(skin)", 4, 14, &tiles[1]);
+      DrawLabel(std::to_string(gaussians.gaussians.size()) + " Gaussians", 4, 14, &tiles[2]);
+      rows.push_back(TileHorizontally({tiles[0], tiles[1], tiles[2]}));
+    }
+    // Rows stacked vertically.
+    *out = ColorImage(rows.empty() ? 0 : rows[0].width, rows.empty() ? 0 : rows[0].height * static_cast<int>(rows.size()));
+    for (size_t r = 0; r < rows.size(); ++r)
+      std::copy(rows[r].data.begin(), rows[r].data.end(), out->data.begin() + r * rows[r].data.size());
+    return Status::Ok();
+  }
+
+ private:
+  RegionProjector projector_;
+  ColorDecomposer decomposer_;
+  std::vector<ColorRegion> regions_;
+  SkinModel skin_;
+  bool learned_ = false;
+};
+
 Status RunSynth(const SynthCliOptions& o) {
   SynthOptions options;
   GH_RETURN_IF_ERROR(MakeOptions(o, &options));
@@ -185,6 +264,7 @@ Status RunSynth(const SynthCliOptions& o) {
   }
   Progress progress("synth", o.frames, o.quiet);
   Status preview_status;
+  ColorGaussianPreview color_preview;
   auto on_frame = [&](const SynthFrame& f) {
     progress.Update(f.index + 1);
     if (o.preview.empty() || o.preview_every <= 0 || f.index % o.preview_every != 0) return;
@@ -194,6 +274,13 @@ Status RunSynth(const SynthCliOptions& o) {
     std::snprintf(name, sizeof(name), "%06d.png", f.index);
     const Status w = WriteColorPng((std::filesystem::path(o.preview) / name).string(), tile);
     if (!w.ok() && preview_status.ok()) preview_status = w;
+    if (o.preview_color_gaussians && !f.colors->empty()) {
+      ColorImage colour;
+      Status c = color_preview.Draw(f, &colour);
+      std::snprintf(name, sizeof(name), "%06d_color.png", f.index);
+      if (c.ok()) c = WriteColorPng((std::filesystem::path(o.preview) / name).string(), colour);
+      if (!c.ok() && preview_status.ok()) preview_status = c;
+    }
   };
   SynthSummary summary;
   GH_RETURN_IF_ERROR(SynthesizeSequence(options, on_frame, &summary));
@@ -261,6 +348,9 @@ void AddSynthFlags(CLI::App* sub, SynthCliOptions* o) {
   sub->add_option("--preview-every", o->preview_every, "Preview every k-th frame")->capture_default_str();
   sub->add_option("--preview-near", o->preview_near_m, "Depth colour map: nearest depth (m)")->capture_default_str();
   sub->add_option("--preview-far", o->preview_far_m, "Depth colour map: farthest depth (m)")->capture_default_str();
+  sub->add_flag("--preview-color-gaussians", o->preview_color_gaussians,
+                "With --preview and --cameras: also write NNNNNN_color.png, each view with its skin probability and "
+                "colour Gaussians");
   sub->add_option("--preview-real", o->preview_real, "A real 16-bit depth PNG shown beside the previews");
   sub->add_option("--preview-real-unit", o->preview_real_unit_m, "Metres per unit of --preview-real")
       ->capture_default_str();

@@ -72,8 +72,30 @@ struct RegionProjectionOptions {
 // CameraFromDepth(depth_camera, color_camera) and projected with `color_camera`, drawn as a
 // square splat (footprint f_c z_d / (f_d z_c) pixels, times splat_scale) with a z-buffer in
 // which the other valid depth pixels compete (occlusion); then closed and dilated.
-// The colour camera must see the points from the front (z > 1 cm). Errors: a mask or depth
+// Occluders are looked for around the hand (its box in the depth image grown by half its
+// size each side) and no farther than 10 cm behind its farthest point: the colour cameras
+// are assumed to look at the hand from the depth camera's side, not from behind it.
+// Points less than 1 cm in front of the colour camera are skipped. Errors: a mask or depth
 // image not of the depth camera's size, invalid cameras or options.
+// Keeps its work buffers between calls; one instance per thread.
+class RegionProjector {
+ public:
+  Status Project(const DepthImage& depth, const Image<uint8_t>& hand_mask, const Camera& depth_camera,
+                 const Camera& color_camera, const RegionProjectionOptions& options, ColorRegion* out);
+
+ private:
+  struct Splat {
+    int u0, u1, v0, v1;  // pixel range in the view, inclusive
+    float z;             // depth in the colour camera (metres)
+    bool hand;
+  };
+  std::vector<Splat> splats_;
+  std::vector<float> hand_z_, other_z_;  // z-buffers of the region of interest
+  std::vector<uint8_t> scratch_;
+  Image<uint8_t> crop_, filtered_;
+};
+
+// One RegionProjector::Project with buffers of its own.
 Status ProjectDepthRegionToView(const DepthImage& depth, const Image<uint8_t>& hand_mask,
                                 const Camera& depth_camera, const Camera& color_camera,
                                 const RegionProjectionOptions& options, ColorRegion* out);
@@ -97,8 +119,10 @@ struct ColorQuadtreeOptions {
   int max_cell_px = 16;  // root cell side (power of two)
   int min_cell_px = 2;   // smallest cell side (power of two)
   // Split cells whose colour spread exceeds this: the RMS distance of the cell's pixel
-  // colours to their mean, sqrt(var R + var G + var B), colours in [0, 1].
-  double max_color_spread = 0.05;
+  // colours to their mean, sqrt(var R + var G + var B), colours in [0, 1]. 0.1 lies between
+  // the spread of one surface under sensor noise (sigma 3 levels: 0.02) and the contrast of
+  // skin with a background (light skin against mid grey: 0.5).
+  double max_color_spread = 0.1;
   double min_valid_fraction = 0.5;  // leaves with fewer region pixels are dropped
   double sigma_scale = 0.5;         // sigma = sigma_scale * cell side (pixels)
   bool IsValid(std::string* error) const;
