@@ -14,8 +14,10 @@ bool IsPowerOfTwo(int v) { return v > 0 && (v & (v - 1)) == 0; }
 constexpr int kSums = 10;  // count, x, y, r, g, b, rr, gg, bb, skin
 constexpr float kInv255 = 1.0f / 255.0f;
 
-// Bounding box and pixel count of a mask (values 0 or 1).
-void SetBox(ColorRegion* r) {
+}  // namespace
+
+void SetRegionBox(ColorRegion* r) {
+  GH_CHECK(r != nullptr, "region is null");
   const int w = r->mask.width;
   r->x_begin = w;
   r->y_begin = r->mask.height;
@@ -38,6 +40,8 @@ void SetBox(ColorRegion* r) {
   if (r->pixel_count == 0) r->x_begin = r->y_begin = 0;
 }
 
+namespace {
+
 // Closing by `close_px`, then dilation by `margin_px`, of region->mask; box recomputed.
 void CloseAndDilate(int close_px, int margin_px, ColorRegion* region) {
   std::vector<uint8_t> scratch;
@@ -50,7 +54,7 @@ void CloseAndDilate(int close_px, int margin_px, ColorRegion* region) {
     image_internal::FilterMask(region->mask, margin_px, true, &scratch, &tmp);
     std::swap(tmp, region->mask);
   }
-  SetBox(region);
+  SetRegionBox(region);
 }
 
 struct TreeContext {
@@ -168,7 +172,7 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
         far_z = std::max(far_z, depth.at(x, y));
       }
   if (x1 <= x0) {
-    SetBox(out);
+    SetRegionBox(out);
     return Status::Ok();
   }
   const int grow_x = (x1 - x0) / 2, grow_y = (y1 - y0) / 2;
@@ -219,7 +223,7 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
       rv1 = std::max(rv1, s.v1);
     }
   if (ru1 < ru0) {
-    SetBox(out);
+    SetRegionBox(out);
     return Status::Ok();
   }
   const int grow = 2 * options.close_px + options.margin_px + 1;  // the filters never reach its edge
@@ -255,7 +259,7 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
   for (int v = 0; v < rh; ++v)
     std::copy(&crop_.data[static_cast<size_t>(v) * rw], &crop_.data[static_cast<size_t>(v) * rw] + rw,
               &out->mask.data[static_cast<size_t>(v + rv0) * cw + ru0]);
-  SetBox(out);
+  SetRegionBox(out);
   return Status::Ok();
 }
 

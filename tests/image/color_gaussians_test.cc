@@ -83,12 +83,14 @@ TEST(ColorQuadtree, StaysInsideTheRegionAndDropsSparseLeaves) {
     for (int x = 0; x < 64; ++x)
       if ((x - 30) * (x - 30) + (y - 34) * (y - 34) < 15 * 15) region.mask.at(x, y) = 1;
   region.mask.at(2, 2) = 1;  // a lone pixel: its 2x2 leaf is a quarter covered, dropped
-  region.x_begin = 2;
-  region.y_begin = 2;
-  region.x_end = 45;
-  region.y_end = 49;
-  region.pixel_count = 0;
-  for (uint8_t v : region.mask.data) region.pixel_count += v;
+  SetRegionBox(&region);
+  EXPECT_EQ(region.x_begin, 2);
+  EXPECT_EQ(region.y_begin, 2);
+  EXPECT_EQ(region.x_end, 45);
+  EXPECT_EQ(region.y_end, 49);
+  int count = 0;
+  for (uint8_t v : region.mask.data) count += v;
+  EXPECT_EQ(region.pixel_count, count);
   ColorImageGaussians g;
   ColorDecomposer decomposer;
   ASSERT_TRUE(decomposer.Decompose(im, region, SkinModel(), ColorQuadtreeOptions(), &g).ok());

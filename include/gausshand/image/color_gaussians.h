@@ -48,12 +48,16 @@ struct ColorImageGaussians {
 };
 
 // A region of a colour view: the pixels to decompose (1 = in, 0 = out) and their bounding
-// box [begin, end). Empty (pixel_count 0) when nothing is in it.
+// box [begin, end). Empty (pixel_count 0) when nothing is in it. The functions below fill
+// the box and count; for a mask made by hand, SetRegionBox does.
 struct ColorRegion {
   Image<uint8_t> mask;  // the view's size
   int x_begin = 0, y_begin = 0, x_end = 0, y_end = 0;
   int pixel_count = 0;
 };
+
+// Sets region->x_begin ... y_end and pixel_count from region->mask (values 0 or 1).
+void SetRegionBox(ColorRegion* region);
 
 struct RegionProjectionOptions {
   // A hand pixel is hidden in the view when a non-hand depth pixel lands on it nearer to
