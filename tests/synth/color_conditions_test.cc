@@ -310,6 +310,11 @@ TEST(ColorConditionsCli, FlagsAreCheckedAndWritten) {
             0)
       << out;
   EXPECT_TRUE(std::filesystem::exists(dir + "/seq/color/cam2/000001.png")) << out;
+  ASSERT_EQ(testing_support::RunCommand(base + " --preview " + dir + "/preview --preview-every 1 --preview-color-gaussians",
+                                        &out),
+            0)
+      << out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/preview/000001_color.png")) << out;
   EXPECT_NE(testing_support::RunCommand(base + " --skin-tone 1.5", &out), 0);
   EXPECT_NE(out.find("--skin-tone: must be in [0, 1]"), std::string::npos) << out;
   EXPECT_NE(testing_support::RunCommand(base + " --lighting sometimes", &out), 0);
