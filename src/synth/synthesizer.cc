@@ -33,18 +33,20 @@ void MoveSceneToWorld(const Eigen::Isometry3d& world_from_camera, PosedScene* po
   const Eigen::Isometry3f T = world_from_camera.cast<float>();
   for (Eigen::Vector3f& v : posed->vertices) v = T * v;
   for (Eigen::Vector3f& n : posed->normals) n = T.linear() * n;
+  posed->world_from_scene = T;
   posed->joints = HandJointsToWorld(world_from_camera, posed->joints);
 }
 
 // --hands 2, one colour view: where the left hand is nearer than what `right` drew (or
 // `right` drew nothing but background), its colour replaces the right scene's.
 void MergeLeftHandColor(const HandScene& left, const PosedScene& left_posed, const HandScene& right,
-                        const PosedScene& right_posed, const Camera& camera, ColorImage* image) {
+                        const PosedScene& right_posed, const Camera& camera, const ColorLighting& lighting,
+                        ColorImage* image) {
   RenderBuffers l, r;
   left.Render(camera, left_posed, nullptr, &l);
   right.Render(camera, right_posed, nullptr, &r);
   ColorImage left_image;
-  left.RenderColor(camera, left_posed, &left_image);
+  left.RenderColor(camera, left_posed, lighting, &left_image);
   for (size_t p = 0; p < image->data.size(); ++p) {
     const float zl = l.raster.depth.data[p], zr = r.raster.depth.data[p];
     if (zl > 0.0f && (zr <= 0.0f || zl < zr)) image->data[p] = left_image.data[p];
@@ -70,6 +72,8 @@ bool SynthOptions::IsValid(std::string* error) const {
   if (!depth_camera.IsValid(&e)) return Invalid(error, "depth camera: " + e);
   if (!noise.IsValid(&e)) return Invalid(error, "noise: " + e);
   if (!scene.IsValid(&e)) return Invalid(error, "scene: " + e);
+  if (!lighting.IsValid(&e)) return Invalid(error, e);
+  if (!color_noise.IsValid(&e)) return Invalid(error, e);
   MotionOptions m;
   m.motion = motion;
   m.fps = fps;
@@ -224,9 +228,14 @@ Status SynthesizeSequence(const SynthOptions& options,
       if (labels.data[p] >= kPartPalm) ++n_hand;
     }
     hand_pixels += n_hand;
+    ColorLighting lighting =
+        options.lighting.changing ? LightingAt(options.lighting, options.seed, i / options.fps) : ColorLighting();
+    lighting.towards_light = world_from_depth.linear() * lighting.towards_light;  // scene -> world
     for (size_t c = 0; c < color.size(); ++c) {
-      scene.RenderColor(color[c], posed, &color_images[c]);
-      if (two) MergeLeftHandColor(left_scene, left_posed, scene, posed, color[c], &color_images[c]);
+      scene.RenderColor(color[c], posed, lighting, &color_images[c]);
+      if (two) MergeLeftHandColor(left_scene, left_posed, scene, posed, color[c], lighting, &color_images[c]);
+      if (options.color_noise.any())
+        ApplyColorNoise(options.color_noise, options.seed, i, static_cast<int>(c), &color_images[c]);
     }
     s.render_seconds += Seconds(frame_start);
     GH_RETURN_IF_ERROR(writer.WriteFrame(i, depth, options.write_labels ? &labels : nullptr, color_images));

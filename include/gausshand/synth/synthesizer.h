@@ -52,6 +52,8 @@ struct SynthOptions {
   // "right" / "left" alone, moving exactly as in the pair (to measure a hand tracked alone).
   std::string draw_hands = "both";
   double two_hand_phase_s = 1.5;
+  LightingOptions lighting;           // colour views: fixed or changing light
+  ColorNoiseOptions color_noise;      // colour views: blur and noise
   double gesture_hold_min_s = 1.0;    // `gestures`: hold durations (seconds)
   double gesture_hold_max_s = 2.0;
   bool write_labels = true;
