@@ -72,7 +72,7 @@ endfunction()
 
 # Modules, lowest first (docs/design.md, "Modules").
 set(GAUSSHAND_MODULE_DIRS core skeleton model image mesh projection energy optimizer forest detection
-    tracker fitting gestures synth io eval sources bridge)
+    tracker fitting gestures classic synth io eval sources bridge)
 # Directory with shipped defaults (models/: hand models, forest, gesture files), compiled
 # into the core library (core/shipped_models.h) so that the library and the tools find them
 # without relative paths: the source tree first, the install tree as fallback.

@@ -29,7 +29,7 @@ function(gausshand_add_test name)
 endfunction()
 
 set(GAUSSHAND_TEST_DIRS core skeleton model image mesh projection energy optimizer forest detection
-    tracker fitting gestures synth io eval sources bridge tools reliability)
+    tracker fitting gestures classic synth io eval sources bridge tools reliability)
 foreach(m IN LISTS GAUSSHAND_TEST_DIRS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
     add_subdirectory(${m})

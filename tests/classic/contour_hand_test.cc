@@ -1,0 +1,269 @@
+// Known answers of the contour pipeline (classic/contour_hand.h, classic_tracker.h) on
+// binary-like depth images drawn in pixels: a palm disc with finger rectangles, a fist (the
+// disc alone), one finger, a forearm to the image border, and frames with no hand.
+#include "gausshand/classic/contour_hand.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "gausshand/classic/classic_tracker.h"
+
+namespace gausshand {
+namespace {
+
+constexpr double kZ = 0.45;
+
+// A depth image of the default camera with shapes at depth kZ, drawn in pixels.
+struct Drawing {
+  Camera camera;
+  DepthImage depth{camera.width, camera.height, 0.0f};
+
+  void Disc(const Eigen::Vector2d& c, double r, double z = kZ) {
+    for (int y = 0; y < depth.height; ++y)
+      for (int x = 0; x < depth.width; ++x)
+        if ((Eigen::Vector2d(x, y) - c).norm() <= r) depth.at(x, y) = static_cast<float>(z);
+  }
+  // A finger: a rectangle of `width` pixels from `from` to `to` with a round end (a capsule).
+  void Bar(const Eigen::Vector2d& from, const Eigen::Vector2d& to, double width, double z = kZ) {
+    const Eigen::Vector2d d = (to - from).normalized();
+    const double length = (to - from).norm();
+    for (int y = 0; y < depth.height; ++y)
+      for (int x = 0; x < depth.width; ++x) {
+        const Eigen::Vector2d p = Eigen::Vector2d(x, y) - from;
+        const double along = p.dot(d), across = std::abs(p.x() * d.y() - p.y() * d.x());
+        const bool in_bar = along >= 0 && along <= length && across <= width / 2;
+        if (in_bar || (p - length * d).norm() <= width / 2) depth.at(x, y) = static_cast<float>(z);
+      }
+  }
+  Frame MakeFrame(int index = 0) const {
+    Frame f;
+    f.index = index;
+    f.time_s = index / 30.0;
+    f.depth_camera = camera;
+    f.depth = depth;
+    return f;
+  }
+};
+
+const Eigen::Vector2d kCentre(160, 140);
+constexpr double kRadius = 20;
+// Finger directions: the signed angle to "up" (positive to the image's right, where a
+// right hand's thumb is with its palm to the camera) and the length in palm radii.
+const double kAngles[5] = {0.95, 0.30, 0.03, -0.25, -0.55};
+const double kLengths[5] = {2.3, 2.9, 3.1, 2.9, 2.4};
+
+Eigen::Vector2d FingerAxisEnd(int f, double sign = 1.0) {
+  const double a = sign * kAngles[f];
+  return kCentre + kLengths[f] * kRadius * Eigen::Vector2d(std::sin(a), -std::cos(a));
+}
+constexpr double kFingerWidth = 8;
+// The far end of finger f's round tip.
+Eigen::Vector2d FingerEnd(int f, double sign = 1.0) {
+  return FingerAxisEnd(f, sign) + kFingerWidth / 2 * (FingerAxisEnd(f, sign) - kCentre).normalized();
+}
+
+Drawing Hand(const std::vector<int>& fingers, double sign = 1.0) {
+  Drawing d;
+  d.Disc(kCentre, kRadius);
+  for (int f : fingers) d.Bar(kCentre, FingerAxisEnd(f, sign), kFingerWidth);
+  return d;
+}
+
+ContourHand Detect(const Drawing& d, const ContourHandOptions& options = ContourHandOptions(),
+                   const Image<uint8_t>* region = nullptr) {
+  ContourHandDetector detector;
+  ContourHand hand;
+  const Status s = detector.Detect(d.depth, d.camera, options, &hand, region);
+  EXPECT_TRUE(s.ok()) << s.message();
+  return hand;
+}
+
+TEST(ContourHand, FiveFingersGiveFiveNamedTipsAndThePalmAtTheDiscCentre) {
+  const Drawing d = Hand({0, 1, 2, 3, 4});
+  const ContourHand hand = Detect(d);
+  ASSERT_TRUE(hand.found) << hand.message;
+  EXPECT_LT((hand.palm_px - kCentre).norm(), 2.0);
+  EXPECT_NEAR(hand.palm_radius_px, kRadius, 2.0);
+  EXPECT_NEAR(hand.palm_m.z(), kZ, 1e-6);
+  EXPECT_LT((hand.palm_m - d.camera.Unproject(kCentre.x(), kCentre.y(), kZ)).norm(), 0.005);
+  EXPECT_FALSE(hand.touches_border);
+  ASSERT_EQ(hand.fingertips.size(), 5u);
+  EXPECT_TRUE(hand.fingers_named);
+  EXPECT_GE(hand.candidates.size(), 5u);
+  for (int f = 0; f < 5; ++f) {
+    const ContourFingertip& t = hand.fingertips[f];
+    EXPECT_EQ(t.finger, f);
+    // Within a few pixels of the finger's end (the dilation moves it out by one).
+    EXPECT_LT((t.tip_px - FingerEnd(f)).norm(), 4.0) << "finger " << f << " at " << t.tip_px.transpose();
+    EXPECT_NEAR(t.tip_m.z(), kZ, 1e-6);
+  }
+}
+
+TEST(ContourHand, ALeftHandIsNamedMirrored) {
+  const Drawing d = Hand({0, 1, 2, 3, 4}, -1.0);
+  ContourHandOptions options;
+  options.handedness = Handedness::kLeft;
+  const ContourHand hand = Detect(d, options);
+  ASSERT_EQ(hand.fingertips.size(), 5u);
+  ASSERT_TRUE(hand.fingers_named);
+  for (int f = 0; f < 5; ++f) EXPECT_LT((hand.fingertips[f].tip_px - FingerEnd(f, -1.0)).norm(), 4.0) << f;
+}
+
+TEST(ContourHand, TheBackOfTheHandIsNamedByTheMirroredAssignment) {
+  // A right hand's five fingers seen from the back (the thumb on the image's left).
+  const ContourHand hand = Detect(Hand({0, 1, 2, 3, 4}, -1.0));
+  ASSERT_EQ(hand.fingertips.size(), 5u);
+  EXPECT_EQ(hand.fingertips[0].finger, 0);
+  EXPECT_LT((hand.fingertips[0].tip_px - FingerEnd(0, -1.0)).norm(), 4.0);
+}
+
+TEST(ContourHand, AForearmToTheImageBorderIsCutAtTheWrist) {
+  Drawing d = Hand({0, 1, 2, 3, 4});
+  d.Bar(kCentre, Eigen::Vector2d(160, 260), 30);
+  const ContourHand hand = Detect(d);
+  ASSERT_TRUE(hand.found);
+  EXPECT_TRUE(hand.touches_border);
+  EXPECT_GT(hand.wrist_direction.y(), 0.99);
+  EXPECT_LT((hand.palm_px - kCentre).norm(), 4.0);
+  ASSERT_EQ(hand.fingertips.size(), 5u);
+  for (const Eigen::Vector2i& p : hand.contour) EXPECT_LT(p.y(), kCentre.y() + 1.3 * kRadius + 2);
+}
+
+TEST(ContourHand, AFistHasNoFingers) {
+  const ContourHand hand = Detect(Hand({}));
+  ASSERT_TRUE(hand.found);
+  EXPECT_TRUE(hand.fingertips.empty());
+  EXPECT_LT((hand.palm_px - kCentre).norm(), 1.5);
+}
+
+TEST(ContourHand, OneFingerIsTheIndex) {
+  const ContourHand hand = Detect(Hand({1}));
+  ASSERT_EQ(hand.fingertips.size(), 1u);
+  EXPECT_EQ(hand.fingertips[0].finger, 1);
+  EXPECT_LT((hand.fingertips[0].tip_px - FingerEnd(1)).norm(), 4.0);
+}
+
+TEST(ContourHand, NoHandIsAResultNotAnError) {
+  Drawing empty;
+  ContourHand hand = Detect(empty);
+  EXPECT_FALSE(hand.found);
+  EXPECT_NE(hand.message.find("no valid depth"), std::string::npos) << hand.message;
+  // A few pixels only.
+  Drawing speck;
+  speck.Disc(kCentre, 3);
+  hand = Detect(speck);
+  EXPECT_FALSE(hand.found);
+  EXPECT_NE(hand.message.find("pixels in the depth slab"), std::string::npos) << hand.message;
+  // Not a number everywhere, and inside a hand: no data, no crash.
+  Drawing nan;
+  for (float& z : nan.depth.data) z = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(Detect(nan).found);
+  Drawing holes = Hand({0, 1, 2, 3, 4});
+  for (int x = 100; x < 220; ++x) holes.depth.at(x, 100) = std::numeric_limits<float>::quiet_NaN();
+  holes.depth.at(0, 0) = std::numeric_limits<float>::infinity();
+  hand = Detect(holes);
+  EXPECT_TRUE(hand.found);
+  EXPECT_TRUE(hand.palm_m.allFinite());
+  for (const ContourFingertip& t : hand.fingertips) EXPECT_TRUE(t.tip_m.allFinite());
+}
+
+TEST(ContourHand, ARegionSelectsItsHandAndBadSizesAreErrors) {
+  // Two hands; the region holds the right one (without it: the nearer left one).
+  Drawing d;
+  d.Disc(Eigen::Vector2d(70, 140), kRadius, 0.40);
+  d.Disc(Eigen::Vector2d(240, 140), kRadius, 0.60);
+  d.Bar(Eigen::Vector2d(240, 140), Eigen::Vector2d(240, 80), 6, 0.60);
+  Image<uint8_t> region(d.camera.width, d.camera.height, 0);
+  for (int y = 0; y < region.height; ++y)
+    for (int x = 170; x < region.width; ++x) region.at(x, y) = 1;
+  const ContourHand hand = Detect(d, ContourHandOptions(), &region);
+  ASSERT_TRUE(hand.found);
+  EXPECT_NEAR(hand.palm_px.x(), 240, 2.0);
+  EXPECT_EQ(hand.fingertips.size(), 1u);
+  EXPECT_NEAR(Detect(d).palm_px.x(), 70, 2.0);  // without the region: the nearest
+
+  ContourHandDetector detector;
+  ContourHand out;
+  Image<uint8_t> small(10, 10, 1);
+  Status s = detector.Detect(d.depth, d.camera, ContourHandOptions(), &out, &small);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("region mask is 10x10"), std::string::npos) << s.message();
+  Camera other = d.camera;
+  other.width = 640;
+  s = detector.Detect(d.depth, other, ContourHandOptions(), &out);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("depth image is 320x240"), std::string::npos) << s.message();
+  ContourHandOptions bad;
+  bad.max_fingers = 7;
+  s = detector.Detect(d.depth, d.camera, bad, &out);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("max_fingers"), std::string::npos) << s.message();
+}
+
+// Runs `frames` identical frames through a tracker; returns the last result.
+ClassicResult Hold(const Drawing& d, int frames, ClassicTracker* tracker, std::vector<GestureEngineEvent>* events) {
+  ClassicResult r;
+  for (int i = 0; i < frames; ++i) {
+    const Status s = tracker->Track(d.MakeFrame(i), &r);
+    EXPECT_TRUE(s.ok()) << s.message();
+    events->insert(events->end(), r.events.begin(), r.events.end());
+  }
+  return r;
+}
+
+bool Active(const ClassicResult& r, const std::string& name) {
+  for (const GestureState& g : r.gestures)
+    if (g.name == name) return g.active;
+  ADD_FAILURE() << "no gesture " << name;
+  return false;
+}
+
+TEST(ClassicTracker, FistOpenAndPointAreSpottedThroughTheFilter) {
+  std::unique_ptr<ClassicTracker> tracker;
+  ASSERT_TRUE(ClassicTracker::Create(ClassicTrackerOptions(), &tracker).ok());
+  std::vector<GestureEngineEvent> events;
+  ClassicResult r = Hold(Hand({}), 1, tracker.get(), &events);
+  EXPECT_TRUE(r.gestures[1].detected);
+  EXPECT_FALSE(Active(r, "fist"));  // one frame is not enough for the filter
+  r = Hold(Hand({}), 30, tracker.get(), &events);
+  EXPECT_TRUE(Active(r, "fist"));
+  EXPECT_TRUE(Active(r, "count_0"));
+  EXPECT_FALSE(Active(r, "open"));
+  r = Hold(Hand({0, 1, 2, 3, 4}), 40, tracker.get(), &events);
+  EXPECT_EQ(r.finger_count, 5);
+  EXPECT_TRUE(Active(r, "open"));
+  EXPECT_TRUE(Active(r, "count_5"));
+  EXPECT_FALSE(Active(r, "fist"));  // ended by open's start (group "shape")
+  EXPECT_FALSE(Active(r, "count_0"));
+  r = Hold(Hand({1}), 40, tracker.get(), &events);
+  EXPECT_TRUE(Active(r, "point"));
+  EXPECT_TRUE(Active(r, "count_1"));
+  EXPECT_FALSE(Active(r, "open"));
+  // Events: fist, open and point each started once, fist and open ended.
+  int starts = 0, ends = 0;
+  for (const GestureEngineEvent& e : events) {
+    starts += e.type == GestureEventType::kStart && (e.name == "fist" || e.name == "open" || e.name == "point");
+    ends += e.type == GestureEventType::kEnd && (e.name == "fist" || e.name == "open");
+  }
+  EXPECT_EQ(starts, 3);
+  EXPECT_EQ(ends, 2);
+  // No hand: nothing is detected, the filters run down.
+  Drawing empty;
+  r = Hold(empty, 60, tracker.get(), &events);
+  EXPECT_FALSE(r.hand.found);
+  for (const GestureState& g : r.gestures) EXPECT_FALSE(g.active) << g.name;
+}
+
+TEST(ClassicTracker, InvalidOptionsAreAnError) {
+  ClassicTrackerOptions options;
+  options.filter.order = 0;
+  std::unique_ptr<ClassicTracker> tracker;
+  const Status s = ClassicTracker::Create(options, &tracker);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("filter: order"), std::string::npos) << s.message();
+}
+
+}  // namespace
+}  // namespace gausshand
