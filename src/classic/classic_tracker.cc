@@ -5,22 +5,27 @@ namespace {
 
 // Rules in ClassicGestureNames() order: the group of each, and whether it holds for n
 // fingers whose only (n == 1) finger is `single`.
-const char* const kGroups[] = {"shape", "shape", "shape", "count", "count", "count", "count", "count", "count"};
+const char* const kGroups[] = {"shape", "shape", "shape", "count", "count",
+                               "count", "count", "count", "count"};
 
 bool Holds(int gesture, int n, int single) {
   switch (gesture) {
-    case 0: return n == 5;                                                      // open
-    case 1: return n == 0;                                                      // fist
-    case 2: return n == 1 && (single == 1 || single == kUnnamedFinger);         // point
-    default: return n == gesture - 3;                                           // count_0..5
+    case 0:
+      return n == 5;  // open
+    case 1:
+      return n == 0;  // fist
+    case 2:
+      return n == 1 && (single == 1 || single == kUnnamedFinger);  // point
+    default:
+      return n == gesture - 3;  // count_0..5
   }
 }
 
 }  // namespace
 
 const std::vector<std::string>& ClassicGestureNames() {
-  static const std::vector<std::string> names = {"open",    "fist",    "point",   "count_0", "count_1",
-                                                 "count_2", "count_3", "count_4", "count_5"};
+  static const std::vector<std::string> names = {
+      "open", "fist", "point", "count_0", "count_1", "count_2", "count_3", "count_4", "count_5"};
   return names;
 }
 
@@ -31,7 +36,8 @@ bool ClassicTrackerOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Status ClassicTracker::Create(const ClassicTrackerOptions& options, std::unique_ptr<ClassicTracker>* tracker) {
+Status ClassicTracker::Create(const ClassicTrackerOptions& options,
+                              std::unique_ptr<ClassicTracker>* tracker) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("classic tracker options: " + error);
   tracker->reset(new ClassicTracker(options));
@@ -48,10 +54,11 @@ void ClassicTracker::Reset() {
   for (SpottingFilter& f : filters_) f.Reset();
 }
 
-Status ClassicTracker::Track(const Frame& frame, ClassicResult* result, const Image<uint8_t>* region,
-                             int hand_id) {
+Status ClassicTracker::Track(const Frame& frame, ClassicResult* result,
+                             const Image<uint8_t>* region, int hand_id) {
   ClassicResult out;
-  GH_RETURN_IF_ERROR(detector_.Detect(frame.depth, frame.depth_camera, options_.contour, &out.hand, region));
+  GH_RETURN_IF_ERROR(
+      detector_.Detect(frame.depth, frame.depth_camera, options_.contour, &out.hand, region));
   out.finger_count = static_cast<int>(out.hand.fingertips.size());
   const int single = out.finger_count == 1 ? out.hand.fingertips[0].finger : kUnnamedFinger;
   const int num = static_cast<int>(filters_.size());
@@ -68,7 +75,7 @@ Status ClassicTracker::Track(const Frame& frame, ClassicResult* result, const Im
       if (o == g || std::string(kGroups[o]) != kGroups[g] || !filters_[o].active()) continue;
       filters_[o].ForceEnd();
       transitions[o] = transitions[o] == SpottingTransition::kStart ? SpottingTransition::kNone
-                                                                   : SpottingTransition::kEnd;
+                                                                    : SpottingTransition::kEnd;
     }
   }
   const std::vector<std::string>& names = ClassicGestureNames();

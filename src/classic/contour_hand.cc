@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -31,8 +30,8 @@ bool InRange(float z, const ContourHandOptions& o) {
 
 // The depth nearer than which at most near_pixels pixels lie (lower edge of that bin), over
 // the pixels with `use` set (all when `region` is null).
-double RobustNearest(const DepthImage& depth, const Image<uint8_t>* region, const ContourHandOptions& o,
-                     std::vector<int>* histogram, int* valid) {
+double RobustNearest(const DepthImage& depth, const Image<uint8_t>* region,
+                     const ContourHandOptions& o, std::vector<int>* histogram, int* valid) {
   const int bins = static_cast<int>(std::ceil((o.max_depth_m - o.min_depth_m) / kBinM)) + 1;
   histogram->assign(bins, 0);
   *valid = 0;
@@ -64,11 +63,14 @@ int LargestContour(const std::vector<std::vector<cv::Point>>& contours) {
   return best;
 }
 
-double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 // Names the tips (step 7 of the header): fills `finger` of each and returns the cost of the
 // best assignment; `sign` +1 for the angles as measured, -1 mirrored.
-double AssignFingers(const ContourHandOptions& o, double sign, std::vector<ContourFingertip>* tips) {
+double AssignFingers(const ContourHandOptions& o, double sign,
+                     std::vector<ContourFingertip>* tips) {
   const int n = static_cast<int>(tips->size());
   // Tips by theta descending (the thumb's side first), fingers in increasing order.
   std::vector<int> order(n);
@@ -103,8 +105,8 @@ double AssignFingers(const ContourHandOptions& o, double sign, std::vector<Conto
 
 // Depth (metres) of the first valid slab pixel from `from` towards `to`, at most `steps`
 // pixels; 0 when there is none.
-double DepthAlong(const DepthImage& depth, const Eigen::Vector2d& from, const Eigen::Vector2d& to, int steps,
-                  double near, const ContourHandOptions& o) {
+double DepthAlong(const DepthImage& depth, const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                  int steps, double near, const ContourHandOptions& o) {
   const Eigen::Vector2d d = (to - from).normalized();
   for (int s = 0; s <= steps; ++s) {
     const Eigen::Vector2d p = from + s * d;
@@ -129,14 +131,16 @@ bool ContourHandOptions::IsValid(std::string* error) const {
   if (!(k_m > 0)) return Invalid(error, "k_m must be > 0");
   if (!(max_tip_angle_rad > 0 && max_tip_angle_rad < 3.14159265358979323846))
     return Invalid(error, "max_tip_angle_rad must be in (0, pi)");
-  if (!(min_tip_distance_factor >= 0)) return Invalid(error, "min_tip_distance_factor must be >= 0");
+  if (!(min_tip_distance_factor >= 0))
+    return Invalid(error, "min_tip_distance_factor must be >= 0");
   if (max_fingers < 0 || max_fingers > 5) return Invalid(error, "max_fingers must be in [0, 5]");
   if (!std::isfinite(tip_depth_offset_m) || !std::isfinite(palm_depth_offset_m))
     return Invalid(error, "tip_depth_offset_m, palm_depth_offset_m must be finite");
   for (int f = 0; f < 5; ++f)
     if (!std::isfinite(finger_angle_rad[f]) || !(finger_distance_ratio[f] > 0))
       return Invalid(error, "finger_angle_rad must be finite and finger_distance_ratio > 0");
-  if (!(angle_sigma_rad > 0) || !(ratio_sigma > 0)) return Invalid(error, "angle_sigma_rad, ratio_sigma must be > 0");
+  if (!(angle_sigma_rad > 0) || !(ratio_sigma > 0))
+    return Invalid(error, "angle_sigma_rad, ratio_sigma must be > 0");
   if (!(naming_tolerance_rad > 0)) return Invalid(error, "naming_tolerance_rad must be > 0");
   return true;
 }
@@ -144,8 +148,9 @@ bool ContourHandOptions::IsValid(std::string* error) const {
 ContourHandDetector::ContourHandDetector() : buffers_(std::make_unique<Buffers>()) {}
 ContourHandDetector::~ContourHandDetector() = default;
 
-Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera, const ContourHandOptions& o,
-                                   ContourHand* out, const Image<uint8_t>* region) {
+Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera,
+                                   const ContourHandOptions& o, ContourHand* out,
+                                   const Image<uint8_t>* region) {
   std::string error;
   if (!o.IsValid(&error)) return Status::Error("contour hand options: " + error);
   if (depth.width != camera.width || depth.height != camera.height ||
@@ -156,8 +161,8 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
   if (region != nullptr && (region->width != depth.width || region->height != depth.height ||
                             region->data.size() != depth.data.size()))
     return Status::Error("contour hand: region mask is " + std::to_string(region->width) + "x" +
-                         std::to_string(region->height) + ", the depth image " + std::to_string(depth.width) +
-                         "x" + std::to_string(depth.height));
+                         std::to_string(region->height) + ", the depth image " +
+                         std::to_string(depth.width) + "x" + std::to_string(depth.height));
   *out = ContourHand();
   Buffers& b = *buffers_;
   const int w = depth.width, h = depth.height;
@@ -171,7 +176,8 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
   const double near = RobustNearest(depth, region, o, &b.histogram, &valid);
   out->near_depth_m = near;
   if (valid == 0) {
-    out->message = region != nullptr ? "no valid depth in the region" : "no valid depth in the frame";
+    out->message =
+        region != nullptr ? "no valid depth in the region" : "no valid depth in the frame";
     return Status::Ok();
   }
   b.binary.create(h, w, CV_8U);
@@ -268,13 +274,15 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
     for (int x = static_cast<int>(centre.x()) - pr; x <= static_cast<int>(centre.x()) + pr; ++x)
       if (depth.Contains(x, y) && InRange(depth.at(x, y), o) && depth.at(x, y) <= near + o.slab_m)
         b.palm_depths.push_back(depth.at(x, y));
-  const double palm_z = (b.palm_depths.empty() ? near : Median(b.palm_depths)) + o.palm_depth_offset_m;
+  const double palm_z =
+      (b.palm_depths.empty() ? near : Median(b.palm_depths)) + o.palm_depth_offset_m;
   out->palm_m = camera.Unproject(centre.x(), centre.y(), palm_z);
   out->palm_radius_m = r * palm_z / camera.fx;
   out->found = true;
 
   // 5. k-curvature candidates.
-  const int k = std::max(3, std::min(static_cast<int>(std::lround(o.k_m * camera.fx / near)), n / 8));
+  const int k =
+      std::max(3, std::min(static_cast<int>(std::lround(o.k_m * camera.fx / near)), n / 8));
   out->k_px = k;
   if (n < 8 * 3) return Status::Ok();
   const double cos_max = std::cos(o.max_tip_angle_rad);
@@ -333,8 +341,9 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
     t.distance_ratio = v.norm() / std::max(r, 1e-9);
   }
   if (static_cast<int>(tips.size()) > o.max_fingers) {
-    std::sort(tips.begin(), tips.end(),
-              [](const ContourFingertip& a, const ContourFingertip& c) { return a.distance_ratio > c.distance_ratio; });
+    std::sort(tips.begin(), tips.end(), [](const ContourFingertip& a, const ContourFingertip& c) {
+      return a.distance_ratio > c.distance_ratio;
+    });
     tips.resize(o.max_fingers);
   }
   if (tips.empty()) return Status::Ok();
@@ -355,12 +364,14 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
     if (std::abs(used_sign * t.angle_rad - o.finger_angle_rad[t.finger]) > o.naming_tolerance_rad)
       out->fingers_named = false;
   if (out->fingers_named) {
-    std::sort(tips.begin(), tips.end(),
-              [](const ContourFingertip& a, const ContourFingertip& c) { return a.finger < c.finger; });
+    std::sort(tips.begin(), tips.end(), [](const ContourFingertip& a, const ContourFingertip& c) {
+      return a.finger < c.finger;
+    });
   } else {
     for (ContourFingertip& t : tips) t.finger = kUnnamedFinger;
-    std::sort(tips.begin(), tips.end(),
-              [](const ContourFingertip& a, const ContourFingertip& c) { return a.tip_px.x() < c.tip_px.x(); });
+    std::sort(tips.begin(), tips.end(), [](const ContourFingertip& a, const ContourFingertip& c) {
+      return a.tip_px.x() < c.tip_px.x();
+    });
   }
 
   // 8. 3D tips.

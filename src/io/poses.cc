@@ -12,6 +12,7 @@
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/statistics.h"
 #include "gausshand/skeleton/frames.h"
+#include "gausshand/skeleton/joints.h"
 #include "io/json_util.h"
 
 namespace gausshand {
@@ -27,14 +28,9 @@ using io_internal::ToDouble;
 using io_internal::ToInt;
 using io_internal::ToString;
 
-Status ParseHand(const Json& hj, const std::string& where, const std::string& field, TrackedHand* hand) {
-  if (!hj.is_object()) return FieldError(where, field, "must be an object");
-  GH_RETURN_IF_ERROR(ReadOptional(hj, "id", where, field, ToInt, &hand->id));
-  GH_RETURN_IF_ERROR(ReadOptional(hj, "handedness", where, field, ToString, &hand->handedness));
-  if (hand->handedness != "right" && hand->handedness != "left")
-    return FieldError(where, Sub(field, "handedness"), "must be \"right\" or \"left\"");
-  GH_RETURN_IF_ERROR(ReadOptional(hj, "tracked", where, field, ToBool, &hand->tracked));
-  GH_RETURN_IF_ERROR(ReadOptional(hj, "confidence", where, field, ToDouble, &hand->confidence));
+// dofs, joints (required), joint_rotations and joint_radii of a skeleton hand.
+Status ParseSkeleton(const Json& hj, const std::string& where, const std::string& field,
+                     TrackedHand* hand) {
   const Json* v = io_internal::Find(hj, "dofs");
   if (v != nullptr)
     GH_RETURN_IF_ERROR(io_internal::ToDoubles(*v, where, Sub(field, "dofs"), kNumDofs, hand->dofs.data()));
@@ -58,7 +54,61 @@ Status ParseHand(const Json& hj, const std::string& where, const std::string& fi
   if (v != nullptr)
     GH_RETURN_IF_ERROR(io_internal::ToDoubles(*v, where, Sub(field, "joint_radii"), kNumJoints,
                                               hand->joint_radii.data()));
-  v = io_internal::Find(hj, "gestures");
+  return Status::Ok();
+}
+
+Status ToVec3(const Json& v, const std::string& where, const std::string& field,
+              Eigen::Vector3d* out) {
+  double xyz[3];
+  GH_RETURN_IF_ERROR(io_internal::ToDoubles(v, where, field, 3, xyz));
+  *out = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+  return Status::Ok();
+}
+
+// "palm" and "fingertips": required without a skeleton, optional (together) with one.
+Status ParseContourPoints(const Json& hj, const std::string& where, const std::string& field,
+                          TrackedHand* hand) {
+  const Json* palm = io_internal::Find(hj, "palm");
+  const Json* tips = io_internal::Find(hj, "fingertips");
+  if (hand->skeleton && palm == nullptr && tips == nullptr) return Status::Ok();
+  if (palm == nullptr) return FieldError(where, Sub(field, "palm"), "missing");
+  if (tips == nullptr) return FieldError(where, Sub(field, "fingertips"), "missing");
+  Eigen::Vector3d p;
+  GH_RETURN_IF_ERROR(ToVec3(*palm, where, Sub(field, "palm"), &p));
+  hand->palm = p;
+  const std::string f = Sub(field, "fingertips");
+  if (!tips->is_array()) return FieldError(where, f, "must be an array");
+  if (hand->skeleton ? tips->size() != static_cast<size_t>(kNumFingers)
+                     : tips->size() > static_cast<size_t>(kNumFingers))
+    return FieldError(where, f,
+                      std::string(hand->skeleton ? "must have 5 entries with a skeleton"
+                                                 : "must have at most 5 entries") +
+                          ", has " + std::to_string(tips->size()));
+  hand->fingertips.resize(tips->size());
+  for (size_t k = 0; k < tips->size(); ++k)
+    GH_RETURN_IF_ERROR(ToVec3((*tips)[k], where, Sub(f, k), &hand->fingertips[k]));
+  return Status::Ok();
+}
+
+Status ParseHand(const Json& hj, const std::string& where, const std::string& field,
+                 TrackedHand* hand) {
+  if (!hj.is_object()) return FieldError(where, field, "must be an object");
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "id", where, field, ToInt, &hand->id));
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "handedness", where, field, ToString, &hand->handedness));
+  if (hand->handedness != "right" && hand->handedness != "left")
+    return FieldError(where, Sub(field, "handedness"), "must be \"right\" or \"left\"");
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "tracked", where, field, ToBool, &hand->tracked));
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "confidence", where, field, ToDouble, &hand->confidence));
+  GH_RETURN_IF_ERROR(ReadOptional(hj, "skeleton", where, field, ToBool, &hand->skeleton));
+  if (hand->skeleton) {
+    GH_RETURN_IF_ERROR(ParseSkeleton(hj, where, field, hand));
+  } else {
+    for (const char* key : {"dofs", "joints", "joint_rotations", "joint_radii"})
+      if (io_internal::Find(hj, key) != nullptr)
+        return FieldError(where, Sub(field, key), "not allowed with \"skeleton\": false");
+  }
+  GH_RETURN_IF_ERROR(ParseContourPoints(hj, where, field, hand));
+  const Json* v = io_internal::Find(hj, "gestures");
   if (v != nullptr) {
     const std::string f = Sub(field, "gestures");
     if (!v->is_array()) return FieldError(where, f, "must be an array");
@@ -90,6 +140,28 @@ Status CheckFinite(double v, int frame, const std::string& field) {
   return Status::Ok();
 }
 
+// dofs, joints, joint_rotations and joint_radii of a skeleton hand into `hj`.
+Status FormatSkeleton(const TrackedHand& hand, int frame, const std::string& f, Json* hj) {
+  if (!hand.dofs.allFinite())
+    return Status::Error("frame " + std::to_string(frame) + ": " + f + ".dofs: not finite");
+  (*hj)["dofs"] = std::vector<double>(hand.dofs.data(), hand.dofs.data() + kNumDofs);
+  Json joints = Json::array(), rotations = Json::array();
+  for (int k = 0; k < kNumJoints; ++k) {
+    const Eigen::Vector3d& p = hand.joints[k];
+    const Eigen::Quaterniond& q = hand.joint_rotations[k];
+    if (!p.allFinite() || !q.coeffs().allFinite())
+      return Status::Error("frame " + std::to_string(frame) + ": " + f + ".joints[" +
+                           std::to_string(k) + "]: not finite");
+    joints.push_back({p.x(), p.y(), p.z()});
+    rotations.push_back({q.x(), q.y(), q.z(), q.w()});
+    GH_RETURN_IF_ERROR(CheckFinite(hand.joint_radii[k], frame, f + ".joint_radii"));
+  }
+  (*hj)["joints"] = std::move(joints);
+  (*hj)["joint_rotations"] = std::move(rotations);
+  (*hj)["joint_radii"] = std::vector<double>(hand.joint_radii.begin(), hand.joint_radii.end());
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status FormatPoseRecord(const PoseRecord& record, std::string* line) {
@@ -110,23 +182,31 @@ Status FormatPoseRecord(const PoseRecord& record, std::string* line) {
     hj["tracked"] = hand.tracked;
     GH_RETURN_IF_ERROR(CheckFinite(hand.confidence, record.frame, f + ".confidence"));
     hj["confidence"] = hand.confidence;
-    if (!hand.dofs.allFinite())
-      return Status::Error("frame " + std::to_string(record.frame) + ": " + f + ".dofs: not finite");
-    hj["dofs"] = std::vector<double>(hand.dofs.data(), hand.dofs.data() + kNumDofs);
-    Json joints = Json::array(), rotations = Json::array();
-    for (int k = 0; k < kNumJoints; ++k) {
-      const Eigen::Vector3d& p = hand.joints[k];
-      const Eigen::Quaterniond& q = hand.joint_rotations[k];
-      if (!p.allFinite() || !q.coeffs().allFinite())
-        return Status::Error("frame " + std::to_string(record.frame) + ": " + f + ".joints[" +
-                             std::to_string(k) + "]: not finite");
-      joints.push_back({p.x(), p.y(), p.z()});
-      rotations.push_back({q.x(), q.y(), q.z(), q.w()});
-      GH_RETURN_IF_ERROR(CheckFinite(hand.joint_radii[k], record.frame, f + ".joint_radii"));
+    if (hand.skeleton) {
+      GH_RETURN_IF_ERROR(FormatSkeleton(hand, record.frame, f, &hj));
+    } else {
+      hj["skeleton"] = false;
+      if (!hand.palm)
+        return Status::Error("frame " + std::to_string(record.frame) + ": " + f +
+                             ".palm: missing (no skeleton)");
     }
-    hj["joints"] = std::move(joints);
-    hj["joint_rotations"] = std::move(rotations);
-    hj["joint_radii"] = std::vector<double>(hand.joint_radii.begin(), hand.joint_radii.end());
+    if (hand.palm) {
+      if (hand.skeleton && hand.fingertips.size() != static_cast<size_t>(kNumFingers))
+        return Status::Error("frame " + std::to_string(record.frame) + ": " + f +
+                             ".fingertips: must have 5 entries with a skeleton");
+      if (hand.fingertips.size() > static_cast<size_t>(kNumFingers))
+        return Status::Error("frame " + std::to_string(record.frame) + ": " + f +
+                             ".fingertips: more than 5");
+      GH_RETURN_IF_ERROR(
+          CheckFinite(hand.palm->allFinite() ? 0.0 : NAN, record.frame, f + ".palm"));
+      hj["palm"] = {hand.palm->x(), hand.palm->y(), hand.palm->z()};
+      Json tips = Json::array();
+      for (const Eigen::Vector3d& t : hand.fingertips) {
+        GH_RETURN_IF_ERROR(CheckFinite(t.allFinite() ? 0.0 : NAN, record.frame, f + ".fingertips"));
+        tips.push_back({t.x(), t.y(), t.z()});
+      }
+      hj["fingertips"] = std::move(tips);
+    }
     Json gestures = Json::array();
     for (const GestureScore& g : hand.gestures) {
       GH_RETURN_IF_ERROR(CheckFinite(g.score, record.frame, f + ".gestures.score"));
@@ -317,6 +397,33 @@ Status ReadTrackSummary(const std::string& path, TrackSummary* summary) {
     GH_RETURN_IF_ERROR(ReadRequired(j, key, path, "", ToDouble, dst));
   *summary = out;
   return Status::Ok();
+}
+
+void SetContourHand(const Eigen::Vector3d& palm_in_camera,
+                    const std::vector<Eigen::Vector3d>& fingertips_in_camera,
+                    const Camera& depth_camera, TrackedHand* hand) {
+  // A point moves as a joint position does (skeleton/frames.h); palm and tips are not a
+  // skeleton's 26 joints, so they are moved through a joint array of their own.
+  JointPositions points;
+  points.fill(Eigen::Vector3d::Zero());
+  points[0] = palm_in_camera;
+  GH_CHECK(fingertips_in_camera.size() < static_cast<size_t>(kNumJoints), "too many fingertips");
+  for (size_t k = 0; k < fingertips_in_camera.size(); ++k) points[k + 1] = fingertips_in_camera[k];
+  const JointPositions in_world = JointPositionsToWorld(depth_camera.world_from_camera, points);
+  hand->skeleton = false;
+  hand->palm = in_world[0];
+  hand->fingertips.assign(in_world.begin() + 1, in_world.begin() + 1 + fingertips_in_camera.size());
+}
+
+std::vector<Eigen::Vector3d> HandFingertips(const TrackedHand& hand) {
+  if (!hand.skeleton || (hand.palm && !hand.fingertips.empty())) return hand.fingertips;
+  std::vector<Eigen::Vector3d> tips;
+  for (int j : FingertipJoints()) tips.push_back(hand.joints[j]);
+  return tips;
+}
+
+Eigen::Vector3d HandPalm(const TrackedHand& hand) {
+  return hand.palm ? *hand.palm : hand.joints[kPalm];
 }
 
 void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,

@@ -61,7 +61,8 @@ Eigen::Vector2d FingerAxisEnd(int f, double sign = 1.0) {
 constexpr double kFingerWidth = 8;
 // The far end of finger f's round tip.
 Eigen::Vector2d FingerEnd(int f, double sign = 1.0) {
-  return FingerAxisEnd(f, sign) + kFingerWidth / 2 * (FingerAxisEnd(f, sign) - kCentre).normalized();
+  return FingerAxisEnd(f, sign) +
+         kFingerWidth / 2 * (FingerAxisEnd(f, sign) - kCentre).normalized();
 }
 
 Drawing Hand(const std::vector<int>& fingers, double sign = 1.0) {
@@ -96,7 +97,8 @@ TEST(ContourHand, FiveFingersGiveFiveNamedTipsAndThePalmAtTheDiscCentre) {
     const ContourFingertip& t = hand.fingertips[f];
     EXPECT_EQ(t.finger, f);
     // Within a few pixels of the finger's end (the dilation moves it out by one).
-    EXPECT_LT((t.tip_px - FingerEnd(f)).norm(), 4.0) << "finger " << f << " at " << t.tip_px.transpose();
+    EXPECT_LT((t.tip_px - FingerEnd(f)).norm(), 4.0)
+        << "finger " << f << " at " << t.tip_px.transpose();
     EXPECT_NEAR(t.tip_m.z(), kZ, 1e-6);
   }
 }
@@ -108,7 +110,8 @@ TEST(ContourHand, ALeftHandIsNamedMirrored) {
   const ContourHand hand = Detect(d, options);
   ASSERT_EQ(hand.fingertips.size(), 5u);
   ASSERT_TRUE(hand.fingers_named);
-  for (int f = 0; f < 5; ++f) EXPECT_LT((hand.fingertips[f].tip_px - FingerEnd(f, -1.0)).norm(), 4.0) << f;
+  for (int f = 0; f < 5; ++f)
+    EXPECT_LT((hand.fingertips[f].tip_px - FingerEnd(f, -1.0)).norm(), 4.0) << f;
 }
 
 TEST(ContourHand, TheBackOfTheHandIsNamedByTheMirroredAssignment) {
@@ -203,7 +206,8 @@ TEST(ContourHand, ARegionSelectsItsHandAndBadSizesAreErrors) {
 }
 
 // Runs `frames` identical frames through a tracker; returns the last result.
-ClassicResult Hold(const Drawing& d, int frames, ClassicTracker* tracker, std::vector<GestureEngineEvent>* events) {
+ClassicResult Hold(const Drawing& d, int frames, ClassicTracker* tracker,
+                   std::vector<GestureEngineEvent>* events) {
   ClassicResult r;
   for (int i = 0; i < frames; ++i) {
     const Status s = tracker->Track(d.MakeFrame(i), &r);
@@ -244,7 +248,8 @@ TEST(ClassicTracker, FistOpenAndPointAreSpottedThroughTheFilter) {
   // Events: fist, open and point each started once, fist and open ended.
   int starts = 0, ends = 0;
   for (const GestureEngineEvent& e : events) {
-    starts += e.type == GestureEventType::kStart && (e.name == "fist" || e.name == "open" || e.name == "point");
+    starts += e.type == GestureEventType::kStart &&
+              (e.name == "fist" || e.name == "open" || e.name == "point");
     ends += e.type == GestureEventType::kEnd && (e.name == "fist" || e.name == "open");
   }
   EXPECT_EQ(starts, 3);

@@ -42,16 +42,17 @@ struct ClassicTrackerOptions {
 const std::vector<std::string>& ClassicGestureNames();
 
 struct ClassicResult {
-  ContourHand hand;      // hand.found: whether a hand was seen
-  int finger_count = 0;  // hand.fingertips.size()
-  std::vector<GestureState> gestures;  // ClassicGestureNames() order (rule_score 0 or 1)
+  ContourHand hand;                        // hand.found: whether a hand was seen
+  int finger_count = 0;                    // hand.fingertips.size()
+  std::vector<GestureState> gestures;      // ClassicGestureNames() order (rule_score 0 or 1)
   std::vector<GestureEngineEvent> events;  // gesture_start / gesture_end of this frame
 };
 
 class ClassicTracker {
  public:
   // Fails on invalid options.
-  static Status Create(const ClassicTrackerOptions& options, std::unique_ptr<ClassicTracker>* tracker);
+  static Status Create(const ClassicTrackerOptions& options,
+                       std::unique_ptr<ClassicTracker>* tracker);
   ~ClassicTracker();
   ClassicTracker(const ClassicTracker&) = delete;
   ClassicTracker& operator=(const ClassicTracker&) = delete;

@@ -46,13 +46,12 @@
 // depth image or region that does not match the camera.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "gausshand/core/status.h"
 #include "gausshand/image/camera.h"
@@ -65,16 +64,16 @@ struct ContourHandOptions {
   // Binarization: depths outside [min, max] are no data.
   double min_depth_m = 0.1;
   double max_depth_m = 2.0;
-  double slab_m = 0.12;      // depth band kept behind the nearest depth (a hand and its wrist)
-  int near_pixels = 30;      // robust nearest depth: this many pixels may lie in front of it
+  double slab_m = 0.12;       // depth band kept behind the nearest depth (a hand and its wrist)
+  int near_pixels = 30;       // robust nearest depth: this many pixels may lie in front of it
   int min_hand_pixels = 150;  // fewer pixels in the slab: no hand (at 320x240)
   int dilate_px = 1;          // dilation radius in pixels (0: none)
   // Palm and wrist.
   double wrist_cut_factor = 1.3;  // palm radii from the palm centre towards the wrist
   // Fingertip candidates.
-  double k_m = 0.03;                       // contour step k, metres at the hand's depth
+  double k_m = 0.03;  // contour step k, metres at the hand's depth
   double max_tip_angle_rad = 60.0 * 3.14159265358979323846 / 180.0;
-  double min_tip_distance_factor = 1.5;    // palm radii
+  double min_tip_distance_factor = 1.5;  // palm radii
   int max_fingers = 5;
   // 3D: offsets added to the seen depth (the tip and palm joints lie behind the surface).
   double tip_depth_offset_m = 0.0;

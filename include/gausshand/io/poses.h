@@ -39,6 +39,15 @@ struct TrackedHand {
   std::string handedness = "right";  // "right" | "left"
   bool tracked = true;
   double confidence = 0.0;  // 0..1
+  // false: a method that gives no skeleton (the classical contour mode, classic/): the file
+  // says "skeleton": false and carries `palm` and `fingertips` instead of dofs, joints,
+  // joint_rotations and joint_radii (which stay at their defaults here).
+  bool skeleton = true;
+  // "palm" and "fingertips" (metres, world frame): required without a skeleton (fingertips:
+  // 0 to 5 entries, thumb first where the fingers are named, else in image order); optional
+  // with one, then joint 0 and the five *_tip joints (written when `palm` is set).
+  std::optional<Eigen::Vector3d> palm;
+  std::vector<Eigen::Vector3d> fingertips;
   Dofs dofs = Dofs::Zero();  // the wrist (DOFs 0-5) in the world frame
   std::array<Eigen::Vector3d, kNumJoints> joints;               // metres, world frame
   std::array<Eigen::Quaterniond, kNumJoints> joint_rotations;   // OpenXR axes, unit, world frame
@@ -78,12 +87,27 @@ struct PoseRecord {
 void SetTrackedPose(const Dofs& dofs_in_camera, const HandJoints& joints_in_camera,
                     const Camera& depth_camera, TrackedHand* hand);
 
+// Sets a hand without a skeleton (skeleton = false) from a palm and fingertips in the depth
+// camera's frame, moved into the sequence's world frame by the depth camera's
+// world_from_camera, as poses.jsonl stores them.
+void SetContourHand(const Eigen::Vector3d& palm_in_camera,
+                    const std::vector<Eigen::Vector3d>& fingertips_in_camera,
+                    const Camera& depth_camera, TrackedHand* hand);
+
+// The fingertips of a hand as a list, world frame: `fingertips` without a skeleton, else the
+// five *_tip joints, thumb first (for scoring both kinds alike).
+std::vector<Eigen::Vector3d> HandFingertips(const TrackedHand& hand);
+// The palm, world frame: `palm` when set, else joint 0.
+Eigen::Vector3d HandPalm(const TrackedHand& hand);
+
 // One record as a single JSON line (no newline). Error on non-finite numbers.
 Status FormatPoseRecord(const PoseRecord& record, std::string* line);
 // Parses one line. `where` prefixes errors ("poses.jsonl:17").
-// Required: "frame", "hands" and each hand's "joints"; other fields are optional
-// (defaults as in the structs above; a missing "tracked" means true) but checked when
-// present (entry counts, finite numbers, unit quaternions).
+// Required: "frame", "hands" and each hand's "joints" ("palm" and "fingertips" instead for
+// a hand with "skeleton": false, which must not carry dofs, joints, joint_rotations or
+// joint_radii); other fields are optional (defaults as in the structs above; a missing
+// "tracked" means true, a missing "skeleton" true) but checked when present (entry counts,
+// finite numbers, unit quaternions).
 Status ParsePoseRecord(const std::string& line, const std::string& where, PoseRecord* record);
 
 // Reads a whole poses.jsonl. Frames must be strictly increasing (gaps are allowed: they are
