@@ -18,6 +18,7 @@ add_executable(gausshand_cli
   gausshand/cmd_eval_guidance.cc
   gausshand/cmd_synth.cc
   gausshand/cmd_track.cc
+  gausshand/track_classic.cc
   gausshand/cmd_live.cc
   gausshand/cmd_wrap_depth.cc
   gausshand/model_picture.cc

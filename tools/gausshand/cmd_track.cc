@@ -9,17 +9,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "cli_common.h"
 #include "commands.h"
-#include "overlay.h"
-#include "tracking_switches.h"
-#include "gesture_cli_util.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
 #include "gausshand/core/statistics.h"
@@ -30,6 +26,10 @@
 #include "gausshand/model/hand_model.h"
 #include "gausshand/projection/projection.h"
 #include "gausshand/tracker/tracker.h"
+#include "gesture_cli_util.h"
+#include "overlay.h"
+#include "track_classic.h"
+#include "tracking_switches.h"
 
 namespace gausshand::cli {
 namespace {
@@ -50,6 +50,7 @@ struct TrackCliOptions {
   TrackerFlags tracker;   // --model, --guidance, --forest, --guide-interval, switches, --evaluations
   GestureFlags gestures;  // --gestures, --gesture-rules
   bool quiet = false;
+  std::string method = "model";  // model | classic (the contour pipeline, track_classic.h)
 };
 
 // A pose for ground-truth joints without DOFs (sequences from other generators): rigid
@@ -201,7 +202,29 @@ void PrintSummary(const TrackCliOptions& o, const Tracker& tracker, int tracked,
               fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
 }
 
+// --method classic: the flags that only the model-based tracker reads are refused, not ignored.
+Status RunClassic(const TrackCliOptions& o) {
+  if (o.init_from_gt || o.candidates || !o.gestures.files.rules.empty())
+    return Status::Error(
+        "--method classic: --init-pose-from-gt, --candidates and --gesture-rules are for --method "
+        "model");
+  if (o.gestures.gestures != "on" && o.gestures.gestures != "off")
+    return Status::Error("--gestures: must be on or off, not '" + o.gestures.gestures + "'");
+  ClassicTrackRun run;
+  run.sequence = o.sequence;
+  run.out = o.out;
+  run.overlay = o.overlay;
+  run.independent = o.independent;
+  run.gestures = o.gestures.gestures != "off";
+  run.max_frames = o.max_frames;
+  run.quiet = o.quiet;
+  return RunClassicTrack(run);
+}
+
 Status RunTrack(const TrackCliOptions& o) {
+  if (o.method == "classic") return RunClassic(o);
+  if (o.method != "model")
+    return Status::Error("--method: must be model or classic, not '" + o.method + "'");
   SequenceReader reader;
   GH_RETURN_IF_ERROR(reader.Open(o.sequence));
   HandModel model;
@@ -262,6 +285,11 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
                 "Initialize frame 0 (only) from groundtruth.jsonl, to evaluate tracking alone");
   opts->gestures.Add(sub);
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
+  sub->add_option(
+         "--method", opts->method,
+         "model: the model-based tracker; classic: the contour pipeline (palm, fingertips and "
+         "gestures, no skeleton; docs/two_hands.md)")
+      ->capture_default_str();
   opts->tracker.AddTuning(sub);
 }
 

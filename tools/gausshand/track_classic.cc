@@ -1,0 +1,153 @@
+#include "track_classic.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "cli_common.h"
+#include "gausshand/classic/classic_tracker.h"
+#include "gausshand/core/file_util.h"
+#include "gausshand/core/statistics.h"
+#include "gausshand/io/poses.h"
+#include "gausshand/io/sequence.h"
+#include "gesture_cli_util.h"
+#include "overlay.h"
+
+namespace gausshand::cli {
+namespace {
+
+// The depth dimmed (DrawOverlay's background), the contour in green, the k-curvature
+// candidates in yellow, the palm circle and centre in blue, the wrist direction in grey and
+// the fingertips in red with their finger's initial; cropped around the hand, upscaled 3x.
+Status WriteClassicOverlay(const std::string& path, const Frame& frame, const ClassicResult& r,
+                           double ms) {
+  const ContourHand& hand = r.hand;
+  OverlayPicture picture;
+  picture.depth = &frame.depth;
+  char text[160];
+  std::snprintf(text, sizeof(text), "frame %d  %s  %d fingers  %.2f ms", frame.index,
+                hand.found ? "hand" : ("no hand: " + hand.message).c_str(), r.finger_count, ms);
+  picture.caption = text;
+  OverlayOptions options;
+  options.scale = 3;
+  if (!hand.contour.empty()) {
+    int x0 = frame.depth.width, y0 = frame.depth.height, x1 = 0, y1 = 0;
+    for (const Eigen::Vector2i& p : hand.contour)
+      x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()),
+      y1 = std::max(y1, p.y());
+    options.x_begin = std::max(0, x0 - 20);
+    options.y_begin = std::max(0, y0 - 20);
+    options.x_end = x1 + 21;  // DrawOverlay clips the crop to the image
+    options.y_end = y1 + 21;
+  }
+  cv::Mat img = DrawOverlay(picture, options);
+  const int s = options.scale;
+  auto at = [&](const Eigen::Vector2d& u) {
+    return cv::Point(static_cast<int>(s * (u.x() + 0.5 - options.x_begin)),
+                     static_cast<int>(s * (u.y() + 0.5 - options.y_begin)));
+  };
+  if (hand.found) {
+    std::vector<cv::Point> contour;
+    for (const Eigen::Vector2i& p : hand.contour) contour.push_back(at(p.cast<double>()));
+    cv::polylines(img, contour, true, cv::Scalar(80, 220, 80), 1, cv::LINE_AA);
+    for (int i : hand.candidates)
+      cv::circle(img, contour[i], 2, cv::Scalar(0, 230, 255), cv::FILLED);
+    const cv::Point palm = at(hand.palm_px);
+    cv::circle(img, palm, static_cast<int>(s * hand.palm_radius_px), cv::Scalar(255, 160, 60), 2,
+               cv::LINE_AA);
+    cv::drawMarker(img, palm, cv::Scalar(255, 160, 60), cv::MARKER_CROSS, 12, 2);
+    cv::line(img, palm, at(hand.palm_px + 1.3 * hand.palm_radius_px * hand.wrist_direction),
+             cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
+    const char* const initials = "TIMRL";
+    for (const ContourFingertip& t : hand.fingertips) {
+      const cv::Point p = at(t.tip_px);
+      cv::circle(img, p, 7, cv::Scalar(40, 40, 240), 2, cv::LINE_AA);
+      const std::string name =
+          t.finger == kUnnamedFinger ? "?" : std::string(1, initials[t.finger]);
+      cv::putText(img, name, p + cv::Point(9, -6), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                  cv::Scalar(40, 40, 240), 1, cv::LINE_AA);
+    }
+  }
+  return WritePng(path, img);
+}
+
+}  // namespace
+
+Status RunClassicTrack(const ClassicTrackRun& run) {
+  SequenceReader reader;
+  GH_RETURN_IF_ERROR(reader.Open(run.sequence));
+  ClassicTrackerOptions options;
+  options.contour.handedness = HandednessNamed(reader.info().handedness);
+  std::unique_ptr<ClassicTracker> tracker;
+  GH_RETURN_IF_ERROR(ClassicTracker::Create(options, &tracker));
+  const std::filesystem::path out_dir(run.out);
+  GH_RETURN_IF_ERROR(CreateDirectories(run.out));
+  if (run.overlay) GH_RETURN_IF_ERROR(CreateDirectories((out_dir / "overlay").string()));
+  PosesWriter writer;
+  GH_RETURN_IF_ERROR(writer.Open((out_dir / "poses.jsonl").string()));
+
+  const int frames =
+      run.max_frames >= 0 ? std::min(run.max_frames, reader.frame_count()) : reader.frame_count();
+  Progress progress("track", frames, run.quiet);
+  std::vector<double> frame_ms;
+  int found = 0;
+  Frame frame;
+  ClassicResult r;
+  for (int i = 0; i < frames; ++i) {
+    GH_RETURN_IF_ERROR(reader.ReadFrame(i, &frame));
+    if (run.independent) tracker->Reset();
+    const auto start = std::chrono::steady_clock::now();
+    const Status s = tracker->Track(frame, &r);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (!s.ok()) return s.WithContext(reader.FramePath(0, i));
+    frame_ms.push_back(ms);
+    PoseRecord record;
+    record.frame = i;
+    record.time_s = frame.time_s;
+    record.timing_ms = {{"total", ms}};
+    if (r.hand.found) {
+      ++found;
+      TrackedHand hand;
+      hand.handedness = HandednessName(options.contour.handedness);
+      // The classical mode has no confidence measure: 1 for a hand found.
+      hand.confidence = 1.0;
+      std::vector<Eigen::Vector3d> tips;
+      for (const ContourFingertip& t : r.hand.fingertips) tips.push_back(t.tip_m);
+      SetContourHand(r.hand.palm_m, tips, frame.depth_camera, &hand);  // to the world frame
+      record.hands.push_back(hand);
+    }
+    if (run.gestures) {
+      GestureFrameOutput output;
+      HandGestureOutput hand_output;
+      hand_output.tracked = r.hand.found;
+      hand_output.gestures = r.gestures;
+      output.hands.push_back(hand_output);
+      output.events = r.events;
+      AnnotateRecord(output, &record);
+    }
+    GH_RETURN_IF_ERROR(writer.Append(record));
+    if (run.overlay) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", i);
+      GH_RETURN_IF_ERROR(WriteClassicOverlay((out_dir / "overlay" / name).string(), frame, r, ms));
+    }
+    progress.Update(i + 1);
+  }
+  GH_RETURN_IF_ERROR(writer.Close());
+  const TrackSummary summary = SummarizeFrameTimes(frame_ms);
+  GH_RETURN_IF_ERROR(WriteTrackSummary((out_dir / "summary.json").string(), summary));
+  if (!run.quiet)
+    std::printf(
+        "classic: hand found in %d/%d frames, %.3f ms/frame mean, %.3f ms median (%.0f fps) -> "
+        "%s\n",
+        found, frames, summary.mean_ms_per_frame, summary.median_ms_per_frame, summary.fps,
+        run.out.c_str());
+  return Status::Ok();
+}
+
+}  // namespace gausshand::cli
