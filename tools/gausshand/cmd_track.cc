@@ -9,13 +9,18 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "cli_common.h"
 #include "commands.h"
+#include "overlay.h"
+#include "track_classic.h"
+#include "tracking_switches.h"
+#include "gesture_cli_util.h"
 #include "gausshand/core/file_util.h"
 #include "gausshand/core/rotation.h"
 #include "gausshand/core/statistics.h"
@@ -26,10 +31,6 @@
 #include "gausshand/model/hand_model.h"
 #include "gausshand/projection/projection.h"
 #include "gausshand/tracker/tracker.h"
-#include "gesture_cli_util.h"
-#include "overlay.h"
-#include "track_classic.h"
-#include "tracking_switches.h"
 
 namespace gausshand::cli {
 namespace {
