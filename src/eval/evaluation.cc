@@ -53,6 +53,8 @@ std::vector<double> EvalOptions::DefaultThresholdsMm() {
 
 bool EvalOptions::IsValid(std::string* error) const {
   if (thresholds_mm.empty()) return Invalid(error, "thresholds_mm: must not be empty");
+  if (!(std::isfinite(tip_match_mm) && tip_match_mm > 0))
+    return Invalid(error, "tip_match_mm: must be positive");
   for (size_t i = 0; i < thresholds_mm.size(); ++i) {
     if (!(std::isfinite(thresholds_mm[i]) && thresholds_mm[i] > 0) ||
         (i > 0 && thresholds_mm[i] <= thresholds_mm[i - 1]))
@@ -63,8 +65,15 @@ bool EvalOptions::IsValid(std::string* error) const {
 
 namespace {
 
+// How far a predicted hand is from a ground-truth hand: the mean joint distance, or for a
+// hand without a skeleton the palm's distance to the palm joint.
+double HandDistance(const TrackedHand& hand, const GroundTruthHand& gt) {
+  return hand.skeleton ? MeanJointDistance(hand.joints, gt.joints)
+                       : (HandPalm(hand) - gt.joints[kPalm]).norm();
+}
+
 // Matches every ground-truth hand of `gt` to a distinct tracked hand of `record` (the
-// closest by mean joint distance, of the same handedness when the options say so).
+// closest by HandDistance, of the same handedness when the options say so).
 // Returns whether every hand found one; `matched` holds null for those that did not.
 bool MatchHands(const GroundTruthFrame& gt, const PoseRecord* record, const EvalOptions& options,
                 std::vector<const TrackedHand*>* matched) {
@@ -79,7 +88,7 @@ bool MatchHands(const GroundTruthFrame& gt, const PoseRecord* record, const Eval
       const TrackedHand& candidate = record->hands[p];
       if (used[p] || !candidate.tracked) continue;
       if (options.match_handedness && candidate.handedness != gt.hands[h].handedness) continue;
-      const double d = MeanJointDistance(candidate.joints, gt.hands[h].joints);
+      const double d = HandDistance(candidate, gt.hands[h]);
       if (d < best) {
         best = d;
         best_index = static_cast<int>(p);
@@ -114,9 +123,71 @@ void ScoreGestureLabel(const GroundTruthFrame& gt, const PoseRecord* record,
   ++out->gesture_frames;
   const bool correct = PredictedGesture(hand) == *gt.gesture;
   if (correct) ++out->gesture_correct;
-  EvalReport::LabelCount& count = out->gesture_by_label[gt.gesture->empty() ? "none" : *gt.gesture];
+  const std::string label = gt.gesture->empty() ? "none" : *gt.gesture;
+  EvalReport::LabelCount& count = out->gesture_by_label[label];
   ++count.frames;
   if (correct) ++count.correct;
+  EvalReport::LabelCount& active = out->gesture_active_by_label[label];
+  ++active.frames;
+  if (hand != nullptr)
+    for (const GestureScore& g : hand->gestures)
+      active.correct += g.active && g.name == label ? 1 : 0;
+}
+
+// Sums of the fingertip detection, turned into EvalReport::FingertipDetection by Summarize.
+struct DetectionSums {
+  int ground_truth = 0, detected = 0, matched = 0, palms = 0;
+  double matched_mm = 0, palm_mm = 0;
+};
+
+// Pairs `detected` with `truth` greedily, the closest first, below `match_mm`.
+void MatchTips(const std::vector<Eigen::Vector3d>& detected,
+               const std::vector<Eigen::Vector3d>& truth, double match_mm, DetectionSums* sums) {
+  struct Pair {
+    double mm;
+    size_t d, t;
+  };
+  std::vector<Pair> pairs;
+  for (size_t d = 0; d < detected.size(); ++d)
+    for (size_t t = 0; t < truth.size(); ++t) {
+      const double mm = 1000.0 * (detected[d] - truth[t]).norm();
+      if (mm < match_mm) pairs.push_back({mm, d, t});
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+    return a.mm < b.mm || (a.mm == b.mm && (a.d < b.d || (a.d == b.d && a.t < b.t)));
+  });
+  std::vector<bool> used_d(detected.size(), false), used_t(truth.size(), false);
+  for (const Pair& p : pairs) {
+    if (used_d[p.d] || used_t[p.t]) continue;
+    used_d[p.d] = used_t[p.t] = true;
+    ++sums->matched;
+    sums->matched_mm += p.mm;
+  }
+  sums->detected += static_cast<int>(detected.size());
+  sums->ground_truth += static_cast<int>(truth.size());
+}
+
+// Adds one frame to the fingertip detection (EvalReport::FingertipDetection).
+void ScoreFingertips(const GroundTruthFrame& gt, const PoseRecord* record,
+                     const std::vector<const TrackedHand*>& matched, const EvalOptions& options,
+                     DetectionSums* sums) {
+  std::vector<bool> used(record == nullptr ? 0 : record->hands.size(), false);
+  for (size_t h = 0; h < gt.hands.size(); ++h) {
+    std::vector<Eigen::Vector3d> truth;
+    for (int j : FingertipJoints()) truth.push_back(gt.hands[h].joints[j]);
+    std::vector<Eigen::Vector3d> detected;
+    if (matched[h] != nullptr) {
+      detected = HandFingertips(*matched[h]);
+      used[matched[h] - record->hands.data()] = true;
+      sums->palm_mm += 1000.0 * (HandPalm(*matched[h]) - gt.hands[h].joints[kPalm]).norm();
+      ++sums->palms;
+    }
+    MatchTips(detected, truth, options.tip_match_mm, sums);
+  }
+  // Tracked hands matched to no ground-truth hand: their tips are false detections.
+  for (size_t p = 0; p < used.size(); ++p)
+    if (!used[p] && record->hands[p].tracked)
+      sums->detected += static_cast<int>(HandFingertips(record->hands[p]).size());
 }
 
 // Sums over the evaluated frames, turned into the report's means by Summarize.
@@ -154,8 +225,10 @@ double AddMatchedFrame(const GroundTruthFrame& gt, const std::vector<const Track
   return frame_tip_mm;
 }
 
-// The means, the median, the fraction-below curve and the gesture accuracy.
-void Summarize(const ErrorSums& sums, EvalReport* out) {
+// The means, the median, the fraction-below curve, the gesture accuracy and the fingertip
+// detection.
+void Summarize(const ErrorSums& sums, const DetectionSums& detection, const EvalOptions& options,
+               EvalReport* out) {
   out->evaluated_frames = static_cast<int>(sums.frame_errors_mm.size());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (out->evaluated_frames > 0) {
@@ -171,11 +244,25 @@ void Summarize(const ErrorSums& sums, EvalReport* out) {
     out->per_finger_error_mm.fill(nan);
     out->per_joint_error_mm.fill(nan);
   }
+  const int scored = out->frames - out->frames_without_skeleton;
   for (double t : out->thresholds_mm) {
     int below = 0;
     for (double e : out->frame_fingertip_error_mm) below += e <= t ? 1 : 0;
-    out->fraction_below.push_back(out->frames > 0 ? static_cast<double>(below) / out->frames : 0.0);
+    out->fraction_below.push_back(scored > 0 ? static_cast<double>(below) / scored : 0.0);
   }
+  EvalReport::FingertipDetection& d = out->fingertip_detection;
+  d.match_mm = options.tip_match_mm;
+  d.ground_truth_tips = detection.ground_truth;
+  d.detected_tips = detection.detected;
+  d.matched_tips = detection.matched;
+  d.precision =
+      detection.detected > 0 ? static_cast<double>(detection.matched) / detection.detected : nan;
+  d.recall = detection.ground_truth > 0
+                 ? static_cast<double>(detection.matched) / detection.ground_truth
+                 : nan;
+  d.mean_matched_error_mm = detection.matched > 0 ? detection.matched_mm / detection.matched : nan;
+  d.mean_palm_error_mm = detection.palms > 0 ? detection.palm_mm / detection.palms : nan;
+  d.palm_hands = detection.palms;
   if (out->gesture_frames > 0)
     out->gesture_accuracy = static_cast<double>(out->gesture_correct) / out->gesture_frames;
 }
@@ -195,12 +282,14 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
   EvalReport out;
   out.thresholds_mm = options.thresholds_mm;
   ErrorSums sums;
+  DetectionSums detection;
   std::vector<const TrackedHand*> matched;
   for (const GroundTruthFrame& gt : ground_truth) {
     const auto it = by_frame.find(gt.frame);
     const PoseRecord* record = it == by_frame.end() ? nullptr : it->second;
     const bool all_matched = MatchHands(gt, record, options, &matched);
     ScoreGestureLabel(gt, record, matched, &out);
+    ScoreFingertips(gt, record, matched, options, &detection);
     if (gt.hands.empty()) {
       ++out.frames_without_hand;
       if (record != nullptr && std::any_of(record->hands.begin(), record->hands.end(),
@@ -216,9 +305,15 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
       out.frame_fingertip_error_mm.push_back(kInf);
       continue;
     }
+    if (std::any_of(matched.begin(), matched.end(),
+                    [](const TrackedHand* p) { return !p->skeleton; })) {
+      ++out.frames_without_skeleton;
+      out.frame_fingertip_error_mm.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
     out.frame_fingertip_error_mm.push_back(AddMatchedFrame(gt, matched, &sums));
   }
-  Summarize(sums, &out);
+  Summarize(sums, detection, options, &out);
   *report = std::move(out);
   return Status::Ok();
 }
@@ -248,6 +343,20 @@ std::string EvalReportToJson(const EvalReport& report) {
   for (const auto& [label, count] : report.gesture_by_label)
     by_label[label] = {{"frames", count.frames}, {"correct", count.correct}};
   j["gesture_by_label"] = std::move(by_label);
+  Json active = Json::object();
+  for (const auto& [label, count] : report.gesture_active_by_label)
+    active[label] = {{"frames", count.frames}, {"correct", count.correct}};
+  j["gesture_active_by_label"] = std::move(active);
+  j["frames_without_skeleton"] = report.frames_without_skeleton;
+  const EvalReport::FingertipDetection& d = report.fingertip_detection;
+  j["fingertip_detection"] = {{"match_mm", d.match_mm},
+                              {"ground_truth_tips", d.ground_truth_tips},
+                              {"detected_tips", d.detected_tips},
+                              {"matched_tips", d.matched_tips},
+                              {"precision", NumberOrNull(d.precision)},
+                              {"recall", NumberOrNull(d.recall)},
+                              {"mean_matched_error_mm", NumberOrNull(d.mean_matched_error_mm)},
+                              {"mean_palm_error_mm", NumberOrNull(d.mean_palm_error_mm)}};
   Json joints = Json::object();
   for (int k = 0; k < kNumJoints; ++k) joints[JointNames()[k]] = NumberOrNull(report.per_joint_error_mm[k]);
   j["per_joint_error_mm"] = std::move(joints);
@@ -258,6 +367,40 @@ std::string EvalReportToJson(const EvalReport& report) {
 Status WriteEvalReport(const std::string& path, const EvalReport& report) {
   return WriteFileAtomically(path, EvalReportToJson(report));
 }
+
+namespace {
+
+// The lines of hands without a skeleton: frames, the fingertip detection and, per label,
+// the frames with that gesture active.
+std::string FormatFingertipDetection(const EvalReport& report) {
+  std::ostringstream s;
+  char line[200];
+  const EvalReport::FingertipDetection& d = report.fingertip_detection;
+  std::snprintf(line, sizeof(line), "without a skeleton   %6d frames (palm and fingertips only)\n",
+                report.frames_without_skeleton);
+  s << line;
+  std::snprintf(line, sizeof(line),
+                "fingertip detection at %s mm: precision %.1f %% (%d of %d detected), recall %.1f "
+                "%% (%d of %d)\n",
+                ThresholdKey(d.match_mm).c_str(), 100.0 * d.precision, d.matched_tips,
+                d.detected_tips, 100.0 * d.recall, d.matched_tips, d.ground_truth_tips);
+  s << line;
+  std::snprintf(line, sizeof(line),
+                "matched fingertip error mean %.2f mm; palm error mean %.2f mm (%d hands)\n",
+                d.mean_matched_error_mm, d.mean_palm_error_mm, d.palm_hands);
+  s << line;
+  if (!report.gesture_active_by_label.empty()) {
+    s << "gesture active while labelled:\n";
+    for (const auto& [label, count] : report.gesture_active_by_label) {
+      std::snprintf(line, sizeof(line), "  %-18s %5.1f %% (%d of %d)\n", label.c_str(),
+                    100.0 * count.correct / std::max(1, count.frames), count.correct, count.frames);
+      s << line;
+    }
+  }
+  return s.str();
+}
+
+}  // namespace
 
 std::string FormatEvalTable(const EvalReport& report) {
   std::ostringstream s;
@@ -277,19 +420,24 @@ std::string FormatEvalTable(const EvalReport& report) {
   if (report.frames_without_hand > 0)
     s << "frames without hand  " << report.frames_without_hand << "  (a hand reported on " << report.false_hand_frames
       << ")\n";
-  s << "fingertip error  mean " << mm(report.mean_fingertip_error_mm) << "   median "
-    << mm(report.median_fingertip_error_mm) << "\n";
-  s << "joint error (26) mean " << mm(report.mean_joint_error_mm) << "\n";
-  s << "per fingertip   ";
-  for (int f = 0; f < kNumFingers; ++f) {
-    std::snprintf(line, sizeof(line), " %s %.2f", kFingerNames[f], report.per_finger_error_mm[f]);
-    s << line;
-  }
-  s << "  (mm)\nframes within threshold (mean fingertip error):\n";
-  for (size_t i = 0; i < report.thresholds_mm.size(); ++i) {
-    std::snprintf(line, sizeof(line), "  <= %5s mm  %6.1f %%\n", ThresholdKey(report.thresholds_mm[i]).c_str(),
-                  100.0 * report.fraction_below[i]);
-    s << line;
+  if (report.evaluated_frames == 0 && report.frames_without_skeleton > 0) {
+    s << "fingertip error      n/a (no skeleton: see the fingertip detection below)\n";
+  } else {
+    s << "fingertip error  mean " << mm(report.mean_fingertip_error_mm) << "   median "
+      << mm(report.median_fingertip_error_mm) << "\n";
+    s << "joint error (26) mean " << mm(report.mean_joint_error_mm) << "\n";
+    s << "per fingertip   ";
+    for (int f = 0; f < kNumFingers; ++f) {
+      std::snprintf(line, sizeof(line), " %s %.2f", kFingerNames[f], report.per_finger_error_mm[f]);
+      s << line;
+    }
+    s << "  (mm)\nframes within threshold (mean fingertip error):\n";
+    for (size_t i = 0; i < report.thresholds_mm.size(); ++i) {
+      std::snprintf(line, sizeof(line), "  <= %5s mm  %6.1f %%\n",
+                    ThresholdKey(report.thresholds_mm[i]).c_str(),
+                    100.0 * report.fraction_below[i]);
+      s << line;
+    }
   }
   if (report.gesture_accuracy) {
     std::snprintf(line, sizeof(line), "gesture accuracy     %.1f %% (%d of %d labelled frames)\n",
@@ -303,6 +451,7 @@ std::string FormatEvalTable(const EvalReport& report) {
   } else {
     s << "gesture accuracy     n/a (no gesture labels)\n";
   }
+  if (report.frames_without_skeleton > 0) s << FormatFingertipDetection(report);
   return s.str();
 }
 

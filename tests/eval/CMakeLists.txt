@@ -1,4 +1,4 @@
-gausshand_add_test(evaluation_test SOURCES evaluation_test.cc
+gausshand_add_test(evaluation_test SOURCES evaluation_test.cc fingertip_detection_test.cc
                    DEPS gausshand::eval gausshand::core nlohmann_json::nlohmann_json)
 gausshand_add_test(fit_quality_test SOURCES fit_quality_test.cc
                    DEPS gausshand::eval gausshand::skeleton nlohmann_json::nlohmann_json)

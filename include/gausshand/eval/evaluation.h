@@ -10,6 +10,11 @@
 // the same handedness (tracked=false and "hands": [] both count). Failed frames count as
 // infinite error in the fractions and are excluded from the means and the median; both
 // counts are reported. Ground-truth frames without hands are not scored for pose.
+//
+// Hands without a skeleton (the classical contour mode, "skeleton": false in poses.jsonl)
+// are matched by their palm (to the ground-truth palm joint) and scored for fingertip
+// detection only (EvalReport::FingertipDetection); the frames they are matched in are
+// counted in frames_without_skeleton and left out of the joint and fingertip-joint errors.
 #pragma once
 
 #include <array>
@@ -30,6 +35,8 @@ struct EvalOptions {
   std::vector<double> thresholds_mm = DefaultThresholdsMm();
   // Match predicted to ground-truth hands only when their handedness agrees.
   bool match_handedness = true;
+  // Fingertip detection: a detected tip matches a ground-truth tip closer than this (mm).
+  double tip_match_mm = 20.0;
 
   static std::vector<double> DefaultThresholdsMm();
   bool IsValid(std::string* error) const;
@@ -37,12 +44,16 @@ struct EvalOptions {
 
 struct EvalReport {
   int frames = 0;            // ground-truth frames with at least one hand
-  int evaluated_frames = 0;  // of those, tracked (frames - failed_frames)
+  int evaluated_frames = 0;  // of those, tracked with a skeleton (frames - failed_frames -
+                             // frames_without_skeleton)
   int failed_frames = 0;     // missing + untracked
   int missing_frames = 0;    // no record with that frame number
   int untracked_frames = 0;  // record present, but a hand not tracked
   int frames_without_hand = 0;  // ground-truth frames with no hand (not scored for pose)
   int false_hand_frames = 0;    // of those, frames where a tracked hand was reported
+  // Ground-truth frames with hands whose matched hands carry no skeleton (not failed; not
+  // scored for joints, in the means, the median or the fractions).
+  int frames_without_skeleton = 0;
   // Means over evaluated frames (NaN when there are none). A frame's fingertip error is
   // the mean distance over the five fingertips of all its ground-truth hands.
   double mean_fingertip_error_mm = 0.0;
@@ -51,9 +62,11 @@ struct EvalReport {
   std::array<double, kNumFingers> per_finger_error_mm{};  // fingertip of each finger
   std::array<double, kNumJoints> per_joint_error_mm{};
   std::vector<double> thresholds_mm;
-  std::vector<double> fraction_below;  // fraction of `frames` with error < threshold
+  // Fraction of the frames with a skeleton or failed (frames - frames_without_skeleton) with
+  // error <= threshold.
+  std::vector<double> fraction_below;
   // Per ground-truth frame with hands: its frame number and fingertip error (infinity when
-  // failed).
+  // failed, NaN without a skeleton).
   std::vector<int> frame_numbers;
   std::vector<double> frame_fingertip_error_mm;
   // Gesture labels: frames whose ground truth carries a gesture label (incl. "none").
@@ -67,6 +80,30 @@ struct EvalReport {
     int correct = 0;
   };
   std::map<std::string, LabelCount> gesture_by_label;
+  // Per ground-truth label: labelled frames and how many of them had the gesture of that
+  // name active (spotted) on the hand matched to the first ground-truth hand, whatever
+  // else was active (gesture-eval's "positive detections", from the recorded gestures).
+  std::map<std::string, LabelCount> gesture_active_by_label;
+
+  // Fingertip detection at EvalOptions::tip_match_mm, for hands with and without a
+  // skeleton alike. Each frame with ground-truth hands: the fingertips of the hand matched
+  // to each ground-truth hand (HandFingertips: `fingertips`, else the five *_tip joints) are
+  // paired with its five ground-truth tips greedily, the closest pair first, pairs closer
+  // than the threshold only, each tip at most once. A failed frame's tips are all missed;
+  // a tracked hand in a frame without ground-truth hands contributes its tips as detected.
+  struct FingertipDetection {
+    double match_mm = 20.0;  // EvalOptions::tip_match_mm
+    int ground_truth_tips = 0;
+    int detected_tips = 0;
+    int matched_tips = 0;
+    // matched / detected and matched / ground truth; NaN with nothing to divide by.
+    double precision = 0.0;
+    double recall = 0.0;
+    double mean_matched_error_mm = 0.0;  // mean distance of the matched pairs (NaN: none)
+    double mean_palm_error_mm = 0.0;     // matched hands' palm (HandPalm) to joint 0 (NaN: none)
+    int palm_hands = 0;                  // hands in mean_palm_error_mm
+  };
+  FingertipDetection fingertip_detection;
 };
 
 // Scores `predictions` against `ground_truth`. The predicted gesture of a hand is its
@@ -81,11 +118,14 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
 // per_joint_error_mm {palm, ...}, fraction_below_mm {"10": f, "15": f, ...}, frames,
 // evaluated_frames, failed_frames, missing_frames, untracked_frames,
 // frames_without_hand, false_hand_frames, gesture_frames, gesture_accuracy (null when no labels),
-// gesture_by_label {label: {frames, correct}}. Undefined
-// means (no evaluated frame) are null.
+// gesture_by_label {label: {frames, correct}}, gesture_active_by_label {label: {frames,
+// correct}}, frames_without_skeleton, fingertip_detection {match_mm, ground_truth_tips,
+// detected_tips, matched_tips, precision, recall, mean_matched_error_mm,
+// mean_palm_error_mm}. Undefined means (no evaluated frame) are null.
 std::string EvalReportToJson(const EvalReport& report);
 Status WriteEvalReport(const std::string& path, const EvalReport& report);
-// A human-readable table of the report (several lines, ends with a newline).
+// A human-readable table of the report (several lines, ends with a newline); with frames
+// without a skeleton, also the fingertip detection and the active-gesture counts.
 std::string FormatEvalTable(const EvalReport& report);
 
 // Draws the fraction-below curve (y: fraction of frames 0..1, x: threshold in mm) with
