@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 tools/setup.sh
 source tools/build_env.sh
 configure_release
-ALL=(bench_synth bench_io bench_forest bench_tracker bench_stages bench_scaling bench_solver_vs_ceres)
+ALL=(bench_synth bench_io bench_forest bench_tracker bench_stages bench_scaling bench_solver_vs_ceres bench_classic)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 cmake --build build -j"$(nproc)" --target "${TARGETS[@]}"

@@ -134,8 +134,10 @@ bool ContourHandOptions::IsValid(std::string* error) const {
   if (!(min_tip_distance_factor >= 0))
     return Invalid(error, "min_tip_distance_factor must be >= 0");
   if (max_fingers < 0 || max_fingers > 5) return Invalid(error, "max_fingers must be in [0, 5]");
-  if (!std::isfinite(tip_depth_offset_m) || !std::isfinite(palm_depth_offset_m))
-    return Invalid(error, "tip_depth_offset_m, palm_depth_offset_m must be finite");
+  if (!std::isfinite(tip_depth_offset_m) || !std::isfinite(palm_depth_offset_m) ||
+      !std::isfinite(palm_axis_offset_factor))
+    return Invalid(
+        error, "tip_depth_offset_m, palm_depth_offset_m, palm_axis_offset_factor must be finite");
   for (int f = 0; f < 5; ++f)
     if (!std::isfinite(finger_angle_rad[f]) || !(finger_distance_ratio[f] > 0))
       return Invalid(error, "finger_angle_rad must be finite and finger_distance_ratio > 0");
@@ -276,7 +278,8 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
         b.palm_depths.push_back(depth.at(x, y));
   const double palm_z =
       (b.palm_depths.empty() ? near : Median(b.palm_depths)) + o.palm_depth_offset_m;
-  out->palm_m = camera.Unproject(centre.x(), centre.y(), palm_z);
+  const Eigen::Vector2d palm_joint_px = centre - o.palm_axis_offset_factor * r * wrist;
+  out->palm_m = camera.Unproject(palm_joint_px.x(), palm_joint_px.y(), palm_z);
   out->palm_radius_m = r * palm_z / camera.fx;
   out->found = true;
 
@@ -296,7 +299,13 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
     const double norms = pa.norm() * pc.norm();
     if (norms <= 0 || pa.dot(pc) / norms < cos_max) continue;
     const Eigen::Vector2d pg(p.x + x0, p.y + y0);
-    if ((pg - centre).norm() < min_distance || (pg - centre).dot(wrist) > cut - 2) continue;
+    const double d = (pg - centre).norm();
+    if (d < min_distance || (pg - centre).dot(wrist) > cut - 2) continue;
+    // A tip sticks out: farther from the palm than both its neighbours (a valley is nearer).
+    const Eigen::Vector2d c0(centre.x() - x0, centre.y() - y0);
+    if (d <= (Eigen::Vector2d(a.x, a.y) - c0).norm() ||
+        d <= (Eigen::Vector2d(c.x, c.y) - c0).norm())
+      continue;
     const int mx = (a.x + c.x) / 2, my = (a.y + c.y) / 2;
     if (b.filled.at<uint8_t>(my, mx) == 0) continue;  // a valley, not a tip
     is_candidate[i] = 1;

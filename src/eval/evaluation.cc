@@ -356,7 +356,8 @@ std::string EvalReportToJson(const EvalReport& report) {
                               {"precision", NumberOrNull(d.precision)},
                               {"recall", NumberOrNull(d.recall)},
                               {"mean_matched_error_mm", NumberOrNull(d.mean_matched_error_mm)},
-                              {"mean_palm_error_mm", NumberOrNull(d.mean_palm_error_mm)}};
+                              {"mean_palm_error_mm", NumberOrNull(d.mean_palm_error_mm)},
+                              {"palm_hands", d.palm_hands}};
   Json joints = Json::object();
   for (int k = 0; k < kNumJoints; ++k) joints[JointNames()[k]] = NumberOrNull(report.per_joint_error_mm[k]);
   j["per_joint_error_mm"] = std::move(joints);

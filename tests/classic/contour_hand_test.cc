@@ -83,7 +83,9 @@ ContourHand Detect(const Drawing& d, const ContourHandOptions& options = Contour
 
 TEST(ContourHand, FiveFingersGiveFiveNamedTipsAndThePalmAtTheDiscCentre) {
   const Drawing d = Hand({0, 1, 2, 3, 4});
-  const ContourHand hand = Detect(d);
+  ContourHandOptions exact;  // the surface itself: no offsets to the joints behind it
+  exact.tip_depth_offset_m = exact.palm_depth_offset_m = exact.palm_axis_offset_factor = 0.0;
+  const ContourHand hand = Detect(d, exact);
   ASSERT_TRUE(hand.found) << hand.message;
   EXPECT_LT((hand.palm_px - kCentre).norm(), 2.0);
   EXPECT_NEAR(hand.palm_radius_px, kRadius, 2.0);
@@ -101,6 +103,16 @@ TEST(ContourHand, FiveFingersGiveFiveNamedTipsAndThePalmAtTheDiscCentre) {
         << "finger " << f << " at " << t.tip_px.transpose();
     EXPECT_NEAR(t.tip_m.z(), kZ, 1e-6);
   }
+  // The default offsets: the palm joint behind the surface and towards the fingers, the
+  // tips behind it.
+  const ContourHandOptions defaults;
+  const ContourHand joints = Detect(d);
+  EXPECT_NEAR(joints.palm_m.z(), kZ + defaults.palm_depth_offset_m, 1e-6);
+  const Eigen::Vector2d palm_px = d.camera.Project(joints.palm_m);
+  EXPECT_NEAR(palm_px.x(), joints.palm_px.x(), 1e-6);
+  EXPECT_NEAR(palm_px.y(),
+              joints.palm_px.y() - defaults.palm_axis_offset_factor * joints.palm_radius_px, 1e-6);
+  EXPECT_NEAR(joints.fingertips[1].tip_m.z(), kZ + defaults.tip_depth_offset_m, 1e-6);
 }
 
 TEST(ContourHand, ALeftHandIsNamedMirrored) {

@@ -26,8 +26,20 @@ namespace {
 Status WriteClassicOverlay(const std::string& path, const Frame& frame, const ClassicResult& r,
                            double ms) {
   const ContourHand& hand = r.hand;
+  // The hand bright: the inside of its contour as the background's segmentation.
+  HandSegmentation seg;
+  seg.found = hand.found;
+  seg.near_depth_m = hand.near_depth_m;
+  seg.mask = Image<uint8_t>(frame.depth.width, frame.depth.height, 0);
+  if (hand.found) {
+    cv::Mat mask(seg.mask.height, seg.mask.width, CV_8U, seg.mask.data.data());
+    std::vector<std::vector<cv::Point>> polygon(1);
+    for (const Eigen::Vector2i& p : hand.contour) polygon[0].emplace_back(p.x(), p.y());
+    cv::fillPoly(mask, polygon, cv::Scalar(1));
+  }
   OverlayPicture picture;
   picture.depth = &frame.depth;
+  picture.segmentation = &seg;
   char text[160];
   std::snprintf(text, sizeof(text), "frame %d  %s  %d fingers  %.2f ms", frame.index,
                 hand.found ? "hand" : ("no hand: " + hand.message).c_str(), r.finger_count, ms);

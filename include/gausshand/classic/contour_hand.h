@@ -23,7 +23,8 @@
 //  5. k-curvature: contour point P_i is a fingertip candidate when the angle between
 //     P_{i-k} - P_i and P_{i+k} - P_i is below max_tip_angle_rad, it is on the convex side
 //     (the midpoint of P_{i-k} and P_{i+k} lies inside the blob; a valley between two
-//     fingers has it outside), and |P_i - c| >= min_tip_distance_factor r. k is k_m metres
+//     fingers has it outside), it sticks out (|P_i - c| > |P_{i-k} - c| and > |P_{i+k} - c|)
+//     and |P_i - c| >= min_tip_distance_factor r. k is k_m metres
 //     at z_near in pixels (k_m fx / z_near, at least 3).
 //  6. Clustering along the contour: candidates that follow each other on the contour (gaps
 //     of at most k / 2 points) are one finger; its tip is the candidate farthest from the
@@ -37,8 +38,9 @@
 //     hand towards the camera) is tried as well and the cheaper one kept. Fingers are
 //     named when every tip is within naming_tolerance_rad of its finger's angle.
 //  8. 3D: a tip's depth is the first valid depth in the slab on the way from the tip
-//     towards the palm centre (at most k pixels), plus tip_depth_offset_m; the palm's the
-//     median depth within r / 3 of its centre plus palm_depth_offset_m; both are
+//     towards the palm centre (at most k pixels), plus tip_depth_offset_m; the palm joint
+//     is the point palm_axis_offset_factor r from the palm centre along the hand axis at
+//     the median depth within r / 3 of the palm centre plus palm_depth_offset_m; both are
 //     back-projected with the depth camera (camera frame, metres).
 //
 // No hand (too few pixels in the slab, no contour) is a result (found = false, message),
@@ -75,14 +77,18 @@ struct ContourHandOptions {
   double max_tip_angle_rad = 60.0 * 3.14159265358979323846 / 180.0;
   double min_tip_distance_factor = 1.5;  // palm radii
   int max_fingers = 5;
-  // 3D: offsets added to the seen depth (the tip and palm joints lie behind the surface).
-  double tip_depth_offset_m = 0.0;
-  double palm_depth_offset_m = 0.0;
+  // 3D (measured on the tuning seeds 501-503, docs/two_hands.md): the tip and palm joints
+  // lie behind the seen surface by these depths, and the OpenXR palm joint lies this many
+  // palm radii from the inscribed circle's centre along the hand axis (towards the fingers).
+  double tip_depth_offset_m = 0.002;
+  double palm_depth_offset_m = 0.025;
+  double palm_axis_offset_factor = 0.17;
   // Naming: expected signed angle to the hand axis (radians, a right hand's palm facing the
-  // camera; thumb positive) and distance ratio (palm radii) of thumb..little.
   Handedness handedness = Handedness::kRight;
-  std::array<double, 5> finger_angle_rad = {0.95, 0.30, 0.03, -0.22, -0.50};
-  std::array<double, 5> finger_distance_ratio = {2.3, 2.9, 3.1, 2.9, 2.4};
+  // camera; thumb positive) and distance ratio (palm radii) of thumb..little: the means over
+  // the five-tip frames of the tuning seeds' `gestures` motion.
+  std::array<double, 5> finger_angle_rad = {0.98, 0.15, -0.14, -0.42, -0.64};
+  std::array<double, 5> finger_distance_ratio = {2.35, 3.03, 3.10, 2.71, 2.59};
   double angle_sigma_rad = 0.2;
   double ratio_sigma = 0.5;
   double naming_tolerance_rad = 0.6;
@@ -109,7 +115,7 @@ struct ContourHand {
   int pixel_count = 0;  // of the slab (before dilation)
   Eigen::Vector2d palm_px = Eigen::Vector2d::Zero();
   double palm_radius_px = 0.0;
-  Eigen::Vector3d palm_m = Eigen::Vector3d::Zero();  // camera frame
+  Eigen::Vector3d palm_m = Eigen::Vector3d::Zero();  // the palm joint, camera frame (step 8)
   double palm_radius_m = 0.0;
   Eigen::Vector2d wrist_direction = Eigen::Vector2d(0, 1);  // unit, image, palm -> wrist
   bool touches_border = false;  // the wrist direction came from the image border

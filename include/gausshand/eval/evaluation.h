@@ -121,7 +121,7 @@ Status Evaluate(const std::vector<GroundTruthFrame>& ground_truth,
 // gesture_by_label {label: {frames, correct}}, gesture_active_by_label {label: {frames,
 // correct}}, frames_without_skeleton, fingertip_detection {match_mm, ground_truth_tips,
 // detected_tips, matched_tips, precision, recall, mean_matched_error_mm,
-// mean_palm_error_mm}. Undefined means (no evaluated frame) are null.
+// mean_palm_error_mm, palm_hands}. Undefined means (no evaluated frame) are null.
 std::string EvalReportToJson(const EvalReport& report);
 Status WriteEvalReport(const std::string& path, const EvalReport& report);
 // A human-readable table of the report (several lines, ends with a newline); with frames

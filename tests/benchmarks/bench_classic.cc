@@ -1,0 +1,98 @@
+// Cost of the classical contour mode (classic/classic_tracker.h, docs/two_hands.md
+// "Classical mode") per frame at 320x240 on one core: ClassicTracker::Track (binarization,
+// dilation, contour, distance transform, curvature, clustering, naming, 3D and the gesture
+// filters) on 60 rendered frames of each scene, and the same given the hand-finding mask
+// (HandSegmenter::Segment, then Track with the mask as its region), as the two-hand path
+// would call it. Scenes: `random` motion with kinect1 noise, `gestures` motion without
+// noise (the skinned hand mesh with its forearm, gausshand synth). The budget is 1 ms.
+//   build/tests/benchmarks/bench_classic
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench_check.h"
+#include "gausshand/classic/classic_tracker.h"
+#include "gausshand/image/segmentation.h"
+#include "gausshand/mesh/hand_mesh.h"
+#include "gausshand/synth/synthesizer.h"
+#include "support/test_paths.h"
+
+namespace gausshand {
+namespace {
+
+// Scene 0: random + kinect1 noise; 1: gestures, no noise.
+const std::vector<Frame>& Frames(int scene) {
+  static const std::vector<std::vector<Frame>> all = [] {
+    std::vector<std::vector<Frame>> out(2);
+    for (int k = 0; k < 2; ++k) {
+      SynthOptions o;
+      o.out_folder = (std::filesystem::temp_directory_path() /
+                      ("gausshand_bench_classic_" + std::to_string(k)))
+                         .string();
+      o.mesh_path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
+      o.motion = k == 0 ? "random" : "gestures";
+      o.frames = 60;
+      o.seed = 7;
+      o.write_labels = false;
+      if (k == 0) o.noise.model = NoiseModel::kKinect1;
+      SynthSummary summary;
+      bench::RequireOk(SynthesizeSequence(
+          o,
+          [&](const SynthFrame& f) {
+            Frame frame;
+            frame.index = f.index;
+            frame.time_s = f.index / o.fps;
+            frame.depth_camera = *f.depth_camera;
+            frame.depth = *f.depth;
+            out[k].push_back(frame);
+          },
+          &summary));
+      std::filesystem::remove_all(o.out_folder);
+    }
+    return out;
+  }();
+  return all[scene];
+}
+
+void BM_ClassicTrack(benchmark::State& state) {
+  const std::vector<Frame>& frames = Frames(static_cast<int>(state.range(0)));
+  const bool with_segmentation = state.range(1) != 0;
+  std::unique_ptr<ClassicTracker> tracker;
+  bench::RequireOk(ClassicTracker::Create(ClassicTrackerOptions(), &tracker));
+  HandSegmenter segmenter;
+  HandSegmentation seg;
+  ClassicResult result;
+  size_t i = 0;
+  int found = 0, fingers = 0;
+  for (auto _ : state) {
+    const Frame& frame = frames[i++ % frames.size()];
+    const Image<uint8_t>* region = nullptr;
+    if (with_segmentation) {
+      bench::RequireOk(
+          segmenter.Segment(frame.depth, frame.depth_camera, SegmentationOptions(), nullptr, &seg));
+      region = seg.found ? &seg.mask : nullptr;
+    }
+    bench::RequireOk(tracker->Track(frame, &result, region));
+    found += result.hand.found ? 1 : 0;
+    fingers += result.finger_count;
+    benchmark::DoNotOptimize(result);
+  }
+  state.counters["found"] = static_cast<double>(found) / static_cast<double>(state.iterations());
+  state.counters["fingers"] =
+      static_cast<double>(fingers) / static_cast<double>(state.iterations());
+  state.SetLabel(std::string(state.range(0) == 0 ? "random+kinect1" : "gestures") +
+                 (with_segmentation ? ", hand-finding mask" : ", depth slab"));
+}
+BENCHMARK(BM_ClassicTrack)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"scene", "segmentation"})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace gausshand
+
+BENCHMARK_MAIN();
