@@ -20,9 +20,10 @@
 namespace gausshand::cli {
 namespace {
 
-// The depth dimmed (DrawOverlay's background), the contour in green, the k-curvature
-// candidates in yellow, the palm circle and centre in blue, the wrist direction in grey and
-// the fingertips in red with their finger's initial; cropped around the hand, upscaled 3x.
+// The depth in grey (DrawOverlay's background; inside the contour bright), the contour in
+// green, the k-curvature candidates in orange, the palm circle and centre in blue, the wrist
+// direction in grey up to the cut and the fingertips in red with their finger's initial
+// (T, I, M, R, L; ? unnamed); cropped around the hand, upscaled 3x.
 Status WriteClassicOverlay(const std::string& path, const Frame& frame, const ClassicResult& r,
                            double ms) {
   const ContourHand& hand = r.hand;
@@ -51,6 +52,8 @@ Status WriteClassicOverlay(const std::string& path, const Frame& frame, const Cl
     for (const Eigen::Vector2i& p : hand.contour)
       x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()),
       y1 = std::max(y1, p.y());
+    const int widen = std::max(0, 110 - (x1 - x0 + 41)) / 2;  // room for the caption
+    x0 -= widen, x1 += widen;
     options.x_begin = std::max(0, x0 - 20);
     options.y_begin = std::max(0, y0 - 20);
     options.x_end = x1 + 21;  // DrawOverlay clips the crop to the image
@@ -65,9 +68,9 @@ Status WriteClassicOverlay(const std::string& path, const Frame& frame, const Cl
   if (hand.found) {
     std::vector<cv::Point> contour;
     for (const Eigen::Vector2i& p : hand.contour) contour.push_back(at(p.cast<double>()));
-    cv::polylines(img, contour, true, cv::Scalar(80, 220, 80), 1, cv::LINE_AA);
+    cv::polylines(img, contour, true, cv::Scalar(0, 170, 0), 2, cv::LINE_AA);
     for (int i : hand.candidates)
-      cv::circle(img, contour[i], 2, cv::Scalar(0, 230, 255), cv::FILLED);
+      cv::circle(img, contour[i], 2, cv::Scalar(0, 140, 255), cv::FILLED);
     const cv::Point palm = at(hand.palm_px);
     cv::circle(img, palm, static_cast<int>(s * hand.palm_radius_px), cv::Scalar(255, 160, 60), 2,
                cv::LINE_AA);
