@@ -16,11 +16,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/build_env.sh
-prepare_cli
-OUT=${GAUSSHAND_BENCH_OUT:-out/classic_benchmark}
+read -r -a METHODS <<< "${GAUSSHAND_BENCH_METHODS:-model classic}"
 SEEDS=("$@")
 [ ${#SEEDS[@]} -eq 0 ] && SEEDS=(511 512 513 514 515)
-read -r -a METHODS <<< "${GAUSSHAND_BENCH_METHODS:-model classic}"
+OUT=${GAUSSHAND_BENCH_OUT:-out/classic_benchmark}
+prepare_cli
 MOTIONS=(adbadd fingercount fingerwave flexex1 pinch random tigergrasp gestures)
 mkdir -p "$OUT"
 for s in "${SEEDS[@]}"; do

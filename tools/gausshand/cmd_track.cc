@@ -3,6 +3,7 @@
 // gestures and events of the shipped gesture models unless --gestures off) and
 // DIR/summary.json (docs/sequences.md), optionally DIR/overlay/NNNNNN.png pictures of the
 // projected model over the depth image (at the tracker's working resolution).
+// --method classic runs the classical contour mode instead (track_classic.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -127,14 +127,12 @@ struct ContourHand {
   bool fingers_named = false;
 };
 
-// Detects the hand of one frame; keeps its work buffers between calls (not thread-safe:
-// one per thread).
+// Detects the hand of one frame; owns its work buffers and keeps them between calls (not
+// copyable; not thread-safe: one per thread).
 class ContourHandDetector {
  public:
   ContourHandDetector();
   ~ContourHandDetector();
-  ContourHandDetector(const ContourHandDetector&) = delete;
-  ContourHandDetector& operator=(const ContourHandDetector&) = delete;
 
   // Detects the hand in `depth` (metres, 0 or non-finite = no data) seen by `camera`.
   // `region`: null (the slab behind the nearest depth) or a mask of the image's size (1 =
