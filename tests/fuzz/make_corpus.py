@@ -90,6 +90,16 @@ def main():
             {"frame": 1, "time_s": 0.033, "hands": [dict(hand, tracked=False)]},
             {"frame": 3, "time_s": 0.1, "hands": []}]
     out("poses", "three_records.jsonl", "\n".join(json.dumps(r) for r in recs) + "\n")
+    # poses.jsonl of the classical mode: hands without a skeleton, and a skeleton hand with
+    # its palm and fingertips.
+    contour = {"id": 0, "handedness": "right", "tracked": True, "confidence": 1.0, "skeleton": False,
+               "palm": [0.0, 0.03, 0.45], "fingertips": [[0.02, -0.05, 0.44], [0.0, -0.06, 0.44]],
+               "gestures": [{"name": "count_2", "score": 0.4, "active": True}]}
+    recs = [{"frame": 0, "time_s": 0.0, "hands": [contour], "timing_ms": {"total": 0.4}},
+            {"frame": 1, "time_s": 0.033, "hands": [dict(contour, fingertips=[])]},
+            {"frame": 2, "time_s": 0.066, "hands": [dict(hand, palm=[0.0, 0.03, 0.45],
+                                                         fingertips=[[0.0, 0.0, 0.5]] * 5)]}]
+    out("poses", "classic_records.jsonl", "\n".join(json.dumps(r) for r in recs) + "\n")
 
     # Hand mesh: the shipped WebXR right hand.
     os.makedirs(os.path.join(CORPUS, "hand_mesh"), exist_ok=True)
