@@ -22,3 +22,4 @@ gausshand_add_benchmark(bench_stages SOURCES bench_stages.cc DEPS gausshand::tra
 gausshand_add_benchmark(bench_scaling SOURCES bench_scaling.cc DEPS gausshand::tracker gausshand::synth)
 gausshand_add_benchmark(bench_two_hands SOURCES bench_two_hands.cc DEPS gausshand::tracker gausshand::synth gausshand::io gausshand::mesh)
 gausshand_add_benchmark(bench_color SOURCES bench_color.cc DEPS gausshand::synth gausshand::image)
+gausshand_add_benchmark(bench_classic SOURCES bench_classic.cc DEPS gausshand::classic gausshand::synth gausshand::image)

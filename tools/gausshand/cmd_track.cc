@@ -3,6 +3,7 @@
 // gestures and events of the shipped gesture models unless --gestures off) and
 // DIR/summary.json (docs/sequences.md), optionally DIR/overlay/NNNNNN.png pictures of the
 // projected model over the depth image (at the tracker's working resolution).
+// --method classic runs the classical contour mode instead (track_classic.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "overlay.h"
+#include "track_classic.h"
 #include "tracking_switches.h"
 #include "gesture_cli_util.h"
 #include "gausshand/core/file_util.h"
@@ -54,6 +56,7 @@ struct TrackCliOptions {
   TrackerFlags tracker;   // --model, --guidance, --forest, --guide-interval, switches, --evaluations
   GestureFlags gestures;  // --gestures, --gesture-rules
   bool quiet = false;
+  std::string method = "model";  // model | classic (the contour pipeline, track_classic.h)
 };
 
 // A pose for ground-truth joints without DOFs (sequences from other generators): rigid
@@ -287,8 +290,33 @@ Status RunTrackHands(const TrackCliOptions& o) {
   return Status::Ok();
 }
 
+// --method classic: the flags that only the model-based tracker reads are refused, not ignored.
+Status RunClassic(const TrackCliOptions& o) {
+  if (o.init_from_gt || o.candidates || !o.gestures.files.rules.empty())
+    return Status::Error(
+        "--method classic: --init-pose-from-gt, --candidates and --gesture-rules are for --method "
+        "model");
+  if (o.gestures.gestures != "on" && o.gestures.gestures != "off")
+    return Status::Error("--gestures: must be on or off, not '" + o.gestures.gestures + "'");
+  ClassicTrackRun run;
+  run.sequence = o.sequence;
+  run.out = o.out;
+  run.overlay = o.overlay;
+  run.independent = o.independent;
+  run.gestures = o.gestures.gestures != "off";
+  run.max_frames = o.max_frames;
+  run.quiet = o.quiet;
+  return RunClassicTrack(run);
+}
+
 Status RunTrack(const TrackCliOptions& o) {
   if (o.hands < 1 || o.hands > 8) return Status::Error("--hands must be in 1..8");
+  if (o.method == "classic") {
+    if (o.hands > 1) return Status::Error("--method classic: one hand (--hands > 1 is for --method model)");
+    return RunClassic(o);
+  }
+  if (o.method != "model")
+    return Status::Error("--method: must be model or classic, not '" + o.method + "'");
   if (o.hands > 1) {
     if (o.init_from_gt || o.candidates)
       return Status::Error("--hands > 1: --init-pose-from-gt and --candidates are for one hand only");
@@ -356,6 +384,11 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
   sub->add_option("--hands", opts->hands,
                   "Track up to N hands, each with its id and handedness (docs/two_hands.md); 1: the one hand")
+      ->capture_default_str();
+  sub->add_option(
+         "--method", opts->method,
+         "model: the model-based tracker; classic: the contour pipeline (palm, fingertips and "
+         "gestures, no skeleton; docs/two_hands.md)")
       ->capture_default_str();
   opts->tracker.AddTuning(sub);
 }

@@ -33,6 +33,7 @@ Status GestureFlags::MakeEngine(std::unique_ptr<GestureEngine>* engine) const {
 std::vector<HandFrameInput> InputsFromRecord(const PoseRecord& record, const Eigen::Isometry3d& world_from_camera) {
   std::vector<HandFrameInput> out;
   for (const TrackedHand& h : record.hands) {
+    if (!h.skeleton) continue;  // the classical mode's hands: no joints to take features from
     HandFrameInput in;
     in.id = h.id;
     in.handedness = HandednessNamed(h.handedness);
