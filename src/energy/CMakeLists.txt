@@ -1,3 +1,3 @@
 gausshand_add_module(energy
-  SOURCES energy.cc
+  SOURCES energy.cc color_energy.cc
   DEPS gausshand::projection gausshand::model gausshand::image gausshand::skeleton)

@@ -9,23 +9,19 @@
 #include "gausshand/core/rotation.h"
 #include "gausshand/core/status.h"
 #include "gausshand/projection/projection.h"
+#include "color_terms.h"
+#include "overlap.h"
 
 namespace gausshand {
 namespace {
 
+using energy_internal::ModelCovariance;
+using energy_internal::PairGrid;
+using energy_internal::PairOverlap;
+using energy_internal::Wendland;
+
 // Finger of a bone for collisions: -1 for the wrist and the rigid metacarpals.
 int CollisionFingerOfBone(int bone) { return IsFingerMetacarpal(bone) ? -1 : FingerOfBone(bone); }
-
-// Wendland phi(x) = (1 - x)^4 (4x + 1) and its derivative -20 x (1 - x)^3, for x >= 0.
-inline double Wendland(double x, double* derivative) {
-  if (x >= 1.0) {
-    *derivative = 0.0;
-    return 0.0;
-  }
-  const double a = 1.0 - x, a3 = a * a * a;
-  *derivative = -20.0 * x * a3;
-  return a3 * a * (4.0 * x + 1.0);
-}
 
 // 1D squared Euclidean distance transform (Felzenszwalb & Huttenlocher 2012) of f[0..n).
 void DistanceTransform1D(const double* f, int n, double* d, int* v, double* z) {
@@ -82,13 +78,8 @@ struct EnergyFrame {
   std::vector<double> dt_f, dt_d, dt_z;  // scratch of the 1D transforms
   std::vector<int> dt_v;
 
-  // Uniform grid over the image Gaussians' means (CSR: items of cell c are
-  // grid_items[grid_start[c] .. grid_start[c + 1])).
-  static constexpr double kGridCellPx = 8.0;
-  double grid_x0 = 0, grid_y0 = 0, grid_max_variance = 0;
-  int grid_w = 0, grid_h = 0;
-  std::vector<int> grid_start, grid_items, grid_cell;
-  std::vector<int> grid_fill;
+  PairGrid grid;  // over the image Gaussians' means
+  energy_internal::ColorFrame color;  // the colour views (empty: none)
   // The image Gaussians in grid order (grid_items), packed for the pair search: mean, variance
   // sigma^2 and depth, read one after the other.
   struct Item {
@@ -119,7 +110,7 @@ bool EnergyOptions::IsValid(std::string* error) const {
   if (!(empty_space_cap_px > 0)) return fail("empty_space_cap_px must be positive");
   if (!(dip_pip_ratio >= 0 && dip_pip_ratio <= 2)) return fail("dip_pip_ratio must be in [0, 2]");
   if (!(collision_sigmas > 0 && collision_sigmas < 10)) return fail("collision_sigmas must be in (0, 10)");
-  return true;
+  return color.IsValid(error);
 }
 
 struct Energy::Impl {
@@ -150,6 +141,7 @@ struct Energy::Impl {
   std::vector<ProjectionGradient> d_proj;
   std::vector<Eigen::Vector3d> d_mean;
   std::vector<Eigen::Matrix3d> d_cov;
+  energy_internal::ColorTerms color_terms;
 
   Impl(const HandModel& m, const EnergyOptions& o);
 
@@ -216,40 +208,11 @@ Energy::Impl::Impl(const HandModel& m, const EnergyOptions& o) : model(m), skele
 
 void EnergyFrame::BuildGrid() {
   const std::vector<ImageGaussian>& img = image->gaussians;
+  grid.Build(img);
   const int m = static_cast<int>(img.size());
-  grid_w = grid_h = 0;
-  grid_start.assign(1, 0);
-  grid_items.clear();
-  if (m == 0) return;
-  double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
-  grid_max_variance = 0;
-  for (const ImageGaussian& q : img) {
-    x0 = std::min(x0, q.mean_px.x());
-    y0 = std::min(y0, q.mean_px.y());
-    x1 = std::max(x1, q.mean_px.x());
-    y1 = std::max(y1, q.mean_px.y());
-    grid_max_variance = std::max(grid_max_variance, q.sigma_px * q.sigma_px);
-  }
-  grid_x0 = x0;
-  grid_y0 = y0;
-  grid_w = static_cast<int>((x1 - x0) / kGridCellPx) + 1;
-  grid_h = static_cast<int>((y1 - y0) / kGridCellPx) + 1;
-  grid_start.assign(static_cast<size_t>(grid_w) * grid_h + 1, 0);
-  grid_cell.resize(m);
-  for (int j = 0; j < m; ++j) {
-    const int cx = std::min(grid_w - 1, static_cast<int>((img[j].mean_px.x() - x0) / kGridCellPx));
-    const int cy = std::min(grid_h - 1, static_cast<int>((img[j].mean_px.y() - y0) / kGridCellPx));
-    grid_cell[j] = cy * grid_w + cx;
-    ++grid_start[grid_cell[j] + 1];
-  }
-  for (size_t c = 1; c < grid_start.size(); ++c) grid_start[c] += grid_start[c - 1];
-  grid_items.resize(m);
-  std::vector<int>& fill = grid_fill;
-  fill.assign(grid_start.begin(), grid_start.end() - 1);
-  for (int j = 0; j < m; ++j) grid_items[fill[grid_cell[j]]++] = j;
   grid_packed.resize(m);
   for (int k = 0; k < m; ++k) {
-    const ImageGaussian& q = img[grid_items[k]];
+    const ImageGaussian& q = img[grid.items[k]];
     grid_packed[k] = {q.mean_px, q.sigma_px * q.sigma_px, q.depth_m};
   }
 }
@@ -351,23 +314,21 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
     const double det_s = a * c - b * b;
     if (!(det_s > 0)) continue;
     const int part_i = model.gaussians[i].part;
-    const double reach = std::sqrt(k2 * (lmax + fr.grid_max_variance));
-    const int cx0 = std::max(0, static_cast<int>(std::floor((p.mean_px.x() - reach - fr.grid_x0) / fr.kGridCellPx)));
-    const int cy0 = std::max(0, static_cast<int>(std::floor((p.mean_px.y() - reach - fr.grid_y0) / fr.kGridCellPx)));
-    const int cx1 = std::min(fr.grid_w - 1, static_cast<int>(std::floor((p.mean_px.x() + reach - fr.grid_x0) / fr.kGridCellPx)));
-    const int cy1 = std::min(fr.grid_h - 1, static_cast<int>(std::floor((p.mean_px.y() + reach - fr.grid_y0) / fr.kGridCellPx)));
+    const double reach = std::sqrt(k2 * (lmax + fr.grid.max_variance));
+    int cx0, cx1, cy0, cy1;
     // The cells cx0..cx1 of a grid row hold consecutive items: one run per row (none when
     // the reach misses the grid).
-    if (cx0 > cx1) continue;
+    if (!fr.grid.Cells(p.mean_px, reach, &cx0, &cx1, &cy0, &cy1)) continue;
+    const ModelCovariance cov{a, b, c, det_s};
     for (int cy = cy0; cy <= cy1; ++cy) {
-    const int row = cy * fr.grid_w, begin = fr.grid_start[row + cx0], end = fr.grid_start[row + cx1 + 1];
+    const int row = cy * fr.grid.w, begin = fr.grid.start[row + cx0], end = fr.grid.start[row + cx1 + 1];
     for (int idx = begin; idx < end; ++idx) {
       const EnergyFrame::Item& q = fr.grid_packed[idx];
       const double vj = q.variance_px2;
       const Eigen::Vector2d d = p.mean_px - q.mean_px;
       const double r2 = d.squaredNorm();
       if (r2 > k2 * (lmax + vj)) continue;
-      const int j = fr.grid_items[idx];
+      const int j = fr.grid.items[idx];
       // Two-sided depth weight phi(|d_i - d_j| / r); one-sided phi(max(0, d_j - d_i) / r)
       // (a model Gaussian behind the observed surface may be occluded).
       const double xd = (p.depth_m - q.depth_m) * inv_r;
@@ -382,30 +343,8 @@ void Energy::Impl::CollectPairs(bool do_sim, bool do_cov, bool want_grad) {
       Pair& pr = pairs[num_pairs];
       pr.i = i;
       pr.j = j;
-      if (isotropic) {
-        // S = v_i I: D = 2 pi v_i v_j / V exp(-r2 / (2 V)), V = v_i + v_j.
-        const double vi = a, V = vi + vj, iV = 1.0 / V;
-        pr.d = part_factor * 2.0 * M_PI * vi * vj * iV * std::exp(-0.5 * r2 * iV);
-        if (want_grad) {
-          pr.d_mean = -pr.d * iV * d;
-          pr.d_cov(0, 0) = pr.d * 0.5 * (1.0 / vi - iV + 0.5 * r2 * iV * iV);
-        }
-      } else {
-        const double A00 = a + vj, A11 = c + vj, A01 = b;
-        const double inv_det = 1.0 / (A00 * A11 - A01 * A01);
-        Eigen::Matrix2d Ainv;
-        Ainv << A11 * inv_det, -A01 * inv_det, -A01 * inv_det, A00 * inv_det;
-        const Eigen::Vector2d Ad = Ainv * d;
-        const double qf = d.dot(Ad);
-        if (qf > k2) continue;
-        pr.d = part_factor * 2.0 * M_PI * std::sqrt(det_s * vj * vj * inv_det) * std::exp(-0.5 * qf);
-        if (want_grad) {
-          pr.d_mean = -pr.d * Ad;
-          Eigen::Matrix2d Sinv;
-          Sinv << c / det_s, -b / det_s, -b / det_s, a / det_s;
-          pr.d_cov = pr.d * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
-        }
-      }
+      if (!PairOverlap(isotropic, cov, vj, d, r2, k2, part_factor, want_grad, &pr.d, &pr.d_mean, &pr.d_cov))
+        continue;
       pr.w = w;
       pr.wc = wc;
       if (want_grad) {
@@ -688,6 +627,16 @@ double Energy::Impl::Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gr
   if (do_cov) t.coverage = Coverage(want_grad);
   if (o.empty_space_weight > 0) t.empty_space = EmptySpace(want_grad);
   if (want_grad) BackpropagateProjections();
+  const bool do_color = o.color.weight > 0 && !frame->color.views.empty();
+  if (do_color) {
+    energy_internal::ColorSums sums;
+    t.color = color_terms.Evaluate(frame->color, model, o.color, o.prune_sigmas, o.soft_clamp, world, want_grad,
+                                   o.color.weight, &d_mean, &d_cov, &sums);
+    t.color_similarity = sums.similarity;
+    t.color_coverage = sums.coverage;
+    t.color_views = static_cast<int>(frame->color.views.size());
+    t.color_pairs = sums.pairs;
+  }
   if (o.collision_weight > 0) t.collision = Collision(want_grad);
   if (want_grad) GaussianGradientsToDofs(gradient);
   if (o.limit_weight > 0) t.limits = Limits(dofs, gradient);
@@ -697,6 +646,7 @@ double Energy::Impl::Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gr
   t.total = o.similarity_weight * t.similarity + o.coverage_weight * t.coverage - o.limit_weight * t.limits -
             o.collision_weight * t.collision - o.smoothness_weight * t.smoothness -
             o.empty_space_weight * t.empty_space - o.coupling_weight * t.coupling;
+  if (do_color) t.total += o.color.weight * t.color;
   if (terms) *terms = t;
   return t.total;
 }
@@ -719,6 +669,11 @@ void Energy::set_options(const EnergyOptions& options) {
 }
 
 void Energy::SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation) {
+  SetFrame(camera, image, segmentation, {});
+}
+
+void Energy::SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation,
+                      std::vector<ColorEnergyView> color_views) {
   Impl& m = *impl_;
   // The buffers are reused unless another energy still shares them.
   if (!m.frame || m.frame.use_count() > 1) m.frame = std::make_shared<EnergyFrame>();
@@ -728,6 +683,7 @@ void Energy::SetFrame(const Camera& camera, const ImageGaussians& image, const H
   f.cap_px = m.options.empty_space_cap_px;
   f.BuildDistanceTransform(segmentation);
   f.BuildGrid();
+  f.color.Set(std::move(color_views), static_cast<int>(m.model.gaussians.size()));
   m.camera = &f.camera;
   m.image = f.image;
 }
@@ -740,6 +696,11 @@ void Energy::ShareFrame(const Energy& source) {
   impl_->frame = from.frame;
   impl_->camera = &from.frame->camera;
   impl_->image = from.frame->image;
+}
+
+const std::vector<ColorEnergyView>& Energy::color_views() const {
+  static const std::vector<ColorEnergyView> kNone;
+  return impl_->frame ? impl_->frame->color.views : kNone;
 }
 
 double Energy::SilhouetteDistance(double x, double y, Eigen::Vector2d* gradient) const {

@@ -82,4 +82,13 @@ WorldGaussian MoveGaussian(const Eigen::Isometry3d& b_from_a, const WorldGaussia
   return g;
 }
 
+void BackpropagateMove(const Eigen::Isometry3d& b_from_a, const Eigen::Vector3d& d_mean_b,
+                       const Eigen::Matrix3d& d_covariance_b, Eigen::Vector3d* d_mean_a,
+                       Eigen::Matrix3d* d_covariance_a) {
+  GH_CHECK(d_mean_a != nullptr && d_covariance_a != nullptr, "outputs are null");
+  const Eigen::Matrix3d& R = b_from_a.linear();
+  *d_mean_a = R.transpose() * d_mean_b;
+  *d_covariance_a = R.transpose() * d_covariance_b * R;
+}
+
 }  // namespace gausshand

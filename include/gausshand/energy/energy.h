@@ -32,6 +32,9 @@
 //   (min(D(mu_i), cap) / sigma_i)^2, D the distance in pixels from the projected mean to the
 //   nearest hand pixel of the segmentation (a bilinearly interpolated distance transform).
 //
+// - E_color (colour views; energy/color_energy.h): w_color times the mean over the frame's
+//   colour views of each view's colour similarity and coverage; off by default.
+//
 // All terms have analytic gradients with respect to the DOFs (rotation DOFs 3-5: the
 // left-multiplied increment of ApplyStep), by the chain rule through the projection and
 // Skeleton::PointJacobian; tests check each against central finite differences.
@@ -47,6 +50,7 @@
 #include <string>
 #include <vector>
 
+#include "gausshand/energy/color_energy.h"
 #include "gausshand/image/camera.h"
 #include "gausshand/image/quadtree.h"
 #include "gausshand/image/segmentation.h"
@@ -75,6 +79,8 @@ struct EnergyOptions {
   double dip_pip_ratio = 0.67;       // kappa
   double empty_space_weight = 0.02;  // w_emp
   double empty_space_cap_px = 40.0;  // cap of the distance in E_emp
+  // The colour term (energy/color_energy.h); weight 0: off.
+  ColorEnergyOptions color;
   bool IsValid(std::string* error) const;
 };
 
@@ -89,6 +95,13 @@ struct EnergyTerms {
   double empty_space = 0.0;
   double coupling = 0.0;
   int pairs = 0;  // model/image pairs within the pruning radius
+  // Colour views (energy/color_energy.h), means over the views: E_csim, E_ccov and
+  // E_csim + w_ccov E_ccov (weighted by color.weight in `total`); 0 without colour.
+  double color_similarity = 0.0;
+  double color_coverage = 0.0;
+  double color = 0.0;
+  int color_views = 0;
+  int color_pairs = 0;  // model/colour image pairs within the pruning radius, all views
 };
 
 class Energy {
@@ -109,8 +122,15 @@ class Energy {
   // built here) and the segmentation (its mask gives E_emp's distance transform, computed
   // here).
   void SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation);
-  // The frame `source` was given by its last SetFrame (camera, image Gaussians, distance
-  // transform and grid, shared, not computed again): for several energies on one frame, e.g.
+  // The same with the frame's colour views (their images referenced like `image`; a grid over
+  // each is built here): E_color is evaluated when options().color.weight > 0 and
+  // `color_views` is not empty. Each view's model_colors is empty or has one colour per
+  // model Gaussian (checked). For colour alone, give the depth terms weight 0 and an empty
+  // `image` and a segmentation with found = false.
+  void SetFrame(const Camera& camera, const ImageGaussians& image, const HandSegmentation& segmentation,
+                std::vector<ColorEnergyView> color_views);
+  // The frame `source` was given by its last SetFrame (camera, image Gaussians, colour
+  // views, distance transform and grids, shared, not computed again): for several energies on one frame, e.g.
   // models of other sizes. Holds until this energy's next SetFrame or ShareFrame; `source`
   // may change frames meanwhile. Preconditions (checked): source has a frame, and both have
   // the same EnergyOptions::empty_space_cap_px (the distance transform's window depends on it).
@@ -120,6 +140,9 @@ class Energy {
   // dE/d(dofs) (rotation: left increment). `terms` may be null. Precondition: SetFrame was
   // called. No allocation once buffers have grown.
   double Evaluate(const Dofs& dofs, const Dofs* prediction, Dofs* gradient, EnergyTerms* terms);
+
+  // The colour views of the frame (SetFrame); empty without.
+  const std::vector<ColorEnergyView>& color_views() const;
 
   // The posed and projected model Gaussians of the last Evaluate (for overlays).
   void LastProjection(std::vector<Eigen::Vector2d>* means_px, std::vector<double>* sigmas_px,

@@ -64,4 +64,16 @@ void BackpropagateProjection(const Camera& camera, const WorldGaussian& g, Gauss
 // bone unchanged), e.g. from the depth camera's frame into a colour camera's.
 WorldGaussian MoveGaussian(const Eigen::Isometry3d& b_from_a, const WorldGaussian& g_in_a);
 
+// Chain rule through MoveGaussian: the gradient of a scalar with respect to the moved
+// Gaussian's mean and covariance (frame b; e.g. BackpropagateProjection's outputs in a colour
+// camera) to its gradient with respect to the original's (frame a, the depth camera's):
+// with R = b_from_a.linear(), *d_mean_a = R^T d_mean_b and *d_covariance_a = R^T H_b R
+// (the translation does not touch the covariance). A colour view's projection is thereby
+// differentiated with respect to the depth-frame Gaussians, and on through the skeleton to
+// the 26 DOFs as for the depth view (energy/energy.h; docs/multiview.md, "Projection of the
+// SAG model into colour views").
+void BackpropagateMove(const Eigen::Isometry3d& b_from_a, const Eigen::Vector3d& d_mean_b,
+                       const Eigen::Matrix3d& d_covariance_b, Eigen::Vector3d* d_mean_a,
+                       Eigen::Matrix3d* d_covariance_a);
+
 }  // namespace gausshand
