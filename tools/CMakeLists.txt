@@ -44,3 +44,9 @@ target_link_libraries(gausshand_make_models PRIVATE gausshand::mesh gausshand::m
                       opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(gausshand_make_models PRIVATE
     GAUSSHAND_SOURCE_MODELS_DIR="${GAUSSHAND_SOURCE_MODELS_DIR}")
+
+# The colour-view pictures of docs/multiview.md (the fitted model projected into every
+# colour view of one frame). Not installed: a developer tool.
+add_executable(gausshand_multiview_picture multiview_picture.cc)
+target_link_libraries(gausshand_multiview_picture PRIVATE gausshand::tracker gausshand::io gausshand_warnings
+                      opencv_core opencv_imgproc opencv_imgcodecs)

@@ -190,7 +190,12 @@ std::vector<Hypothesis> Tracker::Impl::MakeHypotheses(const Prediction& predicti
   for (const Hypothesis& h : guidance.hypotheses)
     if (AllFinite(h.dofs)) hypotheses.push_back(h);
   // No pose, or the last frame was lost: starts on the blob.
-  if (!has_pose || lost_frames > 0) tracker_internal::BlobHypotheses(skeleton, segmentation, &hypotheses);
+  if (!has_pose || lost_frames > 0) {
+    if (options.views == TrackingViews::kColor)
+      ColorStartHypotheses(&hypotheses);
+    else
+      tracker_internal::BlobHypotheses(skeleton, segmentation, &hypotheses);
+  }
   return hypotheses;
 }
 

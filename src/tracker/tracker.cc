@@ -20,20 +20,19 @@ double tracker_internal::ThreadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+using tracker_internal::EmptyResult;
 using tracker_internal::MsSince;
 using tracker_internal::ThreadCpuMs;
 
-namespace {
-
-// A result with nothing tracked and every field defined (joints at the origin, identity
-// rotations), as a bad frame or a frame without a hand returns it.
-TrackResult EmptyResult() {
+TrackResult tracker_internal::EmptyResult() {
   TrackResult r;
   r.fingertips.fill(Eigen::Vector3d::Zero());
   r.joints.positions.fill(Eigen::Vector3d::Zero());
   r.joints.orientations.fill(Eigen::Quaterniond::Identity());
   return r;
 }
+
+namespace {
 
 // ReduceToWorkingResolution of a frame that has passed Frame::Validate (Track validates
 // every input once; a second pass over the pixels costs as much as the reduction).
@@ -68,7 +67,7 @@ Status ReduceValidFrame(const Frame& frame, const TrackerOptions& options, Frame
 }  // namespace
 
 bool TrackerOptions::IsValid(std::string* error) const {
-  if (!segmentation.IsValid(error) || !quadtree.IsValid(error) || !energy.IsValid(error) ||
+  if (!color.IsValid(error) || !segmentation.IsValid(error) || !quadtree.IsValid(error) || !energy.IsValid(error) ||
       !optimizer.IsValid(error) || !guidance.IsValid(error) || !online_scale.IsValid(error) ||
       !plane_removal.IsValid(error))
     return false;
@@ -109,9 +108,10 @@ Status ReduceToWorkingResolution(const Frame& frame, const TrackerOptions& optio
 Tracker::Tracker() = default;
 Tracker::~Tracker() = default;
 
-Status Tracker::Create(const HandModel& model, const TrackerOptions& options,
+Status Tracker::Create(const HandModel& model, const TrackerOptions& requested,
                        std::unique_ptr<Tracker>* tracker) {
   GH_CHECK(tracker != nullptr, "tracker output is null");
+  const TrackerOptions options = tracker_internal::ApplyViews(requested);
   std::shared_ptr<RandomForest> forest;
   if (options.guidance.enabled) {
     const std::string path =
@@ -126,15 +126,19 @@ Status Tracker::Create(const HandModel& model, const TrackerOptions& options,
   return Create(model, options, std::move(forest), tracker);
 }
 
-Status Tracker::Create(const HandModel& model, const TrackerOptions& options,
+Status Tracker::Create(const HandModel& model, const TrackerOptions& requested,
                        std::shared_ptr<const RandomForest> forest, std::unique_ptr<Tracker>* tracker) {
   GH_CHECK(tracker != nullptr, "tracker output is null");
+  const TrackerOptions options = tracker_internal::ApplyViews(requested);
   std::string error;
   if (!model.IsValid(&error)) return Status::Error("hand model '" + model.name + "': " + error);
   if (model.gaussians.empty()) return Status::Error("hand model '" + model.name + "': has no Gaussians");
   if (!options.IsValid(&error)) return Status::Error(error);
   std::unique_ptr<Tracker> t(new Tracker());
   t->impl_ = std::make_unique<Impl>(model, options);
+  if (options.views != TrackingViews::kDepth && !options.color.skin_model_path.empty())
+    GH_RETURN_IF_ERROR(SkinModel::Load(options.color.skin_model_path, &t->impl_->skin)
+                           .WithContext("TrackerOptions::color.skin_model_path"));
   if (options.guidance.enabled)
     GH_RETURN_IF_ERROR(DetectionGuide::Create(std::move(forest), t->impl_->skeleton, options.guidance, &t->impl_->guide));
   *tracker = std::move(t);
@@ -224,6 +228,7 @@ const HandModel& Tracker::model() const { return impl_->model; }
 const TrackerOptions& Tracker::options() const { return impl_->options; }
 const HandSegmentation& Tracker::last_segmentation() const { return impl_->segmentation; }
 const ImageGaussians& Tracker::last_image_gaussians() const { return impl_->image; }
+const std::vector<ColorEnergyView>& Tracker::last_color_views() const { return impl_->color_views; }
 const Frame* Tracker::last_working_frame() const { return impl_->working_used ? &impl_->working : nullptr; }
 
 void Tracker::LastModelProjection(std::vector<Eigen::Vector2d>* means_px,
@@ -317,6 +322,7 @@ TrackResult Tracker::Impl::Track(const Frame& input, const std::vector<Hypothesi
   };
   StageTimingMs timing;
   tracker_internal::StageClock clock;
+  if (options.views == TrackingViews::kColor) return TrackColorOnly(input, extra_hypotheses);
   working_used = false;
   Status s = input.Validate();
   if (!s.ok()) return fail(s);
@@ -345,6 +351,18 @@ TrackResult Tracker::Impl::Track(const Frame& input, const std::vector<Hypothesi
   }
   guidance.hypotheses.insert(guidance.hypotheses.end(), extra_hypotheses.begin(), extra_hypotheses.end());
 
+  // Colour views with depth: their colour Gaussians in the depth hand's region.
+  double color_ms = 0.0;
+  if (options.views == TrackingViews::kAll) {
+    color_views.clear();
+    if (segmentation.found) {
+      const auto tc = std::chrono::steady_clock::now();
+      s = PrepareColorViews(input, &frame);
+      if (!s.ok()) return fail(s);
+      color_ms = MsSince(tc);
+    }
+  }
+
   // 3. Tracking on the hand found.
   r = TrackHand(frame, guidance);
   if (guide) {
@@ -357,6 +375,7 @@ TrackResult Tracker::Impl::Track(const Frame& input, const std::vector<Hypothesi
   r.timing_ms.reduction = timing.reduction;
   r.timing_ms.segmentation = timing.segmentation;
   r.timing_ms.guidance = summary.total_ms;
+  r.timing_ms.color = color_ms;
   r.timing_ms.total = MsSince(t0);
   r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
   return r;
@@ -448,7 +467,13 @@ TrackResult Tracker::Impl::TrackHand(const Frame& frame, const TrackingGuidance&
   clock.Lap(&timing.quadtree);
 
   // Hypotheses, late fusion, refinement.
-  energy->SetFrame(frame.depth_camera, image, segmentation);
+  if (options.views == TrackingViews::kDepth) {
+    energy->SetFrame(frame.depth_camera, image, segmentation);
+  } else {
+    energy->SetFrame(frame.depth_camera, image, segmentation, color_views);
+    r.num_color_views = static_cast<int>(color_views.size());
+    for (const ColorEnergyView& v : color_views) r.num_color_gaussians += static_cast<int>(v.image->gaussians.size());
+  }
   has_frame = true;
   clock.Lap(&timing.energy_setup);
   std::vector<Hypothesis> hypotheses = MakeHypotheses(prediction, guidance);
@@ -480,6 +505,17 @@ void Tracker::Impl::Describe(const Frame& frame, const OptimizationSummary& best
   PoseKinematics kin;
   skeleton.Compute(r->dofs, &kin);
   r->joints = ComputeJoints(skeleton, kin, model.joint_radii);
+  if (options.views == TrackingViews::kColor) {
+    // No depth for the calibrated cues: the confidence is the colour similarity's, mapped as
+    // SimilarityConfidence maps E_sim.
+    r->similarity_confidence =
+        SimilarityConfidence(best.terms.color_similarity, options.confidence_low, options.confidence_high);
+    r->confidence = r->similarity_confidence;
+    for (int f = 0; f < kNumFingers; ++f) r->fingertips[f] = r->joints.positions[FingertipJoints()[f]];
+    result_dofs = r->dofs;
+    has_result = true;
+    return;
+  }
   ConfidenceCues& cues = r->confidence_cues;
   cues.similarity = best.terms.similarity;
   cues.coverage = best.terms.coverage;
@@ -533,6 +569,7 @@ std::map<std::string, double> StageTimingToMap(const StageTimingMs& t) {
           {"fingers", t.fingers},
           {"confidence", t.confidence},
           {"shape", t.shape},
+          {"color", t.color},
           {"reset", t.reset}};
 }
 

@@ -22,6 +22,17 @@ namespace gausshand {
 namespace tracker_internal {
 
 double ThreadCpuMs();
+// A result with nothing tracked and every field defined (joints at the origin, identity
+// rotations), as a bad frame or a frame without a hand returns it.
+TrackResult EmptyResult();
+// The options as the tracker applies them for options.views (color_views.cc): kAll sets the
+// energy's colour weight; kColor also turns the depth terms, the guidance and the online
+// scale off.
+TrackerOptions ApplyViews(const TrackerOptions& options);
+// The point nearest (least squares) to rays origin + t direction; false for fewer than two
+// rays or (nearly) parallel ones.
+bool TriangulateRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& directions,
+                     Eigen::Vector3d* point);
 inline double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -84,6 +95,17 @@ struct Tracker::Impl {
   bool working_used = false;  // the last frame was tracked as `working`, not as the input
   std::vector<WorldGaussian> confidence_work;  // MeasureFitCues' buffer
 
+  // Colour views (options.views color or all; color_views.cc): the skin model, per input
+  // view its region and colour Gaussians, and the views the energy uses (pointing into
+  // color_images; color_view_index[k] is the input view of color_views[k]).
+  SkinModel skin;
+  std::vector<ColorDecomposer> color_decomposers;
+  std::vector<ColorRegion> color_regions;
+  std::vector<ColorImageGaussians> color_images;
+  std::vector<ColorEnergyView> color_views;
+  std::vector<int> color_view_index;
+  mutable std::vector<int> chamfer_buffer;
+
   // Online scale (OnlineScaleOptions): the estimate, the scale the model is built at, and
   // the energies of the two neighbouring candidate scales (built at model_scale).
   OnlineScaleState scale;
@@ -121,6 +143,14 @@ struct Tracker::Impl {
   Status Guide(const Frame& frame, bool* fitted, TrackingGuidance* guidance, GuidanceSummary* summary);
   void HandleDisagreement(const Frame& frame, bool fitted, TrackingGuidance* guidance, GuidanceSummary* summary,
                           TrackResult* r);
+
+  // Colour views (color_views.cc): the frame's colour Gaussian images, for colour with depth
+  // (`depth_frame`: the working frame whose hand this->segmentation is) or alone (null);
+  // colour-only tracking of a whole frame; its start poses from the skin regions.
+  Status PrepareColorViews(const Frame& input, const Frame* depth_frame);
+  TrackResult TrackColorOnly(const Frame& input, const std::vector<Hypothesis>& extra_hypotheses);
+  void ColorStartHypotheses(std::vector<Hypothesis>* out) const;
+  bool InnermostPixelOf(const ColorRegion& region, Eigen::Vector2d* pixel) const;
 
   // Stages of TrackHand (hypotheses.cc, refinement.cc).
   std::vector<Hypothesis> MakeHypotheses(const Prediction& prediction, const TrackingGuidance& guidance) const;

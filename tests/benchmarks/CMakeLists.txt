@@ -20,3 +20,4 @@ gausshand_add_benchmark(bench_gestures SOURCES bench_gestures.cc DEPS gausshand:
 gausshand_add_benchmark(bench_hand_finding SOURCES bench_hand_finding.cc DEPS gausshand::synth gausshand::image)
 gausshand_add_benchmark(bench_stages SOURCES bench_stages.cc DEPS gausshand::tracker gausshand::synth gausshand::gestures)
 gausshand_add_benchmark(bench_scaling SOURCES bench_scaling.cc DEPS gausshand::tracker gausshand::synth)
+gausshand_add_benchmark(bench_multiview SOURCES bench_multiview.cc DEPS gausshand::tracker gausshand::synth)

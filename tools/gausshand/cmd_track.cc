@@ -262,6 +262,9 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
                 "Initialize frame 0 (only) from groundtruth.jsonl, to evaluate tracking alone");
   opts->gestures.Add(sub);
   sub->add_option("--frames", opts->max_frames, "Track only the first N frames");
+  sub->add_option("--views", opts->tracker.views,
+                  "Cameras to track with: depth (default), color (the calibrated colour views alone) or all "
+                  "(depth and colour; docs/multiview.md)");
   opts->tracker.AddTuning(sub);
 }
 

@@ -100,6 +100,8 @@ Status TrackerFlags::MakeTracker(Handedness handedness, HandModel* hand_model,
   options.guidance.forest_path = forest;
   if (guide_interval > 0) options.guidance.confident_interval = guide_interval;
   switches.Apply(&options);
+  if (!ParseTrackingViews(views, &options.views))
+    return Status::Error("--views must be depth, color or all, not '" + views + "'");
   return Tracker::Create(*hand_model, options, tracker).WithContext(model_path);
 }
 

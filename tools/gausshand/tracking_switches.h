@@ -36,6 +36,7 @@ struct TrackerFlags {
   std::string forest;
   int guide_interval = -1;   // -1: GuidanceOptions::confident_interval's default
   int max_evaluations = -1;  // -1: TrackerOptions' default
+  std::string views = "depth";  // TrackerOptions::views (`track --views`)
   TrackingSwitches switches;
 
   // --model, --guidance, --forest and --guide-interval.

@@ -37,11 +37,13 @@
 #include "gausshand/core/status.h"
 #include "gausshand/energy/energy.h"
 #include "gausshand/forest/forest.h"
+#include "gausshand/image/color_gaussians.h"
 #include "gausshand/image/image.h"
 #include "gausshand/image/plane_removal.h"
 #include "gausshand/image/quadtree.h"
 #include "gausshand/image/resample.h"
 #include "gausshand/image/segmentation.h"
+#include "gausshand/image/skin_model.h"
 #include "gausshand/model/hand_model.h"
 #include "gausshand/optimizer/optimizer.h"
 #include "gausshand/skeleton/joints.h"
@@ -108,7 +110,61 @@ struct OnlineScaleOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Which cameras of a frame the tracker fits the model to (docs/multiview.md, "Tracking with
+// colour views"): the depth camera alone (the default, and the only mode before colour
+// views), the calibrated colour views alone (Frame::color_views; no depth is read), or both.
+enum class TrackingViews { kDepth, kColor, kAll };
+// "depth", "color", "all" (the words of `gausshand track --views`).
+const char* TrackingViewsName(TrackingViews views);
+bool ParseTrackingViews(const std::string& name, TrackingViews* views);
+
+// Tracking with colour views (TrackerOptions::views = kColor or kAll; docs/multiview.md).
+// Per view and frame: the hand's region (kAll: the depth hand region carried into the view,
+// ProjectDepthRegionToView with `region_projection`, whose margin_px widens it; kColor: the
+// view's skin region, FindSkinRegion), the colour quadtree over it (DecomposeColor), and
+// every model Gaussian's colour in the view set to the mean colour of its leaves (kAll) or
+// of the leaves the skin model calls skin (kColor: EstimateSkinColor with `min_skin`); the
+// energy then has the colour term (energy/color_energy.h) with weight
+// `weight` (kAll) or `color_only_weight` and no depth terms (kColor). A view whose
+// decomposition has fewer than `min_view_gaussians` Gaussians is left out of the frame.
+struct ColorTrackingOptions {
+  // The depth region carried into the views with a margin of 4 pixels: the parts of the
+  // hand the depth camera does not see lie along its outline in the other views.
+  static RegionProjectionOptions DefaultRegionProjection() {
+    RegionProjectionOptions o;
+    o.margin_px = 4;
+    return o;
+  }
+  // Coarser leaves than the decomposition's defaults (4 px and a colour spread of 0.12):
+  // the cost of the colour term grows with the Gaussians per view, and the shading, noise and
+  // texture of skin split the defaults' cells into 2 px leaves that say no more about the
+  // pose.
+  static ColorQuadtreeOptions DefaultQuadtree() {
+    ColorQuadtreeOptions o;
+    o.min_cell_px = 4;
+    o.max_color_spread = 0.12;
+    return o;
+  }
+  double weight = 1.0;             // w_color beside the depth terms (kAll)
+  double color_only_weight = 1.0;  // w_color alone (kColor)
+  // The skin model: empty = the generic prior (SkinModel()); else a file (SkinModel::Load,
+  // read by Tracker::Create).
+  std::string skin_model_path;
+  SkinRegionOptions skin_region;
+  RegionProjectionOptions region_projection = DefaultRegionProjection();
+  ColorQuadtreeOptions quadtree = DefaultQuadtree();
+  double min_skin = 0.5;
+  int min_view_gaussians = 8;
+  // Colour only: a hand is found when at least this many views have a region; the start
+  // (no pose to continue) needs two to triangulate (docs/multiview.md, "Start and recovery").
+  int min_views = 2;
+  bool IsValid(std::string* error) const;
+};
+
 struct TrackerOptions {
+  // The cameras used (above); kDepth changes nothing of the depth tracker.
+  TrackingViews views = TrackingViews::kDepth;
+  ColorTrackingOptions color;
   SegmentationOptions segmentation;
   QuadtreeOptions quadtree;
   EnergyOptions energy;
@@ -231,6 +287,7 @@ struct StageTimingMs {
   double fingers = 0.0;       // the per-finger hypotheses (TrackerOptions::finger_resets)
   double confidence = 0.0;    // the result's joints and the calibrated confidence's cues
   double shape = 0.0;         // the online hand scale and finger lengths (when scheduled)
+  double color = 0.0;         // colour views: skin regions and colour quadtrees (views color, all)
   double reset = 0.0;         // the reset by detection disagreement (when it happens)
   double total = 0.0;
   double cpu_total = 0.0;
@@ -258,6 +315,9 @@ struct TrackResult {
   std::array<Eigen::Vector3d, kNumFingers> fingertips;  // thumb first, depth camera frame
   EnergyTerms energy;         // terms at the final pose
   int num_image_gaussians = 0;
+  // Colour views used on this frame and their colour image Gaussians (views color, all).
+  int num_color_views = 0;
+  int num_color_gaussians = 0;
   int best_hypothesis = -1;
   std::string best_hypothesis_source;
   int evaluations = 0;        // energy evaluations over all hypotheses
@@ -352,6 +412,9 @@ class Tracker {
   const TrackerOptions& options() const;
   // Data of the last frame, for overlays and debugging.
   const HandSegmentation& last_segmentation() const;
+  // The colour views of the last frame as the energy used them (views color, all; empty
+  // otherwise): camera, camera_from_depth, colour Gaussians (valid until the next Track).
+  const std::vector<ColorEnergyView>& last_color_views() const;
   const ImageGaussians& last_image_gaussians() const;
   // The last frame as the tracker worked on it (reduced to the working resolution, large
   // planes removed: ReduceToWorkingResolution), or null when it worked on the input as it
