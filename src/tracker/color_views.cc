@@ -48,6 +48,10 @@ bool ColorTrackingOptions::IsValid(std::string* error) const {
   if (!(min_skin >= 0 && min_skin <= 1)) return fail("min_skin must be in [0, 1]");
   if (min_view_gaussians < 1) return fail("min_view_gaussians must be >= 1");
   if (min_views < 1) return fail("min_views must be >= 1");
+  if (!(track_window_margin_px >= 0 && track_window_margin_px < 1000))
+    return fail("track_window_margin_px must be in [0, 1000)");
+  if (!(confidence_low >= 0 && confidence_high > confidence_low && confidence_high <= 1))
+    return fail("need 0 <= confidence_low < confidence_high <= 1");
   return true;
 }
 
@@ -115,6 +119,34 @@ bool InnermostPixel(const ColorRegion& region, std::vector<int>* buffer, Eigen::
 
 }  // namespace
 
+// Clears the pixels of `region` outside [x0, x1) x [y0, y1) and recomputes its box and count.
+void KeepInBox(int x0, int y0, int x1, int y1, ColorRegion* region) {
+  int count = 0, bx0 = region->mask.width, by0 = region->mask.height, bx1 = 0, by1 = 0;
+  for (int y = region->y_begin; y < region->y_end; ++y)
+    for (int x = region->x_begin; x < region->x_end; ++x) {
+      uint8_t& px = region->mask.at(x, y);
+      if (!px) continue;
+      if (x < x0 || x >= x1 || y < y0 || y >= y1) {
+        px = 0;
+        continue;
+      }
+      ++count;
+      bx0 = std::min(bx0, x);
+      by0 = std::min(by0, y);
+      bx1 = std::max(bx1, x + 1);
+      by1 = std::max(by1, y + 1);
+    }
+  region->pixel_count = count;
+  if (count == 0) {
+    region->x_begin = region->y_begin = region->x_end = region->y_end = 0;
+    return;
+  }
+  region->x_begin = bx0;
+  region->y_begin = by0;
+  region->x_end = bx1;
+  region->y_end = by1;
+}
+
 bool TriangulateRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& directions,
                      Eigen::Vector3d* point) {
   if (origins.size() < 2 || origins.size() != directions.size()) return false;
@@ -140,6 +172,17 @@ bool TriangulateRays(const std::vector<Eigen::Vector3d>& origins, const std::vec
 Status Tracker::Impl::PrepareColorViews(const Frame& input, const Frame* depth_frame) {
   const ColorTrackingOptions& co = options.color;
   const int n = static_cast<int>(input.color_views.size());
+  // Colour alone with a trusted pose: the search is limited to the predicted hand.
+  const bool trust_pose = depth_frame == nullptr && has_pose && lost_frames == 0;
+  HandJoints predicted;
+  std::vector<WorldGaussian> predicted_gaussians;
+  if (trust_pose) {
+    const Dofs pose = Predict().dofs;
+    predicted = ComputeJoints(skeleton, pose);
+    PoseKinematics kin;
+    skeleton.Compute(pose, &kin);
+    PoseGaussians(model, kin, &predicted_gaussians);
+  }
   color_views.clear();
   color_view_index.clear();
   color_regions.resize(n);
@@ -149,6 +192,7 @@ Status Tracker::Impl::PrepareColorViews(const Frame& input, const Frame* depth_f
     const ColorView& view = input.color_views[v];
     ColorRegion& region = color_regions[v];
     color_images[v] = ColorImageGaussians();
+    using tracker_internal::KeepInBox;
     if (depth_frame != nullptr) {
       // The depth hand region carried into the view (occlusion by other depth pixels
       // included) and widened by region_projection.margin_px: the skin model need not find
@@ -156,8 +200,36 @@ Status Tracker::Impl::PrepareColorViews(const Frame& input, const Frame* depth_f
       GH_RETURN_IF_ERROR(ProjectDepthRegionToView(depth_frame->depth, segmentation.mask, depth_frame->depth_camera,
                                                   view.camera, co.region_projection, &region)
                              .WithContext(view.camera.name));
-    } else {
+    } else if (!trust_pose) {
       GH_RETURN_IF_ERROR(FindSkinRegion(view.image, skin, co.skin_region, &region).WithContext(view.camera.name));
+    } else {
+      // While tracking: every skin pixel (no component limit) inside the predicted hand's
+      // box in the view widened by track_window_margin_px, so that larger skin-coloured
+      // things elsewhere do not crowd the hand out.
+      SkinRegionOptions all = co.skin_region;
+      all.max_components = 1 << 20;
+      all.min_component_pixels = 1;
+      GH_RETURN_IF_ERROR(FindSkinRegion(view.image, skin, all, &region).WithContext(view.camera.name));
+      const Eigen::Isometry3d T = CameraFromDepth(input.depth_camera, view.camera);
+      double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+      bool in_front = true;
+      for (const Eigen::Vector3d& q : predicted.positions) {
+        const Eigen::Vector3d qc = T * q;
+        if (qc.z() < kMinProjectionDepthM) in_front = false;
+        if (!in_front) break;
+        const Eigen::Vector2d u = view.camera.Project(qc);
+        x0 = std::min(x0, u.x());
+        y0 = std::min(y0, u.y());
+        x1 = std::max(x1, u.x());
+        y1 = std::max(y1, u.y());
+      }
+      if (!in_front) {
+        region = ColorRegion();
+        continue;
+      }
+      const double m = co.track_window_margin_px;
+      KeepInBox(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m)),
+                static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m)), &region);
     }
     if (region.pixel_count == 0) continue;
     GH_RETURN_IF_ERROR(color_decomposers[v]
@@ -170,7 +242,28 @@ Status Tracker::Impl::PrepareColorViews(const Frame& input, const Frame* depth_f
     // With depth the region is the hand's: its mean colour is the skin's whatever the skin
     // model says; alone, the leaves the skin model calls skin.
     Eigen::Vector3d colour;
-    if (!EstimateSkinColor(color_images[v], depth_frame != nullptr ? 0.0 : co.min_skin, &colour)) continue;
+    if (trust_pose) {
+      // Colour alone while tracking: the colour of the leaves under the predicted model
+      // (within one combined sigma of a projected model Gaussian), not of every skin-coloured
+      // leaf of the window.
+      const Eigen::Isometry3d T = CameraFromDepth(input.depth_camera, input.color_views[v].camera);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double weight = 0.0;
+      for (const ColorImageGaussian& q : color_images[v].gaussians) {
+        for (const WorldGaussian& g : predicted_gaussians) {
+          const ProjectedGaussian p = ProjectGaussian(input.color_views[v].camera, MoveGaussian(T, g), model.kind);
+          if (!p.visible) continue;
+          if ((p.mean_px - q.mean_px).squaredNorm() > p.sigma_px * p.sigma_px + q.sigma_px * q.sigma_px) continue;
+          sum += q.pixel_count * q.color;
+          weight += q.pixel_count;
+          break;
+        }
+      }
+      if (!(weight > 0)) continue;
+      colour = sum / weight;
+    } else if (!EstimateSkinColor(color_images[v], depth_frame != nullptr ? 0.0 : co.min_skin, &colour)) {
+      continue;
+    }
     ColorEnergyView e;
     e.camera = input.color_views[v].camera;
     e.camera_from_depth = CameraFromDepth(input.depth_camera, e.camera);

@@ -508,8 +508,8 @@ void Tracker::Impl::Describe(const Frame& frame, const OptimizationSummary& best
   if (options.views == TrackingViews::kColor) {
     // No depth for the calibrated cues: the confidence is the colour similarity's, mapped as
     // SimilarityConfidence maps E_sim.
-    r->similarity_confidence =
-        SimilarityConfidence(best.terms.color_similarity, options.confidence_low, options.confidence_high);
+    r->similarity_confidence = SimilarityConfidence(best.terms.color_similarity, options.color.confidence_low,
+                                                    options.color.confidence_high);
     r->confidence = r->similarity_confidence;
     for (int f = 0; f < kNumFingers; ++f) r->fingertips[f] = r->joints.positions[FingertipJoints()[f]];
     result_dofs = r->dofs;

@@ -31,6 +31,8 @@ TrackResult EmptyResult();
 TrackerOptions ApplyViews(const TrackerOptions& options);
 // The point nearest (least squares) to rays origin + t direction; false for fewer than two
 // rays or (nearly) parallel ones.
+// Clears the pixels of `region` outside [x0, x1) x [y0, y1), recomputing its box and count.
+void KeepInBox(int x0, int y0, int x1, int y1, ColorRegion* region);
 bool TriangulateRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& directions,
                      Eigen::Vector3d* point);
 inline double MsSince(std::chrono::steady_clock::time_point t0) {

@@ -281,8 +281,9 @@ TEST(Projection, FirstOrderErrorOverTheSagModel) {
   }
   ::testing::Test::RecordProperty("mean_error_max", std::to_string(all_mean_max));
   ::testing::Test::RecordProperty("covariance_error_max", std::to_string(all_cov_max));
-  EXPECT_LT(all_mean_max, 0.1);
-  EXPECT_LT(all_cov_max, 0.2);
+  // Measured: at most 0.056 (mean) and 0.028 (covariance), at 0.3 m.
+  EXPECT_LT(all_mean_max, 0.08);
+  EXPECT_LT(all_cov_max, 0.05);
 }
 
 }  // namespace

@@ -155,6 +155,13 @@ struct ColorTrackingOptions {
   ColorQuadtreeOptions quadtree = DefaultQuadtree();
   double min_skin = 0.5;
   int min_view_gaussians = 8;
+  // Colour alone while tracking: the skin pixels (all components) within the predicted
+  // joints' box in each view widened by this (pixels); without a trusted pose, FindSkinRegion.
+  double track_window_margin_px = 20.0;
+  // Colour alone, TrackResult::confidence = clamp((E_csim - low) / (high - low), 0, 1) of the
+  // final pose (there is no depth for the calibrated cues of tracker/confidence.h).
+  double confidence_low = 0.05;
+  double confidence_high = 0.3;
   // Colour only: a hand is found when at least this many views have a region; the start
   // (no pose to continue) needs two to triangulate (docs/multiview.md, "Start and recovery").
   int min_views = 2;
