@@ -112,6 +112,37 @@ struct ColorViews {
   }
 };
 
+// A colour image of the model at `dofs` (depth camera frame) in `color_camera`: the
+// ray-cast Gaussians in `skin` (nearer brighter, within 10 %), a blue-grey background.
+inline ColorImage RenderColorImage(const HandModel& model, const Dofs& dofs, const Camera& depth_camera,
+                                   const Camera& color_camera, const Eigen::Vector3d& skin) {
+  const Dofs in_color = DofsToCamera(CameraFromDepth(depth_camera, color_camera).inverse(), dofs);
+  const DepthImage depth = RenderModelDepth(model, in_color, color_camera, 1.3, /*forearm=*/true);
+  ColorImage image(depth.width, depth.height);
+  for (int y = 0; y < depth.height; ++y)
+    for (int x = 0; x < depth.width; ++x) {
+      const float z = depth.at(x, y);
+      Eigen::Vector3d c = Eigen::Vector3d(0.25, 0.35, 0.6) + 0.05 * std::sin(0.1 * x) * Eigen::Vector3d::Ones();
+      if (z > 0) c = skin * std::clamp(1.3 - 0.6 * z, 0.8, 1.05);
+      Rgb& px = image.at(x, y);
+      px.r = static_cast<uint8_t>(std::lround(255 * std::clamp(c.x(), 0.0, 1.0)));
+      px.g = static_cast<uint8_t>(std::lround(255 * std::clamp(c.y(), 0.0, 1.0)));
+      px.b = static_cast<uint8_t>(std::lround(255 * std::clamp(c.z(), 0.0, 1.0)));
+    }
+  return image;
+}
+
+// Frames of tracker/testing.h's waving motion with `count` colour views (TestColorCameras
+// about the first pose) rendered by RenderColorImage.
+inline void AddColorViews(const HandModel& model, const std::vector<Dofs>& truth, int count,
+                          std::vector<Frame>* frames) {
+  const std::vector<Camera> cameras = TestColorCameras(count, truth[0].head<3>() + Eigen::Vector3d(0, -0.05, 0));
+  for (size_t f = 0; f < frames->size(); ++f)
+    for (const Camera& c : cameras)
+      (*frames)[f].color_views.push_back(
+          {c, RenderColorImage(model, truth[f], (*frames)[f].depth_camera, c, Eigen::Vector3d(0.85, 0.65, 0.55))});
+}
+
 inline ColorViews MakeColorViews(const HandModel& model, const Dofs& dofs, const Camera& depth_camera, int count,
                                  const Eigen::Vector3d& skin = Eigen::Vector3d(0.85, 0.65, 0.55)) {
   ColorViews out;
