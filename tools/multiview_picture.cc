@@ -5,6 +5,7 @@
 // Gaussians the tracker made (thin grey circles, 1 sigma) and the fitted model's Gaussians
 // projected into it (1-sigma ellipses of the first-order projection, yellow), side by side.
 // A developer tool (not installed), like gausshand_make_models.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -100,16 +101,34 @@ int Run(int argc, char** argv) {
     for (const ColorImageGaussian& g : view.image->gaussians)
       cv::circle(big, cv::Point2d(scale * (g.mean_px.x() + 0.5), scale * (g.mean_px.y() + 0.5)),
                  std::max(1, static_cast<int>(scale * g.sigma_px)), cv::Scalar(200, 200, 200), 1, cv::LINE_AA);
+    // The tile is the model's box in the view with a margin of 25 pixels (120 x 140 at least).
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
     for (const WorldGaussian& g : world) {
       const ProjectedGaussian p =
           ProjectGaussian(view.camera, MoveGaussian(view.camera_from_depth, g), tracker->model().kind);
-      if (p.visible) DrawEllipse(p.mean_px, p.covariance_px2, scale, cv::Scalar(0, 230, 255), 2, &big);
+      if (!p.visible) continue;
+      DrawEllipse(p.mean_px, p.covariance_px2, scale, cv::Scalar(0, 230, 255), 2, &big);
+      x0 = std::min(x0, p.mean_px.x());
+      y0 = std::min(y0, p.mean_px.y());
+      x1 = std::max(x1, p.mean_px.x());
+      y1 = std::max(y1, p.mean_px.y());
     }
-    cv::putText(big, view.camera.name, cv::Point(8, 22), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1,
+    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+    const double hw = std::max(60.0, 0.5 * (x1 - x0) + 25), hh = std::max(70.0, 0.5 * (y1 - y0) + 25);
+    const cv::Rect crop = cv::Rect(static_cast<int>(scale * (cx - hw)), static_cast<int>(scale * (cy - hh)),
+                                   static_cast<int>(scale * 2 * hw), static_cast<int>(scale * 2 * hh)) &
+                          cv::Rect(0, 0, big.cols, big.rows);
+    cv::Mat tile = big(crop).clone();
+    cv::putText(tile, view.camera.name, cv::Point(8, 22), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1,
                 cv::LINE_AA);
-    tiles.push_back(big);
+    tiles.push_back(tile);
   }
   if (tiles.empty()) return Fail("the tracker used no colour view on this frame: " + r.message);
+  // Tiles of different heights: padded to the tallest.
+  int height = 0;
+  for (const cv::Mat& t : tiles) height = std::max(height, t.rows);
+  for (cv::Mat& t : tiles)
+    if (t.rows < height) cv::copyMakeBorder(t, t, 0, height - t.rows, 0, 0, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
   cv::Mat picture;
   cv::hconcat(tiles, picture);
   if (!cv::imwrite(out_path, picture)) return Fail(out_path + ": cannot write");

@@ -2,7 +2,7 @@
 // over the 26 DOFs:
 //
 //   E(theta) = w_sim E_sim + w_cov E_cov - w_lim E_lim - w_col E_col - w_smo E_smo - w_emp E_emp
-//              - w_cpl E_cpl
+//              - w_cpl E_cpl [+ w_color E_color with colour views]
 //
 // - E_sim = sum_j min(sum_i w_ij D_ij, D_jj) / sum_j D_jj over image Gaussians j and the
 //   projected model Gaussians i (projection/projection.h), with the 2D overlap
