@@ -53,22 +53,6 @@ void ColorFrame::Set(std::vector<ColorEnergyView> color_views, int num_model_gau
   }
 }
 
-namespace {
-
-// *covariance += scale * dD/dS of a pair (isotropic models: PairOverlap's g of g I).
-inline void AddPairCovariance(bool isotropic, double scale, const Eigen::Matrix2d& d_cov,
-                              Eigen::Matrix2d* covariance) {
-  if (isotropic) {
-    const double g = scale * d_cov(0, 0);
-    (*covariance)(0, 0) += g;
-    (*covariance)(1, 1) += g;
-  } else {
-    *covariance += scale * d_cov;
-  }
-}
-
-}  // namespace
-
 double ColorTerms::Evaluate(const ColorFrame& frame, const HandModel& model, const ColorEnergyOptions& options,
                             double prune_sigmas, bool soft_clamp, const std::vector<WorldGaussian>& world,
                             bool want_grad, double scale, std::vector<Eigen::Vector3d>* d_mean,
@@ -236,14 +220,7 @@ double ColorTerms::View(const ColorFrame& frame, int v, const Setting& s, const 
   image_slope_.assign(m, 0.0);
   for (int j = 0; j < m; ++j) {
     const double djj = M_PI * img.gaussians[j].sigma_px * img.gaussians[j].sigma_px;
-    if (s.soft_clamp) {
-      const double e = std::exp(-image_sum_[j] / djj);
-      sim += djj * (1.0 - e);
-      image_slope_[j] = e;
-    } else {
-      sim += std::min(image_sum_[j], djj);
-      image_slope_[j] = image_sum_[j] < djj ? 1.0 : 0.0;
-    }
+    sim += Clamp(s.soft_clamp, image_sum_[j], djj, &image_slope_[j]);
   }
   const double norm = img.self_overlap > 0 ? 1.0 / img.self_overlap : 0.0;
   sim *= norm;
@@ -256,14 +233,7 @@ double ColorTerms::View(const ColorFrame& frame, int v, const Setting& s, const 
   for (int i = 0; i < n; ++i) {
     if (!usable_[i]) continue;
     ratio[i] = model_sum_[i] / (M_PI * std::sqrt(projected_[i].covariance_px2.determinant()));
-    if (s.soft_clamp) {
-      const double e = std::exp(-ratio[i]);
-      cov += 1.0 - e;
-      model_slope_[i] = e;
-    } else {
-      cov += std::min(ratio[i], 1.0);
-      model_slope_[i] = ratio[i] < 1.0 ? 1.0 : 0.0;
-    }
+    cov += Clamp(s.soft_clamp, ratio[i], 1.0, &model_slope_[i]);
   }
   const double inv_vis = visible > 0 ? 1.0 / visible : 0.0;
   cov *= inv_vis;
@@ -286,14 +256,14 @@ double ColorTerms::View(const ColorFrame& frame, int v, const Setting& s, const 
     if (gs != 0.0) {
       const double vi = visibility_[pr.i];
       g.mean += gs * vi * pr.d_mean;
-      AddPairCovariance(isotropic, gs * vi, pr.d_cov, &g.covariance);
+      AddOverlapCovariance(isotropic, gs * vi, pr.d_cov, &g.covariance);
       d_visibility_[pr.i] += gs * pr.d;
     }
     if (model_slope_[pr.i] != 0.0 && s_cov != 0.0) {
       const double dii = M_PI * std::sqrt(projected_[pr.i].covariance_px2.determinant());
       const double gc = s_cov * model_slope_[pr.i] / dii * pr.wc;
       g.mean += gc * pr.d_mean;
-      AddPairCovariance(isotropic, gc, pr.d_cov, &g.covariance);
+      AddOverlapCovariance(isotropic, gc, pr.d_cov, &g.covariance);
     }
   }
   if (o.occlusion) BackpropagateVisibility();

@@ -15,6 +15,7 @@
 namespace gausshand {
 namespace {
 
+using energy_internal::Clamp;
 using energy_internal::ModelCovariance;
 using energy_internal::PairGrid;
 using energy_internal::PairOverlap;
@@ -160,13 +161,7 @@ struct Energy::Impl {
   void CollectPairs(bool do_sim, bool do_cov, bool want_grad);
   // *covariance += scale * dD/dS of the pair (isotropic: only the diagonal, g I).
   void AddCovarianceGradient(double scale, const Pair& pr, Eigen::Matrix2d* covariance) const {
-    if (isotropic) {
-      const double g = scale * pr.d_cov(0, 0);
-      (*covariance)(0, 0) += g;
-      (*covariance)(1, 1) += g;
-    } else {
-      *covariance += scale * pr.d_cov;
-    }
+    energy_internal::AddOverlapCovariance(isotropic, scale, pr.d_cov, covariance);
   }
   double Similarity(bool want_grad);
   double Coverage(bool want_grad);
@@ -370,14 +365,7 @@ double Energy::Impl::Similarity(bool want_grad) {
   image_slope.resize(m);
   for (int j = 0; j < m; ++j) {
     const double djj = M_PI * img[j].sigma_px * img[j].sigma_px;
-    if (o.soft_clamp) {
-      const double e = std::exp(-image_sum[j] / djj);
-      sim += djj * (1.0 - e);
-      image_slope[j] = e;
-    } else {
-      sim += std::min(image_sum[j], djj);
-      image_slope[j] = image_sum[j] < djj ? 1.0 : 0.0;
-    }
+    sim += Clamp(o.soft_clamp, image_sum[j], djj, &image_slope[j]);
   }
   const double norm = 1.0 / image->self_overlap;
   if (want_grad) {
@@ -408,14 +396,7 @@ double Energy::Impl::Coverage(bool want_grad) {
     const double dii = M_PI * std::sqrt(projected[i].covariance_px2.determinant());
     model_self[i] = dii;
     model_ratio[i] = model_sum[i] / dii;
-    if (o.soft_clamp) {
-      const double e = std::exp(-model_ratio[i]);
-      cov += 1.0 - e;
-      model_slope[i] = e;
-    } else {
-      cov += std::min(model_ratio[i], 1.0);
-      model_slope[i] = model_ratio[i] < 1.0 ? 1.0 : 0.0;
-    }
+    cov += Clamp(o.soft_clamp, model_ratio[i], 1.0, &model_slope[i]);
   }
   const double inv_vis = visible > 0 ? 1.0 / visible : 0.0;
   if (want_grad && visible > 0) {

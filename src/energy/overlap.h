@@ -23,6 +23,18 @@ inline double Wendland(double x, double* derivative) {
   return a3 * a * (4.0 * x + 1.0);
 }
 
+// The clamp of E_sim and E_cov at `cap`: soft, cap (1 - exp(-x / cap)), or min(x, cap); its
+// derivative with respect to x in *slope.
+inline double Clamp(bool soft, double x, double cap, double* slope) {
+  if (soft) {
+    const double e = std::exp(-x / cap);
+    *slope = e;
+    return cap * (1.0 - e);
+  }
+  *slope = x < cap ? 1.0 : 0.0;
+  return std::min(x, cap);
+}
+
 // A projected model Gaussian's 2D covariance S = [a b; b c] with det_s = |S| > 0, as the
 // pair search reads it.
 struct ModelCovariance {
@@ -63,6 +75,18 @@ inline bool PairOverlap(bool isotropic, const ModelCovariance& s, double vj, con
     *d_cov = *D * 0.5 * (Sinv - Ainv + Ad * Ad.transpose());
   }
   return true;
+}
+
+// *covariance += scale * dD/dS_i of a pair as PairOverlap stored it (isotropic: g of g I).
+inline void AddOverlapCovariance(bool isotropic, double scale, const Eigen::Matrix2d& d_cov,
+                                 Eigen::Matrix2d* covariance) {
+  if (isotropic) {
+    const double g = scale * d_cov(0, 0);
+    (*covariance)(0, 0) += g;
+    (*covariance)(1, 1) += g;
+  } else {
+    *covariance += scale * d_cov;
+  }
 }
 
 // Uniform grid over image Gaussians' means (CSR: the items of cell c are

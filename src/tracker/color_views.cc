@@ -364,19 +364,7 @@ TrackResult Tracker::Impl::TrackColorOnly(const Frame& input, const std::vector<
     r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
     return r;
   }
-  OptimizationSummary best = Fuse(&hypotheses, prediction, &r);
-  clock.Lap(&timing.optimization);
-  ++frame_counter;
-  TryContact(prediction, &best, &r);
-  clock.Lap(&timing.contact);
-  const bool fingers_due =
-      !prediction.valid || frame_counter % static_cast<unsigned>(options.finger_reset_interval) == 0;
-  if (options.finger_resets && fingers_due) RetryFingers(guidance, prediction, &best, &r);
-  clock.Lap(&timing.fingers);
-  Describe(input, best, &r);
-  clock.Lap(&timing.confidence);
-  UpdateState(&r);
-  clock.Lap(&timing.shape);
+  FitAndFinish(input, prediction, guidance, &hypotheses, &clock, &r);
   r.timing_ms.total = MsSince(t0);
   r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
   return r;

@@ -477,24 +477,31 @@ TrackResult Tracker::Impl::TrackHand(const Frame& frame, const TrackingGuidance&
   has_frame = true;
   clock.Lap(&timing.energy_setup);
   std::vector<Hypothesis> hypotheses = MakeHypotheses(prediction, guidance);
-  OptimizationSummary best = Fuse(&hypotheses, prediction, &r);
-  clock.Lap(&timing.optimization);
-  ++frame_counter;
-  TryContact(prediction, &best, &r);
-  clock.Lap(&timing.contact);
-  const bool fingers_due =
-      !prediction.valid || frame_counter % static_cast<unsigned>(options.finger_reset_interval) == 0;
-  if (options.finger_resets && fingers_due) RetryFingers(guidance, prediction, &best, &r);
-  clock.Lap(&timing.fingers);
-
-  // The result, then the state the next frame starts from.
-  Describe(frame, best, &r);
-  clock.Lap(&timing.confidence);
-  UpdateState(&r);
-  clock.Lap(&timing.shape);
+  FitAndFinish(frame, prediction, guidance, &hypotheses, &clock, &r);
   r.timing_ms.total = MsSince(t0);
   r.timing_ms.cpu_total = ThreadCpuMs() - cpu0;
   return r;
+}
+
+void Tracker::Impl::FitAndFinish(const Frame& frame, const Prediction& prediction, const TrackingGuidance& guidance,
+                                 std::vector<Hypothesis>* hypotheses, tracker_internal::StageClock* clock,
+                                 TrackResult* r) {
+  StageTimingMs& timing = r->timing_ms;
+  OptimizationSummary best = Fuse(hypotheses, prediction, r);
+  clock->Lap(&timing.optimization);
+  ++frame_counter;
+  TryContact(prediction, &best, r);
+  clock->Lap(&timing.contact);
+  const bool fingers_due =
+      !prediction.valid || frame_counter % static_cast<unsigned>(options.finger_reset_interval) == 0;
+  if (options.finger_resets && fingers_due) RetryFingers(guidance, prediction, &best, r);
+  clock->Lap(&timing.fingers);
+
+  // The result, then the state the next frame starts from.
+  Describe(frame, best, r);
+  clock->Lap(&timing.confidence);
+  UpdateState(r);
+  clock->Lap(&timing.shape);
 }
 
 // The result's joints, fingertips and confidence (tracker/confidence.h) at the final pose.

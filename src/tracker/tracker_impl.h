@@ -154,6 +154,12 @@ struct Tracker::Impl {
   void ColorStartHypotheses(std::vector<Hypothesis>* out) const;
   bool InnermostPixelOf(const ColorRegion& region, Eigen::Vector2d* pixel) const;
 
+  // TrackHand's and TrackColorOnly's fit once the energy has the frame: the fusion of
+  // `hypotheses`, the contact and per-finger steps, the result and the state update, each
+  // stage lapped on `clock` into r->timing_ms.
+  void FitAndFinish(const Frame& frame, const Prediction& prediction, const TrackingGuidance& guidance,
+                    std::vector<Hypothesis>* hypotheses, tracker_internal::StageClock* clock, TrackResult* r);
+
   // Stages of TrackHand (hypotheses.cc, refinement.cc).
   std::vector<Hypothesis> MakeHypotheses(const Prediction& prediction, const TrackingGuidance& guidance) const;
   OptimizationSummary Fuse(std::vector<Hypothesis>* hypotheses, const Prediction& prediction, TrackResult* r);

@@ -61,6 +61,27 @@ double Scalar(const ProjectedGaussian& p, const ProjectionGradient& w) {
   return w.mean.dot(p.mean_px) + (w.covariance.cwiseProduct(p.covariance_px2)).sum() + w.depth * p.depth_m;
 }
 
+// dS (symmetric gradient) against central differences of f in symmetric perturbations
+// E_kl + E_lk of g's covariance: d = trace(H dS) = H_kl + H_lk (k != l), H_kk (k == l).
+template <class F>
+void CheckCovarianceGradient(const WorldGaussian& g, const Eigen::Matrix3d& dS, const F& f) {
+  const double hs = 1e-9;
+  for (int k = 0; k < 3; ++k) {
+    for (int l = k; l < 3; ++l) {
+      WorldGaussian a = g, b = g;
+      a.covariance(k, l) += hs;
+      b.covariance(k, l) -= hs;
+      if (k != l) {
+        a.covariance(l, k) += hs;
+        b.covariance(l, k) -= hs;
+      }
+      const double fd = (f(a) - f(b)) / (2 * hs);
+      const double an = k == l ? dS(k, k) : dS(k, l) + dS(l, k);
+      EXPECT_NEAR(an, fd, 1e-4 * (1 + std::abs(fd))) << "cov " << k << l;
+    }
+  }
+}
+
 void CheckBackprop(bool iso) {
   const Camera c = TestCamera(false);
   const GaussianKind kind = iso ? GaussianKind::kIsotropic : GaussianKind::kAnisotropic;
@@ -84,22 +105,7 @@ void CheckBackprop(bool iso) {
     EXPECT_TRUE(dS.isZero());
     return;
   }
-  // Symmetric perturbations E_kl + E_lk: d = trace(H dS) = H_kl + H_lk (k != l), H_kk (k == l).
-  const double hs = 1e-9;
-  for (int k = 0; k < 3; ++k) {
-    for (int l = k; l < 3; ++l) {
-      WorldGaussian a = g, b = g;
-      a.covariance(k, l) += hs;
-      b.covariance(k, l) -= hs;
-      if (k != l) {
-        a.covariance(l, k) += hs;
-        b.covariance(l, k) -= hs;
-      }
-      const double fd = (Scalar(ProjectGaussian(c, a, kind), w) - Scalar(ProjectGaussian(c, b, kind), w)) / (2 * hs);
-      const double an = k == l ? dS(k, k) : dS(k, l) + dS(l, k);
-      EXPECT_NEAR(an, fd, 1e-4 * (1 + std::abs(fd))) << "cov " << k << l;
-    }
-  }
+  CheckCovarianceGradient(g, dS, [&](const WorldGaussian& x) { return Scalar(ProjectGaussian(c, x, kind), w); });
 }
 
 TEST(Projection, IsotropicBackpropMatchesFiniteDifferences) { CheckBackprop(true); }
@@ -177,22 +183,7 @@ TEST(Projection, MoveBackpropMatchesFiniteDifferences) {
       const double fd = (f(a) - f(b)) / (2 * h);
       EXPECT_NEAR(dm[k], fd, 1e-5 * (1 + std::abs(fd))) << (iso ? "iso" : "aniso") << " mean " << k;
     }
-    if (iso) continue;
-    const double hs = 1e-9;
-    for (int k = 0; k < 3; ++k) {
-      for (int l = k; l < 3; ++l) {
-        WorldGaussian a = g, b = g;
-        a.covariance(k, l) += hs;
-        b.covariance(k, l) -= hs;
-        if (k != l) {
-          a.covariance(l, k) += hs;
-          b.covariance(l, k) -= hs;
-        }
-        const double fd = (f(a) - f(b)) / (2 * hs);
-        const double an = k == l ? dS(k, k) : dS(k, l) + dS(l, k);
-        EXPECT_NEAR(an, fd, 1e-4 * (1 + std::abs(fd))) << "cov " << k << l;
-      }
-    }
+    if (!iso) CheckCovarianceGradient(g, dS, f);
   }
 }
 

@@ -9,11 +9,7 @@
 namespace gausshand {
 namespace {
 
-struct Sequence {
-  HandModel model;
-  std::vector<Dofs> truth;
-  std::vector<Frame> frames;
-};
+using Sequence = testing::RenderedSequence;
 
 Sequence MakeSequence(int frames, int views) {
   Sequence s;
@@ -24,12 +20,7 @@ Sequence MakeSequence(int frames, int views) {
 }
 
 double TipErrorMm(const TrackResult& r, const HandModel& model, const Dofs& truth) {
-  const Skeleton sk(model.skeleton);
-  PoseKinematics kin;
-  sk.Compute(truth, &kin);
-  double e = 0;
-  for (int f = 0; f < kNumFingers; ++f) e += (r.fingertips[f] - sk.Fingertip(kin, f)).norm();
-  return 1000.0 * e / kNumFingers;
+  return testing::FingertipErrorMm(r, model, truth);
 }
 
 TrackerOptions WithViews(TrackingViews views) {

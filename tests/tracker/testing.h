@@ -240,6 +240,23 @@ inline Dofs PerturbedPose(const Dofs& d, const Eigen::Vector3d& translation_m,
   return p;
 }
 
+// A rendered sequence: a model, its true poses and their frames.
+struct RenderedSequence {
+  HandModel model;
+  std::vector<Dofs> truth;
+  std::vector<Frame> frames;
+};
+
+// Mean distance (mm) of a result's fingertips to those of the pose `truth` of `model`.
+inline double FingertipErrorMm(const TrackResult& r, const HandModel& model, const Dofs& truth) {
+  const Skeleton sk(model.skeleton);
+  PoseKinematics kin;
+  sk.Compute(truth, &kin);
+  double e = 0;
+  for (int f = 0; f < kNumFingers; ++f) e += (r.fingertips[f] - sk.Fingertip(kin, f)).norm();
+  return 1000.0 * e / kNumFingers;
+}
+
 // Gives `energy` the scene's frame (its camera, image Gaussians and segmentation).
 inline void SetSceneFrame(const RenderedScene& s, Energy* energy) {
   energy->SetFrame(s.camera, s.image, s.segmentation);

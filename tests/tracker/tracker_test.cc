@@ -17,11 +17,7 @@ namespace {
 
 // A short synthetic sequence: the test model rendered (with a forearm) along a smooth
 // motion of the wrist, the global rotation and the finger flexions.
-struct Sequence {
-  HandModel model;
-  std::vector<Dofs> truth;
-  std::vector<Frame> frames;
-};
+using Sequence = testing::RenderedSequence;
 
 // `scale`: the rendered hand is the model scaled by it about the wrist (s.model stays the
 // unscaled model; the truth poses are those of the scaled hand).
@@ -49,12 +45,7 @@ std::unique_ptr<Tracker> StartedTracker(const Sequence& s,
 }
 
 double TipErrorMm(const TrackResult& r, const HandModel& model, const Dofs& truth) {
-  const Skeleton sk(model.skeleton);
-  PoseKinematics kin;
-  sk.Compute(truth, &kin);
-  double e = 0;
-  for (int f = 0; f < kNumFingers; ++f) e += (r.fingertips[f] - sk.Fingertip(kin, f)).norm();
-  return 1000.0 * e / kNumFingers;
+  return testing::FingertipErrorMm(r, model, truth);
 }
 
 void CheckTracksSequence(bool iso) {
