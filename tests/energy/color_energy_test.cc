@@ -12,6 +12,10 @@ namespace {
 
 using Scene = testing::RenderedScene;
 
+// The depth frame of colour-only energies (SetFrame references it: it must outlive them).
+const ImageGaussians kNoImage;
+const HandSegmentation kNoHand;
+
 Dofs Perturbed(const Dofs& d) {
   return testing::PerturbedPose(d, Eigen::Vector3d(0.006, -0.004, 0.01), Eigen::Vector3d(0.05, -0.04, 0.08), 0.12);
 }
@@ -128,7 +132,7 @@ TEST(ColorEnergy, TruthScoresHigherThanPerturbed) {
     Scene s = testing::MakeCheckedScene(iso);
     const testing::ColorViews views = testing::MakeColorViews(s.model, s.truth, s.camera, 5);
     Energy energy(s.model, ColorOnly());
-    energy.SetFrame(s.camera, ImageGaussians(), HandSegmentation(), views.EnergyViews(s.camera));
+    energy.SetFrame(s.camera, kNoImage, kNoHand, views.EnergyViews(s.camera));
     EnergyTerms t_true, t_pert;
     const double e_true = energy.Evaluate(s.truth, nullptr, nullptr, &t_true);
     const double e_pert = energy.Evaluate(Perturbed(s.truth), nullptr, nullptr, &t_pert);
@@ -150,7 +154,7 @@ TEST(ColorEnergy, ColourWeightAndSkinColour) {
   const testing::ColorViews views = testing::MakeColorViews(s.model, s.truth, s.camera, 2, skin);
   Energy energy(s.model, ColorOnly());
   EnergyTerms t;
-  energy.SetFrame(s.camera, ImageGaussians(), HandSegmentation(), views.EnergyViews(s.camera));
+  energy.SetFrame(s.camera, kNoImage, kNoHand, views.EnergyViews(s.camera));
   energy.Evaluate(s.truth, nullptr, nullptr, &t);
   EXPECT_EQ(t.color_pairs, 0);
   EXPECT_EQ(t.color_similarity, 0.0);
@@ -162,7 +166,7 @@ TEST(ColorEnergy, ColourWeightAndSkinColour) {
     EXPECT_LT((c - skin).norm(), 0.06);
     v.model_colors.assign(s.model.gaussians.size(), c);
   }
-  energy.SetFrame(s.camera, ImageGaussians(), HandSegmentation(), coloured);
+  energy.SetFrame(s.camera, kNoImage, kNoHand, coloured);
   energy.Evaluate(s.truth, nullptr, nullptr, &t);
   EXPECT_GT(t.color_similarity, 0.5);
   Eigen::Vector3d none;
@@ -213,7 +217,7 @@ TEST(ColorEnergy, HiddenGaussianDoesNotClaimTheImage) {
   o.color.coverage_weight = 0.0;
   EnergyTerms with, without;
   Energy energy(m, o);
-  energy.SetFrame(camera, ImageGaussians(), HandSegmentation(), {view});
+  energy.SetFrame(camera, kNoImage, kNoHand, {view});
   energy.Evaluate(d, nullptr, nullptr, &with);
   o.color.occlusion = false;
   energy.set_options(o);
