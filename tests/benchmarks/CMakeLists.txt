@@ -23,3 +23,4 @@ gausshand_add_benchmark(bench_scaling SOURCES bench_scaling.cc DEPS gausshand::t
 gausshand_add_benchmark(bench_two_hands SOURCES bench_two_hands.cc DEPS gausshand::tracker gausshand::synth gausshand::io gausshand::mesh)
 gausshand_add_benchmark(bench_color SOURCES bench_color.cc DEPS gausshand::synth gausshand::image)
 gausshand_add_benchmark(bench_classic SOURCES bench_classic.cc DEPS gausshand::classic gausshand::synth gausshand::image)
+gausshand_add_benchmark(bench_multiview SOURCES bench_multiview.cc DEPS gausshand::tracker gausshand::synth)

@@ -313,6 +313,7 @@ Status RunTrack(const TrackCliOptions& o) {
   if (o.hands < 1 || o.hands > 8) return Status::Error("--hands must be in 1..8");
   if (o.method == "classic") {
     if (o.hands > 1) return Status::Error("--method classic: one hand (--hands > 1 is for --method model)");
+    if (o.tracker.views != "depth") return Status::Error("--method classic: depth only (--views is for --method model)");
     return RunClassic(o);
   }
   if (o.method != "model")
@@ -320,6 +321,7 @@ Status RunTrack(const TrackCliOptions& o) {
   if (o.hands > 1) {
     if (o.init_from_gt || o.candidates)
       return Status::Error("--hands > 1: --init-pose-from-gt and --candidates are for one hand only");
+    if (o.tracker.views != "depth") return Status::Error("--hands > 1: depth only for now (--views is for one hand)");
     return RunTrackHands(o);
   }
   SequenceReader reader;
@@ -390,6 +392,9 @@ void AddTrackFlags(CLI::App* sub, TrackCliOptions* opts) {
          "model: the model-based tracker; classic: the contour pipeline (palm, fingertips and "
          "gestures, no skeleton; docs/two_hands.md)")
       ->capture_default_str();
+  sub->add_option("--views", opts->tracker.views,
+                  "Cameras to track with: depth (default), color (the calibrated colour views alone) or all "
+                  "(depth and colour; docs/multiview.md)");
   opts->tracker.AddTuning(sub);
 }
 

@@ -99,6 +99,8 @@ Status TrackerFlags::MakeOptions(Handedness handedness, HandModel* hand_model, T
   options->guidance.forest_path = forest;
   if (guide_interval > 0) options->guidance.confident_interval = guide_interval;
   switches.Apply(options);
+  if (!ParseTrackingViews(views, &options->views))
+    return Status::Error("--views must be depth, color or all, not '" + views + "'");
   return Status::Ok();
 }
 
