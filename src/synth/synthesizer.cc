@@ -284,6 +284,17 @@ Status SynthesizeSequence(const SynthOptions& options,
   return Status::Ok();
 }
 
+Frame FrameFromSynth(const SynthFrame& f, double fps) {
+  Frame frame;
+  frame.index = f.index;
+  frame.time_s = f.index / fps;
+  frame.depth_camera = *f.depth_camera;
+  frame.depth = *f.depth;
+  if (f.color_cameras != nullptr && f.colors != nullptr)
+    for (size_t c = 0; c < f.color_cameras->size(); ++c) frame.color_views.push_back({(*f.color_cameras)[c], (*f.colors)[c]});
+  return frame;
+}
+
 ColorImage ColorizeDepth(const DepthImage& depth, double near_m, double far_m) {
   ColorImage out(depth.width, depth.height);
   cv::Mat grey(depth.height, depth.width, CV_8UC1);

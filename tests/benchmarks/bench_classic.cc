@@ -42,14 +42,7 @@ const std::vector<Frame>& Frames(int scene) {
       SynthSummary summary;
       bench::RequireOk(SynthesizeSequence(
           o,
-          [&](const SynthFrame& f) {
-            Frame frame;
-            frame.index = f.index;
-            frame.time_s = f.index / o.fps;
-            frame.depth_camera = *f.depth_camera;
-            frame.depth = *f.depth;
-            out[k].push_back(frame);
-          },
+          [&](const SynthFrame& f) { out[k].push_back(FrameFromSynth(f, o.fps)); },
           &summary));
       std::filesystem::remove_all(o.out_folder);
     }

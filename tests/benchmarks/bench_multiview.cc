@@ -43,14 +43,7 @@ const MultiviewSequence& Sequence() {
     bench::RequireOk(SynthesizeSequence(
         o,
         [&](const SynthFrame& f) {
-          Frame frame;
-          frame.index = f.index;
-          frame.time_s = f.index / o.fps;
-          frame.depth_camera = *f.depth_camera;
-          frame.depth = *f.depth;
-          for (size_t c = 0; c < f.color_cameras->size(); ++c)
-            frame.color_views.push_back({(*f.color_cameras)[c], (*f.colors)[c]});
-          out.frames.push_back(std::move(frame));
+          out.frames.push_back(FrameFromSynth(f, o.fps));
           out.truth.push_back(f.sample->dofs);
         },
         &summary));

@@ -208,6 +208,38 @@ void PrintSummary(const TrackCliOptions& o, const Tracker& tracker, int tracked,
               fingers[0], fingers[1], fingers[2], fingers[3], fingers[4]);
 }
 
+// What every run of `track` writes: the output folders, poses.jsonl (the gestures and
+// events of the gesture engine added to each record) and summary.json.
+struct TrackOutputs {
+  std::unique_ptr<GestureEngine> gestures;  // null with --gestures off
+  PosesWriter writer;
+  int frames = 0;  // frames to track (--frames)
+};
+
+Status OpenTrackOutputs(const TrackCliOptions& o, const SequenceReader& reader, TrackOutputs* out) {
+  // Gestures above the pose (docs/gestures.md): rules + spotting, $1 and HMMs.
+  GH_RETURN_IF_ERROR(o.gestures.MakeEngine(&out->gestures));
+  GH_RETURN_IF_ERROR(CreateOutputFolders(o));
+  GH_RETURN_IF_ERROR(out->writer.Open((std::filesystem::path(o.out) / "poses.jsonl").string()));
+  out->frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
+  return Status::Ok();
+}
+
+Status AppendTrackRecord(const Frame& frame, PoseRecord* record, TrackOutputs* out) {
+  if (out->gestures)
+    AnnotateRecord(out->gestures->ProcessFrame(record->frame, record->time_s,
+                                               InputsFromRecord(*record, frame.depth_camera.world_from_camera)),
+                   record);
+  return out->writer.Append(*record);
+}
+
+Status CloseTrackOutputs(const TrackCliOptions& o, const std::vector<double>& frame_ms, TrackOutputs* out,
+                         TrackSummary* summary) {
+  GH_RETURN_IF_ERROR(out->writer.Close());
+  *summary = SummarizeFrameTimes(frame_ms);
+  return WriteTrackSummary((std::filesystem::path(o.out) / "summary.json").string(), *summary);
+}
+
 // --hands N > 1, --overlay: the depth colourised with each tracked hand's joints and its id
 // and label at the palm (the input resolution).
 Status WriteHandsOverlay(const std::string& path, const Frame& frame, const PoseRecord& record) {
@@ -236,12 +268,9 @@ Status RunTrackHands(const TrackCliOptions& o) {
   options.max_hands = o.hands;
   std::unique_ptr<MultiHandTracker> tracker;
   GH_RETURN_IF_ERROR(MultiHandTracker::Create(model, options, nullptr, &tracker));
-  std::unique_ptr<GestureEngine> gestures;
-  GH_RETURN_IF_ERROR(o.gestures.MakeEngine(&gestures));
-  GH_RETURN_IF_ERROR(CreateOutputFolders(o));
-  PosesWriter writer;
-  GH_RETURN_IF_ERROR(writer.Open((std::filesystem::path(o.out) / "poses.jsonl").string()));
-  const int frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
+  TrackOutputs outputs;
+  GH_RETURN_IF_ERROR(OpenTrackOutputs(o, reader, &outputs));
+  const int frames = outputs.frames;
   Progress progress("track", frames, o.quiet);
   std::vector<double> frame_ms, frame_cpu_ms;
   int hand_frames = 0;
@@ -268,11 +297,7 @@ Status RunTrackHands(const TrackCliOptions& o) {
       hand_frames += h.result.tracked;
     }
     record.timing_ms = {{"total", r.total_ms}, {"cpu", r.cpu_ms}, {"finding", r.finding_ms}};
-    if (gestures)
-      AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s,
-                                            InputsFromRecord(record, frame.depth_camera.world_from_camera)),
-                     &record);
-    GH_RETURN_IF_ERROR(writer.Append(record));
+    GH_RETURN_IF_ERROR(AppendTrackRecord(frame, &record, &outputs));
     if (o.overlay) {
       char name[32];
       std::snprintf(name, sizeof(name), "%06d.png", i);
@@ -280,9 +305,8 @@ Status RunTrackHands(const TrackCliOptions& o) {
     }
     progress.Update(i + 1);
   }
-  GH_RETURN_IF_ERROR(writer.Close());
-  const TrackSummary summary = SummarizeFrameTimes(frame_ms);
-  GH_RETURN_IF_ERROR(WriteTrackSummary((std::filesystem::path(o.out) / "summary.json").string(), summary));
+  TrackSummary summary;
+  GH_RETURN_IF_ERROR(CloseTrackOutputs(o, frame_ms, &outputs, &summary));
   if (!o.quiet)
     std::printf("%d tracked hands over %d frames, %.2f ms/frame mean, %.2f ms median, %.2f ms CPU median -> %s\n",
                 hand_frames, frames, summary.mean_ms_per_frame, summary.median_ms_per_frame,
@@ -331,15 +355,10 @@ Status RunTrack(const TrackCliOptions& o) {
   // The model for the sequence's hand (mirrored for a left hand), detection guidance
   // (docs/forest.md) unless --guidance off.
   GH_RETURN_IF_ERROR(o.tracker.MakeTracker(HandednessNamed(reader.info().handedness), &model, &tracker));
-  // Gestures above the pose (docs/gestures.md): rules + spotting, $1 and HMMs.
-  std::unique_ptr<GestureEngine> gestures;
-  GH_RETURN_IF_ERROR(o.gestures.MakeEngine(&gestures));
   if (o.init_from_gt) GH_RETURN_IF_ERROR(InitializeFromGroundTruth(reader, model, tracker.get()));
-  GH_RETURN_IF_ERROR(CreateOutputFolders(o));
-  PosesWriter writer;
-  GH_RETURN_IF_ERROR(writer.Open((std::filesystem::path(o.out) / "poses.jsonl").string()));
-
-  const int frames = o.max_frames >= 0 ? std::min(o.max_frames, reader.frame_count()) : reader.frame_count();
+  TrackOutputs outputs;
+  GH_RETURN_IF_ERROR(OpenTrackOutputs(o, reader, &outputs));
+  const int frames = outputs.frames;
   Progress progress("track", frames, o.quiet);
   std::vector<double> frame_ms, frame_cpu_ms;
   frame_ms.reserve(frames);
@@ -358,14 +377,12 @@ Status RunTrack(const TrackCliOptions& o) {
     frame_cpu_ms.push_back(r.timing_ms.cpu_total);
     tracked += r.hand_found && r.tracked;
     PoseRecord record = TrackedPoseRecord(i, frame, model, r);
-    if (gestures) AnnotateRecord(gestures->ProcessFrame(record.frame, record.time_s, InputsFromRecord(record, frame.depth_camera.world_from_camera)), &record);
-    GH_RETURN_IF_ERROR(writer.Append(record));
+    GH_RETURN_IF_ERROR(AppendTrackRecord(frame, &record, &outputs));
     GH_RETURN_IF_ERROR(WritePictures(o, i, frame, *tracker, r));
     progress.Update(i + 1);
   }
-  GH_RETURN_IF_ERROR(writer.Close());
-  const TrackSummary summary = SummarizeFrameTimes(frame_ms);
-  GH_RETURN_IF_ERROR(WriteTrackSummary((std::filesystem::path(o.out) / "summary.json").string(), summary));
+  TrackSummary summary;
+  GH_RETURN_IF_ERROR(CloseTrackOutputs(o, frame_ms, &outputs, &summary));
   if (!o.quiet) PrintSummary(o, *tracker, tracked, frames, summary, frame_cpu_ms);
   return Status::Ok();
 }

@@ -94,6 +94,10 @@ struct SynthFrame {
   const MotionSample* sample = nullptr; // DOFs (depth camera frame) and gesture label
 };
 
+// The frame a tracker receives for `f` (index, time at `fps`, the depth camera and depth
+// after noise, and the colour views), as reading the written sequence would give it.
+Frame FrameFromSynth(const SynthFrame& f, double fps);
+
 // Renders and writes the sequence. `on_frame` (may be empty) is called after each frame is
 // written. Error names the file or option at fault; the folder is unfinished (no
 // sequence.json) if writing fails midway.
