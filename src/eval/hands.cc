@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gausshand/core/assignment.h"
 #include "gausshand/skeleton/joints.h"
 
 namespace gausshand {
@@ -32,28 +33,6 @@ double FingertipErrorMm(const std::array<Eigen::Vector3d, kNumJoints>& a,
   double sum = 0.0;
   for (int j : FingertipJoints()) sum += (a[j] - b[j]).norm();
   return 1000.0 * sum / kNumFingers;
-}
-
-// The one-to-one assignment of ground-truth hands to predicted hands with the least total
-// distance, pairs beyond `gate` excluded (an unmatched hand costs `gate`).
-void Assign(const std::vector<std::vector<double>>& d, double gate, size_t g, std::vector<int>* current,
-            std::vector<uint8_t>* used, double sum, double* best_sum, std::vector<int>* best) {
-  if (sum >= *best_sum) return;
-  if (g == d.size()) {
-    *best_sum = sum;
-    *best = *current;
-    return;
-  }
-  (*current)[g] = -1;
-  Assign(d, gate, g + 1, current, used, sum + gate, best_sum, best);
-  for (size_t p = 0; p < d[g].size(); ++p) {
-    if ((*used)[p] || !(d[g][p] < gate)) continue;
-    (*used)[p] = 1;
-    (*current)[g] = static_cast<int>(p);
-    Assign(d, gate, g + 1, current, used, sum + d[g][p], best_sum, best);
-    (*used)[p] = 0;
-  }
-  (*current)[g] = -1;
 }
 
 }  // namespace
@@ -85,11 +64,7 @@ Status EvaluateHands(const std::vector<GroundTruthFrame>& ground_truth, const st
     std::vector<std::vector<double>> d(gt.hands.size(), std::vector<double>(tracked.size()));
     for (size_t g = 0; g < gt.hands.size(); ++g)
       for (size_t p = 0; p < tracked.size(); ++p) d[g][p] = MeanJointDistance(gt.hands[g].joints, tracked[p]->joints);
-    std::vector<int> current(gt.hands.size(), -1), best(gt.hands.size(), -1);
-    std::vector<uint8_t> used(tracked.size(), 0);
-    double best_sum = std::numeric_limits<double>::infinity();
-    if (gt.hands.size() <= 6 && tracked.size() <= 6)
-      Assign(d, options.match_gate_m, 0, &current, &used, 0.0, &best_sum, &best);
+    const std::vector<int> best = GatedAssignment(d, options.match_gate_m);
     for (size_t g = 0; g < gt.hands.size(); ++g) {
       PerHandReport& h = out.hands[g];
       h.handedness = gt.hands[g].handedness;

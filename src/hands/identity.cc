@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "gausshand/core/assignment.h"
 #include "gausshand/core/status.h"
 
 namespace gausshand {
@@ -36,33 +37,6 @@ const HandTrack* HandIdentityTracker::TrackOf(int observation) const {
   return nullptr;
 }
 
-namespace {
-
-// Exhaustive search over one-to-one assignments (observation i -> track or none) with
-// the least total cost; an unassigned observation costs `gate` (so a pair is used only
-// when it is closer than the gate).
-void SearchAssignments(const std::vector<std::vector<double>>& cost, double gate, size_t i, std::vector<int>* current,
-                       std::vector<uint8_t>* used, double sum, double* best_sum, std::vector<int>* best) {
-  if (sum >= *best_sum) return;
-  if (i == cost.size()) {
-    *best_sum = sum;
-    *best = *current;
-    return;
-  }
-  (*current)[i] = -1;
-  SearchAssignments(cost, gate, i + 1, current, used, sum + gate, best_sum, best);
-  for (size_t t = 0; t < cost[i].size(); ++t) {
-    if ((*used)[t] || !(cost[i][t] < gate)) continue;
-    (*used)[t] = 1;
-    (*current)[i] = static_cast<int>(t);
-    SearchAssignments(cost, gate, i + 1, current, used, sum + cost[i][t], best_sum, best);
-    (*used)[t] = 0;
-  }
-  (*current)[i] = -1;
-}
-
-}  // namespace
-
 void HandIdentityTracker::Assign(const std::vector<HandObservation>& observations,
                                  std::vector<int>* track_of_observation) const {
   const size_t n = observations.size(), m = tracks_.size();
@@ -77,26 +51,7 @@ void HandIdentityTracker::Assign(const std::vector<HandObservation>& observation
       if (track.frames_unseen == 0) predicted += options_.velocity_damping * track.velocity_m;
       cost[i][t] = (observations[i].centroid_m - predicted).norm();
     }
-  if (n <= 6 && m <= 6) {
-    std::vector<int> current(n, -1), best(n, -1);
-    std::vector<uint8_t> used(m, 0);
-    double best_sum = std::numeric_limits<double>::infinity();
-    SearchAssignments(cost, options_.gate_m, 0, &current, &used, 0.0, &best_sum, &best);
-    *track_of_observation = best;
-    return;
-  }
-  std::vector<std::pair<double, std::pair<int, int>>> pairs;
-  for (size_t i = 0; i < n; ++i)
-    for (size_t t = 0; t < m; ++t)
-      if (cost[i][t] < options_.gate_m) pairs.push_back({cost[i][t], {static_cast<int>(i), static_cast<int>(t)}});
-  std::sort(pairs.begin(), pairs.end());
-  std::vector<uint8_t> used(m, 0);
-  for (const auto& p : pairs) {
-    const int i = p.second.first, t = p.second.second;
-    if ((*track_of_observation)[i] >= 0 || used[t]) continue;
-    (*track_of_observation)[i] = t;
-    used[t] = 1;
-  }
+  *track_of_observation = GatedAssignment(cost, options_.gate_m);
 }
 
 void HandIdentityTracker::Update(const std::vector<HandObservation>& observations) {
