@@ -26,6 +26,12 @@ bool HandFinderOptions::IsValid(std::string* error) const {
 
 namespace {
 
+// Sets `image` to a w x h image of zeros, reusing its buffer (Find runs every frame).
+void Clear(int w, int h, DepthImage* image) {
+  if (image->width != w || image->height != h) *image = DepthImage(w, h, 0.0f);
+  else std::fill(image->data.begin(), image->data.end(), 0.0f);
+}
+
 // The sampled points as nanoflann's dataset.
 struct PointCloud {
   std::vector<Eigen::Vector3f> points;
@@ -207,7 +213,7 @@ bool HandFinder::Impl::TrySplit(const DepthImage& depth, const Camera& camera, c
     if (degenerate) continue;
     bool both = true;
     for (int h = 0; h < 2 && both; ++h) {
-      half_depth = DepthImage(depth.width, depth.height, 0.0f);
+      Clear(depth.width, depth.height, &half_depth);
       for (size_t i = 0; i < pixels.size(); ++i)
         if (side[i] == h) half_depth.data[pixels[i]] = depth.data[pixels[i]];
       both = SegmentRegion(half_depth, camera, options, hints, centres[h], removed_by_planes, &halves[h]).ok() &&
@@ -338,7 +344,7 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
   for (int c : order) {
     out->clusters.push_back(clusters[c]);
     const int ci = static_cast<int>(out->clusters.size()) - 1;
-    m.region_depth = DepthImage(w, h, 0.0f);
+    Clear(w, h, &m.region_depth);
     for (int p : cluster_pixels[c]) m.region_depth.data[p] = depth.data[p];
     double remaining_area = clusters[c].area_m2;
     Eigen::Vector3d centre = clusters[c].centroid_m;

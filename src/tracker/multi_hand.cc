@@ -119,6 +119,7 @@ struct MultiHandTracker::Impl {
   };
   std::map<int, Slot> slots;
   Frame hand_frame;
+  DepthImage no_planes;  // all zero: "through plane removal, nothing removed"
   std::vector<int8_t> owner;  // per working pixel: the active hand whose model is nearest, -1 none
   std::vector<Candidate> candidates;
 
@@ -333,8 +334,11 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
     m.hand_frame = working;
     // Marked as through plane removal already (no plane removed: all zero), so that the
     // hand's tracker does not look for planes again (ReduceToWorkingResolution).
-    if (m.hand_frame.removed_by_planes.empty())
-      m.hand_frame.removed_by_planes = DepthImage(working.depth.width, working.depth.height, 0.0f);
+    if (m.hand_frame.removed_by_planes.empty()) {
+      if (m.no_planes.width != working.depth.width || m.no_planes.height != working.depth.height)
+        m.no_planes = DepthImage(working.depth.width, working.depth.height, 0.0f);
+      m.hand_frame.removed_by_planes = m.no_planes;
+    }
     std::vector<float>& depth = m.hand_frame.depth.data;
     for (size_t k = 0; k < m.candidates.size(); ++k)
       if (k != i)
@@ -373,7 +377,7 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
     double evidence = 0.0;
     if (ran[0] && ran[1])
       evidence = m.options.model_evidence_weight * (LogOdds(results[0].confidence) - LogOdds(results[1].confidence));
-    // Feed the model evidence to the identity (its next update decays and adds it).
+    // The model evidence goes to the identity after every hand is tracked (AddModelEvidence).
     observations[i].right_log_odds = evidence;
     HandTrackResult hand;
     hand.id = track->id;

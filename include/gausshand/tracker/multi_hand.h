@@ -47,7 +47,7 @@ struct HandTrackResult {
 struct MultiTrackResult {
   Status status;                       // error only for bad input
   std::vector<HandTrackResult> hands;  // the hands found and established, by id
-  int hands_found = 0;                 // by the hand finder (before identities)
+  int hands_found = 0;                 // hands of this frame (detections and model-claimed), before identities
   double finding_ms = 0.0;             // reduction + hand finding + identities
   double total_ms = 0.0;
   double cpu_ms = 0.0;                 // the thread's CPU time of the call
