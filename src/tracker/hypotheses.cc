@@ -67,6 +67,43 @@ Dofs TurnInImagePlane(const Dofs& pose, const Eigen::Vector3d& pivot_m, double a
   return d;
 }
 
+// An upright start with the fingers spread and the thumb out (about the synthesizer's
+// `adbadd` spread).
+Dofs SpreadOpen(const Dofs& upright) {
+  Dofs d = upright;
+  const double abduction[kNumFingers] = {0.0, 0.28, 0.05, -0.23, -0.35};
+  for (int f = 1; f < kNumFingers; ++f) d[FingerDof(f, 1)] = abduction[f];
+  d[FingerDof(0, 0)] = -0.17;
+  d[FingerDof(0, 1)] = 0.7;
+  return d;
+}
+
+// `pose` moved in the image plane (x, y) so that the centroid of its model Gaussians,
+// weighted by their size (what a view of the hand sees most of), lies on `target_m` (the
+// blob's centroid): the palm on the blob's centroid is off by centimetres for an open hand
+// with spread fingers, whose centroid lies towards the fingers.
+Dofs CentredOnBlob(const HandModel& model, const Skeleton& skeleton, const Dofs& pose,
+                   const Eigen::Vector3d& target_m) {
+  PoseKinematics kin;
+  skeleton.Compute(pose, &kin);
+  std::vector<WorldGaussian> g;
+  PoseGaussians(model, kin, &g);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double weight = 0.0;
+  for (const WorldGaussian& w : g) {
+    if (w.part == kPartForearm) continue;
+    const double a = w.covariance.trace();
+    sum += a * w.mean;
+    weight += a;
+  }
+  if (!(weight > 0)) return pose;
+  Dofs d = pose;
+  const Eigen::Vector3d shift = target_m - sum / weight;
+  d[0] += shift.x();
+  d[1] += shift.y();
+  return d;
+}
+
 }  // namespace
 
 Dofs ConstantVelocity(const Dofs& last, const Dofs& previous) {
@@ -90,14 +127,20 @@ Dofs RescaleAboutPalm(const Skeleton& skeleton, const Dofs& pose, double ratio) 
   return out;
 }
 
-void BlobHypotheses(const Skeleton& skeleton, const HandSegmentation& hand, std::vector<Hypothesis>* out) {
+void BlobHypotheses(const HandModel& model, const Skeleton& skeleton, const HandSegmentation& hand,
+                    std::vector<Hypothesis>* out) {
   // The palm facing the camera with the fingers up, and the same turned in the image plane
-  // so the fingers lie along the blob's long axis. They do not depend on the part labels,
-  // so they are tried beside the detection hypotheses too (labels can put the wrist on the
-  // fingers) and compete by energy.
+  // so the fingers lie along the blob's long axis, each with the fingers together and
+  // spread, each moved so that its model's centroid lies on the blob's. They do not depend
+  // on the part labels, so they are tried beside the detection hypotheses too (labels can
+  // put the wrist on the fingers) and compete by energy.
   const Eigen::Vector3d palm = hand.centroid_m + Eigen::Vector3d(0, 0, 0.01);
   const Dofs upright = CanonicalFacingPose(skeleton, palm);
-  out->push_back({upright, "blob"});
+  // Each direction also with the fingers spread: a real open palm is seldom held with the
+  // fingers together, and a start with them together converges to a bunched fit.
+  const Dofs starts[] = {upright, SpreadOpen(upright)};
+  auto Centre = [&](const Dofs& d) { return CentredOnBlob(model, skeleton, d, palm); };
+  for (const Dofs& s : starts) out->push_back({Centre(s), "blob"});
   double angle = 0.0;
   bool both_ways = true;
   if (BlobAxisAngle(hand, &angle, &both_ways)) {
@@ -107,7 +150,8 @@ void BlobHypotheses(const Skeleton& skeleton, const HandSegmentation& hand, std:
     for (double a : directions) {
       for (double offset : {0.0, -0.35, 0.35}) {
         const double turn = std::remainder(a + offset, 2.0 * M_PI);
-        if (std::abs(turn) > 0.2) out->push_back({TurnInImagePlane(upright, palm, turn), "blob_axis"});
+        if (std::abs(turn) > 0.2)
+          for (const Dofs& s : starts) out->push_back({Centre(TurnInImagePlane(s, palm, turn)), "blob_axis"});
       }
     }
   }
@@ -194,7 +238,7 @@ std::vector<Hypothesis> Tracker::Impl::MakeHypotheses(const Prediction& predicti
     if (options.views == TrackingViews::kColor)
       ColorStartHypotheses(&hypotheses);
     else
-      tracker_internal::BlobHypotheses(skeleton, segmentation, &hypotheses);
+      tracker_internal::BlobHypotheses(model, skeleton, segmentation, &hypotheses);
   }
   return hypotheses;
 }

@@ -210,6 +210,44 @@ TEST(Tracker, StartsAlongTheBlobAxisWhenTheHandIsTurned) {
   }
 }
 
+// An open hand with the fingers spread, turned in the image plane, started from nothing
+// without guidance: the spread-finger blob starts, centred on the blob, fit it with each
+// model finger on its own data finger (the spread starts without the centring: mean
+// fingertip error 14 and 38 mm at 150 and -60 degrees).
+TEST(Tracker, StartsOnASpreadOpenHand) {
+  const HandModel model = testing::MakeTestSogModel();
+  const Eigen::Vector3d palm(0.0, 0.0, 0.45);
+  const double spread[kNumFingers] = {0.0, 0.28, 0.05, -0.23, -0.35};
+  for (double turn_deg : {0.0, -60.0, 150.0}) {
+    const Dofs upright = CanonicalFacingPose(Skeleton(model.skeleton), palm);
+    const Eigen::Matrix3d Rz =
+        Eigen::AngleAxisd(turn_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Dofs truth = upright;
+    truth.segment<3>(3) = LogSO3(Rz * ExpSO3(upright.segment<3>(3)));
+    truth.head<3>() = palm + Rz * (upright.head<3>() - palm);
+    for (int f = 1; f < kNumFingers; ++f) {
+      truth[FingerDof(f, 1)] = spread[f];
+    }
+    truth[FingerDof(0, 0)] = -0.17;
+    truth[FingerDof(0, 1)] = 0.7;
+    Frame frame;
+    frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/false);
+    std::unique_ptr<Tracker> tracker;
+    TrackerOptions o = testing::TrackingAlone();
+    o.segmentation.score_candidates = false;  // no forearm: see above
+    ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
+    const TrackResult r = tracker->Track(frame);
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    EXPECT_TRUE(r.tracked) << turn_deg << ": " << r.message;
+    const HandJoints want = ComputeJoints(Skeleton(model.skeleton), truth);
+    for (int f = 1; f < kNumFingers; ++f) {
+      const int tip = kIndexTip + 5 * (f - 1);
+      EXPECT_LT((r.joints.positions[tip] - want.positions[tip]).norm(), 0.015)
+          << turn_deg << " deg, finger " << f << ", won by " << r.best_hypothesis_source;
+    }
+  }
+}
+
 // A 640x480 frame is tracked at the 320x240 working resolution: the same pose (metres) as
 // from a 320x240 rendering of the same scene, and image data in working pixels.
 TEST(Tracker, WideFramesAreReducedToTheWorkingResolution) {
