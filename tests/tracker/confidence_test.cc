@@ -181,7 +181,9 @@ TEST(ConfidenceTest, PoseFittedToABoxIsNotConfident) {
     ASSERT_TRUE(r.hand_found);
     EXPECT_LT(r.confidence, options.lost_confidence) << "frame " << f << ": " << r.confidence;
     EXPECT_FALSE(r.tracked) << "frame " << f;
-    EXPECT_GT(r.confidence_cues.far_fraction + r.confidence_cues.unsupported_fraction, 0.3) << "frame " << f;
+    // About 0.29 with the spread-finger starts (spread fingers cover more of the box's face),
+    // 0.3-0.4 before them.
+    EXPECT_GT(r.confidence_cues.far_fraction + r.confidence_cues.unsupported_fraction, 0.25) << "frame " << f;
   }
 }
 
