@@ -182,7 +182,7 @@ TEST(ConfidenceTest, PoseFittedToABoxIsNotConfident) {
     EXPECT_LT(r.confidence, options.lost_confidence) << "frame " << f << ": " << r.confidence;
     EXPECT_FALSE(r.tracked) << "frame " << f;
     // About 0.29 with the spread-finger starts (spread fingers cover more of the box's face),
-    // 0.3-0.4 before them.
+    // above 0.3 before them.
     EXPECT_GT(r.confidence_cues.far_fraction + r.confidence_cues.unsupported_fraction, 0.25) << "frame " << f;
   }
 }
