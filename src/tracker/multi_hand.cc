@@ -116,12 +116,17 @@ struct MultiHandTracker::Impl {
     bool has_previous = false;        // previous_joints: the tracked frame before `last`, consecutive
     HandJoints previous_joints;
     Handedness last_model = Handedness::kRight;
+    long last_run[2] = {-1, -1};  // the frame each tracker last ran on
   };
   std::map<int, Slot> slots;
   Frame hand_frame;
   DepthImage no_planes;  // all zero: "through plane removal, nothing removed"
   std::vector<int8_t> owner;  // per working pixel: the active hand whose model is nearest, -1 none
   std::vector<Candidate> candidates;
+  long frame_index = 0;
+
+  // Moves the per-id state with the identity tracker's id changes (HandIdentityTracker::renamed).
+  void ApplyRenames();
 
   // The hands of this frame (candidates) from the hand finding and the active tracks'
   // models: the models competing for pixels split a detection two of them share and give
@@ -177,6 +182,17 @@ const HandFinding& MultiHandTracker::last_finding() const { return impl_->findin
 void MultiHandTracker::Reset() {
   impl_->identity.Reset();
   impl_->slots.clear();
+  impl_->frame_index = 0;
+}
+
+void MultiHandTracker::Impl::ApplyRenames() {
+  for (const IdRename& r : identity.renamed()) {
+    auto from = slots.find(r.from);
+    if (from == slots.end()) continue;
+    Slot moved = std::move(from->second);
+    slots.erase(from);
+    slots[r.to] = std::move(moved);  // the state of `to` was stale: its hand is this one
+  }
 }
 
 void MultiHandTracker::Impl::MakeCandidates(const Frame& working, const std::vector<HandJoints>& active) {
@@ -323,7 +339,9 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
   std::vector<HandObservation> observations(m.candidates.size());
   for (size_t i = 0; i < m.candidates.size(); ++i) observations[i].centroid_m = m.candidates[i].centroid_m;
   m.identity.Update(observations);
+  m.ApplyRenames();
   out.finding_ms = Milliseconds(start);
+  ++m.frame_index;
 
   for (size_t i = 0; i < m.candidates.size(); ++i) {
     const HandTrack* track = m.identity.TrackOf(static_cast<int>(i));
@@ -367,6 +385,11 @@ MultiTrackResult MultiHandTracker::track(const Frame& input) {
       Tracker* tracker = nullptr;
       out.status = m.TrackerFor(&slot, h, &tracker);
       if (!out.status.ok()) return out;
+      // A tracker that did not run on the frame before (its hand was not found, or the id
+      // was taken over by re-identification) holds a pose of another time, maybe of the
+      // other hand: it starts over from this frame's hand.
+      if (slot.last_run[k] >= 0 && slot.last_run[k] != m.frame_index - 1) tracker->Reset();
+      slot.last_run[k] = m.frame_index;
       results[k] = tracker->Track(m.hand_frame);
       ran[k] = true;
       if (!results[k].status.ok()) {

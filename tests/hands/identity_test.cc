@@ -107,6 +107,65 @@ TEST(HandIdentity, PlaceRuleWithoutAModel) {
   EXPECT_EQ(one.TrackOf(0)->handedness, Handedness::kRight);
 }
 
+// Two hands, labelled by model evidence; the right one (id 0) is at x = -0.1.
+HandIdentityTracker TwoDecidedHands() {
+  HandIdentityTracker t;
+  for (int i = 0; i < 8; ++i) t.Update({At(-0.1, 0, 0.5, 1.0), At(0.1, 0, 0.5, -1.0)});
+  return t;
+}
+
+TEST(HandIdentity, AHandFoundAgainElsewhereTakesItsIdBackByItsLabel) {
+  HandIdentityTracker t = TwoDecidedHands();
+  ASSERT_EQ(t.TrackOf(0)->id, 0);
+  ASSERT_EQ(t.TrackOf(0)->handedness, Handedness::kRight);
+  // The right hand is lost for 3 frames and found again 25 cm away (beyond the gate).
+  for (int i = 0; i < 3; ++i) t.Update({At(0.1, 0, 0.5)});
+  std::vector<int> reported;
+  for (int i = 0; i < 8; ++i) {
+    t.Update({At(0.1, 0, 0.5), At(-0.1, 0.25, 0.5, 1.0)});
+    const HandTrack* found = t.TrackOf(1);
+    ASSERT_NE(found, nullptr);
+    if (found->established) reported.push_back(found->id);
+    if (i == 5) {  // its label decided with this frame: it takes id 0 back
+      ASSERT_EQ(t.renamed().size(), 1u);
+      EXPECT_EQ(t.renamed()[0].to, 0);
+    } else {
+      EXPECT_TRUE(t.renamed().empty()) << i;
+    }
+  }
+  // Not reported under its new id first, only under its own one once decided.
+  ASSERT_FALSE(reported.empty());
+  for (int id : reported) EXPECT_EQ(id, 0);
+  EXPECT_EQ(t.TrackOf(1)->handedness, Handedness::kRight);
+  EXPECT_EQ(t.hands().size(), 2u);  // the old track of id 0 is gone
+}
+
+TEST(HandIdentity, ARememberedIdComesBackAfterTheUncertaintyCounter) {
+  HandIdentityTracker t = TwoDecidedHands();
+  for (int i = 0; i < 40; ++i) t.Update({At(0.1, 0, 0.5)});  // the right hand gone 40 frames
+  ASSERT_EQ(t.hands().size(), 1u);
+  for (int i = 0; i < 6; ++i) t.Update({At(0.1, 0, 0.5), At(-0.05, 0.1, 0.5, 1.0)});
+  EXPECT_EQ(t.TrackOf(1)->id, 0);
+  EXPECT_TRUE(t.TrackOf(1)->established);
+  // Forgotten after remember_frames: a new id.
+  HandIdentityOptions o;
+  o.remember_frames = 0;
+  HandIdentityTracker forgetful(o);
+  for (int i = 0; i < 8; ++i) forgetful.Update({At(-0.1, 0, 0.5, 1.0), At(0.1, 0, 0.5, -1.0)});
+  for (int i = 0; i < 40; ++i) forgetful.Update({At(0.1, 0, 0.5)});
+  for (int i = 0; i < 6; ++i) forgetful.Update({At(0.1, 0, 0.5), At(-0.05, 0.1, 0.5, 1.0)});
+  EXPECT_EQ(forgetful.TrackOf(1)->id, 2);
+}
+
+TEST(HandIdentity, ADecidingTrackShownTheOtherLabelKeepsItsEvidence) {
+  HandIdentityTracker t;
+  for (int i = 0; i < 8; ++i) t.Update({At(-0.1, 0, 0.5, 1.0)});  // a right hand, decided
+  // A second hand with right-hand evidence: shown "left" while deciding, its evidence kept.
+  t.Update({At(-0.1, 0, 0.5), At(0.1, 0, 0.5, 2.0)});
+  EXPECT_EQ(t.TrackOf(1)->handedness, Handedness::kLeft);
+  EXPECT_GT(t.TrackOf(1)->right_log_odds, 1.0);
+}
+
 TEST(HandIdentity, OptionsAreChecked) {
   HandIdentityOptions o;
   std::string error;
@@ -114,6 +173,10 @@ TEST(HandIdentity, OptionsAreChecked) {
   o.gate_m = -1;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("gate_m"), std::string::npos);
+  o = HandIdentityOptions();
+  o.remember_frames = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("remember_frames"), std::string::npos);
 }
 
 }  // namespace

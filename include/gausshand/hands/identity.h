@@ -16,9 +16,19 @@
 //   view, which one is on which side (`rule_weight`). The rules assume a camera facing the
 //   user (`camera_faces_user`: the user's right hand is on the image's left); false for a
 //   camera looking over the user's shoulder. After that the label is kept, so that hands
-//   that cross keep theirs. Two tracks in view at once are never given the same label: a
-//   track still deciding takes the other label than an established one, and of two
-//   established ones the weaker evidence gives way.
+//   that cross keep theirs. Two tracks in view at once are never shown with the same
+//   label: a track still deciding is shown the other label than a decided one (its own
+//   evidence goes on accumulating unchanged), and of two decided ones the weaker evidence
+//   gives way.
+// - Re-identification by label: a track unseen for more than `keep_unseen_frames` is no
+//   longer matched by position, but its id and label are remembered for `remember_frames`
+//   frames more. A track whose label has just been decided takes the remembered id of its
+//   label, or the id of an older live track of its label that is not seen this frame (the
+//   same hand, found again where the position did not match, e.g. after two hands that
+//   crossed were lost together). While such an id exists, a new track is established only
+//   once its label is decided, so that it is not reported under a new id first. With one
+//   left and one right hand (two hands in view), each hand keeps its id over losses.
+//   renamed() lists the id changes of the last Update, for the caller's per-id state.
 #pragma once
 
 #include <string>
@@ -38,6 +48,9 @@ struct HandIdentityOptions {
   int label_frames = 5;             // frames over which a track's label is decided
   double rule_weight = 0.3;         // log-odds a shape or place rule adds per frame
   bool camera_faces_user = true;
+  // Frames an established id and its label are remembered after its track is dropped, for
+  // re-identification by label (0: forgotten at once).
+  int remember_frames = 90;
 
   bool IsValid(std::string* error) const;
 };
@@ -64,6 +77,11 @@ struct HandTrack {
   Handedness handedness = Handedness::kRight;  // the label reported (from right_log_odds)
 };
 
+// An id change of the identity tracker: the track that had id `from` has id `to` now.
+struct IdRename {
+  int from = 0, to = 0;
+};
+
 class HandIdentityTracker {
  public:
   explicit HandIdentityTracker(const HandIdentityOptions& options = HandIdentityOptions());
@@ -77,8 +95,11 @@ class HandIdentityTracker {
   // Update, while that track is deciding its label, and labels again. Same observations
   // (count and order) as the last Update.
   void AddModelEvidence(const std::vector<HandObservation>& observations);
-  // The live tracks, oldest id first.
+  // The live tracks, by id.
   const std::vector<HandTrack>& hands() const { return tracks_; }
+  // The id changes of the last Update (re-identification by label), in order: a per-id
+  // state of the caller moves from `from` to `to` (the state of `to`, if any, is stale).
+  const std::vector<IdRename>& renamed() const { return renamed_; }
   // The track observation `i` of the last Update went to (null when none: never happens
   // after Update, every observation gets a track).
   const HandTrack* TrackOf(int observation) const;
@@ -87,11 +108,16 @@ class HandIdentityTracker {
  private:
   HandIdentityOptions options_;
   std::vector<HandTrack> tracks_;
+  // Dropped established tracks, remembered for re-identification (frames_unseen counts on).
+  std::vector<HandTrack> remembered_;
+  std::vector<IdRename> renamed_;
   int next_id_ = 0;
 
   void Assign(const std::vector<HandObservation>& observations, std::vector<int>* track_of_observation) const;
   void ApplyRules(const std::vector<HandObservation>& observations);
   void Label();  // labels from the evidence, then the one-of-each rule
+  bool Deciding(const HandTrack& t) const { return t.frames_seen <= options_.label_frames; }
+  void Reidentify(const std::vector<int>& decided_now);
 };
 
 }  // namespace gausshand
