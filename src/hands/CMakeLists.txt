@@ -1,4 +1,4 @@
-# Finding several hands in a depth frame (two-step density clustering over a k-d tree,
+# Finding several hands in a depth frame (two-step density clustering: a voxel grid, then a k-d tree,
 # nanoflann, header-only) and their identities and left/right labels over time
 # (docs/two_hands.md).
 find_package(nanoflann REQUIRED)

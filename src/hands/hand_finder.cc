@@ -67,18 +67,101 @@ const WristHint* NearestHint(const std::vector<WristHint>& hints, const Eigen::V
   return best;
 }
 
+// A region's rectangle of the frame and the camera that sees only it (the principal
+// point moved), so that a region is segmented at the cost of its size, not the frame's.
+// The margin keeps the region's pixels away from the rectangle's edges where those are not
+// the frame's, and the rectangle starts on even pixels (the segmenter scores every 2nd
+// pixel), so that segmenting the crop gives what segmenting the frame would.
+struct Crop {
+  int x0 = 0, y0 = 0, width = 0, height = 0;
+  Camera camera;
+};
+
+constexpr int kCropMarginPx = 8;
+
+Crop MakeCrop(const Camera& camera, int x_begin, int y_begin, int x_end, int y_end) {
+  Crop c;
+  c.x0 = std::max(0, x_begin - kCropMarginPx) & ~1;
+  c.y0 = std::max(0, y_begin - kCropMarginPx) & ~1;
+  c.width = std::min(camera.width, x_end + kCropMarginPx) - c.x0;
+  c.height = std::min(camera.height, y_end + kCropMarginPx) - c.y0;
+  c.camera = camera;
+  c.camera.width = c.width;
+  c.camera.height = c.height;
+  c.camera.cx -= c.x0;
+  c.camera.cy -= c.y0;
+  return c;
+}
+
+// `image` (crop-sized) into a frame-sized one at the crop's place, zero elsewhere.
+void Uncrop(const Crop& c, int frame_w, int frame_h, Image<uint8_t>* image) {
+  if (image->empty()) return;
+  Image<uint8_t> full(frame_w, frame_h, 0);
+  for (int y = 0; y < c.height; ++y)
+    std::copy_n(image->data.begin() + static_cast<long>(y) * c.width, c.width,
+                full.data.begin() + static_cast<long>(y + c.y0) * frame_w + c.x0);
+  *image = std::move(full);
+}
+
+// A segmentation of a crop in the frame's pixels.
+void Uncrop(const Crop& c, int frame_w, int frame_h, HandSegmentation* s) {
+  Uncrop(c, frame_w, frame_h, &s->mask);
+  Uncrop(c, frame_w, frame_h, &s->region_mask);
+  if (s->found) s->x_begin += c.x0, s->x_end += c.x0, s->y_begin += c.y0, s->y_end += c.y0;
+  for (HandCandidate& k : s->candidates) k.x_begin += c.x0, k.x_end += c.x0, k.y_begin += c.y0, k.y_end += c.y0;
+}
+
+// Open-addressing hash of voxel keys to cell indices (the fine step's grid).
+class VoxelIndex {
+ public:
+  void Clear(size_t cells) {
+    size_t n = 16;
+    while (n < 2 * cells) n *= 2;
+    keys_.assign(n, kEmpty);
+    values_.resize(n);
+  }
+  void Insert(uint64_t key, int value) {
+    size_t i = Slot(key);
+    while (keys_[i] != kEmpty) i = (i + 1) & (keys_.size() - 1);
+    keys_[i] = key;
+    values_[i] = value;
+  }
+  int Find(uint64_t key) const {
+    for (size_t i = Slot(key);; i = (i + 1) & (keys_.size() - 1)) {
+      if (keys_[i] == key) return values_[i];
+      if (keys_[i] == kEmpty) return -1;
+    }
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};
+  size_t Slot(uint64_t key) const { return (key * 0x9E3779B97F4A7C15ull >> 20) & (keys_.size() - 1); }
+  std::vector<uint64_t> keys_;
+  std::vector<int> values_;
+};
+
 }  // namespace
 
 struct HandFinder::Impl {
   PointCloud cloud;
   std::vector<int> point_pixel;   // pixel index of each sampled point
-  std::vector<int> point_label;   // fine cluster of each point (-1 noise, -2 unvisited)
-  std::vector<uint32_t> queue;
+  std::vector<int> point_label;   // fine cluster of each point (-1 noise)
   std::vector<std::pair<uint32_t, float>> neighbours;
-  std::vector<int> sample_of_pixel;  // sampled point index at each sampled pixel, -1 none
+  // The fine step's voxel grid: points sorted by voxel, each voxel's first point.
+  std::vector<std::pair<uint64_t, uint32_t>> keyed;
+  std::vector<uint32_t> cell_start;
+  std::vector<uint64_t> cell_key;
+  VoxelIndex voxels;
+  std::vector<Eigen::Vector3f> sorted_points;  // in voxel order
+  std::vector<int> neighbour_cells;  // per voxel: -1 - voxel, then its neighbour voxels "after" it
+  std::vector<int> neighbour_count, root, neighbour_label;  // per point in voxel order
+  std::vector<uint32_t> order_of_sample;  // voxel-order index of each point
+  std::vector<int> sample_of_cell;   // sampled point index at each stride cell's corner, -1 none
+  std::vector<uint8_t> cell_labelled;  // a stride cell with a clustered point at one of its corners
   HandSegmenter segmenter;
   DepthImage region_depth;  // one region's pixels, 0 elsewhere
   DepthImage half_depth;    // one half of a split region
+  DepthImage region_planes;  // removed_by_planes in the region's crop
   std::vector<int> region_pixels;
   std::vector<int> stack;
   std::vector<float> removed_depth;  // depth of the pixels RemoveHand took, 0 elsewhere
@@ -103,36 +186,112 @@ HandFinder::HandFinder() : impl_(std::make_unique<Impl>()) {}
 HandFinder::~HandFinder() = default;
 
 int HandFinder::Impl::FineClusters(const HandFinderOptions& options) {
+  // DBSCAN over a voxel grid of the radius's size: a point's neighbours within the radius
+  // are in its voxel and the 26 around it, so each pair of nearby voxels is compared once.
+  // Core points (at least fine_min_points neighbours, itself included) within the radius
+  // of one another form a cluster (union-find); a border point joins the cluster of its
+  // first core neighbour; the rest is noise.
   const size_t n = cloud.points.size();
-  point_label.assign(n, -2);
+  point_label.assign(n, -1);
   if (n == 0) return 0;
-  KdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
-  const float r2 = static_cast<float>(options.fine_radius_m * options.fine_radius_m);
-  nanoflann::SearchParams params(32, 0.0f, false);
-  int clusters = 0;
-  for (size_t seed = 0; seed < n; ++seed) {
-    if (point_label[seed] != -2) continue;
-    tree.radiusSearch(cloud.points[seed].data(), r2, neighbours, params);
-    if (static_cast<int>(neighbours.size()) < options.fine_min_points) {
-      point_label[seed] = -1;  // noise unless a core point reaches it later
-      continue;
-    }
-    const int c = clusters++;
-    point_label[seed] = c;
-    queue.clear();
-    for (const auto& nb : neighbours) queue.push_back(nb.first);
-    for (size_t q = 0; q < queue.size(); ++q) {
-      const uint32_t p = queue[q];
-      if (point_label[p] == -1) point_label[p] = c;  // a border point
-      if (point_label[p] != -2) continue;
-      point_label[p] = c;
-      tree.radiusSearch(cloud.points[p].data(), r2, neighbours, params);
-      if (static_cast<int>(neighbours.size()) < options.fine_min_points) continue;  // border
-      for (const auto& nb : neighbours)
-        if (point_label[nb.first] < 0) queue.push_back(nb.first);
-    }
+  const float r = static_cast<float>(options.fine_radius_m), r2 = r * r;
+  Eigen::Vector3f lo = cloud.points[0];
+  for (const Eigen::Vector3f& q : cloud.points) lo = lo.cwiseMin(q);
+  constexpr uint64_t kSide = 1 << 20;  // voxels per axis in a key (20 km at 2 cm)
+  auto voxel_of = [&](const Eigen::Vector3f& q) {
+    const Eigen::Vector3f v = (q - lo) / r;
+    return Eigen::Vector3i(static_cast<int>(v.x()), static_cast<int>(v.y()), static_cast<int>(v.z()));
+  };
+  auto key_of = [&](const Eigen::Vector3i& v) {
+    return (static_cast<uint64_t>(v.z()) * kSide + static_cast<uint64_t>(v.y())) * kSide + static_cast<uint64_t>(v.x());
+  };
+  keyed.resize(n);
+  for (size_t i = 0; i < n; ++i) keyed[i] = {key_of(voxel_of(cloud.points[i])), static_cast<uint32_t>(i)};
+  std::sort(keyed.begin(), keyed.end());
+  cell_start.clear();
+  cell_key.clear();
+  for (size_t i = 0; i < n; ++i)
+    if (i == 0 || keyed[i].first != keyed[i - 1].first) cell_start.push_back(static_cast<uint32_t>(i)), cell_key.push_back(keyed[i].first);
+  cell_start.push_back(static_cast<uint32_t>(n));
+  const int cells = static_cast<int>(cell_key.size());
+  voxels.Clear(cells);
+  for (int c = 0; c < cells; ++c) voxels.Insert(cell_key[c], c);
+  // Points in voxel order, for the pair loops below.
+  sorted_points.resize(n);
+  for (size_t i = 0; i < n; ++i) sorted_points[i] = cloud.points[keyed[i].second];
+  // Each voxel with itself and with the 13 neighbours "after" it: every pair once. First
+  // the neighbour counts (core points), then the core pairs joined and the border points
+  // given a core neighbour's cluster.
+  neighbour_cells.clear();
+  for (int c = 0; c < cells; ++c) {
+    const Eigen::Vector3i v = voxel_of(sorted_points[cell_start[c]]);
+    neighbour_cells.push_back(-1 - c);  // a voxel's list starts with -1 - itself
+    for (int dz = 0; dz <= 1; ++dz)
+      for (int dy = dz == 0 ? 0 : -1; dy <= 1; ++dy)
+        for (int dx = (dz == 0 && dy == 0) ? 1 : -1; dx <= 1; ++dx) {
+          const Eigen::Vector3i u = v + Eigen::Vector3i(dx, dy, dz);
+          if (u.minCoeff() < 0) continue;
+          const int d = voxels.Find(key_of(u));
+          if (d >= 0) neighbour_cells.push_back(d);
+        }
   }
+  auto close = [&](uint32_t a, uint32_t b) {
+    const Eigen::Vector3f& p = sorted_points[a];
+    const Eigen::Vector3f& q = sorted_points[b];
+    const float dx = p.x() - q.x(), dy = p.y() - q.y(), dz = p.z() - q.z();
+    return dx * dx + dy * dy + dz * dz < r2;
+  };
+  // Calls visit(a, b) for every pair of points (sorted order) in a voxel and its neighbours.
+  auto for_pairs = [&](auto&& visit) {
+    int c = -1;
+    for (int e : neighbour_cells) {
+      if (e < 0) {
+        c = -1 - e;
+        for (uint32_t a = cell_start[c]; a < cell_start[c + 1]; ++a)
+          for (uint32_t b = a + 1; b < cell_start[c + 1]; ++b) visit(a, b);
+        continue;
+      }
+      for (uint32_t a = cell_start[c]; a < cell_start[c + 1]; ++a)
+        for (uint32_t b = cell_start[e]; b < cell_start[e + 1]; ++b) visit(a, b);
+    }
+  };
+  neighbour_count.assign(n, 1);
+  for_pairs([&](uint32_t a, uint32_t b) {
+    const int near = close(a, b);
+    neighbour_count[a] += near, neighbour_count[b] += near;
+  });
+  // Core points joined; clusters numbered in the order of their first point (as points
+  // were sampled), as a flood fill from each unvisited core point in that order numbers them.
+  root.resize(n);
+  std::iota(root.begin(), root.end(), 0);
+  const auto core = [&](uint32_t a) { return neighbour_count[a] >= options.fine_min_points; };
+  std::vector<int>& sorted_label = neighbour_label;
+  sorted_label.assign(n, -1);
+  for_pairs([&](uint32_t a, uint32_t b) {
+    if (!core(a) || !core(b) || !close(a, b)) return;
+    // The root of a set is its point of lowest sample index.
+    const int ra = FindRoot(&root, static_cast<int>(a)), rb = FindRoot(&root, static_cast<int>(b));
+    if (ra == rb) return;
+    if (keyed[ra].second < keyed[rb].second) root[rb] = ra;
+    else root[ra] = rb;
+  });
+  int clusters = 0;
+  // In sample order: the first core point of each set numbers it.
+  order_of_sample.assign(n, 0);
+  for (size_t a = 0; a < n; ++a) order_of_sample[keyed[a].second] = static_cast<uint32_t>(a);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t a = order_of_sample[i];
+    if (!core(a)) continue;
+    const int ra = FindRoot(&root, static_cast<int>(a));
+    if (sorted_label[ra] < 0) sorted_label[ra] = clusters++;
+    sorted_label[a] = sorted_label[ra];
+  }
+  for_pairs([&](uint32_t a, uint32_t b) {
+    if (core(a) == core(b) || !close(a, b)) return;
+    const uint32_t border = core(a) ? b : a, c = core(a) ? a : b;
+    if (sorted_label[border] < 0) sorted_label[border] = sorted_label[c];
+  });
+  for (size_t a = 0; a < n; ++a) point_label[keyed[a].second] = sorted_label[a];
   return clusters;
 }
 
@@ -250,13 +409,14 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
   const SegmentationOptions& so = options.segmentation;
   m.cloud.points.clear();
   m.point_pixel.clear();
-  m.sample_of_pixel.assign(static_cast<size_t>(w) * h, -1);
+  const int gw = (w + s - 1) / s, gh = (h + s - 1) / s;  // stride cells (and sampled corners)
+  m.sample_of_cell.assign(static_cast<size_t>(gw) * gh, -1);
   for (int y = 0; y < h; y += s)
     for (int x = 0; x < w; x += s) {
       const int p = y * w + x;
       const float z = depth.data[p];
       if (!(z >= so.min_depth_m && z <= so.max_depth_m)) continue;
-      m.sample_of_pixel[p] = static_cast<int>(m.cloud.points.size());
+      m.sample_of_cell[(y / s) * gw + x / s] = static_cast<int>(m.cloud.points.size());
       m.cloud.points.push_back(BackProject(camera, x, y, z).cast<float>());
       m.point_pixel.push_back(p);
     }
@@ -302,8 +462,24 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
   std::vector<std::vector<int>> cluster_pixels(coarse);
   for (DensityCluster& c : clusters) c.x_begin = w, c.y_begin = h;
   const float fine_z = static_cast<float>(options.fine_radius_m);
+  // Only the cells with a clustered corner can give their pixels a cluster (row by row,
+  // as every pixel would be visited).
+  auto clustered = [&](int gx, int gy) {
+    if (gx >= gw || gy >= gh) return false;
+    const int sp = m.sample_of_cell[gy * gw + gx];
+    return sp >= 0 && m.point_label[sp] >= 0;
+  };
+  m.cell_labelled.assign(static_cast<size_t>(gw) * gh, 0);
+  for (int gy = 0; gy < gh; ++gy)
+    for (int gx = 0; gx < gw; ++gx)
+      m.cell_labelled[gy * gw + gx] =
+          clustered(gx, gy) || clustered(gx + 1, gy) || clustered(gx, gy + 1) || clustered(gx + 1, gy + 1);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
+      if (!m.cell_labelled[(y / s) * gw + x / s]) {
+        x += s - 1 - x % s;  // the rest of this cell's row
+        continue;
+      }
       const int p = y * w + x;
       const float z = depth.data[p];
       if (!(z >= so.min_depth_m && z <= so.max_depth_m)) continue;
@@ -312,7 +488,7 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
       for (int k = 0; k < 4 && label < 0; ++k) {
         const int sx = x0 + (k & 1) * s, sy = y0 + (k >> 1) * s;
         if (sx >= w || sy >= h) continue;
-        const int sp = m.sample_of_pixel[sy * w + sx];
+        const int sp = m.sample_of_cell[(sy / s) * gw + sx / s];
         if (sp < 0 || m.point_label[sp] < 0 || std::abs(depth.data[sy * w + sx] - z) > fine_z) continue;
         label = coarse_of_fine[m.point_label[sp]];
       }
@@ -339,26 +515,37 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
   for (int16_t& l : out->cluster_labels.data)
     if (l >= 0) l = static_cast<int16_t>(new_index[l]);
 
-  // Each candidate: segment, take the hand out with its band, search the rest again.
+  // Each candidate, in its crop: segment, take the hand out with its band, search the rest again.
   std::vector<FoundHand> found;
   for (int c : order) {
     out->clusters.push_back(clusters[c]);
     const int ci = static_cast<int>(out->clusters.size()) - 1;
-    Clear(w, h, &m.region_depth);
-    for (int p : cluster_pixels[c]) m.region_depth.data[p] = depth.data[p];
+    const Crop crop = MakeCrop(camera, clusters[c].x_begin, clusters[c].y_begin, clusters[c].x_end, clusters[c].y_end);
+    const int cw = crop.width, ch = crop.height;
+    Clear(cw, ch, &m.region_depth);
+    for (int p : cluster_pixels[c]) m.region_depth.data[(p / w - crop.y0) * cw + p % w - crop.x0] = depth.data[p];
+    const DepthImage* planes = nullptr;
+    if (removed_by_planes != nullptr) {
+      Clear(cw, ch, &m.region_planes);
+      for (int y = 0; y < ch; ++y)
+        std::copy_n(removed_by_planes->data.begin() + static_cast<long>(y + crop.y0) * w + crop.x0, cw,
+                    m.region_planes.data.begin() + static_cast<long>(y) * cw);
+      planes = &m.region_planes;
+    }
+    const size_t first_found = found.size();
     double remaining_area = clusters[c].area_m2;
     Eigen::Vector3d centre = clusters[c].centroid_m;
     for (int attempt = 0; attempt < options.max_hands && remaining_area >= options.min_cluster_area_m2; ++attempt) {
       FoundHand hand;
       hand.cluster = ci;
-      GH_RETURN_IF_ERROR(m.SegmentRegion(m.region_depth, camera, options, hints, centre, removed_by_planes,
-                                         &hand.segmentation));
+      GH_RETURN_IF_ERROR(
+          m.SegmentRegion(m.region_depth, crop.camera, options, hints, centre, planes, &hand.segmentation));
       // The region the segmenter looked at: the chosen (or best) candidate's band.
       const Image<uint8_t>& band = hand.segmentation.region_mask;
       m.region_pixels.clear();
       double band_area = 0.0;
       if (!band.empty())
-        for (int p = 0; p < w * h; ++p)
+        for (int p = 0; p < cw * ch; ++p)
           if (band.data[p] && m.region_depth.data[p] > 0)
             m.region_pixels.push_back(p), band_area += PixelArea(camera, m.region_depth.data[p]);
       if (options.split_touching && band_area >= options.split_min_area_m2) {
@@ -367,8 +554,8 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
         const double single = hand.segmentation.found ? hand.segmentation.hand_score
                                                        : -std::numeric_limits<double>::infinity();
         HandSegmentation first_half;
-        if (m.TrySplit(m.region_depth, camera, options, hints, m.region_pixels, single, removed_by_planes,
-                       &first_half, &second.segmentation)) {
+        if (m.TrySplit(m.region_depth, crop.camera, options, hints, m.region_pixels, single, planes, &first_half,
+                       &second.segmentation)) {
           hand.segmentation = std::move(first_half);
           hand.split = second.split = true;
           found.push_back(std::move(second));
@@ -382,11 +569,15 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
         remaining_area -= m.RemoveHand(found[k].segmentation, camera, options.segmentation.jump_m);
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int count = 0;
-      for (int p : cluster_pixels[c])
-        if (m.region_depth.data[p] > 0) sum += BackProject(camera, p % w, p / w, m.region_depth.data[p]), ++count;
+      for (int p : cluster_pixels[c]) {
+        const int x = p % w, y = p / w;
+        const float z = m.region_depth.data[(y - crop.y0) * cw + x - crop.x0];
+        if (z > 0) sum += BackProject(camera, x, y, z), ++count;
+      }
       if (count == 0) break;
       centre = sum / count;
     }
+    for (size_t k = first_found; k < found.size(); ++k) Uncrop(crop, w, h, &found[k].segmentation);
   }
   std::stable_sort(found.begin(), found.end(), [](const FoundHand& a, const FoundHand& b) {
     return a.segmentation.hand_score > b.segmentation.hand_score;

@@ -9,7 +9,9 @@
 //    rest is noise: flying pixels, speckle). A hand's fingers are often cut from its palm
 //    by depth jumps, so the fine clusters' centroids are clustered again with the coarse
 //    radius `coarse_radius_m` (single linkage); fine clusters below `min_fine_points` are
-//    noise. Neighbours are found with a k-d tree (nanoflann) over the points.
+//    noise. The fine step's neighbours are found on a voxel grid of the fine radius (each
+//    pair of neighbouring voxels compared once), the coarse step's with a k-d tree
+//    (nanoflann) over the centroids.
 // 2. Clusters whose surface area (the sum over their pixels of z^2 / (fx fy)) is at least
 //    `min_cluster_area_m2` are candidate regions. Each is handed, as a depth image of its
 //    own pixels, to the one-hand segmenter (image/segmentation.h), which cuts it to a depth
@@ -23,7 +25,11 @@
 //    overlap.
 // The hands found are returned best score first, at most `max_hands`.
 //
-// Cost: O(points log points) for the clustering, then one segmentation per candidate.
+// Each candidate region is segmented in its own crop (its bounding box with a margin, the
+// camera's principal point moved), at the cost of its size rather than the frame's; the
+// results are those of segmenting the whole frame.
+// Cost: O(points log points) for the clustering, one pass over the stride cells that hold
+// clustered points, then one segmentation per candidate (docs/two_hands.md, "Measured").
 #pragma once
 
 #include <memory>
