@@ -22,8 +22,8 @@
 //   gives way.
 // - Re-identification by label: a track unseen for more than `keep_unseen_frames` is no
 //   longer matched by position, but its id and label are remembered for `remember_frames`
-//   frames more. A track whose label has just been decided takes the remembered id of its
-//   label, or the id of an older live track of its label that is not seen this frame (the
+//   frames more. A decided track in view takes the remembered id of its label, or the id
+//   of an older live track of its label that is not seen this frame (the
 //   same hand, found again where the position did not match, e.g. after two hands that
 //   crossed were lost together). While such an id exists, a new track is established only
 //   once its label is decided, so that it is not reported under a new id first. With one
