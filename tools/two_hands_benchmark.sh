@@ -9,7 +9,9 @@
 # the CPU time per frame of the pair and of one hand alone (target <= 2x).
 # A benchmark, not a test: a few minutes.
 #   tools/two_hands_benchmark.sh [SEED ...]     default: the held-out seeds 611 612 613
-# The seeds were fixed before anything was tuned; tuning used seeds 601 and 602 only.
+# The seeds were fixed before anything was tuned; tuning used seeds 601-604 only. A second
+# held-out set, 621 622 623, was first run after the session-16 changes were decided
+# (docs/two_hands.md, "Measured").
 # Output in ${GAUSSHAND_BENCH_OUT:-out/two_hands}.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -155,6 +155,7 @@ struct HandFinder::Impl {
   std::vector<Eigen::Vector3f> sorted_points;  // in voxel order
   std::vector<int> neighbour_cells;  // per voxel: -1 - voxel, then its neighbour voxels "after" it
   std::vector<int> neighbour_count, root, neighbour_label;  // per point in voxel order
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;  // points (voxel order) within the radius
   std::vector<uint32_t> order_of_sample;  // voxel-order index of each point
   std::vector<int> sample_of_cell;   // sampled point index at each stride cell's corner, -1 none
   std::vector<uint8_t> cell_labelled;  // a stride cell with a clustered point at one of its corners
@@ -219,9 +220,9 @@ int HandFinder::Impl::FineClusters(const HandFinderOptions& options) {
   // Points in voxel order, for the pair loops below.
   sorted_points.resize(n);
   for (size_t i = 0; i < n; ++i) sorted_points[i] = cloud.points[keyed[i].second];
-  // Each voxel with itself and with the 13 neighbours "after" it: every pair once. First
-  // the neighbour counts (core points), then the core pairs joined and the border points
-  // given a core neighbour's cluster.
+  // Each voxel with itself and with the 13 neighbours "after" it: every pair once. The
+  // pairs within the radius give the neighbour counts (core points); then the core pairs
+  // are joined and the border points given a core neighbour's cluster.
   neighbour_cells.clear();
   for (int c = 0; c < cells; ++c) {
     const Eigen::Vector3i v = voxel_of(sorted_points[cell_start[c]]);
@@ -256,9 +257,11 @@ int HandFinder::Impl::FineClusters(const HandFinderOptions& options) {
     }
   };
   neighbour_count.assign(n, 1);
+  pairs.clear();
   for_pairs([&](uint32_t a, uint32_t b) {
-    const int near = close(a, b);
-    neighbour_count[a] += near, neighbour_count[b] += near;
+    if (!close(a, b)) return;
+    ++neighbour_count[a], ++neighbour_count[b];
+    pairs.push_back({a, b});
   });
   // Core points joined; clusters numbered in the order of their first point (as points
   // were sampled), as a flood fill from each unvisited core point in that order numbers them.
@@ -267,14 +270,14 @@ int HandFinder::Impl::FineClusters(const HandFinderOptions& options) {
   const auto core = [&](uint32_t a) { return neighbour_count[a] >= options.fine_min_points; };
   std::vector<int>& sorted_label = neighbour_label;
   sorted_label.assign(n, -1);
-  for_pairs([&](uint32_t a, uint32_t b) {
-    if (!core(a) || !core(b) || !close(a, b)) return;
+  for (const auto& [a, b] : pairs) {
+    if (!core(a) || !core(b)) continue;
     // The root of a set is its point of lowest sample index.
     const int ra = FindRoot(&root, static_cast<int>(a)), rb = FindRoot(&root, static_cast<int>(b));
-    if (ra == rb) return;
+    if (ra == rb) continue;
     if (keyed[ra].second < keyed[rb].second) root[rb] = ra;
     else root[ra] = rb;
-  });
+  }
   int clusters = 0;
   // In sample order: the first core point of each set numbers it.
   order_of_sample.assign(n, 0);
@@ -286,11 +289,11 @@ int HandFinder::Impl::FineClusters(const HandFinderOptions& options) {
     if (sorted_label[ra] < 0) sorted_label[ra] = clusters++;
     sorted_label[a] = sorted_label[ra];
   }
-  for_pairs([&](uint32_t a, uint32_t b) {
-    if (core(a) == core(b) || !close(a, b)) return;
+  for (const auto& [a, b] : pairs) {
+    if (core(a) == core(b)) continue;
     const uint32_t border = core(a) ? b : a, c = core(a) ? a : b;
     if (sorted_label[border] < 0) sorted_label[border] = sorted_label[c];
-  });
+  }
   for (size_t a = 0; a < n; ++a) point_label[keyed[a].second] = sorted_label[a];
   return clusters;
 }
@@ -512,8 +515,8 @@ Status HandFinder::Find(const DepthImage& depth, const Camera& camera, const Han
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return clusters[a].area_m2 > clusters[b].area_m2; });
   std::vector<int> new_index(coarse, -1);
   for (size_t i = 0; i < order.size(); ++i) new_index[order[i]] = static_cast<int>(i);
-  for (int16_t& l : out->cluster_labels.data)
-    if (l >= 0) l = static_cast<int16_t>(new_index[l]);
+  for (int c = 0; c < coarse; ++c)
+    for (int p : cluster_pixels[c]) out->cluster_labels.data[p] = static_cast<int16_t>(new_index[c]);
 
   // Each candidate, in its crop: segment, take the hand out with its band, search the rest again.
   std::vector<FoundHand> found;

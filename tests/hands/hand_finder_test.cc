@@ -41,6 +41,38 @@ TEST(HandFinder, FindsTwoHandsSideBySide) {
     ASSERT_FALSE(f.hands[0].segmentation.mask.data[p] && f.hands[1].segmentation.mask.data[p]);
 }
 
+TEST(HandFinder, ARegionSegmentedInItsCropAsInTheWholeFrame) {
+  // A hand in the middle and one towards the image's right, their forearms reaching the
+  // bottom border (the crop ends there): the hand found is what the segmenter finds in the
+  // whole frame with only that cluster's pixels.
+  for (double cx : {0.0, 0.15}) {
+    Shapes s;
+    DrawHand(&s, cx, 0.0, 0.45);
+    HandFinder finder;
+    HandFinding f;
+    ASSERT_TRUE(finder.Find(s.depth, s.c, HandFinderOptions(), {}, &f).ok());
+    ASSERT_EQ(f.hands.size(), 1u) << cx;
+    DepthImage region(s.depth.width, s.depth.height, 0.0f);
+    for (size_t p = 0; p < region.data.size(); ++p)
+      if (f.cluster_labels.data[p] == f.hands[0].cluster) region.data[p] = s.depth.data[p];
+    HandSegmenter segmenter;
+    HandSegmentation whole;
+    ASSERT_TRUE(segmenter.Segment(region, s.c, HandFinderOptions().segmentation, nullptr, &whole).ok());
+    const HandSegmentation& crop = f.hands[0].segmentation;
+    ASSERT_TRUE(whole.found);
+    EXPECT_EQ(crop.mask.data, whole.mask.data) << cx;
+    EXPECT_EQ(crop.region_mask.data, whole.region_mask.data) << cx;
+    EXPECT_EQ(crop.pixel_count, whole.pixel_count);
+    EXPECT_EQ(crop.x_begin, whole.x_begin);
+    EXPECT_EQ(crop.y_begin, whole.y_begin);
+    EXPECT_EQ(crop.x_end, whole.x_end);
+    EXPECT_EQ(crop.y_end, whole.y_end);
+    EXPECT_EQ(crop.forearm_cut, whole.forearm_cut);
+    EXPECT_NEAR(crop.hand_score, whole.hand_score, 1e-9);
+    EXPECT_NEAR((crop.centroid_m - whole.centroid_m).norm(), 0.0, 1e-9);
+  }
+}
+
 TEST(HandFinder, TheHandNotTheNearerBox) {
   Shapes s;
   DrawHand(&s, 0.0, -0.02, 0.5);
