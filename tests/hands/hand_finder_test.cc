@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -62,12 +63,11 @@ TEST(HandFinder, ARegionSegmentedInItsCropAsInTheWholeFrame) {
     ASSERT_TRUE(whole.found);
     EXPECT_EQ(crop.mask.data, whole.mask.data) << cx;
     EXPECT_EQ(crop.region_mask.data, whole.region_mask.data) << cx;
-    EXPECT_EQ(crop.pixel_count, whole.pixel_count);
-    EXPECT_EQ(crop.x_begin, whole.x_begin);
-    EXPECT_EQ(crop.y_begin, whole.y_begin);
-    EXPECT_EQ(crop.x_end, whole.x_end);
-    EXPECT_EQ(crop.y_end, whole.y_end);
-    EXPECT_EQ(crop.forearm_cut, whole.forearm_cut);
+    // Pixel count, box and forearm cut.
+    auto summary = [](const HandSegmentation& h) {
+      return std::array<int, 6>{h.pixel_count, h.x_begin, h.y_begin, h.x_end, h.y_end, h.forearm_cut};
+    };
+    EXPECT_EQ(summary(crop), summary(whole)) << cx;
     EXPECT_NEAR(crop.hand_score, whole.hand_score, 1e-9);
     EXPECT_NEAR((crop.centroid_m - whole.centroid_m).norm(), 0.0, 1e-9);
   }
