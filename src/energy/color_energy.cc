@@ -1,5 +1,6 @@
 #include "gausshand/energy/color_energy.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -15,6 +16,7 @@ bool ColorEnergyOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(coverage_weight) && coverage_weight >= 0))
     return fail("coverage_weight must be finite and >= 0");
   if (!(occlusion_depth_m > 0 && occlusion_depth_m < 1)) return fail("occlusion_depth_m must be in (0, 1) m");
+  if (num_threads < 1 || num_threads > 64) return fail("num_threads must be in [1, 64]");
   return true;
 }
 
@@ -61,28 +63,46 @@ double ColorTerms::Evaluate(const ColorFrame& frame, const HandModel& model, con
   const int views = static_cast<int>(frame.views.size());
   if (views == 0) return 0.0;
   Setting s{&model, &options, prune_sigmas * prune_sigmas, soft_clamp, want_grad, scale / views};
+  if (static_cast<int>(work_.size()) < views) work_.resize(views);
+  const int threads = std::max(1, std::min(options.num_threads, views));
+#pragma omp parallel for schedule(static, 1) num_threads(threads) if (threads > 1)
+  for (int v = 0; v < views; ++v) View(frame, v, s, world, &work_[v]);
+  // In view order, whatever the threads: the sums of one thread.
   double total = 0.0;
-  for (int v = 0; v < views; ++v) total += View(frame, v, s, world, d_mean, d_cov, sums);
+  const int n = static_cast<int>(world.size());
+  for (int v = 0; v < views; ++v) {
+    const ViewWork& w = work_[v];
+    total += w.value;
+    sums->similarity += w.sums.similarity;
+    sums->coverage += w.sums.coverage;
+    sums->pairs += w.sums.pairs;
+    if (!want_grad) continue;
+    for (int i = 0; i < n; ++i) {
+      if (!w.has_grad[i]) continue;
+      (*d_mean)[i] += w.d_mean[i];
+      (*d_cov)[i] += w.d_cov[i];
+    }
+  }
   sums->similarity /= views;
   sums->coverage /= views;
   return total / views;
 }
 
 // V_i = prod over nearer model Gaussians k (other bones) of f_ik = 1 - s_ik O_ik.
-void ColorTerms::Visibility(const Setting& s) {
+void ColorTerms::Visibility(const Setting& s, ViewWork* w) {
   const HandModel& model = *s.model;
-  const int n = static_cast<int>(projected_.size());
+  const int n = static_cast<int>(w->projected.size());
   const double inv_ro = 1.0 / s.options->occlusion_depth_m;
-  occluders_.clear();
-  occluder_start_.assign(n + 1, 0);
+  w->occluders.clear();
+  w->occluder_start.assign(n + 1, 0);
   for (int i = 0; i < n; ++i) {
-    occluder_start_[i] = static_cast<int>(occluders_.size());
-    if (!usable_[i]) continue;
-    const ProjectedGaussian& pi = projected_[i];
+    w->occluder_start[i] = static_cast<int>(w->occluders.size());
+    if (!w->usable[i]) continue;
+    const ProjectedGaussian& pi = w->projected[i];
     double v = 1.0;
     for (int k = 0; k < n; ++k) {
-      if (k == i || !usable_[k] || model.gaussians[k].bone == model.gaussians[i].bone) continue;
-      const ProjectedGaussian& pk = projected_[k];
+      if (k == i || !w->usable[k] || model.gaussians[k].bone == model.gaussians[i].bone) continue;
+      const ProjectedGaussian& pk = w->projected[k];
       const double x = (pi.depth_m - pk.depth_m) * inv_ro;
       if (!(x > 0)) continue;  // i is in front of k
       double dphi = 0.0;
@@ -104,51 +124,50 @@ void ColorTerms::Visibility(const Setting& s) {
       oc.f = 1.0 - sk * o;
       oc.ad = ad;
       oc.ainv = ainv;
-      occluders_.push_back(oc);
+      w->occluders.push_back(oc);
       v *= oc.f;
     }
-    visibility_[i] = v;
+    w->visibility[i] = v;
   }
-  occluder_start_[n] = static_cast<int>(occluders_.size());
+  w->occluder_start[n] = static_cast<int>(w->occluders.size());
 }
 
-// d_visibility_ (dE/dV_i) -> d_proj_ of i and of its occluders.
-void ColorTerms::BackpropagateVisibility() {
-  const int n = static_cast<int>(projected_.size());
+// w->d_visibility (dE/dV_i) -> w->d_proj of i and of its occluders.
+void ColorTerms::BackpropagateVisibility(ViewWork* w) {
+  const int n = static_cast<int>(w->projected.size());
   for (int i = 0; i < n; ++i) {
-    const double gv = d_visibility_[i];
+    const double gv = w->d_visibility[i];
     if (gv == 0.0) continue;
-    const int begin = occluder_start_[i], end = occluder_start_[i + 1];
+    const int begin = w->occluder_start[i], end = w->occluder_start[i + 1];
     for (int e = begin; e < end; ++e) {
-      const Occluder& oc = occluders_[e];
+      const Occluder& oc = w->occluders[e];
       // dV_i / df_ik: the product of i's other factors.
       double others = 1.0;
       if (oc.f > 1e-9) {
-        others = visibility_[i] / oc.f;
+        others = w->visibility[i] / oc.f;
       } else {
         for (int e2 = begin; e2 < end; ++e2)
-          if (e2 != e) others *= occluders_[e2].f;
+          if (e2 != e) others *= w->occluders[e2].f;
       }
       const double gf = gv * others;  // dE / df_ik
       // f = 1 - s O: df / d(d_i - d_k) = -O ds, df / dO = -s.
       const double g_depth = -gf * oc.o * oc.ds;
-      d_proj_[i].depth += g_depth;
-      d_proj_[oc.k].depth -= g_depth;
+      w->d_proj[i].depth += g_depth;
+      w->d_proj[oc.k].depth -= g_depth;
       const double go = -gf * oc.s;  // dE / dO
       // O = sqrt(|S_k| / |A|) exp(-1/2 d^T A^-1 d), A = S_i + S_k, d = u_i - u_k.
       const Eigen::Vector2d dm = -go * oc.o * oc.ad;
-      d_proj_[i].mean += dm;
-      d_proj_[oc.k].mean -= dm;
+      w->d_proj[i].mean += dm;
+      w->d_proj[oc.k].mean -= dm;
       const Eigen::Matrix2d common = go * 0.5 * oc.o * (oc.ad * oc.ad.transpose() - oc.ainv);
-      d_proj_[i].covariance += common;
-      d_proj_[oc.k].covariance += common + go * 0.5 * oc.o * projected_[oc.k].covariance_px2.inverse();
+      w->d_proj[i].covariance += common;
+      w->d_proj[oc.k].covariance += common + go * 0.5 * oc.o * w->projected[oc.k].covariance_px2.inverse();
     }
   }
 }
 
-double ColorTerms::View(const ColorFrame& frame, int v, const Setting& s, const std::vector<WorldGaussian>& world,
-                        std::vector<Eigen::Vector3d>* d_mean, std::vector<Eigen::Matrix3d>* d_cov,
-                        ColorSums* sums) {
+void ColorTerms::View(const ColorFrame& frame, int v, const Setting& s, const std::vector<WorldGaussian>& world,
+                      ViewWork* w) {
   const ColorEnergyView& view = frame.views[v];
   const ColorImageGaussians& img = *view.image;
   const PairGrid& grid = frame.grids[v];
@@ -159,29 +178,29 @@ double ColorTerms::View(const ColorFrame& frame, int v, const Setting& s, const 
   const int n = static_cast<int>(world.size());
   const int m = static_cast<int>(img.gaussians.size());
 
-  moved_.resize(n);
-  projected_.resize(n);
-  usable_.assign(n, 0);
+  w->moved.resize(n);
+  w->projected.resize(n);
+  w->usable.assign(n, 0);
   int visible = 0;
   for (int i = 0; i < n; ++i) {
-    moved_[i] = MoveGaussian(view.camera_from_depth, world[i]);
-    projected_[i] = ProjectGaussian(view.camera, moved_[i], model.kind);
-    if (!projected_[i].visible) continue;
+    w->moved[i] = MoveGaussian(view.camera_from_depth, world[i]);
+    w->projected[i] = ProjectGaussian(view.camera, w->moved[i], model.kind);
+    if (!w->projected[i].visible) continue;
     ++visible;
-    usable_[i] = projected_[i].covariance_px2.determinant() > 0;
+    w->usable[i] = w->projected[i].covariance_px2.determinant() > 0;
   }
-  visibility_.assign(n, 1.0);
-  if (o.occlusion) Visibility(s);
+  w->visibility.assign(n, 1.0);
+  if (o.occlusion) Visibility(s, w);
 
   // Pairs within the pruning radius with a colour weight above 0.
-  image_sum_.assign(m, 0.0);
-  model_sum_.assign(n, 0.0);
-  pairs_.clear();
+  w->image_sum.assign(m, 0.0);
+  w->model_sum.assign(n, 0.0);
+  w->pairs.clear();
   const double inv_rc = 1.0 / o.color_radius;
   if (m > 0) {
     for (int i = 0; i < n; ++i) {
-      if (!usable_[i]) continue;
-      const ProjectedGaussian& p = projected_[i];
+      if (!w->usable[i]) continue;
+      const ProjectedGaussian& p = w->projected[i];
       const Eigen::Matrix2d& S = p.covariance_px2;
       const double a = S(0, 0), b = S(0, 1), c = S(1, 1);
       const double lmax = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
@@ -206,81 +225,85 @@ double ColorTerms::View(const ColorFrame& frame, int v, const Setting& s, const 
                            &pr.d_cov))
             continue;
           pr.wc = wc;
-          image_sum_[pr.j] += visibility_[i] * wc * pr.d;
-          model_sum_[i] += wc * pr.d;
-          pairs_.push_back(pr);
+          w->image_sum[pr.j] += w->visibility[i] * wc * pr.d;
+          w->model_sum[i] += wc * pr.d;
+          w->pairs.push_back(pr);
         }
       }
     }
   }
-  sums->pairs += static_cast<int>(pairs_.size());
+  w->sums.pairs = static_cast<int>(w->pairs.size());
 
   // E_csim.
   double sim = 0.0;
-  image_slope_.assign(m, 0.0);
+  w->image_slope.assign(m, 0.0);
   for (int j = 0; j < m; ++j) {
     const double djj = M_PI * img.gaussians[j].sigma_px * img.gaussians[j].sigma_px;
-    sim += Clamp(s.soft_clamp, image_sum_[j], djj, &image_slope_[j]);
+    sim += Clamp(s.soft_clamp, w->image_sum[j], djj, &w->image_slope[j]);
   }
   const double norm = img.self_overlap > 0 ? 1.0 / img.self_overlap : 0.0;
   sim *= norm;
 
   // E_ccov.
   double cov = 0.0;
-  model_slope_.assign(n, 0.0);
-  std::vector<double>& ratio = model_ratio_;
+  w->model_slope.assign(n, 0.0);
+  std::vector<double>& ratio = w->model_ratio;
   ratio.assign(n, 0.0);
   for (int i = 0; i < n; ++i) {
-    if (!usable_[i]) continue;
-    ratio[i] = model_sum_[i] / (M_PI * std::sqrt(projected_[i].covariance_px2.determinant()));
-    cov += Clamp(s.soft_clamp, ratio[i], 1.0, &model_slope_[i]);
+    if (!w->usable[i]) continue;
+    ratio[i] = w->model_sum[i] / (M_PI * std::sqrt(w->projected[i].covariance_px2.determinant()));
+    cov += Clamp(s.soft_clamp, ratio[i], 1.0, &w->model_slope[i]);
   }
   const double inv_vis = visible > 0 ? 1.0 / visible : 0.0;
   cov *= inv_vis;
-  sums->similarity += sim;
-  sums->coverage += cov;
-  if (!s.want_grad) return sim + o.coverage_weight * cov;
+  w->sums.similarity = sim;
+  w->sums.coverage = cov;
+  w->value = sim + o.coverage_weight * cov;
+  if (!s.want_grad) return;
 
-  d_proj_.assign(n, ProjectionGradient());
+  w->d_proj.assign(n, ProjectionGradient());
+  w->has_grad.assign(n, 0);
+  w->d_mean.resize(n);
+  w->d_cov.resize(n);
   const double s_sim = s.scale * norm;
   const double s_cov = s.scale * o.coverage_weight * inv_vis;
   // Coverage through D_ii.
   for (int i = 0; i < n; ++i) {
-    if (!usable_[i] || model_slope_[i] == 0.0 || ratio[i] <= 0.0) continue;
-    d_proj_[i].covariance -= s_cov * model_slope_[i] * 0.5 * ratio[i] * projected_[i].covariance_px2.inverse();
+    if (!w->usable[i] || w->model_slope[i] == 0.0 || ratio[i] <= 0.0) continue;
+    w->d_proj[i].covariance -= s_cov * w->model_slope[i] * 0.5 * ratio[i] * w->projected[i].covariance_px2.inverse();
   }
-  d_visibility_.assign(n, 0.0);
-  for (const Pair& pr : pairs_) {
-    ProjectionGradient& g = d_proj_[pr.i];
-    const double gs = s_sim * image_slope_[pr.j] * pr.wc;
+  w->d_visibility.assign(n, 0.0);
+  for (const Pair& pr : w->pairs) {
+    ProjectionGradient& g = w->d_proj[pr.i];
+    const double gs = s_sim * w->image_slope[pr.j] * pr.wc;
     if (gs != 0.0) {
-      const double vi = visibility_[pr.i];
+      const double vi = w->visibility[pr.i];
       g.mean += gs * vi * pr.d_mean;
       AddOverlapCovariance(isotropic, gs * vi, pr.d_cov, &g.covariance);
-      d_visibility_[pr.i] += gs * pr.d;
+      w->d_visibility[pr.i] += gs * pr.d;
     }
-    if (model_slope_[pr.i] != 0.0 && s_cov != 0.0) {
-      const double dii = M_PI * std::sqrt(projected_[pr.i].covariance_px2.determinant());
-      const double gc = s_cov * model_slope_[pr.i] / dii * pr.wc;
+    if (w->model_slope[pr.i] != 0.0 && s_cov != 0.0) {
+      const double dii = M_PI * std::sqrt(w->projected[pr.i].covariance_px2.determinant());
+      const double gc = s_cov * w->model_slope[pr.i] / dii * pr.wc;
       g.mean += gc * pr.d_mean;
       AddOverlapCovariance(isotropic, gc, pr.d_cov, &g.covariance);
     }
   }
-  if (o.occlusion) BackpropagateVisibility();
+  if (o.occlusion) BackpropagateVisibility(w);
 
   // Back through the projection into the view and the move into its frame.
   for (int i = 0; i < n; ++i) {
-    if (!projected_[i].visible) continue;
-    const ProjectionGradient& g = d_proj_[i];
+    if (!w->projected[i].visible) continue;
+    const ProjectionGradient& g = w->d_proj[i];
     if (g.mean.isZero(0) && g.covariance.isZero(0) && g.depth == 0) continue;
     Eigen::Vector3d dm_view, dm;
     Eigen::Matrix3d dc_view, dc;
-    BackpropagateProjection(view.camera, moved_[i], model.kind, g, &dm_view, &dc_view);
+    BackpropagateProjection(view.camera, w->moved[i], model.kind, g, &dm_view, &dc_view);
     BackpropagateMove(view.camera_from_depth, dm_view, dc_view, &dm, &dc);
-    (*d_mean)[i] += dm;
-    (*d_cov)[i] += dc;
+    w->has_grad[i] = 1;
+    w->d_mean[i] = dm;
+    w->d_cov[i] = dc;
   }
-  return sim + o.coverage_weight * cov;
 }
 
 }  // namespace energy_internal

@@ -42,7 +42,9 @@ class ColorTerms {
   // E_color = (1 / n_views) sum_v (E_csim_v + w_ccov E_ccov_v) at the posed Gaussians
   // `world` (depth camera frame). With `want_grad`, adds `scale` times its gradient with
   // respect to each world mean and covariance to (*d_mean)[i], (*d_cov)[i].
-  // `prune_sigmas` and `soft_clamp` are the depth terms' (EnergyOptions).
+  // `prune_sigmas` and `soft_clamp` are the depth terms' (EnergyOptions). The views are
+  // evaluated on options.num_threads OpenMP threads, each into buffers of its own, and
+  // summed in view order: the result does not depend on the thread count.
   double Evaluate(const ColorFrame& frame, const HandModel& model, const ColorEnergyOptions& options,
                   double prune_sigmas, bool soft_clamp, const std::vector<WorldGaussian>& world, bool want_grad,
                   double scale, std::vector<Eigen::Vector3d>* d_mean, std::vector<Eigen::Matrix3d>* d_cov,
@@ -69,21 +71,31 @@ class ColorTerms {
     bool soft_clamp, want_grad;
     double scale;
   };
-  // One view's E_csim + w_ccov E_ccov; adds s.scale times its gradient.
-  double View(const ColorFrame& frame, int v, const Setting& s, const std::vector<WorldGaussian>& world,
-              std::vector<Eigen::Vector3d>* d_mean, std::vector<Eigen::Matrix3d>* d_cov, ColorSums* sums);
-  void Visibility(const Setting& s);
-  void BackpropagateVisibility();
+  // One view's buffers, its value, sums and gradient (scale included) with respect to the
+  // world means and covariances.
+  struct ViewWork {
+    std::vector<WorldGaussian> moved;
+    std::vector<ProjectedGaussian> projected;
+    std::vector<char> usable;  // visible with a positive-definite 2D covariance
+    std::vector<double> visibility, d_visibility;
+    std::vector<Occluder> occluders;
+    std::vector<int> occluder_start;  // occluders of i: occluders[occluder_start[i] .. [i + 1])
+    std::vector<Pair> pairs;
+    std::vector<double> image_sum, image_slope, model_sum, model_slope, model_ratio;
+    std::vector<ProjectionGradient> d_proj;
+    double value = 0.0;  // E_csim_v + w_ccov E_ccov_v
+    ColorSums sums;      // this view's E_csim, E_ccov and pairs
+    std::vector<char> has_grad;  // d_mean[i], d_cov[i] were set
+    std::vector<Eigen::Vector3d> d_mean;
+    std::vector<Eigen::Matrix3d> d_cov;
+  };
+  // One view's E_csim + w_ccov E_ccov and, with s.want_grad, s.scale times its gradient, into w.
+  static void View(const ColorFrame& frame, int v, const Setting& s, const std::vector<WorldGaussian>& world,
+                   ViewWork* w);
+  static void Visibility(const Setting& s, ViewWork* w);
+  static void BackpropagateVisibility(ViewWork* w);
 
-  std::vector<WorldGaussian> moved_;
-  std::vector<ProjectedGaussian> projected_;
-  std::vector<char> usable_;  // visible with a positive-definite 2D covariance
-  std::vector<double> visibility_, d_visibility_;
-  std::vector<Occluder> occluders_;
-  std::vector<int> occluder_start_;  // occluders of i: occluders_[occluder_start_[i] .. [i + 1])
-  std::vector<Pair> pairs_;
-  std::vector<double> image_sum_, image_slope_, model_sum_, model_slope_, model_ratio_;
-  std::vector<ProjectionGradient> d_proj_;
+  std::vector<ViewWork> work_;  // one per view
 };
 
 }  // namespace gausshand::energy_internal

@@ -16,20 +16,22 @@ constexpr float kInv255 = 1.0f / 255.0f;
 
 }  // namespace
 
-void SetRegionBox(ColorRegion* r) {
-  GH_CHECK(r != nullptr, "region is null");
+namespace {
+
+// SetRegionBox for a mask whose pixels all lie in [x0, x1) x [y0, y1).
+void SetRegionBoxWithin(int x0, int y0, int x1, int y1, ColorRegion* r) {
   const int w = r->mask.width;
   r->x_begin = w;
   r->y_begin = r->mask.height;
   r->x_end = r->y_end = 0;
   r->pixel_count = 0;
-  for (int y = 0; y < r->mask.height; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const uint8_t* row = &r->mask.data[static_cast<size_t>(y) * w];
     int count = 0;
-    for (int x = 0; x < w; ++x) count += row[x];
+    for (int x = x0; x < x1; ++x) count += row[x];
     if (count == 0) continue;
     r->pixel_count += count;
-    int first = 0, last = w - 1;
+    int first = x0, last = x1 - 1;
     while (!row[first]) ++first;
     while (!row[last]) --last;
     r->x_begin = std::min(r->x_begin, first);
@@ -40,22 +42,14 @@ void SetRegionBox(ColorRegion* r) {
   if (r->pixel_count == 0) r->x_begin = r->y_begin = 0;
 }
 
-namespace {
+}  // namespace
 
-// Closing by `close_px`, then dilation by `margin_px`, of region->mask; box recomputed.
-void CloseAndDilate(int close_px, int margin_px, ColorRegion* region) {
-  std::vector<uint8_t> scratch;
-  Image<uint8_t> tmp;
-  if (close_px > 0) {
-    image_internal::FilterMask(region->mask, close_px, true, &scratch, &tmp);
-    image_internal::FilterMask(tmp, close_px, false, &scratch, &region->mask);
-  }
-  if (margin_px > 0) {
-    image_internal::FilterMask(region->mask, margin_px, true, &scratch, &tmp);
-    std::swap(tmp, region->mask);
-  }
-  SetRegionBox(region);
+void SetRegionBox(ColorRegion* r) {
+  GH_CHECK(r != nullptr, "region is null");
+  SetRegionBoxWithin(0, 0, r->mask.width, r->mask.height, r);
 }
+
+namespace {
 
 struct TreeContext {
   const float* sums;
@@ -270,51 +264,132 @@ Status ProjectDepthRegionToView(const DepthImage& depth, const Image<uint8_t>& h
   return projector.Project(depth, hand_mask, depth_camera, color_camera, options, out);
 }
 
-Status FindSkinRegion(const ColorImage& image, const SkinModel& skin, const SkinRegionOptions& options,
-                      ColorRegion* out, Image<float>* probability) {
+Status SkinRegionFinder::Find(const ColorImage& image, const SkinModel& skin, const SkinRegionOptions& options,
+                              ColorRegion* out, Image<float>* probability, const PixelWindow* window) {
   GH_CHECK(out != nullptr, "region output is null");
   std::string error;
   if (!options.IsValid(&error)) return Status::Error(error);
   if (image.empty() || image.data.size() != static_cast<size_t>(image.width) * image.height)
     return Status::Error("skin region: empty or inconsistent colour image (" + SizeText(image.width, image.height) + ")");
-  Image<float> local;
-  Image<float>* p = probability != nullptr ? probability : &local;
-  skin.ProbabilityImage(image, p);
   const int w = image.width, h = image.height;
+  out->mask.width = w;
+  out->mask.height = h;
+  out->mask.data.assign(static_cast<size_t>(w) * h, 0);
+  if (probability != nullptr) skin.ProbabilityImage(image, probability);
+  // The region's pixels (window) and the pixels looked at (scan: the window grown by the
+  // dilation, whose skin pixels can reach into it).
+  int wx0 = 0, wy0 = 0, wx1 = w, wy1 = h;
+  if (window != nullptr) {
+    wx0 = std::max(0, window->x_begin);
+    wy0 = std::max(0, window->y_begin);
+    wx1 = std::min(w, window->x_end);
+    wy1 = std::min(h, window->y_end);
+  }
+  if (wx1 <= wx0 || wy1 <= wy0) {
+    SetRegionBox(out);
+    return Status::Ok();
+  }
+  const int margin = options.margin_px;
+  const int sx0 = std::max(0, wx0 - margin), sy0 = std::max(0, wy0 - margin);
+  const int sx1 = std::min(w, wx1 + margin), sy1 = std::min(h, wy1 + margin);
+  const int sw = sx1 - sx0, sh = sy1 - sy0;
+  const size_t scan = static_cast<size_t>(sw) * sh;
   const float threshold = static_cast<float>(options.threshold);
-  // 4-connected components of the skin pixels (flood fill with an explicit stack).
-  std::vector<int> label(p->data.size(), -1), stack, sizes;
-  for (size_t start = 0; start < p->data.size(); ++start) {
-    if (label[start] >= 0 || p->data[start] < threshold) continue;
-    const int id = static_cast<int>(sizes.size());
-    sizes.push_back(0);
-    label[start] = id;
-    stack.push_back(static_cast<int>(start));
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      ++sizes[id];
-      const int x = i % w, y = i / w;
-      const int neighbours[4] = {x > 0 ? i - 1 : -1, x + 1 < w ? i + 1 : -1, y > 0 ? i - w : -1, y + 1 < h ? i + w : -1};
+  skin_.resize(scan);
+  for (int y = 0; y < sh; ++y) {
+    const size_t row = static_cast<size_t>(y + sy0) * w + sx0;
+    uint8_t* s = &skin_[static_cast<size_t>(y) * sw];
+    if (probability != nullptr) {
+      const float* p = &probability->data[row];
+      for (int x = 0; x < sw; ++x) s[x] = p[x] >= threshold;
+    } else {
+      const Rgb* c = &image.data[row];
+      for (int x = 0; x < sw; ++x) s[x] = skin.SkinProbability(c[x]) >= threshold;
+    }
+  }
+  // 4-connected components of the skin pixels (flood fill with an explicit stack), numbered
+  // in the order of their first pixel.
+  label_.assign(scan, -1);
+  sizes_.clear();
+  for (size_t start = 0; start < scan; ++start) {
+    if (label_[start] >= 0 || !skin_[start]) continue;
+    const int id = static_cast<int>(sizes_.size());
+    sizes_.push_back(0);
+    label_[start] = id;
+    stack_.push_back(static_cast<int>(start));
+    while (!stack_.empty()) {
+      const int i = stack_.back();
+      stack_.pop_back();
+      ++sizes_[id];
+      const int x = i % sw, y = i / sw;
+      const int neighbours[4] = {x > 0 ? i - 1 : -1, x + 1 < sw ? i + 1 : -1, y > 0 ? i - sw : -1,
+                                 y + 1 < sh ? i + sw : -1};
       for (int n : neighbours)
-        if (n >= 0 && label[n] < 0 && p->data[n] >= threshold) {
-          label[n] = id;
-          stack.push_back(n);
+        if (n >= 0 && label_[n] < 0 && skin_[n]) {
+          label_[n] = id;
+          stack_.push_back(n);
         }
     }
   }
-  std::vector<int> order(sizes.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return sizes[a] > sizes[b] || (sizes[a] == sizes[b] && a < b); });
-  std::vector<uint8_t> keep(sizes.size(), 0);
-  for (size_t k = 0; k < order.size() && static_cast<int>(k) < options.max_components; ++k)
-    if (sizes[order[k]] >= options.min_component_pixels) keep[order[k]] = 1;
-  out->mask.width = w;
-  out->mask.height = h;
-  out->mask.data.resize(label.size());
-  for (size_t i = 0; i < label.size(); ++i) out->mask.data[i] = label[i] >= 0 && keep[label[i]];
-  CloseAndDilate(0, options.margin_px, out);
+  order_.resize(sizes_.size());
+  for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int>(i);
+  std::sort(order_.begin(), order_.end(),
+            [&](int a, int b) { return sizes_[a] > sizes_[b] || (sizes_[a] == sizes_[b] && a < b); });
+  keep_.assign(sizes_.size(), 0);
+  bool any = false;
+  for (size_t k = 0; k < order_.size() && static_cast<int>(k) < options.max_components; ++k)
+    if (sizes_[order_[k]] >= options.min_component_pixels) {
+      keep_[order_[k]] = 1;
+      any = true;
+    }
+  if (!any) {
+    SetRegionBox(out);
+    return Status::Ok();
+  }
+  // The kept pixels' box grown by the dilation (in the scan box) is all the filter needs:
+  // a dilation of zeros is zero.
+  int kx0 = sw, ky0 = sh, kx1 = 0, ky1 = 0;
+  for (int y = 0; y < sh; ++y)
+    for (int x = 0; x < sw; ++x) {
+      const int l = label_[static_cast<size_t>(y) * sw + x];
+      if (l < 0 || !keep_[l]) continue;
+      kx0 = std::min(kx0, x);
+      kx1 = std::max(kx1, x + 1);
+      ky0 = std::min(ky0, y);
+      ky1 = std::max(ky1, y + 1);
+    }
+  kx0 = std::max(0, kx0 - margin);
+  ky0 = std::max(0, ky0 - margin);
+  kx1 = std::min(sw, kx1 + margin);
+  ky1 = std::min(sh, ky1 + margin);
+  const int kw = kx1 - kx0, kh = ky1 - ky0;
+  kept_.width = kw;
+  kept_.height = kh;
+  kept_.data.resize(static_cast<size_t>(kw) * kh);
+  for (int y = 0; y < kh; ++y)
+    for (int x = 0; x < kw; ++x) {
+      const int l = label_[static_cast<size_t>(y + ky0) * sw + x + kx0];
+      kept_.data[static_cast<size_t>(y) * kw + x] = l >= 0 && keep_[l];
+    }
+  const Image<uint8_t>* region = &kept_;
+  if (margin > 0) {
+    image_internal::FilterMask(kept_, margin, true, &scratch_, &dilated_);
+    region = &dilated_;
+  }
+  // Back into the view, cut to the window.
+  const int ox0 = std::max(wx0, sx0 + kx0), oy0 = std::max(wy0, sy0 + ky0);
+  const int ox1 = std::min(wx1, sx0 + kx1), oy1 = std::min(wy1, sy0 + ky1);
+  for (int y = oy0; y < oy1; ++y)
+    std::copy_n(&region->data[static_cast<size_t>(y - sy0 - ky0) * kw + (ox0 - sx0 - kx0)], std::max(0, ox1 - ox0),
+                &out->mask.data[static_cast<size_t>(y) * w + ox0]);
+  SetRegionBoxWithin(ox0, oy0, ox1, oy1, out);
   return Status::Ok();
+}
+
+Status FindSkinRegion(const ColorImage& image, const SkinModel& skin, const SkinRegionOptions& options,
+                      ColorRegion* out, Image<float>* probability) {
+  SkinRegionFinder finder;
+  return finder.Find(image, skin, options, out, probability);
 }
 
 Status ColorDecomposer::Decompose(const ColorImage& image, const ColorRegion& region, const SkinModel& skin,

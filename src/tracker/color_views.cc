@@ -64,6 +64,7 @@ TrackerOptions ApplyViews(const TrackerOptions& options) {
       break;
     case TrackingViews::kAll:
       o.energy.color.weight = options.color.weight;
+      o.energy.color.num_threads = options.num_threads;
       break;
     case TrackingViews::kColor:
       // No depth: neither its terms nor what reads depth (the forest, the online scale's
@@ -72,6 +73,7 @@ TrackerOptions ApplyViews(const TrackerOptions& options) {
       o.energy.coverage_weight = 0.0;
       o.energy.empty_space_weight = 0.0;
       o.energy.color.weight = options.color.color_only_weight;
+      o.energy.color.num_threads = options.num_threads;
       o.guidance.enabled = false;
       o.online_scale.enabled = false;
       break;
@@ -119,34 +121,6 @@ bool InnermostPixel(const ColorRegion& region, std::vector<int>* buffer, Eigen::
 
 }  // namespace
 
-// Clears the pixels of `region` outside [x0, x1) x [y0, y1) and recomputes its box and count.
-void KeepInBox(int x0, int y0, int x1, int y1, ColorRegion* region) {
-  int count = 0, bx0 = region->mask.width, by0 = region->mask.height, bx1 = 0, by1 = 0;
-  for (int y = region->y_begin; y < region->y_end; ++y)
-    for (int x = region->x_begin; x < region->x_end; ++x) {
-      uint8_t& px = region->mask.at(x, y);
-      if (!px) continue;
-      if (x < x0 || x >= x1 || y < y0 || y >= y1) {
-        px = 0;
-        continue;
-      }
-      ++count;
-      bx0 = std::min(bx0, x);
-      by0 = std::min(by0, y);
-      bx1 = std::max(bx1, x + 1);
-      by1 = std::max(by1, y + 1);
-    }
-  region->pixel_count = count;
-  if (count == 0) {
-    region->x_begin = region->y_begin = region->x_end = region->y_end = 0;
-    return;
-  }
-  region->x_begin = bx0;
-  region->y_begin = by0;
-  region->x_end = bx1;
-  region->y_end = by1;
-}
-
 bool TriangulateRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& directions,
                      Eigen::Vector3d* point) {
   if (origins.size() < 2 || origins.size() != directions.size()) return false;
@@ -166,6 +140,75 @@ bool TriangulateRays(const std::vector<Eigen::Vector3d>& origins, const std::vec
 }
 
 }  // namespace tracker_internal
+
+namespace {
+
+// One view's work buffers (the tracker's, one set per view).
+struct ViewBuffers {
+  RegionProjector* projector;
+  SkinRegionFinder* skin_finder;
+  ColorDecomposer* decomposer;
+  ColorRegion* region;
+  ColorImageGaussians* image;
+};
+
+// The hand's region of one colour view and its colour quadtree: with `depth_frame`, the
+// depth hand region carried into the view; colour alone with `predicted` joints (a trusted
+// pose), the skin pixels of their box in the view; else the skin region of the whole view.
+Status PrepareColorView(const ColorTrackingOptions& co, const SkinModel& skin, const Camera& depth_camera,
+                        const ColorView& view, const Frame* depth_frame, const Image<uint8_t>& hand_mask,
+                        const HandJoints* predicted, const ViewBuffers& b) {
+  ColorRegion& region = *b.region;
+  b.image->gaussians.clear();
+  b.image->self_overlap = 0.0;
+  b.image->width = b.image->height = 0;
+  if (depth_frame != nullptr) {
+    // The depth hand region carried into the view (occlusion by other depth pixels
+    // included) and widened by region_projection.margin_px: the skin model need not find
+    // the hand, and skin-coloured things elsewhere stay out.
+    GH_RETURN_IF_ERROR(b.projector
+                           ->Project(depth_frame->depth, hand_mask, depth_frame->depth_camera, view.camera,
+                                     co.region_projection, &region)
+                           .WithContext(view.camera.name));
+  } else if (predicted == nullptr) {
+    GH_RETURN_IF_ERROR(b.skin_finder->Find(view.image, skin, co.skin_region, &region).WithContext(view.camera.name));
+  } else {
+    // While tracking: every skin pixel (no component limit) inside the predicted hand's
+    // box in the view widened by track_window_margin_px, so that larger skin-coloured
+    // things elsewhere do not crowd the hand out. Only that window is looked at.
+    const Eigen::Isometry3d T = CameraFromDepth(depth_camera, view.camera);
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const Eigen::Vector3d& q : predicted->positions) {
+      const Eigen::Vector3d qc = T * q;
+      if (qc.z() < kMinProjectionDepthM) {
+        region = ColorRegion();
+        return Status::Ok();
+      }
+      const Eigen::Vector2d u = view.camera.Project(qc);
+      x0 = std::min(x0, u.x());
+      y0 = std::min(y0, u.y());
+      x1 = std::max(x1, u.x());
+      y1 = std::max(y1, u.y());
+    }
+    const double m = co.track_window_margin_px;
+    // Clamped before the conversion: a joint far outside the view must not overflow an int.
+    auto px = [](double v) { return static_cast<int>(std::max(-1e6, std::min(1e6, v))); };
+    PixelWindow window;
+    window.x_begin = px(std::floor(x0 - m));
+    window.y_begin = px(std::floor(y0 - m));
+    window.x_end = px(std::ceil(x1 + m));
+    window.y_end = px(std::ceil(y1 + m));
+    SkinRegionOptions all = co.skin_region;
+    all.max_components = 1 << 20;
+    all.min_component_pixels = 1;
+    GH_RETURN_IF_ERROR(
+        b.skin_finder->Find(view.image, skin, all, &region, nullptr, &window).WithContext(view.camera.name));
+  }
+  if (region.pixel_count == 0) return Status::Ok();
+  return b.decomposer->Decompose(view.image, region, skin, co.quadtree, b.image).WithContext(view.camera.name);
+}
+
+}  // namespace
 
 // Per colour view of `input`: the hand's region, the colour quadtree, the skin colour as the
 // model's colour; the usable views into color_views (referencing color_images).
@@ -188,55 +231,22 @@ Status Tracker::Impl::PrepareColorViews(const Frame& input, const Frame* depth_f
   color_regions.resize(n);
   color_images.resize(n);
   color_decomposers.resize(n);
+  color_projectors.resize(n);
+  color_skin_finders.resize(n);
+  // The views are independent: one OpenMP thread each (TrackerOptions::num_threads), every
+  // view with buffers of its own; the first error in view order is returned.
+  std::vector<Status> statuses(n);
+  const int threads = std::max(1, std::min(options.num_threads, n));
+#pragma omp parallel for schedule(static, 1) num_threads(threads) if (threads > 1)
   for (int v = 0; v < n; ++v) {
-    const ColorView& view = input.color_views[v];
-    ColorRegion& region = color_regions[v];
-    color_images[v] = ColorImageGaussians();
-    using tracker_internal::KeepInBox;
-    if (depth_frame != nullptr) {
-      // The depth hand region carried into the view (occlusion by other depth pixels
-      // included) and widened by region_projection.margin_px: the skin model need not find
-      // the hand, and skin-coloured things elsewhere stay out.
-      GH_RETURN_IF_ERROR(ProjectDepthRegionToView(depth_frame->depth, segmentation.mask, depth_frame->depth_camera,
-                                                  view.camera, co.region_projection, &region)
-                             .WithContext(view.camera.name));
-    } else if (!trust_pose) {
-      GH_RETURN_IF_ERROR(FindSkinRegion(view.image, skin, co.skin_region, &region).WithContext(view.camera.name));
-    } else {
-      // While tracking: every skin pixel (no component limit) inside the predicted hand's
-      // box in the view widened by track_window_margin_px, so that larger skin-coloured
-      // things elsewhere do not crowd the hand out.
-      SkinRegionOptions all = co.skin_region;
-      all.max_components = 1 << 20;
-      all.min_component_pixels = 1;
-      GH_RETURN_IF_ERROR(FindSkinRegion(view.image, skin, all, &region).WithContext(view.camera.name));
-      const Eigen::Isometry3d T = CameraFromDepth(input.depth_camera, view.camera);
-      double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-      bool in_front = true;
-      for (const Eigen::Vector3d& q : predicted.positions) {
-        const Eigen::Vector3d qc = T * q;
-        if (qc.z() < kMinProjectionDepthM) in_front = false;
-        if (!in_front) break;
-        const Eigen::Vector2d u = view.camera.Project(qc);
-        x0 = std::min(x0, u.x());
-        y0 = std::min(y0, u.y());
-        x1 = std::max(x1, u.x());
-        y1 = std::max(y1, u.y());
-      }
-      if (!in_front) {
-        region = ColorRegion();
-        continue;
-      }
-      const double m = co.track_window_margin_px;
-      KeepInBox(static_cast<int>(std::floor(x0 - m)), static_cast<int>(std::floor(y0 - m)),
-                static_cast<int>(std::ceil(x1 + m)), static_cast<int>(std::ceil(y1 + m)), &region);
-    }
-    if (region.pixel_count == 0) continue;
-    GH_RETURN_IF_ERROR(color_decomposers[v]
-                           .Decompose(view.image, region, skin, co.quadtree, &color_images[v])
-                           .WithContext(view.camera.name));
+    const ViewBuffers b{&color_projectors[v], &color_skin_finders[v], &color_decomposers[v], &color_regions[v],
+                        &color_images[v]};
+    statuses[v] = PrepareColorView(options.color, skin, input.depth_camera, input.color_views[v], depth_frame,
+                                   segmentation.mask, trust_pose ? &predicted : nullptr, b);
   }
+  for (const Status& s : statuses) GH_RETURN_IF_ERROR(s);
   // The views are made once every image is final (they point into color_images).
+  std::vector<ProjectedGaussian> projected;
   for (int v = 0; v < n; ++v) {
     if (static_cast<int>(color_images[v].gaussians.size()) < co.min_view_gaussians) continue;
     // With depth the region is the hand's: its mean colour is the skin's whatever the skin
@@ -247,12 +257,15 @@ Status Tracker::Impl::PrepareColorViews(const Frame& input, const Frame* depth_f
       // (within one combined sigma of a projected model Gaussian), not of every skin-coloured
       // leaf of the window.
       const Eigen::Isometry3d T = CameraFromDepth(input.depth_camera, input.color_views[v].camera);
+      projected.clear();
+      for (const WorldGaussian& g : predicted_gaussians) {
+        const ProjectedGaussian p = ProjectGaussian(input.color_views[v].camera, MoveGaussian(T, g), model.kind);
+        if (p.visible) projected.push_back(p);
+      }
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       double weight = 0.0;
       for (const ColorImageGaussian& q : color_images[v].gaussians) {
-        for (const WorldGaussian& g : predicted_gaussians) {
-          const ProjectedGaussian p = ProjectGaussian(input.color_views[v].camera, MoveGaussian(T, g), model.kind);
-          if (!p.visible) continue;
+        for (const ProjectedGaussian& p : projected) {
           if ((p.mean_px - q.mean_px).squaredNorm() > p.sigma_px * p.sigma_px + q.sigma_px * q.sigma_px) continue;
           sum += q.pixel_count * q.color;
           weight += q.pixel_count;

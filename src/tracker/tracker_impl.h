@@ -26,13 +26,11 @@ double ThreadCpuMs();
 // rotations), as a bad frame or a frame without a hand returns it.
 TrackResult EmptyResult();
 // The options as the tracker applies them for options.views (color_views.cc): kAll sets the
-// energy's colour weight; kColor also turns the depth terms, the guidance and the online
+// energy's colour weight and threads; kColor also turns the depth terms, the guidance and the online
 // scale off.
 TrackerOptions ApplyViews(const TrackerOptions& options);
 // The point nearest (least squares) to rays origin + t direction; false for fewer than two
 // rays or (nearly) parallel ones.
-// Clears the pixels of `region` outside [x0, x1) x [y0, y1), recomputing its box and count.
-void KeepInBox(int x0, int y0, int x1, int y1, ColorRegion* region);
 bool TriangulateRays(const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& directions,
                      Eigen::Vector3d* point);
 inline double MsSince(std::chrono::steady_clock::time_point t0) {
@@ -102,6 +100,8 @@ struct Tracker::Impl {
   // color_images; color_view_index[k] is the input view of color_views[k]).
   SkinModel skin;
   std::vector<ColorDecomposer> color_decomposers;
+  std::vector<RegionProjector> color_projectors;
+  std::vector<SkinRegionFinder> color_skin_finders;
   std::vector<ColorRegion> color_regions;
   std::vector<ColorImageGaussians> color_images;
   std::vector<ColorEnergyView> color_views;

@@ -55,6 +55,9 @@ struct ColorEnergyOptions {
   double coverage_weight = 0.5;   // w_ccov of E_ccov inside each view's term
   bool occlusion = true;          // V_i from the projected depth order (else V_i = 1)
   double occlusion_depth_m = 0.01;  // r_o of the depth order s_ik
+  // OpenMP threads over the views (each view's term and gradient into buffers of its own,
+  // summed in view order: the same result for any count). 1 = the calling thread.
+  int num_threads = 1;
   bool IsValid(std::string* error) const;
 };
 

@@ -25,6 +25,7 @@
 #include "gausshand/core/status.h"
 #include "gausshand/image/camera.h"
 #include "gausshand/image/image.h"
+#include "gausshand/image/segmentation.h"
 #include "gausshand/image/skin_model.h"
 
 namespace gausshand {
@@ -115,7 +116,25 @@ struct SkinRegionOptions {
 // The skin region of a colour view for colour-only tracking: pixels with P(skin) >=
 // threshold, the `max_components` largest 4-connected components of at least
 // `min_component_pixels`, dilated by `margin_px`. An image without skin gives an empty
-// region (not an error). `probability` (optional) receives the per-pixel probabilities.
+// region (not an error). `probability` (optional) receives the per-pixel probabilities of
+// the whole view. Keeps its work buffers between calls; one instance per thread.
+class SkinRegionFinder {
+ public:
+  // With `window` (optional, image/segmentation.h; clipped to the image): only the pixels of the window grown by
+  // margin_px are looked at, and the region is cut to the window. With every component kept
+  // (max_components at least their number, min_component_pixels 1) that is the whole view's
+  // region cut to the window, at the window's cost.
+  Status Find(const ColorImage& image, const SkinModel& skin, const SkinRegionOptions& options, ColorRegion* out,
+              Image<float>* probability = nullptr, const PixelWindow* window = nullptr);
+
+ private:
+  std::vector<uint8_t> skin_;  // over the scanned box: 1 = skin
+  std::vector<int> label_, stack_, sizes_, order_;
+  std::vector<uint8_t> keep_, scratch_;
+  Image<uint8_t> kept_, dilated_;
+};
+
+// One SkinRegionFinder::Find of the whole view with buffers of its own.
 Status FindSkinRegion(const ColorImage& image, const SkinModel& skin, const SkinRegionOptions& options,
                       ColorRegion* out, Image<float>* probability = nullptr);
 
