@@ -153,18 +153,26 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
   out->mask.width = cw;
   out->mask.height = ch;
   out->mask.data.assign(static_cast<size_t>(cw) * ch, 0);
-  // The hand's box in the depth image and its farthest depth.
+  // The hand's box in the depth image and its farthest depth; a row is looked at from its
+  // first to its last mask pixel only.
   int x0 = w, y0 = h, x1 = 0, y1 = 0;
   float far_z = 0.0f;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      if (hand_mask.at(x, y) && depth.at(x, y) > 0) {
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* m = &hand_mask.data[static_cast<size_t>(y) * w];
+    const float* z = &depth.data[static_cast<size_t>(y) * w];
+    const uint8_t* first = std::find_if(m, m + w, [](uint8_t v) { return v != 0; });
+    if (first == m + w) continue;
+    int last = w - 1;
+    while (!m[last]) --last;
+    for (int x = static_cast<int>(first - m); x <= last; ++x)
+      if (m[x] && z[x] > 0) {
         x0 = std::min(x0, x);
         y0 = std::min(y0, y);
         x1 = std::max(x1, x + 1);
-        y1 = std::max(y1, y + 1);
-        far_z = std::max(far_z, depth.at(x, y));
+        y1 = y + 1;
+        far_z = std::max(far_z, z[x]);
       }
+  }
   if (x1 <= x0) {
     SetRegionBox(out);
     return Status::Ok();
@@ -185,9 +193,9 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
   const Eigen::Matrix3d R = color_from_depth.linear();
   const Eigen::Vector3d t = color_from_depth.translation();
   const Eigen::Vector3d x_step = R.col(0) / depth_camera.fx;
-  auto splat_of = [&](int x, int y, float z, bool hand, Splat* s) {
-    const Eigen::Vector3d ray =
-        R.col(2) + R.col(1) * ((y - depth_camera.cy) / depth_camera.fy) + x_step * (x - depth_camera.cx);
+  Eigen::Vector3d row_start;  // R ray(0, y) without x's part, set per row
+  auto splat_of = [&](int x, float z, bool hand, Splat* s) {
+    const Eigen::Vector3d ray = row_start + x_step * (x - depth_camera.cx);
     const Eigen::Vector3d p = z * ray + t;
     if (p.z() < 0.01) return false;
     const double inv_z = 1.0 / p.z();
@@ -204,11 +212,14 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
   int ru0 = cw, rv0 = ch, ru1 = -1, rv1 = -1;
   splats_.clear();
   Splat s;
-  for (int y = y0; y < y1; ++y)
+  for (int y = y0; y < y1; ++y) {
+    const uint8_t* m = &hand_mask.data[static_cast<size_t>(y) * w];
+    const float* zs = &depth.data[static_cast<size_t>(y) * w];
+    row_start = R.col(2) + R.col(1) * ((y - depth_camera.cy) / depth_camera.fy);
     for (int x = x0; x < x1; ++x) {
-      const float z = depth.at(x, y);
-      const bool hand = hand_mask.at(x, y) != 0;
-      if (!(z > 0) || (!hand && z > max_occluder_z) || !splat_of(x, y, z, hand, &s)) continue;
+      const float z = zs[x];
+      const bool hand = m[x] != 0;
+      if (!(z > 0) || (!hand && z > max_occluder_z) || !splat_of(x, z, hand, &s)) continue;
       splats_.push_back(s);
       if (!hand) continue;
       ru0 = std::min(ru0, s.u0);
@@ -216,6 +227,7 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
       rv0 = std::min(rv0, s.v0);
       rv1 = std::max(rv1, s.v1);
     }
+  }
   if (ru1 < ru0) {
     SetRegionBox(out);
     return Status::Ok();
@@ -253,7 +265,7 @@ Status RegionProjector::Project(const DepthImage& depth, const Image<uint8_t>& h
   for (int v = 0; v < rh; ++v)
     std::copy(&crop_.data[static_cast<size_t>(v) * rw], &crop_.data[static_cast<size_t>(v) * rw] + rw,
               &out->mask.data[static_cast<size_t>(v + rv0) * cw + ru0]);
-  SetRegionBox(out);
+  SetRegionBoxWithin(ru0, rv0, ru1 + 1, rv1 + 1, out);
   return Status::Ok();
 }
 
@@ -293,49 +305,59 @@ Status SkinRegionFinder::Find(const ColorImage& image, const SkinModel& skin, co
   const int sx0 = std::max(0, wx0 - margin), sy0 = std::max(0, wy0 - margin);
   const int sx1 = std::min(w, wx1 + margin), sy1 = std::min(h, wy1 + margin);
   const int sw = sx1 - sx0, sh = sy1 - sy0;
-  const size_t scan = static_cast<size_t>(sw) * sh;
-  const float threshold = static_cast<float>(options.threshold);
-  skin_.resize(scan);
+  // Skin pixels: table level >= the threshold's level (the same test as
+  // SkinProbability(c) >= threshold), found as runs of a row.
+  const int level = skin.LevelOf(static_cast<float>(options.threshold));
+  runs_.clear();
+  row_runs_.assign(sh + 1, 0);
   for (int y = 0; y < sh; ++y) {
+    row_runs_[y] = static_cast<int>(runs_.size());
     const size_t row = static_cast<size_t>(y + sy0) * w + sx0;
-    uint8_t* s = &skin_[static_cast<size_t>(y) * sw];
-    if (probability != nullptr) {
-      const float* p = &probability->data[row];
-      for (int x = 0; x < sw; ++x) s[x] = p[x] >= threshold;
-    } else {
-      const Rgb* c = &image.data[row];
-      for (int x = 0; x < sw; ++x) s[x] = skin.SkinProbability(c[x]) >= threshold;
+    int x = 0;
+    auto is_skin = [&](int i) {
+      return probability != nullptr ? probability->data[row + i] >= static_cast<float>(options.threshold)
+                                    : skin.SkinLevel(image.data[row + i]) >= level;
+    };
+    while (x < sw) {
+      while (x < sw && !is_skin(x)) ++x;
+      if (x == sw) break;
+      const int begin = x;
+      while (x < sw && is_skin(x)) ++x;
+      runs_.push_back({y, begin, x, static_cast<int>(runs_.size())});
     }
   }
-  // 4-connected components of the skin pixels (flood fill with an explicit stack), numbered
-  // in the order of their first pixel.
-  label_.assign(scan, -1);
-  sizes_.clear();
-  for (size_t start = 0; start < scan; ++start) {
-    if (label_[start] >= 0 || !skin_[start]) continue;
-    const int id = static_cast<int>(sizes_.size());
-    sizes_.push_back(0);
-    label_[start] = id;
-    stack_.push_back(static_cast<int>(start));
-    while (!stack_.empty()) {
-      const int i = stack_.back();
-      stack_.pop_back();
-      ++sizes_[id];
-      const int x = i % sw, y = i / sw;
-      const int neighbours[4] = {x > 0 ? i - 1 : -1, x + 1 < sw ? i + 1 : -1, y > 0 ? i - sw : -1,
-                                 y + 1 < sh ? i + sw : -1};
-      for (int n : neighbours)
-        if (n >= 0 && label_[n] < 0 && skin_[n]) {
-          label_[n] = id;
-          stack_.push_back(n);
-        }
+  row_runs_[sh] = static_cast<int>(runs_.size());
+  // 4-connected components: runs of neighbouring rows that overlap are joined (union-find,
+  // the smaller index the root, so a component's root is its first run in raster order and
+  // components are numbered in the order of their first pixel).
+  auto root = [&](int i) {
+    while (runs_[i].parent != i) i = runs_[i].parent = runs_[runs_[i].parent].parent;
+    return i;
+  };
+  for (int y = 1; y < sh; ++y) {
+    int a = row_runs_[y - 1];
+    const int a_end = row_runs_[y];
+    for (int b = row_runs_[y]; b < row_runs_[y + 1]; ++b) {
+      while (a < a_end && runs_[a].x1 <= runs_[b].x0) ++a;
+      for (int k = a; k < a_end && runs_[k].x0 < runs_[b].x1; ++k) {
+        const int ra = root(k), rb = root(b);
+        if (ra != rb) runs_[std::max(ra, rb)].parent = std::min(ra, rb);
+      }
     }
   }
-  order_.resize(sizes_.size());
-  for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int>(i);
+  // Every parent is a smaller index: in index order each run's parent's parent is its root.
+  const int num_runs = static_cast<int>(runs_.size());
+  sizes_.assign(num_runs, 0);
+  for (Run& r : runs_) {
+    r.parent = runs_[r.parent].parent;
+    sizes_[r.parent] += r.x1 - r.x0;
+  }
+  order_.clear();
+  for (int i = 0; i < num_runs; ++i)
+    if (runs_[i].parent == i) order_.push_back(i);
   std::sort(order_.begin(), order_.end(),
             [&](int a, int b) { return sizes_[a] > sizes_[b] || (sizes_[a] == sizes_[b] && a < b); });
-  keep_.assign(sizes_.size(), 0);
+  keep_.assign(num_runs, 0);
   bool any = false;
   for (size_t k = 0; k < order_.size() && static_cast<int>(k) < options.max_components; ++k)
     if (sizes_[order_[k]] >= options.min_component_pixels) {
@@ -346,18 +368,16 @@ Status SkinRegionFinder::Find(const ColorImage& image, const SkinModel& skin, co
     SetRegionBox(out);
     return Status::Ok();
   }
-  // The kept pixels' box grown by the dilation (in the scan box) is all the filter needs:
-  // a dilation of zeros is zero.
+  // The kept runs' box grown by the dilation (in the scan box) is all the filter needs: a
+  // dilation of zeros is zero.
   int kx0 = sw, ky0 = sh, kx1 = 0, ky1 = 0;
-  for (int y = 0; y < sh; ++y)
-    for (int x = 0; x < sw; ++x) {
-      const int l = label_[static_cast<size_t>(y) * sw + x];
-      if (l < 0 || !keep_[l]) continue;
-      kx0 = std::min(kx0, x);
-      kx1 = std::max(kx1, x + 1);
-      ky0 = std::min(ky0, y);
-      ky1 = std::max(ky1, y + 1);
-    }
+  for (const Run& r : runs_) {
+    if (!keep_[r.parent]) continue;
+    kx0 = std::min(kx0, r.x0);
+    kx1 = std::max(kx1, r.x1);
+    ky0 = std::min(ky0, r.y);
+    ky1 = std::max(ky1, r.y + 1);
+  }
   kx0 = std::max(0, kx0 - margin);
   ky0 = std::max(0, ky0 - margin);
   kx1 = std::min(sw, kx1 + margin);
@@ -365,12 +385,11 @@ Status SkinRegionFinder::Find(const ColorImage& image, const SkinModel& skin, co
   const int kw = kx1 - kx0, kh = ky1 - ky0;
   kept_.width = kw;
   kept_.height = kh;
-  kept_.data.resize(static_cast<size_t>(kw) * kh);
-  for (int y = 0; y < kh; ++y)
-    for (int x = 0; x < kw; ++x) {
-      const int l = label_[static_cast<size_t>(y + ky0) * sw + x + kx0];
-      kept_.data[static_cast<size_t>(y) * kw + x] = l >= 0 && keep_[l];
-    }
+  kept_.data.assign(static_cast<size_t>(kw) * kh, 0);
+  for (const Run& r : runs_) {
+    if (!keep_[r.parent]) continue;
+    std::fill_n(&kept_.data[static_cast<size_t>(r.y - ky0) * kw + (r.x0 - kx0)], r.x1 - r.x0, uint8_t{1});
+  }
   const Image<uint8_t>* region = &kept_;
   if (margin > 0) {
     image_internal::FilterMask(kept_, margin, true, &scratch_, &dilated_);

@@ -1,7 +1,8 @@
 // Cost of the colour Gaussian images (docs/multiview.md, "Colour Gaussian images"): the
 // colour quadtree (ColorDecomposer::Decompose) of one 320x240 view over the hand's region
 // (the depth hand region carried into the view with a 3 px margin) and over the whole view;
-// the region projection; the skin region of a view; the per-pixel skin probabilities; one
+// the region projection; the skin region of a view, and of the window about the hand that
+// colour-only tracking looks in; the per-pixel skin probabilities; one
 // adaptation of the skin model (histograms and table). One core.
 // Scenes: 20 frames of `pinch` seen by the 3-camera ring (`synth --cameras 3`):
 //   0 "plain": light skin, fixed light, smooth background;
@@ -164,12 +165,35 @@ BENCHMARK(BM_ProjectDepthRegionToView)->Unit(benchmark::kMicrosecond);
 void BM_FindSkinRegion(benchmark::State& state) {
   const Scene& scene = GetScene(1);
   if (!Ready(state, scene)) return;
+  SkinRegionFinder finder;
   ColorRegion region;
   size_t i = 0;
   for (auto _ : state)
-    benchmark::DoNotOptimize(FindSkinRegion(scene.views[i++ % scene.views.size()].image, scene.skin, SkinRegionOptions(), &region));
+    benchmark::DoNotOptimize(finder.Find(scene.views[i++ % scene.views.size()].image, scene.skin, SkinRegionOptions(), &region));
 }
 BENCHMARK(BM_FindSkinRegion)->Unit(benchmark::kMicrosecond);
+
+// Colour alone while tracking: every skin pixel of the hand's box in the view (here the depth
+// hand region's box) widened by 20 px, as the tracker asks for it.
+void BM_FindSkinRegionInWindow(benchmark::State& state) {
+  const Scene& scene = GetScene(1);
+  if (!Ready(state, scene)) return;
+  SkinRegionOptions all;
+  all.max_components = 1 << 20;
+  all.min_component_pixels = 1;
+  SkinRegionFinder finder;
+  ColorRegion region;
+  size_t i = 0;
+  double pixels = 0;
+  for (auto _ : state) {
+    const ViewFrame& f = scene.views[i++ % scene.views.size()];
+    const PixelWindow window{f.region.x_begin - 20, f.region.y_begin - 20, f.region.x_end + 20, f.region.y_end + 20};
+    benchmark::DoNotOptimize(finder.Find(f.image, scene.skin, all, &region, nullptr, &window));
+    pixels += region.pixel_count;
+  }
+  state.counters["region_px"] = benchmark::Counter(pixels, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_FindSkinRegionInWindow)->Unit(benchmark::kMicrosecond);
 
 void BM_SkinProbabilityImage(benchmark::State& state) {
   const Scene& scene = GetScene(1);

@@ -2,7 +2,8 @@
 // with the depth camera alone, depth + 1/3/5 colour views, and 1/3/5 colour views alone,
 // the shipped SAG model, on a rendered sequence (synth `random` motion, 5 ring cameras,
 // changing light, colour noise and blur, the cluttered backdrop), each run started from the
-// ground-truth pose of its first frame.
+// ground-truth pose of its first frame; on one thread, and with the views on two
+// (TrackerOptions::num_threads = 2: the "Time" column is wall time, "CPU" the process's).
 //   build/tests/benchmarks/bench_multiview [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
@@ -53,7 +54,7 @@ const MultiviewSequence& Sequence() {
   return s;
 }
 
-// Arguments: views (0 depth, 1 colour alone, 2 both) and the number of colour views.
+// Arguments: views (0 depth, 1 colour alone, 2 both), the number of colour views, threads.
 void BM_TrackMultiview(benchmark::State& state) {
   const MultiviewSequence& s = Sequence();
   const TrackingViews views = state.range(0) == 0   ? TrackingViews::kDepth
@@ -65,6 +66,7 @@ void BM_TrackMultiview(benchmark::State& state) {
   TrackerOptions options;
   options.guidance.enabled = false;
   options.views = views;
+  options.num_threads = static_cast<int>(state.range(2));
   std::unique_ptr<Tracker> tracker;
   bench::RequireOk(Tracker::Create(s.model, options, &tracker));
   size_t i = 0;
@@ -88,22 +90,27 @@ void BM_TrackMultiview(benchmark::State& state) {
   state.counters["cpu_ms"] = cpu_ms / frames_done;
   state.counters["tracked"] = static_cast<double>(tracked) / frames_done;
   state.SetLabel(std::string(TrackingViewsName(views)) + " " + std::to_string(views == TrackingViews::kDepth ? 0 : count) +
-                 " colour views");
+                 " colour views, " + std::to_string(options.num_threads) + " thread(s)");
 }
 BENCHMARK(BM_TrackMultiview)
-    ->Args({0, 0})
-    ->Args({2, 1})
-    ->Args({2, 3})
-    ->Args({2, 5})
-    ->Args({1, 1})
-    ->Args({1, 3})
-    ->Args({1, 5})
+    ->Args({0, 0, 1})
+    ->Args({2, 1, 1})
+    ->Args({2, 3, 1})
+    ->Args({2, 5, 1})
+    ->Args({1, 1, 1})
+    ->Args({1, 3, 1})
+    ->Args({1, 5, 1})
+    ->Args({0, 0, 2})
+    ->Args({2, 3, 2})
+    ->Args({2, 5, 2})
+    ->Args({1, 5, 2})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->Iterations(40);
 
 // One evaluation of the energy and its gradient at the first frame's true pose with the
-// tracker's colour Gaussians of 0, 1, 3 or 5 views (colour with depth).
+// tracker's colour Gaussians of 0, 1, 3 or 5 views (colour with depth), the views on 1 or 2
+// threads (ColorEnergyOptions::num_threads).
 void BM_EnergyWithColorViews(benchmark::State& state) {
   const MultiviewSequence& s = Sequence();
   const int count = static_cast<int>(state.range(0));
@@ -118,6 +125,7 @@ void BM_EnergyWithColorViews(benchmark::State& state) {
   const TrackResult r = tracker->Track(frame);
   EnergyOptions eo = options.energy;
   eo.color.weight = count == 0 ? 0.0 : options.color.weight;
+  eo.color.num_threads = static_cast<int>(state.range(1));
   Energy energy(tracker->model(), eo);
   energy.SetFrame(tracker->last_working_frame() ? tracker->last_working_frame()->depth_camera : frame.depth_camera,
                   tracker->last_image_gaussians(), tracker->last_segmentation(), tracker->last_color_views());
@@ -127,7 +135,14 @@ void BM_EnergyWithColorViews(benchmark::State& state) {
   state.counters["color_pairs"] = t.color_pairs;
   state.counters["color_gaussians"] = r.num_color_gaussians;
 }
-BENCHMARK(BM_EnergyWithColorViews)->Arg(0)->Arg(1)->Arg(3)->Arg(5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EnergyWithColorViews)
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({3, 1})
+    ->Args({5, 1})
+    ->Args({5, 2})
+    ->Unit(benchmark::kMicrosecond)
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace gausshand

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
+#include <vector>
 
 namespace gausshand {
 namespace {
@@ -195,6 +198,134 @@ TEST(SkinRegion, KeepsTheLargestSkinComponentsWithAMargin) {
   EXPECT_FALSE(FindSkinRegion(ColorImage(), SkinModel(), o, &region).ok());
   o.threshold = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(FindSkinRegion(im, SkinModel(), o, &region).ok());
+}
+
+// The skin region by its definition, pixel by pixel: P(skin) >= threshold, 4-connected
+// components by flood fill numbered in raster order, the largest kept (ties: the first),
+// dilated by margin_px over the whole image.
+Image<uint8_t> ReferenceSkinRegion(const ColorImage& im, const SkinModel& skin, const SkinRegionOptions& o) {
+  const int w = im.width, h = im.height;
+  std::vector<int> label(static_cast<size_t>(w) * h, -1), sizes, stack;
+  auto is_skin = [&](int i) { return skin.SkinProbability(im.data[i]) >= static_cast<float>(o.threshold); };
+  for (int start = 0; start < w * h; ++start) {
+    if (label[start] >= 0 || !is_skin(start)) continue;
+    const int id = static_cast<int>(sizes.size());
+    sizes.push_back(0);
+    label[start] = id;
+    stack.push_back(start);
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      ++sizes[id];
+      const int x = i % w, y = i / w;
+      for (int n : {x > 0 ? i - 1 : -1, x + 1 < w ? i + 1 : -1, y > 0 ? i - w : -1, y + 1 < h ? i + w : -1})
+        if (n >= 0 && label[n] < 0 && is_skin(n)) {
+          label[n] = id;
+          stack.push_back(n);
+        }
+    }
+  }
+  std::vector<int> order(sizes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sizes[a] > sizes[b]; });
+  std::vector<char> keep(sizes.size(), 0);
+  for (size_t k = 0; k < order.size() && static_cast<int>(k) < o.max_components; ++k)
+    keep[order[k]] = sizes[order[k]] >= o.min_component_pixels;
+  Image<uint8_t> out(w, h, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      bool in = false;
+      for (int dy = -o.margin_px; dy <= o.margin_px && !in; ++dy)
+        for (int dx = -o.margin_px; dx <= o.margin_px && !in; ++dx) {
+          const int u = x + dx, v = y + dy;
+          if (u < 0 || v < 0 || u >= w || v >= h) continue;
+          const int l = label[static_cast<size_t>(v) * w + u];
+          in = l >= 0 && keep[l];
+        }
+      out.at(x, y) = in;
+    }
+  return out;
+}
+
+// Skin-coloured discs and specks of several sizes, some touching, on a blue background with
+// skin-coloured noise pixels (fixed seed).
+ColorImage SkinBlobs(int w, int h, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> px(0, w - 1), py(0, h - 1), radius(1, 14);
+  ColorImage im(w, h, Rgb{60, 110, 200});
+  const Rgb skin{200, 140, 110};
+  for (int b = 0; b < 25; ++b) {
+    const int cx = px(rng), cy = py(rng), r = radius(rng);
+    for (int y = std::max(0, cy - r); y < std::min(h, cy + r + 1); ++y)
+      for (int x = std::max(0, cx - r); x < std::min(w, cx + r + 1); ++x)
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) im.at(x, y) = skin;
+  }
+  for (int k = 0; k < w * h / 20; ++k) im.at(px(rng), py(rng)) = skin;
+  return im;
+}
+
+TEST(SkinRegion, MatchesTheDefinitionPixelByPixel) {
+  const SkinModel skin;
+  SkinRegionFinder finder;  // one finder for every call: its buffers must not leak between them
+  int compared = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const ColorImage im = SkinBlobs(seed % 2 ? 120 : 97, seed % 2 ? 90 : 131, seed);
+    for (int components : {1, 2, 5, 1 << 20})
+      for (int min_pixels : {1, 40})
+        for (int margin : {0, 2, 5}) {
+          SkinRegionOptions o;
+          o.max_components = components;
+          o.min_component_pixels = min_pixels;
+          o.margin_px = margin;
+          ColorRegion region;
+          ASSERT_TRUE(finder.Find(im, skin, o, &region).ok());
+          const Image<uint8_t> expected = ReferenceSkinRegion(im, skin, o);
+          ASSERT_EQ(region.mask.data, expected.data) << "seed " << seed << " components " << components
+                                                     << " min " << min_pixels << " margin " << margin;
+          ColorRegion boxed;
+          boxed.mask = expected;
+          SetRegionBox(&boxed);
+          EXPECT_EQ(region.pixel_count, boxed.pixel_count);
+          EXPECT_EQ(region.x_begin, boxed.x_begin);
+          EXPECT_EQ(region.y_begin, boxed.y_begin);
+          EXPECT_EQ(region.x_end, boxed.x_end);
+          EXPECT_EQ(region.y_end, boxed.y_end);
+          compared += region.pixel_count > 0;
+        }
+  }
+  EXPECT_GT(compared, 80);
+}
+
+TEST(SkinRegion, AWindowGivesTheWholeViewsRegionCutToIt) {
+  const SkinModel skin;
+  const ColorImage im = SkinBlobs(120, 90, 7);
+  SkinRegionOptions all;
+  all.max_components = 1 << 20;
+  all.min_component_pixels = 1;
+  all.margin_px = 3;
+  ColorRegion whole, windowed;
+  SkinRegionFinder finder;
+  ASSERT_TRUE(finder.Find(im, skin, all, &whole).ok());
+  for (const PixelWindow& window : {PixelWindow{10, 5, 60, 50}, PixelWindow{-20, -20, 30, 200},
+                                    PixelWindow{100, 70, 400, 400}, PixelWindow{50, 50, 50, 80}}) {
+    ASSERT_TRUE(finder.Find(im, skin, all, &windowed, nullptr, &window).ok());
+    ColorRegion expected = whole;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x)
+        if (x < window.x_begin || x >= window.x_end || y < window.y_begin || y >= window.y_end)
+          expected.mask.at(x, y) = 0;
+    SetRegionBox(&expected);
+    EXPECT_EQ(windowed.mask.data, expected.mask.data) << window.x_begin << "," << window.y_begin;
+    EXPECT_EQ(windowed.pixel_count, expected.pixel_count);
+    EXPECT_EQ(windowed.x_begin, expected.x_begin);
+    EXPECT_EQ(windowed.y_end, expected.y_end);
+  }
+  // The probabilities asked for are the whole view's, with or without a window.
+  Image<float> p, reference;
+  const PixelWindow window{10, 5, 60, 50};
+  ASSERT_TRUE(finder.Find(im, skin, all, &windowed, &p, &window).ok());
+  skin.ProbabilityImage(im, &reference);
+  EXPECT_EQ(p.data, reference.data);
 }
 
 TEST(RegionProjection, IdentityCamerasReproduceTheMask) {

@@ -206,5 +206,13 @@ TEST(SkinModel, MalformedFilesNameTheFileAndField) {
   EXPECT_NE(s.message().find("/nonexistent/skin.json"), std::string::npos) << s.message();
 }
 
+TEST(SkinModel, LevelThresholdIsTheProbabilityThreshold) {
+  for (float t : {0.0f, 0.001f, 0.2f, 0.5f, 0.5019608f, 0.99f, 1.0f}) {
+    const int level = SkinModel::LevelOf(t);
+    for (int l = 0; l < 256; ++l) EXPECT_EQ(l >= level, l * (1.0f / 255.0f) >= t) << t << " " << l;
+  }
+  EXPECT_EQ(SkinModel::LevelOf(1.5f), 256);
+}
+
 }  // namespace
 }  // namespace gausshand

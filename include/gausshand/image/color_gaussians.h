@@ -128,8 +128,13 @@ class SkinRegionFinder {
               Image<float>* probability = nullptr, const PixelWindow* window = nullptr);
 
  private:
-  std::vector<uint8_t> skin_;  // over the scanned box: 1 = skin
-  std::vector<int> label_, stack_, sizes_, order_;
+  struct Run {
+    int y, x0, x1;  // row and [x0, x1) of skin pixels in the scanned box
+    int parent;     // union-find over runs
+  };
+  std::vector<Run> runs_;
+  std::vector<int> row_runs_;  // runs of row y: [row_runs_[y], row_runs_[y + 1])
+  std::vector<int> sizes_, order_;
   std::vector<uint8_t> keep_, scratch_;
   Image<uint8_t> kept_, dilated_;
 };

@@ -82,11 +82,19 @@ class SkinModel {
   // Errors as Learn's, and rate outside (0, 1].
   Status Adapt(const std::vector<SkinSamples>& samples, double rate);
 
-  // P(skin | colour) in [0, 1] by table lookup (the colour's top 6 bits per channel).
-  float SkinProbability(Rgb c) const {
-    return lut_[(static_cast<size_t>(c.r >> 2) << 12) | (static_cast<size_t>(c.g >> 2) << 6) |
-                (c.b >> 2)] *
-           (1.0f / 255.0f);
+  // P(skin | colour) in [0, 1] by table lookup (the colour's top 6 bits per channel):
+  // SkinLevel(c) / 255.
+  float SkinProbability(Rgb c) const { return SkinLevel(c) * (1.0f / 255.0f); }
+  // The table's entry for a colour: P(skin | colour) times 255, rounded.
+  uint8_t SkinLevel(Rgb c) const {
+    return lut_[(static_cast<size_t>(c.r >> 2) << 12) | (static_cast<size_t>(c.g >> 2) << 6) | (c.b >> 2)];
+  }
+  // The smallest level whose probability is >= `probability` (256: none), so that
+  // SkinLevel(c) >= LevelOf(p) exactly when SkinProbability(c) >= p: a threshold on levels.
+  static int LevelOf(float probability) {
+    int level = 0;
+    while (level < 256 && !(level * (1.0f / 255.0f) >= probability)) ++level;
+    return level;
   }
   // The same without quantisation (the Bayes rule on the histograms), for tests and tools.
   double SkinProbabilityExact(double r, double g, double b) const;
