@@ -233,6 +233,40 @@ TEST(ColorEnergy, OptionsValidation) {
       ColorEnergyOptions(), [](ColorEnergyOptions& o) { o.weight = -1; }, "weight");
   ExpectInvalidField(
       EnergyOptions(), [](EnergyOptions& o) { o.color.occlusion_depth_m = 0; }, "occlusion_depth_m");
+  ExpectInvalidField(
+      ColorEnergyOptions(), [](ColorEnergyOptions& o) { o.num_threads = 0; }, "num_threads");
+}
+
+// The views on several threads give the one-thread energy, terms and gradient bit for bit
+// (each view into buffers of its own, summed in view order), with depth and without.
+TEST(ColorEnergy, ThreadsGiveTheSameResultBitForBit) {
+  Scene s = testing::MakeCheckedScene(false);
+  const testing::ColorViews views = testing::MakeColorViews(s.model, s.truth, s.camera, 5);
+  const Dofs at = Perturbed(s.truth);
+  for (bool with_depth : {false, true}) {
+    EnergyOptions o = ColorOnly(with_depth);
+    Energy one(s.model, o);
+    one.SetFrame(s.camera, s.image, s.segmentation, views.EnergyViews(s.camera));
+    Dofs g1;
+    EnergyTerms t1;
+    const double e1 = one.Evaluate(at, &s.truth, &g1, &t1);
+    ASSERT_GT(t1.color_pairs, 0);
+    for (int threads : {2, 3, 8}) {
+      o.color.num_threads = threads;
+      Energy many(s.model, o);
+      many.SetFrame(s.camera, s.image, s.segmentation, views.EnergyViews(s.camera));
+      Dofs g;
+      EnergyTerms t;
+      for (int repeat = 0; repeat < 3; ++repeat) {  // buffers reused between evaluations
+        EXPECT_EQ(many.Evaluate(at, &s.truth, &g, &t), e1) << threads;
+        EXPECT_EQ(g, g1) << threads;
+        EXPECT_EQ(t.color_similarity, t1.color_similarity);
+        EXPECT_EQ(t.color_coverage, t1.color_coverage);
+        EXPECT_EQ(t.color_pairs, t1.color_pairs);
+      }
+      EXPECT_EQ(many.Evaluate(at, nullptr, nullptr, nullptr), one.Evaluate(at, nullptr, nullptr, nullptr));
+    }
+  }
 }
 
 }  // namespace

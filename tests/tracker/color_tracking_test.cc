@@ -106,6 +106,34 @@ TEST(ColorTracking, TracksWithColourViews) {
   EXPECT_LT(color, 15.0);
 }
 
+// The views prepared and evaluated on several threads (TrackerOptions::num_threads) track
+// bit-identically to one thread, with depth and colour alone (whose window about the
+// predicted hand is then looked in).
+TEST(ColorTracking, ThreadsGiveTheSameTrackBitForBit) {
+  const Sequence s = MakeSequence(6, 3);
+  for (TrackingViews views : {TrackingViews::kAll, TrackingViews::kColor}) {
+    std::vector<std::vector<TrackResult>> runs;
+    for (int threads : {1, 2, 3}) {
+      TrackerOptions o = WithViews(views);
+      o.num_threads = threads;
+      std::unique_ptr<Tracker> tracker;
+      ASSERT_TRUE(Tracker::Create(s.model, o, &tracker).ok());
+      ASSERT_TRUE(tracker->Initialize(s.truth[0]).ok());
+      runs.emplace_back();
+      for (const Frame& f : s.frames) runs.back().push_back(tracker->Track(f));
+    }
+    for (size_t k = 1; k < runs.size(); ++k)
+      for (size_t f = 0; f < s.frames.size(); ++f) {
+        const TrackResult &a = runs[0][f], &b = runs[k][f];
+        ASSERT_TRUE(a.tracked) << TrackingViewsName(views) << " frame " << f << ": " << a.message;
+        EXPECT_EQ(a.dofs, b.dofs) << TrackingViewsName(views) << " frame " << f << ", threads " << k + 1;
+        EXPECT_EQ(a.confidence, b.confidence);
+        EXPECT_EQ(a.num_color_views, b.num_color_views);
+        EXPECT_EQ(a.num_color_gaussians, b.num_color_gaussians);
+      }
+  }
+}
+
 // Colour alone with no pose: the skin regions of three views triangulated, the start poses
 // placed there, the hand found within a few centimetres.
 TEST(ColorTracking, StartsFromTheSkinRegions) {
