@@ -92,18 +92,16 @@ void BM_TrackMultiview(benchmark::State& state) {
   state.SetLabel(std::string(TrackingViewsName(views)) + " " + std::to_string(views == TrackingViews::kDepth ? 0 : count) +
                  " colour views, " + std::to_string(options.num_threads) + " thread(s)");
 }
+// One thread: depth, depth + 1 / 3 / 5 views, 1 / 3 / 5 views alone; two threads: depth,
+// depth + 3 / 5 views, 5 views alone.
+void MultiviewArgs(benchmark::internal::Benchmark* b) {
+  const int64_t one[][2] = {{0, 0}, {2, 1}, {2, 3}, {2, 5}, {1, 1}, {1, 3}, {1, 5}};
+  const int64_t two[][2] = {{0, 0}, {2, 3}, {2, 5}, {1, 5}};
+  for (const auto& a : one) b->Args({a[0], a[1], 1});
+  for (const auto& a : two) b->Args({a[0], a[1], 2});
+}
 BENCHMARK(BM_TrackMultiview)
-    ->Args({0, 0, 1})
-    ->Args({2, 1, 1})
-    ->Args({2, 3, 1})
-    ->Args({2, 5, 1})
-    ->Args({1, 1, 1})
-    ->Args({1, 3, 1})
-    ->Args({1, 5, 1})
-    ->Args({0, 0, 2})
-    ->Args({2, 3, 2})
-    ->Args({2, 5, 2})
-    ->Args({1, 5, 2})
+    ->Apply(MultiviewArgs)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->Iterations(40);

@@ -120,10 +120,10 @@ struct SkinRegionOptions {
 // the whole view. Keeps its work buffers between calls; one instance per thread.
 class SkinRegionFinder {
  public:
-  // With `window` (optional, image/segmentation.h; clipped to the image): only the pixels of the window grown by
-  // margin_px are looked at, and the region is cut to the window. With every component kept
-  // (max_components at least their number, min_component_pixels 1) that is the whole view's
-  // region cut to the window, at the window's cost.
+  // With `window` (optional, image/segmentation.h; clipped to the image): only the pixels
+  // of the window grown by margin_px are looked at, and the region is cut to the window.
+  // With every component kept (max_components at least their number, min_component_pixels
+  // 1) that is the whole view's region cut to the window, at the window's cost.
   Status Find(const ColorImage& image, const SkinModel& skin, const SkinRegionOptions& options, ColorRegion* out,
               Image<float>* probability = nullptr, const PixelWindow* window = nullptr);
 
