@@ -42,10 +42,11 @@ declare -A RUNS=(
   [fuzz_groundtruth]=90000 [fuzz_poses]=60000 [fuzz_hand_mesh]=35000
   [fuzz_gltf_animation]=70000 [fuzz_forest]=1400000 [fuzz_gesture_rules]=400000
   [fuzz_dollar_templates]=600000 [fuzz_dynamic_models]=500000 [fuzz_bridge_mapping]=150000
+  [fuzz_skin_model]=2000  # each valid model rebuilds its 262 144-entry table: ~30 inputs/s
 )
 ALL=(fuzz_hand_model fuzz_sequence fuzz_png fuzz_groundtruth fuzz_poses fuzz_hand_mesh
      fuzz_gltf_animation fuzz_forest fuzz_gesture_rules fuzz_dollar_templates
-     fuzz_dynamic_models fuzz_bridge_mapping)
+     fuzz_dynamic_models fuzz_bridge_mapping fuzz_skin_model)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 for t in "${TARGETS[@]}"; do

@@ -128,18 +128,21 @@ Dofs RescaleAboutPalm(const Skeleton& skeleton, const Dofs& pose, double ratio) 
 }
 
 void BlobHypotheses(const HandModel& model, const Skeleton& skeleton, const HandSegmentation& hand,
-                    std::vector<Hypothesis>* out) {
+                    bool open_hand_starts, std::vector<Hypothesis>* out) {
   // The palm facing the camera with the fingers up, and the same turned in the image plane
-  // so the fingers lie along the blob's long axis, each with the fingers together and
-  // spread, each moved so that its model's centroid lies on the blob's. They do not depend
+  // so the fingers lie along the blob's long axis (with open_hand_starts each with the
+  // fingers together and spread, each moved so that its model's centroid lies on the
+  // blob's). They do not depend
   // on the part labels, so they are tried beside the detection hypotheses too (labels can
   // put the wrist on the fingers) and compete by energy.
   const Eigen::Vector3d palm = hand.centroid_m + Eigen::Vector3d(0, 0, 0.01);
   const Dofs upright = CanonicalFacingPose(skeleton, palm);
-  // Each direction also with the fingers spread: a real open palm is seldom held with the
-  // fingers together, and a start with them together converges to a bunched fit.
-  const Dofs starts[] = {upright, SpreadOpen(upright)};
-  auto Centre = [&](const Dofs& d) { return CentredOnBlob(model, skeleton, d, palm); };
+  // With open_hand_starts, each direction also with the fingers spread: a real open palm is
+  // seldom held with the fingers together, and a start with them together converges to a
+  // bunched fit.
+  std::vector<Dofs> starts = {upright};
+  if (open_hand_starts) starts.push_back(SpreadOpen(upright));
+  auto Centre = [&](const Dofs& d) { return open_hand_starts ? CentredOnBlob(model, skeleton, d, palm) : d; };
   for (const Dofs& s : starts) out->push_back({Centre(s), "blob"});
   double angle = 0.0;
   bool both_ways = true;
@@ -238,14 +241,15 @@ std::vector<Hypothesis> Tracker::Impl::MakeHypotheses(const Prediction& predicti
     if (options.views == TrackingViews::kColor)
       ColorStartHypotheses(&hypotheses);
     else
-      tracker_internal::BlobHypotheses(model, skeleton, segmentation, &hypotheses);
+      tracker_internal::BlobHypotheses(model, skeleton, segmentation, options.open_hand_starts, &hypotheses);
   }
   return hypotheses;
 }
 
 OptimizationSummary Tracker::Impl::Fuse(std::vector<Hypothesis>* hypotheses, const Prediction& prediction,
                                         TrackResult* r) {
-  const int max_optimized = has_pose ? options.max_optimized_hypotheses : options.max_optimized_start_hypotheses;
+  const int max_optimized = has_pose ? options.max_optimized_hypotheses
+                                     : options.max_optimized_start_hypotheses + (options.open_hand_starts ? 2 : 0);
   if (static_cast<int>(hypotheses->size()) > max_optimized) {
     // Keep the best starting energies (stable order on ties).
     std::vector<double> start(hypotheses->size());

@@ -171,8 +171,11 @@ Status MultiHandTracker::Create(const HandModel& right_model, const MultiHandOpt
 
 Status MultiHandTracker::Impl::TrackerFor(Slot* slot, Handedness h, Tracker** out) {
   std::unique_ptr<Tracker>& t = slot->trackers[h == Handedness::kRight ? 0 : 1];
-  if (!t)
-    GH_RETURN_IF_ERROR(Tracker::Create(h == Handedness::kRight ? right_model : left_model, options.tracker, forest, &t));
+  if (!t) {
+    TrackerOptions hand_options = options.tracker;
+    hand_options.open_hand_starts = options.open_hand_starts;
+    GH_RETURN_IF_ERROR(Tracker::Create(h == Handedness::kRight ? right_model : left_model, hand_options, forest, &t));
+  }
   *out = t.get();
   return Status::Ok();
 }

@@ -60,7 +60,7 @@ Dofs RescaleAboutPalm(const Skeleton& skeleton, const Dofs& pose, double ratio);
 // The start poses for a hand with no pose to continue: the palm facing the camera on the
 // blob, and the same turned onto the blob's long axis (TrackerOptions, "blob", "blob_axis").
 void BlobHypotheses(const HandModel& model, const Skeleton& skeleton, const HandSegmentation& hand,
-                    std::vector<Hypothesis>* out);
+                    bool open_hand_starts, std::vector<Hypothesis>* out);
 // The contact start of TrackerOptions::contact_hypothesis_interval: false when no finger
 // qualifies or the IK fails; else *finger (1..4) and *out.
 bool ContactStart(const Skeleton& skeleton, const Dofs& pose, int* finger, Dofs* out);

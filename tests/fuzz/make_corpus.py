@@ -188,6 +188,17 @@ def main():
         '"dynamic_gesture","name":"closed_open_forward","hand":0,"frame":41,"time_s":1.37,"score":0.83}}')
     out("bridge_mapping", "ack_line.txt", '{"ack":7,"ok":false,"error":"busy"}')
 
+    # Skin colour model (docs/multiview.md, "Skin colour model"): 4 x 4 bins, a skin peak
+    # on one bin; a near-miss with a histogram one bin short.
+    bins = 4
+    skin = [0.02] * (bins * bins)
+    skin[9] = 1.0 - 0.02 * (bins * bins - 1)
+    background = [1.0 / (bins * bins)] * (bins * bins)
+    model = {"format": "gausshand-skin-model", "version": 1, "bins": bins, "skin_prior": 0.3,
+             "min_intensity": 0.12, "skin": skin, "background": background}
+    out("skin_model", "small.json", json.dumps(model))
+    out("skin_model", "short_histogram.json", json.dumps(dict(model, skin=skin[:-1])))
+
 
 if __name__ == "__main__":
     main()

@@ -34,6 +34,11 @@ struct MultiHandOptions {
   double model_evidence_weight = 0.5;
   // Report a hand only once its identity is established (HandIdentityOptions::established_after).
   bool report_established_only = true;
+  // Replaces tracker.open_hand_starts in each hand's tracker. Off: a hand's candidate can
+  // hold part of the other hand while they touch or cross, and the blob-centred, spread
+  // starts then fit the other hand (tuning seeds 601-604: seed 604's left/right 45-53 %
+  // with them, 99.6-100 % without; docs/two_hands.md).
+  bool open_hand_starts = false;
   bool IsValid(std::string* error) const;
 };
 

@@ -193,10 +193,14 @@ struct TrackerOptions {
   int max_optimized_hypotheses = 1;
   // The same on frames with no pose to continue (start-up, after a loss or a reset), where
   // there are no temporal hypotheses and the starts (blob, blob axis, detections) differ
-  // most: 2 fitted the first real SR305 frame (docs/tracking.md) where 1 did not; 4, with
-  // the spread-finger blob starts, fits real open palms whose fingers 2 left bunched
-  // (docs/tracking.md, "Starting"), at the cost of 2 more fits on such frames only.
-  int max_optimized_start_hypotheses = 4;
+  // most: 2 fit the first real SR305 frame (docs/tracking.md) where 1 did not.
+  int max_optimized_start_hypotheses = 2;
+  // Open-hand blob starts: every blob start also with the fingers spread, each centred on
+  // the blob by its model's centroid, and 2 more start hypotheses optimized than
+  // max_optimized_start_hypotheses. Real open palms were fitted bunched without them
+  // (docs/tracking.md, "Hypotheses and late fusion"). MultiHandTracker turns them off
+  // (MultiHandOptions::open_hand_starts).
+  bool open_hand_starts = true;
   // Per-finger hypotheses, after the fusion (docs/tracking.md): a finger caught in a wrong
   // local optimum (left extended and hidden behind or along another finger while the image
   // shows it curled, or the opposite) is not pulled out by the gradient. Each finger of the
