@@ -420,46 +420,89 @@ Status CheckFrames(const std::vector<GltfPoseFrame>& frames, GltfExportSummary* 
   return Status::Ok();
 }
 
-// The document's asset record and the camera root and joint nodes (in the first tracked pose).
-void AddAssetAndJointNodes(const HandModel& model, const HandJoints& first_tracked_joints,
-                           Json* doc_out, Json* nodes_out) {
+// One hand to write: its inputs and where it goes in the document.
+struct HandPart {
+  int id = 0;
+  const HandModel* model = nullptr;
+  const HandMesh* mesh = nullptr;
+  const std::vector<GltfPoseFrame>* frames = nullptr;
+  int first_tracked = -1;
+  // Layout. A one-hand file (multi false) has no hand node, joint nodes 1..26 with plain
+  // names; with several hands each hand has a node, then its 26 joint nodes.
+  bool multi = false;
+  int index = 0;             // its mesh, material and skin
+  int hand_node = -1;        // multi: node "gausshand_hand<ID>"
+  int first_joint_node = 1;  // joint j is node first_joint_node + j
+  std::string prefix;        // of its joint node names and mesh names ("" for one hand)
+};
+
+constexpr char kUntrackedHeld[] = "hold the last tracked pose";
+constexpr char kUntrackedHidden[] =
+    "hold the hand's last tracked pose and hide it: its node gausshand_hand<ID> has a STEP "
+    "scale channel, 0 on keys where the hand is not tracked";
+constexpr char kAxes[] =
+    "node gausshand_camera rotates the depth camera's OpenCV frame (x right, y down, z forward) "
+    "by 180 degrees about x into glTF (y up, z towards the viewer); joint transforms under it "
+    "are in camera coordinates, metres";
+
+// The document's asset record and the camera root node (node 0).
+void AddAssetAndCamera(const std::vector<HandPart>& parts, Json* doc_out, Json* nodes_out) {
   Json& doc = *doc_out;
-  doc["asset"] = {{"version", "2.0"},
-                  {"generator", "gausshand export-gltf"},
-                  {"extras",
-                   {{"handedness", HandednessName(model.skeleton.handedness)},
-                    {"model", model.name},
-                    {"axes", "node gausshand_camera rotates the depth camera's OpenCV frame "
-                             "(x right, y down, z forward) by 180 degrees about x into glTF "
-                             "(y up, z towards the viewer); joint transforms under it are in "
-                             "camera coordinates, metres"},
-                    {"untracked_frames", "hold the last tracked pose"}}}};
+  Json extras;
+  if (parts.size() == 1) {
+    extras = {{"handedness", HandednessName(parts[0].model->skeleton.handedness)},
+              {"model", parts[0].model->name},
+              {"axes", kAxes},
+              {"untracked_frames", kUntrackedHeld}};
+  } else {
+    Json hands = Json::array();
+    for (const HandPart& p : parts)
+      hands.push_back({{"id", p.id},
+                       {"handedness", HandednessName(p.model->skeleton.handedness)},
+                       {"model", p.model->name}});
+    extras = {{"hands", hands}, {"axes", kAxes}, {"untracked_frames", kUntrackedHidden}};
+  }
+  doc["asset"] = {{"version", "2.0"}, {"generator", "gausshand export-gltf"}, {"extras", extras}};
   doc["scene"] = 0;
-  // Nodes: 0 = camera root, 1 + j = joint j, then the surface node.
+  Json children = Json::array();
+  for (const HandPart& p : parts) children.push_back(p.multi ? p.hand_node : p.first_joint_node + kWrist);
   Json& nodes = *nodes_out;
   nodes = Json::array();
   nodes.push_back({{"name", kCameraNodeName},
                    {"rotation", Json::array({1.0, 0.0, 0.0, 0.0})},
-                   {"children", Json::array({1 + kWrist})}});
+                   {"children", children}});
+}
+
+// A hand's node (several hands) and its joint nodes, in its first tracked pose.
+void AddJointNodes(const HandPart& part, Json* nodes_out) {
+  Json& nodes = *nodes_out;
+  if (part.multi) {
+    nodes.push_back({{"name", "gausshand_hand" + std::to_string(part.id)},
+                     {"children", Json::array({part.first_joint_node + kWrist})},
+                     {"extras",
+                      {{"hand_id", part.id},
+                       {"handedness", HandednessName(part.model->skeleton.handedness)}}}});
+  }
   const std::array<Eigen::Isometry3d, kNumJoints> first_local =
-      LocalTransforms(first_tracked_joints);
+      LocalTransforms((*part.frames)[part.first_tracked].joints);
   for (int j = 0; j < kNumJoints; ++j) {
-    Json node = {{"name", GltfJointNodeNames()[j]}};
+    Json node = {{"name", part.prefix + GltfJointNodeNames()[j]}};
     Json children = Json::array();
     for (int c = 0; c < kNumJoints; ++c)
-      if (GltfJointParent(c) == j) children.push_back(1 + c);
+      if (GltfJointParent(c) == j) children.push_back(part.first_joint_node + c);
     if (!children.empty()) node["children"] = children;
     node["translation"] = Vec(first_local[j].translation());
     node["rotation"] = Quat(Eigen::Quaterniond(first_local[j].linear()).normalized());
-    node["extras"] = {{"openxr_joint", JointNames()[j]}, {"radius_m", model.joint_radii[j]}};
+    node["extras"] = {{"openxr_joint", JointNames()[j]}, {"radius_m", part.model->joint_radii[j]}};
     nodes.push_back(node);
   }
 }
 
-// The skinned surface: accessors, material, mesh and skin, and its node.
-Status AddSurface(const HandModel& model, const HandMesh* mesh, const Skeleton& skeleton,
-                  const GltfExportOptions& options, GltfWriter* writer_out, Json* doc_out,
-                  Json* nodes, Json* scene_nodes, GltfExportSummary* s) {
+// A hand's skinned surface: accessors, material, mesh and skin, and its node.
+Status AddSurface(const HandPart& part, const GltfExportOptions& options, GltfWriter* writer_out,
+                  Json* doc_out, Json* nodes, Json* scene_nodes, GltfExportSummary* s) {
+  const HandModel& model = *part.model;
+  const Skeleton skeleton(model.skeleton);
   GltfWriter& writer = *writer_out;
   Json& doc = *doc_out;
   const std::array<Eigen::Isometry3d, kNumBones> rest = RestBones(skeleton);
@@ -470,13 +513,13 @@ Status AddSurface(const HandModel& model, const HandMesh* mesh, const Skeleton& 
   }();
   Surface surface;
   if (options.surface == GltfSurface::kMesh) {
-    GH_RETURN_IF_ERROR(MeshSurface(*mesh, rest, &surface));
+    GH_RETURN_IF_ERROR(MeshSurface(*part.mesh, rest, &surface));
   } else {
     GaussianSurface(model, rest, options, &surface);
   }
   const size_t n = surface.positions.size();
-  s->vertices = static_cast<int>(n);
-  s->triangles = static_cast<int>(surface.triangles.size());
+  s->vertices += static_cast<int>(n);
+  s->triangles += static_cast<int>(surface.triangles.size());
   std::vector<float> pos, nrm, col;
   std::vector<uint8_t> jnt;
   std::vector<float> wgt;
@@ -511,16 +554,19 @@ Status AddSurface(const HandModel& model, const HandMesh* mesh, const Skeleton& 
   }
   const Eigen::Vector3d base_color =
       options.surface == GltfSurface::kMesh ? options.mesh_color : Eigen::Vector3d::Ones();
-  doc["materials"] = Json::array(
-      {{{"name", options.surface == GltfSurface::kMesh ? "skin" : "gaussians"},
-        {"pbrMetallicRoughness",
-         {{"baseColorFactor", Json::array({base_color.x(), base_color.y(), base_color.z(), 1.0})},
-          {"metallicFactor", 0.0},
-          {"roughnessFactor", 0.7}}}}});
-  doc["meshes"] = Json::array(
-      {{{"name", options.surface == GltfSurface::kMesh ? "hand" : "hand_gaussians"},
-        {"primitives",
-         Json::array({{{"attributes", attributes}, {"indices", indices}, {"material", 0}}})}}});
+  const bool is_mesh = options.surface == GltfSurface::kMesh;
+  for (const char* list : {"materials", "meshes", "skins"})
+    if (!doc.contains(list)) doc[list] = Json::array();
+  doc["materials"].push_back(
+      {{"name", part.prefix + (is_mesh ? "skin" : "gaussians")},
+       {"pbrMetallicRoughness",
+        {{"baseColorFactor", Json::array({base_color.x(), base_color.y(), base_color.z(), 1.0})},
+         {"metallicFactor", 0.0},
+         {"roughnessFactor", 0.7}}}});
+  doc["meshes"].push_back(
+      {{"name", part.prefix + (is_mesh ? "hand" : "hand_gaussians")},
+       {"primitives",
+        Json::array({{{"attributes", attributes}, {"indices", indices}, {"material", part.index}}})}});
 
   // Inverse bind matrices: inverse of each joint's rest pose in bind space (column-major).
   std::vector<float> ibm;
@@ -532,30 +578,31 @@ Status AddSurface(const HandModel& model, const HandMesh* mesh, const Skeleton& 
         ibm.push_back(r == 3 ? (c == 3 ? 1.0f : 0.0f) : static_cast<float>(M(r, c)));
   }
   Json skin_joints = Json::array();
-  for (int j = 0; j < kNumJoints; ++j) skin_joints.push_back(1 + j);
-  doc["skins"] = Json::array({{{"name", "hand_skin"},
-                               {"inverseBindMatrices", writer.AddFloats(ibm, 16, 0, false)},
-                               {"skeleton", 0},
-                               {"joints", skin_joints}}});
-  nodes->push_back({{"name", kMeshNodeName}, {"mesh", 0}, {"skin", 0}});
+  for (int j = 0; j < kNumJoints; ++j) skin_joints.push_back(part.first_joint_node + j);
+  doc["skins"].push_back({{"name", part.prefix + "hand_skin"},
+                          {"inverseBindMatrices", writer.AddFloats(ibm, 16, 0, false)},
+                          {"skeleton", part.multi ? part.hand_node : 0},
+                          {"joints", skin_joints}});
+  const std::string node_name =
+      part.multi ? "gausshand_hand" + std::to_string(part.id) + "_surface" : kMeshNodeName;
+  nodes->push_back({{"name", node_name}, {"mesh", part.index}, {"skin", part.index}});
   scene_nodes->push_back(static_cast<int>(nodes->size()) - 1);
   return Status::Ok();
 }
 
-// The animation: one key per frame (untracked frames hold the last tracked pose).
-Status AddAnimation(const std::vector<GltfPoseFrame>& frames, int first_tracked,
-                    const GltfExportOptions& options, GltfWriter* writer_out, Json* doc_out) {
-  GltfWriter& writer = *writer_out;
-  Json& doc = *doc_out;
-  // Per joint a translation and a rotation sampler. Untracked frames hold the last tracked
-  // pose (the first tracked pose before it).
-  std::vector<float> times;
+// A hand's joint channels: one key per frame (untracked frames hold the last tracked pose);
+// with several hands also its hand node's STEP scale, 0 where it is not tracked.
+void AddHandChannels(const HandPart& part, int input, GltfWriter* writer, Json* samplers,
+                     Json* channels) {
+  const std::vector<GltfPoseFrame>& frames = *part.frames;
   std::vector<std::vector<float>> translations(kNumJoints), rotations(kNumJoints);
+  std::vector<float> scales;
   std::array<Eigen::Quaterniond, kNumJoints> previous;
-  int held = first_tracked;
+  int held = part.first_tracked;
   for (size_t i = 0; i < frames.size(); ++i) {
     if (frames[i].tracked) held = static_cast<int>(i);
-    times.push_back(static_cast<float>(frames[i].time_s));
+    const float scale = frames[i].tracked ? 1.0f : 0.0f;
+    for (int c = 0; c < 3; ++c) scales.push_back(scale);
     const std::array<Eigen::Isometry3d, kNumJoints> local = LocalTransforms(frames[held].joints);
     for (int j = 0; j < kNumJoints; ++j) {
       Eigen::Quaterniond q(local[j].linear());
@@ -569,60 +616,100 @@ Status AddAnimation(const std::vector<GltfPoseFrame>& frames, int first_tracked,
       for (int c = 0; c < 4; ++c) rotations[j].push_back(qf[c]);
     }
   }
+  auto add = [&](int output, const char* interpolation, int node, const char* path) {
+    samplers->push_back({{"input", input}, {"output", output}, {"interpolation", interpolation}});
+    channels->push_back({{"sampler", samplers->size() - 1}, {"target", {{"node", node}, {"path", path}}}});
+  };
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int t_out = writer->AddFloats(translations[j], 3, 0, false);
+    const int r_out = writer->AddFloats(rotations[j], 4, 0, false);
+    add(t_out, "LINEAR", part.first_joint_node + j, "translation");
+    add(r_out, "LINEAR", part.first_joint_node + j, "rotation");
+  }
+  if (part.multi) add(writer->AddFloats(scales, 3, 0, false), "STEP", part.hand_node, "scale");
+}
+
+// The animation: one key per frame, every hand's channels on the same key times.
+Status AddAnimation(const std::vector<HandPart>& parts, const GltfExportOptions& options,
+                    GltfWriter* writer, Json* doc) {
+  std::vector<float> times;
+  for (const GltfPoseFrame& f : *parts[0].frames) times.push_back(static_cast<float>(f.time_s));
   for (size_t i = 1; i < times.size(); ++i) {
     if (!(times[i] > times[i - 1]))
       return Status::Error("frame " + std::to_string(i) +
                            ": time_s too close to the previous frame for float precision");
   }
-  const int input = writer.AddFloats(times, 1, 0, true);
+  const int input = writer->AddFloats(times, 1, 0, true);
   Json samplers = Json::array(), channels = Json::array();
-  for (int j = 0; j < kNumJoints; ++j) {
-    const int t_out = writer.AddFloats(translations[j], 3, 0, false);
-    const int r_out = writer.AddFloats(rotations[j], 4, 0, false);
-    samplers.push_back({{"input", input}, {"output", t_out}, {"interpolation", "LINEAR"}});
-    channels.push_back({{"sampler", samplers.size() - 1},
-                        {"target", {{"node", 1 + j}, {"path", "translation"}}}});
-    samplers.push_back({{"input", input}, {"output", r_out}, {"interpolation", "LINEAR"}});
-    channels.push_back({{"sampler", samplers.size() - 1},
-                        {"target", {{"node", 1 + j}, {"path", "rotation"}}}});
-  }
-  doc["animations"] = Json::array(
+  for (const HandPart& part : parts) AddHandChannels(part, input, writer, &samplers, &channels);
+  (*doc)["animations"] = Json::array(
       {{{"name", options.animation_name}, {"channels", channels}, {"samplers", samplers}}});
   return Status::Ok();
 }
 
-}  // namespace
-
-Status BuildGltf(const HandModel& model, const HandMesh* mesh,
-                 const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
-                 bool binary, std::string* bytes, GltfExportSummary* summary) {
+// Checks one hand's inputs; fills its first tracked frame and adds its counts to `s`.
+Status CheckHand(const GltfExportOptions& options, HandPart* part, GltfExportSummary* s) {
   std::string error;
-  if (!options.IsValid(&error)) return Status::Error("export options: " + error);
+  const HandModel& model = *part->model;
   if (!model.IsValid(&error)) return Status::Error("hand model: " + error);
-  if (frames.empty()) return Status::Error("no frames to export");
+  if (part->frames->empty()) return Status::Error("no frames to export");
   if (options.surface == GltfSurface::kMesh) {
-    if (mesh == nullptr) return Status::Error("mesh surface requested but no hand mesh given");
-    if (mesh->handedness != model.skeleton.handedness)
-      return Status::Error(std::string("hand mesh is ") + HandednessName(mesh->handedness) +
+    if (part->mesh == nullptr) return Status::Error("mesh surface requested but no hand mesh given");
+    if (part->mesh->handedness != model.skeleton.handedness)
+      return Status::Error(std::string("hand mesh is ") + HandednessName(part->mesh->handedness) +
                            " but the model is " + HandednessName(model.skeleton.handedness));
   }
   if (options.surface == GltfSurface::kGaussians && model.gaussians.empty())
     return Status::Error("Gaussian surface requested but the model has no Gaussians");
+  GltfExportSummary hand;
+  GH_RETURN_IF_ERROR(CheckFrames(*part->frames, &hand, &part->first_tracked));
+  s->frames = hand.frames;
+  s->duration_s = hand.duration_s;
+  s->tracked_frames += hand.tracked_frames;
+  s->held_frames += hand.held_frames;
+  return Status::Ok();
+}
 
+Status BuildParts(std::vector<HandPart> parts, const GltfExportOptions& options, bool binary,
+                  std::string* bytes, GltfExportSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("export options: " + error);
   GltfExportSummary s;
-  int first_tracked = -1;
-  GH_RETURN_IF_ERROR(CheckFrames(frames, &s, &first_tracked));
+  s.hands = static_cast<int>(parts.size());
+  const bool multi = parts.size() > 1;
+  int next_node = 1;
+  for (size_t h = 0; h < parts.size(); ++h) {
+    HandPart& p = parts[h];
+    for (size_t o = 0; o < h; ++o)
+      if (parts[o].id == p.id) return Status::Error("hand " + std::to_string(p.id) + " is given twice");
+    const Status st = CheckHand(options, &p, &s);
+    if (!st.ok()) return multi ? st.WithContext("hand " + std::to_string(p.id)) : st;
+    if (multi && (p.frames->size() != parts[0].frames->size() ||
+                  !std::equal(p.frames->begin(), p.frames->end(), parts[0].frames->begin(),
+                              [](const GltfPoseFrame& a, const GltfPoseFrame& b) { return a.time_s == b.time_s; })))
+      return Status::Error("hand " + std::to_string(p.id) + ": its frame times differ from hand " +
+                           std::to_string(parts[0].id) + "'s");
+    p.multi = multi;
+    p.index = static_cast<int>(h);
+    if (multi) {
+      p.hand_node = next_node++;
+      p.prefix = "hand" + std::to_string(p.id) + "_";
+    }
+    p.first_joint_node = next_node;
+    next_node += kNumJoints;
+  }
 
   Json doc, nodes;
-  AddAssetAndJointNodes(model, frames[first_tracked].joints, &doc, &nodes);
+  AddAssetAndCamera(parts, &doc, &nodes);
+  for (const HandPart& p : parts) AddJointNodes(p, &nodes);
   GltfWriter writer(&doc);
   Json scene_nodes = Json::array({0});
   if (options.surface != GltfSurface::kSkeletonOnly)
-    GH_RETURN_IF_ERROR(AddSurface(model, mesh, Skeleton(model.skeleton), options, &writer, &doc,
-                                  &nodes, &scene_nodes, &s));
+    for (const HandPart& p : parts)
+      GH_RETURN_IF_ERROR(AddSurface(p, options, &writer, &doc, &nodes, &scene_nodes, &s));
   doc["nodes"] = nodes;
   doc["scenes"] = Json::array({{{"name", "gausshand"}, {"nodes", scene_nodes}}});
-  GH_RETURN_IF_ERROR(AddAnimation(frames, first_tracked, options, &writer, &doc));
+  GH_RETURN_IF_ERROR(AddAnimation(parts, options, &writer, &doc));
 
   std::string bin = writer.bin();
   while (bin.size() % 4 != 0) bin.push_back('\0');
@@ -640,13 +727,76 @@ Status BuildGltf(const HandModel& model, const HandMesh* mesh,
   return Status::Ok();
 }
 
+Status OutputIsBinary(const std::string& path, bool* binary) {
+  if (EndsWith(path, ".glb")) *binary = true;
+  else if (EndsWith(path, ".gltf")) *binary = false;
+  else return Status::Error(path + ": output must end in .glb or .gltf");
+  return Status::Ok();
+}
+
+}  // namespace
+
+void TrackedHandIds(const std::vector<PoseRecord>& records, std::vector<int>* ids,
+                    std::vector<Handedness>* handedness) {
+  // Per id: tracked frames labelled right and left, and the first label.
+  std::map<int, std::array<int, 3>> votes;
+  for (const PoseRecord& r : records)
+    for (const TrackedHand& h : r.hands) {
+      if (!h.tracked) continue;
+      const bool left = h.handedness == "left";
+      auto it = votes.find(h.id);
+      if (it == votes.end()) it = votes.emplace(h.id, std::array<int, 3>{0, 0, left ? 1 : 0}).first;
+      ++it->second[left ? 1 : 0];
+    }
+  ids->clear();
+  handedness->clear();
+  for (const auto& [id, v] : votes) {
+    ids->push_back(id);
+    const bool left = v[1] > v[0] || (v[1] == v[0] && v[2] == 1);
+    handedness->push_back(left ? Handedness::kLeft : Handedness::kRight);
+  }
+}
+
+Status BuildGltf(const HandModel& model, const HandMesh* mesh,
+                 const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
+                 bool binary, std::string* bytes, GltfExportSummary* summary) {
+  HandPart part;
+  part.model = &model;
+  part.mesh = mesh;
+  part.frames = &frames;
+  return BuildParts({part}, options, binary, bytes, summary);
+}
+
+Status BuildGltfHands(const std::vector<GltfHandTrack>& hands, const GltfExportOptions& options,
+                      bool binary, std::string* bytes, GltfExportSummary* summary) {
+  if (hands.empty()) return Status::Error("no hand to export");
+  std::vector<HandPart> parts;
+  for (const GltfHandTrack& h : hands) {
+    if (h.model == nullptr) return Status::Error("hand " + std::to_string(h.id) + ": no hand model given");
+    HandPart part;
+    part.id = h.id;
+    part.model = h.model;
+    part.mesh = h.mesh;
+    part.frames = &h.frames;
+    parts.push_back(part);
+  }
+  return BuildParts(parts, options, binary, bytes, summary);
+}
+
+Status ExportGltfHands(const std::string& path, const std::vector<GltfHandTrack>& hands,
+                       const GltfExportOptions& options, GltfExportSummary* summary) {
+  bool binary = false;
+  GH_RETURN_IF_ERROR(OutputIsBinary(path, &binary));
+  std::string bytes;
+  GH_RETURN_IF_ERROR(BuildGltfHands(hands, options, binary, &bytes, summary).WithContext(path));
+  return WriteFileAtomically(path, bytes);
+}
+
 Status ExportGltf(const std::string& path, const HandModel& model, const HandMesh* mesh,
                   const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
                   GltfExportSummary* summary) {
-  bool binary;
-  if (EndsWith(path, ".glb")) binary = true;
-  else if (EndsWith(path, ".gltf")) binary = false;
-  else return Status::Error(path + ": output must end in .glb or .gltf");
+  bool binary = false;
+  GH_RETURN_IF_ERROR(OutputIsBinary(path, &binary));
   std::string bytes;
   GH_RETURN_IF_ERROR(BuildGltf(model, mesh, frames, options, binary, &bytes, summary)
                          .WithContext(path));

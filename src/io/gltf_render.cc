@@ -30,11 +30,12 @@ struct HandView {
   }
 };
 
-HandView FrameHand(const std::array<Eigen::Vector3d, kNumJoints>& joints,
+// `joints`: the joints of every hand drawn (26 per hand).
+HandView FrameHand(const std::vector<Eigen::Vector3d>& joints,
                    const std::vector<Eigen::Vector3f>& positions, int width, int height) {
   HandView view;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const auto& p : joints) centre += p / kNumJoints;
+  for (const auto& p : joints) centre += p / static_cast<double>(joints.size());
   view.forward = centre.norm() > 1e-6 ? centre.normalized() : Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d& forward = view.forward;
   Eigen::Vector3d down = (Eigen::Vector3d::UnitY() - forward * forward.y()).normalized();
@@ -59,9 +60,15 @@ HandView FrameHand(const std::array<Eigen::Vector3d, kNumJoints>& joints,
 
 // Lambert-shaded surface: coverage and depth from RasterizeMesh, then per covered pixel the
 // normal and colour interpolated with the pixel centre's barycentric weights in the image.
-void DrawSurface(const GltfHandAnimation& animation, const std::vector<Eigen::Vector3f>& positions,
-                 const std::vector<Eigen::Vector3f>& normals, const HandView& view,
-                 cv::Mat* canvas) {
+// A surface to draw: skinned vertices of one or more hands, their triangles and colours.
+struct PosedSurface {
+  std::vector<Eigen::Vector3f> positions, normals, colors;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+void DrawSurface(const PosedSurface& surface, const HandView& view, cv::Mat* canvas) {
+  const std::vector<Eigen::Vector3f>& positions = surface.positions;
+  const std::vector<Eigen::Vector3f>& normals = surface.normals;
   const int width = canvas->cols, height = canvas->rows;
   // The view's image point of pixel (x, y) is its centre (x + 0.5, y + 0.5); the
   // rasterizer samples pixel (x, y) at camera image point (x, y): cx = width / 2 - 0.5.
@@ -80,14 +87,14 @@ void DrawSurface(const GltfHandAnimation& animation, const std::vector<Eigen::Ve
   }
   RasterOptions options;
   options.near_m = 1e-3;
-  const Image<int32_t> ids = RasterizeTriangleIds(camera, options, in_view, animation.triangles);
+  const Image<int32_t> ids = RasterizeTriangleIds(camera, options, in_view, surface.triangles);
 
   const Eigen::Vector3d light = -view.forward;  // head light
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const int32_t id = ids.at(x, y);
       if (id < 0) continue;
-      const auto& t = animation.triangles[id];
+      const auto& t = surface.triangles[id];
       const Eigen::Vector2d p(x + 0.5, y + 0.5);
       const Eigen::Vector2d e1 = q[t[1]] - q[t[0]], e2 = q[t[2]] - q[t[0]];
       const double area = e1.x() * e2.y() - e1.y() * e2.x();
@@ -99,7 +106,7 @@ void DrawSurface(const GltfHandAnimation& animation, const std::vector<Eigen::Ve
         const Eigen::Vector2d& d = q[t[(c + 2) % 3]];
         const double b = ((d - a).x() * (p - a).y() - (d - a).y() * (p - a).x()) / area;
         n += b * normals[t[c]].cast<double>();
-        col += b * animation.colors[t[c]].cast<double>();
+        col += b * surface.colors[t[c]].cast<double>();
       }
       const double shade = 0.25 + 0.75 * std::abs(n.normalized().dot(light));
       col = (col * shade).cwiseMin(1.0);
@@ -125,25 +132,58 @@ void DrawJointTree(const std::array<Eigen::Vector3d, kNumJoints>& joints, const 
     cv::circle(*canvas, point(j), 2 * thick, cv::Scalar(40, 90, 250), cv::FILLED, cv::LINE_AA);
 }
 
-}  // namespace
 
-void RenderGltfHandFrame(const GltfHandAnimation& animation, int key, bool draw_skeleton,
-                         ColorImage* image) {
+// Every hand of `hands` at `key` in one view, z-buffered together; with `skip_hidden`, not
+// the hands hidden at that key.
+void RenderHands(const std::vector<const GltfHandAnimation*>& hands, int key, bool draw_skeleton,
+                 bool skip_hidden, ColorImage* image) {
   GH_CHECK(image != nullptr && !image->empty(), "image must be allocated");
   const int width = image->width, height = image->height;
-  const std::array<Eigen::Vector3d, kNumJoints> joints = animation.JointPositions(key);
-  std::vector<Eigen::Vector3f> positions, normals;
-  if (animation.has_surface()) animation.SkinnedSurface(key, &positions, &normals);
-  const HandView view = FrameHand(joints, positions, width, height);
-
+  std::vector<std::array<Eigen::Vector3d, kNumJoints>> hand_joints;
+  std::vector<Eigen::Vector3d> all_joints;
+  PosedSurface surface;
+  bool skeleton_only = true;
+  for (const GltfHandAnimation* hand : hands) {
+    GH_CHECK(key >= 0 && key < static_cast<int>(hand->times_s.size()), "key out of range");
+    if (skip_hidden && key < static_cast<int>(hand->visible.size()) && !hand->visible[key]) continue;
+    hand_joints.push_back(hand->JointPositions(key));
+    all_joints.insert(all_joints.end(), hand_joints.back().begin(), hand_joints.back().end());
+    if (!hand->has_surface()) continue;
+    skeleton_only = false;
+    std::vector<Eigen::Vector3f> positions, normals;
+    hand->SkinnedSurface(key, &positions, &normals);
+    const int base = static_cast<int>(surface.positions.size());
+    surface.positions.insert(surface.positions.end(), positions.begin(), positions.end());
+    surface.normals.insert(surface.normals.end(), normals.begin(), normals.end());
+    surface.colors.insert(surface.colors.end(), hand->colors.begin(), hand->colors.end());
+    for (const auto& t : hand->triangles) surface.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+  }
   cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(48, 40, 36));  // BGR
-  if (animation.has_surface()) DrawSurface(animation, positions, normals, view, &canvas);
-  if (draw_skeleton || !animation.has_surface()) DrawJointTree(joints, view, &canvas);
+  if (!all_joints.empty()) {
+    const HandView view = FrameHand(all_joints, surface.positions, width, height);
+    if (!surface.triangles.empty()) DrawSurface(surface, view, &canvas);
+    if (draw_skeleton || skeleton_only)
+      for (const auto& joints : hand_joints) DrawJointTree(joints, view, &canvas);
+  }
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       const cv::Vec3b c = canvas.at<cv::Vec3b>(y, x);
       image->at(x, y) = Rgb{c[2], c[1], c[0]};
     }
+}
+
+}  // namespace
+
+void RenderGltfHandFrame(const GltfHandAnimation& animation, int key, bool draw_skeleton,
+                         ColorImage* image) {
+  RenderHands({&animation}, key, draw_skeleton, false, image);
+}
+
+void RenderGltfHandsFrame(const std::vector<GltfHandAnimation>& hands, int key, bool draw_skeleton,
+                          ColorImage* image) {
+  std::vector<const GltfHandAnimation*> pointers;
+  for (const GltfHandAnimation& h : hands) pointers.push_back(&h);
+  RenderHands(pointers, key, draw_skeleton, true, image);
 }
 
 }  // namespace gausshand

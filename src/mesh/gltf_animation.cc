@@ -138,8 +138,9 @@ struct NodeTree {
 
 // Reads the nodes (transforms, parents, joint names and radii); checks that every joint
 // has a node. (Types, index ranges and the hierarchy are checked by LoadGltfDocument.)
-Status ReadNodes(const std::string& path, const tinygltf::Model& model, NodeTree* tree,
-                 GltfHandAnimation* out) {
+// `prefix`: of the joint node names ("" in a one-hand file, "hand<ID>_" with several hands).
+Status ReadNodes(const std::string& path, const tinygltf::Model& model, const std::string& prefix,
+                 NodeTree* tree, GltfHandAnimation* out) {
   const int num_nodes = static_cast<int>(model.nodes.size());
   tree->trs.assign(num_nodes, Trs());
   tree->parent.assign(num_nodes, -1);
@@ -156,7 +157,10 @@ Status ReadNodes(const std::string& path, const tinygltf::Model& model, NodeTree
     }
     for (int c : n.children) tree->parent[c] = i;
     for (int j = 0; j < kNumJoints; ++j) {
-      if (n.name != GltfJointNodeNames()[j]) continue;
+      if (n.name.size() != prefix.size() + GltfJointNodeNames()[j].size() ||
+          n.name.compare(0, prefix.size(), prefix) != 0 ||
+          n.name.compare(prefix.size(), std::string::npos, GltfJointNodeNames()[j]) != 0)
+        continue;
       tree->joint_node[j] = i;
       if (n.extras.IsObject() && n.extras.Has("radius_m") && n.extras.Get("radius_m").IsNumber() &&
           std::isfinite(n.extras.Get("radius_m").GetNumberAsDouble()))
@@ -164,7 +168,8 @@ Status ReadNodes(const std::string& path, const tinygltf::Model& model, NodeTree
     }
   }
   for (int j = 0; j < kNumJoints; ++j)
-    if (tree->joint_node[j] < 0) return GltfError(path, "nodes", "no node named " + GltfJointNodeNames()[j]);
+    if (tree->joint_node[j] < 0)
+      return GltfError(path, "nodes", "no node named " + prefix + GltfJointNodeNames()[j]);
   return Status::Ok();
 }
 
@@ -238,10 +243,13 @@ Status EvaluateKeys(const std::string& path, const NodeTree& tree, const std::ve
       else l.s = v.head<3>();
     }
     std::array<Eigen::Isometry3d, kNumJoints> pose;
+    bool visible = true;
     for (int j = 0; j < kNumJoints; ++j) {
       Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
       for (int n = joint_node[j]; n >= 0; n = parent[n]) M = local[n].Matrix() * M;
       Eigen::Matrix4d C = camera_from_scene * M;
+      // A hidden hand (scale 0 on an ancestor) has a vanishing linear part.
+      if (j == kWrist) visible = std::abs(C.block<3, 3>(0, 0).determinant()) > 1e-12;
       Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
       // Joint frames are rigid; strip any scale before storing as an isometry.
       Eigen::JacobiSVD<Eigen::Matrix3d> svd(C.block<3, 3>(0, 0), Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -259,6 +267,7 @@ Status EvaluateKeys(const std::string& path, const NodeTree& tree, const std::ve
       pose[j] = iso;
     }
     out.times_s.push_back(t);
+    out.visible.push_back(visible);
     out.camera_from_joint.push_back(pose);
   }
   return Status::Ok();
@@ -383,24 +392,84 @@ Status ReadPrimitive(const std::string& path, const tinygltf::Model& model, int 
   return Status::Ok();
 }
 
-Status ReadGltfHandAnimationUnguarded(const std::string& path, GltfHandAnimation* animation) {
-  tinygltf::Model model;
-  GH_RETURN_IF_ERROR(mesh_internal::LoadGltfDocument(path, &model));
+// "handedness" of a node's or the asset's extras, empty when absent.
+std::string ExtrasHandedness(const tinygltf::Value& extras) {
+  if (!extras.IsObject() || !extras.Has("handedness") || !extras.Get("handedness").IsString()) return "";
+  return extras.Get("handedness").Get<std::string>();
+}
+
+// The hands of a file by their wrist nodes: "" for a plain-named one-hand file, else the
+// ids of the "hand<ID>_" prefixes, ascending. A file with neither gives the one-hand prefix
+// (ReadNodes then names the missing joint).
+std::vector<std::pair<int, std::string>> HandPrefixes(const tinygltf::Model& model) {
+  const std::string& wrist = GltfJointNodeNames()[kWrist];
+  std::vector<std::pair<int, std::string>> prefixes;
+  for (const tinygltf::Node& n : model.nodes) {
+    if (n.name == wrist) return {{-1, ""}};
+    if (n.name.size() <= wrist.size() + 5 || n.name.compare(0, 4, "hand") != 0 ||
+        n.name.compare(n.name.size() - wrist.size() - 1, std::string::npos, "_" + wrist) != 0)
+      continue;
+    const std::string digits = n.name.substr(4, n.name.size() - wrist.size() - 5);
+    if (digits.empty() || digits.size() > 6 ||
+        !std::all_of(digits.begin(), digits.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+      continue;
+    prefixes.emplace_back(std::stoi(digits), n.name.substr(0, n.name.size() - wrist.size()));
+  }
+  std::sort(prefixes.begin(), prefixes.end());
+  prefixes.erase(std::unique(prefixes.begin(), prefixes.end()), prefixes.end());
+  if (prefixes.empty()) prefixes.emplace_back(-1, "");
+  return prefixes;
+}
+
+// One hand of the document: its joint nodes, animation and surface.
+Status ReadHand(const std::string& path, const tinygltf::Model& model, const std::vector<Channel>& channels,
+                int hand_id, const std::string& prefix, GltfHandAnimation* hand) {
   NodeTree tree;
   GltfHandAnimation out;
-  GH_RETURN_IF_ERROR(ReadNodes(path, model, &tree, &out));
-  std::vector<Channel> channels;
-  GH_RETURN_IF_ERROR(ReadChannels(path, model, &channels));
+  out.hand_id = hand_id;
+  GH_RETURN_IF_ERROR(ReadNodes(path, model, prefix, &tree, &out));
   GH_RETURN_IF_ERROR(EvaluateKeys(path, tree, channels, &out));
-  // Surface: the first node with a mesh and a skin.
+  out.handedness = ExtrasHandedness(model.asset.extras);
+  const int wrist_parent = tree.parent[tree.joint_node[kWrist]];
+  if (wrist_parent >= 0 && !ExtrasHandedness(model.nodes[wrist_parent].extras).empty())
+    out.handedness = ExtrasHandedness(model.nodes[wrist_parent].extras);
+  // Surface: in a one-hand file the first node with a mesh and a skin; with several hands
+  // the first whose skin's first joint is one of this hand's.
   for (const tinygltf::Node& n : model.nodes) {
     if (n.mesh < 0 || n.skin < 0) continue;
+    if (!prefix.empty()) {
+      const std::vector<int>& joints = model.skins[n.skin].joints;
+      if (joints.empty() || std::find(tree.joint_node.begin(), tree.joint_node.end(), joints[0]) ==
+                                tree.joint_node.end())
+        continue;
+    }
     std::vector<int> skin_to_joint;
     GH_RETURN_IF_ERROR(ReadSkin(path, model, n.skin, tree, &skin_to_joint, &out));
     GH_RETURN_IF_ERROR(ReadPrimitive(path, model, n.mesh, skin_to_joint, &out));
     break;
   }
-  *animation = std::move(out);
+  *hand = std::move(out);
+  return Status::Ok();
+}
+
+Status ReadGltfHandAnimationsUnguarded(const std::string& path, bool first_only,
+                                       std::vector<GltfHandAnimation>* hands) {
+  tinygltf::Model model;
+  GH_RETURN_IF_ERROR(mesh_internal::LoadGltfDocument(path, &model));
+  const std::vector<std::pair<int, std::string>> prefixes = HandPrefixes(model);
+  // Nodes first, as the one-hand reader always did: a file without the joints says so
+  // before anything about its animation.
+  {
+    NodeTree tree;
+    GltfHandAnimation unused;
+    GH_RETURN_IF_ERROR(ReadNodes(path, model, prefixes[0].second, &tree, &unused));
+  }
+  std::vector<Channel> channels;
+  GH_RETURN_IF_ERROR(ReadChannels(path, model, &channels));
+  std::vector<GltfHandAnimation> out(first_only ? 1 : prefixes.size());
+  for (size_t h = 0; h < out.size(); ++h)
+    GH_RETURN_IF_ERROR(ReadHand(path, model, channels, prefixes[h].first, prefixes[h].second, &out[h]));
+  *hands = std::move(out);
   return Status::Ok();
 }
 
@@ -408,8 +477,17 @@ Status ReadGltfHandAnimationUnguarded(const std::string& path, GltfHandAnimation
 
 Status ReadGltfHandAnimation(const std::string& path, GltfHandAnimation* animation) {
   GH_CHECK(animation != nullptr, "animation output is null");
+  std::vector<GltfHandAnimation> hands;
+  GH_RETURN_IF_ERROR(mesh_internal::ReadGltfWithoutThrowing(
+      path, [&] { return ReadGltfHandAnimationsUnguarded(path, true, &hands); }));
+  *animation = std::move(hands[0]);
+  return Status::Ok();
+}
+
+Status ReadGltfHandAnimations(const std::string& path, std::vector<GltfHandAnimation>* hands) {
+  GH_CHECK(hands != nullptr, "hands output is null");
   return mesh_internal::ReadGltfWithoutThrowing(
-      path, [&] { return ReadGltfHandAnimationUnguarded(path, animation); });
+      path, [&] { return ReadGltfHandAnimationsUnguarded(path, false, hands); });
 }
 
 }  // namespace gausshand

@@ -1,5 +1,5 @@
 // `gausshand export-gltf` end to end: writes poses.jsonl, exports .glb and .gltf (mesh,
-// Gaussians, skeleton-only, a left hand), checks the files with the Khronos glTF-Validator
+// Gaussians, skeleton-only, a left hand, two hands in one file), checks the files with the Khronos glTF-Validator
 // (tools/validate_gltf.sh: 0 errors, 0 warnings) and reads them back. The validator is
 // required: tools/setup.sh installs it, so a missing validator is a failure, not a skip.
 #include <gtest/gtest.h>
@@ -121,6 +121,57 @@ TEST(GltfValidator, ExportedFilesPassKhronosValidator) {
       }
       EXPECT_LT(worst, 1e-4) << c.file;
       std::printf("%s: max joint error after read-back %.3g mm\n", c.file.c_str(), worst * 1e3);
+    }
+  }
+  // Two hands in one file (the default of export-gltf for a poses.jsonl with two hand ids):
+  // the right hand as above (id 0) and the left one 20 cm to its right (id 1), untracked on
+  // frames 20-25, each exported with the model and mesh of its handedness.
+  {
+    const HandModel right = Model(Handedness::kRight);
+    const std::string model_path = (dir / "two_model.json").string();
+    ASSERT_TRUE(SaveHandModel(model_path, right).ok());
+    std::vector<PoseRecord> records = Motion(right);
+    const std::vector<PoseRecord> left = Motion(Model(Handedness::kLeft));
+    for (size_t k = 0; k < records.size(); ++k) {
+      TrackedHand h = left[k].hands[0];
+      h.id = 1;
+      h.tracked = !(k >= 20 && k <= 25);
+      for (Eigen::Vector3d& p : h.joints) p.x() += 0.2;
+      h.dofs[0] += 0.2;
+      records[k].hands.push_back(h);
+    }
+    const std::string poses_path = (dir / "two_poses.jsonl").string();
+    ASSERT_TRUE(WritePosesJsonl(poses_path, records).ok());
+    for (const std::string& flags : {"--out " + (dir / "two_mesh.glb").string(),
+                                    "--out " + (dir / "two_skeleton.gltf").string() + " --skeleton-only"}) {
+      std::string log;
+      ASSERT_EQ(RunCommand(testing_support::CliPath() + " export-gltf " + poses_path + " --model " +
+                               model_path + " --quiet " + flags,
+                           &log),
+                0)
+          << log;
+    }
+    for (const char* name : {"two_mesh.glb", "two_skeleton.gltf"}) {
+      const std::string out = (dir / name).string();
+      files.push_back(out);
+      std::vector<GltfHandAnimation> hands;
+      const Status s = ReadGltfHandAnimations(out, &hands);
+      ASSERT_TRUE(s.ok()) << s.message();
+      ASSERT_EQ(hands.size(), 2u) << name;
+      EXPECT_EQ(hands[1].handedness, "left");
+      double worst = 0;
+      for (size_t k = 0; k < records.size(); ++k) {
+        for (int h = 0; h < 2; ++h) {
+          const bool tracked = records[k].hands[h].tracked;
+          EXPECT_EQ(hands[h].visible[k], tracked) << name << " hand " << h << " key " << k;
+          if (!tracked) continue;
+          const auto p = hands[h].JointPositions(static_cast<int>(k));
+          for (int j = 0; j < kNumJoints; ++j)
+            worst = std::max(worst, (p[j] - records[k].hands[h].joints[j]).norm());
+        }
+      }
+      EXPECT_LT(worst, 1e-4) << name;
+      std::printf("%s: 2 hands, max joint error after read-back %.3g mm\n", name, worst * 1e3);
     }
   }
   std::string command = testing_support::SourceDir() + "/tools/validate_gltf.sh";

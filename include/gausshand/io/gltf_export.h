@@ -18,6 +18,15 @@
 // transform is in camera coordinates, so the wrist node's local transform is the wrist's
 // camera-frame pose. See docs/gltf_export.md.
 //
+// Several hands (BuildGltfHands): each hand its own subtree under "gausshand_camera": a
+// node "gausshand_hand<ID>" whose children are that hand's 26 joint nodes, named
+// "hand<ID>_XR_HAND_JOINT_..._EXT", its own skin ("hand<ID>_skin", skeleton = the hand
+// node), its own mesh of its handedness and its own channels in the one animation. A key
+// where a hand is not tracked holds its last tracked pose (before its first tracked key, its
+// first tracked pose) and hides it: the hand node has a STEP scale channel, 1 on tracked
+// keys and 0 on the others, which collapses the hand's joints and so its skinned mesh to a
+// point. One hand gives exactly BuildGltf's file (no hand node, no scale channel).
+//
 // Containers: ".glb" (binary, one BIN chunk) or ".gltf" (JSON with the buffer embedded as
 // a base64 data URI), chosen by the file extension. Output passes the Khronos
 // glTF-Validator with no errors and no warnings (tests/tools/).
@@ -74,6 +83,7 @@ struct GltfExportSummary {
   int vertices = 0;        // surface vertices (0 for skeleton-only)
   int triangles = 0;
   double duration_s = 0.0;  // last key time - first key time
+  int hands = 1;            // hands in the file
   size_t bytes = 0;         // file size
 };
 
@@ -99,11 +109,41 @@ Status ExportGltf(const std::string& path, const HandModel& model, const HandMes
                   const std::vector<GltfPoseFrame>& frames, const GltfExportOptions& options,
                   GltfExportSummary* summary);
 
+// One hand of a file with several hands (BuildGltfHands).
+struct GltfHandTrack {
+  int id = 0;                         // the hand's id in poses.jsonl (names its nodes)
+  const HandModel* model = nullptr;   // rest pose, radii, Gaussians; gives the handedness
+  const HandMesh* mesh = nullptr;     // kMesh: same handedness as the model
+  std::vector<GltfPoseFrame> frames;  // one per key; every hand has the same key times
+};
+
+// The ids of the hands that poses.jsonl records track (a hand "tracked": true at least
+// once), ascending, and each one's handedness: its label on most of its tracked frames
+// (ties: the first frame's). Empty when no hand is tracked.
+void TrackedHandIds(const std::vector<PoseRecord>& records, std::vector<int>* ids,
+                    std::vector<Handedness>* handedness);
+
+// Builds one file with every hand of `hands` (ids distinct, at least one hand). One hand:
+// BuildGltf's bytes exactly. Several: the layout of the header comment; `summary` counts
+// keys once and tracked, held (hidden) frames, vertices and triangles over all hands.
+// Preconditions checked with an error as BuildGltf's, per hand, and equal key times.
+Status BuildGltfHands(const std::vector<GltfHandTrack>& hands, const GltfExportOptions& options,
+                      bool binary, std::string* bytes, GltfExportSummary* summary);
+
+// BuildGltfHands + atomic write to `path` (".glb" or ".gltf"). Errors name the file.
+Status ExportGltfHands(const std::string& path, const std::vector<GltfHandTrack>& hands,
+                       const GltfExportOptions& options, GltfExportSummary* summary);
+
 // Renders key `key` of an animation as seen from the depth camera's position but zoomed to
 // frame the hand (a pinhole with the image size of `*image`, which must be non-empty):
 // z-buffered Lambert-shaded triangles, plus the joint tree drawn as lines and dots (always
 // for skeleton-only files, when `draw_skeleton` otherwise). For pictures and checks.
 void RenderGltfHandFrame(const GltfHandAnimation& animation, int key, bool draw_skeleton,
                          ColorImage* image);
+// The same for every hand of a file (ReadGltfHandAnimations) in one view framing all of
+// them, z-buffered together; hands hidden at that key (GltfHandAnimation::visible) are not
+// drawn. All animations must have the key.
+void RenderGltfHandsFrame(const std::vector<GltfHandAnimation>& hands, int key, bool draw_skeleton,
+                          ColorImage* image);
 
 }  // namespace gausshand

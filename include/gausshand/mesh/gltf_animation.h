@@ -32,7 +32,14 @@ Eigen::Isometry3d GltfFromCamera();
 // What ReadGltfHandAnimation recovers from a file written by ExportGltf (or any glTF whose
 // joint nodes carry the names above and whose scene root holds the axis change).
 struct GltfHandAnimation {
+  // Files with several hands (BuildGltfHands): this hand's id, from its joint node names
+  // "hand<ID>_XR_HAND_JOINT_..."; -1 in a one-hand file (plain names).
+  int hand_id = -1;
+  std::string handedness;  // the hand node's or asset's extras "handedness"; empty if none
   std::vector<double> times_s;  // animation key times
+  // Per key: whether the hand is shown (its joints' scale is not 0; hidden keys are frames
+  // where the hand was not tracked).
+  std::vector<bool> visible;
   // Per key, per OpenXR joint: the joint's pose in the camera frame (scene transform with
   // the axis change undone: camera_from_joint = GltfFromCamera()^-1 * scene_from_joint).
   std::vector<std::array<Eigen::Isometry3d, kNumJoints>> camera_from_joint;
@@ -61,6 +68,12 @@ struct GltfHandAnimation {
 // rotation and scale) and composes node transforms from the scene root. Errors name the
 // file and the field ("hand.glb: accessors[4].count: 999 exceeds its buffer view (...)";
 // docs/reliability.md, "glTF errors").
+// A file with several hands gives its first hand (the lowest id).
 Status ReadGltfHandAnimation(const std::string& path, GltfHandAnimation* animation);
+// Every hand of a file, one-hand files included (one entry, hand_id -1), lowest id first:
+// each hand's joints are found by their names' "hand<ID>_" prefix, its surface is the node
+// whose skin holds its joints; each hand is evaluated at its wrist channel's key times (in
+// an exported file the same for every hand).
+Status ReadGltfHandAnimations(const std::string& path, std::vector<GltfHandAnimation>* hands);
 
 }  // namespace gausshand
