@@ -56,9 +56,15 @@ void ClassicTracker::Reset() {
 
 Status ClassicTracker::Track(const Frame& frame, ClassicResult* result,
                              const Image<uint8_t>* region, int hand_id) {
+  ContourHand hand;
+  GH_RETURN_IF_ERROR(detector_.Detect(frame.depth, frame.depth_camera, options_.contour, &hand, region));
+  Step(frame, std::move(hand), hand_id, result);
+  return Status::Ok();
+}
+
+void ClassicTracker::Step(const Frame& frame, ContourHand hand, int hand_id, ClassicResult* result) {
   ClassicResult out;
-  GH_RETURN_IF_ERROR(
-      detector_.Detect(frame.depth, frame.depth_camera, options_.contour, &out.hand, region));
+  out.hand = std::move(hand);
   out.finger_count = static_cast<int>(out.hand.fingertips.size());
   const int single = out.finger_count == 1 ? out.hand.fingertips[0].finger : kUnnamedFinger;
   const int num = static_cast<int>(filters_.size());
@@ -103,7 +109,6 @@ Status ClassicTracker::Track(const Frame& frame, ClassicResult* result,
     out.gestures.push_back(s);
   }
   *result = std::move(out);
-  return Status::Ok();
 }
 
 }  // namespace gausshand

@@ -103,6 +103,18 @@ double AssignFingers(const ContourHandOptions& o, double sign,
   return best_cost;
 }
 
+// Step 7's evidence for a right hand, log-odds: the naming cost as a left hand minus that as
+// a right one (both with the palm to the camera), times handedness_evidence_scale, clamped
+// to +-max_handedness_evidence. The thumb sticks out on its own side of the hand axis, so it
+// needs at least min_evidence_tips tips.
+double HandednessEvidence(const ContourHandOptions& o, const std::vector<ContourFingertip>& tips) {
+  if (static_cast<int>(tips.size()) < o.min_evidence_tips) return 0.0;
+  std::vector<ContourFingertip> as_right = tips, as_left = tips;
+  const double difference = AssignFingers(o, -1.0, &as_left) - AssignFingers(o, 1.0, &as_right);
+  return std::clamp(o.handedness_evidence_scale * difference, -o.max_handedness_evidence,
+                    o.max_handedness_evidence);
+}
+
 // Depth (metres) of the first valid slab pixel from `from` towards `to`, at most `steps`
 // pixels; 0 when there is none.
 double DepthAlong(const DepthImage& depth, const Eigen::Vector2d& from, const Eigen::Vector2d& to,
@@ -144,11 +156,44 @@ bool ContourHandOptions::IsValid(std::string* error) const {
   if (!(angle_sigma_rad > 0) || !(ratio_sigma > 0))
     return Invalid(error, "angle_sigma_rad, ratio_sigma must be > 0");
   if (!(naming_tolerance_rad > 0)) return Invalid(error, "naming_tolerance_rad must be > 0");
+  if (!(handedness_evidence_scale >= 0)) return Invalid(error, "handedness_evidence_scale must be >= 0");
+  if (!(max_handedness_evidence >= 0)) return Invalid(error, "max_handedness_evidence must be >= 0");
+  if (min_evidence_tips < 1 || min_evidence_tips > 5) return Invalid(error, "min_evidence_tips must be in 1..5");
   return true;
 }
 
 ContourHandDetector::ContourHandDetector() : buffers_(std::make_unique<Buffers>()) {}
 ContourHandDetector::~ContourHandDetector() = default;
+
+void NameContourFingers(const ContourHandOptions& o, Handedness handedness, ContourHand* hand) {
+  std::vector<ContourFingertip>& tips = hand->fingertips;
+  hand->fingers_named = false;
+  if (tips.empty()) return;
+  const double side = handedness == Handedness::kRight ? 1.0 : -1.0;
+  double used_sign = side;
+  const double cost = AssignFingers(o, side, &tips);
+  if (o.try_mirrored_naming && tips.size() >= 4) {
+    std::vector<ContourFingertip> mirrored = tips;
+    if (AssignFingers(o, -side, &mirrored) < cost) {
+      tips = mirrored;
+      used_sign = -side;
+    }
+  }
+  hand->fingers_named = true;
+  for (const ContourFingertip& t : tips)
+    if (std::abs(used_sign * t.angle_rad - o.finger_angle_rad[t.finger]) > o.naming_tolerance_rad)
+      hand->fingers_named = false;
+  if (hand->fingers_named) {
+    std::sort(tips.begin(), tips.end(), [](const ContourFingertip& a, const ContourFingertip& c) {
+      return a.finger < c.finger;
+    });
+  } else {
+    for (ContourFingertip& t : tips) t.finger = kUnnamedFinger;
+    std::sort(tips.begin(), tips.end(), [](const ContourFingertip& a, const ContourFingertip& c) {
+      return a.tip_px.x() < c.tip_px.x();
+    });
+  }
+}
 
 Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera,
                                    const ContourHandOptions& o, ContourHand* out,
@@ -357,31 +402,11 @@ Status ContourHandDetector::Detect(const DepthImage& depth, const Camera& camera
   }
   if (tips.empty()) return Status::Ok();
 
-  // 7. Naming.
-  const double side = o.handedness == Handedness::kRight ? 1.0 : -1.0;
-  double used_sign = side;
-  const double cost = AssignFingers(o, side, &tips);
-  if (o.try_mirrored_naming && tips.size() >= 4) {
-    std::vector<ContourFingertip> mirrored = tips;
-    if (AssignFingers(o, -side, &mirrored) < cost) {
-      tips = mirrored;
-      used_sign = -side;
-    }
-  }
-  out->fingers_named = true;
-  for (const ContourFingertip& t : tips)
-    if (std::abs(used_sign * t.angle_rad - o.finger_angle_rad[t.finger]) > o.naming_tolerance_rad)
-      out->fingers_named = false;
-  if (out->fingers_named) {
-    std::sort(tips.begin(), tips.end(), [](const ContourFingertip& a, const ContourFingertip& c) {
-      return a.finger < c.finger;
-    });
-  } else {
-    for (ContourFingertip& t : tips) t.finger = kUnnamedFinger;
-    std::sort(tips.begin(), tips.end(), [](const ContourFingertip& a, const ContourFingertip& c) {
-      return a.tip_px.x() < c.tip_px.x();
-    });
-  }
+  // 7. Naming, and the shape evidence for left or right.
+  out->fingertips = std::move(tips);
+  NameContourFingers(o, o.handedness, out);
+  out->right_log_odds = HandednessEvidence(o, out->fingertips);
+  tips = std::move(out->fingertips);
 
   // 8. 3D tips.
   for (ContourFingertip& t : tips) {

@@ -329,6 +329,7 @@ Status RunClassic(const TrackCliOptions& o) {
   run.independent = o.independent;
   run.gestures = o.gestures.gestures != "off";
   run.max_frames = o.max_frames;
+  run.hands = o.hands;
   run.quiet = o.quiet;
   return RunClassicTrack(run);
 }
@@ -336,7 +337,6 @@ Status RunClassic(const TrackCliOptions& o) {
 Status RunTrack(const TrackCliOptions& o) {
   if (o.hands < 1 || o.hands > 8) return Status::Error("--hands must be in 1..8");
   if (o.method == "classic") {
-    if (o.hands > 1) return Status::Error("--method classic: one hand (--hands > 1 is for --method model)");
     if (o.tracker.views != "depth") return Status::Error("--method classic: depth only (--views is for --method model)");
     return RunClassic(o);
   }

@@ -62,6 +62,9 @@ class ClassicTracker {
   // the depth image's size (e.g. HandSegmentation::mask). Errors as ContourHandDetector::Detect.
   Status Track(const Frame& frame, ClassicResult* result, const Image<uint8_t>* region = nullptr,
                int hand_id = 0);
+  // The gesture step of Track alone, on a hand detected elsewhere (`hand`, e.g. by
+  // ClassicHandsTracker; a hand not found detects no gesture): the events are `frame`'s.
+  void Step(const Frame& frame, ContourHand hand, int hand_id, ClassicResult* result);
   // Forgets the gesture filters' history.
   void Reset();
 

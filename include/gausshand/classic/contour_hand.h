@@ -36,7 +36,9 @@
 //     / ratio_sigma)^2 over the expected finger_angle_rad and finger_distance_ratio (a left
 //     hand mirrors theta). With at least 4 tips the mirrored assignment (the back of the
 //     hand towards the camera) is tried as well and the cheaper one kept. Fingers are
-//     named when every tip is within naming_tolerance_rad of its finger's angle.
+//     named when every tip is within naming_tolerance_rad of its finger's angle. The naming
+//     cost as a left hand against that as a right hand is the shape's evidence for its
+//     left/right label (ContourHand::right_log_odds).
 //  8. 3D: a tip's depth is the first valid depth in the slab on the way from the tip
 //     towards the palm centre (at most k pixels), plus tip_depth_offset_m; the palm joint
 //     is the point palm_axis_offset_factor r from the palm centre along the hand axis at
@@ -93,6 +95,11 @@ struct ContourHandOptions {
   double ratio_sigma = 0.5;
   double naming_tolerance_rad = 0.6;
   bool try_mirrored_naming = true;
+  // Left or right from the shape (ContourHand::right_log_odds): log-odds per unit of naming
+  // cost difference, the most per frame, and the fewest tips that give evidence.
+  double handedness_evidence_scale = 0.5;
+  double max_handedness_evidence = 1.0;
+  int min_evidence_tips = 3;
 
   bool IsValid(std::string* error) const;
 };
@@ -125,7 +132,17 @@ struct ContourHand {
   // Thumb first when named, else left to right in the image.
   std::vector<ContourFingertip> fingertips;
   bool fingers_named = false;
+  // Shape evidence that this is a right hand, log-odds (positive: right; 0: none): the
+  // naming cost (step 7) as a left hand minus that as a right hand, both with the palm
+  // towards the camera, times handedness_evidence_scale, clamped to
+  // +-max_handedness_evidence; 0 with fewer than min_evidence_tips tips. The thumb lies on
+  // the hand axis's thumb side, so a hand with it visible says which hand it is.
+  double right_log_odds = 0.0;
 };
+
+// Step 7 again on `hand`'s fingertips as a `handedness` hand (e.g. once its left/right label
+// is known): fills each tip's `finger`, `fingers_named` and the tips' order.
+void NameContourFingers(const ContourHandOptions& options, Handedness handedness, ContourHand* hand);
 
 // Detects the hand of one frame; owns its work buffers and keeps them between calls (not
 // copyable; not thread-safe: one per thread).
