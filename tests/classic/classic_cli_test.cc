@@ -6,12 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "gausshand/classic/classic_tracker.h"
 #include "gausshand/core/file_util.h"
+#include "gausshand/io/groundtruth.h"
 #include "gausshand/io/poses.h"
 #include "support/test_paths.h"
 #include "tools/cli_test_util.h"
@@ -84,6 +87,56 @@ TEST(ClassicCli, TrackAndEval) {
             0);
   EXPECT_NE(out.find("--init-pose-from-gt"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "bad" / "poses.jsonl"));
+  fs::remove_all(dir);
+}
+
+// Two hands: `track --hands 2`, classical and model-based, on a two-hand sequence. Every
+// record holds at most two hands with distinct ids; the classical mode labels the hand on
+// the image's left right (the camera faces the user) with its palm near the right hand's
+// ground truth; and every gesture event names the id of a hand of its record, so that its
+// handedness is that hand's "handedness" (the events themselves carry only the id, as
+// ../shared/FORMATS.md has them). Both hands have events.
+TEST(TwoHandCli, EventsCarryEachHandsId) {
+  if (testing_support::CliPath().empty()) GTEST_SKIP() << "the gausshand program is not built";
+  const fs::path dir = EmptyTempFolder("gausshand_two_hand_cli");
+  const std::string seq = (dir / "seq").string();
+  std::string out;
+  ASSERT_TRUE(CliSucceeds("synth --out " + seq + " --hands 2 --motion gestures --frames 60 --seed 5 --quiet", &out));
+  std::vector<GroundTruthFrame> truth;
+  ASSERT_TRUE(ReadGroundTruthJsonl(seq + "/groundtruth.jsonl", &truth).ok());
+  for (const std::string& method : {std::string("classic"), std::string("model")}) {
+    SCOPED_TRACE(method);
+    const std::string run = (dir / method).string();
+    ASSERT_TRUE(CliSucceeds("track " + seq + " --out " + run + " --method " + method + " --hands 2 --quiet", &out));
+    std::vector<PoseRecord> records;
+    ASSERT_TRUE(ReadPosesJsonl(run + "/poses.jsonl", &records).ok());
+    ASSERT_EQ(records.size(), 60u);
+    std::set<int> ids_with_events;
+    int right_near = 0, two_hand_frames = 0;
+    for (const PoseRecord& r : records) {
+      ASSERT_LE(r.hands.size(), 2u);
+      std::map<int, std::string> labels;
+      for (const TrackedHand& h : r.hands) labels[h.id] = h.handedness;
+      ASSERT_EQ(labels.size(), r.hands.size()) << "frame " << r.frame << ": ids repeat";
+      for (const GestureEvent& e : r.events) {
+        ASSERT_EQ(labels.count(e.hand), 1u) << "frame " << r.frame << ": event of hand " << e.hand;
+        ids_with_events.insert(e.hand);
+      }
+      if (method != "classic" || r.hands.size() != 2) continue;
+      ++two_hand_frames;
+      EXPECT_NE(r.hands[0].handedness, r.hands[1].handedness) << "frame " << r.frame;
+      for (const TrackedHand& h : r.hands) {
+        if (h.handedness != "right") continue;
+        for (const GroundTruthHand& g : truth[r.frame].hands)
+          if (g.handedness == "right" && h.palm && (g.joints[kPalm] - *h.palm).norm() < 0.04) ++right_near;
+      }
+    }
+    EXPECT_EQ(ids_with_events.size(), 2u);
+    if (method == "classic") {
+      EXPECT_GE(two_hand_frames, 50);
+      EXPECT_GE(right_near, two_hand_frames * 9 / 10);
+    }
+  }
   fs::remove_all(dir);
 }
 

@@ -7,7 +7,10 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
 
+#include "gausshand/classic/classic_hands.h"
 #include "gausshand/classic/classic_tracker.h"
 
 namespace gausshand {
@@ -54,9 +57,9 @@ constexpr double kRadius = 20;
 const double kAngles[5] = {0.95, 0.30, 0.03, -0.25, -0.55};
 const double kLengths[5] = {2.3, 2.9, 3.1, 2.9, 2.4};
 
-Eigen::Vector2d FingerAxisEnd(int f, double sign = 1.0) {
+Eigen::Vector2d FingerAxisEnd(int f, double sign = 1.0, const Eigen::Vector2d& centre = kCentre) {
   const double a = sign * kAngles[f];
-  return kCentre + kLengths[f] * kRadius * Eigen::Vector2d(std::sin(a), -std::cos(a));
+  return centre + kLengths[f] * kRadius * Eigen::Vector2d(std::sin(a), -std::cos(a));
 }
 constexpr double kFingerWidth = 8;
 // The far end of finger f's round tip.
@@ -65,10 +68,16 @@ Eigen::Vector2d FingerEnd(int f, double sign = 1.0) {
          kFingerWidth / 2 * (FingerAxisEnd(f, sign) - kCentre).normalized();
 }
 
+// A hand at `centre` into `d`: the palm disc and the fingers (sign -1: mirrored, a left
+// hand with its palm to the camera).
+void DrawHand(const std::vector<int>& fingers, double sign, const Eigen::Vector2d& centre, Drawing* d) {
+  d->Disc(centre, kRadius);
+  for (int f : fingers) d->Bar(centre, FingerAxisEnd(f, sign, centre), kFingerWidth);
+}
+
 Drawing Hand(const std::vector<int>& fingers, double sign = 1.0) {
   Drawing d;
-  d.Disc(kCentre, kRadius);
-  for (int f : fingers) d.Bar(kCentre, FingerAxisEnd(f, sign), kFingerWidth);
+  DrawHand(fingers, sign, kCentre, &d);
   return d;
 }
 
@@ -280,6 +289,139 @@ TEST(ClassicTracker, InvalidOptionsAreAnError) {
   const Status s = ClassicTracker::Create(options, &tracker);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("filter: order"), std::string::npos) << s.message();
+}
+
+// The naming cost as a left against a right hand says which hand it is (palm to the
+// camera): positive for a right hand's five fingers, negative for their mirror image, none
+// for a single finger; renamed as a left hand, the mirror image has its thumb first.
+TEST(ContourHand, ShapeEvidenceSaysWhichHand) {
+  const ContourHand right = Detect(Hand({0, 1, 2, 3, 4}));
+  const ContourHand left = Detect(Hand({0, 1, 2, 3, 4}, -1.0));
+  const ContourHandOptions defaults;
+  EXPECT_GT(right.right_log_odds, 0.5 * defaults.max_handedness_evidence);
+  EXPECT_LT(left.right_log_odds, -0.5 * defaults.max_handedness_evidence);
+  EXPECT_LE(std::abs(right.right_log_odds), defaults.max_handedness_evidence);
+  EXPECT_EQ(Detect(Hand({1})).right_log_odds, 0.0);
+  ContourHand renamed = left;
+  NameContourFingers(defaults, Handedness::kLeft, &renamed);
+  ASSERT_TRUE(renamed.fingers_named);
+  ASSERT_EQ(renamed.fingertips.size(), 5u);
+  for (int f = 0; f < 5; ++f) {
+    EXPECT_EQ(renamed.fingertips[f].finger, f);
+    EXPECT_LT((renamed.fingertips[f].tip_px - FingerEnd(f, -1.0)).norm(), 4.0) << f;
+  }
+}
+
+// Two hands with their forearms to the image's bottom: a right hand on the image's left (the
+// user's right with the camera facing the user) and a left one on its right, `gap` pixels
+// between the palm centres around x = 160.
+Drawing TwoHands(double gap, const std::vector<int>& fingers = {0, 1, 2, 3, 4}) {
+  Drawing d;
+  const Eigen::Vector2d right(160 - gap / 2, 130), left(160 + gap / 2, 130);
+  DrawHand(fingers, 1.0, right, &d);
+  DrawHand(fingers, -1.0, left, &d);
+  d.Bar(right, Eigen::Vector2d(right.x(), 250), 26);
+  d.Bar(left, Eigen::Vector2d(left.x(), 250), 26);
+  return d;
+}
+
+std::unique_ptr<ClassicHandsTracker> MakeHandsTracker() {
+  std::unique_ptr<ClassicHandsTracker> tracker;
+  const Status s = ClassicHandsTracker::Create(ClassicHandsOptions(), &tracker);
+  EXPECT_TRUE(s.ok()) << s.message();
+  return tracker;
+}
+
+// Both hands are found, established after three frames with their own ids, labelled (the
+// hand on the image's left is the right hand) and named as hands of their labels; each one's
+// gestures are its own (fingers 5 and 1: open and point, with their hand's id on the events).
+TEST(ClassicHands, TwoHandsGetIdsLabelsFingersAndGestures) {
+  std::unique_ptr<ClassicHandsTracker> tracker = MakeHandsTracker();
+  ASSERT_TRUE(tracker);
+  Drawing d;
+  const Eigen::Vector2d right(90, 130), left(230, 130);
+  DrawHand({0, 1, 2, 3, 4}, 1.0, right, &d);
+  DrawHand({1}, -1.0, left, &d);
+  d.Bar(right, Eigen::Vector2d(right.x(), 250), 26);
+  d.Bar(left, Eigen::Vector2d(left.x(), 250), 26);
+  std::map<int, std::vector<std::string>> started;  // by hand id
+  ClassicHandsResult r;
+  for (int i = 0; i < 40; ++i) {
+    ASSERT_TRUE(tracker->Track(d.MakeFrame(i), &r).ok());
+    for (const GestureEngineEvent& e : r.events)
+      if (e.type == GestureEventType::kStart) started[e.hand].push_back(e.name);
+    if (i < 2) {
+      EXPECT_TRUE(r.hands.empty()) << "frame " << i << ": not established yet";
+      continue;
+    }
+    ASSERT_EQ(r.hands.size(), 2u) << "frame " << i;
+    for (const ClassicHandResult& h : r.hands) {
+      ASSERT_TRUE(h.seen && h.result.hand.found);
+      const bool on_left = h.result.hand.palm_px.x() < 160;
+      EXPECT_EQ(h.handedness, on_left ? Handedness::kRight : Handedness::kLeft) << "frame " << i;
+      EXPECT_LT((h.result.hand.palm_px - (on_left ? right : left)).norm(), 3.0);
+      ASSERT_EQ(h.result.finger_count, on_left ? 5 : 1);
+      if (on_left) {
+        EXPECT_TRUE(h.result.hand.fingers_named);
+        EXPECT_LT((h.result.hand.fingertips[0].tip_px - FingerEnd(0, 1.0) + kCentre - right).norm(), 4.0);
+      }
+    }
+  }
+  ASSERT_EQ(r.hands.size(), 2u);
+  EXPECT_NE(r.hands[0].id, r.hands[1].id);
+  const int right_id = r.hands[0].result.hand.palm_px.x() < 160 ? r.hands[0].id : r.hands[1].id;
+  const int left_id = r.hands[0].id == right_id ? r.hands[1].id : r.hands[0].id;
+  EXPECT_EQ(started[right_id], std::vector<std::string>({"open", "count_5"}));
+  EXPECT_EQ(started[left_id], std::vector<std::string>({"point", "count_1"}));
+}
+
+// Hands that approach until they touch (one region) keep their ids and labels: the region is
+// split between the two hands followed until then.
+TEST(ClassicHands, TouchingHandsKeepTheirIds) {
+  std::unique_ptr<ClassicHandsTracker> tracker = MakeHandsTracker();
+  ASSERT_TRUE(tracker);
+  ClassicHandsResult r;
+  std::map<int, Handedness> labels;
+  int right_id = -1, left_id = -1;
+  for (int i = 0; i < 16; ++i) {
+    const double gap = std::max(40.0, 150.0 - 10.0 * i);  // palms 40 px apart: touching
+    ASSERT_TRUE(tracker->Track(TwoHands(gap).MakeFrame(i), &r).ok());
+    if (i < 2) continue;
+    ASSERT_EQ(r.hands.size(), 2u) << "frame " << i << ", gap " << gap;
+    for (const ClassicHandResult& h : r.hands) {
+      ASSERT_TRUE(h.result.hand.found) << "frame " << i;
+      const bool on_left = h.result.hand.palm_px.x() < 160;
+      int& id = on_left ? right_id : left_id;
+      if (id < 0) id = h.id;
+      EXPECT_EQ(h.id, id) << "frame " << i << ", gap " << gap;
+      EXPECT_EQ(h.handedness, on_left ? Handedness::kRight : Handedness::kLeft);
+      EXPECT_NEAR(h.result.hand.palm_px.x(), 160 + (on_left ? -gap : gap) / 2, 6.0) << "frame " << i;
+    }
+  }
+  EXPECT_NE(right_id, left_id);
+}
+
+TEST(ClassicHands, NoHandsBadInputAndOptions) {
+  std::unique_ptr<ClassicHandsTracker> tracker = MakeHandsTracker();
+  ASSERT_TRUE(tracker);
+  ClassicHandsResult r;
+  ASSERT_TRUE(tracker->Track(Drawing().MakeFrame(), &r).ok());
+  EXPECT_TRUE(r.hands.empty());
+  Frame bad = TwoHands(150).MakeFrame();
+  bad.depth = DepthImage(10, 10, 0.5f);
+  EXPECT_FALSE(tracker->Track(bad, &r).ok());
+  ClassicHandsOptions options;
+  options.claim_radius_m = 0;
+  std::unique_ptr<ClassicHandsTracker> none;
+  const Status s = ClassicHandsTracker::Create(options, &none);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("claim_radius_m"), std::string::npos) << s.message();
+  options = ClassicHandsOptions();
+  options.identity.gate_m = -1;
+  EXPECT_FALSE(ClassicHandsTracker::Create(options, &none).ok());
+  options = ClassicHandsOptions();
+  options.tracker.contour.min_evidence_tips = 0;
+  EXPECT_FALSE(ClassicHandsTracker::Create(options, &none).ok());
 }
 
 }  // namespace
