@@ -5,6 +5,9 @@
 // (HandSegmenter::Segment, then Track with the mask as its region), as the two-hand path
 // would call it. Scenes: `random` motion with kinect1 noise, `gestures` motion without
 // noise (the skinned hand mesh with its forearm, gausshand synth). The budget is 1 ms.
+// BM_ClassicHands: ClassicHandsTracker::Track (hand finding, the contour per hand,
+// identities, gestures) on 60 frames of two hands (synth --hands 2, `random` with kinect1
+// noise: side by side, then approaching).
 //   build/tests/benchmarks/bench_classic
 #include <benchmark/benchmark.h>
 
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "bench_check.h"
+#include "gausshand/classic/classic_hands.h"
 #include "gausshand/classic/classic_tracker.h"
 #include "gausshand/image/segmentation.h"
 #include "gausshand/mesh/hand_mesh.h"
@@ -24,21 +28,22 @@
 namespace gausshand {
 namespace {
 
-// Scene 0: random + kinect1 noise; 1: gestures, no noise.
+// Scene 0: random + kinect1 noise; 1: gestures, no noise; 2: two hands, random + kinect1.
 const std::vector<Frame>& Frames(int scene) {
   static const std::vector<std::vector<Frame>> all = [] {
-    std::vector<std::vector<Frame>> out(2);
-    for (int k = 0; k < 2; ++k) {
+    std::vector<std::vector<Frame>> out(3);
+    for (int k = 0; k < 3; ++k) {
       SynthOptions o;
       o.out_folder = (std::filesystem::temp_directory_path() /
                       ("gausshand_bench_classic_" + std::to_string(k)))
                          .string();
       o.mesh_path = DefaultHandMeshPath(testing_support::ModelsDir(), Handedness::kRight);
-      o.motion = k == 0 ? "random" : "gestures";
+      o.motion = k == 1 ? "gestures" : "random";
+      o.hands = k == 2 ? 2 : 1;
       o.frames = 60;
       o.seed = 7;
       o.write_labels = false;
-      if (k == 0) o.noise.model = NoiseModel::kKinect1;
+      if (k != 1) o.noise.model = NoiseModel::kKinect1;
       SynthSummary summary;
       bench::RequireOk(SynthesizeSequence(
           o,
@@ -84,6 +89,30 @@ BENCHMARK(BM_ClassicTrack)
     ->ArgsProduct({{0, 1}, {0, 1}})
     ->ArgNames({"scene", "segmentation"})
     ->Unit(benchmark::kMillisecond);
+
+void BM_ClassicHands(benchmark::State& state) {
+  const std::vector<Frame>& frames = Frames(2);
+  std::unique_ptr<ClassicHandsTracker> tracker;
+  bench::RequireOk(ClassicHandsTracker::Create(ClassicHandsOptions(), &tracker));
+  ClassicHandsResult result;
+  size_t i = 0;
+  int hands = 0, fingers = 0;
+  for (auto _ : state) {
+    const Frame& frame = frames[i++ % frames.size()];
+    if (i % frames.size() == 1) tracker->Reset();  // the sequence again from its start
+    bench::RequireOk(tracker->Track(frame, &result));
+    for (const ClassicHandResult& h : result.hands) {
+      hands += h.result.hand.found ? 1 : 0;
+      fingers += h.result.finger_count;
+    }
+    benchmark::DoNotOptimize(result);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["hands"] = hands / n;
+  state.counters["fingers"] = fingers / n;
+  state.SetLabel("two hands, random+kinect1");
+}
+BENCHMARK(BM_ClassicHands)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace gausshand
