@@ -20,6 +20,7 @@ bool ClassicHandsOptions::IsValid(std::string* error) const {
 
 Status ClassicHandsTracker::Create(const ClassicHandsOptions& options,
                                    std::unique_ptr<ClassicHandsTracker>* tracker) {
+  GH_CHECK(tracker != nullptr, "tracker output is null");
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("classic hands options: " + error);
   tracker->reset(new ClassicHandsTracker(options));

@@ -67,10 +67,11 @@ struct ClassicHandsOptions {
   bool IsValid(std::string* error) const;
 };
 
+// One hand of a frame: its identity and its contour-mode result.
 struct ClassicHandResult {
+  bool seen = false;  // seen this frame (then result.hand.found)
   int id = 0;
   Handedness handedness = Handedness::kRight;  // the identity's label
-  bool seen = false;     // seen this frame (then result.hand.found)
   ClassicResult result;  // contour, fingertips (camera frame), gestures, events (by id)
 };
 
@@ -85,21 +86,18 @@ class ClassicHandsTracker {
   // Fails on invalid options.
   static Status Create(const ClassicHandsOptions& options,
                        std::unique_ptr<ClassicHandsTracker>* tracker);
-  ~ClassicHandsTracker();
-  ClassicHandsTracker(const ClassicHandsTracker&) = delete;
-  ClassicHandsTracker& operator=(const ClassicHandsTracker&) = delete;
+  ~ClassicHandsTracker();  // not copyable: its HandFinder is not
 
   // Finds, identifies and follows the hands of `frame` (camera frame). Errors only for bad
   // input (a depth image that does not match its camera); no hand is a result.
   Status Track(const Frame& frame, ClassicHandsResult* result);
+  // The options given to Create.
+  const ClassicHandsOptions& options() const { return options_; }
   // Forgets identities and gesture filters.
   void Reset();
 
-  const ClassicHandsOptions& options() const { return options_; }
-
  private:
   explicit ClassicHandsTracker(const ClassicHandsOptions& options);
-
   ClassicHandsOptions options_;
   HandFinder finder_;
   HandFinding finding_;
