@@ -206,10 +206,10 @@ Status RunClassicTrack(const ClassicTrackRun& run) {
   GH_RETURN_IF_ERROR(WriteTrackSummary((out_dir / "summary.json").string(), summary));
   if (!run.quiet)
     std::printf(
-        "classic: %s in %d/%d frames, %.3f ms/frame mean, %.3f ms median (%.0f fps) -> "
+        "classic: %s %d/%d frames, %.3f ms/frame mean, %.3f ms median (%.0f fps) -> "
         "%s\n",
-        run.hands > 1 ? "hands found" : "hand found", found, frames, summary.mean_ms_per_frame,
-        summary.median_ms_per_frame, summary.fps, run.out.c_str());
+        run.hands > 1 ? "hands found (hand-frames) over" : "hand found in", found, frames,
+        summary.mean_ms_per_frame, summary.median_ms_per_frame, summary.fps, run.out.c_str());
   return Status::Ok();
 }
 
