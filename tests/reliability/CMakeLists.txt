@@ -16,7 +16,7 @@ gausshand_add_test(reliability_tracker_test SOURCES tracker_odd_frames_test.cc d
 # needed): tests/fuzz/corpus/<loader>/ holds both.
 foreach(pair hand_model:model sequence:io png:io groundtruth:io poses:io hand_mesh:mesh
              forest:forest gesture_rules:gestures dollar_templates:gestures
-             dynamic_models:gestures gltf_animation:io bridge_mapping:bridge)
+             dynamic_models:gestures gltf_animation:io bridge_mapping:bridge skin_model:image)
   string(REPLACE ":" ";" pair ${pair})
   list(GET pair 0 loader)
   list(GET pair 1 module)
