@@ -184,26 +184,36 @@ TEST(Tracker, TracksTheHandNotTheNearerBoxAndReportsNoHandWithTheBoxAlone) {
   EXPECT_FALSE(tracker->has_pose());
 }
 
+// The canonical facing pose at `palm` turned by `turn_deg` in the image plane.
+Dofs TurnedUpright(const HandModel& model, const Eigen::Vector3d& palm, double turn_deg) {
+  const Dofs upright = CanonicalFacingPose(Skeleton(model.skeleton), palm);
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(turn_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Dofs d = upright;
+  d.segment<3>(3) = LogSO3(Rz * ExpSO3(upright.segment<3>(3)));
+  d.head<3>() = palm + Rz * (upright.head<3>() - palm);
+  return d;
+}
+
+// `pose` rendered without a forearm and tracked from nothing, unguided, by a new tracker.
+TrackResult TrackFromNothing(const HandModel& model, const Dofs& pose) {
+  Frame frame;
+  frame.depth = testing::RenderModelDepth(model, pose, frame.depth_camera, 1.3, /*forearm=*/false);
+  std::unique_ptr<Tracker> tracker;
+  TrackerOptions o = testing::TrackingAlone();
+  o.segmentation.score_candidates = false;  // no forearm, fingers together: see above
+  EXPECT_TRUE(Tracker::Create(model, o, &tracker).ok());
+  return tracker->Track(frame);
+}
+
 // A hand turned in the image plane (fingers pointing down-left, down-right, sideways):
 // with no pose and no guidance the tracker starts along the blob's long axis.
 TEST(Tracker, StartsAlongTheBlobAxisWhenTheHandIsTurned) {
   const HandModel model = testing::MakeTestSogModel();
   const Eigen::Vector3d palm(0.0, 0.0, 0.45);
   for (double turn_deg : {0.0, -120.0, 90.0, 135.0}) {
-    const Dofs upright = CanonicalFacingPose(Skeleton(model.skeleton), palm);
-    const Eigen::Matrix3d Rz =
-        Eigen::AngleAxisd(turn_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    Dofs truth = upright;
-    truth.segment<3>(3) = LogSO3(Rz * ExpSO3(upright.segment<3>(3)));
-    truth.head<3>() = palm + Rz * (upright.head<3>() - palm);
+    Dofs truth = TurnedUpright(model, palm, turn_deg);
     for (int k = 1; k < kNumFingers; ++k) truth[6 + 4 * k] = 0.25;
-    Frame frame;
-    frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/false);
-    std::unique_ptr<Tracker> tracker;
-    TrackerOptions o = testing::TrackingAlone();
-    o.segmentation.score_candidates = false;  // no forearm, fingers together: see above
-    ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
-    const TrackResult r = tracker->Track(frame);
+    const TrackResult r = TrackFromNothing(model, truth);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     EXPECT_TRUE(r.tracked) << turn_deg << ": " << r.message;
     EXPECT_LT(TipErrorMm(r, model, truth), 12.0) << turn_deg << " deg, won by " << r.best_hypothesis_source;
@@ -219,24 +229,11 @@ TEST(Tracker, StartsOnASpreadOpenHand) {
   const Eigen::Vector3d palm(0.0, 0.0, 0.45);
   const double spread[kNumFingers] = {0.0, 0.28, 0.05, -0.23, -0.35};
   for (double turn_deg : {0.0, -60.0, 150.0}) {
-    const Dofs upright = CanonicalFacingPose(Skeleton(model.skeleton), palm);
-    const Eigen::Matrix3d Rz =
-        Eigen::AngleAxisd(turn_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    Dofs truth = upright;
-    truth.segment<3>(3) = LogSO3(Rz * ExpSO3(upright.segment<3>(3)));
-    truth.head<3>() = palm + Rz * (upright.head<3>() - palm);
-    for (int f = 1; f < kNumFingers; ++f) {
-      truth[FingerDof(f, 1)] = spread[f];
-    }
+    Dofs truth = TurnedUpright(model, palm, turn_deg);
+    for (int f = 1; f < kNumFingers; ++f) truth[FingerDof(f, 1)] = spread[f];
     truth[FingerDof(0, 0)] = -0.17;
     truth[FingerDof(0, 1)] = 0.7;
-    Frame frame;
-    frame.depth = testing::RenderModelDepth(model, truth, frame.depth_camera, 1.3, /*forearm=*/false);
-    std::unique_ptr<Tracker> tracker;
-    TrackerOptions o = testing::TrackingAlone();
-    o.segmentation.score_candidates = false;  // no forearm: see above
-    ASSERT_TRUE(Tracker::Create(model, o, &tracker).ok());
-    const TrackResult r = tracker->Track(frame);
+    const TrackResult r = TrackFromNothing(model, truth);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     EXPECT_TRUE(r.tracked) << turn_deg << ": " << r.message;
     const HandJoints want = ComputeJoints(Skeleton(model.skeleton), truth);
