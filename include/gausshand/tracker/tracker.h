@@ -222,10 +222,12 @@ struct TrackerOptions {
   // 2nd frame (default, docs/performance.md) halves that cost and catches a stuck finger
   // one frame later.
   int finger_reset_interval = 2;
-  // Threads (OpenMP) for the independent optimizations of a frame: the online shape's three
+  // Threads (OpenMP) for the independent work of a frame: the online shape's three
   // candidate refinements and the per-finger hypotheses' refinements, each on an energy of
-  // its own over the same frame. Results are bit-identical for any count (tested); 1 = the
-  // calling thread only, the budgeted case (docs/performance.md, "Threads").
+  // its own over the same frame, and with colour views the views' preparation and colour
+  // term (per-view sums added in view order). Results are bit-identical for any count
+  // (tested); 1 = the calling thread only, the budgeted case (docs/performance.md,
+  // "Threads"; docs/multiview.md).
   int num_threads = 1;
   std::vector<std::array<double, 4>> finger_proposals = {{0.1, 0.0, 0.1, 0.05}, {1.2, 0.0, 1.4, 0.9}};
   std::vector<std::array<double, 4>> thumb_proposals = {{0.0, 0.3, 0.2, 0.2}, {0.0, 0.9, 0.2, 0.2}, {0.6, 0.3, 0.6, 0.5}, {0.6, 0.9, 0.6, 0.5}};
