@@ -132,9 +132,8 @@ void BlobHypotheses(const HandModel& model, const Skeleton& skeleton, const Hand
   // The palm facing the camera with the fingers up, and the same turned in the image plane
   // so the fingers lie along the blob's long axis (with open_hand_starts each with the
   // fingers together and spread, each moved so that its model's centroid lies on the
-  // blob's). They do not depend
-  // on the part labels, so they are tried beside the detection hypotheses too (labels can
-  // put the wrist on the fingers) and compete by energy.
+  // blob's). They do not depend on the part labels, so they are tried beside the detection
+  // hypotheses too (labels can put the wrist on the fingers) and compete by energy.
   const Eigen::Vector3d palm = hand.centroid_m + Eigen::Vector3d(0, 0, 0.01);
   const Dofs upright = CanonicalFacingPose(skeleton, palm);
   // With open_hand_starts, each direction also with the fingers spread: a real open palm is
